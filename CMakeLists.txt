@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(sidewind VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(SIDEWIND_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+option(SIDEWIND_TESTS "Build the tests and benchmarks" ON)
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FYAML REQUIRED IMPORTED_TARGET libfyaml)
+find_package(assimp 5.2 CONFIG REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS C)
+
+# IEEE-exact maths (no -ffast-math); -fno-math-errno lets sqrt vectorise.
+set(SW_OPT_FLAGS -O3 -fno-math-errno)
+if(SIDEWIND_NATIVE)
+  list(APPEND SW_OPT_FLAGS -march=native)
+endif()
+set(SW_WARN_FLAGS -Wall -Wextra -Wshadow -Wpedantic -Wno-unused-parameter)
+
+file(GLOB SW_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+add_library(sidewind SHARED ${SW_LIB_SOURCES})
+target_include_directories(sidewind PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_options(sidewind PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
+target_link_libraries(sidewind PRIVATE PkgConfig::FYAML assimp::assimp OpenMP::OpenMP_C m)
+set_target_properties(sidewind PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
+  C_VISIBILITY_PRESET default)
+
+file(GLOB SW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
+add_executable(sidewind_cli ${SW_CLI_SOURCES})
+set_target_properties(sidewind_cli PROPERTIES OUTPUT_NAME sidewind
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+target_compile_options(sidewind_cli PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
+target_link_libraries(sidewind_cli PRIVATE sidewind OpenMP::OpenMP_C m)
+
+install(TARGETS sidewind sidewind_cli
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/sidewind DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY designs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sidewind/designs)
+configure_file(sidewind.pc.in ${CMAKE_BINARY_DIR}/sidewind.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/sidewind.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+if(SIDEWIND_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

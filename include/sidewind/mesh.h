@@ -1,0 +1,52 @@
+/* sidewind: triangle meshes and the force on a rigid body in sand
+ * (the classic 3D-RFT calculator, issue "core" item 4). */
+#ifndef SIDEWIND_MESH_H
+#define SIDEWIND_MESH_H
+
+#include <stddef.h>
+#include "terrain.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A triangle soup: vertex i of triangle t is xyz[9 t + 3 i .. + 2] (m). */
+typedef struct sw_mesh {
+    size_t n_tri;
+    double *xyz;
+} sw_mesh;
+
+/* Largest mesh the tool reads (triangles). */
+#define SW_MESH_MAX_TRIANGLES ((size_t)50000000)
+
+/* Read a binary or ASCII STL (through assimp).  `scale` converts the file's
+ * unit to metres (1e-3 for mm).  Refuses empty, truncated and non-finite
+ * meshes with a message.  *out is owned by the caller: sw_mesh_free(). */
+int sw_mesh_load_stl(sw_mesh *out, const char *path, double scale);
+void sw_mesh_free(sw_mesh *m);
+
+/* Rigid motion: velocity of a point r is v + omega x (r - origin). */
+typedef struct sw_rigid_motion {
+    double velocity[3]; /* m/s */
+    double omega[3];    /* rad/s */
+    double origin[3];   /* m */
+} sw_rigid_motion;
+
+typedef struct sw_body_force {
+    double force[3];    /* N */
+    double moment[3];   /* N m, about the origin */
+    double power;       /* -sum dF . v, W */
+    size_t elements_active;
+    size_t elements_total;
+} sw_body_force;
+
+/* DRFM force on a triangulated body in rigid motion in sand whose free
+ * surface is z = surface_z (m).  Triangles cut by the (corrected) surface
+ * contribute their clipped submerged part. */
+int sw_mesh_force(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *motion,
+                  const sw_terrain *t, double surface_z);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

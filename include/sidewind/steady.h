@@ -1,0 +1,72 @@
+/* sidewind: steady-state speed of the robot (SPEC §4). */
+#ifndef SIDEWIND_STEADY_H
+#define SIDEWIND_STEADY_H
+
+#include <stddef.h>
+#include "design.h"
+#include "terrain.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Resolution and solver settings. */
+typedef struct sw_model_options {
+    int n_phi;         /* samples of the wave phase (cycle x body) */
+    int n_psi;         /* elements around the submerged arc of each ring */
+    int n_dir;         /* directions of the stick test */
+    int max_iter;      /* Newton iterations */
+    double tol;        /* residual tolerance, fraction of m g */
+} sw_model_options;
+
+#define SW_MODEL_OPTIONS_INIT {48, 12, 72, 60, 1e-9}
+
+/* Largest resolution accepted (elements per force evaluation). */
+#define SW_MAX_ELEMENTS ((size_t)20000000)
+
+/* The cycle-averaged force on the whole robot at a given state. */
+typedef struct sw_cycle_force {
+    double force[3];  /* <F>, N (gravity not included) */
+    double power;     /* -<sum dF . v>, W */
+    double sinkage;   /* depth of the shells' lowest point, m (<0: above sand) */
+    double foot_depth;/* depth of the feet's lower edge, m */
+    size_t elements;  /* elements carrying force */
+} sw_cycle_force;
+
+/* Evaluate <F> at body velocity (vx, vy) (m/s) and ride height h (m). */
+int sw_cycle_force_eval(sw_cycle_force *out, const sw_design *d, const sw_terrain *t,
+                        const sw_model_options *opt, double vx, double vy, double h);
+
+typedef struct sw_steady_result {
+    int converged;         /* 1: a steady state was found (moving or stuck) */
+    int stuck;             /* 1: the robot cannot start (speed 0) */
+    double vx, vy;         /* axial, lateral speed, m/s */
+    double speed;          /* m/s */
+    double heading;        /* atan2(vy, vx), rad */
+    double ride_height;    /* h, m */
+    double sinkage;        /* m */
+    double foot_depth;     /* m */
+    double body_lengths_per_cycle; /* speed * T / axial length */
+    double wave_bound;     /* m/s */
+    int exceeds_wave_bound;
+    double power;          /* W */
+    double torque;         /* N m */
+    double cost_of_transport;
+    double torque_margin;  /* tau(omega) - P/omega, N m; NAN without motor line */
+    double residual;       /* |<F> - (0, 0, m g)|, N */
+    double stick_margin;   /* stuck: min over directions of -<F>.u (N); else < 0 */
+    int iterations;
+    int evaluations;       /* cycle-force evaluations */
+    char message[160];     /* why not converged, or "" */
+} sw_steady_result;
+
+/* Solve the steady state.  Returns SW_OK when converged or stuck,
+ * SW_ERR_NO_STEADY (with the reason in sw_errmsg() and out->message) when the
+ * sand cannot carry the weight or the solver fails; *out is filled either way. */
+int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
+                    const sw_model_options *opt);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

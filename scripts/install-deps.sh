@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs every Debian package that sidewind's build, tests and demo need.
+# Idempotent: quiet and quick when everything is already there.
+set -euo pipefail
+pkgs=(build-essential cmake pkg-config libfyaml-dev libassimp-dev libcmocka-dev
+      python3)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

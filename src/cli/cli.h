@@ -1,0 +1,36 @@
+/* sidewind CLI: shared helpers of the subcommands.  Exit codes: 0 ok,
+ * 1 runtime failure (no steady state), 2 usage or input error. */
+#ifndef SIDEWIND_CLI_H
+#define SIDEWIND_CLI_H
+
+#include <stdio.h>
+#include "sidewind/sidewind.h"
+
+enum { CLI_OK = 0, CLI_RUNTIME = 1, CLI_INPUT = 2 };
+
+/* "sidewind: <message>" on stderr; returns CLI_INPUT or CLI_RUNTIME by status. */
+int cli_fail_status(int status);
+/* "sidewind: <formatted>" on stderr; returns `code`. */
+int cli_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Parse a finite double / a comma list of n finite doubles; 0 on success. */
+int cli_parse_double(const char *s, double *out);
+int cli_parse_vec(const char *s, double *out, int n);
+int cli_parse_int(const char *s, long lo, long hi, long *out);
+
+/* Load a design (NULL = embedded default) and a terrain (NULL = default);
+ * return a CLI exit code and report errors. */
+int cli_load_design(sw_design *d, const char *path);
+int cli_load_terrain(sw_terrain *t, const char *name_or_path);
+
+/* Progress bar on stderr when it is a terminal (no-op otherwise). */
+void cli_progress(const char *what, size_t done, size_t total);
+
+/* Subcommands: argc/argv start at the subcommand's name. */
+int cmd_eval(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+int cmd_force(int argc, char **argv);
+int cmd_design(int argc, char **argv);
+int cmd_terrain(int argc, char **argv);
+
+#endif

@@ -1,0 +1,47 @@
+/* sidewind: the command line.  A thin layer: parse, call the library,
+ * report. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char usage[] =
+    "usage: sidewind <command> [options]\n"
+    "\n"
+    "Design single-motor sidewinding snake robots for sand.\n"
+    "\n"
+    "commands:\n"
+    "  eval [DESIGN]          steady-state speed of a design on a terrain\n"
+    "  sweep [DESIGN] --vary KEY=START:STOP:STEP   table over one or two parameters\n"
+    "  force MESH.stl         DRFM force on a rigid body in sand (3D-RFT calculator)\n"
+    "  design show [DESIGN]   print the complete resolved design\n"
+    "  terrain list|show NAME terrain presets and files\n"
+    "\n"
+    "Run 'sidewind COMMAND --help' for a command's options.\n"
+    "Without DESIGN the embedded default (the paper's robot, huang2023) is used.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return CLI_INPUT;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        fputs(usage, stdout);
+        return CLI_OK;
+    }
+    if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
+        printf("sidewind %s\n", sw_version());
+        return CLI_OK;
+    }
+    static const struct {
+        const char *name;
+        int (*run)(int, char **);
+    } cmds[] = {{"eval", cmd_eval}, {"sweep", cmd_sweep}, {"force", cmd_force},
+                {"design", cmd_design}, {"terrain", cmd_terrain}};
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        if (!strcmp(cmd, cmds[i].name)) return cmds[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "sidewind: unknown command '%s'\n\n%s", cmd, usage);
+    return CLI_INPUT;
+}

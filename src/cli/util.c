@@ -1,0 +1,102 @@
+/* Shared helpers of the CLI subcommands. */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+int cli_fail_status(int status)
+{
+    const char *m = sw_errmsg();
+    fprintf(stderr, "sidewind: %s\n", (m && *m) ? m : sw_status_str(status));
+    return sw_status_is_input_error(status) ? CLI_INPUT : CLI_RUNTIME;
+}
+
+int cli_fail(int code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("sidewind: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return code;
+}
+
+int cli_parse_double(const char *s, double *out)
+{
+    if (!s || !*s) return -1;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (*end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+    *out = v;
+    return 0;
+}
+
+int cli_parse_vec(const char *s, double *out, int n)
+{
+    if (!s) return -1;
+    const char *p = s;
+    for (int i = 0; i < n; i++) {
+        char *end;
+        errno = 0;
+        double v = strtod(p, &end);
+        if (end == p || errno == ERANGE || !isfinite(v)) return -1;
+        out[i] = v;
+        if (i < n - 1) {
+            if (*end != ',') return -1;
+            p = end + 1;
+        } else if (*end != '\0') {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int cli_parse_int(const char *s, long lo, long hi, long *out)
+{
+    if (!s || !*s) return -1;
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (*end != '\0' || errno == ERANGE || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+int cli_load_design(sw_design *d, const char *path)
+{
+    if (!path) {
+        sw_design_default(d);
+        return CLI_OK;
+    }
+    int st = sw_design_load(d, path);
+    return st ? cli_fail_status(st) : CLI_OK;
+}
+
+int cli_load_terrain(sw_terrain *t, const char *name_or_path)
+{
+    if (!name_or_path) {
+        sw_terrain_default(t);
+        return CLI_OK;
+    }
+    int st = sw_terrain_resolve(t, name_or_path);
+    return st ? cli_fail_status(st) : CLI_OK;
+}
+
+void cli_progress(const char *what, size_t done, size_t total)
+{
+    static int tty = -1;
+    if (tty < 0) tty = isatty(2);
+    if (!tty || total == 0) return;
+    int width = 40, fill = (int)((double)width * (double)done / (double)total);
+    fprintf(stderr, "\r%s [", what);
+    for (int i = 0; i < width; i++) fputc(i < fill ? '#' : '.', stderr);
+    fprintf(stderr, "] %zu/%zu", done, total);
+    if (done >= total) fputc('\n', stderr);
+    fflush(stderr);
+}

@@ -1,0 +1,25 @@
+/* Internal helpers shared by the library's modules (not installed). */
+#ifndef SIDEWIND_INTERNAL_H
+#define SIDEWIND_INTERNAL_H
+
+#include <stddef.h>
+
+#include "sidewind/status.h"
+
+#if defined(__GNUC__)
+#define SW_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define SW_PRINTF(a, b)
+#endif
+
+/* Record the message of a failure on this thread and return `status`. */
+int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
+
+/* Closest of `names` to `key` by edit distance, or NULL if none is close. */
+const char *sw_suggest_among(const char *key, const char *const *names, size_t n);
+
+#define SW_PI 3.14159265358979323846
+#define SW_G 9.80665 /* standard gravity, m/s^2 */
+#define SW_DEG (SW_PI / 180.0)
+
+#endif

@@ -1,0 +1,35 @@
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+# Unit tests: every tests/test_*.c is one cmocka program and one ctest.
+file(GLOB SW_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${SW_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_link_libraries(${name} PRIVATE sidewind PkgConfig::CMOCKA m)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
+endforeach()
+
+# Benchmarks: built here, run by hand (see README, Performance).
+add_executable(bench bench.c)
+target_include_directories(bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(bench PRIVATE -O3 -fno-math-errno $<$<BOOL:${SIDEWIND_NATIVE}>:-march=native>)
+target_link_libraries(bench PRIVATE sidewind m)
+add_test(NAME bench_smoke COMMAND bench --quick)
+
+# CLI end-to-end tests run the installed binary: install into a staging
+# prefix first, then run every tests/cli_*.sh against it.
+set(SW_STAGE ${CMAKE_BINARY_DIR}/stage)
+add_test(NAME install_stage
+  COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${SW_STAGE})
+set_tests_properties(install_stage PROPERTIES FIXTURES_SETUP staged)
+file(GLOB SW_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli_*.sh)
+foreach(script ${SW_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME ${name} COMMAND bash ${script})
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED staged
+    ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
+endforeach()
