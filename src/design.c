@@ -10,28 +10,28 @@
 void sw_design_default(sw_design *out)
 {
     /* The paper robot (SPEC §1).  Values the paper does not give are marked
-     * "assumption" and documented in docs/model.md. */
+     * "assumption" and documented in docs/model.md.  Set through the key
+     * table, so that the values are bit-equal to designs/huang2023.yaml. */
+    static const struct {
+        const char *key;
+        double value;
+    } v[] = {
+        {"rod.helix_angle_deg", 60.0},     {"rod.coils", 2.0},
+        {"rod.length_mm", 350.0},          {"rod.diameter_mm", 4.0},       /* assumption */
+        {"shell.outer_diameter_mm", 40.0}, {"shell.length_mm", 14.0},
+        {"shell.wall_mm", 2.5},            /* 35.0 mm inside at D = 40 mm */
+        {"shell.pin_diameter_mm", 3.0},    /* assumption */
+        {"shell.clearance_mm", 0.3},       /* assumption: common FDM clearance */
+        {"anchor.slope_deg", 15.0},        {"anchor.foot_width_mm", 50.0}, /* SPEC §2 defaults */
+        {"anchor.foot_thickness_mm", 5.0}, {"anchor.foot_below_axis_mm", 25.0},
+        {"motor.speed_rps", 1.5},          {"motor.stall_torque_Nm", 0.0},
+        {"motor.no_load_rps", 0.0},        {"mass_g", 245.0},
+    };
     memset(out, 0, sizeof *out);
     strcpy(out->name, "huang2023");
-    out->helix_angle = 60.0 * SW_DEG;
-    out->coils = 2.0;
-    out->rod_length = 0.350;
-    out->rod_diameter = 0.004;     /* assumption */
-    out->shell_diameter = 0.040;
-    out->shell_length = 0.014;
-    out->shell_wall = 0.0025;      /* 35.0 mm inside at D = 40 mm */
-    out->pin_diameter = 0.003;     /* assumption */
-    out->clearance = 0.0003;       /* assumption: common FDM clearance */
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) sw_design_set(out, v[i].key, v[i].value);
     out->n_slope_holes = 5;
-    for (int i = 0; i < 5; i++) out->slope_holes[i] = 7.5 * i * SW_DEG;
-    out->slope = 15.0 * SW_DEG;
-    out->foot_width = 0.050;       /* SPEC §2 defaults (assumptions there) */
-    out->foot_thickness = 0.005;
-    out->foot_below_axis = 0.025;
-    out->motor_rps = 1.5;
-    out->stall_torque = 0.0;
-    out->no_load_rps = 0.0;
-    out->mass = 0.245;
+    for (int i = 0; i < 5; i++) out->slope_holes[i] = (7.5 * i) * SW_DEG;
 }
 
 #define F(field) offsetof(sw_design, field)

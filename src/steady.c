@@ -24,12 +24,29 @@
 #include "sidewind/drfm.h"
 #include "sidewind/steady.h"
 
-/* Most edges of one ring (n_psi + 1). */
-#define SW_EDGE_MAX 1025
+/* Most Gauss nodes per arc. */
+#define SW_PSI_MAX 1024
 
+/* One ring of the body tube at phase phi (SPEC §2). */
 typedef struct ring {
     double g, t[3], u[3], om, kap, zc0, vw[3];
+    double w_ring; /* its share of the body: L times its phase weight / 2 pi */
 } ring;
+
+/* Per-ring constants of one evaluation. */
+typedef struct ring_state {
+    const ring *r;
+    double zc, rho, cl, sl; /* axis height; ring radius factor; cos, sin of psi_low */
+    double w[3];            /* axis velocity: wave + body */
+} ring_state;
+
+/* A ring with what depends on the body velocity only. */
+typedef struct ring_cache {
+    ring r;
+    ring_state rs;
+    double dlead, dfront;
+    int leads;
+} ring_cache;
 
 typedef struct ctx {
     const sw_design *d;
@@ -38,18 +55,50 @@ typedef struct ctx {
     sw_drfm_params P;   /* current: lambda scaled by tau */
     double dh_k;        /* current: k scaled by tau */
     sw_dh_mode mode;
-    double A, R, L, omega, mg, w_ring;
+    double A, R, L, omega, mg;
     double st, ct;
     double foot_w, foot_t, foot_b;
     int nphi, npsi;
-    ring *rings;
     size_t cap, n;
     double *buf; /* 11 arrays of cap */
     double *nx, *ny, *nz, *vx, *vy, *vz, *dep, *area, *fx, *fy, *fz;
     int evals;
     double dfdh;        /* last slope dFz/dh seen by solve_h */
     double htol;        /* tolerance of the inner h solve, fraction of m g */
+    double *gl_x, *gl_w; /* Gauss-Legendre nodes and weights on [-1, 1], n_psi */
+    double *gl_phi_x, *gl_phi_w; /* the same, n_phi / 2 */
+    double sa, ca, kw;   /* sin, cos of the helix angle; 2 pi n / L */
+    ring_cache *rc;      /* n_phi rings at the cached body velocity */
+    double rc_vb[2], rc_p1;
+    int rc_valid, rc_split;
+    int limit_split;     /* stick test: phase split of the limit |Vb| -> 0 */
 } ctx;
+
+/* Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n). */
+static void gauss_legendre(int n, double *x, double *w)
+{
+    for (int i = 0; i < n; i++) {
+        double z = cos(SW_PI * (i + 0.75) / (n + 0.5)), dp = 1.0;
+        for (int it = 0; it < 100; it++) {
+            double p0 = 1.0, p1 = z;
+            for (int k = 2; k <= n; k++) {
+                double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
+                p0 = p1;
+                p1 = p2;
+            }
+            if (n == 1) {
+                p1 = z;
+                p0 = 1.0;
+            }
+            dp = n * (z * p1 - p0) / (z * z - 1.0);
+            double dz = p1 / dp;
+            z -= dz;
+            if (fabs(dz) < 1e-16) break;
+        }
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+}
 
 static void set_tau(ctx *c, double tau)
 {
@@ -60,24 +109,27 @@ static void set_tau(ctx *c, double tau)
 
 static void ctx_free(ctx *c)
 {
-    free(c->rings);
+    free(c->gl_phi_x);
+    free(c->gl_phi_w);
+    free(c->rc);
+    free(c->gl_x);
     free(c->buf);
 }
 
 static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_model_options *o)
 {
     memset(c, 0, sizeof *c);
-    if (o->n_phi < 4 || o->n_psi < 2 || o->n_psi > SW_EDGE_MAX - 1)
-        return sw__seterr(SW_ERR_RANGE, "resolution n_phi = %d, n_psi = %d: need n_phi >= 4 and 2 <= n_psi <= %d",
-                          o->n_phi, o->n_psi, SW_EDGE_MAX - 1);
-    /* per ring at most n_psi + 4 elements (two arcs, rounded up), each
-     * split at most once */
-    size_t cap = 2 * (size_t)o->n_phi * ((size_t)o->n_psi + 4) + 16;
+    if (o->n_phi < 4 || o->n_phi % 2 || o->n_psi < 1 || o->n_psi > SW_PSI_MAX)
+        return sw__seterr(SW_ERR_RANGE, "resolution n_phi = %d, n_psi = %d: need an even n_phi >= 4 and 1 <= n_psi <= %d",
+                          o->n_phi, o->n_psi, SW_PSI_MAX);
+    /* per ring at most 4 arcs of n_psi Gauss nodes (rear mode: two leading
+     * pieces on each side of the rear/front switch) */
+    size_t cap = 4 * (size_t)o->n_phi * (size_t)o->n_psi + 16;
     if ((size_t)o->n_phi > SW_MAX_ELEMENTS || (size_t)o->n_psi > SW_MAX_ELEMENTS || cap > SW_MAX_ELEMENTS)
         return sw__seterr(SW_ERR_LIMIT,
                           "resolution n_phi = %d x n_psi = %d needs up to %.3g elements (%.3g GiB); the limit is %zu",
-                          o->n_phi, o->n_psi, 2.0 * o->n_phi * o->n_psi,
-                          2.0 * o->n_phi * o->n_psi * 11 * 8 / 1073741824.0, SW_MAX_ELEMENTS);
+                          o->n_phi, o->n_psi, 4.0 * o->n_phi * o->n_psi,
+                          4.0 * o->n_phi * o->n_psi * 11 * 8 / 1073741824.0, SW_MAX_ELEMENTS);
     c->d = d;
     c->ter = t;
     sw_drfm_params_init(&c->P0, t);
@@ -97,9 +149,9 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
     c->foot_b = d->foot_below_axis;
     c->nphi = o->n_phi;
     c->npsi = o->n_psi;
-    c->rings = malloc((size_t)c->nphi * sizeof *c->rings);
     c->buf = malloc(11 * cap * sizeof(double));
-    if (!c->rings || !c->buf) {
+    c->gl_x = malloc(2 * (size_t)c->npsi * sizeof(double));
+    if (!c->buf || !c->gl_x) {
         ctx_free(c);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for %zu elements", cap);
     }
@@ -107,36 +159,20 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
     double **arr[11] = {&c->nx, &c->ny, &c->nz, &c->vx, &c->vy, &c->vz,
                         &c->dep, &c->area, &c->fx, &c->fy, &c->fz};
     for (int i = 0; i < 11; i++) *arr[i] = c->buf + (size_t)i * cap;
+    c->gl_w = c->gl_x + c->npsi;
+    gauss_legendre(c->npsi, c->gl_x, c->gl_w);
 
-    double sa = sin(d->helix_angle), ca = cos(d->helix_angle);
-    double k = 2.0 * SW_PI * d->coils / c->L;
-    double Aw = c->A * c->omega;
-    for (int j = 0; j < c->nphi; j++) {
-        ring *r = &c->rings[j];
-        double ph = 2.0 * SW_PI * (j + 0.5) / c->nphi, sp = sin(ph), cp = cos(ph);
-        double g = sqrt(sa * sa + ca * ca * sp * sp);
-        double tx = sa / g, te = -ca * sp / g;
-        r->g = g;
-        /* tangent t = tx x + te e, e = (0, cos th, sin th) */
-        r->t[0] = tx;
-        r->t[1] = te * c->ct;
-        r->t[2] = te * c->st;
-        /* u = w x t = -te x + tx e, w = (0, -sin th, cos th) */
-        r->u[0] = -te;
-        r->u[1] = tx * c->ct;
-        r->u[2] = tx * c->st;
-        /* du/dt = om t: the shell turns with the tangent (SPEC §2) */
-        r->om = c->omega * ca * sa * cp / (g * g);
-        /* signed curvature about u: dA = R g (1 - kap R cos psi) ds dpsi */
-        r->kap = -k * ca * sa * cp / (g * g * g);
-        r->zc0 = c->A * c->st * cp;
-        /* wave velocity of the axis: dp/dt = -A omega sin phi e */
-        r->vw[0] = 0.0;
-        r->vw[1] = -Aw * sp * c->ct;
-        r->vw[2] = -Aw * sp * c->st;
+    c->sa = sin(d->helix_angle);
+    c->ca = cos(d->helix_angle);
+    c->kw = 2.0 * SW_PI * d->coils / c->L;
+    c->gl_phi_x = malloc((size_t)c->nphi * sizeof(double));
+    c->gl_phi_w = malloc((size_t)c->nphi * sizeof(double));
+    c->rc = malloc((size_t)c->nphi * sizeof *c->rc);
+    if (!c->gl_phi_x || !c->gl_phi_w || !c->rc) {
+        ctx_free(c);
+        return sw__seterr(SW_ERR_NOMEM, "out of memory");
     }
-    /* weight of one ring: the integral over s is L times the phase mean */
-    c->w_ring = c->L / c->nphi;
+    gauss_legendre(c->nphi / 2, c->gl_phi_x, c->gl_phi_w);
     c->htol = 1e-9;
     return SW_OK;
 }
@@ -154,219 +190,268 @@ static void push(ctx *c, const double n[3], const double v[3], double depth, dou
     c->area[i] = area;
 }
 
-/* Shrink [lo, hi] to where the linear function with values a at t1 and b at
- * t1 + span is positive (empty: hi = lo).  Branch-free for vectorisation. */
-static inline void clip_pos(double a, double b, double t1, double span, double *lo, double *hi)
+/* Geometry of the ring at phase phi (sin, cos given). */
+static void ring_at(const ctx *c, double sp, double cp, ring *r)
 {
-    double den = a - b;
-    double q = a / (den != 0.0 ? den : 1.0);
-    double ts = t1 + (den != 0.0 ? q : 0.0) * span;
-    int pa = a > 0.0, pb = b > 0.0;
-    double l = *lo, h = *hi;
-    l = ((!pa) & pb) ? (ts > l ? ts : l) : l;
-    h = (pa & (!pb)) ? (ts < h ? ts : h) : h;
-    h = ((!pa) & (!pb)) ? l : h;
-    *lo = l;
-    *hi = h;
+    const double sa = c->sa, ca = c->ca, Aw = c->A * c->omega;
+    double g = sqrt(sa * sa + ca * ca * sp * sp);
+    double tx = sa / g, te = -ca * sp / g;
+    r->g = g;
+    /* tangent t = tx x + te e, e = (0, cos th, sin th) */
+    r->t[0] = tx;
+    r->t[1] = te * c->ct;
+    r->t[2] = te * c->st;
+    /* u = w x t = -te x + tx e, w = (0, -sin th, cos th) */
+    r->u[0] = -te;
+    r->u[1] = tx * c->ct;
+    r->u[2] = tx * c->st;
+    /* du/dt = om t: the shell turns with the tangent (SPEC §2) */
+    r->om = c->omega * ca * sa * cp / (g * g);
+    /* signed curvature about u: dA = R g (1 - kap R cos psi) ds dpsi */
+    r->kap = -c->kw * ca * sa * cp / (g * g * g);
+    r->zc0 = c->A * c->st * cp;
+    /* wave velocity of the axis: dp/dt = -A omega sin phi e */
+    r->vw[0] = 0.0;
+    r->vw[1] = -Aw * sp * c->ct;
+    r->vw[2] = -Aw * sp * c->st;
 }
 
-/* Edge values of one ring, structure of arrays (index = edge). */
-typedef struct edges {
-    double nx[SW_EDGE_MAX], ny[SW_EDGE_MAX], nz[SW_EDGE_MAX];
-    double vx[SW_EDGE_MAX], vy[SW_EDGE_MAX], vz[SW_EDGE_MAX];
-    double dep[SW_EDGE_MAX], dh[SW_EDGE_MAX], lead[SW_EDGE_MAX], rear[SW_EDGE_MAX];
-    double af[SW_EDGE_MAX], cx[SW_EDGE_MAX], sx[SW_EDGE_MAX];
-} edges;
-
-/* The part [t1, t2] of the element between edges a = i and b = i + 1 that
- * is leading and below the surface shifted by soff * dh, written to slot o:
- * normal and velocity interpolated at the middle of the part, the mean depth
- * of the part, and its area (0 when nothing is left). */
-typedef struct outs {
-    double *restrict nx, *restrict ny, *restrict nz, *restrict vx, *restrict vy, *restrict vz;
-    double *restrict dep, *restrict area;
-} outs;
-
-static inline void piece(outs O, const edges *restrict E, int i, double t1, double t2, double soff,
-                         size_t o)
+/* sin and cos of |y| <= pi/2 by their Taylor series to degree 25/24
+ * (truncation below 1e-17): vectorisable, no libm call. */
+static inline void sincos_poly(double y, double *sn, double *cs)
 {
-    int j = i + 1;
-    double span = t2 - t1, lo = t1, hi = t2;
-    double dl = E->lead[j] - E->lead[i];
-    clip_pos(E->lead[i] + dl * t1, E->lead[i] + dl * t2, t1, span, &lo, &hi);
-    double da = E->dep[i] + soff * E->dh[i], db = E->dep[j] + soff * E->dh[j], dd = db - da;
-    clip_pos(da + dd * t1, da + dd * t2, t1, span, &lo, &hi);
-    double w = hi - lo;
-    double tm = 0.5 * (lo + hi);
-    double nx = E->nx[i] + (E->nx[j] - E->nx[i]) * tm;
-    double ny = E->ny[i] + (E->ny[j] - E->ny[i]) * tm;
-    double nz = E->nz[i] + (E->nz[j] - E->nz[i]) * tm;
-    double inv = 1.0 / sqrt(nx * nx + ny * ny + nz * nz);
-    O.nx[o] = nx * inv;
-    O.ny[o] = ny * inv;
-    O.nz[o] = nz * inv;
-    O.vx[o] = E->vx[i] + (E->vx[j] - E->vx[i]) * tm;
-    O.vy[o] = E->vy[i] + (E->vy[j] - E->vy[i]) * tm;
-    O.vz[o] = E->vz[i] + (E->vz[j] - E->vz[i]) * tm;
-    O.dep[o] = da + dd * tm;
-    double af = E->af[i] + (E->af[j] - E->af[i]) * tm;
-    O.area[o] = w > 0.0 ? af * w : 0.0;
+    /* 1 / ((2k)(2k+1)) and 1 / ((2k-1)(2k)), k = 1..12 */
+    static const double is[12] = {1.0 / 6, 1.0 / 20, 1.0 / 42, 1.0 / 72, 1.0 / 110, 1.0 / 156,
+                                  1.0 / 210, 1.0 / 272, 1.0 / 342, 1.0 / 420, 1.0 / 506, 1.0 / 600};
+    static const double ic[12] = {1.0 / 2, 1.0 / 12, 1.0 / 30, 1.0 / 56, 1.0 / 90, 1.0 / 132,
+                                  1.0 / 182, 1.0 / 240, 1.0 / 306, 1.0 / 380, 1.0 / 462, 1.0 / 552};
+    double y2 = y * y, s = 1.0, c = 1.0;
+    for (int k = 11; k >= 0; k--) {
+        s = 1.0 - y2 * is[k] * s;
+        c = 1.0 - y2 * ic[k] * c;
+    }
+    *sn = y * s;
+    *cs = c;
 }
 
-/* Per-ring constants of one evaluation. */
-typedef struct ring_state {
-    const ring *r;
-    double zc, cl, sl;     /* axis height; cos, sin of the lowest point's psi */
-    double w[3];           /* axis velocity: wave + body */
-} ring_state;
+/* Horizontal speed squared at chi (psi = psi_low + chi) of a ring. */
+static double vh2_at(const ctx *c, const ring_state *rs, double cchi, double schi)
+{
+    double cps = rs->cl * cchi - rs->sl * schi;
+    double tw = c->R * rs->r->om * cps;
+    double vx = rs->w[0] + tw * rs->r->t[0], vy = rs->w[1] + tw * rs->r->t[1];
+    return vx * vx + vy * vy;
+}
 
-/* Elements on chi in [p, q] (psi = psi_low + chi) of one ring, m of them:
- * edge values (vectorised), then whole elements in their slots, then the
- * few that straddle the rear/front switch of the dh correction redone as two
- * pieces, the second appended. */
-static void arc_elements(ctx *c, const ring_state *rs, const double vb[3], double p, double q, int m)
+/* The end of the arc where the surface shifted by soff * dh cuts the ring:
+ * cos chi = (zc - soff dh(chi)) / (R rho) on the side sgn, by fixed-point
+ * steps from the plain end (dh varies slowly with chi; two steps leave an
+ * error of second order in dh, and keep the end continuous in the state).
+ * Returns the half-width on that side, in [0, pi]. */
+static double arc_end(const ctx *c, const ring_state *rs, double soff, double sgn, double c0)
+{
+    double k = c->dh_k / SW_G, Rr = c->R * rs->rho;
+    double cc = c0 > 1.0 ? 1.0 : (c0 < -1.0 ? -1.0 : c0);
+    for (int it = 0; it < 3; it++) {
+        double sc = sqrt(1.0 - cc * cc);
+        cc = (rs->zc - soff * k * vh2_at(c, rs, cc, sgn * sc)) / Rr;
+        cc = cc > 1.0 ? 1.0 : (cc < -1.0 ? -1.0 : cc);
+    }
+    return acos(cc);
+}
+
+/* Intersect intervals (chi, within [-pi, pi]) with the half circle centred
+ * at d: out holds up to 2 n intervals. */
+static int cut_half(double in[][2], int n, double d, double out[][2])
+{
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        for (int k = -1; k <= 1; k++) {
+            double lo = d - 0.5 * SW_PI + 2.0 * SW_PI * k, hi = lo + SW_PI;
+            if (lo < in[i][0]) lo = in[i][0];
+            if (hi > in[i][1]) hi = in[i][1];
+            if (hi > lo) {
+                out[m][0] = lo;
+                out[m][1] = hi;
+                m++;
+            }
+        }
+    return m;
+}
+
+/* Gauss-Legendre nodes on chi in [p, q] of a ring, all below the surface
+ * shifted by soff * dh and leading: one element each, weight = Gauss weight
+ * times the surface metric R g (1 - kappa R cos psi) and the ring's share
+ * L / n_phi of the body (SPEC §2: dA = |dP/ds x dP/dpsi| ds dpsi). */
+static void arc_nodes(ctx *c, const ring_state *rs, double p, double q, double soff)
 {
     const ring *r = rs->r;
+    const int m = c->npsi;
     const double R = c->R, st = c->st, ct = c->ct, dhk = c->dh_k / SW_G;
-    const double vb0 = vb[0], vb1 = vb[1];
-    const int mode = c->mode;
-    edges E;
-    double dl = (q - p) / m;
-    double cd = cos(dl), sd = sin(dl);
-    E.cx[0] = cos(p);
-    E.sx[0] = sin(p);
-    for (int e = 1; e <= m; e++) {
-        E.cx[e] = E.cx[e - 1] * cd - E.sx[e - 1] * sd;
-        E.sx[e] = E.sx[e - 1] * cd + E.cx[e - 1] * sd;
-    }
-    const double cl = rs->cl, sl = rs->sl;
+    const double mid = 0.5 * (p + q), half = 0.5 * (q - p);
+    double cm, sm, sh, ch;
+    sincos_poly(0.5 * mid, &sh, &ch); /* |mid| <= pi */
+    cm = ch * ch - sh * sh;
+    sm = 2.0 * sh * ch;
+    /* psi_mid = psi_low + mid */
+    const double cpm = rs->cl * cm - rs->sl * sm, spm = rs->sl * cm + rs->cl * sm;
     const double u0 = r->u[0], u1 = r->u[1], u2 = r->u[2];
     const double t0 = r->t[0], t1 = r->t[1], t2 = r->t[2];
     const double w0 = rs->w[0], w1 = rs->w[1], w2 = rs->w[2];
-    const double om = r->om * R, zcr = rs->zc;
-    const double afc = R * r->g * dl * c->w_ring, kR = r->kap * R;
+    const double om = r->om * R, zc = rs->zc;
+    const double afc = R * r->g * half * r->w_ring, kR = r->kap * R;
+    const double *restrict gx = c->gl_x, *restrict gw = c->gl_w;
+    size_t base = c->n;
+    double *restrict Onx = c->nx + base, *restrict Ony = c->ny + base, *restrict Onz = c->nz + base;
+    double *restrict Ovx = c->vx + base, *restrict Ovy = c->vy + base, *restrict Ovz = c->vz + base;
+    double *restrict Odep = c->dep + base, *restrict Oar = c->area + base;
 #pragma omp simd
-    for (int e = 0; e <= m; e++) {
-        double cps = cl * E.cx[e] - sl * E.sx[e];
-        double sps = sl * E.cx[e] + cl * E.sx[e];
+    for (int i = 0; i < m; i++) {
+        double sy, cy;
+        sincos_poly(half * gx[i], &sy, &cy);
+        double cps = cpm * cy - spm * sy, sps = spm * cy + cpm * sy;
         /* n = cos psi u + sin psi w, w = (0, -sin th, cos th) */
         double nx = cps * u0, ny = cps * u1 - sps * st, nz = cps * u2 + sps * ct;
         /* v = axis wave velocity + body velocity + the shell turning with
          * the tangent (SPEC §2) */
         double tw = om * cps;
         double vx = w0 + tw * t0, vy = w1 + tw * t1, vz = w2 + tw * t2;
-        E.nx[e] = nx;
-        E.ny[e] = ny;
-        E.nz[e] = nz;
-        E.vx[e] = vx;
-        E.vy[e] = vy;
-        E.vz[e] = vz;
-        E.dep[e] = -(zcr + R * nz);
-        E.dh[e] = dhk * (vx * vx + vy * vy);
-        E.lead[e] = nx * vx + ny * vy + nz * vz;
-        E.rear[e] = nx * vb0 + ny * vb1;
-        E.af[e] = afc * (1.0 - kR * cps);
+        Onx[i] = nx;
+        Ony[i] = ny;
+        Onz[i] = nz;
+        Ovx[i] = vx;
+        Ovy[i] = vy;
+        Ovz[i] = vz;
+        double dep = -(zc + R * nz) + soff * dhk * (vx * vx + vy * vy);
+        Odep[i] = dep > 0.0 ? dep : 0.0;
+        Oar[i] = gw[i] * afc * (1.0 - kR * cps);
     }
-    size_t base = c->n;
-    double *restrict Onx = c->nx + base, *restrict Ony = c->ny + base, *restrict Onz = c->nz + base;
-    double *restrict Ovx = c->vx + base, *restrict Ovy = c->vy + base, *restrict Ovz = c->vz + base;
-    double *restrict Odep = c->dep + base, *restrict Oar = c->area + base;
-    const double rear = mode == SW_DH_REAR ? -1.0 : 0.0, front = mode == SW_DH_FRONT ? 1.0 : 0.0;
-#pragma omp simd
-    for (int e = 0; e < m; e++) {
-        int f = e + 1;
-        double soff = front + (E.rear[e] < 0.0 ? rear : 0.0);
-        double lo = 0.0, hi = 1.0;
-        clip_pos(E.lead[e], E.lead[f], 0.0, 1.0, &lo, &hi);
-        double da = E.dep[e] + soff * E.dh[e], db = E.dep[f] + soff * E.dh[f], dd = db - da;
-        clip_pos(da, db, 0.0, 1.0, &lo, &hi);
-        double w = hi - lo, tm = 0.5 * (lo + hi);
-        double nx = E.nx[e] + (E.nx[f] - E.nx[e]) * tm;
-        double ny = E.ny[e] + (E.ny[f] - E.ny[e]) * tm;
-        double nz = E.nz[e] + (E.nz[f] - E.nz[e]) * tm;
-        double inv = 1.0 / sqrt(nx * nx + ny * ny + nz * nz);
-        Onx[e] = nx * inv;
-        Ony[e] = ny * inv;
-        Onz[e] = nz * inv;
-        Ovx[e] = E.vx[e] + (E.vx[f] - E.vx[e]) * tm;
-        Ovy[e] = E.vy[e] + (E.vy[f] - E.vy[e]) * tm;
-        Ovz[e] = E.vz[e] + (E.vz[f] - E.vz[e]) * tm;
-        Odep[e] = da + dd * tm;
-        double af = E.af[e] + (E.af[f] - E.af[e]) * tm;
-        Oar[e] = w > 0.0 ? af * w : 0.0;
-    }
-    size_t o = base + (size_t)m;
-    if (mode == SW_DH_REAR) {
-        outs O = {c->nx, c->ny, c->nz, c->vx, c->vy, c->vz, c->dep, c->area};
-        for (int e = 0; e < m; e++) {
-            if ((E.rear[e] < 0.0) == (E.rear[e + 1] < 0.0)) continue;
-            double sa = E.rear[e] < 0.0 ? -1.0 : 0.0, sb = -1.0 - sa;
-            double tr = E.rear[e] / (E.rear[e] - E.rear[e + 1]);
-            piece(O, &E, e, 0.0, tr, sa, base + (size_t)e);
-            piece(O, &E, e, tr, 1.0, sb, o++);
-        }
-    }
-    c->n = o;
+    c->n = base + (size_t)m;
 }
 
-/* Build the elements of the body tube at state (vb, h).  Per ring, the
- * elements cover only the part of the ring that is both below the surface
- * (an arc about the lowest point, in closed form) and leading: n.v is a
- * pure sinusoid in psi, because u and w are normal to the tangent, so the
- * leading part is a half circle.  Their intersection is one or two arcs. */
+/* Phase nodes and the rings there, with everything that depends on the
+ * body velocity only (not on h), cached between evaluations at the same Vb
+ * (the inner ride-height solve).
+ * Where the axis velocity's component along u changes sign,
+ * sin phi* = sin a cos th vy / (A w sin a - cos a vx), the leading half of
+ * the rings flips within a phase width ~ |Vb| / (A w): a near jump of the
+ * ring force.  The phase integral is split there and each part integrated
+ * by Gauss-Legendre (nodes cluster at the ends); with no such point (|Vb|
+ * beyond the wave), the midpoint rule over the period. */
+static void prepare_rings(ctx *c, const double vb[3])
+{
+    if (c->rc_valid && c->rc_vb[0] == vb[0] && c->rc_vb[1] == vb[1]) return;
+    const double st = c->st, ct = c->ct;
+    double den = c->A * c->omega * c->sa - c->ca * vb[0];
+    double q = den != 0.0 ? c->sa * ct * vb[1] / den : 2.0;
+    if (c->limit_split) q = 0.0; /* |Vb| -> 0: the flip is a jump at 0, pi */
+    int split = fabs(q) < 1.0;
+    double p1 = split ? asin(q) : 0.0, p2 = SW_PI - p1;
+    int half_n = c->nphi / 2;
+    /* the geometry depends on the phase nodes only */
+    int same_nodes = c->rc_valid && c->rc_split == split && c->rc_p1 == p1;
+    for (int jr = 0; jr < 2 * half_n && !same_nodes; jr++) {
+        ring *r = &c->rc[jr].r;
+        double ph, wgt;
+        if (split) {
+            int part = jr / half_n, i = jr % half_n;
+            double a = part ? p2 : p1, len = part ? 2.0 * SW_PI - (p2 - p1) : p2 - p1;
+            ph = a + 0.5 * len * (1.0 + c->gl_phi_x[i]);
+            wgt = 0.5 * len * c->gl_phi_w[i];
+        } else {
+            ph = 2.0 * SW_PI * (jr + 0.5) / (2 * half_n);
+            wgt = 2.0 * SW_PI / (2 * half_n);
+        }
+        ring_at(c, sin(ph), cos(ph), r);
+        /* the integral over s is L times the phase mean (file header) */
+        r->w_ring = c->L * wgt / (2.0 * SW_PI);
+    }
+    c->rc_split = split;
+    c->rc_p1 = p1;
+    for (int jr = 0; jr < 2 * half_n; jr++) {
+        ring_cache *k = &c->rc[jr];
+        ring *r = &k->r;
+        ring_state *rs = &k->rs;
+        rs->r = r;
+        double uz = r->u[2], wz = ct;
+        rs->rho = sqrt(uz * uz + wz * wz);
+        rs->cl = -uz / rs->rho;
+        rs->sl = -wz / rs->rho;
+        for (int i = 0; i < 3; i++) rs->w[i] = r->vw[i] + vb[i];
+        /* leading: n.v = a cos psi + b sin psi > 0 (relative to psi_low:
+         * centred at dlead) */
+        double a = r->u[0] * rs->w[0] + r->u[1] * rs->w[1] + r->u[2] * rs->w[2];
+        double b = -st * rs->w[1] + ct * rs->w[2];
+        k->leads = !(a == 0.0 && b == 0.0);
+        k->dlead = k->leads ? atan2(-a * rs->sl + b * rs->cl, a * rs->cl + b * rs->sl) : 0.0;
+        /* front side n.Vb > 0, centred at dfront */
+        double ab = r->u[0] * vb[0] + r->u[1] * vb[1];
+        double bb = -st * vb[1];
+        k->dfront = atan2(-ab * rs->sl + bb * rs->cl, ab * rs->cl + bb * rs->sl);
+    }
+    c->rc_vb[0] = vb[0];
+    c->rc_vb[1] = vb[1];
+    c->rc_valid = 1;
+}
+
+/* Build the elements of the body tube at state (vb, h).  On each ring the
+ * force is integrated by Gauss-Legendre over the arcs that are both below
+ * the (corrected) surface and leading, so elements never straddle either
+ * boundary and the force is continuous in the state:
+ * - below the plain surface is an arc about the ring's lowest point, in
+ *   closed form; the dh-corrected surface moves its ends (arc_end);
+ * - n.v is a pure sinusoid in psi (u and w are normal to the tangent), so
+ *   the leading part is a half circle, and so is the rear side n.Vb < 0. */
 static void build_tube(ctx *c, const double vb[3], double h, double *lowest)
 {
-    const double R = c->R, ct = c->ct, dhk = c->dh_k / SW_G;
-    const double vbh = sqrt(vb[0] * vb[0] + vb[1] * vb[1]);
-    const int np = c->npsi, mode = c->mode;
+    const double R = c->R;
+    const int mode = c->mode;
+    const int dh_on = c->dh_k > 0 && mode != SW_DH_OFF;
+    const int plain = !dh_on || (mode == SW_DH_REAR && vb[0] == 0.0 && vb[1] == 0.0);
+    prepare_rings(c, vb);
     *lowest = -1e300;
     for (int jr = 0; jr < c->nphi; jr++) {
-        const ring *r = &c->rings[jr];
-        ring_state rs;
-        rs.r = r;
-        rs.zc = r->zc0 + h;
-        double uz = r->u[2], wz = ct;
-        double rho = sqrt(uz * uz + wz * wz);
-        double low = R * rho - rs.zc; /* depth of the ring's lowest point */
+        ring_cache *k = &c->rc[jr];
+        ring_state *rs = &k->rs;
+        rs->zc = k->r.zc0 + h;
+        double low = R * rs->rho - rs->zc; /* depth of the ring's lowest point */
         if (low > *lowest) *lowest = low;
-        /* the arc is cut at z = 0, raised by the largest dh in front mode */
-        double ztop = 0.0;
-        if (mode == SW_DH_FRONT && dhk > 0) {
-            double vmax = fabs(r->vw[1]) + fabs(r->vw[2]) + vbh + R * fabs(r->om);
-            ztop = dhk * vmax * vmax;
-        }
-        double c0 = (rs.zc - ztop) / (R * rho);
-        if (c0 >= 1.0) continue; /* ring above the sand */
-        double hw = c0 <= -1.0 ? SW_PI : acos(c0);
-        rs.cl = -uz / rho;
-        rs.sl = -wz / rho;
-        for (int i = 0; i < 3; i++) rs.w[i] = r->vw[i] + vb[i];
-        /* n.v = cos psi (u.w) + sin psi (w.w): leading within pi/2 of its
-         * peak; the peak's angle relative to the lowest point is d */
-        double a = r->u[0] * rs.w[0] + r->u[1] * rs.w[1] + r->u[2] * rs.w[2];
-        double b = -c->st * rs.w[1] + ct * rs.w[2];
-        if (a == 0.0 && b == 0.0) continue; /* nothing leads */
-        double ar = a * rs.cl + b * rs.sl, br = -a * rs.sl + b * rs.cl;
-        double d = atan2(br, ar);
-        /* intersect [-hw, hw] with [d - pi/2, d + pi/2] + 2 pi k */
-        double seg[3][2];
-        int ns = 0;
-        double tot = 0.0;
-        for (int k = -1; k <= 1; k++) {
-            double lo = d - 0.5 * SW_PI + 2.0 * SW_PI * k, hi = lo + SW_PI;
-            if (lo < -hw) lo = -hw;
-            if (hi > hw) hi = hw;
-            if (hi > lo) {
-                seg[ns][0] = lo;
-                seg[ns][1] = hi;
-                tot += hi - lo;
-                ns++;
+        if (!k->leads) continue; /* nothing leads */
+        double c0 = rs->zc / (R * rs->rho);
+        double hw = c0 >= 1.0 ? 0.0 : (c0 <= -1.0 ? SW_PI : acos(c0));
+        double arcs[2][2], cut[4][2], lead[4][2];
+        if (plain) {
+            if (!(hw > 0)) continue;
+            arcs[0][0] = -hw;
+            arcs[0][1] = hw;
+            int n = cut_half(arcs, 1, k->dlead, cut);
+            for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 0.0);
+        } else if (mode == SW_DH_FRONT) {
+            /* sand piles up ahead: every leading element sees z + dh */
+            double hp = arc_end(c, rs, 1.0, 1.0, c0), hm = arc_end(c, rs, 1.0, -1.0, c0);
+            if (!(hp + hm > 0)) continue;
+            arcs[0][0] = -hm;
+            arcs[0][1] = hp;
+            int n = cut_half(arcs, 1, k->dlead, cut);
+            for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 1.0);
+        } else {
+            /* rear: the side with n.Vb < 0 sees the surface lowered by dh */
+            if (hw > 0) {
+                arcs[0][0] = -hw;
+                arcs[0][1] = hw;
+                int n = cut_half(arcs, 1, k->dlead, lead);
+                int nf = cut_half(lead, n, k->dfront, cut);
+                for (int i = 0; i < nf; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 0.0);
             }
-        }
-        for (int k = 0; k < ns; k++) {
-            int m = ns == 1 ? np : (int)ceil(np * (seg[k][1] - seg[k][0]) / tot);
-            if (m < 2) m = 2;
-            arc_elements(c, &rs, vb, seg[k][0], seg[k][1], m);
+            double hp = arc_end(c, rs, -1.0, 1.0, c0), hm = arc_end(c, rs, -1.0, -1.0, c0);
+            if (hp + hm > 0) {
+                arcs[0][0] = -hm;
+                arcs[0][1] = hp;
+                int n = cut_half(arcs, 1, k->dlead, lead);
+                double drear = k->dfront > 0 ? k->dfront - SW_PI : k->dfront + SW_PI;
+                int nr = cut_half(lead, n, drear, cut);
+                for (int i = 0; i < nr; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], -1.0);
+            }
         }
     }
 }
@@ -796,8 +881,21 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     }
     /* 2. stick test (SPEC §4) */
     double eps = 1e-6 * Aw, worst, best_dir;
-    c.htol = 1e-8;
+    /* The sign test needs h only well enough that the push it finds is off
+     * by much less than the margins it resolves: |Fz - m g| <= 1e-4 m g
+     * moves the push by ~1e-4 m g (|dG/dh| < |dFz/dh| here), against
+     * margins of 1e-2 m g; the margin reported is re-evaluated below. */
+    c.htol = 1e-4;
+    c.limit_split = 1;
     int stuck = stick_test(&c, h, atan2(e.F[1], e.F[0]), opt->n_dir, eps, &worst, &best_dir);
+    if (stuck == 1) {
+        /* the reported margin: the weakest direction at full precision */
+        double hm = h;
+        c.htol = 1e-10;
+        if (push_at(&c, best_dir, eps, &hm, &worst)) stuck = -1;
+    }
+    c.limit_split = 0;
+    c.rc_valid = 0;
     c.htol = 1e-10;
     if (stuck < 0) {
         snprintf(out->message, sizeof out->message, "the sand cannot carry the weight near rest");

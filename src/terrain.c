@@ -16,9 +16,9 @@ const char *const sw_coef_names[SW_NCOEF] = {"A00", "A10", "B11", "B01", "Bm11",
 
 static const sw_terrain presets[] = {
     {"glass-beads-1mm",
-     {0.206 * 0.33 * NCM3, 0.169 * 0.33 * NCM3, 0.212 * 0.33 * NCM3, 0.358 * 0.33 * NCM3,
-      0.055 * 0.33 * NCM3, -0.124 * 0.33 * NCM3, 0.253 * 0.33 * NCM3, 0.007 * 0.33 * NCM3,
-      0.088 * 0.33 * NCM3},
+     {0.33 * NCM3 * 0.206, 0.33 * NCM3 * 0.169, 0.33 * NCM3 * 0.212, 0.33 * NCM3 * 0.358,
+      0.33 * NCM3 * 0.055, 0.33 * NCM3 * -0.124, 0.33 * NCM3 * 0.253, 0.33 * NCM3 * 0.007,
+      0.33 * NCM3 * 0.088},
      0.33 * NCM3, 0, 1.8, G0, 1.0, 1500.0, 1.0, SW_DH_REAR,
      "0.8-1 mm glass beads: zeta from the paper's code and refs; lambda, k from Agarwal et al. 2021 (DRFT)"},
     {"poppy-seeds-lp",

@@ -19,7 +19,7 @@ typedef struct sw_model_options {
     double tol;        /* residual tolerance, fraction of m g */
 } sw_model_options;
 
-#define SW_MODEL_OPTIONS_INIT {48, 12, 36, 60, 1e-9}
+#define SW_MODEL_OPTIONS_INIT {96, 16, 24, 60, 1e-9}
 
 /* Largest resolution accepted (elements per force evaluation). */
 #define SW_MAX_ELEMENTS ((size_t)20000000)

@@ -1,4 +1,341 @@
-/* STUB: sidewind design show / terrain list|show -- to be written (io helper). */
+/* sidewind design show / terrain list|show: print resolved designs and
+ * terrains (YAML by the library, JSON here). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
 #include "cli.h"
-int cmd_design(int argc, char **argv) { (void)argc; (void)argv; return cli_fail(CLI_INPUT, "design: not implemented yet"); }
-int cmd_terrain(int argc, char **argv) { (void)argc; (void)argv; return cli_fail(CLI_INPUT, "terrain: not implemented yet"); }
+
+static const char design_usage[] =
+    "usage: sidewind design show [DESIGN] [--json]\n"
+    "\n"
+    "Print the complete resolved design: every key in file units (mm, deg,\n"
+    "rev/s, g), keys left out of DESIGN filled from the embedded default\n"
+    "(the paper's robot, huang2023), then the derived quantities.  The YAML\n"
+    "output loads back to the same design.  Without DESIGN the embedded\n"
+    "default is shown.\n"
+    "\n"
+    "options:\n"
+    "  --json      a JSON object with the same nested keys and a \"derived\" object\n"
+    "  -h, --help  this help\n";
+
+static const char terrain_usage[] =
+    "usage: sidewind terrain list\n"
+    "       sidewind terrain show NAME|FILE [--json]\n"
+    "\n"
+    "list: the built-in terrain presets, one a line: name, zeta (N/cm^3) or\n"
+    "      \"own coefficients\", dh_mode, source.\n"
+    "show: every value of a preset or a terrain file (keys left out of a file\n"
+    "      take glass-beads-1mm's values); the YAML output loads back as a\n"
+    "      terrain file.\n"
+    "\n"
+    "options:\n"
+    "  --json      print a JSON object instead of YAML\n"
+    "  -h, --help  this help\n";
+
+static int is_help(const char *a) { return !strcmp(a, "-h") || !strcmp(a, "--help"); }
+
+/* Arguments after the subcommand: at most one positional, --json, --help.
+ * Returns -1 to continue, else an exit code. */
+static int parse_show_args(int argc, char **argv, const char *usage, const char **pos, int *json,
+                           int pos_required)
+{
+    *pos = NULL;
+    *json = 0;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        if (is_help(a)) {
+            fputs(usage, stdout);
+            return CLI_OK;
+        }
+        if (!strcmp(a, "--json")) *json = 1;
+        else if (a[0] == '-' && a[1] != '\0')
+            return cli_fail(CLI_INPUT, "unknown option '%s' (see --help)", a);
+        else if (*pos)
+            return cli_fail(CLI_INPUT, "one argument expected, got '%s' and '%s' (see --help)", *pos, a);
+        else *pos = a;
+    }
+    if (pos_required && !*pos) return cli_fail(CLI_INPUT, "give a terrain preset name or file (see --help)");
+    return -1;
+}
+
+/* ---- JSON output ---------------------------------------------------------- */
+
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p == '\n') fputs("\\n", f);
+        else if (*p == '\t') fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7F) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+/* The shortest decimal (15-17 digits, a few ulps around v0) that the
+ * library reads back to the same field: ok(x) says whether it does.  JSON
+ * has no NaN: non-finite values print as null. */
+typedef int (*exact_fn)(double x, const void *u);
+
+static void json_exact(FILE *f, double v0, exact_fn ok, const void *u)
+{
+    char buf[40];
+    if (!isfinite(v0)) {
+        fputs("null", f);
+        return;
+    }
+    for (int prec = 15; prec <= 17; prec++)
+        for (int k = 0; k <= 8; k++) {
+            double up = v0, dn = v0;
+            for (int j = 0; j < k; j++) {
+                up = nextafter(up, INFINITY);
+                dn = nextafter(dn, -INFINITY);
+            }
+            double cand[2] = {up, dn};
+            for (int j = 0; j < (k ? 2 : 1); j++) {
+                snprintf(buf, sizeof buf, "%.*g", prec, cand[j]);
+                if (ok(strtod(buf, NULL), u)) {
+                    fputs(buf, f);
+                    return;
+                }
+            }
+        }
+    fprintf(f, "%.17g", v0);
+}
+
+typedef struct {
+    const sw_design *d;
+    const char *key;
+} design_probe;
+
+static int design_ok(double x, const void *u)
+{
+    const design_probe *p = u;
+    sw_design c;
+    memcpy(&c, p->d, sizeof c);
+    if (sw_design_set(&c, p->key, x) != SW_OK) return 0;
+    return memcmp(&c, p->d, sizeof c) == 0;
+}
+
+typedef struct {
+    double field, scale;
+} scaled_probe;
+
+static int scaled_ok(double x, const void *u)
+{
+    const scaled_probe *p = u;
+    return x * p->scale == p->field;
+}
+
+static void json_scaled(FILE *f, double field, double scale)
+{
+    scaled_probe p = {field, scale};
+    json_exact(f, field / scale, scaled_ok, &p);
+}
+
+static void json_plain(FILE *f, double v)
+{
+    if (isfinite(v)) fprintf(f, "%.10g", v);
+    else fputs("null", f);
+}
+
+static void json_design_value(FILE *f, const sw_design *d, const sw_key_info *k)
+{
+    if (k->type == SW_KEY_STRING) {
+        json_string(f, !strcmp(k->key, "name") ? d->name : "");
+    } else if (k->type == SW_KEY_LIST) {
+        fputc('[', f);
+        for (int i = 0; i < d->n_slope_holes && i < SW_MAX_SLOPE_HOLES; i++) {
+            if (i) fputs(", ", f);
+            json_scaled(f, d->slope_holes[i], k->scale);
+        }
+        fputc(']', f);
+    } else {
+        double v0 = NAN;
+        sw_design_get(d, k->key, &v0);
+        design_probe p = {d, k->key};
+        json_exact(f, v0, design_ok, &p);
+    }
+}
+
+static void json_design(FILE *f, const sw_design *d)
+{
+    size_t nk = sw_design_key_count();
+    char done[16][32];
+    int ndone = 0, first = 1;
+    fputs("{\n", f);
+    for (size_t i = 0; i < nk; i++) {
+        const sw_key_info *k = sw_design_key(i);
+        const char *dot = strchr(k->key, '.');
+        if (!dot) {
+            fprintf(f, "%s  \"%s\": ", first ? "" : ",\n", k->key);
+            json_design_value(f, d, k);
+            first = 0;
+            continue;
+        }
+        size_t sl = (size_t)(dot - k->key);
+        int seen = 0;
+        for (int j = 0; j < ndone; j++)
+            if (strlen(done[j]) == sl && !strncmp(done[j], k->key, sl)) seen = 1;
+        if (seen) continue;
+        if (ndone < 16) snprintf(done[ndone++], sizeof done[0], "%.*s", (int)sl, k->key);
+        fprintf(f, "%s  \"%.*s\": {", first ? "" : ",\n", (int)sl, k->key);
+        first = 0;
+        int firstin = 1;
+        for (size_t j = i; j < nk; j++) {
+            const sw_key_info *kj = sw_design_key(j);
+            if (strncmp(kj->key, k->key, sl) || kj->key[sl] != '.') continue;
+            fprintf(f, "%s\n    \"%s\": ", firstin ? "" : ",", kj->key + sl + 1);
+            json_design_value(f, d, kj);
+            firstin = 0;
+        }
+        fputs("\n  }", f);
+    }
+    sw_derived dv;
+    sw_design_derive(&dv, d);
+    const struct {
+        const char *name;
+        double v;
+    } der[] = {{"amplitude_mm", dv.amplitude * 1e3},
+               {"axial_length_mm", dv.axial_length * 1e3},
+               {"wavelength_mm", dv.wavelength * 1e3},
+               {"wave_speed_bound_mm_s", dv.wave_speed_bound * 1e3},
+               {"backbone_length_mm", dv.backbone_length * 1e3},
+               {"helix_diameter_mm", dv.helix_diameter * 1e3},
+               {"inner_diameter_mm", dv.inner_diameter * 1e3},
+               {"helix_envelope_mm", dv.helix_envelope * 1e3},
+               {"min_bend_radius_mm", dv.min_bend_radius * 1e3}};
+    fputs(",\n  \"derived\": {", f);
+    for (size_t i = 0; i < sizeof der / sizeof der[0]; i++) {
+        fprintf(f, "%s\n    \"%s\": ", i ? "," : "", der[i].name);
+        json_plain(f, der[i].v);
+    }
+    fprintf(f, ",\n    \"shell_count\": %d,\n    \"slope_in_hole_set\": %s\n  }\n}\n", dv.shell_count,
+            dv.slope_in_hole_set ? "true" : "false");
+}
+
+#define NCM3 1e6
+#define DEG (3.14159265358979323846 / 180.0)
+
+static void json_terrain(FILE *f, const sw_terrain *t)
+{
+    fputs("{\n  \"name\": ", f);
+    json_string(f, t->name);
+    fputs(",\n  \"source\": ", f);
+    json_string(f, t->source);
+    if (t->has_coefficients) {
+        fputs(",\n  \"coefficients\": {", f);
+        for (int i = 0; i < SW_NCOEF; i++) {
+            fprintf(f, "%s\n    \"%s\": ", i ? "," : "", sw_coef_names[i]);
+            json_scaled(f, t->coef[i], NCM3);
+        }
+        fputs("\n  }", f);
+    } else {
+        fputs(",\n  \"zeta_N_per_cm3\": ", f);
+        json_scaled(f, t->zeta, NCM3);
+    }
+    fputs(",\n  \"C\": ", f);
+    json_scaled(f, t->C, 1);
+    fputs(",\n  \"gamma0_deg\": ", f);
+    json_scaled(f, t->gamma0, DEG);
+    fputs(",\n  \"lambda\": ", f);
+    json_scaled(f, t->lambda, 1);
+    fputs(",\n  \"rho_c_kg_per_m3\": ", f);
+    json_scaled(f, t->rho_c, 1);
+    fputs(",\n  \"dh_k\": ", f);
+    json_scaled(f, t->dh_k, 1);
+    fputs(",\n  \"dh_mode\": ", f);
+    json_string(f, sw_dh_mode_str(t->dh_mode));
+    if (!t->has_coefficients) {
+        fputs(",\n  \"derived\": {\"coefficients_N_per_cm3\": {", f);
+        for (int i = 0; i < SW_NCOEF; i++) {
+            fprintf(f, "%s\"%s\": ", i ? ", " : "", sw_coef_names[i]);
+            json_plain(f, t->coef[i] / NCM3);
+        }
+        fputs("}}", f);
+    }
+    fputs("\n}\n", f);
+}
+
+/* ---- commands ------------------------------------------------------------ */
+
+static int finish_output(void)
+{
+    if (fflush(stdout) != 0 || ferror(stdout)) return cli_fail(CLI_RUNTIME, "cannot write the output");
+    return CLI_OK;
+}
+
+int cmd_design(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(design_usage, stderr);
+        return CLI_INPUT;
+    }
+    if (is_help(argv[1])) {
+        fputs(design_usage, stdout);
+        return CLI_OK;
+    }
+    if (strcmp(argv[1], "show") != 0)
+        return cli_fail(CLI_INPUT, "design: unknown subcommand '%s' (try 'sidewind design --help')", argv[1]);
+    const char *path;
+    int json;
+    int rc = parse_show_args(argc - 2, argv + 2, design_usage, &path, &json, 0);
+    if (rc >= 0) return rc;
+    sw_design d;
+    rc = cli_load_design(&d, path);
+    if (rc != CLI_OK) return rc;
+    if (json) {
+        json_design(stdout, &d);
+    } else {
+        int st = sw_design_write_yaml(stdout, &d);
+        if (st) return cli_fail_status(st);
+    }
+    return finish_output();
+}
+
+int cmd_terrain(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(terrain_usage, stderr);
+        return CLI_INPUT;
+    }
+    if (is_help(argv[1])) {
+        fputs(terrain_usage, stdout);
+        return CLI_OK;
+    }
+    if (!strcmp(argv[1], "list")) {
+        for (int i = 2; i < argc; i++) {
+            if (is_help(argv[i])) {
+                fputs(terrain_usage, stdout);
+                return CLI_OK;
+            }
+            return cli_fail(CLI_INPUT, "terrain list takes no arguments, got '%s'", argv[i]);
+        }
+        for (size_t i = 0; i < sw_terrain_preset_count(); i++) {
+            const sw_terrain *t = sw_terrain_preset_at(i);
+            char coef[48];
+            if (t->has_coefficients) snprintf(coef, sizeof coef, "own coefficients");
+            else snprintf(coef, sizeof coef, "zeta %g N/cm^3", t->zeta / NCM3);
+            printf("%-18s %-20s dh_mode %-6s %s\n", t->name, coef, sw_dh_mode_str(t->dh_mode), t->source);
+        }
+        return finish_output();
+    }
+    if (strcmp(argv[1], "show") != 0)
+        return cli_fail(CLI_INPUT, "terrain: unknown subcommand '%s' (try 'sidewind terrain --help')", argv[1]);
+    const char *name;
+    int json;
+    int rc = parse_show_args(argc - 2, argv + 2, terrain_usage, &name, &json, 1);
+    if (rc >= 0) return rc;
+    sw_terrain t;
+    rc = cli_load_terrain(&t, name);
+    if (rc != CLI_OK) return rc;
+    if (json) {
+        json_terrain(stdout, &t);
+    } else {
+        int st = sw_terrain_write_yaml(stdout, &t);
+        if (st) return cli_fail_status(st);
+    }
+    return finish_output();
+}
