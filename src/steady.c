@@ -645,9 +645,10 @@ static void fd_jacobian(ctx *c, const double x[3], const double r[3], double J[3
 /* Damped quasi-Newton on the 3 x 3 system from x (in place): a forward-
  * difference Jacobian, Broyden updates while steps succeed, a fresh
  * Jacobian when the line search fails, backtracking on |r|. */
-static int newton(ctx *c, double x[3], double tol, int max_iter, int *iters, eval_out *eo)
+static int newton_j(ctx *c, double x[3], double tol, int max_iter, int *iters, eval_out *eo,
+                    double J[3][3], int have_j)
 {
-    double r[3], J[3][3];
+    double r[3];
     residual(c, x, r, eo);
     double nr = norm3(r);
     int fresh = 0;
@@ -656,7 +657,7 @@ static int newton(ctx *c, double x[3], double tol, int max_iter, int *iters, eva
             *iters += it;
             return 0;
         }
-        if (it == 0) {
+        if (it == 0 && !have_j) {
             fd_jacobian(c, x, r, J);
             fresh = 1;
         }
@@ -701,11 +702,45 @@ static int newton(ctx *c, double x[3], double tol, int max_iter, int *iters, eva
     return nr < tol ? 0 : -1;
 }
 
-/* Push along direction th at a vanishing speed eps, h carrying the weight. */
-static int push_at(ctx *c, double th, double eps, double *h, double *fu)
+static int newton(ctx *c, double x[3], double tol, int max_iter, int *iters, eval_out *eo)
 {
+    double J[3][3];
+    return newton_j(c, x, tol, max_iter, iters, eo, J, 0);
+}
+
+/* Push along direction th at a vanishing speed eps: the horizontal force
+ * along u = (cos th, sin th).  Exact: with h re-solved to carry the weight.
+ * Screening (lin): at the ride height of the first direction, corrected to
+ * first order for the weight residual, P - (dP/dh)/(dFz/dh) (Fz - m g),
+ * with the slopes taken once in the first direction: one evaluation per
+ * direction.  Screening verdicts are confirmed exactly (sw_steady_solve). */
+typedef struct pusher {
+    ctx *c;
+    double eps, h;
+    int lin, ready;
+    double ratio;
+} pusher;
+
+static int push_at(pusher *p, double th, double *fu)
+{
+    ctx *c = p->c;
+    double ux = cos(th), uy = sin(th), s = p->eps;
     eval_out eo;
-    return ray_force(c, cos(th), sin(th), eps, h, fu, &eo);
+    if (!p->lin || !p->ready) {
+        if (ray_force(c, ux, uy, s, &p->h, fu, &eo)) return -1;
+        if (p->lin) {
+            eval_out e2;
+            double dh = 1e-4 * c->R;
+            evaluate(c, s * ux, s * uy, p->h + dh, &e2);
+            double dp = (e2.F[0] * ux + e2.F[1] * uy - *fu) / dh, dz = (e2.F[2] - eo.F[2]) / dh;
+            p->ratio = dz != 0.0 ? dp / dz : 0.0;
+            p->ready = 1;
+        }
+        return 0;
+    }
+    evaluate(c, s * ux, s * uy, p->h, &eo);
+    *fu = eo.F[0] * ux + eo.F[1] * uy - p->ratio * (eo.F[2] - c->mg);
+    return 0;
 }
 
 /* Stick test (SPEC §4): at a vanishing speed eps in direction u, does the
@@ -714,15 +749,17 @@ static int push_at(ctx *c, double th, double eps, double *h, double *fu)
  * if none, the largest push is refined by golden-section search between
  * its neighbours.  *best: the largest push found (N), *best_th its
  * direction.  Returns 1 stuck, 0 not stuck, -1 no weight-carrying h. */
-static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, double *best, double *best_th)
+static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, int screen, double *best,
+                      double *best_th)
 {
-    double hs = h, fu, dth = 2.0 * SW_PI / n_dir;
+    pusher P = {c, eps, h, screen, 0, 0.0};
+    double fu, dth = 2.0 * SW_PI / n_dir;
     *best = -INFINITY;
     *best_th = th0;
     int kbest = 0;
     for (int k = 0; k < n_dir; k++) {
         double th = th0 + dth * k;
-        if (push_at(c, th, eps, &hs, &fu)) return -1;
+        if (push_at(&P, th, &fu)) return -1;
         if (fu > *best) {
             *best = fu;
             *best_th = th;
@@ -734,8 +771,10 @@ static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, doubl
     const double gr = 0.6180339887498949;
     double a = th0 + dth * (kbest - 1), b = th0 + dth * (kbest + 1);
     double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1, f2;
-    if (push_at(c, x1, eps, &hs, &f1) || push_at(c, x2, eps, &hs, &f2)) return -1;
-    for (int it = 0; it < 12; it++) {
+    if (push_at(&P, x1, &f1) || push_at(&P, x2, &f2)) return -1;
+    /* 8 steps narrow the bracket to 2 (0.618)^8 / n_dir of a turn (0.7 deg
+     * at 24 directions); the push is flat there, its error second order */
+    for (int it = 0; it < 8; it++) {
         double fm = f1 > f2 ? f1 : f2;
         if (fm > *best) {
             *best = fm;
@@ -747,13 +786,13 @@ static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, doubl
             x2 = x1;
             f2 = f1;
             x1 = b - gr * (b - a);
-            if (push_at(c, x1, eps, &hs, &f1)) return -1;
+            if (push_at(&P, x1, &f1)) return -1;
         } else {
             a = x1;
             x1 = x2;
             f1 = f2;
             x2 = a + gr * (b - a);
-            if (push_at(c, x2, eps, &hs, &f2)) return -1;
+            if (push_at(&P, x2, &f2)) return -1;
         }
     }
     return *best > 0 ? 0 : 1;
@@ -864,39 +903,66 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     if (st) return st;
     if (opt->n_dir < 4 || opt->n_dir > 100000 || opt->max_iter < 1 || !(opt->tol > 0))
         return sw__seterr(SW_ERR_RANGE, "solver options: need n_dir in [4, 100000], max_iter >= 1, tol > 0");
-    ctx c;
+    /* Two resolutions: a coarse one (half the nodes each way) screens the
+     * stick test and finds the starting point; every reported number comes
+     * from the full resolution (the verdict of the stick test is confirmed
+     * there, and the full test is rerun whenever the two disagree). */
+    sw_model_options co = *opt;
+    co.n_phi = (opt->n_phi / 4) * 2;
+    if (co.n_phi < 8) co.n_phi = opt->n_phi;
+    co.n_psi = opt->n_psi / 2 < 4 ? opt->n_psi : opt->n_psi / 2;
+    ctx c, cc;
     st = ctx_init(&c, d, t, opt);
     if (st) return st;
+    st = ctx_init(&cc, d, t, &co);
+    if (st) {
+        ctx_free(&c);
+        return st;
+    }
     double Aw = c.A * c.omega, R = c.R;
     double tol = opt->tol;
     eval_out e;
 
     /* 1. ride height at rest (the feet carry no force at V = 0) */
-    double h = R;
-    if (solve_h(&c, 0.0, 0.0, &h, 1e-11, &e)) {
+    double h = R, hc;
+    eval_out ec;
+    if (solve_h(&cc, 0.0, 0.0, &h, 1e-6, &ec) || solve_h(&c, 0.0, 0.0, &h, 1e-11, &e)) {
         snprintf(out->message, sizeof out->message,
                  "the sand cannot carry the weight (%.3g N): no ride height balances it", c.mg);
         st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
         goto done;
     }
-    /* 2. stick test (SPEC §4) */
-    double eps = 1e-6 * Aw, worst, best_dir;
-    /* The sign test needs h only well enough that the push it finds is off
-     * by much less than the margins it resolves: |Fz - m g| <= 1e-4 m g
-     * moves the push by ~1e-4 m g (|dG/dh| < |dFz/dh| here), against
-     * margins of 1e-2 m g; the margin reported is re-evaluated below. */
-    c.htol = 1e-4;
-    c.limit_split = 1;
-    int stuck = stick_test(&c, h, atan2(e.F[1], e.F[0]), opt->n_dir, eps, &worst, &best_dir);
-    if (stuck == 1) {
-        /* the reported margin: the weakest direction at full precision */
-        double hm = h;
+    /* 2. stick test (SPEC §4).  The sign test needs h only well enough that
+     * the push it finds is off by much less than the margins it resolves:
+     * |Fz - m g| <= 1e-4 m g moves the push by ~1e-4 m g (|dG/dh| < |dFz/dh|
+     * here), against margins of 1e-2 m g.  The limit |Vb| -> 0 fixes the
+     * phase split at 0 and pi. */
+    double eps = 1e-6 * Aw, worst, best_dir, th0 = atan2(e.F[1], e.F[0]);
+    cc.htol = c.htol = 1e-4;
+    cc.limit_split = c.limit_split = 1;
+    hc = h;
+    int stuck = stick_test(&cc, hc, th0, opt->n_dir, eps, 1, &worst, &best_dir);
+    if (stuck >= 0) {
+        /* confirm exactly at full resolution in the screen's decisive
+         * direction; rerun the whole test there if the verdict differs */
         c.htol = 1e-10;
-        if (push_at(&c, best_dir, eps, &hm, &worst)) stuck = -1;
+        pusher P = {&c, eps, h, 0, 0, 0.0};
+        double fu;
+        if (push_at(&P, best_dir, &fu)) {
+            stuck = -1;
+        } else if ((fu > 0) == (stuck == 0)) {
+            worst = fu;
+        } else {
+            c.htol = 1e-4;
+            stuck = stick_test(&c, h, th0, opt->n_dir, eps, 0, &worst, &best_dir);
+            c.htol = 1e-10;
+            P.h = h;
+            if (stuck == 1 && push_at(&P, best_dir, &worst)) stuck = -1;
+        }
     }
-    c.limit_split = 0;
-    c.rc_valid = 0;
-    c.htol = 1e-10;
+    cc.limit_split = c.limit_split = 0;
+    cc.rc_valid = c.rc_valid = 0;
+    cc.htol = c.htol = 1e-10;
     if (stuck < 0) {
         snprintf(out->message, sizeof out->message, "the sand cannot carry the weight near rest");
         st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
@@ -910,20 +976,35 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         goto done;
     }
     /* 3. moving: along the ray of the strongest push to where the push
-     * vanishes, then quasi-Newton in (V/Aw, h/R).  If that fails, the route
-     * of SPEC §4: solve the rate-independent model (lambda = 0, k = 0) and
-     * continue lambda and k to the full model. */
+     * vanishes (coarse), then quasi-Newton in (V/Aw, h/R) at full
+     * resolution.  If that fails, the route of SPEC §4: solve the
+     * rate-independent model (lambda = 0, k = 0) and continue lambda and k
+     * to the full model. */
     {
         double ux = cos(best_dir), uy = sin(best_dir);
         double x[3] = {0, 0, h / R}, sr, hr;
         int iters = 0, ok = -1;
         int rate_dep = c.P0.lambda_rho > 0 || (t->dh_k > 0 && t->dh_mode != SW_DH_OFF);
+        /* coarse: ray and Newton; full: Newton from there, starting with
+         * the coarse Jacobian (Broyden updates correct it) */
         hr = h;
-        if (ray_solve(&c, ux, uy, eps, &sr, &hr) == 0) {
+        if (ray_solve(&cc, ux, uy, eps, &sr, &hr) == 0) {
+            double J[3][3];
+            eval_out eco;
             x[0] = sr * ux / Aw;
             x[1] = sr * uy / Aw;
             x[2] = hr / R;
-            ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
+            if (newton_j(&cc, x, 1e-6, opt->max_iter, &iters, &eco, J, 0) == 0)
+                ok = newton_j(&c, x, tol, opt->max_iter, &iters, &e, J, 1);
+        }
+        if (ok) {
+            hr = h;
+            if (ray_solve(&c, ux, uy, eps, &sr, &hr) == 0) {
+                x[0] = sr * ux / Aw;
+                x[1] = sr * uy / Aw;
+                x[2] = hr / R;
+                ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
+            }
         }
         if (ok && rate_dep) {
             set_tau(&c, 0.0);
@@ -965,7 +1046,9 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         out->converged = 1;
     }
 done:
-    out->evaluations = c.evals;
+    out->evaluations = c.evals + cc.evals;
+    if (getenv("SW_DEBUG_EVALS")) fprintf(stderr, "evals fine %d coarse %d\n", c.evals, cc.evals);
     ctx_free(&c);
+    ctx_free(&cc);
     return st;
 }
