@@ -845,6 +845,7 @@ int sw_cycle_force_eval(sw_cycle_force *out, const sw_design *d, const sw_terrai
     if (st) return st;
     if (!isfinite(vx) || !isfinite(vy) || !isfinite(h))
         return sw__seterr(SW_ERR_RANGE, "state (vx, vy, h) must be finite");
+    if ((st = sw_model_options_validate(opt))) return st;
     ctx c;
     st = ctx_init(&c, d, t, opt);
     if (st) return st;
@@ -889,6 +890,38 @@ static void fill_result(ctx *c, sw_steady_result *o, double vx, double vy, doubl
     o->residual = sqrt(rx * rx + ry * ry + rz * rz);
 }
 
+int sw_model_options_validate(const sw_model_options *o)
+{
+    if (!o) return sw__seterr(SW_ERR_INVALID, "model options are NULL");
+    if (o->n_phi < 4 || o->n_phi % 2 || o->n_psi < 1 || o->n_psi > SW_PSI_MAX)
+        return sw__seterr(SW_ERR_RANGE, "resolution n_phi = %d, n_psi = %d: need an even n_phi >= 4 and 1 <= n_psi <= %d",
+                          o->n_phi, o->n_psi, SW_PSI_MAX);
+    double need = 4.0 * o->n_phi * o->n_psi + 16;
+    if (need > (double)SW_MAX_ELEMENTS)
+        return sw__seterr(SW_ERR_LIMIT,
+                          "resolution n_phi = %d x n_psi = %d needs up to %.3g elements (%.3g GiB); the limit is %zu",
+                          o->n_phi, o->n_psi, need, need * 11 * 8 / 1073741824.0, SW_MAX_ELEMENTS);
+    if (o->n_dir < 4 || o->n_dir > 100000 || o->max_iter < 1 || o->max_iter > 100000 || !(o->tol > 0) || !(o->tol < 1))
+        return sw__seterr(SW_ERR_RANGE, "solver options: need n_dir in [4, 100000], max_iter in [1, 100000], tol in (0, 1)");
+    return SW_OK;
+}
+
+/* No steady state: every state quantity is unknown (NaN), never made up;
+ * what depends on the design alone stays. */
+static void fill_failed(const ctx *c, sw_steady_result *o)
+{
+    sw_derived dv;
+    sw_design_derive(&dv, c->d);
+    o->converged = 0;
+    o->stuck = 0;
+    o->vx = o->vy = o->speed = o->heading = NAN;
+    o->ride_height = o->sinkage = o->foot_depth = o->body_lengths_per_cycle = NAN;
+    o->power = o->torque = o->cost_of_transport = o->torque_margin = NAN;
+    o->stick_margin = o->residual = NAN;
+    o->exceeds_wave_bound = 0;
+    o->wave_bound = dv.wave_speed_bound;
+}
+
 int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
                     const sw_model_options *opt)
 {
@@ -901,8 +934,7 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     if (st) return st;
     st = sw_terrain_validate(t);
     if (st) return st;
-    if (opt->n_dir < 4 || opt->n_dir > 100000 || opt->max_iter < 1 || !(opt->tol > 0))
-        return sw__seterr(SW_ERR_RANGE, "solver options: need n_dir in [4, 100000], max_iter >= 1, tol > 0");
+    if ((st = sw_model_options_validate(opt))) return st;
     /* Two resolutions: a coarse one (half the nodes each way) screens the
      * stick test and finds the starting point; every reported number comes
      * from the full resolution (the verdict of the stick test is confirmed
@@ -930,6 +962,7 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         snprintf(out->message, sizeof out->message,
                  "the sand cannot carry the weight (%.3g N): no ride height balances it", c.mg);
         st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
+        fill_failed(&c, out);
         goto done;
     }
     /* 2. stick test (SPEC §4).  The sign test needs h only well enough that
@@ -966,6 +999,7 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     if (stuck < 0) {
         snprintf(out->message, sizeof out->message, "the sand cannot carry the weight near rest");
         st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
+        fill_failed(&c, out);
         goto done;
     }
     out->stick_margin = -worst;
@@ -1036,8 +1070,10 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
             snprintf(out->message, sizeof out->message,
                      "the steady-state solver did not converge (%d iterations)", iters);
             st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
-            fill_result(&c, out, x[0] * Aw, x[1] * Aw, x[2] * R, &e);
-            out->converged = 0;
+            double rr[3];
+            residual(&c, x, rr, &e);
+            fill_failed(&c, out);
+            out->residual = norm3(rr) * c.mg;
             goto done;
         }
         double rr[3];

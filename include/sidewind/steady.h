@@ -24,6 +24,10 @@ typedef struct sw_model_options {
 /* Largest resolution accepted (elements per force evaluation). */
 #define SW_MAX_ELEMENTS ((size_t)20000000)
 
+/* Range checks of the options; SW_ERR_LIMIT (with the memory estimate) for
+ * resolutions beyond SW_MAX_ELEMENTS. */
+int sw_model_options_validate(const sw_model_options *o);
+
 /* The cycle-averaged force on the whole robot at a given state. */
 typedef struct sw_cycle_force {
     double force[3];  /* <F>, N (gravity not included) */
@@ -62,7 +66,8 @@ typedef struct sw_steady_result {
 
 /* Solve the steady state.  Returns SW_OK when converged or stuck,
  * SW_ERR_NO_STEADY (with the reason in sw_errmsg() and out->message) when the
- * sand cannot carry the weight or the solver fails; *out is filled either way. */
+ * sand cannot carry the weight or the solver fails; then every quantity of
+ * the state is NaN (never made up), wave_bound and residual stay. */
 int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
                     const sw_model_options *opt);
 

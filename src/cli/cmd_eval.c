@@ -26,7 +26,7 @@ static int common_option(eval_args *a, int argc, char **argv, int *i)
         a->terrain = val;
     } else if (!strcmp(o, "--n-phi") || !strcmp(o, "--n-psi")) {
         if (cli_parse_int(val, 1, 100000000, &n)) return cli_fail(CLI_INPUT, "%s needs a positive integer", o);
-        if (o[4] == 'h') a->opt.n_phi = (int)n;
+        if (o[5] == 'h') a->opt.n_phi = (int)n;
         else a->opt.n_psi = (int)n;
     } else if (!strcmp(o, "--tol")) {
         if (cli_parse_double(val, &a->opt.tol) || !(a->opt.tol > 0)) return cli_fail(CLI_INPUT, "--tol needs a positive number");
@@ -106,6 +106,11 @@ static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const 
                 r->stick_margin / (d->mass * 9.80665));
     } else if (!r->converged) {
         fprintf(f, "  no steady state: %s\n", r->message);
+        fprintf(f, "  wave bound     %8.3f mm/s\n", r->wave_bound * 1e3);
+        fprintf(f, "  solver         %d iterations, %d evaluations", r->iterations, r->evaluations);
+        if (isfinite(r->residual)) fprintf(f, ", residual %.2e N", r->residual);
+        fputc('\n', f);
+        return;
     } else {
         fprintf(f, "  speed          %8.3f mm/s  (%.4f body lengths per cycle)\n", r->speed * 1e3,
                 r->body_lengths_per_cycle);
@@ -171,6 +176,7 @@ int cmd_eval(int argc, char **argv)
     if (a.has_slope && (st = sw_design_set(&d, "anchor.slope_deg", a.slope))) return cli_fail_status(st);
     if (a.has_rps && (st = sw_design_set(&d, "motor.speed_rps", a.rps))) return cli_fail_status(st);
     if ((st = sw_design_validate(&d))) return cli_fail_status(st);
+    if ((st = sw_model_options_validate(&a.opt))) return cli_fail_status(st);
     sw_steady_result r;
     st = sw_steady_solve(&r, &d, &t, &a.opt);
     if (st && st != SW_ERR_NO_STEADY) return cli_fail_status(st);
@@ -273,6 +279,8 @@ int cmd_sweep(int argc, char **argv)
         }
     }
     if (nv == 0) return cli_fail(CLI_INPUT, "sweep: give at least one --vary KEY=START:STOP:STEP");
+    int vst = sw_model_options_validate(&a.opt);
+    if (vst) return cli_fail_status(vst);
     if (nv == 2 && !strcmp(v[0].key, v[1].key)) return cli_fail(CLI_INPUT, "sweep: the same key twice");
     sw_design base;
     sw_terrain t;
@@ -330,7 +338,7 @@ int cmd_sweep(int argc, char **argv)
 #define X(key, val) fprintf(out, ",%s", key);
     RESULT_COLUMNS(X)
 #undef X
-    fprintf(out, ",status,message\n");
+    fprintf(out, ",slope_in_hole_set,terrain,dh_mode,status,message\n");
     int failures = 0;
     for (size_t c = 0; c < total; c++) {
         const sw_steady_result *r = &rs[c];
@@ -345,11 +353,16 @@ int cmd_sweep(int argc, char **argv)
 #define X(key, val)                                                     \
     {                                                                   \
         double y_ = sts[c] && sts[c] != SW_ERR_NO_STEADY ? NAN : (val); \
-        if (isfinite(y_)) fprintf(out, ",%.10g", y_);                   \
-        else fprintf(out, ",");                                         \
+        if (isnan(y_)) fprintf(out, ",");                               \
+        else if (is_bool(key)) fprintf(out, ",%s", y_ != 0 ? "true" : "false"); \
+        else if (isfinite(y_)) fprintf(out, ",%.10g", y_);              \
+        else fprintf(out, ",%s", y_ > 0 ? "inf" : "-inf");              \
     }
         RESULT_COLUMNS(X)
 #undef X
+        sw_derived dvc;
+        sw_design_derive(&dvc, d);
+        fprintf(out, ",%s,%s,%s", dvc.slope_in_hole_set ? "true" : "false", t.name, sw_dh_mode_str(t.dh_mode));
         const char *status = sts[c] == 0 ? (r->stuck ? "stuck" : "ok") : sts[c] == SW_ERR_NO_STEADY ? "no_steady_state" : "invalid";
         failures += sts[c] != 0;
         fprintf(out, ",%s,\"", status);
