@@ -317,6 +317,38 @@ static void test_resolution_limits(void **s)
     assert_non_null(strstr(sw_errmsg(), "GiB"));
 }
 
+/* The speed never exceeds the wave bound (SPEC §1) for the shipped designs
+ * over their slope range and motor speeds, in every dh mode. */
+static void test_wave_bound_shipped(void **s)
+{
+    (void)s;
+    const char *src = getenv("SW_SOURCE_DIR");
+    if (!src) skip();
+    const char *files[] = {"designs/huang2023.yaml"};
+    for (size_t f = 0; f < sizeof files / sizeof files[0]; f++) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/%s", src, files[f]);
+        sw_design base;
+        assert_int_equal(sw_design_load(&base, path), SW_OK);
+        int moving = 0;
+        for (int mode = 0; mode < 3; mode++)
+            for (double th = 0; th <= 45.0; th += 7.5)
+                for (double rps = 0.5; rps <= 3.0; rps += 1.25) {
+                    sw_design d = base;
+                    d.slope = th * DEG;
+                    d.motor_rps = rps;
+                    sw_terrain t = beads((sw_dh_mode)mode, 1.0, 1.0);
+                    sw_steady_result r;
+                    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_OK);
+                    assert_true(r.converged);
+                    assert_false(r.exceeds_wave_bound);
+                    assert_true(r.speed <= r.wave_bound);
+                    moving += !r.stuck;
+                }
+        assert_true(moving > 20);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -325,6 +357,7 @@ int main(void)
         cmocka_unit_test(test_creep_without_feet), cmocka_unit_test(test_rate_independence),
         cmocka_unit_test(test_moving_solution),   cmocka_unit_test(test_smooth_in_slope),
         cmocka_unit_test(test_no_support),        cmocka_unit_test(test_resolution_limits),
+        cmocka_unit_test(test_wave_bound_shipped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
