@@ -46,6 +46,8 @@ install(TARGETS sidewind sidewind_cli
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/sidewind DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY designs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sidewind/designs)
+# the .pc file finds the prefix relative to itself, so any --prefix works
+string(REGEX REPLACE "[^/]+" ".." SW_PC_REL "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(sidewind.pc.in ${CMAKE_BINARY_DIR}/sidewind.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/sidewind.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

@@ -79,7 +79,7 @@ static void gauss_legendre(int n, double *x, double *w)
 {
     for (int i = 0; i < n; i++) {
         double z = cos(SW_PI * (i + 0.75) / (n + 0.5)), dp = 1.0;
-        for (int it = 0; it < 100; it++) {
+        for (int it = 0; it < 30; it++) {
             double p0 = 1.0, p1 = z;
             for (int k = 2; k <= n; k++) {
                 double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
@@ -93,7 +93,7 @@ static void gauss_legendre(int n, double *x, double *w)
             dp = n * (z * p1 - p0) / (z * z - 1.0);
             double dz = p1 / dp;
             z -= dz;
-            if (fabs(dz) < 1e-16) break;
+            if (fabs(dz) <= 1e-15) break; /* quadratic: the next step is ~1e-30 */
         }
         x[i] = z;
         w[i] = 2.0 / ((1.0 - z * z) * dp * dp);

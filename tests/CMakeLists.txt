@@ -19,6 +19,8 @@ target_include_directories(bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(bench PRIVATE -O3 -fno-math-errno $<$<BOOL:${SIDEWIND_NATIVE}>:-march=native>)
 target_link_libraries(bench PRIVATE sidewind m)
 add_test(NAME bench_smoke COMMAND bench --quick)
+add_executable(convergence convergence.c)
+target_link_libraries(convergence PRIVATE sidewind m)
 
 # CLI end-to-end tests run the installed binary: install into a staging
 # prefix first, then run every tests/cli_*.sh against it.

@@ -134,7 +134,50 @@ static const char eval_usage[] =
     "Steady-state speed of a design (default: the embedded huang2023) on a terrain\n"
     "(default: glass-beads-1mm).  --slope and --rps override the design's hole and speed.\n";
 
+/* Split "--opt=value" into "--opt" "value" (argv copied, in `store`). */
+static char **split_eq(int *argc, char **argv, char ***store)
+{
+    char **out = malloc((size_t)(2 * *argc + 1) * sizeof *out);
+    if (!out) return NULL;
+    int n = 0;
+    for (int i = 0; i < *argc; i++) {
+        char *eq = argv[i][0] == '-' && argv[i][1] == '-' ? strchr(argv[i], '=') : NULL;
+        if (eq) {
+            *eq = '\0';
+            out[n++] = argv[i];
+            out[n++] = eq + 1;
+        } else {
+            out[n++] = argv[i];
+        }
+    }
+    out[n] = NULL;
+    *argc = n;
+    *store = out;
+    return out;
+}
+
+static int cmd_eval_impl(int argc, char **argv);
+static int cmd_sweep_impl(int argc, char **argv);
+
 int cmd_eval(int argc, char **argv)
+{
+    char **store;
+    if (!split_eq(&argc, argv, &store)) return cli_fail(CLI_RUNTIME, "out of memory");
+    int rc = cmd_eval_impl(argc, store);
+    free(store);
+    return rc;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    char **store;
+    if (!split_eq(&argc, argv, &store)) return cli_fail(CLI_RUNTIME, "out of memory");
+    int rc = cmd_sweep_impl(argc, store);
+    free(store);
+    return rc;
+}
+
+static int cmd_eval_impl(int argc, char **argv)
 {
     eval_args a = {0};
     a.opt = (sw_model_options)SW_MODEL_OPTIONS_INIT;
@@ -236,11 +279,11 @@ static int parse_vary(const char *s, vary *v)
 
 static const char sweep_usage[] =
     "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--terrain T]\n"
-    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N]\n"
+    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T]\n"
     "A table of steady states over one or two design keys (e.g. anchor.slope_deg=0:30:2.5,\n"
     "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n";
 
-int cmd_sweep(int argc, char **argv)
+static int cmd_sweep_impl(int argc, char **argv)
 {
     eval_args a = {0};
     a.opt = (sw_model_options)SW_MODEL_OPTIONS_INIT;

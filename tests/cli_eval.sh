@@ -1,0 +1,401 @@
+#!/usr/bin/env bash
+# End-to-end tests of `sidewind eval` (and `--help`, `--version`, unknown
+# commands) against the installed binary ($SW, set by ctest).
+set -euo pipefail
+
+SW=${SW:?set SW to the installed sidewind binary}
+SRC=${SW_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
+DATA=$SRC/tests/data/cli
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "ok   - $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL - $1"; }
+
+# run ARGS...: run $SW (60 s at most), keep stdout/stderr/exit code (never aborts)
+run() {
+    rc=0
+    timeout 60 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+}
+# save NAME: keep the last run's stdout as $TMP/NAME.json
+save() { cp "$TMP/out" "$TMP/$1.json"; }
+show_err() { sed 's/^/    stderr: /' "$TMP/err" | head -5; }
+expect_rc() { # what wanted
+    if [ "$rc" -eq "$2" ]; then ok "$1: exit $2"; else
+        bad "$1: exit $rc, want $2"
+        show_err
+    fi
+}
+expect_out() { # what pattern (fixed string, in stdout)
+    if grep -qF -- "$2" "$TMP/out"; then ok "$1: stdout has '$2'"; else bad "$1: stdout lacks '$2'"; fi
+}
+expect_err() { # what pattern (fixed string, in stderr)
+    if grep -qF -- "$2" "$TMP/err"; then ok "$1: stderr has '$2'"; else
+        bad "$1: stderr lacks '$2'"
+        show_err
+    fi
+}
+expect_err_re() { # what regex (extended, in stderr)
+    if grep -qE -- "$2" "$TMP/err"; then ok "$1: stderr matches /$2/"; else
+        bad "$1: stderr does not match /$2/"
+        show_err
+    fi
+}
+expect_quiet() { # what: nothing on stderr
+    if [ ! -s "$TMP/err" ]; then ok "$1: stderr empty"; else bad "$1: stderr not empty"; show_err; fi
+}
+is_json() { # what
+    if python3 -c 'import json,sys; json.load(sys.stdin)' <"$TMP/out" 2>/dev/null; then ok "$1: valid JSON"
+    else bad "$1: not valid JSON"; head -5 "$TMP/out" | sed 's/^/    stdout: /'; fi
+}
+# pycheck WHAT FILES... <<EOF: python asserts over the JSON files (argv[1:])
+pycheck() {
+    local what=$1
+    shift
+    local msg
+    if msg=$(python3 - "$@" 2>&1); then ok "$what"; else
+        bad "$what"
+        echo "$msg" | tail -3 | sed 's/^/    /'
+    fi
+}
+# expect_input_error WHAT ARGS...: exit 2, "sidewind: " message, no result on stdout
+expect_input_error() {
+    local what=$1
+    shift
+    rc=0
+    timeout 20 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    expect_rc "$what" 2
+    if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
+        bad "$what: stderr does not start with 'sidewind: '"
+        show_err
+    fi
+    if grep -qiE 'speed|sinkage|[{]' "$TMP/out"; then
+        bad "$what: stdout has something like a result"
+        head -3 "$TMP/out" | sed 's/^/    stdout: /'
+    else ok "$what: no result on stdout"; fi
+}
+
+# ---- --help, --version, unknown command --------------------------------------
+run --help
+expect_rc "--help" 0
+expect_out "--help" "usage: sidewind <command>"
+expect_out "--help" "eval"
+expect_out "--help" "sweep"
+
+run eval --help
+expect_rc "eval --help" 0
+expect_out "eval --help" "usage: sidewind eval"
+expect_out "eval --help" "--slope"
+expect_out "eval --help" "--rps"
+expect_out "eval --help" "--json"
+
+version=$(sed -nE 's/^project\(sidewind VERSION ([0-9.]+).*/\1/p' "$SRC/CMakeLists.txt")
+run --version
+expect_rc "--version" 0
+if [ -n "$version" ] && [ "$(cat "$TMP/out")" = "sidewind $version" ]; then ok "--version: prints 'sidewind $version'"
+else bad "--version: prints '$(head -c 100 "$TMP/out")', want 'sidewind $version'"; fi
+
+expect_input_error "unknown command" frobnicate
+expect_err "unknown command" "unknown command 'frobnicate'"
+
+run
+expect_rc "no command" 2
+
+# ---- eval of the embedded default --------------------------------------------
+run eval
+expect_rc "eval (no design)" 0
+expect_quiet "eval (no design)"
+expect_out "eval (no design)" "huang2023"
+expect_out "eval (no design)" "glass-beads-1mm"
+
+run eval --json
+expect_rc "eval --json" 0
+expect_quiet "eval --json"
+is_json "eval --json"
+save default
+
+run eval --json --slope 0
+expect_rc "eval --slope 0" 0
+save s0
+run eval --json --slope 22.5
+expect_rc "eval --slope 22.5" 0
+save s22
+run eval --json --slope 30 --rps 2.5
+expect_rc "eval --slope 30 --rps 2.5" 0
+save s30
+run eval --json --slope 12
+expect_rc "eval --slope 12" 0
+save s12
+run eval --json --slope 15
+expect_rc "eval --slope 15" 0
+save s15
+run eval --json --terrain poppy-seeds-cp --slope 22.5
+expect_rc "eval --terrain poppy-seeds-cp" 0
+save cp
+
+# Every key of the issue, with its JSON type, in every result.
+pycheck "eval --json: every key with the right type" \
+    "$TMP/default.json" "$TMP/s0.json" "$TMP/s22.json" "$TMP/s30.json" "$TMP/s12.json" "$TMP/s15.json" "$TMP/cp.json" <<'EOF'
+import json, math, sys
+numbers = ["speed_mm_s", "heading_deg", "lateral_speed_mm_s", "axial_speed_mm_s",
+           "body_lengths_per_cycle", "ride_height_mm", "sinkage_mm", "wave_bound_mm_s",
+           "power_W", "torque_Nm", "cost_of_transport", "residual_N", "slope_deg", "motor_rps"]
+bools = ["exceeds_wave_bound", "stuck", "converged", "slope_in_hole_set"]
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    for k in numbers:
+        assert k in d, f"{f}: no key {k}"
+        v = d[k]
+        # a stuck robot's cost of transport is infinite: null is its honest spelling
+        if k == "cost_of_transport" and d.get("stuck") is True and v is None:
+            continue
+        assert isinstance(v, (int, float)) and not isinstance(v, bool), f"{f}: {k} = {v!r} is not a number"
+        assert math.isfinite(v), f"{f}: {k} = {v!r}"
+    for k in bools:
+        assert k in d, f"{f}: no key {k}"
+        assert isinstance(d[k], bool), f"{f}: {k} = {d[k]!r} is not true/false"
+    assert "iterations" in d, f"{f}: no key iterations"
+    assert isinstance(d["iterations"], int) and not isinstance(d["iterations"], bool) and d["iterations"] >= 0, \
+        f"{f}: iterations = {d['iterations']!r} is not a count"
+    assert isinstance(d.get("terrain"), str), f"{f}: terrain = {d.get('terrain')!r}"
+EOF
+
+pycheck "eval --json: converged, within the wave bound" \
+    "$TMP/default.json" "$TMP/s0.json" "$TMP/s22.json" "$TMP/s30.json" "$TMP/s12.json" "$TMP/s15.json" "$TMP/cp.json" <<'EOF'
+import json, sys
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    assert d["converged"] is True, f"{f}: converged = {d['converged']}"
+    assert d["exceeds_wave_bound"] is False, f"{f}: exceeds_wave_bound = {d['exceeds_wave_bound']}"
+    assert 0 <= d["speed_mm_s"] <= d["wave_bound_mm_s"], f"{f}: speed {d['speed_mm_s']} vs bound {d['wave_bound_mm_s']}"
+    assert d["residual_N"] >= 0, f"{f}: residual {d['residual_N']}"
+    assert d["sinkage_mm"] > 0, f"{f}: sinkage {d['sinkage_mm']}"
+EOF
+
+pycheck "eval --json: speed = hypot(lateral, axial)" \
+    "$TMP/default.json" "$TMP/s0.json" "$TMP/s22.json" "$TMP/s30.json" "$TMP/cp.json" <<'EOF'
+import json, math, sys
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    v, h = d["speed_mm_s"], math.hypot(d["lateral_speed_mm_s"], d["axial_speed_mm_s"])
+    assert abs(v - h) <= 1e-6 * max(abs(v), abs(h)), f"{f}: speed {v} vs hypot {h}"
+    if v > 0:  # heading: the direction of (axial, lateral) travel
+        hd = math.degrees(math.atan2(d["lateral_speed_mm_s"], d["axial_speed_mm_s"]))
+        dd = (d["heading_deg"] - hd + 180) % 360 - 180
+        assert abs(dd) < 1e-4, f"{f}: heading {d['heading_deg']} vs atan2 {hd}"
+EOF
+
+pycheck "eval --json: body_lengths_per_cycle = speed / rps / (350 sin 60 mm)" \
+    "$TMP/default.json" "$TMP/s0.json" "$TMP/s22.json" "$TMP/s30.json" "$TMP/cp.json" <<'EOF'
+import json, math, sys
+X = 350 * math.sin(math.radians(60))
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    want = d["speed_mm_s"] / d["motor_rps"] / X
+    got = d["body_lengths_per_cycle"]
+    assert abs(got - want) <= 1e-6 * max(abs(got), abs(want)), f"{f}: {got} vs {want}"
+EOF
+
+pycheck "eval --json: wave_bound = L w cos(theta) cos(alpha) / (2 pi n)" \
+    "$TMP/default.json" "$TMP/s0.json" "$TMP/s22.json" "$TMP/s30.json" "$TMP/s12.json" "$TMP/s15.json" "$TMP/cp.json" <<'EOF'
+import json, math, sys
+L, alpha, n = 350.0, math.radians(60), 2
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    w = 2 * math.pi * d["motor_rps"]
+    want = L * w * math.cos(math.radians(d["slope_deg"])) * math.cos(alpha) / (2 * math.pi * n)
+    got = d["wave_bound_mm_s"]
+    assert abs(got - want) <= 1e-6 * want, f"{f}: {got} vs {want}"
+EOF
+
+pycheck "eval: the inputs used are reported (defaults 15 deg, 1.5 rev/s; --slope, --rps)" \
+    "$TMP/default.json" "$TMP/s0.json" "$TMP/s22.json" "$TMP/s30.json" "$TMP/s12.json" <<'EOF'
+import json, sys
+want = [(15, 1.5), (0, 1.5), (22.5, 1.5), (30, 2.5), (12, 1.5)]
+for f, (s, r) in zip(sys.argv[1:], want):
+    d = json.load(open(f))
+    assert d["slope_deg"] == s and d["motor_rps"] == r, f"{f}: slope {d['slope_deg']}, rps {d['motor_rps']}"
+    if f.endswith("default.json"):
+        assert d["terrain"] == "glass-beads-1mm", d["terrain"]
+EOF
+
+pycheck "eval --slope 0: stuck, speed 0" "$TMP/s0.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["stuck"] is True, f"stuck = {d['stuck']}"
+assert d["speed_mm_s"] == 0 and d["lateral_speed_mm_s"] == 0 and d["axial_speed_mm_s"] == 0, d["speed_mm_s"]
+assert d["body_lengths_per_cycle"] == 0
+EOF
+
+pycheck "eval --slope 22.5: moves, heading within 45 deg of 90 (sidewinds)" "$TMP/s22.json" "$TMP/s30.json" <<'EOF'
+import json, sys
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    assert d["stuck"] is False, f"{f}: stuck"
+    assert d["speed_mm_s"] > 0, f"{f}: speed {d['speed_mm_s']}"
+    assert abs(d["heading_deg"] - 90) < 45, f"{f}: heading {d['heading_deg']}"
+    assert abs(d["lateral_speed_mm_s"]) > abs(d["axial_speed_mm_s"]), f"{f}: not lateral"
+    assert d["power_W"] > 0 and d["torque_Nm"] > 0 and d["cost_of_transport"] > 0, f"{f}: power {d['power_W']}"
+EOF
+
+pycheck "eval --json: power, torque = P / w" "$TMP/s22.json" "$TMP/s30.json" <<'EOF'
+import json, math, sys
+for f in sys.argv[1:]:
+    d = json.load(open(f))
+    w = 2 * math.pi * d["motor_rps"]
+    assert abs(d["torque_Nm"] - d["power_W"] / w) <= 1e-6 * d["torque_Nm"], f"{f}: torque {d['torque_Nm']}"
+    # cost of transport P / (m g |v|), m = 245 g
+    cot = d["power_W"] / (0.245 * 9.80665 * d["speed_mm_s"] * 1e-3)
+    assert abs(d["cost_of_transport"] - cot) <= 1e-4 * cot, f"{f}: CoT {d['cost_of_transport']} vs {cot}"
+EOF
+
+pycheck "eval: slope_in_hole_set false at 12 deg, true at 15, 0, 22.5" \
+    "$TMP/s12.json" "$TMP/s15.json" "$TMP/s0.json" "$TMP/s22.json" <<'EOF'
+import json, sys
+want = [False, True, True, True]
+for f, w in zip(sys.argv[1:], want):
+    d = json.load(open(f))
+    assert d["slope_in_hole_set"] is w, f"{f}: slope_in_hole_set = {d['slope_in_hole_set']}"
+EOF
+run eval --slope 12
+expect_rc "eval --slope 12 (text)" 0
+expect_out "eval --slope 12 (text)" "not in the hole set"
+
+pycheck "eval --terrain poppy-seeds-cp: terrain key, a different result" "$TMP/cp.json" "$TMP/s22.json" <<'EOF'
+import json, sys
+cp, gb = (json.load(open(f)) for f in sys.argv[1:])
+assert cp["terrain"] == "poppy-seeds-cp", f"terrain = {cp['terrain']!r}"
+assert cp["sinkage_mm"] != gb["sinkage_mm"], "same sinkage as on glass beads"
+EOF
+
+# a terrain file by path
+cat >"$TMP/dense.yaml" <<'EOF'
+name: dense-test
+zeta_N_per_cm3: 0.66
+EOF
+run eval --json --slope 22.5 --terrain "$TMP/dense.yaml"
+expect_rc "eval --terrain FILE" 0
+save dense
+pycheck "eval --terrain FILE: terrain key is the file's name; stiffer sand, less sinkage" "$TMP/dense.json" "$TMP/s22.json" <<'EOF'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert a["terrain"] == "dense-test", a["terrain"]
+assert 0 < a["sinkage_mm"] < b["sinkage_mm"], (a["sinkage_mm"], b["sinkage_mm"])
+EOF
+
+# a design file, and --slope / --rps override it
+run eval "$DATA/slope22.yaml" --json
+expect_rc "eval slope22.yaml" 0
+save f22
+run eval "$DATA/slope22.yaml" --json --slope 30 --rps 1
+expect_rc "eval slope22.yaml --slope 30 --rps 1" 0
+save f30
+pycheck "eval DESIGN: the file's slope and speed are used, options override them" "$TMP/f22.json" "$TMP/f30.json" <<'EOF'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert a["slope_deg"] == 22.5 and a["motor_rps"] == 2, (a["slope_deg"], a["motor_rps"])
+assert b["slope_deg"] == 30 and b["motor_rps"] == 1, (b["slope_deg"], b["motor_rps"])
+assert a.get("design") in (None, "slope22"), a.get("design")
+EOF
+
+# --n-phi and --n-psi each set their own resolution
+run eval --json --slope 22.5 --n-phi 16 --n-psi 8
+expect_rc "eval --n-phi 16 --n-psi 8" 0
+save r16
+run eval --json --slope 22.5 --n-phi 128 --n-psi 8
+expect_rc "eval --n-phi 128 --n-psi 8" 0
+save r128
+pycheck "eval: --n-phi changes the result at fixed --n-psi" "$TMP/r16.json" "$TMP/r128.json" <<'EOF'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert a["converged"] and b["converged"]
+assert (a["speed_mm_s"], a["sinkage_mm"]) != (b["speed_mm_s"], b["sinkage_mm"]), \
+    "--n-phi 16 and --n-phi 128 give identical results: is --n-phi ignored?"
+EOF
+
+# ---- rate independence (lambda = 0, dh_k = 0) end to end ------------------------
+cat >"$TMP/ri.yaml" <<'EOF'
+name: ri
+lambda: 0
+dh_k: 0
+dh_mode: off
+EOF
+ri_files=()
+for r in 0.5 1.5 3; do
+    run eval --json --terrain "$TMP/ri.yaml" --slope 25 --rps "$r"
+    expect_rc "eval --terrain ri.yaml --slope 25 --rps $r" 0
+    save "ri$r"
+    ri_files+=("$TMP/ri$r.json")
+done
+pycheck "rate independence: speed / rps and sinkage the same at 0.5, 1.5, 3 rev/s" "${ri_files[@]}" <<'EOF'
+import json, sys
+ds = [json.load(open(f)) for f in sys.argv[1:]]
+for d, r in zip(ds, [0.5, 1.5, 3]):
+    assert d["terrain"] == "ri" and d["motor_rps"] == r and d["converged"] is True
+    assert d["stuck"] is False and d["speed_mm_s"] > 0, f"{r} rev/s: does not move"
+q = [d["speed_mm_s"] / d["motor_rps"] for d in ds]
+for x in q[1:]:
+    assert abs(x - q[0]) <= 1e-6 * q[0], f"speed/rps {q}"
+s = [d["sinkage_mm"] for d in ds]
+for x in s[1:]:
+    assert abs(x - s[0]) <= 1e-9 * s[0], f"sinkage {s}"
+EOF
+
+# ---- bad input: exit 2, a "sidewind: " message --------------------------------
+expect_input_error "eval --bogus" eval --bogus
+expect_err "eval --bogus" "--bogus"
+expect_input_error "eval --slope abc" eval --slope abc
+expect_input_error "eval --slope (no value)" eval --slope
+expect_input_error "eval --slope 90" eval --slope 90
+expect_input_error "eval --slope -1" eval --slope -1
+expect_input_error "eval --slope inf" eval --slope inf
+expect_input_error "eval --rps 0" eval --rps 0
+expect_input_error "eval --rps -1" eval --rps -1
+expect_input_error "eval --rps nan" eval --rps nan
+expect_input_error "eval missing design" eval "$TMP/no-such-design.yaml"
+expect_err "eval missing design" "no-such-design.yaml"
+expect_input_error "eval two designs" eval "$DATA/slope22.yaml" "$DATA/slope22.yaml"
+expect_input_error "eval YAML error" eval "$DATA/bad_yaml.yaml"
+expect_err "eval YAML error" "bad_yaml.yaml:4:2: "
+expect_input_error "eval unknown terrain" eval --terrain glass-beads
+expect_err "eval unknown terrain" "glass-beads"
+expect_err "eval unknown terrain" "did you mean 'glass-beads-1mm'"
+expect_input_error "eval --terrain (no value)" eval --terrain
+expect_input_error "eval --n-phi 3" eval --n-phi 3
+expect_err_re "eval --n-phi 3" 'n[-_]phi'
+expect_input_error "eval --n-phi 0" eval --n-phi 0
+expect_input_error "eval --n-psi 0" eval --n-psi 0
+expect_input_error "eval --n-phi abc" eval --n-phi abc
+t0=$(date +%s)
+expect_input_error "eval --n-phi 100000000 --n-psi 1000" eval --n-phi 100000000 --n-psi 1000
+expect_err_re "eval --n-phi 100000000 --n-psi 1000" '[0-9] ?(GiB|GB|MiB|MB|TiB|TB|bytes)'
+if [ $(($(date +%s) - t0)) -le 10 ]; then ok "huge resolution refused quickly"; else bad "huge resolution took $(($(date +%s) - t0)) s"; fi
+expect_input_error "eval --n-psi 100000000 --n-phi 1000" eval --n-psi 100000000 --n-phi 1000
+
+# ---- runtime failure: no steady state → exit 1 with the reason ---------------------
+run eval "$DATA/heavy.yaml"
+expect_rc "eval heavy.yaml (1000 kg)" 1
+expect_err "eval heavy.yaml (1000 kg)" "sidewind: "
+expect_err "eval heavy.yaml (1000 kg)" "no steady state"
+expect_err "eval heavy.yaml (1000 kg)" "cannot carry the weight"
+run eval "$DATA/heavy.yaml" --json
+expect_rc "eval heavy.yaml --json" 1
+expect_err "eval heavy.yaml --json" "cannot carry the weight"
+# never a made-up number: if a JSON result is printed, it says it did not
+# converge and gives no speed, ride height, sinkage or power
+pycheck "eval heavy.yaml --json: no made-up numbers" "$TMP/out" <<'EOF'
+import json, sys
+txt = open(sys.argv[1]).read()
+if txt.strip():
+    d = json.loads(txt)
+    assert d.get("converged") is False, f"converged = {d.get('converged')}"
+    assert d.get("stuck") is not True, "a sinking robot is reported stuck"
+    for k in ["speed_mm_s", "lateral_speed_mm_s", "axial_speed_mm_s", "body_lengths_per_cycle",
+              "ride_height_mm", "sinkage_mm", "power_W", "torque_Nm", "cost_of_transport"]:
+        assert d.get(k) is None, f"{k} = {d.get(k)!r} although no steady state exists"
+EOF
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

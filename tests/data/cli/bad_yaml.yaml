@@ -1,0 +1,4 @@
+name: bad-indent
+anchor:
+  slope_deg: 15
+ foot_width_mm: 50
