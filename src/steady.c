@@ -245,8 +245,8 @@ static double vh2_at(const ctx *c, const ring_state *rs, double cchi, double sch
 
 /* The end of the arc where the surface shifted by soff * dh cuts the ring:
  * cos chi = (zc - soff dh(chi)) / (R rho) on the side sgn, by fixed-point
- * steps from the plain end (dh varies slowly with chi; two steps leave an
- * error of second order in dh, and keep the end continuous in the state).
+ * steps from the plain end (dh varies slowly with chi; three steps leave an
+ * error of third order in dh, and keep the end continuous in the state).
  * Returns the half-width on that side, in [0, pi]. */
 static double arc_end(const ctx *c, const ring_state *rs, double soff, double sgn, double c0)
 {
@@ -833,6 +833,18 @@ static int ray_solve(ctx *c, double ux, double uy, double eps, double *s_out, do
     return 0;
 }
 
+/* The starting point on the ray: x = (s u / Aw, h / R) where the push
+ * along u vanishes. */
+static int ray_start(ctx *c, double ux, double uy, double eps, double h, double x[3])
+{
+    double s, hr = h, Aw = c->A * c->omega;
+    if (ray_solve(c, ux, uy, eps, &s, &hr)) return -1;
+    x[0] = s * ux / Aw;
+    x[1] = s * uy / Aw;
+    x[2] = hr / c->R;
+    return 0;
+}
+
 int sw_cycle_force_eval(sw_cycle_force *out, const sw_design *d, const sw_terrain *t,
                         const sw_model_options *opt, double vx, double vy, double h)
 {
@@ -1016,39 +1028,21 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
      * to the full model. */
     {
         double ux = cos(best_dir), uy = sin(best_dir);
-        double x[3] = {0, 0, h / R}, sr, hr;
+        double x[3] = {0, 0, h / R};
         int iters = 0, ok = -1;
         int rate_dep = c.P0.lambda_rho > 0 || (t->dh_k > 0 && t->dh_mode != SW_DH_OFF);
         /* coarse: ray and Newton; full: Newton from there, starting with
          * the coarse Jacobian (Broyden updates correct it) */
-        hr = h;
-        if (ray_solve(&cc, ux, uy, eps, &sr, &hr) == 0) {
-            double J[3][3];
-            eval_out eco;
-            x[0] = sr * ux / Aw;
-            x[1] = sr * uy / Aw;
-            x[2] = hr / R;
-            if (newton_j(&cc, x, 1e-6, opt->max_iter, &iters, &eco, J, 0) == 0)
-                ok = newton_j(&c, x, tol, opt->max_iter, &iters, &e, J, 1);
-        }
-        if (ok) {
-            hr = h;
-            if (ray_solve(&c, ux, uy, eps, &sr, &hr) == 0) {
-                x[0] = sr * ux / Aw;
-                x[1] = sr * uy / Aw;
-                x[2] = hr / R;
-                ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
-            }
-        }
+        double J[3][3];
+        eval_out eco;
+        if (ray_start(&cc, ux, uy, eps, h, x) == 0 &&
+            newton_j(&cc, x, 1e-6, opt->max_iter, &iters, &eco, J, 0) == 0)
+            ok = newton_j(&c, x, tol, opt->max_iter, &iters, &e, J, 1);
+        if (ok && ray_start(&c, ux, uy, eps, h, x) == 0) ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
         if (ok && rate_dep) {
             set_tau(&c, 0.0);
-            hr = h;
-            if (ray_solve(&c, ux, uy, eps, &sr, &hr) == 0) {
-                x[0] = sr * ux / Aw;
-                x[1] = sr * uy / Aw;
-                x[2] = hr / R;
-                ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
-            }
+            ok = ray_start(&c, ux, uy, eps, h, x);
+            if (ok == 0) ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
             /* continuation lambda, k: 0 -> 1 with step control */
             double step = 0.5, tau = 0.0;
             while (ok == 0 && tau < 1.0) {
@@ -1083,7 +1077,6 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     }
 done:
     out->evaluations = c.evals + cc.evals;
-    if (getenv("SW_DEBUG_EVALS")) fprintf(stderr, "evals fine %d coarse %d\n", c.evals, cc.evals);
     ctx_free(&c);
     ctx_free(&cc);
     return st;
