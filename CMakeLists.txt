@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(sidewind VERSION 0.1.0 LANGUAGES C)
+project(sidewind VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_C_STANDARD 17)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -16,6 +16,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FYAML REQUIRED IMPORTED_TARGET libfyaml)
 find_package(assimp 5.2 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(NLopt CONFIG REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(CGAL CONFIG REQUIRED)
 
 # IEEE-exact maths (no -ffast-math); -fno-math-errno lets sqrt vectorise.
 set(SW_OPT_FLAGS -O3 -fno-math-errno)
@@ -33,6 +36,22 @@ target_compile_options(sidewind PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${S
 target_link_libraries(sidewind PRIVATE PkgConfig::FYAML assimp::assimp OpenMP::OpenMP_C m)
 set_target_properties(sidewind PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
   C_VISIBILITY_PRESET default)
+target_link_libraries(sidewind PRIVATE NLopt::nlopt PkgConfig::IPOPT)
+
+# CGAL (C++, header-only, ~45 s and 1.7 GiB per translation unit): all of it
+# in src/cgal/*.cpp behind a C header, built as an object library so that its
+# compile options (C++ only) stay away from the C sources.
+file(GLOB SW_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cgal/*.cpp)
+if(SW_CGAL_SOURCES)
+  add_library(sidewind_cgal OBJECT ${SW_CGAL_SOURCES})
+  set_target_properties(sidewind_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON
+    CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(sidewind_cgal PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(sidewind_cgal PRIVATE -O2 -Wall -Wno-unused-parameter)
+  target_link_libraries(sidewind_cgal PRIVATE CGAL::CGAL)
+  target_sources(sidewind PRIVATE $<TARGET_OBJECTS:sidewind_cgal>)
+  target_link_libraries(sidewind PRIVATE gmp mpfr Threads::Threads)
+endif()
 
 file(GLOB SW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(sidewind_cli ${SW_CLI_SOURCES})

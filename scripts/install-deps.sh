@@ -3,6 +3,7 @@
 # Idempotent: quiet and quick when everything is already there.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libfyaml-dev libassimp-dev libcmocka-dev
+      libnlopt-dev coinor-libipopt-dev liblapack-dev libblas-dev libcgal-dev
       python3)
 missing=()
 for p in "${pkgs[@]}"; do
