@@ -72,6 +72,8 @@ typedef struct ctx {
     double rc_vb[2], rc_p1;
     int rc_valid, rc_split;
     int limit_split;     /* stick test: phase split of the limit |Vb| -> 0 */
+    int polar;           /* unknowns of residual(): polar, else Cartesian */
+    int scan_ray;        /* ray_solve brackets on a ladder of speeds */
 } ctx;
 
 /* Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n). */
@@ -601,10 +603,42 @@ static int ray_force(ctx *c, double ux, double uy, double s, double *h, double *
 }
 
 /* Residual in units of m g at x = (vx/Aw, vy/Aw, h/R). */
-static int residual(ctx *c, const double x[3], double r[3], eval_out *eo)
+/* The state of unknowns x: Cartesian (vx/Aw, vy/Aw, h/R), or polar
+ * (|V|/Aw, direction, h/R).  Polar coordinates suit the rear mode, where
+ * the force depends steeply on the direction of V near V = 0 (a rotation of
+ * the rear side): steep in (vx, vy), smooth in the direction. */
+static void state_of(const ctx *c, const double x[3], double *vx, double *vy, double *h)
 {
     double Aw = c->A * c->omega;
-    evaluate(c, x[0] * Aw, x[1] * Aw, x[2] * c->R, eo);
+    if (c->polar) {
+        *vx = x[0] * Aw * cos(x[1]);
+        *vy = x[0] * Aw * sin(x[1]);
+    } else {
+        *vx = x[0] * Aw;
+        *vy = x[1] * Aw;
+    }
+    *h = x[2] * c->R;
+}
+
+static void to_polar(double x[3])
+{
+    double s = hypot(x[0], x[1]), th = atan2(x[1], x[0]);
+    x[0] = s;
+    x[1] = th;
+}
+
+static void to_cartesian(double x[3])
+{
+    double s = x[0], th = x[1];
+    x[0] = s * cos(th);
+    x[1] = s * sin(th);
+}
+
+static int residual(ctx *c, const double x[3], double r[3], eval_out *eo)
+{
+    double vx, vy, h;
+    state_of(c, x, &vx, &vy, &h);
+    evaluate(c, vx, vy, h, eo);
     r[0] = eo->F[0] / c->mg;
     r[1] = eo->F[1] / c->mg;
     r[2] = eo->F[2] / c->mg - 1.0;
@@ -667,6 +701,10 @@ static int newton_j(ctx *c, double x[3], double tol, int max_iter, int *iters, e
             double lam = 1.0;
             for (int ls = 0; ls < 20; ls++) {
                 double xn[3] = {x[0] + lam * dx[0], x[1] + lam * dx[1], x[2] + lam * dx[2]}, rn[3];
+                if (c->polar && !(xn[0] > 0)) { /* the speed stays positive */
+                    lam *= 0.5;
+                    continue;
+                }
                 eval_out en;
                 residual(c, xn, rn, &en);
                 double nn = norm3(rn);
@@ -800,22 +838,46 @@ static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, int s
 
 /* Bracket and solve, along direction (ux, uy), the speed where the push
  * vanishes (Illinois; loose: Newton polishes).  0 on success. */
-static int ray_solve(ctx *c, double ux, double uy, double eps, double *s_out, double *h)
+static int ray_solve(ctx *c, double ux, double uy, double eps, double tol, double *s_out, double *h,
+                     double *across)
 {
     double Aw = c->A * c->omega;
     double sa = eps, sb = 1.5 * Aw, fa, fb;
     double ha = *h, hb = *h;
-    eval_out ea, eb;
-    if (ray_force(c, ux, uy, sa, &ha, &fa, &ea) || ray_force(c, ux, uy, sb, &hb, &fb, &eb)) return -1;
-    if (!(fa > 0) || !(fb < 0)) return -1;
+    eval_out ea, eb, ec;
+    if (ray_force(c, ux, uy, sa, &ha, &fa, &ea)) return -1;
+    if (c->scan_ray) {
+        /* the push along u need not be monotone in the speed: the first
+         * change from + to - on a ladder of speeds brackets a stable root */
+        static const double ladder[] = {0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0, 1.5};
+        int found = 0;
+        for (size_t i = 0; i < sizeof ladder / sizeof ladder[0]; i++) {
+            double s = ladder[i] * Aw, f, hh = ha;
+            eval_out eo;
+            if (ray_force(c, ux, uy, s, &hh, &f, &eo)) return -1;
+            if (fa > 0 && !(f > 0)) {
+                sb = s;
+                fb = f;
+                hb = hh;
+                found = 1;
+                break;
+            }
+            sa = s;
+            fa = f;
+            ha = hh;
+        }
+        if (!found) return -1;
+    } else {
+        if (ray_force(c, ux, uy, sb, &hb, &fb, &eb)) return -1;
+        if (!(fa > 0) || !(fb < 0)) return -1;
+    }
     double hc = ha, sc = sa;
     int side = 0;
-    for (int it = 0; it < 30; it++) {
+    for (int it = 0; it < 60; it++) {
         double fc;
-        eval_out ec;
         sc = (sa * fb - sb * fa) / (fb - fa);
         if (ray_force(c, ux, uy, sc, &hc, &fc, &ec)) return -1;
-        if (fabs(fc) < 1e-2 * c->mg || fabs(sb - sa) < 1e-4 * Aw) break;
+        if (fabs(fc) < tol * c->mg || fabs(sb - sa) < 1e-9 * Aw) break;
         if ((fc > 0) == (fa > 0)) {
             sa = sc;
             fa = fc;
@@ -830,7 +892,73 @@ static int ray_solve(ctx *c, double ux, double uy, double eps, double *s_out, do
     }
     *s_out = sc;
     *h = hc;
+    if (across) *across = -ec.F[0] * uy + ec.F[1] * ux;
     return 0;
+}
+
+/* Robust fallback (SPEC §4 warns that a root finder started far away often
+ * fails here): nested 1-D roots.  For a direction th, the speed s(th) where
+ * the push along u vanishes (bracketed); then the direction where the
+ * force across u vanishes too, bracketed between sampled directions where
+ * it changes sign from + to - (a stable balance: the across force turns
+ * the velocity towards it).  Both roots are continuous, so brackets hold.
+ * Fills x with Cartesian unknowns; 0 on success. */
+static int nested_solve_scan(ctx *c, double eps, double h, double x[3]);
+
+static int nested_solve(ctx *c, double eps, double h, double x[3])
+{
+    c->scan_ray = 1;
+    int r = nested_solve_scan(c, eps, h, x);
+    c->scan_ray = 0;
+    return r;
+}
+
+static int nested_solve_scan(ctx *c, double eps, double h, double x[3])
+{
+    enum { ND = 36 };
+    double th[ND + 1], sv[ND + 1], hv[ND + 1], ac[ND + 1];
+    int ok[ND + 1];
+    double hs = h;
+    for (int k = 0; k <= ND; k++) {
+        if (k == ND) {
+            th[k] = th[0] + 2.0 * SW_PI;
+            sv[k] = sv[0];
+            hv[k] = hv[0];
+            ac[k] = ac[0];
+            ok[k] = ok[0];
+            break;
+        }
+        th[k] = 2.0 * SW_PI * k / ND;
+        hv[k] = hs;
+        ok[k] = ray_solve(c, cos(th[k]), sin(th[k]), eps, 1e-7, &sv[k], &hv[k], &ac[k]) == 0;
+        if (ok[k]) hs = hv[k];
+    }
+    for (int k = 0; k < ND; k++) {
+        if (!ok[k] || !ok[k + 1] || !(ac[k] > 0) || !(ac[k + 1] <= 0)) continue;
+        double ta = th[k], tb = th[k + 1], fa = ac[k], fb = ac[k + 1], hc = hv[k], sc = sv[k];
+        int side = 0;
+        for (int it = 0; it < 60; it++) {
+            double tc = (ta * fb - tb * fa) / (fb - fa), fc;
+            if (ray_solve(c, cos(tc), sin(tc), eps, 1e-9, &sc, &hc, &fc)) break;
+            double Aw = c->A * c->omega;
+            x[0] = sc * cos(tc) / Aw;
+            x[1] = sc * sin(tc) / Aw;
+            x[2] = hc / c->R;
+            if (fabs(fc) < 1e-9 * c->mg || fabs(tb - ta) < 1e-12) return 0;
+            if ((fc > 0) == (fa > 0)) {
+                ta = tc;
+                fa = fc;
+                if (side == 1) fb *= 0.5;
+                side = 1;
+            } else {
+                tb = tc;
+                fb = fc;
+                if (side == -1) fa *= 0.5;
+                side = -1;
+            }
+        }
+    }
+    return -1;
 }
 
 /* The starting point on the ray: x = (s u / Aw, h / R) where the push
@@ -838,7 +966,7 @@ static int ray_solve(ctx *c, double ux, double uy, double eps, double *s_out, do
 static int ray_start(ctx *c, double ux, double uy, double eps, double h, double x[3])
 {
     double s, hr = h, Aw = c->A * c->omega;
-    if (ray_solve(c, ux, uy, eps, &s, &hr)) return -1;
+    if (ray_solve(c, ux, uy, eps, 1e-2, &s, &hr, NULL)) return -1;
     x[0] = s * ux / Aw;
     x[1] = s * uy / Aw;
     x[2] = hr / c->R;
@@ -1031,14 +1159,44 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         double x[3] = {0, 0, h / R};
         int iters = 0, ok = -1;
         int rate_dep = c.P0.lambda_rho > 0 || (t->dh_k > 0 && t->dh_mode != SW_DH_OFF);
-        /* coarse: ray and Newton; full: Newton from there, starting with
-         * the coarse Jacobian (Broyden updates correct it) */
+        /* coarse: ray, then quasi-Newton in polar unknowns; full: Newton
+         * from there, starting with the coarse Jacobian (Broyden updates
+         * correct it); then the same from a ray at full resolution; then
+         * Cartesian unknowns */
         double J[3][3];
         eval_out eco;
-        if (ray_start(&cc, ux, uy, eps, h, x) == 0 &&
-            newton_j(&cc, x, 1e-6, opt->max_iter, &iters, &eco, J, 0) == 0)
-            ok = newton_j(&c, x, tol, opt->max_iter, &iters, &e, J, 1);
+        cc.polar = c.polar = 1;
+        if (ray_start(&cc, ux, uy, eps, h, x) == 0) {
+            to_polar(x);
+            if (newton_j(&cc, x, 1e-6, opt->max_iter, &iters, &eco, J, 0) == 0)
+                ok = newton_j(&c, x, tol, opt->max_iter, &iters, &e, J, 1);
+        }
+        if (ok && ray_start(&c, ux, uy, eps, h, x) == 0) {
+            to_polar(x);
+            ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
+        }
+        if (ok == 0) to_cartesian(x);
+        cc.polar = c.polar = 0;
         if (ok && ray_start(&c, ux, uy, eps, h, x) == 0) ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
+        if (ok && nested_solve(&cc, eps, h, x) == 0) {
+            /* polish the coarse nested root at full resolution */
+            cc.polar = c.polar = 1;
+            to_polar(x);
+            ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
+            if (ok) {
+                to_cartesian(x);
+                c.polar = 0;
+                ok = nested_solve(&c, eps, h, x);
+                if (ok == 0) {
+                    double rr[3];
+                    residual(&c, x, rr, &e);
+                    ok = norm3(rr) < 1e-6 ? 0 : -1; /* nested roots meet 1e-9 m g on two equations */
+                }
+            } else {
+                to_cartesian(x);
+            }
+            cc.polar = c.polar = 0;
+        }
         if (ok && rate_dep) {
             set_tau(&c, 0.0);
             ok = ray_start(&c, ux, uy, eps, h, x);
@@ -1062,7 +1220,9 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         out->iterations = iters;
         if (ok) {
             snprintf(out->message, sizeof out->message,
-                     "the steady-state solver did not converge (%d iterations)", iters);
+                     "no steady motion: the robot can start (push %.3g m g at %.0f deg) but no speed and "
+                     "heading balance the forces (36 headings searched); expect stick-slip",
+                     -out->stick_margin / c.mg, best_dir * 180.0 / SW_PI);
             st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
             double rr[3];
             residual(&c, x, rr, &e);

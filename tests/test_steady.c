@@ -349,6 +349,53 @@ static void test_wave_bound_shipped(void **s)
     }
 }
 
+static int load_case(const char *design, const char *terrain, sw_design *d, sw_terrain *t)
+{
+    const char *src = getenv("SW_SOURCE_DIR");
+    if (!src) return -1;
+    char p[4096];
+    snprintf(p, sizeof p, "%s/tests/data/steady/%s", src, design);
+    assert_int_equal(sw_design_load(d, p), SW_OK);
+    snprintf(p, sizeof p, "%s/tests/data/steady/%s", src, terrain);
+    assert_int_equal(sw_terrain_load(t, p), SW_OK);
+    return 0;
+}
+
+/* Rear mode at 3 rev/s: the force depends steeply on the direction of V
+ * near V = 0 (the rear side rotates with it).  A Cartesian Newton failed on
+ * this design; the polar unknowns converge.  The solution balances. */
+static void test_rear_steep_polar(void **s)
+{
+    (void)s;
+    sw_design d;
+    sw_terrain t;
+    if (load_case("polar.yaml", "polar_terrain.yaml", &d, &t)) skip();
+    sw_steady_result r;
+    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_OK);
+    assert_true(r.converged && !r.stuck && r.speed > 0);
+    assert_true(r.residual < 1e-6 * d.mass * 9.80665);
+}
+
+/* A design that can start but has no steady motion: the robot is not
+ * stuck (a direction pushes), yet over a dense grid of velocities the
+ * horizontal force never vanishes (minimum 0.01 m g, found by brute force
+ * when this case was analysed).  The solver must say so, with no made-up
+ * numbers. */
+static void test_no_steady_motion(void **s)
+{
+    (void)s;
+    sw_design d;
+    sw_terrain t;
+    if (load_case("stick_slip.yaml", "stick_slip_terrain.yaml", &d, &t)) skip();
+    sw_steady_result r;
+    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_ERR_NO_STEADY);
+    assert_false(r.converged);
+    assert_false(r.stuck);
+    assert_true(isnan(r.speed) && isnan(r.ride_height) && isnan(r.power));
+    assert_non_null(strstr(r.message, "no steady motion"));
+    assert_true(r.wave_bound > 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -357,7 +404,8 @@ int main(void)
         cmocka_unit_test(test_creep_without_feet), cmocka_unit_test(test_rate_independence),
         cmocka_unit_test(test_moving_solution),   cmocka_unit_test(test_smooth_in_slope),
         cmocka_unit_test(test_no_support),        cmocka_unit_test(test_resolution_limits),
-        cmocka_unit_test(test_wave_bound_shipped),
+        cmocka_unit_test(test_wave_bound_shipped), cmocka_unit_test(test_rear_steep_polar),
+        cmocka_unit_test(test_no_steady_motion),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -61,7 +61,7 @@ typedef struct sw_steady_result {
     double stick_margin;   /* stuck: min over directions of -<F>.u (N); else < 0 */
     int iterations;
     int evaluations;       /* cycle-force evaluations */
-    char message[160];     /* why not converged, or "" */
+    char message[256];     /* why not converged, or "" */
 } sw_steady_result;
 
 /* Solve the steady state.  Returns SW_OK when converged or stuck,
