@@ -35,20 +35,27 @@ static void silent_output(struct fy_diag *diag, void *user, const char *buf, siz
     (void)len;
 }
 
-/* Line and column (1-based) of a node, from libfyaml's own report. */
-static void node_pos(struct fy_node *n, int *line, int *col)
+/* A diagnostics object that collects errors and prints nothing (or NULL). */
+static struct fy_diag *silent_diag(void)
 {
-    *line = 0;
-    *col = 0;
-    if (!n) return;
     struct fy_diag_cfg cfg;
     fy_diag_cfg_default(&cfg);
     cfg.fp = NULL;
     cfg.output_fn = silent_output;
     cfg.colorize = false;
     struct fy_diag *diag = fy_diag_create(&cfg);
+    if (diag) fy_diag_set_collect_errors(diag, true);
+    return diag;
+}
+
+/* Line and column (1-based) of a node, from libfyaml's own report. */
+static void node_pos(struct fy_node *n, int *line, int *col)
+{
+    *line = 0;
+    *col = 0;
+    if (!n) return;
+    struct fy_diag *diag = silent_diag();
     if (!diag) return;
-    fy_diag_set_collect_errors(diag, true);
     fy_diag_node_report(diag, n, FYET_ERROR, "position");
     void *it = NULL;
     struct fy_diag_error *e = fy_diag_errors_iterate(diag, &it);
@@ -247,14 +254,8 @@ static int yaml_open(yaml_doc *y, const char *text, size_t len, const char *file
                           "%s: the %s file is empty; give at least one key (an empty mapping '{}' means "
                           "all defaults)", file, what);
 
-    struct fy_diag_cfg dcfg;
-    fy_diag_cfg_default(&dcfg);
-    dcfg.fp = NULL;
-    dcfg.output_fn = silent_output;
-    dcfg.colorize = false;
-    y->diag = fy_diag_create(&dcfg);
+    y->diag = silent_diag();
     if (!y->diag) return sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML diagnostics", file);
-    fy_diag_set_collect_errors(y->diag, true);
 
     struct fy_parse_cfg pcfg;
     memset(&pcfg, 0, sizeof pcfg);
@@ -313,18 +314,24 @@ static int is_plain(struct fy_node *n) { return fy_node_get_style(n) == FYNS_PLA
 
 static int text_is(const char *t, size_t n, const char *w) { return strlen(w) == n && memcmp(t, w, n) == 0; }
 
+/* Whether t (n bytes) is one of the nw words w. */
+static int text_among(const char *t, size_t n, const char *const *w, size_t nw)
+{
+    for (size_t i = 0; i < nw; i++)
+        if (text_is(t, n, w[i])) return 1;
+    return 0;
+}
+
 static int is_null_text(const char *t, size_t n)
 {
-    return n == 0 || text_is(t, n, "~") || text_is(t, n, "null") || text_is(t, n, "Null") ||
-           text_is(t, n, "NULL");
+    static const char *const w[] = {"~", "null", "Null", "NULL"};
+    return n == 0 || text_among(t, n, w, sizeof w / sizeof w[0]);
 }
 
 static int is_bool_text(const char *t, size_t n)
 {
     static const char *const w[] = {"true", "True", "TRUE", "false", "False", "FALSE"};
-    for (size_t i = 0; i < sizeof w / sizeof w[0]; i++)
-        if (text_is(t, n, w[i])) return 1;
-    return 0;
+    return text_among(t, n, w, sizeof w / sizeof w[0]);
 }
 
 static int is_nonfinite_text(const char *t, size_t n)
@@ -334,9 +341,7 @@ static int is_nonfinite_text(const char *t, size_t n)
         n--;
     }
     static const char *const w[] = {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"};
-    for (size_t i = 0; i < sizeof w / sizeof w[0]; i++)
-        if (text_is(t, n, w[i])) return 1;
-    return 0;
+    return text_among(t, n, w, sizeof w / sizeof w[0]);
 }
 
 /* The YAML 1.2 core / JSON decimal grammar:
@@ -388,45 +393,47 @@ static void describe(struct fy_node *n, char *buf, size_t cap)
     else snprintf(buf, cap, "'%.*s%s'", shown, t, more);
 }
 
-static int tag_is(struct fy_node *n, const char *a, const char *b)
+/* "key: expected WANT, got <what n is>SUFFIX" at node n. */
+static int expected_err(const char *file, struct fy_node *n, const char *key, const char *want, const char *suffix)
 {
-    size_t len = 0;
-    const char *tag = fy_node_get_tag(n, &len);
-    if (!tag || len == 0) return 1; /* untagged */
-    return text_is(tag, len, a) || (b && text_is(tag, len, b));
+    char what[96];
+    describe(n, what, sizeof what);
+    return node_err(file, n, SW_ERR_PARSE, "%s: expected %s, got %s%s", key, want, what, suffix);
+}
+
+/* The text of the scalar n given for `key`, which should be WANT ("a
+ * number"): an error for nothing, a collection, an alias or a tag other
+ * than tag_a or tag_b (may be NULL); *tagged says whether n has a tag. */
+static int scalar_text(const char *file, struct fy_node *n, const char *key, const char *want, const char *tag_a,
+                       const char *tag_b, const char **t, size_t *len, int *tagged)
+{
+    if (!n || fy_node_get_type(n) != FYNT_SCALAR || fy_node_is_alias(n)) return expected_err(file, n, key, want, "");
+    size_t tl = 0;
+    const char *tag = fy_node_get_tag(n, &tl);
+    *tagged = tag != NULL && tl > 0;
+    if (*tagged && !text_is(tag, tl, tag_a) && !(tag_b && text_is(tag, tl, tag_b)))
+        return node_err(file, n, SW_ERR_PARSE, "%s: expected %s, got a value tagged '%.*s'", key, want, (int)tl,
+                        tag);
+    *len = 0;
+    *t = fy_node_get_scalar(n, len);
+    if (!*t) *t = "";
+    return SW_OK;
 }
 
 /* A finite number from a plain decimal scalar. */
 static int get_number(const char *file, struct fy_node *n, const char *key, double *out)
 {
-    char what[96];
-    if (!n || fy_node_get_type(n) != FYNT_SCALAR || fy_node_is_alias(n)) {
-        describe(n, what, sizeof what);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a number, got %s", key, what);
-    }
-    if (!tag_is(n, "tag:yaml.org,2002:float", "tag:yaml.org,2002:int")) {
-        size_t tl = 0;
-        const char *tag = fy_node_get_tag(n, &tl);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a number, got a value tagged '%.*s'", key,
-                        (int)tl, tag);
-    }
+    const char *t = "";
     size_t len = 0;
-    const char *t = fy_node_get_scalar(n, &len);
-    if (!t) t = "";
-    size_t tl = 0;
-    int tagged = fy_node_get_tag(n, &tl) != NULL && tl > 0;
-    if (!is_plain(n) && !tagged) {
-        describe(n, what, sizeof what);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a number, got %s (leave out the quotes)",
-                        key, what);
-    }
+    int tagged = 0;
+    int st = scalar_text(file, n, key, "a number", "tag:yaml.org,2002:float", "tag:yaml.org,2002:int", &t, &len,
+                         &tagged);
+    if (st) return st;
+    if (!is_plain(n) && !tagged) return expected_err(file, n, key, "a number", " (leave out the quotes)");
     if (is_nonfinite_text(t, len))
         return node_err(file, n, SW_ERR_RANGE, "%s: value must be a finite number, got '%.*s'", key,
                         (int)len, t);
-    if (!decimal_grammar(t, len)) {
-        describe(n, what, sizeof what);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a number, got %s", key, what);
-    }
+    if (!decimal_grammar(t, len)) return expected_err(file, n, key, "a number", "");
     char buf[512];
     if (len >= sizeof buf)
         return node_err(file, n, SW_ERR_LIMIT, "%s: number of %zu characters is too long", key, len);
@@ -446,26 +453,13 @@ static int get_number(const char *file, struct fy_node *n, const char *key, doub
 /* A string value (any scalar style; not null, not a collection). */
 static int get_string(const char *file, struct fy_node *n, const char *key, char *out, size_t cap)
 {
-    char what[96];
-    if (!n || fy_node_get_type(n) != FYNT_SCALAR || fy_node_is_alias(n)) {
-        describe(n, what, sizeof what);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a string, got %s", key, what);
-    }
-    if (!tag_is(n, "tag:yaml.org,2002:str", NULL)) {
-        size_t tl = 0;
-        const char *tag = fy_node_get_tag(n, &tl);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a string, got a value tagged '%.*s'", key,
-                        (int)tl, tag);
-    }
+    const char *t = "";
     size_t len = 0;
-    const char *t = fy_node_get_scalar(n, &len);
-    if (!t) t = "";
-    size_t tl = 0;
-    int tagged = fy_node_get_tag(n, &tl) != NULL && tl > 0;
-    if (is_plain(n) && !tagged && (is_null_text(t, len) || is_bool_text(t, len))) {
-        describe(n, what, sizeof what);
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a string, got %s", key, what);
-    }
+    int tagged = 0;
+    int st = scalar_text(file, n, key, "a string", "tag:yaml.org,2002:str", NULL, &t, &len, &tagged);
+    if (st) return st;
+    if (is_plain(n) && !tagged && (is_null_text(t, len) || is_bool_text(t, len)))
+        return expected_err(file, n, key, "a string", "");
     if (len >= cap)
         return node_err(file, n, SW_ERR_LIMIT, "%s: %zu bytes is too long (at most %zu)", key, len, cap - 1);
     for (size_t i = 0; i < len; i++) {
@@ -505,10 +499,10 @@ static int get_name(const char *file, struct fy_node *n, const char *key, char *
     return SW_OK;
 }
 
-/* The file name without folder and extension, if it makes a valid name. */
+/* The file name without folder and extension into out, if it makes a valid
+ * name that fits (else out is left alone). */
 static void stem_name(const char *path, char *out, size_t cap)
 {
-    out[0] = '\0';
     if (!path) return;
     const char *b = strrchr(path, '/');
     b = b ? b + 1 : path;
@@ -524,8 +518,35 @@ static void stem_name(const char *path, char *out, size_t cap)
     memcpy(out, tmp, n + 1);
 }
 
-/* Key text (a scalar) into buf; error for complex keys. */
-static int get_key(const char *file, struct fy_node *k, const char *section, char *buf, size_t cap)
+/* Keys of one mapping seen so far, to report duplicates. */
+typedef struct {
+    char key[32][96];
+    struct fy_node *node[32];
+    int n;
+} seen_keys;
+
+static int check_dup(const char *file, seen_keys *s, const char *full, struct fy_node *k)
+{
+    for (int i = 0; i < s->n; i++)
+        if (!strcmp(s->key[i], full)) {
+            int l, c;
+            node_pos(s->node[i], &l, &c);
+            return node_err(file, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)",
+                            full, l, c);
+        }
+    if (s->n < 32) {
+        snprintf(s->key[s->n], sizeof s->key[0], "%s", full);
+        s->node[s->n] = k;
+        s->n++;
+    }
+    return SW_OK;
+}
+
+/* The text of key node k of a mapping into buf, "section.key" inside a
+ * section: an error for a key that is not a plain scalar or was given
+ * before in the same mapping (seen). */
+static int read_key(const char *file, struct fy_node *k, const char *section, seen_keys *seen, char *buf,
+                    size_t cap)
 {
     if (!k || fy_node_get_type(k) != FYNT_SCALAR || fy_node_is_alias(k))
         return node_err(file, k, SW_ERR_PARSE, "%s%skeys must be plain names, not %s", section ? section : "",
@@ -535,12 +556,15 @@ static int get_key(const char *file, struct fy_node *k, const char *section, cha
     size_t len = 0;
     const char *t = fy_node_get_scalar(k, &len);
     if (!t) t = "";
-    if (len >= cap) len = cap - 1;
-    memcpy(buf, t, len);
-    buf[len] = '\0';
-    if (strlen(buf) != len) /* an embedded NUL */
+    char leaf[96];
+    if (len >= sizeof leaf) len = sizeof leaf - 1;
+    memcpy(leaf, t, len);
+    leaf[len] = '\0';
+    if (strlen(leaf) != len) /* an embedded NUL */
         return node_err(file, k, SW_ERR_PARSE, "key holds a NUL character");
-    return SW_OK;
+    if (section) snprintf(buf, cap, "%s.%s", section, leaf);
+    else snprintf(buf, cap, "%s", leaf);
+    return check_dup(file, seen, buf, k);
 }
 
 /* A known key that is `key` with its unit left out ("zeta" ->
@@ -575,39 +599,20 @@ static int is_design_word(const char *k)
     return 0;
 }
 
-/* Keys of one mapping seen so far, to report duplicates. */
-typedef struct {
-    char key[32][96];
-    struct fy_node *node[32];
-    int n;
-} seen_keys;
-
-static int check_dup(const char *file, seen_keys *s, const char *full, struct fy_node *k)
+/* A number (get_number) within its range, in file units; the message as in
+ * design.c. */
+static int get_number_in(const char *file, struct fy_node *n, const char *key, double lo, double hi, int lo_open,
+                         int hi_open, const char *help, double *out)
 {
-    for (int i = 0; i < s->n; i++)
-        if (!strcmp(s->key[i], full)) {
-            int l, c;
-            node_pos(s->node[i], &l, &c);
-            return node_err(file, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)",
-                            full, l, c);
-        }
-    if (s->n < 32) {
-        snprintf(s->key[s->n], sizeof s->key[0], "%s", full);
-        s->node[s->n] = k;
-        s->n++;
-    }
-    return SW_OK;
-}
-
-/* Range check in file units, the message as in design.c. */
-static int check_range_at(const char *file, struct fy_node *n, const char *key, double v, double lo, double hi,
-                          int lo_open, int hi_open, const char *help)
-{
+    double v;
+    int st = get_number(file, n, key, &v);
+    if (st) return st;
     int lo_bad = lo_open ? !(v > lo) : !(v >= lo);
     int hi_bad = hi_open ? !(v < hi) : !(v <= hi);
     if (lo_bad || hi_bad)
         return node_err(file, n, SW_ERR_RANGE, "%s = %g is out of range %c%g, %g%c (%s)", key, v,
                         lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']', help);
+    *out = v;
     return SW_OK;
 }
 
@@ -619,33 +624,36 @@ typedef struct {
     int n;
 } section_list;
 
+int sw_design_key_starts_section(size_t i, size_t *section_len)
+{
+    const sw_key_info *k = sw_design_key(i);
+    const char *dot = k ? strchr(k->key, '.') : NULL;
+    size_t sl = dot ? (size_t)(dot - k->key) : 0;
+    if (section_len) *section_len = sl;
+    if (!sl) return 0;
+    for (size_t j = 0; j < i; j++) {
+        const char *kj = sw_design_key(j)->key;
+        if (!strncmp(kj, k->key, sl) && kj[sl] == '.') return 0;
+    }
+    return 1;
+}
+
 static void design_sections(section_list *s)
 {
     s->n = 0;
-    for (size_t i = 0; i < sw_design_key_count(); i++) {
-        const char *k = sw_design_key(i)->key;
-        const char *dot = strchr(k, '.');
-        if (!dot) continue;
-        size_t l = (size_t)(dot - k);
-        int found = 0;
-        for (int j = 0; j < s->n; j++)
-            if (s->len[j] == l && !strncmp(s->name[j], k, l)) found = 1;
-        if (!found && s->n < MAX_SECTIONS) {
-            s->name[s->n] = k;
-            s->len[s->n] = l;
-            s->n++;
-        }
+    for (size_t i = 0; i < sw_design_key_count() && s->n < MAX_SECTIONS; i++) {
+        size_t l;
+        if (!sw_design_key_starts_section(i, &l)) continue;
+        s->name[s->n] = sw_design_key(i)->key;
+        s->len[s->n] = l;
+        s->n++;
     }
 }
 
 static int design_slopes(const char *file, sw_design *d, const sw_key_info *k, struct fy_node *v)
 {
-    char what[96];
-    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE) {
-        describe(v, what, sizeof what);
-        return node_err(file, v, SW_ERR_PARSE, "%s: expected a sequence of angles such as [0, 7.5, 15], got %s",
-                        k->key, what);
-    }
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE)
+        return expected_err(file, v, k->key, "a sequence of angles such as [0, 7.5, 15]", "");
     int count = fy_node_sequence_item_count(v);
     if (count < 1)
         return node_err(file, v, SW_ERR_RANGE, "%s: no holes given; give 1 to %d angles", k->key,
@@ -660,9 +668,7 @@ static int design_slopes(const char *file, sw_design *d, const sw_key_info *k, s
         char ik[128];
         snprintf(ik, sizeof ik, "%s[%d]", k->key, i);
         double x;
-        int st = get_number(file, item, ik, &x);
-        if (st) return st;
-        st = check_range_at(file, item, ik, x, k->min, k->max, k->min_open, k->max_open, k->help);
+        int st = get_number_in(file, item, ik, k->min, k->max, k->min_open, k->max_open, k->help, &x);
         if (st) return st;
         if (i > 0 && !(x > vals[i - 1]))
             return node_err(file, item, SW_ERR_RANGE, "%s must be strictly ascending: %g after %g", k->key, x,
@@ -753,7 +759,7 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
     while ((p = fy_node_mapping_iterate(root, &it))) {
         struct fy_node *kn = fy_node_pair_key(p), *v = fy_node_pair_value(p);
         char key[96];
-        int st = get_key(file, kn, NULL, key, sizeof key);
+        int st = read_key(file, kn, NULL, &top, key, sizeof key);
         if (st) return st;
         int sec = -1;
         for (int i = 0; i < secs.n; i++)
@@ -771,8 +777,6 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
             design_hint(hint, sizeof hint, key, NULL, 0, &secs);
             return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s'%s", key, hint);
         }
-        st = check_dup(file, &top, key, kn);
-        if (st) return st;
         if (k) {
             st = design_value(file, d, k, v);
             if (st) return st;
@@ -792,18 +796,15 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
         struct fy_node_pair *p2;
         while ((p2 = fy_node_mapping_iterate(v, &it2))) {
             struct fy_node *kn2 = fy_node_pair_key(p2), *v2 = fy_node_pair_value(p2);
-            char leaf[96], full[200];
-            st = get_key(file, kn2, key, leaf, sizeof leaf);
+            char full[200];
+            st = read_key(file, kn2, key, &inner, full, sizeof full);
             if (st) return st;
-            snprintf(full, sizeof full, "%s.%s", key, leaf);
             const sw_key_info *k2 = sw_design_key_find(full);
             if (!k2) {
                 char hint[512];
                 design_hint(hint, sizeof hint, full, secs.name[sec], secs.len[sec], &secs);
                 return node_err(file, kn2, SW_ERR_PARSE, "unknown key '%s'%s", full, hint);
             }
-            st = check_dup(file, &inner, full, kn2);
-            if (st) return st;
             st = design_value(file, d, k2, v2);
             if (st) return st;
         }
@@ -825,11 +826,7 @@ int sw_design_load_string(sw_design *out, const char *text, size_t len, const ch
     st = design_from_root(&d, file, root, &name_given);
     yaml_close(&y);
     if (st) return st;
-    if (!name_given) {
-        char stem[SW_NAME_MAX];
-        stem_name(name, stem, sizeof stem);
-        if (stem[0]) snprintf(d.name, sizeof d.name, "%s", stem);
-    }
+    if (!name_given) stem_name(name, d.name, sizeof d.name);
     st = sw_design_validate(&d);
     if (st) return prefix_err(file, NULL, st);
     *out = d;
@@ -880,13 +877,9 @@ static const terrain_key tkeys[] = {
 
 static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk, struct fy_node *v)
 {
-    char what[96];
-    if (!v || fy_node_get_type(v) != FYNT_MAPPING) {
-        describe(v, what, sizeof what);
-        return node_err(file, v, SW_ERR_PARSE,
-                        "coefficients: expected a mapping of all nine of A00 A10 B11 B01 Bm11 C11 C01 Cm11 D10 "
-                        "(N/cm^3), got %s", what);
-    }
+    if (!v || fy_node_get_type(v) != FYNT_MAPPING)
+        return expected_err(file, v, "coefficients",
+                            "a mapping of all nine of A00 A10 B11 B01 Bm11 C11 C01 Cm11 D10 (N/cm^3)", "");
     double c[SW_NCOEF];
     int given[SW_NCOEF] = {0};
     seen_keys seen;
@@ -895,16 +888,16 @@ static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk,
     struct fy_node_pair *p;
     while ((p = fy_node_mapping_iterate(v, &it))) {
         struct fy_node *kn = fy_node_pair_key(p), *vn = fy_node_pair_value(p);
-        char leaf[96], full[128];
-        int st = get_key(file, kn, "coefficients", leaf, sizeof leaf);
+        char full[128];
+        int st = read_key(file, kn, "coefficients", &seen, full, sizeof full);
         if (st) return st;
-        snprintf(full, sizeof full, "coefficients.%s", leaf);
+        const char *leaf = full + strlen("coefficients.");
         int idx = -1;
         for (int i = 0; i < SW_NCOEF; i++)
             if (!strcmp(leaf, sw_coef_names[i])) idx = i;
         if (idx < 0) {
             /* "B-11" and "C-11" are written Bm11, Cm11 */
-            char alt[96];
+            char alt[sizeof full];
             snprintf(alt, sizeof alt, "%s", leaf);
             for (char *q = alt; *q; q++)
                 if (*q == '-' || *q == '_') *q = 'm';
@@ -918,12 +911,8 @@ static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk,
             return node_err(file, kn, SW_ERR_PARSE,
                             "unknown key '%s' (the coefficients are A00 A10 B11 B01 Bm11 C11 C01 Cm11 D10)", full);
         }
-        st = check_dup(file, &seen, full, kn);
-        if (st) return st;
         double x;
-        st = get_number(file, vn, full, &x);
-        if (st) return st;
-        st = check_range_at(file, vn, full, x, tk->min, tk->max, tk->min_open, tk->max_open, tk->help);
+        st = get_number_in(file, vn, full, tk->min, tk->max, tk->min_open, tk->max_open, tk->help, &x);
         if (st) return st;
         c[idx] = x;
         given[idx] = 1;
@@ -952,7 +941,7 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
     while ((p = fy_node_mapping_iterate(root, &it))) {
         struct fy_node *kn = fy_node_pair_key(p), *v = fy_node_pair_value(p);
         char key[96];
-        int st = get_key(file, kn, NULL, key, sizeof key);
+        int st = read_key(file, kn, NULL, &seen, key, sizeof key);
         if (st) return st;
         const terrain_key *tk = NULL;
         for (size_t i = 0; i < NTKEYS; i++)
@@ -975,8 +964,6 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
                             "unknown key '%s' (known keys: name source zeta_N_per_cm3 coefficients C gamma0_deg "
                             "lambda rho_c_kg_per_m3 dh_k dh_mode)", key);
         }
-        st = check_dup(file, &seen, key, kn);
-        if (st) return st;
         if ((tk->kind == T_ZETA && coef_node) || (tk->kind == T_COEFS && zeta_node)) {
             int l, c;
             node_pos(coef_node ? coef_node : zeta_node, &l, &c);
@@ -1012,14 +999,12 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
         }
         case T_NUM: {
             double x;
-            st = get_number(file, v, key, &x);
-            if (!st) st = check_range_at(file, v, key, x, tk->min, tk->max, tk->min_open, tk->max_open, tk->help);
+            st = get_number_in(file, v, key, tk->min, tk->max, tk->min_open, tk->max_open, tk->help, &x);
             if (!st) *(double *)((char *)t + tk->offset) = x * tk->scale;
             break;
         }
         case T_ZETA:
-            st = get_number(file, v, key, &zeta);
-            if (!st) st = check_range_at(file, v, key, zeta, tk->min, tk->max, tk->min_open, tk->max_open, tk->help);
+            st = get_number_in(file, v, key, tk->min, tk->max, tk->min_open, tk->max_open, tk->help, &zeta);
             zeta_node = kn;
             break;
         case T_COEFS:
@@ -1050,11 +1035,7 @@ int sw_terrain_load_string(sw_terrain *out, const char *text, size_t len, const 
     st = terrain_from_root(&t, file, root, &name_given, &source_given);
     yaml_close(&y);
     if (st) return st;
-    if (!name_given) {
-        char stem[sizeof t.name];
-        stem_name(name, stem, sizeof stem);
-        if (stem[0]) snprintf(t.name, sizeof t.name, "%s", stem);
-    }
+    if (!name_given) stem_name(name, t.name, sizeof t.name);
     if (!source_given)
         snprintf(t.source, sizeof t.source, "terrain file %.80s; keys not given there take glass-beads-1mm's values", file);
     st = sw_terrain_validate(&t);
@@ -1151,10 +1132,23 @@ static int scaled_ok(double x, const void *u)
     return x * p->scale == p->field;
 }
 
-static void fmt_scaled(char *buf, size_t cap, double field, double scale)
+void sw_format_scaled(char *buf, size_t cap, double field, double scale)
 {
+    if (!buf || cap == 0) return;
     scaled_probe p = {field, scale};
     fmt_exact(buf, cap, field / scale, scaled_ok, &p);
+}
+
+int sw_design_format_number(char *buf, size_t cap, const sw_design *d, const char *key)
+{
+    if (!buf || cap == 0 || !d) return sw__seterr(SW_ERR_INVALID, "sw_design_format_number: NULL argument");
+    buf[0] = '\0';
+    double v0;
+    int st = sw_design_get(d, key, &v0);
+    if (st) return st;
+    design_probe p = {d, key};
+    fmt_exact(buf, cap, v0, design_ok, &p);
+    return SW_OK;
 }
 
 /* A YAML string: plain when it is a safe word, else double-quoted. */
@@ -1203,15 +1197,12 @@ static void design_key_value(char *buf, size_t cap, const sw_design *d, const sw
         size_t used = (size_t)snprintf(buf, cap, "[");
         for (int i = 0; i < d->n_slope_holes && i < SW_MAX_SLOPE_HOLES && used < cap; i++) {
             char num[40];
-            fmt_scaled(num, sizeof num, d->slope_holes[i], k->scale);
+            sw_format_scaled(num, sizeof num, d->slope_holes[i], k->scale);
             used += (size_t)snprintf(buf + used, cap - used, "%s%s", i ? ", " : "", num);
         }
         if (used < cap) snprintf(buf + used, cap - used, "]");
     } else if (k->type == SW_KEY_NUMBER || k->type == SW_KEY_INTEGER) {
-        double v0 = 0;
-        sw_design_get(d, k->key, &v0);
-        design_probe p = {d, k->key};
-        fmt_exact(buf, cap, v0, design_ok, &p);
+        sw_design_format_number(buf, cap, d, k->key);
     }
 }
 
@@ -1220,13 +1211,12 @@ int sw_design_write_yaml(FILE *f, const sw_design *d)
     if (!f || !d) return sw__seterr(SW_ERR_INVALID, "sw_design_write_yaml: NULL argument");
     size_t nk = sw_design_key_count();
     fputs("# sidewind design: every key, resolved (lengths mm, angles deg, motor rev/s, mass g)\n", f);
-    char done[MAX_SECTIONS][32];
-    int ndone = 0;
     for (size_t i = 0; i < nk; i++) {
         const sw_key_info *k = sw_design_key(i);
-        const char *dot = strchr(k->key, '.');
+        size_t sl;
+        int starts = sw_design_key_starts_section(i, &sl);
         char value[600];
-        if (!dot) {
+        if (!sl) {
             if (k->type == SW_KEY_STRING && !strcmp(k->key, "name")) {
                 fputs("name: ", f);
                 put_string(f, d->name);
@@ -1237,12 +1227,7 @@ int sw_design_write_yaml(FILE *f, const sw_design *d)
             put_line(f, 0, k->key, value, k->help);
             continue;
         }
-        size_t sl = (size_t)(dot - k->key);
-        int seen = 0;
-        for (int j = 0; j < ndone; j++)
-            if (strlen(done[j]) == sl && !strncmp(done[j], k->key, sl)) seen = 1;
-        if (seen) continue;
-        if (ndone < MAX_SECTIONS) snprintf(done[ndone++], sizeof done[0], "%.*s", (int)sl, k->key);
+        if (!starts) continue;
         fprintf(f, "%.*s:\n", (int)sl, k->key);
         for (size_t j = i; j < nk; j++) {
             const sw_key_info *kj = sw_design_key(j);
@@ -1282,16 +1267,16 @@ int sw_terrain_write_yaml(FILE *f, const sw_terrain *t)
     if (t->has_coefficients) {
         fputs("coefficients:                            # the terrain's own set (Li et al. 2013 form), N/cm^3\n", f);
         for (int i = 0; i < SW_NCOEF; i++) {
-            fmt_scaled(v, sizeof v, t->coef[i], NCM3);
+            sw_format_scaled(v, sizeof v, t->coef[i], NCM3);
             put_line(f, 2, sw_coef_names[i], v, NULL);
         }
     } else {
-        fmt_scaled(v, sizeof v, t->zeta, NCM3);
+        sw_format_scaled(v, sizeof v, t->zeta, NCM3);
         put_line(f, 0, "zeta_N_per_cm3", v, "scales the generic coefficients of Li et al. 2013");
     }
     for (size_t i = 0; i < NTKEYS; i++) {
         if (tkeys[i].kind != T_NUM) continue;
-        fmt_scaled(v, sizeof v, *(const double *)((const char *)t + tkeys[i].offset), tkeys[i].scale);
+        sw_format_scaled(v, sizeof v, *(const double *)((const char *)t + tkeys[i].offset), tkeys[i].scale);
         put_line(f, 0, tkeys[i].key, v, tkeys[i].help);
     }
     snprintf(v, sizeof v, "\"%s\"", sw_dh_mode_str(t->dh_mode));

@@ -3,79 +3,14 @@
 # commands) against the installed binary ($SW, set by ctest).
 set -euo pipefail
 
-SW=${SW:?set SW to the installed sidewind binary}
-SRC=${SW_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
+# shellcheck source=tests/lib_cli.sh
+source "$(dirname "$0")/lib_cli.sh"
 DATA=$SRC/tests/data/cli
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
 
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   - $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL - $1"; }
-
-# run ARGS...: run $SW (60 s at most), keep stdout/stderr/exit code (never aborts)
-run() {
-    rc=0
-    timeout 60 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
-}
 # save NAME: keep the last run's stdout as $TMP/NAME.json
 save() { cp "$TMP/out" "$TMP/$1.json"; }
-show_err() { sed 's/^/    stderr: /' "$TMP/err" | head -5; }
-expect_rc() { # what wanted
-    if [ "$rc" -eq "$2" ]; then ok "$1: exit $2"; else
-        bad "$1: exit $rc, want $2"
-        show_err
-    fi
-}
-expect_out() { # what pattern (fixed string, in stdout)
-    if grep -qF -- "$2" "$TMP/out"; then ok "$1: stdout has '$2'"; else bad "$1: stdout lacks '$2'"; fi
-}
-expect_err() { # what pattern (fixed string, in stderr)
-    if grep -qF -- "$2" "$TMP/err"; then ok "$1: stderr has '$2'"; else
-        bad "$1: stderr lacks '$2'"
-        show_err
-    fi
-}
-expect_err_re() { # what regex (extended, in stderr)
-    if grep -qE -- "$2" "$TMP/err"; then ok "$1: stderr matches /$2/"; else
-        bad "$1: stderr does not match /$2/"
-        show_err
-    fi
-}
-expect_quiet() { # what: nothing on stderr
-    if [ ! -s "$TMP/err" ]; then ok "$1: stderr empty"; else bad "$1: stderr not empty"; show_err; fi
-}
-is_json() { # what
-    if python3 -c 'import json,sys; json.load(sys.stdin)' <"$TMP/out" 2>/dev/null; then ok "$1: valid JSON"
-    else bad "$1: not valid JSON"; head -5 "$TMP/out" | sed 's/^/    stdout: /'; fi
-}
-# pycheck WHAT FILES... <<EOF: python asserts over the JSON files (argv[1:])
-pycheck() {
-    local what=$1
-    shift
-    local msg
-    if msg=$(python3 - "$@" 2>&1); then ok "$what"; else
-        bad "$what"
-        echo "$msg" | tail -3 | sed 's/^/    /'
-    fi
-}
 # expect_input_error WHAT ARGS...: exit 2, "sidewind: " message, no result on stdout
-expect_input_error() {
-    local what=$1
-    shift
-    rc=0
-    timeout 20 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
-    expect_rc "$what" 2
-    if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
-        bad "$what: stderr does not start with 'sidewind: '"
-        show_err
-    fi
-    if grep -qiE 'speed|sinkage|[{]' "$TMP/out"; then
-        bad "$what: stdout has something like a result"
-        head -3 "$TMP/out" | sed 's/^/    stdout: /'
-    else ok "$what: no result on stdout"; fi
-}
+expect_input_error() { expect_rejected "$1" 'speed|sinkage|[{]' "${@:2}"; }
 
 # ---- --help, --version, unknown command --------------------------------------
 run --help
@@ -397,5 +332,4 @@ if txt.strip():
         assert d.get(k) is None, f"{k} = {d.get(k)!r} although no steady state exists"
 EOF
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

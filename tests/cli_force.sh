@@ -4,14 +4,9 @@
 # consistent (the same box in mm and in cm); broken inputs exit 2 with a
 # message.
 set -u
-SW=${SW:?set SW to the sidewind binary}
 command -v python3 >/dev/null || { echo "python3 is needed"; exit 1; }
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/sw_cli_force.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+# shellcheck source=tests/lib_cli.sh
+source "$(dirname "$0")/lib_cli.sh"
 
 # box x in [0, 20], y in [0, 30], z in [-10, 10] in mm (or the same / 10 in cm),
 # outward winding (counter-clockwise seen from outside)
@@ -36,14 +31,14 @@ with open(path, "w") as f:
 EOF
 }
 
-write_box "$tmp/box_mm.stl" 1
-write_box "$tmp/box_cm.stl" 0.1
+write_box "$TMP/box_mm.stl" 1
+write_box "$TMP/box_cm.stl" 0.1
 
 # 1. straight down, 10 mm deep (the bottom face at depth 10 mm, z = -10 mm
 #    with the surface at 0): F_z = zeta * area * depth for a flat plate pushed
 #    down (alpha_z(0, 90) = zeta), plus the speed term lambda rho_c v^2 area
-if "$SW" force "$tmp/box_mm.stl" --json --surface-z 0 >"$tmp/mm.json" 2>"$tmp/err"; then
-    if python3 - "$tmp/mm.json" <<'EOF'
+if "$SW" force "$TMP/box_mm.stl" --json --surface-z 0 >"$TMP/mm.json" 2>"$TMP/err"; then
+    if python3 - "$TMP/mm.json" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1]))
 fz = r["force_N"][2]
@@ -58,19 +53,19 @@ m = r["moment_Nm"]
 assert abs(m[0] - 0.015 * fz) < 1e-9 and abs(m[1] + 0.010 * fz) < 1e-9, m
 EOF
     then ok "box in mm: force, power, moment as a plate pushed down"
-    else bad "box in mm: unexpected numbers: $(cat "$tmp/mm.json")"
+    else bad "box in mm: unexpected numbers: $(cat "$TMP/mm.json")"
     fi
 else
-    bad "box in mm: exit status $? ($(cat "$tmp/err"))"
+    bad "box in mm: exit status $? ($(cat "$TMP/err"))"
 fi
 
 # 2. the same box in cm with --units cm, and an oblique turning motion given
 #    in each unit: the same force and moment
 args_mm=(--surface-z 3 --velocity 5,-2,-4 --omega 0.3,-0.2,0.5 --origin 10,15,0)
 args_cm=(--units cm --surface-z 0.3 --velocity 0.5,-0.2,-0.4 --omega 0.3,-0.2,0.5 --origin 1,1.5,0)
-if "$SW" force "$tmp/box_mm.stl" --json "${args_mm[@]}" >"$tmp/a.json" 2>"$tmp/err" &&
-   "$SW" force "$tmp/box_cm.stl" --json "${args_cm[@]}" >"$tmp/b.json" 2>>"$tmp/err"; then
-    if python3 - "$tmp/a.json" "$tmp/b.json" <<'EOF'
+if "$SW" force "$TMP/box_mm.stl" --json "${args_mm[@]}" >"$TMP/a.json" 2>"$TMP/err" &&
+   "$SW" force "$TMP/box_cm.stl" --json "${args_cm[@]}" >"$TMP/b.json" 2>>"$TMP/err"; then
+    if python3 - "$TMP/a.json" "$TMP/b.json" <<'EOF'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 fa, fb = a["force_N"], b["force_N"]
@@ -84,14 +79,14 @@ assert abs(a["power_W"] - b["power_W"]) <= 1e-6 * abs(a["power_W"]), (a, b)
 assert b["units"] == "cm"
 EOF
     then ok "box in mm and in cm (--units cm): same force"
-    else bad "mm vs cm: $(cat "$tmp/a.json") vs $(cat "$tmp/b.json")"
+    else bad "mm vs cm: $(cat "$TMP/a.json") vs $(cat "$TMP/b.json")"
     fi
 else
-    bad "mm vs cm: exit status ($(cat "$tmp/err"))"
+    bad "mm vs cm: exit status ($(cat "$TMP/err"))"
 fi
 
 # 3. human output names the quantities and the terrain
-if out=$("$SW" force "$tmp/box_mm.stl" --terrain poppy-seeds-lp 2>&1) &&
+if out=$("$SW" force "$TMP/box_mm.stl" --terrain poppy-seeds-lp 2>&1) &&
    grep -q "force:" <<<"$out" && grep -q "moment:" <<<"$out" && grep -q "power:" <<<"$out" &&
    grep -q "poppy-seeds-lp" <<<"$out" && grep -q "2 active of 12" <<<"$out"; then
     ok "human output"
@@ -106,41 +101,39 @@ if "$SW" force --help | grep -q "usage: sidewind force"; then ok "--help"; else 
 expect2() { # name pattern args...
     local name=$1 pat=$2
     shift 2
-    "$SW" force "$@" >"$tmp/out" 2>"$tmp/err"
-    local rc=$?
-    if [ $rc -eq 2 ] && grep -q "^sidewind: " "$tmp/err" && grep -qi -- "$pat" "$tmp/err" && [ ! -s "$tmp/out" ]; then
+    run force "$@"
+    if [ $rc -eq 2 ] && grep -q "^sidewind: " "$TMP/err" && grep -qi -- "$pat" "$TMP/err" && [ ! -s "$TMP/out" ]; then
         ok "$name"
     else
-        bad "$name: exit $rc, stderr: $(cat "$tmp/err"), stdout: $(cat "$tmp/out")"
+        bad "$name: exit $rc, stderr: $(cat "$TMP/err"), stdout: $(cat "$TMP/out")"
     fi
 }
 
-expect2 "missing file" "no such file" "$tmp/nope.stl"
-: >"$tmp/empty.stl"
-expect2 "empty file" "empty" "$tmp/empty.stl"
-python3 - "$tmp/trunc.stl" <<'EOF'
+expect2 "missing file" "no such file" "$TMP/nope.stl"
+: >"$TMP/empty.stl"
+expect2 "empty file" "empty" "$TMP/empty.stl"
+python3 - "$TMP/trunc.stl" <<'EOF'
 import struct, sys
 # binary STL declaring 5 triangles, with only 2 present; the header starts
 # with "solid" as exporters write it
 tri = struct.pack("<12fH", 0, 0, -1, 0, 0, 0, 0, 1, 0, 1, 1, 0, 0)
 open(sys.argv[1], "wb").write(b"solid exported".ljust(80, b" ") + struct.pack("<I", 5) + tri * 2)
 EOF
-expect2 "truncated binary STL" "truncated" "$tmp/trunc.stl"
-python3 - "$tmp/nan.stl" <<'EOF'
+expect2 "truncated binary STL" "truncated" "$TMP/trunc.stl"
+python3 - "$TMP/nan.stl" <<'EOF'
 import struct, sys
 tri = struct.pack("<12fH", 0, 0, -1, 0, 0, 0, 0, float("nan"), 0, 1, 1, 0, 0)
 open(sys.argv[1], "wb").write(b" " * 80 + struct.pack("<I", 1) + tri)
 EOF
-expect2 "NaN coordinate (binary)" "non-finite" "$tmp/nan.stl"
-sed 's/vertex 0 0 -10/vertex 0 nan -10/' "$tmp/box_mm.stl" >"$tmp/nan_ascii.stl"
-expect2 "NaN coordinate (ASCII)" "non-finite" "$tmp/nan_ascii.stl"
-expect2 "bad --units" "units" "$tmp/box_mm.stl" --units inch
-expect2 "bad --velocity" "velocity" "$tmp/box_mm.stl" --velocity 1,2
-expect2 "bad --velocity number" "velocity" "$tmp/box_mm.stl" --velocity 1,x,2
-expect2 "bad --surface-z" "surface-z" "$tmp/box_mm.stl" --surface-z 1e999
-expect2 "unknown option" "unknown option" "$tmp/box_mm.stl" --speed 3
+expect2 "NaN coordinate (binary)" "non-finite" "$TMP/nan.stl"
+sed 's/vertex 0 0 -10/vertex 0 nan -10/' "$TMP/box_mm.stl" >"$TMP/nan_ascii.stl"
+expect2 "NaN coordinate (ASCII)" "non-finite" "$TMP/nan_ascii.stl"
+expect2 "bad --units" "units" "$TMP/box_mm.stl" --units inch
+expect2 "bad --velocity" "velocity" "$TMP/box_mm.stl" --velocity 1,2
+expect2 "bad --velocity number" "velocity" "$TMP/box_mm.stl" --velocity 1,x,2
+expect2 "bad --surface-z" "surface-z" "$TMP/box_mm.stl" --surface-z 1e999
+expect2 "unknown option" "unknown option" "$TMP/box_mm.stl" --speed 3
 expect2 "no mesh" "no mesh" --json
-expect2 "unknown terrain" "terrain" "$tmp/box_mm.stl" --terrain quicksand
+expect2 "unknown terrain" "terrain" "$TMP/box_mm.stl" --terrain quicksand
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -3,44 +3,9 @@
 # against the installed binary ($SW, set by ctest).
 set -euo pipefail
 
-SW=${SW:?set SW to the installed sidewind binary}
-SRC=${SW_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
+# shellcheck source=tests/lib_cli.sh
+source "$(dirname "$0")/lib_cli.sh"
 DATA=$SRC/tests/data/io
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
-
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   - $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL - $1"; }
-
-# run NAME ARGS...: run $SW, keep stdout/stderr/exit code (never aborts)
-run() {
-    rc=0
-    "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
-}
-expect_rc() { # what wanted
-    if [ "$rc" -eq "$2" ]; then ok "$1: exit $2"; else
-        bad "$1: exit $rc, want $2"
-        sed 's/^/    stderr: /' "$TMP/err" | head -5
-    fi
-}
-expect_out() { # what pattern (fixed string, in stdout)
-    if grep -qF -- "$2" "$TMP/out"; then ok "$1: stdout has '$2'"; else bad "$1: stdout lacks '$2'"; fi
-}
-expect_err() { # what pattern (fixed string, in stderr)
-    if grep -qF -- "$2" "$TMP/err"; then ok "$1: stderr has '$2'"; else
-        bad "$1: stderr lacks '$2'"
-        sed 's/^/    stderr: /' "$TMP/err" | head -5
-    fi
-}
-expect_quiet() { # what: nothing on stderr
-    if [ ! -s "$TMP/err" ]; then ok "$1: stderr empty"; else bad "$1: stderr not empty"; fi
-}
-is_json() { # what
-    if python3 -c 'import json,sys; json.load(sys.stdin)' <"$TMP/out" 2>/dev/null; then ok "$1: valid JSON"
-    else bad "$1: not valid JSON"; fi
-}
 
 # ---- design show ----------------------------------------------------------
 run design show
@@ -212,5 +177,4 @@ run terrain --help
 expect_rc "terrain --help" 0
 expect_out "terrain --help" "terrain list"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -3,74 +3,18 @@
 # set by ctest).
 set -euo pipefail
 
-SW=${SW:?set SW to the installed sidewind binary}
-SRC=${SW_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
+# shellcheck source=tests/lib_cli.sh
+source "$(dirname "$0")/lib_cli.sh"
 DATA=$SRC/tests/data/cli
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
 
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   - $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL - $1"; }
-
-# run ARGS...: run $SW (60 s at most), keep stdout/stderr/exit code (never aborts)
-run() {
-    rc=0
-    timeout 60 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
-}
-show_err() { sed 's/^/    stderr: /' "$TMP/err" | head -5; }
-expect_rc() { # what wanted
-    if [ "$rc" -eq "$2" ]; then ok "$1: exit $2"; else
-        bad "$1: exit $rc, want $2"
-        show_err
-    fi
-}
-expect_out() { # what pattern (fixed string, in stdout)
-    if grep -qF -- "$2" "$TMP/out"; then ok "$1: stdout has '$2'"; else bad "$1: stdout lacks '$2'"; fi
-}
-expect_err() { # what pattern (fixed string, in stderr)
-    if grep -qF -- "$2" "$TMP/err"; then ok "$1: stderr has '$2'"; else
-        bad "$1: stderr lacks '$2'"
-        show_err
-    fi
-}
-expect_err_re() { # what regex (extended, in stderr)
-    if grep -qE -- "$2" "$TMP/err"; then ok "$1: stderr matches /$2/"; else
-        bad "$1: stderr does not match /$2/"
-        show_err
-    fi
-}
-# pycheck WHAT ARGS... <<EOF: python asserts (argv[1:] = ARGS)
-pycheck() {
-    local what=$1
-    shift
-    local msg
-    if msg=$(python3 - "$@" 2>&1); then ok "$what"; else
-        bad "$what"
-        echo "$msg" | tail -3 | sed 's/^/    /'
-    fi
-}
 # expect_input_error WHAT ARGS...: exit 2, "sidewind: " message, no result on
 # stdout, and no CSV (nor temporary file) left in $TMP/csvdir
 expect_input_error() {
-    local what=$1
-    shift
     rm -rf "$TMP/csvdir"
     mkdir "$TMP/csvdir"
-    rc=0
-    timeout 20 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
-    expect_rc "$what" 2
-    if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
-        bad "$what: stderr does not start with 'sidewind: '"
-        show_err
-    fi
-    if grep -qiE 'speed|sinkage|slope_deg,' "$TMP/out"; then
-        bad "$what: stdout has something like a result"
-        head -3 "$TMP/out" | sed 's/^/    stdout: /'
-    else ok "$what: no result on stdout"; fi
-    if [ -z "$(ls -A "$TMP/csvdir")" ]; then ok "$what: no file written"; else
-        bad "$what: left $(ls -A "$TMP/csvdir" | tr '\n' ' ')"
+    expect_rejected "$1" 'speed|sinkage|slope_deg,' "${@:2}"
+    if [ -z "$(ls -A "$TMP/csvdir")" ]; then ok "$1: no file written"; else
+        bad "$1: left $(ls -A "$TMP/csvdir" | tr '\n' ' ')"
     fi
 }
 
@@ -284,5 +228,4 @@ expect_rc "failed sweep over an existing CSV" 2
 if [ "$(cat "$TMP/keep/k.csv")" = "old" ] && [ "$(ls -A "$TMP/keep")" = "k.csv" ]; then
     ok "failed sweep: existing CSV untouched, no temp file"; else bad "failed sweep: existing CSV changed or temp file left"; fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -37,6 +37,27 @@ int sw_terrain_resolve(sw_terrain *out, const char *name_or_path);
 int sw_design_write_yaml(FILE *f, const sw_design *d);
 int sw_terrain_write_yaml(FILE *f, const sw_terrain *t);
 
+/* ---- for writers of other formats (the CLI's JSON) -----------------------
+ *
+ * Numbers as the YAML writers print them: the shortest of %.15g, %.16g and
+ * %.17g (of the value or one a few ulps away) that reads back to the same
+ * stored bits; 40 bytes of buf are enough.  Non-finite values are written
+ * ".nan", ".inf" or "-.inf".
+ *
+ * sw_format_scaled: a value stored as `field` in SI units, shown in units of
+ * `scale` (1e6 for N/cm^3): the text x with x * scale == field.
+ * sw_design_format_number: number key `key` of d in file units: the text x
+ * with which sw_design_set(key, x) gives back d exactly.  Status
+ * SW_ERR_INVALID (buf empty) for a key that is not a number key. */
+void sw_format_scaled(char *buf, size_t cap, double field, double scale);
+int sw_design_format_number(char *buf, size_t cap, const sw_design *d, const char *key);
+
+/* For writers that group the design keys by section ("rod" of
+ * "rod.coils"): *section_len (may be NULL) gets the length of the section
+ * name of sw_design_key(i), 0 for a top-level key such as "name"; returns
+ * 1 if key i is the first key of its section in that order, else 0. */
+int sw_design_key_starts_section(size_t i, size_t *section_len);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,7 +1,6 @@
 /* sidewind design show / terrain list|show: print resolved designs and
  * terrains (YAML by the library, JSON here). */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -74,65 +73,16 @@ static void json_string(FILE *f, const char *s)
     fputc('"', f);
 }
 
-/* The shortest decimal (15-17 digits, a few ulps around v0) that the
- * library reads back to the same field: ok(x) says whether it does.  JSON
- * has no NaN: non-finite values print as null. */
-typedef int (*exact_fn)(double x, const void *u);
-
-static void json_exact(FILE *f, double v0, exact_fn ok, const void *u)
-{
-    char buf[40];
-    if (!isfinite(v0)) {
-        fputs("null", f);
-        return;
-    }
-    for (int prec = 15; prec <= 17; prec++)
-        for (int k = 0; k <= 8; k++) {
-            double up = v0, dn = v0;
-            for (int j = 0; j < k; j++) {
-                up = nextafter(up, INFINITY);
-                dn = nextafter(dn, -INFINITY);
-            }
-            double cand[2] = {up, dn};
-            for (int j = 0; j < (k ? 2 : 1); j++) {
-                snprintf(buf, sizeof buf, "%.*g", prec, cand[j]);
-                if (ok(strtod(buf, NULL), u)) {
-                    fputs(buf, f);
-                    return;
-                }
-            }
-        }
-    fprintf(f, "%.17g", v0);
-}
-
-typedef struct {
-    const sw_design *d;
-    const char *key;
-} design_probe;
-
-static int design_ok(double x, const void *u)
-{
-    const design_probe *p = u;
-    sw_design c;
-    memcpy(&c, p->d, sizeof c);
-    if (sw_design_set(&c, p->key, x) != SW_OK) return 0;
-    return memcmp(&c, p->d, sizeof c) == 0;
-}
-
-typedef struct {
-    double field, scale;
-} scaled_probe;
-
-static int scaled_ok(double x, const void *u)
-{
-    const scaled_probe *p = u;
-    return x * p->scale == p->field;
-}
+/* Numbers in the library's shortest round-trip form (sw_format_scaled,
+ * sw_design_format_number).  JSON has no NaN: non-finite values print as
+ * null. */
+static void json_number(FILE *f, double v, const char *text) { fputs(isfinite(v) ? text : "null", f); }
 
 static void json_scaled(FILE *f, double field, double scale)
 {
-    scaled_probe p = {field, scale};
-    json_exact(f, field / scale, scaled_ok, &p);
+    char buf[40];
+    sw_format_scaled(buf, sizeof buf, field, scale);
+    json_number(f, field / scale, buf);
 }
 
 static void json_plain(FILE *f, double v)
@@ -154,33 +104,29 @@ static void json_design_value(FILE *f, const sw_design *d, const sw_key_info *k)
         fputc(']', f);
     } else {
         double v0 = NAN;
+        char buf[40];
         sw_design_get(d, k->key, &v0);
-        design_probe p = {d, k->key};
-        json_exact(f, v0, design_ok, &p);
+        sw_design_format_number(buf, sizeof buf, d, k->key);
+        json_number(f, v0, buf);
     }
 }
 
 static void json_design(FILE *f, const sw_design *d)
 {
     size_t nk = sw_design_key_count();
-    char done[16][32];
-    int ndone = 0, first = 1;
+    int first = 1;
     fputs("{\n", f);
     for (size_t i = 0; i < nk; i++) {
         const sw_key_info *k = sw_design_key(i);
-        const char *dot = strchr(k->key, '.');
-        if (!dot) {
+        size_t sl;
+        int starts = sw_design_key_starts_section(i, &sl);
+        if (!sl) {
             fprintf(f, "%s  \"%s\": ", first ? "" : ",\n", k->key);
             json_design_value(f, d, k);
             first = 0;
             continue;
         }
-        size_t sl = (size_t)(dot - k->key);
-        int seen = 0;
-        for (int j = 0; j < ndone; j++)
-            if (strlen(done[j]) == sl && !strncmp(done[j], k->key, sl)) seen = 1;
-        if (seen) continue;
-        if (ndone < 16) snprintf(done[ndone++], sizeof done[0], "%.*s", (int)sl, k->key);
+        if (!starts) continue;
         fprintf(f, "%s  \"%.*s\": {", first ? "" : ",\n", (int)sl, k->key);
         first = 0;
         int firstin = 1;

@@ -1,0 +1,88 @@
+# shellcheck shell=bash
+# Helpers shared by the end-to-end tests tests/cli_*.sh; each sources it with
+#   source "$(dirname "$0")/lib_cli.sh"
+# after setting its shell options. (Named lib_cli.sh, not cli_lib.sh, so that
+# tests/CMakeLists.txt, which runs every tests/cli_*.sh, does not run it.)
+#
+# Sets SW (the binary under test, from the environment), SRC (the source
+# tree), TMP (a scratch directory, removed on exit) and the check counters;
+# a script ends with `finish`.
+
+SW=${SW:?set SW to the installed sidewind binary}
+# shellcheck disable=SC2034 # used by the scripts
+SRC=${SW_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/sw_$(basename "$0" .sh).XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "ok   - $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL - $1"; }
+# finish: print the counts; fails if a check failed
+finish() {
+    echo "$pass passed, $fail failed"
+    [ "$fail" -eq 0 ]
+}
+
+# run ARGS...: run $SW (60 s at most), keep stdout/stderr/exit code (never aborts)
+run() {
+    rc=0
+    timeout 60 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+}
+show_err() { sed 's/^/    stderr: /' "$TMP/err" | head -5; }
+expect_rc() { # what wanted
+    if [ "$rc" -eq "$2" ]; then ok "$1: exit $2"; else
+        bad "$1: exit $rc, want $2"
+        show_err
+    fi
+}
+expect_out() { # what pattern (fixed string, in stdout)
+    if grep -qF -- "$2" "$TMP/out"; then ok "$1: stdout has '$2'"; else bad "$1: stdout lacks '$2'"; fi
+}
+expect_err() { # what pattern (fixed string, in stderr)
+    if grep -qF -- "$2" "$TMP/err"; then ok "$1: stderr has '$2'"; else
+        bad "$1: stderr lacks '$2'"
+        show_err
+    fi
+}
+expect_err_re() { # what regex (extended, in stderr)
+    if grep -qE -- "$2" "$TMP/err"; then ok "$1: stderr matches /$2/"; else
+        bad "$1: stderr does not match /$2/"
+        show_err
+    fi
+}
+expect_quiet() { # what: nothing on stderr
+    if [ ! -s "$TMP/err" ]; then ok "$1: stderr empty"; else bad "$1: stderr not empty"; show_err; fi
+}
+is_json() { # what
+    if python3 -c 'import json,sys; json.load(sys.stdin)' <"$TMP/out" 2>/dev/null; then ok "$1: valid JSON"
+    else bad "$1: not valid JSON"; head -5 "$TMP/out" | sed 's/^/    stdout: /'; fi
+}
+# pycheck WHAT ARGS... <<EOF: python asserts (argv[1:] = ARGS)
+pycheck() {
+    local what=$1
+    shift
+    local msg
+    if msg=$(python3 - "$@" 2>&1); then ok "$what"; else
+        bad "$what"
+        echo "$msg" | tail -3 | sed 's/^/    /'
+    fi
+}
+# expect_rejected WHAT RESULT_RE ARGS...: $SW ARGS (20 s at most) exits 2, its
+# stderr starts with "sidewind: ", and nothing on stdout matches the extended
+# regex RESULT_RE (case-insensitive: what a result would look like)
+expect_rejected() {
+    local what=$1 result_re=$2
+    shift 2
+    rc=0
+    timeout 20 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    expect_rc "$what" 2
+    if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
+        bad "$what: stderr does not start with 'sidewind: '"
+        show_err
+    fi
+    if grep -qiE -- "$result_re" "$TMP/out"; then
+        bad "$what: stdout has something like a result"
+        head -3 "$TMP/out" | sed 's/^/    stdout: /'
+    else ok "$what: no result on stdout"; fi
+}
