@@ -21,6 +21,10 @@ target_link_libraries(bench PRIVATE sidewind m)
 add_test(NAME bench_smoke COMMAND bench --quick)
 add_executable(convergence convergence.c)
 target_link_libraries(convergence PRIVATE sidewind m)
+add_executable(bench_optimize bench_optimize.c)
+target_link_libraries(bench_optimize PRIVATE sidewind m)
+add_test(NAME bench_optimize_smoke COMMAND bench_optimize --quick)
+set_tests_properties(bench_optimize_smoke PROPERTIES ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 
 # CLI end-to-end tests run the installed binary: install into a staging
 # prefix first, then run every tests/cli_*.sh against it.

@@ -12,6 +12,7 @@
 #include "mesh.h"
 #include "steady.h"
 #include "io.h"
+#include "optimize.h"
 
 #ifdef __cplusplus
 extern "C" {

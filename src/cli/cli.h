@@ -32,5 +32,6 @@ int cmd_sweep(int argc, char **argv);
 int cmd_force(int argc, char **argv);
 int cmd_design(int argc, char **argv);
 int cmd_terrain(int argc, char **argv);
+int cmd_optimize(int argc, char **argv);
 
 #endif

@@ -16,6 +16,7 @@ static const char usage[] =
     "  force MESH.stl         DRFM force on a rigid body in sand (3D-RFT calculator)\n"
     "  design show [DESIGN]   print the complete resolved design\n"
     "  terrain list|show NAME terrain presets and files\n"
+    "  optimize STUDY.yaml    optimize a design (NLopt, Ipopt) over a study file\n"
     "\n"
     "Run 'sidewind COMMAND --help' for a command's options.\n"
     "Without DESIGN the embedded default (the paper's robot, huang2023) is used.\n";
@@ -39,7 +40,8 @@ int main(int argc, char **argv)
         const char *name;
         int (*run)(int, char **);
     } cmds[] = {{"eval", cmd_eval}, {"sweep", cmd_sweep}, {"force", cmd_force},
-                {"design", cmd_design}, {"terrain", cmd_terrain}};
+                {"design", cmd_design}, {"terrain", cmd_terrain},
+                {"optimize", cmd_optimize}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name)) return cmds[i].run(argc - 1, argv + 1);
     fprintf(stderr, "sidewind: unknown command '%s'\n\n%s", cmd, usage);

@@ -1,0 +1,270 @@
+/* sidewind: design optimization around the steady-state evaluator (issue 4).
+ *
+ * A study names a base design, one or more terrains with weights, an
+ * objective, the variables (design keys in file units, each with bounds or a
+ * discrete set of values), constraints on any named quantity (design keys,
+ * derived quantities, steady-state results) and an algorithm: any NLopt
+ * algorithm by name ("nlopt:LN_COBYLA"), "ipopt", or "auto" (a parallel
+ * Latin-hypercube stage, then a local polish).  sw_optimize() runs it and
+ * keeps every evaluation; sw_opt_write() writes the best design, the history
+ * and a summary.  docs/optimize.md explains the choices.
+ *
+ * Units: every variable, bound and constrained quantity is in file units
+ * (mm, deg, rev/s, g; the unit is in the name).  The library never prints;
+ * failures return an sw_status with the message in sw_errmsg(). */
+#ifndef SIDEWIND_OPTIMIZE_H
+#define SIDEWIND_OPTIMIZE_H
+
+#include <stddef.h>
+#include "design.h"
+#include "terrain.h"
+#include "steady.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SW_OPT_MAX_VARS 16
+#define SW_OPT_MAX_VALUES 64       /* values of one discrete variable */
+#define SW_OPT_MAX_TERRAINS 8
+#define SW_OPT_MAX_CONSTRAINTS 32  /* the study's own plus the implicit ones */
+#define SW_OPT_KEY_MAX 64
+#define SW_OPT_ALGO_MAX 64
+#define SW_OPT_MSG_MAX 200
+
+/* ---- objectives ---------------------------------------------------------- */
+
+typedef enum {
+    SW_OBJ_SPEED = 0,              /* maximize the weighted mean speed, mm/s */
+    SW_OBJ_BODY_LENGTHS_PER_CYCLE, /* maximize the weighted mean */
+    SW_OBJ_COST_OF_TRANSPORT,      /* minimize the weighted mean (stuck: infinite) */
+    SW_OBJ_WORST_CASE_SPEED        /* maximize the smallest speed over the terrains, mm/s */
+} sw_objective;
+
+/* "maximize speed", "maximize body_lengths_per_cycle", "minimize
+ * cost_of_transport", "maximize worst_case_speed". */
+const char *sw_objective_str(sw_objective o);
+/* Parse the text above (blanks between the words may vary); SW_ERR_INVALID
+ * with a message otherwise. */
+int sw_objective_from_str(const char *s, sw_objective *out);
+/* The objective's column name in outputs ("speed_mm_s", ...). */
+const char *sw_objective_quantity(sw_objective o);
+
+/* ---- named quantities (what constraints bound) --------------------------- */
+
+typedef enum {
+    SW_QTY_DESIGN = 0, /* a numeric design key (file units) */
+    SW_QTY_DERIVED,    /* from sw_design_derive(): known before any solve */
+    SW_QTY_RESULT      /* from the steady state, on each terrain */
+} sw_quantity_kind;
+
+typedef struct sw_opt_quantity_info {
+    const char *name; /* "amplitude_mm", "torque_margin_Nm", "mass_g", ... */
+    sw_quantity_kind kind;
+    const char *help; /* one line, with the unit */
+} sw_opt_quantity_info;
+
+/* The derived and result quantities (design keys are not listed here, but
+ * sw_opt_quantity_find() accepts every numeric design key). */
+size_t sw_opt_quantity_count(void);
+const sw_opt_quantity_info *sw_opt_quantity_at(size_t i);
+/* A quantity or numeric design key by name; NULL if unknown. */
+const sw_opt_quantity_info *sw_opt_quantity_find(const char *name);
+/* Closest known name (for "did you mean"), or NULL. */
+const char *sw_opt_quantity_suggest(const char *name);
+/* Value of a quantity for design d and, for result quantities, steady state
+ * r (NULL for design and derived ones).  *out is NaN when the quantity does
+ * not apply (torque_margin_Nm without a motor torque line). */
+int sw_opt_quantity_eval(double *out, const char *name, const sw_design *d, const sw_steady_result *r);
+
+/* ---- the study ----------------------------------------------------------- */
+
+typedef struct sw_opt_variable {
+    char key[SW_OPT_KEY_MAX]; /* a numeric design key, file units */
+    int discrete;             /* 0: continuous in [lower, upper]; 1: one of values[] */
+    double lower, upper;
+    double start;             /* continuous: NaN = the base design's value, clamped */
+    int n_values;             /* discrete: in the order given (the search's neighbours) */
+    double values[SW_OPT_MAX_VALUES];
+} sw_opt_variable;
+
+typedef struct sw_opt_constraint {
+    char quantity[SW_OPT_KEY_MAX]; /* a name sw_opt_quantity_find() knows */
+    double lower, upper;           /* -INFINITY / INFINITY: no bound */
+    double scale;                  /* > 0: the unit of violation; 0: automatic */
+    int implicit;                  /* 1: added by the library (helix fits, ...) */
+} sw_opt_constraint;
+
+typedef struct sw_study {
+    char name[SW_NAME_MAX];  /* used for the output folder */
+    sw_design base;          /* variables are set on top of it */
+    int n_terrains;
+    sw_terrain terrains[SW_OPT_MAX_TERRAINS];
+    double weights[SW_OPT_MAX_TERRAINS]; /* > 0; normalised to sum 1 */
+    sw_objective objective;
+    int n_vars;
+    sw_opt_variable vars[SW_OPT_MAX_VARS];
+    int n_constraints;       /* the study's own (implicit ones are added by the run) */
+    sw_opt_constraint constraints[SW_OPT_MAX_CONSTRAINTS];
+    char algorithm[SW_OPT_ALGO_MAX];       /* "auto", "ipopt", "nlopt:<NAME>" */
+    char local_algorithm[SW_OPT_ALGO_MAX]; /* auto's polish; AUGLAG/MLSL's local optimizer */
+    int global_samples;      /* auto: Latin-hypercube points per run; 0 = 12 per variable, >= 24 */
+    int starts;              /* local runs per discrete combination (1 = from the start point) */
+    long max_evaluations;    /* per discrete combination (every evaluation counts) */
+    double max_time;         /* s for the whole study; 0 = no limit (not reproducible) */
+    double xtol;             /* stop when steps fall below this fraction of each range */
+    double ftol_rel;         /* stop when the objective changes less than this, relative */
+    double constraint_tol;   /* allowed violation, in units of each constraint's scale */
+    double penalty;          /* weight of the exact penalty where an algorithm has no constraints */
+    unsigned long seed;      /* Latin hypercube, NLopt's stochastic algorithms */
+    int max_combinations;    /* enumerate discrete sets up to this many; beyond: neighbourhood search */
+    int stuck_guidance;      /* 1: stuck points see -(stick margin) (docs/optimize.md); 0: flat 0 */
+    int threads;             /* 0: OpenMP's default */
+    sw_model_options model;  /* resolution of every evaluation */
+} sw_study;
+
+/* Defaults: the embedded design, glass-beads-1mm with weight 1, maximize
+ * speed, no variables, algorithm "auto" with local "nlopt:LN_COBYLA",
+ * 500 evaluations, xtol 1e-4, ftol_rel 1e-9, seed 1, 64 combinations,
+ * stuck guidance on, the default resolution. */
+void sw_study_init(sw_study *out);
+
+/* Helpers that append a variable or a constraint (SW_ERR_RANGE / LIMIT /
+ * INVALID with a message when the key, bounds or count are bad). */
+int sw_study_add_range(sw_study *s, const char *key, double lower, double upper);
+int sw_study_add_set(sw_study *s, const char *key, int n, const double *values);
+int sw_study_add_constraint(sw_study *s, const char *quantity, double lower, double upper);
+
+/* Every check a run needs (keys, bounds inside the keys' ranges, terrains,
+ * weights, algorithm names known to NLopt and built, stopping criteria).
+ * SW_ERR_RANGE / SW_ERR_INVALID / SW_ERR_LIMIT with a message. */
+int sw_study_validate(const sw_study *s);
+
+/* Load a study file (YAML 1.2 or JSON; docs/optimize.md).  Paths in it
+ * (design, terrain files) are relative to the file's folder.  Errors are
+ * "file:line:column: message" with SW_ERR_PARSE / SW_ERR_RANGE / SW_ERR_IO. */
+int sw_study_load(sw_study *out, const char *path);
+/* The same from a string; `name` is used in messages, `base_dir` resolves
+ * relative paths (NULL: the current folder). */
+int sw_study_load_string(sw_study *out, const char *text, size_t len, const char *name,
+                         const char *base_dir);
+
+/* ---- evaluations ---------------------------------------------------------- */
+
+typedef enum {
+    SW_EVAL_OK = 0,     /* evaluated, moving on every terrain, constraints hold */
+    SW_EVAL_STUCK,      /* evaluated, constraints hold, stuck on at least one terrain */
+    SW_EVAL_INFEASIBLE, /* evaluated, a constraint is violated */
+    SW_EVAL_INVALID,    /* the design was rejected (key range, helix does not fit, ...) */
+    SW_EVAL_NO_STEADY   /* no steady state on some terrain */
+} sw_eval_status;
+
+/* "ok", "stuck", "infeasible", "invalid", "no_steady_state" */
+const char *sw_eval_status_str(sw_eval_status s);
+
+typedef enum {
+    SW_STAGE_START = 0, /* the starting point */
+    SW_STAGE_GLOBAL,    /* auto's Latin hypercube, extra starts */
+    SW_STAGE_LOCAL,     /* the algorithm's own evaluations */
+    SW_STAGE_GRADIENT,  /* finite-difference stencil points */
+    SW_STAGE_CHECK      /* sw_study_evaluate() and pure enumeration */
+} sw_opt_stage;
+
+const char *sw_opt_stage_str(sw_opt_stage s);
+
+/* One evaluation: a design on every terrain. */
+typedef struct sw_opt_record {
+    long index;              /* order in the history */
+    int combination;         /* index of the discrete combination */
+    sw_opt_stage stage;
+    sw_eval_status status;
+    double x[SW_OPT_MAX_VARS];                /* every variable, file units */
+    double objective;        /* the objective in its unit (NaN: failed; inf: stuck for cost_of_transport) */
+    double merit;            /* what the optimizer minimised (scaled; see docs/optimize.md) */
+    double violation;        /* sum of the scaled constraint violations */
+    double constraint[SW_OPT_MAX_CONSTRAINTS]; /* value of each constraint's quantity (worst terrain) */
+    double speed[SW_OPT_MAX_TERRAINS];         /* mm/s on each terrain (NaN: failed) */
+    int stuck[SW_OPT_MAX_TERRAINS];
+    double stick_margin[SW_OPT_MAX_TERRAINS];  /* m g (> 0: stuck) */
+    char message[SW_OPT_MSG_MAX];              /* why it failed / which constraint, or "" */
+} sw_opt_record;
+
+/* One local run (one discrete combination, one start). */
+typedef struct sw_opt_run {
+    int combination;
+    int start;
+    long evaluations;
+    double best_objective;   /* best feasible of the run (NaN: none) */
+    char stop_reason[SW_OPT_MSG_MAX];
+} sw_opt_run;
+
+typedef struct sw_opt_result {
+    int found;               /* 1: some evaluation had a valid design */
+    int feasible;            /* 1: best holds every constraint */
+    sw_opt_record best;      /* best feasible; else the least violating */
+    sw_design best_design;
+    sw_steady_result best_steady[SW_OPT_MAX_TERRAINS];
+    int n_constraints;       /* the study's plus the implicit ones, as in records */
+    sw_opt_constraint constraints[SW_OPT_MAX_CONSTRAINTS];
+    char algorithm[160];     /* what ran, e.g. "auto (32 samples, then nlopt:LN_COBYLA)" */
+    char constraint_handling[32]; /* "native", "penalty", "native (ipopt)" */
+    char discrete[256];      /* how discrete variables were handled */
+    char stop_reason[2 * SW_OPT_MSG_MAX];
+    long evaluations, failed, infeasible, stuck;
+    int combinations_total;  /* size of the discrete product */
+    int combinations_run;
+    int n_runs;
+    sw_opt_run *runs;        /* owned */
+    double wall_time;        /* s */
+    size_t n_history;
+    sw_opt_record *history;  /* owned: every evaluation in a reproducible order */
+} sw_opt_result;
+
+/* Progress, reported after evaluations (never concurrently; possibly from a
+ * worker thread).  Return nonzero to stop the run (it ends cleanly, with the
+ * stop reason "stopped by the caller"). */
+typedef struct sw_opt_progress {
+    long evaluations;
+    double best_objective;   /* best feasible so far; NaN: none yet */
+    double elapsed;          /* s */
+    int combinations_done, combinations_total;
+} sw_opt_progress;
+
+typedef int (*sw_opt_progress_fn)(const sw_opt_progress *p, void *payload);
+
+/* Run a study.  *out is allocated and owned by the caller
+ * (sw_opt_result_free).  Failing evaluations never end the run: they are
+ * recorded.  Returns SW_OK when the run finished, also without a feasible
+ * design (then (*out)->feasible is 0); an error status (and *out NULL) only
+ * when the study is invalid or memory runs out. */
+int sw_optimize(sw_opt_result **out, const sw_study *s, sw_opt_progress_fn progress, void *payload);
+void sw_opt_result_free(sw_opt_result *r);
+
+/* Write into folder `dir` (created with its parents): best.yaml (the best
+ * design, a design file as sw_design_load() reads it), history.csv (every
+ * evaluation) and summary.json.  Each file is written to a temporary name and
+ * renamed.  SW_ERR_IO with a message on failure. */
+int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir);
+
+/* One evaluation at x (every variable, file units, in study order), as a run
+ * makes it (stage SW_STAGE_CHECK, combination 0). */
+int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x);
+
+/* The finite-difference derivatives the gradient-based algorithms use, at x
+ * (file units): grad[i] = d objective / d x_i (objective unit per file unit;
+ * where the robot is stuck, of the guided objective of docs/optimize.md)
+ * and, if jac is not NULL, jac[j * nc + i] = d constraint_j / d x_i for the
+ * constraints of sw_opt_result (the study's, then the implicit ones), over
+ * the continuous variables i in study order (nc of them).  Discrete
+ * variables keep their value in x.  *n_constraints_out (if not NULL) gets
+ * the number of constraint rows.  SW_ERR_NO_STEADY if a stencil point fails. */
+int sw_study_gradient(double *grad, double *jac, int *n_constraints_out, const sw_study *s,
+                      const double *x);
+
+/* Step of the central differences, as a fraction of each variable's range. */
+#define SW_OPT_FD_STEP 1e-4
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,231 @@
+/* sidewind optimize: run a study file (issue 4).  Thin: load the study,
+ * apply the command-line overrides, call sw_optimize(), write the outputs,
+ * report. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+static const char optimize_usage[] =
+    "usage: sidewind optimize STUDY.yaml [-o DIR] [--algorithm A] [--seed N]\n"
+    "                         [--max-evaluations N] [--jobs N] [--quiet]\n"
+    "       sidewind optimize --quantities\n"
+    "\n"
+    "Optimize a design: the study file names the base design, the terrains,\n"
+    "the objective, the variables (design keys with bounds or sets of values),\n"
+    "constraints and the algorithm (docs/optimize.md).  Writes into DIR\n"
+    "(default export/<study name>/): best.yaml (the best design, a design file\n"
+    "for 'sidewind eval'), history.csv (every evaluation) and summary.json.\n"
+    "\n"
+    "options:\n"
+    "  -o, --output DIR       output folder (created)\n"
+    "  --algorithm A          override: auto, ipopt or nlopt:NAME (e.g. nlopt:LN_BOBYQA)\n"
+    "  --seed N               override the study's seed\n"
+    "  --max-evaluations N    override the budget of each discrete combination\n"
+    "  --jobs N               threads (default: all cores)\n"
+    "  --quiet                no progress line (it shows only on a terminal)\n"
+    "  --quantities           list the quantities constraints can bound\n"
+    "  -h, --help             this help\n"
+    "\n"
+    "Exit status: 0 a feasible design was found, 1 none was (the outputs are\n"
+    "still written) or an output could not be written, 2 bad study file or option.\n";
+
+typedef struct progress_state {
+    double last;
+    int shown;
+    const char *unit;
+} progress_state;
+
+static double mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The progress line: evaluations, best so far, elapsed; at most ten a second. */
+static int show_progress(const sw_opt_progress *p, void *payload)
+{
+    progress_state *ps = payload;
+    double t = mono();
+    if (ps->shown && t - ps->last < 0.1) return 0;
+    ps->last = t;
+    ps->shown = 1;
+    char best[64];
+    if (isnan(p->best_objective)) snprintf(best, sizeof best, "none feasible yet");
+    else snprintf(best, sizeof best, "%.6g %s", p->best_objective, ps->unit);
+    fprintf(stderr, "\roptimize: %ld evaluations, best %s, %d/%d combinations done, %.1f s   ", p->evaluations, best,
+            p->combinations_done, p->combinations_total, p->elapsed);
+    fflush(stderr);
+    return 0;
+}
+
+static int list_quantities(void)
+{
+    static const char *const kind[] = {"design", "derived", "result"};
+    printf("# quantities a study's constraints can bound (results: on every terrain)\n");
+    for (size_t i = 0; i < sw_opt_quantity_count(); i++) {
+        const sw_opt_quantity_info *q = sw_opt_quantity_at(i);
+        printf("%-26s %-8s %s\n", q->name, kind[q->kind], q->help);
+    }
+    for (size_t i = 0; i < sw_design_key_count(); i++) {
+        const sw_key_info *k = sw_design_key(i);
+        if (k->type == SW_KEY_NUMBER || k->type == SW_KEY_INTEGER) printf("%-26s %-8s %s\n", k->key, "design", k->help);
+    }
+    return CLI_OK;
+}
+
+static const char *unit_of(sw_objective o)
+{
+    switch (o) {
+    case SW_OBJ_SPEED:
+    case SW_OBJ_WORST_CASE_SPEED: return "mm/s";
+    case SW_OBJ_BODY_LENGTHS_PER_CYCLE: return "body lengths per cycle";
+    default: return "";
+    }
+}
+
+static void report(const sw_study *s, const sw_opt_result *r, const char *dir)
+{
+    printf("study %s: %s on", s->name, sw_objective_str(s->objective));
+    for (int k = 0; k < s->n_terrains; k++) printf("%s %s", k ? "," : "", s->terrains[k].name);
+    printf("\n  algorithm      %s; constraints %s\n", r->algorithm, r->constraint_handling);
+    if (strcmp(r->discrete, "none")) printf("  discrete       %s\n", r->discrete);
+    if (!r->found) {
+        printf("  no valid design was evaluated\n");
+    } else {
+        printf("  best           %s = %.6g %s%s\n", sw_objective_quantity(s->objective), r->best.objective,
+               unit_of(s->objective), r->feasible ? "" : "  (NOT feasible)");
+        for (int i = 0; i < s->n_vars; i++)
+            printf("    %-24s %.10g%s\n", s->vars[i].key, r->best.x[i], s->vars[i].discrete ? "  (set)" : "");
+        if (r->best.message[0]) printf("    note: %s\n", r->best.message);
+        for (int k = 0; k < s->n_terrains && r->best.status != SW_EVAL_NO_STEADY; k++) {
+            const sw_steady_result *b = &r->best_steady[k];
+            if (b->stuck)
+                printf("    on %-22s stuck (margin %.3g m g)\n", s->terrains[k].name,
+                       b->stick_margin / (r->best_design.mass * 9.80665));
+            else
+                printf("    on %-22s %.4g mm/s, heading %.1f deg, %.4g body lengths per cycle, cost of transport %.4g\n",
+                       s->terrains[k].name, b->speed * 1e3, b->heading * 57.29577951308232, b->body_lengths_per_cycle,
+                       b->cost_of_transport);
+        }
+        int held = 0, n = 0;
+        for (int j = 0; j < r->n_constraints; j++) {
+            const sw_opt_constraint *c = &r->constraints[j];
+            double v = r->best.constraint[j];
+            if (isnan(v)) continue;
+            n++;
+            int ok = (!isfinite(c->lower) || v >= c->lower) && (!isfinite(c->upper) || v <= c->upper);
+            held += ok;
+            if (!ok || !c->implicit)
+                printf("    %-24s %.6g  [%s%.6g, %s%.6g]%s\n", c->quantity, v, "", c->lower, "", c->upper,
+                       ok ? "" : "  VIOLATED");
+        }
+        printf("  constraints    %d of %d hold (implicit ones included)\n", held, n);
+    }
+    printf("  evaluations    %ld (%ld failed, %ld infeasible, %ld stuck), %d of %d combinations, %.3g s\n",
+           r->evaluations, r->failed, r->infeasible, r->stuck, r->combinations_run, r->combinations_total,
+           r->wall_time);
+    printf("  stop           %s\n", r->stop_reason);
+    printf("  wrote          %s/{%shistory.csv, summary.json}\n", dir, r->found ? "best.yaml, " : "");
+}
+
+int cmd_optimize(int argc, char **argv)
+{
+    const char *study = NULL, *dir = NULL, *alg = NULL;
+    long seed = -1, maxev = 0, jobs = 0;
+    int quiet = 0;
+    for (int i = 1; i < argc; i++) {
+        char opt[64];
+        const char *o = argv[i], *val = NULL;
+        const char *eq = o[0] == '-' && o[1] == '-' ? strchr(o, '=') : NULL;
+        if (eq && (size_t)(eq - o) < sizeof opt) {
+            snprintf(opt, sizeof opt, "%.*s", (int)(eq - o), o);
+            o = opt;
+            val = eq + 1;
+        }
+        int takes = !strcmp(o, "-o") || !strcmp(o, "--output") || !strcmp(o, "--algorithm") || !strcmp(o, "--seed") ||
+                    !strcmp(o, "--max-evaluations") || !strcmp(o, "--jobs");
+        if (takes && !val) {
+            if (i + 1 >= argc) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind optimize --help)", o);
+            val = argv[++i];
+        }
+        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+            fputs(optimize_usage, stdout);
+            return CLI_OK;
+        } else if (!strcmp(o, "--quantities")) {
+            return list_quantities();
+        } else if (!strcmp(o, "-o") || !strcmp(o, "--output")) {
+            if (!*val) return cli_fail(CLI_INPUT, "%s needs a folder", o);
+            dir = val;
+        } else if (!strcmp(o, "--algorithm")) {
+            alg = val;
+        } else if (!strcmp(o, "--seed")) {
+            if (cli_parse_int(val, 0, 4294967295L, &seed)) return cli_fail(CLI_INPUT, "--seed needs an integer >= 0");
+        } else if (!strcmp(o, "--max-evaluations")) {
+            if (cli_parse_int(val, 1, 100000000L, &maxev)) return cli_fail(CLI_INPUT, "--max-evaluations needs 1..1e8");
+        } else if (!strcmp(o, "--jobs")) {
+            if (cli_parse_int(val, 1, 4096, &jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+        } else if (!strcmp(o, "--quiet")) {
+            quiet = 1;
+        } else if (o[0] == '-' && o[1]) {
+            return cli_fail(CLI_INPUT, "optimize: unknown option '%s' (see sidewind optimize --help)", o);
+        } else if (!study) {
+            study = o;
+        } else {
+            return cli_fail(CLI_INPUT, "optimize: one study file expected, got '%s' and '%s'", study, o);
+        }
+    }
+    if (!study) return cli_fail(CLI_INPUT, "optimize: give a study file (see sidewind optimize --help)");
+    sw_study *s = malloc(sizeof *s);
+    if (!s) return cli_fail(CLI_RUNTIME, "out of memory");
+    int st = sw_study_load(s, study);
+    if (st) {
+        free(s);
+        return cli_fail_status(st);
+    }
+    if (alg) {
+        if (strlen(alg) >= sizeof s->algorithm) {
+            free(s);
+            return cli_fail(CLI_INPUT, "--algorithm '%s' is too long", alg);
+        }
+        snprintf(s->algorithm, sizeof s->algorithm, "%s", alg);
+    }
+    if (seed >= 0) s->seed = (unsigned long)seed;
+    if (maxev > 0) s->max_evaluations = maxev;
+    if (jobs > 0) s->threads = (int)jobs;
+    if ((st = sw_study_validate(s))) {
+        free(s);
+        return cli_fail_status(st);
+    }
+    char defdir[4096];
+    if (!dir) {
+        snprintf(defdir, sizeof defdir, "export/%s", s->name);
+        dir = defdir;
+    }
+    progress_state ps = {0, 0, unit_of(s->objective)};
+    int tty = !quiet && isatty(2);
+    sw_opt_result *r = NULL;
+    st = sw_optimize(&r, s, tty ? show_progress : NULL, &ps);
+    if (tty && ps.shown) fputc('\n', stderr);
+    if (st) {
+        free(s);
+        return cli_fail_status(st);
+    }
+    int rc = CLI_OK;
+    if ((st = sw_opt_write(r, s, dir))) {
+        rc = cli_fail_status(st);
+        rc = CLI_RUNTIME;
+    } else {
+        report(s, r, dir);
+        if (!r->feasible)
+            rc = cli_fail(CLI_RUNTIME, "no feasible design found (%s); see %s/history.csv",
+                          r->found ? r->best.message : "no valid design", dir);
+    }
+    sw_opt_result_free(r);
+    free(s);
+    return rc;
+}
