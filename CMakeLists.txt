@@ -18,6 +18,9 @@ find_package(assimp 5.2 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(NLopt CONFIG REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# plots of the HTML report: PLplot's CMake config is broken (missing tclmatrix), use pkg-config
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+find_package(ZLIB REQUIRED)
 find_package(CGAL CONFIG REQUIRED)
 
 # IEEE-exact maths (no -ffast-math); -fno-math-errno lets sqrt vectorise.
@@ -37,6 +40,7 @@ target_link_libraries(sidewind PRIVATE PkgConfig::FYAML assimp::assimp OpenMP::O
 set_target_properties(sidewind PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
   C_VISIBILITY_PRESET default)
 target_link_libraries(sidewind PRIVATE NLopt::nlopt PkgConfig::IPOPT)
+target_link_libraries(sidewind PRIVATE PkgConfig::PLPLOT ZLIB::ZLIB) # report: plots, PNG renders
 
 # CGAL (C++, header-only, ~45 s and 1.7 GiB per translation unit): all of it
 # in src/cgal/*.cpp behind a C header, built as an object library so that its

@@ -4,7 +4,10 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libfyaml-dev libassimp-dev libcmocka-dev
       libnlopt-dev coinor-libipopt-dev liblapack-dev libblas-dev libcgal-dev
-      python3)
+      python3
+      prusa-slicer # tests/cli_export.sh: the exported parts must slice without repair
+      libplplot-dev plplot-driver-cairo fonts-dejavu-core zlib1g-dev # report: plots (PLplot svg), renders
+      chromium) # tests/cli_report.sh: the page renders in headless Chromium
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

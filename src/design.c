@@ -26,6 +26,18 @@ void sw_design_default(sw_design *out)
         {"anchor.foot_thickness_mm", 5.0}, {"anchor.foot_below_axis_mm", 25.0},
         {"motor.speed_rps", 1.5},          {"motor.stall_torque_Nm", 0.0},
         {"motor.no_load_rps", 0.0},        {"mass_g", 245.0},
+        /* printable parts (docs/parts.md): all assumptions but the two
+         * measured on the paper's printed parts (shared/reference) */
+        {"rod.hub_diameter_mm", 8.0},      {"rod.journal_length_mm", 12.0},
+        {"shell.side_length_mm", 2.0},     /* paper: the printed shell's ring is 2.0 mm long at its sides */
+        {"shell.web_mm", 2.0},             {"shell.lug_wall_mm", 1.5},
+        {"anchor.length_mm", 16.0},        /* paper: the printed head anchor is 16 mm long */
+        {"motor.body_diameter_mm", 25.0},  /* a 25 mm gear motor (JGA25-370 class) */
+        {"motor.shaft_diameter_mm", 4.0},  {"motor.shaft_flat_mm", 3.5},
+        {"motor.shaft_length_mm", 10.0},   {"motor.boss_diameter_mm", 7.0},
+        {"motor.coupling", 1.0},           {"motor.screw_diameter_mm", 3.0},
+        {"motor.screw_count", 2.0},        {"motor.screw_circle_mm", 17.0},
+        {"motor.mass_g", 95.0},            {"material.density_g_per_cm3", 1.24}, /* PLA */
     };
     memset(out, 0, sizeof *out);
     strcpy(out->name, "huang2023");
@@ -49,19 +61,36 @@ static const key_entry keys[] = {
     {{"rod.coils", SW_KEY_NUMBER, 1, 1, 100, 0, 0, "number of coils n"}, F(coils)},
     {{"rod.length_mm", SW_KEY_NUMBER, MM, 0, 1e5, 1, 0, "arc length L of the helix rod, mm"}, F(rod_length)},
     {{"rod.diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "rod diameter, mm"}, F(rod_diameter)},
+    {{"rod.hub_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "coupling hub at the rod's head end, mm"}, F(hub_diameter)},
+    {{"rod.journal_length_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "journal at the rod's tail end, mm"}, F(journal_length)},
     {{"shell.outer_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "shell outer diameter D, mm"}, F(shell_diameter)},
     {{"shell.length_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "shell length along the body, mm"}, F(shell_length)},
     {{"shell.wall_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "shell wall thickness, mm"}, F(shell_wall)},
     {{"shell.pin_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "link pin diameter, mm"}, F(pin_diameter)},
     {{"shell.clearance_mm", SW_KEY_NUMBER, MM, 0, 10, 0, 0, "print clearance, mm"}, F(clearance)},
+    {{"shell.side_length_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "ring length at its sides, 90 deg from the pins, mm"}, F(shell_side_length)},
+    {{"shell.web_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "web thickness (the plate with the slot), mm"}, F(web_thickness)},
+    {{"shell.lug_wall_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "material around the pin holes, mm"}, F(lug_wall)},
     {{"anchor.slope_holes_deg", SW_KEY_LIST, SW_DEG, 0, 90, 0, 1, "slope angles of the mounting holes, deg"}, F(slope_holes)},
     {{"anchor.slope_deg", SW_KEY_NUMBER, SW_DEG, 0, 90, 0, 1, "slope theta of the hole in use, deg"}, F(slope)},
     {{"anchor.foot_width_mm", SW_KEY_NUMBER, MM, 0, 1e4, 0, 0, "foot plate width (0 = no feet), mm"}, F(foot_width)},
     {{"anchor.foot_thickness_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "foot plate thickness, mm"}, F(foot_thickness)},
     {{"anchor.foot_below_axis_mm", SW_KEY_NUMBER, MM, 0, 1e4, 0, 0, "foot lower edge below the body axis, mm"}, F(foot_below_axis)},
+    {{"anchor.length_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "anchor ring, rear face to front face, mm"}, F(anchor_length)},
     {{"motor.speed_rps", SW_KEY_NUMBER, 1, 0, 1000, 1, 0, "motor speed, rev/s"}, F(motor_rps)},
     {{"motor.stall_torque_Nm", SW_KEY_NUMBER, 1, 0, 1e4, 0, 0, "stall torque (0 = no torque line), N m"}, F(stall_torque)},
     {{"motor.no_load_rps", SW_KEY_NUMBER, 1, 0, 1e4, 0, 0, "no-load speed (0 = no torque line), rev/s"}, F(no_load_rps)},
+    {{"motor.body_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "motor body diameter, mm"}, F(motor_diameter)},
+    {{"motor.shaft_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "motor shaft diameter (hex: across flats), mm"}, F(shaft_diameter)},
+    {{"motor.shaft_flat_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "D-flat shaft: thickness across the flat, mm"}, F(shaft_flat)},
+    {{"motor.shaft_length_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "shaft length beyond the motor face, mm"}, F(shaft_length)},
+    {{"motor.boss_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 0, 0, "bearing boss on the motor face (0 = none), mm"}, F(boss_diameter)},
+    {{"motor.coupling", SW_KEY_INTEGER, 1, 1, 2, 0, 0, "rod socket for the shaft: 1 = D-flat, 2 = hex"}, F(coupling)},
+    {{"motor.screw_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "motor face screws, mm"}, F(screw_diameter)},
+    {{"motor.screw_count", SW_KEY_INTEGER, 1, 0, 12, 0, 0, "motor face screws (0 = none)"}, F(screw_count)},
+    {{"motor.screw_circle_mm", SW_KEY_NUMBER, MM, 0, 1e3, 0, 0, "diameter of the motor's screw circle, mm"}, F(screw_circle)},
+    {{"motor.mass_g", SW_KEY_NUMBER, 1e-3, 0, 1e7, 0, 0, "motor mass (for mass: auto), g"}, F(motor_mass)},
+    {{"material.density_g_per_cm3", SW_KEY_NUMBER, 1e3, 0, 100, 1, 0, "density of the printing material, g/cm^3"}, F(density)},
     {{"mass_g", SW_KEY_NUMBER, 1e-3, 0, 1e7, 1, 0, "mass of the whole robot, g"}, F(mass)},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])

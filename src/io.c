@@ -20,6 +20,7 @@
 
 #include "internal.h"
 #include "sidewind/io.h"
+#include "sidewind/parts.h"
 
 #define NCM3 1e6 /* N/cm^3 -> N/m^3 */
 #define MAX_SECTIONS 16
@@ -692,6 +693,14 @@ static int design_value(const char *file, sw_design *d, const sw_key_info *k, st
     case SW_KEY_NUMBER:
     case SW_KEY_INTEGER: {
         double x;
+        if (!strcmp(k->key, "mass_g") && fy_node_is_scalar(v) && fy_node_get_style(v) == FYNS_PLAIN) {
+            size_t tl;
+            const char *tx = fy_node_get_scalar(v, &tl);
+            if (tx && tl == 4 && !memcmp(tx, "auto", 4)) {
+                d->mass_auto = 1; /* resolved after validation */
+                return SW_OK;
+            }
+        }
         int st = get_number(file, v, k->key, &x);
         if (st) return st;
         if (k->type == SW_KEY_INTEGER && x != floor(x))
@@ -829,6 +838,13 @@ int sw_design_load_string(sw_design *out, const char *text, size_t len, const ch
     if (!name_given) stem_name(name, d.name, sizeof d.name);
     st = sw_design_validate(&d);
     if (st) return prefix_err(file, NULL, st);
+    if (d.mass_auto) {
+        /* mass_g: auto: the printed parts (meshed) plus the motor */
+        double kg;
+        st = sw_parts_mass(&d, &kg);
+        if (st) return sw__seterr(st, "%s: mass_g: auto: %s", file, sw_errmsg());
+        d.mass = kg;
+    }
     *out = d;
     return SW_OK;
 }
@@ -1201,6 +1217,8 @@ static void design_key_value(char *buf, size_t cap, const sw_design *d, const sw
             used += (size_t)snprintf(buf + used, cap - used, "%s%s", i ? ", " : "", num);
         }
         if (used < cap) snprintf(buf + used, cap - used, "]");
+    } else if (d->mass_auto && !strcmp(k->key, "mass_g")) {
+        snprintf(buf, cap, "auto");
     } else if (k->type == SW_KEY_NUMBER || k->type == SW_KEY_INTEGER) {
         sw_design_format_number(buf, cap, d, k->key);
     }

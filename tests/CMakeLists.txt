@@ -25,6 +25,9 @@ add_executable(bench_optimize bench_optimize.c)
 target_link_libraries(bench_optimize PRIVATE sidewind m)
 add_test(NAME bench_optimize_smoke COMMAND bench_optimize --quick)
 set_tests_properties(bench_optimize_smoke PROPERTIES ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_executable(bench_export bench_export.c)
+target_link_libraries(bench_export PRIVATE sidewind m)
+add_test(NAME bench_export_smoke COMMAND bench_export --quick)
 
 # CLI end-to-end tests run the installed binary: install into a staging
 # prefix first, then run every tests/cli_*.sh against it.

@@ -42,6 +42,28 @@ typedef struct sw_design {
     double no_load_rps;    /* rev/s; 0 = no torque line given */
     /* whole robot */
     double mass;           /* kg */
+    /* printable parts (issue 3; docs/parts.md) */
+    double hub_diameter;   /* rod coupling hub at the head end, m */
+    double journal_length; /* rod journal at the tail end, m */
+    double shell_side_length; /* ring length at the sides, 90 deg from the pins, m */
+    double web_thickness;  /* shell web holding the slot, m */
+    double lug_wall;       /* material around the pin holes, m */
+    double anchor_length;  /* anchor ring, rear face to front face, m */
+    double motor_diameter; /* motor body, m */
+    double shaft_diameter; /* motor shaft, m */
+    double shaft_flat;     /* D-flat shaft: across the flat, m */
+    double shaft_length;   /* shaft beyond the motor face, m */
+    double boss_diameter;  /* bearing boss on the motor face, m */
+    double coupling;       /* rod socket: 1 = D-flat, 2 = hex (a whole number) */
+    double screw_diameter; /* motor face screws, m */
+    double screw_count;    /* a whole number; 0 = none */
+    double screw_circle;   /* diameter of the screw circle, m */
+    double motor_mass;     /* kg */
+    double density;        /* printing material, kg/m^3 */
+    /* mass_g: auto in a design file: mass is the printed parts' (at
+     * density, N shells) plus motor_mass, computed by the loader with
+     * sw_parts_mass(); written back as "auto" */
+    int mass_auto;
 } sw_design;
 
 /* Quantities derived from a design, computed once by sw_design_derive(). */

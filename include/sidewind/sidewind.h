@@ -13,6 +13,8 @@
 #include "steady.h"
 #include "io.h"
 #include "optimize.h"
+#include "parts.h"
+#include "report.h"
 
 #ifdef __cplusplus
 extern "C" {

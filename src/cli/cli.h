@@ -33,5 +33,7 @@ int cmd_force(int argc, char **argv);
 int cmd_design(int argc, char **argv);
 int cmd_terrain(int argc, char **argv);
 int cmd_optimize(int argc, char **argv);
+int cmd_export(int argc, char **argv);
+int cmd_report(int argc, char **argv);
 
 #endif

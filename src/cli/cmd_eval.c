@@ -68,7 +68,8 @@ static void json_num(FILE *f, const char *key, double v, int comma)
     X("evaluations", (double)r->evaluations)                                           \
     X("residual_N", r->residual)                                                       \
     X("slope_deg", d->slope * 180.0 / 3.14159265358979323846)                                            \
-    X("motor_rps", d->motor_rps)
+    X("motor_rps", d->motor_rps)                                                       \
+    X("mass_g", d->mass * 1e3)
 
 static const char *bool_keys[] = {"exceeds_wave_bound", "stuck", "converged"};
 
@@ -130,9 +131,10 @@ static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const 
 
 static const char eval_usage[] =
     "usage: sidewind eval [DESIGN] [--terrain NAME|FILE] [--slope DEG] [--rps X] [--json]\n"
-    "                     [--n-phi N] [--n-psi N] [--tol T]\n"
+    "                     [--n-phi N] [--n-psi N] [--tol T] [--mass auto]\n"
     "Steady-state speed of a design (default: the embedded huang2023) on a terrain\n"
-    "(default: glass-beads-1mm).  --slope and --rps override the design's hole and speed.\n";
+    "(default: glass-beads-1mm).  --slope and --rps override the design's hole and speed.\n"
+    "--mass auto: the mass of the printed parts (sidewind export) plus motor.mass_g, not mass_g.\n";
 
 /* Split "--opt=value" into "--opt" "value" (argv copied, in `store`). */
 static char **split_eq(int *argc, char **argv, char ***store)
@@ -180,6 +182,7 @@ int cmd_sweep(int argc, char **argv)
 static int cmd_eval_impl(int argc, char **argv)
 {
     eval_args a = {0};
+    int mass_auto = 0;
     a.opt = (sw_model_options)SW_MODEL_OPTIONS_INIT;
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i];
@@ -201,6 +204,10 @@ static int cmd_eval_impl(int argc, char **argv)
             if (cli_parse_double(val, &a.rps)) return cli_fail(CLI_INPUT, "--rps needs a number (rev/s)");
             a.has_rps = 1;
             i++;
+        } else if (!strcmp(o, "--mass")) {
+            if (!val || strcmp(val, "auto")) return cli_fail(CLI_INPUT, "--mass takes 'auto' (the printed parts and the motor)");
+            mass_auto = 1;
+            i++;
         } else if (o[0] == '-' && o[1]) {
             return cli_fail(CLI_INPUT, "eval: unknown option '%s' (see sidewind eval --help)", o);
         } else if (!a.design) {
@@ -220,6 +227,9 @@ static int cmd_eval_impl(int argc, char **argv)
     if (a.has_rps && (st = sw_design_set(&d, "motor.speed_rps", a.rps))) return cli_fail_status(st);
     if ((st = sw_design_validate(&d))) return cli_fail_status(st);
     if ((st = sw_model_options_validate(&a.opt))) return cli_fail_status(st);
+    double kg;
+    if (mass_auto && (st = sw_parts_mass(&d, &kg))) return cli_fail_status(st);
+    if (mass_auto) d.mass = kg;
     sw_steady_result r;
     st = sw_steady_solve(&r, &d, &t, &a.opt);
     if (st && st != SW_ERR_NO_STEADY) return cli_fail_status(st);
@@ -227,6 +237,7 @@ static int cmd_eval_impl(int argc, char **argv)
     sw_design_derive(&dv, &d);
     if (a.json) print_json(stdout, &d, &t, &r, &dv);
     else print_human(stdout, &d, &t, &r, &dv);
+    if (mass_auto && !a.json) printf("  mass (auto)    %8.1f g     printed parts and motor (sidewind export)\n", d.mass * 1e3);
     if (st == SW_ERR_NO_STEADY) {
         fprintf(stderr, "sidewind: no steady state: %s\n", r.message);
         return CLI_RUNTIME;

@@ -17,6 +17,8 @@ static const char usage[] =
     "  design show [DESIGN]   print the complete resolved design\n"
     "  terrain list|show NAME terrain presets and files\n"
     "  optimize STUDY.yaml    optimize a design (NLopt, Ipopt) over a study file\n"
+    "  export [DESIGN]        printable parts (STL, 3MF, OBJ, PLY) and their manifest\n"
+    "  report DESIGN... -o F  one HTML page comparing designs (tables, plots, parts)\n"
     "\n"
     "Run 'sidewind COMMAND --help' for a command's options.\n"
     "Without DESIGN the embedded default (the paper's robot, huang2023) is used.\n";
@@ -41,7 +43,8 @@ int main(int argc, char **argv)
         int (*run)(int, char **);
     } cmds[] = {{"eval", cmd_eval}, {"sweep", cmd_sweep}, {"force", cmd_force},
                 {"design", cmd_design}, {"terrain", cmd_terrain},
-                {"optimize", cmd_optimize}};
+                {"optimize", cmd_optimize}, {"export", cmd_export},
+                {"report", cmd_report}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name)) return cmds[i].run(argc - 1, argv + 1);
     fprintf(stderr, "sidewind: unknown command '%s'\n\n%s", cmd, usage);

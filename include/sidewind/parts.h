@@ -1,0 +1,219 @@
+/* sidewind: printable parts of a design (issue 3).
+ *
+ * Four parts: the helix rod, the body shell (printed N times), the head
+ * anchor (motor mount) and the tail anchor (journal bearing), meshed from
+ * the design's dimensions, combined with CGAL Boolean operations, checked
+ * (closed oriented 2-manifold, no self-intersection, positive volume) and
+ * written through assimp as STL, 3MF, OBJ or PLY.  docs/parts.md describes
+ * every part, its frame and the choices behind it.
+ *
+ * Units: part meshes, files and every field below are in mm, degrees and
+ * grams (the names say so); designs stay SI. */
+#ifndef SIDEWIND_PARTS_H
+#define SIDEWIND_PARTS_H
+
+#include <signal.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "design.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    SW_PART_ROD = 0,
+    SW_PART_SHELL = 1,
+    SW_PART_HEAD_ANCHOR = 2,
+    SW_PART_TAIL_ANCHOR = 3,
+    SW_PART_KINDS = 4
+} sw_part_kind;
+
+/* "rod", "shell", "head_anchor", "tail_anchor" (NULL for other values). */
+const char *sw_part_kind_str(sw_part_kind k);
+
+typedef enum {
+    SW_FORMAT_STLB = 0, /* binary STL (default) */
+    SW_FORMAT_STL = 1,  /* ASCII STL */
+    SW_FORMAT_3MF = 2,
+    SW_FORMAT_OBJ = 3,  /* with a .mtl beside it */
+    SW_FORMAT_PLY = 4,  /* binary PLY */
+    SW_FORMATS = 5
+} sw_part_format;
+
+/* "stlb", "stl", "3mf", "obj", "ply"; file extension ".stl", ".3mf", ... */
+const char *sw_part_format_str(sw_part_format f);
+const char *sw_part_format_ext(sw_part_format f);
+/* Parse a format name; SW_ERR_INVALID (with the list) otherwise. */
+int sw_part_format_from_str(const char *s, sw_part_format *out);
+
+typedef struct sw_parts_options {
+    double tolerance_mm; /* chord tolerance on curved surfaces, mm */
+    double angle_deg;    /* angular limit: largest arc one facet spans, deg */
+    sw_part_format format;
+    double bed_mm[2];    /* lay all shells out on print plates of this bed (x, y), mm; 0 = no plate */
+    int rod_ends;        /* 1: coupling hub and tail journal; 0: the bare helix with flat ends */
+    /* If non-NULL and set non-zero (by a signal handler, say), an export
+     * stops at its next step, removes its temporary files and returns
+     * SW_ERR_IO with the message "interrupted". */
+    const volatile sig_atomic_t *cancel;
+} sw_parts_options;
+
+#define SW_PARTS_OPTIONS_INIT {0.01, 10.0, SW_FORMAT_STLB, {0.0, 0.0}, 1, NULL}
+
+/* Limits of the options (SW_ERR_RANGE with the numbers). */
+#define SW_PARTS_TOLERANCE_MIN_MM 0.001
+#define SW_PARTS_TOLERANCE_MAX_MM 1.0
+#define SW_PARTS_ANGLE_MIN_DEG 1.0
+#define SW_PARTS_ANGLE_MAX_DEG 45.0
+int sw_parts_options_validate(const sw_parts_options *o);
+
+/* The dimensions that define the parts, derived from a design (mm, deg). */
+typedef struct sw_part_geometry {
+    int shell_count;            /* shells to print (N, sw_derived.shell_count) */
+    /* body shell (pins at the two ends of the pitch, on the wave-plane normal) */
+    double pitch_mm;            /* pin axis to pin axis = shell.length_mm */
+    double shell_print_length_mm; /* pitch + the two lug ends */
+    double outer_radius_mm, inner_radius_mm;
+    double layer_split_mm;      /* radius of the clearance between the two lug layers */
+    double lug_layer_mm;        /* thickness of each lug layer, (wall - clearance) / 2 */
+    double lug_radius_mm;       /* lug end radius about the pin axis */
+    double pin_hole_mm;         /* pin hole diameter (pin + clearance) */
+    double gap_hinge_mm;        /* gap between neighbouring rings next to the pins */
+    double gap_side_mm;         /* ... and at the sides, 90 deg from the pins */
+    double ring_hinge_mm, ring_side_mm; /* ring length there */
+    double web_mm;              /* web thickness */
+    double web_radius_mm;       /* web disc radius (inside the wall) */
+    double slot_long_mm;        /* helix diameter + rod + clearance, along the pin axis */
+    double slot_narrow_mm;      /* rod + clearance, across */
+    /* bending of the chain (SPEC §2 backbone) */
+    double max_curvature_per_mm;
+    double bend_needed_deg;     /* between neighbouring shells at the backbone's largest curvature */
+    double bend_faces_deg;      /* allowed before neighbouring rings touch */
+    double bend_layers_deg;     /* allowed before the lug layers touch */
+    double bend_allowed_deg;    /* min of the two */
+    double end_tilt_deg;        /* tilt of the first and last shell against an anchor, 90 - alpha */
+    double end_bend_allowed_deg;/* allowed at the anchor joints */
+    /* rod */
+    double helix_radius_mm;     /* A */
+    double rod_radius_mm;
+    double helix_axial_mm;      /* X = L sin(alpha) */
+    double hub_diameter_mm, hub_length_mm, socket_depth_mm;
+    double socket_across_mm;    /* shaft + clearance (D-flat: round side; hex: across flats) */
+    double socket_flat_mm;      /* D-flat: centre to flat; hex: 0 */
+    double journal_length_mm;
+    double spoke_diameter_mm;   /* radial spokes from the helix ends to the axis */
+    double rod_sweep_radius_mm; /* largest radius the spinning helix reaches, A + rod radius */
+    /* anchors */
+    double anchor_radius_mm;    /* outer radius of the anchor ring (over the hood) */
+    double anchor_bore_mm;      /* inner radius of the anchor ring */
+    double hood_inner_mm;       /* inner radius of the lug hood over the end shell */
+    double anchor_length_mm;    /* rear face to front face */
+    double anchor_pin_line_mm;  /* rear face to the pin axes of the end shell (first row) */
+    double anchor_face_gap_mm;  /* front face to the first row of pin axes */
+    double hole_row_step_mm;    /* axial step between rows of pin holes */
+    int hole_rows;              /* rows: neighbouring slope holes too close for one row alternate */
+    int hole_row[SW_MAX_SLOPE_HOLES]; /* row of each slope hole (0 = nearest the anchor) */
+    double plate_mm;            /* thickness of the rear plate (foot or bulkhead) */
+    double motor_recess_mm;     /* depth of the motor body recess in the head anchor */
+    double shaft_hole_mm;       /* head anchor: hole for the shaft and its boss */
+    double journal_hole_mm;     /* tail anchor: bearing bore */
+    double anchor_pin_length_mm;/* pins through the hood into the end shell */
+} sw_part_geometry;
+
+/* Derive and check the part dimensions: SW_ERR_RANGE with the reason and
+ * the numbers when a design cannot be built or cannot bend as far as its
+ * wave needs (then *out holds what was computed). */
+int sw_parts_geometry(sw_part_geometry *out, const sw_design *d);
+
+/* An indexed triangle mesh in mm; triangles counter-clockwise seen from
+ * outside.  Owned by the caller: sw_part_mesh_free(). */
+typedef struct sw_part_mesh {
+    size_t n_vert, n_tri;
+    double *xyz_mm; /* 3 n_vert */
+    uint32_t *tri;  /* 3 n_tri */
+} sw_part_mesh;
+
+void sw_part_mesh_free(sw_part_mesh *m);
+void sw_part_mesh_bbox(const sw_part_mesh *m, double lo_mm[3], double hi_mm[3]);
+/* Signed volume (mm^3; positive for an outward-oriented closed mesh). */
+double sw_part_mesh_volume(const sw_part_mesh *m);
+
+/* Mesh one part (in its print frame, docs/parts.md), checked with CGAL.
+ * SW_ERR_RANGE for a design the part cannot be built from. */
+int sw_part_build(sw_part_mesh *out, const sw_design *d, sw_part_kind kind, const sw_parts_options *o);
+
+/* What CGAL found.  A printable part has ok = 1. */
+typedef struct sw_mesh_checks {
+    int manifold;          /* oriented 2-manifold: every edge in at most two faces, opposite ways; no pinched vertex */
+    int closed;            /* no border edge */
+    int self_intersecting; /* two faces intersect */
+    int degenerate_faces;  /* number of faces of zero area */
+    int components;        /* connected components */
+    int outward;           /* every component has positive signed volume */
+    double volume_mm3;
+    double area_mm2;
+    int ok;                /* manifold, closed, no self-intersection or degenerate face, outward, volume > 0 */
+} sw_mesh_checks;
+
+int sw_part_mesh_check(sw_mesh_checks *out, const sw_part_mesh *m);
+
+/* *out = 1 if the solids of two closed meshes overlap (surfaces crossing or
+ * one inside the other; touching counts as overlap), else 0: an assembly
+ * check (test_parts bends neighbouring shells with it). */
+int sw_part_mesh_overlap(int *out, const sw_part_mesh *a, const sw_part_mesh *b);
+
+/* Read a mesh file (STL, 3MF, OBJ, PLY: anything assimp reads), positions
+ * as in the file, identical positions welded into one vertex. */
+int sw_part_mesh_read(sw_part_mesh *out, const char *path);
+
+/* Write atomically (a temporary file beside it, then rename), then read
+ * the file back and compare its triangle count and volume. */
+int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format format);
+
+/* ---- export of a whole design --------------------------------------- */
+
+#define SW_PARTS_MAX 40
+
+typedef struct sw_part_info {
+    char name[32];          /* "rod", "shell", "head_anchor", "tail_anchor", "shell_plate_1", ... */
+    char file[64];          /* file name inside the output folder */
+    sw_part_format format;
+    int count;              /* copies to print */
+    int is_plate;           /* 1: a print plate of shells (not counted in the mass again) */
+    size_t triangles, vertices;
+    double volume_mm3;      /* one copy */
+    double mass_g;          /* one copy at material.density_g_per_cm3 */
+    double bbox_min_mm[3], bbox_max_mm[3];
+    sw_mesh_checks checks;  /* of the mesh as written (coordinates rounded to float) */
+    double seconds;         /* meshing, checks and writing */
+} sw_part_info;
+
+typedef struct sw_export_result {
+    sw_part_geometry geometry;
+    int n_parts;
+    sw_part_info parts[SW_PARTS_MAX];
+    double printed_mass_g;  /* every printed part times its count */
+    double motor_mass_g;
+    double total_mass_g;    /* printed + motor: what `mass: auto` means */
+    double seconds;         /* wall time of the whole export */
+} sw_export_result;
+
+/* Mesh, check and write every part of a design into `dir` (created if
+ * missing), then the manifest dir/parts.json, last: a folder with a
+ * parts.json holds a complete export.  Any old parts.json there is removed
+ * first.  Input errors (design, options) are SW_ERR_RANGE / SW_ERR_INVALID;
+ * meshing and writing failures SW_ERR_INTERNAL / SW_ERR_IO. */
+int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o);
+
+/* Mass of the robot from its parts: the printed parts at the material
+ * density (rod, N shells, both anchors) plus motor.mass_g, in kg.  Meshes
+ * the parts at a 0.02 mm tolerance (no checks, no files): their volume is
+ * about 0.1 % below the exact solids' (inscribed facets). */
+int sw_parts_mass(const sw_design *d, double *out_kg);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

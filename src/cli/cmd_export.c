@@ -1,0 +1,159 @@
+/* sidewind export: the printable parts of a design (library: sidewind/parts.h). */
+#define _POSIX_C_SOURCE 200809L
+
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "sidewind/parts.h"
+
+static const char export_usage[] =
+    "usage: sidewind export [DESIGN] [-o DIR] [--format stlb|stl|3mf|obj|ply] [--tolerance MM]\n"
+    "                       [--angle DEG] [--bed XxY] [--json]\n"
+    "Mesh the printable parts of a design (default: the embedded huang2023): the helix rod,\n"
+    "the body shell (printed N times), the head anchor (motor mount) and the tail anchor\n"
+    "(journal bearing).  Every mesh is checked (closed 2-manifold, outward, no\n"
+    "self-intersections, positive volume) and written atomically into DIR (default\n"
+    "export/<design name>/) with the manifest parts.json, written last.\n"
+    "  -o DIR            output folder\n"
+    "  --format F        stlb (binary STL, default), stl (ASCII), 3mf, obj, ply (binary)\n"
+    "  --tolerance MM    chord tolerance on curved surfaces (default 0.01)\n"
+    "  --angle DEG       angular limit: largest arc one facet spans (default 10)\n"
+    "  --bed XxY         also lay all shells out on print plates of this bed, mm (e.g. 220x220)\n"
+    "  --json            print the manifest instead of the summary\n"
+    "Exit 2 for a design the parts cannot be built from (with the reason), 1 when meshing or\n"
+    "writing fails, 130 when interrupted (no partial file is left).\n";
+
+static volatile sig_atomic_t stop;
+
+static void on_signal(int sig)
+{
+    stop = 1;
+    signal(sig, SIG_DFL); /* a second one ends it at once */
+}
+
+static int parse_bed(const char *s, double bed[2])
+{
+    if (!s) return -1;
+    char buf[64];
+    snprintf(buf, sizeof buf, "%s", s);
+    for (char *p = buf; *p; p++)
+        if (*p == 'x' || *p == 'X') *p = ',';
+    return cli_parse_vec(buf, bed, 2) || !(bed[0] > 0) || !(bed[1] > 0) ? -1 : 0;
+}
+
+int cmd_export(int argc, char **argv)
+{
+    const char *design = NULL, *dir = NULL;
+    int json = 0;
+    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
+    for (int i = 1; i < argc; i++) {
+        char *a = argv[i], *eq = NULL;
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (a[0] == '-' && a[1] == '-' && (eq = strchr(a, '='))) { /* --opt=value */
+            *eq = '\0';
+            val = eq + 1;
+        }
+#define TAKE()                                                                 \
+    do {                                                                       \
+        if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind export --help)", a); \
+        if (!eq) i++;                                                          \
+    } while (0)
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(export_usage, stdout);
+            return CLI_OK;
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+            TAKE();
+            dir = val;
+        } else if (!strcmp(a, "--format")) {
+            TAKE();
+            if (sw_part_format_from_str(val, &o.format)) return cli_fail_status(SW_ERR_INVALID);
+        } else if (!strcmp(a, "--tolerance")) {
+            TAKE();
+            if (cli_parse_double(val, &o.tolerance_mm)) return cli_fail(CLI_INPUT, "--tolerance needs a number (mm)");
+        } else if (!strcmp(a, "--angle")) {
+            TAKE();
+            if (cli_parse_double(val, &o.angle_deg)) return cli_fail(CLI_INPUT, "--angle needs a number (deg)");
+        } else if (!strcmp(a, "--bed")) {
+            TAKE();
+            if (parse_bed(val, o.bed_mm)) return cli_fail(CLI_INPUT, "--bed needs the bed's size as XxY in mm, e.g. 220x220");
+        } else if (!strcmp(a, "--json")) {
+            json = 1;
+        } else if (a[0] == '-' && a[1]) {
+            return cli_fail(CLI_INPUT, "export: unknown option '%s' (see sidewind export --help)", a);
+        } else if (!design) {
+            design = a;
+        } else {
+            return cli_fail(CLI_INPUT, "export: more than one design given ('%s')", a);
+        }
+#undef TAKE
+    }
+    int st = sw_parts_options_validate(&o);
+    if (st) return cli_fail_status(st);
+    sw_design d;
+    int rc = cli_load_design(&d, design);
+    if (rc) return rc;
+    char def[sizeof d.name + 16];
+    if (!dir) {
+        const char *n = d.name[0] && !strchr(d.name, '/') && strcmp(d.name, ".") && strcmp(d.name, "..") ? d.name : "design";
+        snprintf(def, sizeof def, "export/%s", n);
+        dir = def;
+    }
+    o.cancel = &stop;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGHUP, on_signal);
+    sw_export_result *r = malloc(sizeof *r);
+    if (!r) return cli_fail(CLI_RUNTIME, "out of memory");
+    st = sw_parts_export(r, &d, dir, &o);
+    if (st) {
+        int code = stop ? 130 : (st == SW_ERR_IO || !sw_status_is_input_error(st)) ? CLI_RUNTIME : CLI_INPUT;
+        cli_fail(code, "%s", sw_errmsg());
+        free(r);
+        return code;
+    }
+    if (json) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s/parts.json", dir);
+        FILE *f = fopen(path, "r");
+        if (!f) {
+            free(r);
+            return cli_fail(CLI_RUNTIME, "cannot read %s", path);
+        }
+        char buf[8192];
+        size_t n;
+        while ((n = fread(buf, 1, sizeof buf, f)) > 0) fwrite(buf, 1, n, stdout);
+        fclose(f);
+        free(r);
+        return CLI_OK;
+    }
+    const sw_part_geometry *g = &r->geometry;
+    printf("design %s: %d files in %s/ (%s, tolerance %g mm, %g deg), manifest parts.json\n", d.name, r->n_parts,
+           dir, sw_part_format_str(o.format), o.tolerance_mm, o.angle_deg);
+    printf("  %-14s %-20s %5s %9s %12s %8s  %s\n", "part", "file", "count", "triangles", "volume mm^3", "mass g",
+           "size mm");
+    int all_ok = 1;
+    for (int i = 0; i < r->n_parts; i++) {
+        const sw_part_info *p = &r->parts[i];
+        printf("  %-14s %-20s %5d %9zu %12.1f %8.2f  %.1f x %.1f x %.1f\n", p->name, p->file, p->count, p->triangles,
+               p->volume_mm3, p->mass_g, p->bbox_max_mm[0] - p->bbox_min_mm[0], p->bbox_max_mm[1] - p->bbox_min_mm[1],
+               p->bbox_max_mm[2] - p->bbox_min_mm[2]);
+        all_ok &= p->checks.ok;
+    }
+    printf("  bend           %.2f deg needed between shells, %.2f allowed (rings touch at %.2f, lug layers at %.2f);\n"
+           "                 end shells tilt %.2f deg, the anchor joints allow %.2f\n",
+           g->bend_needed_deg, g->bend_allowed_deg, g->bend_faces_deg, g->bend_layers_deg, g->end_tilt_deg,
+           g->end_bend_allowed_deg);
+    printf("  mass           printed %.1f g + motor %.1f g = %.1f g (sidewind eval --mass auto)\n", r->printed_mass_g,
+           r->motor_mass_g, r->total_mass_g);
+    printf("  hardware       %d pins %.3g mm x %.3g mm for the shells, 4 pins %.3g mm x %.3g mm for the anchors\n",
+           2 * (g->shell_count - 1), g->pin_hole_mm - d.clearance * 1e3, g->outer_radius_mm - g->inner_radius_mm,
+           g->pin_hole_mm - d.clearance * 1e3, g->anchor_pin_length_mm);
+    printf("  checks         %s\n", all_ok ? "every mesh closed, 2-manifold, outward, no self-intersections, positive volume"
+                                           : "FAILED");
+    printf("  time           %.2f s\n", r->seconds);
+    free(r);
+    return CLI_OK;
+}

@@ -1,0 +1,217 @@
+#!/usr/bin/env bash
+# End-to-end tests of `sidewind export` (and `eval --mass auto`) against the
+# installed binary ($SW): the files and the manifest agree, every format
+# writes, bad designs exit 2 with the reason, an unwritable folder exits 1,
+# an interrupted export leaves no partial file, and, when PrusaSlicer is
+# installed (scripts/install-deps.sh installs it), every part slices without
+# repair.
+set -euo pipefail
+
+# shellcheck source=tests/lib_cli.sh
+source "$(dirname "$0")/lib_cli.sh"
+
+# expect_input_error WHAT ARGS...: exit 2, "sidewind: " message, nothing like a result on stdout
+expect_input_error() { expect_rejected "$1" 'triangles|volume|parts.json' "${@:2}"; }
+
+design() { # file yaml-text
+    printf '%s\n' "$2" >"$TMP/$1"
+}
+
+# ---- the default design -------------------------------------------------------
+run export --help
+expect_rc "export --help" 0
+expect_out "export --help" "usage: sidewind export"
+expect_out "export --help" "--tolerance"
+
+run export -o "$TMP/e"
+expect_rc "export default" 0
+expect_quiet "export default"
+expect_out "export default" "checks         every mesh closed, 2-manifold, outward, no self-intersections"
+for f in rod shell head_anchor tail_anchor; do
+    if [ -s "$TMP/e/$f.stl" ]; then ok "export default: $f.stl written"; else bad "export default: $f.stl missing"; fi
+done
+pycheck "manifest matches the files" "$TMP/e" <<'EOF'
+import json, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "parts.json")))
+assert m["design"] == "huang2023" and m["shell_count"] == 23, m["shell_count"]
+names = [p["name"] for p in m["parts"]]
+assert names == ["rod", "shell", "head_anchor", "tail_anchor"], names
+for p in m["parts"]:
+    size = os.path.getsize(os.path.join(d, p["file"]))
+    assert size == 84 + 50 * p["triangles"], (p["file"], size, p["triangles"])   # binary STL
+    assert p["checks"]["closed"] and p["checks"]["manifold"] and p["checks"]["outward"]
+    assert not p["checks"]["self_intersecting"] and p["volume_mm3"] > 0
+    assert "no self-intersections" in p["checks_passed"]
+    assert abs(p["mass_g"] - p["volume_mm3"] * 1.24e-3) < 1e-4 * p["mass_g"]
+    assert p["count"] == (23 if p["name"] == "shell" else 1)
+sh = m["parts"][1]["bbox_mm"]["size"]
+assert abs(sh[0] - 40) < 1e-3 and abs(sh[1] - 40) < 1e-3, sh
+assert m["bend"]["allowed_deg"] >= m["bend"]["needed_deg"] > 19, m["bend"]
+t = m["mass_g"]
+assert abs(t["total"] - t["printed"] - 95) < 1e-6 and 100 < t["printed"] < 200, t
+EOF
+
+run export --json -o "$TMP/j"
+expect_rc "export --json" 0
+is_json "export --json"
+expect_out "export --json" '"shell_count": 23'
+
+# default folder: export/<design name>/
+mkdir -p "$TMP/cwd"
+(cd "$TMP/cwd" && timeout 60 "$SW" export >/dev/null 2>&1) && [ -s "$TMP/cwd/export/huang2023/parts.json" ] &&
+    ok "default folder export/huang2023/" || bad "default folder export/huang2023/ not written"
+
+# ---- every format ---------------------------------------------------------------
+for fmt in stl 3mf obj ply; do
+    ext=$fmt
+    [ "$fmt" = stl ] && ext=stl
+    run export -o "$TMP/f_$fmt" --format "$fmt"
+    expect_rc "export --format $fmt" 0
+    pycheck "format $fmt: files and manifest" "$TMP/f_$fmt" "$fmt" "$ext" "$TMP/e" <<'EOF'
+import json, os, sys
+d, fmt, ext, ref = sys.argv[1:5]
+m = json.load(open(os.path.join(d, "parts.json")))
+r = json.load(open(os.path.join(ref, "parts.json")))
+assert m["format"] == fmt
+for p, q in zip(m["parts"], r["parts"]):
+    assert p["file"].endswith("." + ext) and os.path.getsize(os.path.join(d, p["file"])) > 0, p["file"]
+    assert p["triangles"] == q["triangles"], (p["name"], p["triangles"], q["triangles"])
+    assert abs(p["volume_mm3"] - q["volume_mm3"]) < 1e-6 * q["volume_mm3"]
+EOF
+done
+pycheck "3mf is a zip with a model" "$TMP/f_3mf/shell.3mf" <<'EOF'
+import sys, zipfile
+z = zipfile.ZipFile(sys.argv[1])
+assert z.testzip() is None and "3D/3dmodel.model" in z.namelist(), z.namelist()
+assert z.read("3D/3dmodel.model").count(b"<triangle ") > 1000
+EOF
+
+# ---- print plate ------------------------------------------------------------------
+run export -o "$TMP/plate" --bed 220x220
+expect_rc "export --bed 220x220" 0
+expect_out "export --bed" "shell_plate_1"
+pycheck "plate: 23 shells on one 220 x 220 plate" "$TMP/plate" <<'EOF'
+import json, os, sys
+m = json.load(open(os.path.join(sys.argv[1], "parts.json")))
+pl = [p for p in m["parts"] if p["plate"]]
+sh = [p for p in m["parts"] if p["name"] == "shell"][0]
+assert len(pl) == 1 and pl[0]["triangles"] == 23 * sh["triangles"], pl
+assert pl[0]["checks"]["components"] == 23
+s = pl[0]["bbox_mm"]["size"]
+assert s[0] <= 220 and s[1] <= 220, s
+EOF
+expect_input_error "bed smaller than a shell" export -o "$TMP/x" --bed 30x30
+expect_err "bed smaller than a shell" "smaller than one shell"
+
+# ---- bad designs and options: exit 2 with the reason ---------------------------------
+design thick.yaml "rod:
+  diameter_mm: 6.5"
+expect_input_error "rod thicker than the web" export "$TMP/thick.yaml" -o "$TMP/x"
+expect_err "rod thicker than the web" "thicker than the web allows"
+expect_err_re "rod thicker than the web" "slot [0-9.]+ x [0-9.]+ mm"
+design negc.yaml "shell:
+  clearance_mm: -0.2"
+expect_input_error "negative clearance" export "$TMP/negc.yaml" -o "$TMP/x"
+expect_err "negative clearance" "shell.clearance_mm = -0.2 is out of range"
+design zeroc.yaml "shell:
+  clearance_mm: 0"
+expect_input_error "zero clearance" export "$TMP/zeroc.yaml" -o "$TMP/x"
+expect_err "zero clearance" "need a clearance"
+design wide.yaml "shell:
+  wall_mm: 4.5"
+expect_input_error "helix wider than the shell's inside" export "$TMP/wide.yaml" -o "$TMP/x"
+expect_err "helix wider than the shell's inside" "does not fit the shells"
+design tight.yaml "rod:
+  coils: 3.5"
+expect_input_error "chain cannot bend" export "$TMP/tight.yaml" -o "$TMP/x"
+expect_err_re "chain cannot bend" "cannot bend as far as the wave needs: [0-9.]+ deg .* allows [0-9.]+ deg"
+expect_input_error "unknown format" export --format step -o "$TMP/x"
+expect_err "unknown format" "stlb, stl, 3mf, obj or ply"
+expect_input_error "tolerance 0" export --tolerance 0 -o "$TMP/x"
+expect_input_error "tolerance not a number" export --tolerance fine -o "$TMP/x"
+expect_input_error "unknown option" export --frobnicate
+if [ ! -e "$TMP/x/parts.json" ]; then ok "rejected designs write no manifest"; else bad "a rejected design wrote parts.json"; fi
+
+# ---- runtime failure: the folder cannot be made --------------------------------------
+: >"$TMP/file"
+run export -o "$TMP/file/sub"
+expect_rc "unwritable folder" 1
+expect_err "unwritable folder" "not a folder"
+
+# ---- interrupted exports: no partial file ---------------------------------------------
+# SIGINT / SIGTERM: the export stops at its next step and removes its
+# temporary files (exit 130); SIGKILL: temporaries may stay (hidden names)
+# but every file under a final name is complete.
+check_folder() { # what dir rc allow_temps
+    python3 - "$2" "$3" "$4" <<'EOF'
+import json, os, sys
+d, rc, allow_temps = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
+names = os.listdir(d) if os.path.isdir(d) else []
+temps = [n for n in names if ".tmp-" in n]
+assert allow_temps or not temps, temps
+for n in names:
+    if n.endswith(".stl") and ".tmp-" not in n:
+        size = os.path.getsize(os.path.join(d, n))
+        with open(os.path.join(d, n), "rb") as f:
+            f.seek(80)
+            count = int.from_bytes(f.read(4), "little")
+        assert size == 84 + 50 * count and count > 0, (n, size, count)   # complete
+if "parts.json" in names:
+    m = json.load(open(os.path.join(d, "parts.json")))
+    assert all(p["file"] in names for p in m["parts"])
+assert (rc == 0) == ("parts.json" in names) or rc == 137, (rc, names)
+EOF
+}
+for sig in INT TERM KILL; do
+    for delay in 0.05 0.2 0.4; do
+        d="$TMP/int_${sig}_$delay"
+        rc=0
+        "$SW" export -o "$d" >/dev/null 2>&1 &
+        pid=$!
+        sleep "$delay"
+        kill -s "$sig" "$pid" 2>/dev/null || true
+        wait "$pid" || rc=$?
+        case "$sig:$rc" in
+        INT:0 | INT:130 | TERM:0 | TERM:130 | KILL:0 | KILL:137) ;;
+        *) bad "SIG$sig after ${delay}s: exit $rc" ;;
+        esac
+        if msg=$(check_folder "SIG$sig" "$d" "$rc" "$([ "$sig" = KILL ] && echo 1 || echo 0)" 2>&1); then
+            ok "SIG$sig after ${delay}s (exit $rc): no partial file"
+        else
+            bad "SIG$sig after ${delay}s (exit $rc): $(echo "$msg" | tail -1)"
+        fi
+    done
+done
+
+# ---- eval --mass auto -------------------------------------------------------------------
+run eval --mass auto
+expect_rc "eval --mass auto" 0
+expect_out "eval --mass auto" "mass (auto)"
+if grep -qE "mass \(auto\) +2[0-9]{2}\.[0-9] g" "$TMP/out"; then ok "eval --mass auto: printed parts + motor ~ 200 g"
+else bad "eval --mass auto: $(grep mass "$TMP/out")"; fi
+expect_input_error "eval --mass 12" eval --mass 12
+
+# ---- a slicer, as a user would -------------------------------------------------------------
+if command -v prusa-slicer >/dev/null; then
+    export HOME="$TMP/home"
+    mkdir -p "$HOME"
+    for f in rod shell head_anchor tail_anchor; do
+        info=$(timeout 120 prusa-slicer --info "$TMP/e/$f.stl" 2>/dev/null || true)
+        if echo "$info" | grep -q "manifold = yes" && ! echo "$info" | grep -qiE "needed_repair|repaired|errors"; then
+            ok "prusa-slicer --info $f.stl: manifold, no repair"
+        else bad "prusa-slicer --info $f.stl: $(echo "$info" | grep -iE 'manifold|repair' | tr '\n' ' ')"; fi
+        bed=()
+        [ "$f" = rod ] && bed=(--bed-shape 0x0,400x0,400x400,0x400) # the rod is 331 mm long
+        if timeout 300 prusa-slicer --export-gcode "${bed[@]}" "$TMP/e/$f.stl" --output "$TMP/$f.gcode" >"$TMP/slice.log" 2>&1 &&
+            grep -q "^G1" "$TMP/$f.gcode"; then ok "prusa-slicer slices $f.stl"
+        else bad "prusa-slicer could not slice $f.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
+    done
+    if timeout 300 prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
+        ok "prusa-slicer slices shell.3mf"
+    else bad "prusa-slicer could not slice shell.3mf"; fi
+else
+    echo "note - prusa-slicer is not installed: the slicing checks did not run (scripts/install-deps.sh installs it)"
+fi
+
+finish

@@ -1,0 +1,434 @@
+#!/usr/bin/env bash
+# End-to-end tests of `sidewind report` against the installed binary ($SW,
+# set by ctest): a report over two designs (the paper's robot and the
+# optimizer's best) and two terrains with a study and exported parts; the
+# page is one self-contained file (nothing external referenced, and headless
+# Chromium requests nothing), it renders (a screenshot that is not blank and
+# shows the plots), its numbers equal `sidewind eval --json` and `sidewind
+# design show --json`; a design without a steady state; a tolerant parts
+# manifest; bad inputs exit 2 and leave no file.
+set -euo pipefail
+
+source "$(dirname "$0")/lib_cli.sh"
+case $SW in */*) SW=$(cd "$(dirname "$SW")" && pwd)/$(basename "$SW") ;; esac
+# the designs are copied, so that no export/ folder of the source tree is found beside them
+mkdir -p "$TMP/designs"
+cp "$SRC/designs/huang2023.yaml" "$SRC/designs/study-paper-robot.yaml" "$TMP/designs/"
+DESIGNS=$TMP/designs
+
+# ---- helpers: a PNG decoder and an HTML table reader (python3's standard library only) ------
+cat >"$TMP/rcheck.py" <<'EOF'
+import html.parser, json, re, struct, subprocess, sys, zlib
+
+def png_decode(data):
+    assert data[:8] == b'\x89PNG\r\n\x1a\n', 'not a PNG'
+    pos, idat, w = 8, b'', None
+    while pos < len(data):
+        n, = struct.unpack('>I', data[pos:pos + 4]); t = data[pos + 4:pos + 8]; body = data[pos + 8:pos + 8 + n]
+        pos += 12 + n
+        if t == b'IHDR':
+            w, h, bd, ct, _, _, il = struct.unpack('>IIBBBBB', body)
+            assert bd == 8 and ct in (2, 6) and il == 0, (bd, ct, il)
+            bpp = 3 if ct == 2 else 4
+        elif t == b'IDAT': idat += body
+        elif t == b'IEND': break
+    raw = zlib.decompress(idat); stride = w * bpp; rows = []; prev = bytearray(stride); i = 0
+    for _ in range(h):
+        f = raw[i]; line = bytearray(raw[i + 1:i + 1 + stride]); i += 1 + stride
+        if f == 1:
+            for x in range(bpp, stride): line[x] = (line[x] + line[x - bpp]) & 255
+        elif f == 2:
+            for x in range(stride): line[x] = (line[x] + prev[x]) & 255
+        elif f == 3:
+            for x in range(stride): line[x] = (line[x] + ((line[x - bpp] if x >= bpp else 0) + prev[x]) // 2) & 255
+        elif f == 4:
+            for x in range(stride):
+                a = line[x - bpp] if x >= bpp else 0; b = prev[x]; c = prev[x - bpp] if x >= bpp else 0
+                p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[x] = (line[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        else: assert f == 0, f
+        rows.append(bytes(line)); prev = line
+    return w, h, bpp, rows
+
+class Page(html.parser.HTMLParser):
+    """Every tag with its attributes, and every table cell with its table's attributes."""
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.tags, self.cells, self.tables, self.cell, self.text = [], [], [], None, []
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs); self.tags.append((tag, a))
+        if tag == 'table': self.tables.append(a)
+        if tag in ('td', 'th'): self.cell = dict(a, _tag=tag, _table=dict(self.tables[-1]) if self.tables else {}); self.text = []
+    def handle_endtag(self, tag):
+        if tag in ('td', 'th') and self.cell is not None:
+            self.cell['_text'] = ' '.join(''.join(self.text).split()); self.cells.append(self.cell); self.cell = None
+        if tag == 'table' and self.tables: self.tables.pop()
+    def handle_data(self, d):
+        if self.cell is not None: self.text.append(d)
+
+def page(path):
+    p = Page(); p.feed(open(path, encoding='utf-8').read()); p.close(); return p
+
+def same_value(s, v):
+    """data-value s (as eval --json prints it) against a JSON value v."""
+    if s == 'null': return v is None
+    if s in ('true', 'false'): return v is (s == 'true')
+    return v is not None and not isinstance(v, bool) and float(s) == float(v)
+
+NUM = re.compile(r'^-?\d+(?:\.(\d+))?(?:e([+-]?\d+))?')
+def shown_matches(t, v):
+    """The text shown is v rounded to the digits shown (or says why there is no number)."""
+    if isinstance(v, bool): return t == ('yes' if v else 'no')
+    m = NUM.match(t)
+    if not m:
+        return v is None or t.startswith('\u2014 (stuck)')
+    dec = len(m.group(1) or ''); e = int(m.group(2) or 0)
+    unit = 10.0 ** (e - dec)
+    return v is not None and abs(float(m.group(0)) - float(v)) <= 0.5 * unit * (1 + 1e-9) + 1e-300
+
+def sw(*args):
+    r = subprocess.run([SW] + list(args), capture_output=True, text=True, timeout=60)
+    return r.returncode, r.stdout, r.stderr
+
+SW = None
+EOF
+cat >"$TMP/chromium.sh" <<'EOF'
+# chromium ARGS...: headless Chromium with a fresh profile; host names never resolve, so
+# that nothing leaves the machine (Chromium's own updater would try)
+chromium_run() {
+    local ud
+    ud=$(mktemp -d "$TMP/chromium.XXXXXX")
+    timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
+        --disable-component-update --disable-sync --no-first-run --disable-default-apps \
+        --disable-extensions --no-pings --disable-domain-reliability --disable-breakpad \
+        "--host-resolver-rules=MAP * ~NOTFOUND" --user-data-dir="$ud" "$@"
+}
+EOF
+source "$TMP/chromium.sh"
+
+run report --help
+expect_rc "report --help" 0
+expect_out "report --help" "usage: sidewind report"
+expect_out "report --help" "--study DIR"
+run --help
+expect_out "sidewind --help lists report" "report DESIGN..."
+
+# ---- inputs: a study (the optimized design) and its printable parts --------------------------
+run optimize "$DESIGNS/study-paper-robot.yaml" -o "$TMP/study"
+expect_rc "optimize the paper robot (the second candidate)" 0
+BEST=$TMP/study/best.yaml
+parts=0
+if timeout 120 "$SW" export "$BEST" -o "$TMP/study" >"$TMP/export.out" 2>"$TMP/export.err" &&
+    [ -f "$TMP/study/parts.json" ]; then
+    parts=1
+    ok "export the best design's parts beside it (parts.json)"
+else
+    bad "sidewind export failed: the report's parts section is tested with the synthetic manifest only"
+    sed 's/^/    /' "$TMP/export.err" | head -3
+fi
+
+# ---- the report: two designs, two terrains, a study --------------------------------------------
+OUT=$TMP/page/report.html
+mkdir -p "$TMP/page"
+t0=$(date +%s.%N)
+run report "$DESIGNS/huang2023.yaml" "$BEST" --terrain glass-beads-1mm --terrain poppy-seeds-lp \
+    --study "$TMP/study" -o "$OUT"
+t1=$(date +%s.%N)
+expect_rc "report over two designs and two terrains" 0
+expect_quiet "report (PLplot and the library print nothing)"
+expect_out "report" "wrote $OUT"
+if [ -s "$OUT" ]; then ok "report: the page exists"; else bad "report: no page"; fi
+if [ "$(ls -A "$TMP/page")" = "report.html" ]; then ok "report: no temporary file left beside the page"
+else bad "report: the folder holds $(ls -A "$TMP/page" | tr '\n' ' ')"; fi
+pycheck "report: takes less than 15 s (two designs, two terrains, the default sweeps, renders)" "$t0" "$t1" <<'EOF'
+import sys
+assert float(sys.argv[2]) - float(sys.argv[1]) < 15, float(sys.argv[2]) - float(sys.argv[1])
+EOF
+
+pycheck "page is self-contained: every src/href is data: or #fragment, no script, link, @import, url(file), http" \
+    "$TMP/rcheck.py" "$OUT" <<'EOF'
+import re, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+text = open(sys.argv[2], encoding='utf-8').read()
+p = rcheck.page(sys.argv[2])
+refs = 0
+for tag, a in p.tags:
+    assert tag not in ('script', 'link', 'iframe', 'object', 'embed', 'base', 'frame', 'audio', 'video', 'source'), tag
+    for k, v in a.items():
+        if k in ('src', 'href', 'xlink:href', 'srcset', 'poster', 'data', 'action', 'background', 'formaction'):
+            refs += 1
+            assert v is not None and (v.startswith('data:') or v.startswith('#')), (tag, k, (v or '')[:80])
+        assert not (k.startswith('on')), (tag, k)  # no event handlers (no script)
+assert refs > 10, refs
+for m in re.finditer(r'url\(\s*([^)]*)\)', text):
+    assert m.group(1).strip('\'" ').startswith('#'), m.group(0)
+assert '@import' not in text
+assert not re.search(r'(?i)https?://', text), re.search(r'(?i).{40}https?://.{40}', text).group(0)
+assert not re.search(r'(?i)file:/', text)
+assert text.count('<svg') >= 8, text.count('<svg')          # 3 per terrain, 2 for the study
+assert '<?xml' not in text and 'DOCTYPE svg' not in text
+EOF
+
+pycheck "numbers in the steady-state tables equal sidewind eval --json (2 designs x 2 terrains)" \
+    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023.yaml" "$BEST" <<'EOF'
+import json, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+rcheck.SW = sys.argv[3]
+designs = sys.argv[4:6]
+terrains = ['glass-beads-1mm', 'poppy-seeds-lp']
+p = rcheck.page(sys.argv[2])
+results = [c for c in p.cells if c['_table'].get('class') == 'results' and 'data-key' in c]
+glance = [c for c in p.cells if c['_table'].get('class') == 'glance' and 'data-key' in c]
+checked = 0
+for k, t in enumerate(terrains):
+    tab = [c for c in results if c['_table'].get('data-terrain') == str(k)]
+    assert tab and tab[0]['_table'].get('data-terrain-name') == t, t
+    for i, d in enumerate(designs):
+        rc, out, err = rcheck.sw('eval', d, '--terrain', t, '--json')
+        assert rc == 0, (d, t, rc, err)
+        e = json.loads(out)
+        cells = {c['data-key']: c for c in tab if c.get('data-design') == str(i)}
+        want = ['speed_mm_s', 'body_lengths_per_cycle', 'heading_deg', 'sinkage_mm', 'power_W', 'torque_Nm',
+                'cost_of_transport', 'wave_bound_mm_s', 'converged', 'stuck', 'stick_margin_mg', 'residual_N',
+                'lateral_speed_mm_s', 'axial_speed_mm_s', 'ride_height_mm', 'foot_depth_mm', 'iterations',
+                'evaluations', 'exceeds_wave_bound', 'torque_margin_Nm', 'slope_deg', 'motor_rps']
+        for key in want:
+            assert key in cells, (d, t, key)
+            c = cells[key]
+            assert rcheck.same_value(c['data-value'], e[key]), (d, t, key, c['data-value'], e[key])
+            assert rcheck.shown_matches(c['_text'], e[key]), (d, t, key, c['_text'], e[key])
+            checked += 1
+        g = [c for c in glance if c.get('data-design') == str(i) and c.get('data-terrain') == str(k)]
+        assert len(g) == 1 and rcheck.same_value(g[0]['data-value'], e['speed_mm_s']), (d, t)
+        if e['stuck']:
+            assert 'stuck' in cells['speed_mm_s']['_text'] and 'stuck' in g[0]['_text'], (d, t)
+        else:
+            assert rcheck.shown_matches(g[0]['_text'].split()[0], e['speed_mm_s'])
+# the paper robot is stuck at 15 deg on glass beads, the optimized one moves (README)
+assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '0'][0]['data-value'] == 'true'
+assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '1'][0]['data-value'] == 'false'
+assert checked == 2 * 2 * 22, checked
+EOF
+
+pycheck "candidates table: every key of design show --json, the same values; differences from the first highlighted" \
+    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023.yaml" "$BEST" <<'EOF'
+import json, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+rcheck.SW = sys.argv[3]
+p = rcheck.page(sys.argv[2])
+cand = [c for c in p.cells if c['_table'].get('class') == 'cands' and 'data-key' in c]
+flat = []
+for i, d in enumerate(sys.argv[4:6]):
+    rc, out, err = rcheck.sw('design', 'show', d, '--json')
+    assert rc == 0, err
+    j = json.loads(out); f = {}
+    for k, v in j.items():
+        if isinstance(v, dict):
+            for k2, v2 in v.items(): f[k + '.' + k2] = v2
+        else: f[k] = v
+    flat.append(f)
+    cells = {c['data-key']: c for c in cand if c['data-design'] == str(i)}
+    for k, v in f.items():
+        if k.startswith('derived.'):   # design show's derived values (rounded there): in the derived rows
+            k = k[len('derived.'):]
+            assert k in cells, ('derived quantity missing from the table', k)
+            got = json.loads(cells[k]['data-value'])
+            assert abs(got - v) <= 1e-6 * max(1, abs(v)), (k, got, v)
+            continue
+        assert k in cells, ('key missing from the table', k)
+        got = json.loads(cells[k]['data-value'])
+        assert got == v, (k, got, v)
+# differences: slope and motor speed differ (the study's variables), the helix does not
+for k in [k for k in f if not k.startswith('derived.')]:
+    c1 = [c for c in cand if c['data-key'] == k and c['data-design'] == '1'][0]
+    differs = flat[0][k] != flat[1][k]
+    assert ('diff' in c1['class'].split()) == differs, (k, c1['class'], flat[0][k], flat[1][k])
+    c0 = [c for c in cand if c['data-key'] == k and c['data-design'] == '0'][0]
+    assert 'diff' not in c0['class'].split()
+assert flat[0]['anchor.slope_deg'] != flat[1]['anchor.slope_deg']
+# derived quantities are there too
+keys = {c['data-key'] for c in cand}
+for k in ['amplitude_mm', 'wave_speed_bound_mm_s', 'helix_clearance_mm', 'shell_count', 'min_bend_radius_mm']:
+    assert k in keys, k
+EOF
+
+pycheck "study and parts sections: convergence and explored-points plots, the manifest table, two renders per part" \
+    "$TMP/rcheck.py" "$OUT" "$TMP/study" "$parts" <<'EOF'
+import base64, html, json, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+text = open(sys.argv[2], encoding='utf-8').read()
+study = text[text.index('id="studies"'):text.index('id="parts"')]
+assert study.count('<svg') == 2, study.count('<svg')
+study = html.unescape(study)   # PLplot writes the plots' text as character references
+assert study.count('<svg') == 2, study.count('<svg')
+s = json.load(open(sys.argv[3] + '/summary.json'))
+assert 'Study paper-robot' in study and s['stop_reason'] in study
+assert 'evaluation (history order)' in study and 'anchor.slope (deg)' in study and 'motor.speed (rev/s)' in study
+for c in s['constraints']:
+    assert c['quantity'] in study
+p = rcheck.page(sys.argv[2])
+if sys.argv[4] == '1':
+    m = json.load(open(sys.argv[3] + '/parts.json'))
+    rows = [c for c in p.cells if c['_table'].get('class') == 'manifest' and c['_tag'] == 'td']
+    names = [c['_text'] for c in rows[::9]]
+    assert names == [q['name'] for q in m['parts']], (names, [q['name'] for q in m['parts']])
+    for q, r in zip(m['parts'], [rows[9 * k:9 * k + 9] for k in range(len(m['parts']))]):
+        assert int(r[3]['_text']) == q['count'] and int(r[4]['_text']) == q['triangles'], (q['name'], r[3]['_text'])
+        assert abs(float(r[6]['_text']) - q['mass_g']) <= 0.01 * q['mass_g'], (q['name'], r[6]['_text'])
+        assert 'printable' in r[8]['_text']
+    imgs = [a['src'] for t, a in p.tags if t == 'img']
+    assert len(imgs) == 2 * len([q for q in m['parts'] if not q['plate']]), len(imgs)
+    for src in imgs:
+        assert src.startswith('data:image/png;base64,')
+        w, h, bpp, px = rcheck.png_decode(base64.b64decode(src.split(',', 1)[1]))
+        colours = {row[i:i + 3] for row in px for i in range(0, len(row), 3 * 7)}
+        assert w == 560 and h >= 150 and len(colours) > 20, (w, h, len(colours))  # shaded, not flat
+EOF
+
+# ---- in headless Chromium: nothing requested, not blank, the plots drawn -----------------------
+rc=0
+chromium_run --log-net-log="$TMP/net.json" --dump-dom "file://$OUT" >"$TMP/dom.html" 2>"$TMP/chromium.err" || rc=$?
+expect_rc "chromium --dump-dom" 0
+if grep -q 'id="end"' "$TMP/dom.html"; then ok "chromium loaded the whole page"; else bad "chromium: page incomplete"; fi
+pycheck "chromium: the page requests nothing (Chromium's net log has no request from the page)" "$TMP/net.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+types = {v: k for k, v in d['constants']['logEventTypes'].items()}
+starts = [e['params'] for e in d['events'] if types.get(e['type']) == 'URL_REQUEST_START_JOB' and e.get('params', {}).get('url')]
+from_page = [p['url'] for p in starts if p.get('initiator') != 'not an origin']   # Chromium's own: 'not an origin'
+assert not from_page, from_page[:5]
+EOF
+rc=0
+chromium_run --hide-scrollbars --window-size=1366,4400 --screenshot="$TMP/shot.png" "file://$OUT" \
+    >/dev/null 2>>"$TMP/chromium.err" || rc=$?
+expect_rc "chromium --screenshot" 0
+pycheck "screenshot: not blank (many colours, much ink) and the plot lines drawn in the candidates' colours" \
+    "$TMP/rcheck.py" "$TMP/shot.png" <<'EOF'
+import sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+w, h, bpp, rows = rcheck.png_decode(open(sys.argv[2], 'rb').read())
+assert (w, h) == (1366, 4400), (w, h)
+colours, ink, blue, orange, n = set(), 0, 0, 0, 0
+for row in rows:
+    for i in range(0, len(row), bpp):
+        r, g, b = row[i], row[i + 1], row[i + 2]
+        colours.add((r, g, b)); n += 1
+        if r + g + b < 600: ink += 1
+        if abs(r - 0) < 30 and abs(g - 114) < 30 and abs(b - 178) < 30: blue += 1      # candidate 1
+        if abs(r - 213) < 30 and abs(g - 94) < 30 and abs(b - 0) < 40: orange += 1    # candidate 2
+assert len(colours) > 200, len(colours)
+assert ink > 0.02 * n, (ink, n)
+assert blue > 600 and orange > 600, (blue, orange)   # far more than the legend swatches: the curves
+EOF
+
+# ---- a design without a steady state: no number made up -----------------------------------------
+run report "$DESIGNS/huang2023.yaml" "$SRC/tests/data/cli/heavy.yaml" -o "$TMP/heavy.html" --slopes 10:30:5 --rps 1:2:0.5
+expect_rc "report with a design the sand cannot carry" 0
+pycheck "heavy design: 'no steady state', its table cells equal eval --json (null), the other candidate's numbers stay" \
+    "$TMP/rcheck.py" "$TMP/heavy.html" "$SW" "$SRC/tests/data/cli/heavy.yaml" <<'EOF'
+import json, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+rcheck.SW = sys.argv[3]
+rc, out, err = rcheck.sw('eval', sys.argv[4], '--json')
+assert rc == 1, rc
+e = json.loads(out)
+p = rcheck.page(sys.argv[2])
+cells = {c['data-key']: c for c in p.cells if c['_table'].get('class') == 'results' and c.get('data-design') == '1'
+         and 'data-key' in c}
+assert cells['speed_mm_s']['data-value'] == 'null' and cells['speed_mm_s']['_text'] == '\u2014'
+for k, c in cells.items():
+    if k == 'message': assert c['_text'] == e['message']; continue
+    assert rcheck.same_value(c['data-value'], e[k]), (k, c['data-value'], e[k])
+    assert rcheck.shown_matches(c['_text'], e[k]), (k, c['_text'], e[k])
+text = open(sys.argv[2], encoding='utf-8').read()
+assert 'no steady state' in text and 'the sand cannot carry the weight' in text
+EOF
+
+# ---- a tolerant parts manifest beside a design: missing fields, a failed check, a missing file -----
+mkdir -p "$TMP/synth"
+cat >"$TMP/synth/synth.yaml" <<'EOF'
+name: synth
+anchor:
+  slope_deg: 22.5
+EOF
+python3 - "$TMP/synth" <<'EOF'
+import struct, sys
+d = sys.argv[1]
+# a 10 mm cube, binary STL, outward facets
+v = [(0,0,0),(10,0,0),(10,10,0),(0,10,0),(0,0,10),(10,0,10),(10,10,10),(0,10,10)]
+f = [(0,2,1),(0,3,2),(4,5,6),(4,6,7),(0,1,5),(0,5,4),(1,2,6),(1,6,5),(2,3,7),(2,7,6),(3,0,4),(3,4,7)]
+with open(d + '/cube.stl', 'wb') as o:
+    o.write(b'cube'.ljust(80, b' ') + struct.pack('<I', len(f)))
+    for t in f:
+        o.write(struct.pack('<3f', 0, 0, 0))
+        for k in t: o.write(struct.pack('<3f', *v[k]))
+        o.write(b'\0\0')
+open(d + '/parts.json', 'w').write('''{"design": "synth", "parts": [
+ {"name": "cube", "file": "cube.stl", "count": 3, "triangles": 12, "volume_mm3": 1000,
+  "checks": {"closed": true, "manifold": true, "self_intersecting": true}},
+ {"name": "ghost", "file": "ghost.stl"},
+ {"name": "plate", "file": "plate.stl", "plate": true}]}''')
+EOF
+run report "$TMP/synth/synth.yaml" -o "$TMP/synth.html" --slopes 10:30:10 --rps 1:2:0.5
+expect_rc "report with a hand-written parts manifest beside the design" 0
+pycheck "tolerant manifest: unknown fields shown as such, the failed check, the missing file, the cube rendered" \
+    "$TMP/rcheck.py" "$TMP/synth.html" <<'EOF'
+import base64, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+p = rcheck.page(sys.argv[2])
+rows = [c for c in p.cells if c['_table'].get('class') == 'manifest' and c['_tag'] == 'td']
+assert [c['_text'] for c in rows[::9]] == ['cube', 'ghost', 'plate'], [c['_text'] for c in rows[::9]]
+cube, ghost = rows[0:9], rows[9:18]
+assert cube[3]['_text'] == '3' and cube[4]['_text'] == '12' and 'self-intersecting' in cube[8]['_text']
+assert cube[6]['_text'] == '\u2014' and ghost[4]['_text'] == '\u2014' and ghost[8]['_text'] == 'not given'
+text = open(sys.argv[2], encoding='utf-8').read()
+assert 'not rendered' in text and 'ghost.stl' in text.split('not rendered', 1)[1][:200]
+imgs = [a['src'] for t, a in p.tags if t == 'img']
+assert len(imgs) == 2, len(imgs)
+for src in imgs:
+    w, h, bpp, px = rcheck.png_decode(base64.b64decode(src.split(',', 1)[1]))
+    colours = {row[i:i + 3] for row in px for i in range(0, len(row), 3)}
+    assert len(colours) >= 4, len(colours)   # background, three lit faces, edges
+EOF
+
+# ---- bad inputs: exit 2, no file, an existing page untouched --------------------------------------
+mkdir -p "$TMP/bad"
+printf 'old page\n' >"$TMP/bad/keep.html"
+expect_rejected "missing design" "wrote" report "$TMP/nope.yaml" -o "$TMP/bad/a.html"
+expect_err "missing design" "nope.yaml"
+expect_rejected "unknown terrain" "wrote" report "$DESIGNS/huang2023.yaml" --terrain moon-dust -o "$TMP/bad/keep.html"
+expect_rejected "invalid design file" "wrote" report "$SRC/tests/data/cli/bad_yaml.yaml" -o "$TMP/bad/a.html"
+touch "$TMP/bad/file"
+expect_rejected "output inside a file (unwritable path)" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad/file/r.html"
+expect_rejected "output in a missing folder" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad/no/such/r.html"
+expect_rejected "output is a folder" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad"
+expect_rejected "missing study folder" "wrote" report "$DESIGNS/huang2023.yaml" --study "$TMP/nostudy" -o "$TMP/bad/a.html"
+mkdir -p "$TMP/badstudy" && printf '{"study": "x"}\n' >"$TMP/badstudy/summary.json"
+expect_rejected "study folder without a valid summary" "wrote" report "$DESIGNS/huang2023.yaml" --study "$TMP/badstudy" -o "$TMP/bad/a.html"
+expect_rejected "parts of another design" "wrote" report "$DESIGNS/huang2023.yaml" --parts "$TMP/synth" -o "$TMP/bad/a.html"
+expect_rejected "bad slope sweep" "wrote" report "$DESIGNS/huang2023.yaml" --slopes 10:95:1 -o "$TMP/bad/a.html"
+expect_rejected "bad motor sweep" "wrote" report "$DESIGNS/huang2023.yaml" --rps 0:3 -o "$TMP/bad/a.html"
+expect_rejected "unknown option" "wrote" report "$DESIGNS/huang2023.yaml" --colour red
+if [ "$(ls -A "$TMP/bad" | sort | tr '\n' ' ')" = "file keep.html " ] && [ "$(cat "$TMP/bad/keep.html")" = "old page" ]; then
+    ok "bad inputs: no page and no temporary file written, the existing page untouched"
+else bad "bad inputs: the folder holds $(ls -A "$TMP/bad" | tr '\n' ' ')"; fi
+
+# ---- the default: the issue's command (two designs, the default terrain), and its time ------------
+mkdir -p "$TMP/cwd"
+rc=0
+t0=$(date +%s.%N)
+(cd "$TMP/cwd" && timeout 60 "$SW" report "$DESIGNS/huang2023.yaml" "$BEST") >"$TMP/out" 2>"$TMP/err" || rc=$?
+t1=$(date +%s.%N)
+expect_rc "report DESIGN DESIGN (default output report.html)" 0
+if [ -s "$TMP/cwd/report.html" ]; then ok "default output: report.html in the current folder"; else bad "no report.html"; fi
+pycheck "default report: one terrain (glass-beads-1mm), the best design's study and parts found, under 10 s" \
+    "$TMP/cwd/report.html" "$t0" "$t1" "$parts" <<'EOF'
+import sys
+t = open(sys.argv[1], encoding='utf-8').read()
+assert 'data-terrain-name="glass-beads-1mm"' in t and 'data-terrain="1"' not in t
+assert 'id="studies"' in t and 'Study paper-robot' in t           # best.yaml beside its summary.json
+assert sys.argv[4] != '1' or 'class="manifest"' in t               # parts.json beside best.yaml
+assert float(sys.argv[3]) - float(sys.argv[2]) < 10
+EOF
+
+finish
