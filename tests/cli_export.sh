@@ -198,9 +198,12 @@ if command -v prusa-slicer >/dev/null; then
     mkdir -p "$HOME"
     for f in rod shell head_anchor tail_anchor; do
         info=$(timeout 120 prusa-slicer --info "$TMP/e/$f.stl" 2>/dev/null || true)
-        if echo "$info" | grep -q "manifold = yes" && ! echo "$info" | grep -qiE "needed_repair|repaired|errors"; then
+        # manifold, and none of the fields PrusaSlicer prints when it had to
+        # repair the mesh (open edges, fixed/removed/added/reversed facets)
+        if echo "$info" | grep -q "^manifold = yes" &&
+            ! echo "$info" | grep -qE "^(open_edges|needed_repair|degenerate_facets|edges_fixed|facets_removed|facets_added|facets_reversed|backwards_edges) = ([1-9]|yes)"; then
             ok "prusa-slicer --info $f.stl: manifold, no repair"
-        else bad "prusa-slicer --info $f.stl: $(echo "$info" | grep -iE 'manifold|repair' | tr '\n' ' ')"; fi
+        else bad "prusa-slicer --info $f.stl: $(echo "$info" | grep -v '\[trace\]' | tr '\n' ' ')"; fi
         bed=()
         [ "$f" = rod ] && bed=(--bed-shape 0x0,400x0,400x400,0x400) # the rod is 331 mm long
         if timeout 300 prusa-slicer --export-gcode "${bed[@]}" "$TMP/e/$f.stl" --output "$TMP/$f.gcode" >"$TMP/slice.log" 2>&1 &&
