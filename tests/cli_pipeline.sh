@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# End to end, as scripts/main-job.sh runs it: optimize the paper robot, export
+# the best design's parts, re-evaluate it, and report it beside the paper's
+# robot.  The optimizer's best design must be taken as is by eval, export
+# and report, and the numbers must agree between the outputs.
+set -uo pipefail
+source "$(dirname "$0")/lib_cli.sh"
+
+run optimize "$SRC/designs/study-paper-robot.yaml" -o "$TMP/opt" --quiet
+expect_rc "optimize the paper-robot study" 0
+[ -f "$TMP/opt/best.yaml" ] && ok "best.yaml written" || bad "no best.yaml"
+
+run eval "$TMP/opt/best.yaml" --json
+expect_rc "eval the best design" 0
+cp "$TMP/out" "$TMP/best.json"
+if python3 - "$TMP/opt/summary.json" "$TMP/best.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); e = json.load(open(sys.argv[2]))
+best = s["best_objective"]; v = e["speed_mm_s"]
+sys.exit(0 if abs(best - v) <= 1e-9 * max(1.0, abs(best)) else 1)
+PY
+then ok "eval of best.yaml equals the study's best objective"; else bad "eval of best.yaml differs from summary.json"; fi
+
+run export "$TMP/opt/best.yaml" -o "$TMP/parts"
+expect_rc "export the best design" 0
+if python3 - "$TMP/parts/parts.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+names = sorted(p["name"] for p in m["parts"])
+ok = names == ["head_anchor", "rod", "shell", "tail_anchor"]
+ok = ok and all(p["checks"]["closed"] and p["checks"]["manifold"] and p["volume_mm3"] > 0 for p in m["parts"])
+sys.exit(0 if ok else 1)
+PY
+then ok "the best design's four parts pass their checks"; else bad "parts.json of the best design"; fi
+
+run report "$SRC/designs/huang2023.yaml" "$TMP/opt/best.yaml" --study "$TMP/opt" --parts "$TMP/parts" \
+    -o "$TMP/report.html" --no-renders --quiet
+expect_rc "report the two designs with the study and the parts" 0
+if [ -s "$TMP/report.html" ] && grep -q "paper-robot" "$TMP/report.html" && ! grep -qiE "(src|href)=\"(https?:|file:)" "$TMP/report.html"; then
+    ok "report written, self-contained"
+else bad "report missing or loads external resources"; fi
+finish
