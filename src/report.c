@@ -993,6 +993,7 @@ static const rrow rrows[] = {
     {"residual_N", "force residual", "N", R_NUM, 3, 0},
     {"slope_deg", "slope &theta; of the hole in use", "deg", R_G, 6, 0},
     {"motor_rps", "motor speed", "rev/s", R_G, 6, 0},
+    {"mass_g", "mass of the robot", "g", R_G, 6, 0},
 };
 #define N_RROWS (sizeof rrows / sizeof rrows[0])
 
@@ -1022,6 +1023,7 @@ static double eval_value(const char *key, const sw_design *d, const sw_steady_re
     if (!strcmp(key, "residual_N")) return r->residual;
     if (!strcmp(key, "slope_deg")) return d->slope * 180.0 / 3.14159265358979323846;
     if (!strcmp(key, "motor_rps")) return d->motor_rps;
+    if (!strcmp(key, "mass_g")) return d->mass * 1e3;
     return NAN;
 }
 
@@ -1058,7 +1060,8 @@ static const char *const css[] = {
     "td.best{background:var(--best)!important;font-weight:700}\n",
     "td.na{color:#8a919c}\n",
     ".key{font-family:'DejaVu Sans Mono',ui-monospace,Menlo,Consolas,monospace;font-size:12.5px}\n",
-    "td.help{color:var(--muted);font-size:12.5px;max-width:420px}\n",
+    "td.help{color:var(--muted);font-size:12.5px;max-width:420px;min-width:180px}\n",
+    ".tscroll{overflow-x:auto;max-width:100%}\n",
     ".unit{color:var(--muted);font-size:12.5px;white-space:nowrap}\n",
     ".sw{display:inline-block;width:22px;height:4px;vertical-align:middle;margin-right:6px;border-radius:2px}\n",
     ".file{display:block;font-weight:400;color:var(--muted);font-size:11.5px;font-family:'DejaVu Sans Mono',"
@@ -1085,7 +1088,7 @@ static const char *const css[] = {
     "border-radius:3px}\n",
     "input.onlydiff{margin:0 6px 0 0;vertical-align:middle}label.onlydiff{font-size:13.5px;color:var(--navy);"
     "cursor:pointer}\n",
-    "#onlydiff:checked~table.cands tr.same{display:none}\n",
+    "#onlydiff:checked~table.cands tr.same,#onlydiff:checked~.tscroll table.cands tr.same{display:none}\n",
     "footer{border-top:1px solid var(--line);color:var(--muted);font-size:12.5px;padding:10px 0 30px}\n",
     "@media print{header.top{background:none;color:#000;border-bottom:2px solid #000;padding:0 0 6px}"
     "header .sub{color:#333}nav.toc,input.onlydiff,label.onlydiff{display:none}.wrap{max-width:none;padding:0}"
@@ -1317,6 +1320,9 @@ static void write_candidates(rb_buf *b, const sw_report *r)
     if (r->nd > 1)
         rb_puts(b, "<input type=\"checkbox\" id=\"onlydiff\" class=\"onlydiff\"><label for=\"onlydiff\" "
                    "class=\"onlydiff\">show only the rows that differ</label>\n");
+    /* many candidates: the table scrolls sideways (its header then no longer sticks) */
+    int scroll = r->nd > 5;
+    if (scroll) rb_puts(b, "<div class=\"tscroll\">");
     rb_puts(b, "<table class=\"cands\">");
     cand_head(b, r, "<th>key</th><th>meaning</th>", 1);
     rb_puts(b, "<tbody>\n");
@@ -1407,7 +1413,7 @@ static void write_candidates(rb_buf *b, const sw_report *r)
               ddiff ? "" : " same", 2 + r->nd);
     if (drows.s) rb_write(b, drows.s, drows.n);
     rb_free(&drows);
-    rb_puts(b, "</tbody></table>\n</section>\n");
+    rb_puts(b, scroll ? "</tbody></table></div>\n</section>\n" : "</tbody></table>\n</section>\n");
 }
 
 static void terrain_line(rb_buf *b, const sw_terrain *t)
@@ -1433,6 +1439,7 @@ static void write_terrain(rb_buf *b, const sw_report *r, int k, int secno)
     rb_puts(b, ". ");
     rb_html(b, t->source);
     rb_puts(b, "</p>\n");
+    if (r->nd > 5) rb_puts(b, "<div class=\"tscroll\">");
     rb_printf(b, "<table class=\"results\" data-terrain=\"%d\" data-terrain-name=\"", k);
     rb_html(b, t->name);
     rb_puts(b, "\">");
@@ -1510,7 +1517,7 @@ static void write_terrain(rb_buf *b, const sw_report *r, int k, int secno)
         }
         rb_puts(b, "</tr>\n");
     }
-    rb_puts(b, "</tbody></table>\n");
+    rb_puts(b, r->nd > 5 ? "</tbody></table></div>\n" : "</tbody></table>\n");
     if (r->nd > 1) rb_puts(b, "<p class=\"note\">Green: the best moving candidate (fastest; lowest cost of transport).</p>\n");
     rb_puts(b, "<div class=\"figs\">\n<figure>");
     rb_write(b, r->fig_slope[k].s ? r->fig_slope[k].s : "", r->fig_slope[k].n);

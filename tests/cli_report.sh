@@ -192,6 +192,7 @@ for k, t in enumerate(terrains):
                 'cost_of_transport', 'wave_bound_mm_s', 'converged', 'stuck', 'stick_margin_mg', 'residual_N',
                 'lateral_speed_mm_s', 'axial_speed_mm_s', 'ride_height_mm', 'foot_depth_mm', 'iterations',
                 'evaluations', 'exceeds_wave_bound', 'torque_margin_Nm', 'slope_deg', 'motor_rps']
+        want += [k for k in ('mass_g',) if k in e]   # eval's newer keys
         for key in want:
             assert key in cells, (d, t, key)
             c = cells[key]
@@ -207,7 +208,7 @@ for k, t in enumerate(terrains):
 # the paper robot is stuck at 15 deg on glass beads, the optimized one moves (README)
 assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '0'][0]['data-value'] == 'true'
 assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '1'][0]['data-value'] == 'false'
-assert checked == 2 * 2 * 22, checked
+assert checked >= 2 * 2 * 22, checked
 EOF
 
 pycheck "candidates table: every key of design show --json, the same values; differences from the first highlighted" \

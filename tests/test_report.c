@@ -305,7 +305,7 @@ static void test_differences_highlighted(void **state)
     assert_non_null(strstr(html, "<td class=\"num\" data-design=\"1\" data-key=\"inner_diameter_mm\""));
     assert_non_null(strstr(html, "huang2023 (2)"));
     /* the row filter: rows that differ are marked, the others can be hidden */
-    assert_non_null(strstr(html, "#onlydiff:checked~table.cands tr.same{display:none}"));
+    assert_non_null(strstr(html, "#onlydiff:checked~table.cands tr.same,"));
     free(html);
     sw_report_free(r);
 }
