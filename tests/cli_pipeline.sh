@@ -36,7 +36,9 @@ then ok "the best design's four parts pass their checks"; else bad "parts.json o
 run report "$SRC/designs/huang2023.yaml" "$TMP/opt/best.yaml" --study "$TMP/opt" --parts "$TMP/parts" \
     -o "$TMP/report.html" --no-renders --quiet
 expect_rc "report the two designs with the study and the parts" 0
-if [ -s "$TMP/report.html" ] && grep -q "paper-robot" "$TMP/report.html" && ! grep -qiE "(src|href)=\"(https?:|file:)" "$TMP/report.html"; then
+# every src/href must be inline (data:) or an anchor (#): nothing loads from elsewhere
+if [ -s "$TMP/report.html" ] && grep -q "paper-robot" "$TMP/report.html" &&
+    ! grep -oiE "(src|href)=[\"'][^\"']*" "$TMP/report.html" | grep -viE "=[\"'](data:|#)" | grep -q .; then
     ok "report written, self-contained"
 else bad "report missing or loads external resources"; fi
 finish

@@ -93,7 +93,13 @@ static void print_json(FILE *f, const sw_design *d, const sw_terrain *t, const s
     fprintf(f, "  \"terrain\": \"%s\",\n", t->name);
     fprintf(f, "  \"dh_mode\": \"%s\",\n", dh_str(t));
     fprintf(f, "  \"design\": \"%s\",\n", d->name);
-    fprintf(f, "  \"message\": \"%s\"\n}\n", r->message);
+    fputs("  \"message\": \"", f);
+    for (const unsigned char *p = (const unsigned char *)r->message; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p < 0x20) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputs("\"\n}\n", f);
 }
 
 static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const sw_steady_result *r,
