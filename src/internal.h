@@ -18,6 +18,9 @@ int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
 /* Closest of `names` to `key` by edit distance, or NULL if none is close. */
 const char *sw_suggest_among(const char *key, const char *const *names, size_t n);
 
+/* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
+int sw__mkdir_p(const char *dir);
+
 #define SW_PI 3.14159265358979323846
 #define SW_G 9.80665 /* standard gravity, m/s^2 */
 #define SW_DEG (SW_PI / 180.0)

@@ -2009,27 +2009,6 @@ int sw_study_gradient(double *grad, double *jac, int *n_constraints_out, const s
 
 /* ---- outputs ----------------------------------------------------------------------------- */
 
-static int mkdir_p(const char *dir)
-{
-    char buf[4096];
-    size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf) return sw__seterr(SW_ERR_IO, "output folder name '%s' is empty or too long", dir);
-    memcpy(buf, dir, n + 1);
-    for (size_t i = 1; i <= n; i++) {
-        if (buf[i] != '/' && buf[i] != '\0') continue;
-        char c = buf[i];
-        buf[i] = '\0';
-        struct stat sb;
-        if (stat(buf, &sb) != 0) {
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return sw__seterr(SW_ERR_IO, "%s: cannot create the folder: %s", buf, strerror(errno));
-        } else if (!S_ISDIR(sb.st_mode)) {
-            return sw__seterr(SW_ERR_IO, "%s: exists and is not a folder", buf);
-        }
-        buf[i] = c;
-    }
-    return SW_OK;
-}
 
 typedef struct afile {
     char path[4200], tmp[4300];
@@ -2248,7 +2227,7 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
 int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
 {
     if (!r || !s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_write: NULL argument");
-    int st = mkdir_p(dir);
+    int st = sw__mkdir_p(dir);
     if (st) return st;
     afile a;
     int wrote_design = 0;

@@ -1957,27 +1957,6 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static int mkdir_p(const char *dir)
-{
-    char buf[4096];
-    size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf) return sw__seterr(SW_ERR_IO, "bad output folder name '%s'", dir);
-    memcpy(buf, dir, n + 1);
-    for (size_t i = 1; i <= n; i++) {
-        if (buf[i] != '/' && buf[i] != '\0') continue;
-        char c = buf[i];
-        buf[i] = '\0';
-        struct stat sb;
-        if (stat(buf, &sb) != 0) {
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return sw__seterr(SW_ERR_IO, "cannot create folder %s: %s", buf, strerror(errno));
-        } else if (!S_ISDIR(sb.st_mode)) {
-            return sw__seterr(SW_ERR_IO, "%s is not a folder", buf);
-        }
-        buf[i] = c;
-    }
-    return SW_OK;
-}
 
 typedef struct {
     sw_part_kind kind;
@@ -2154,7 +2133,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     st = geo_derive(&p, d);
     out->geometry = p.g;
     if (st) return st;
-    if ((st = mkdir_p(dir))) return st;
+    if ((st = sw__mkdir_p(dir))) return st;
     char path[4200];
     snprintf(path, sizeof path, "%s/parts.json", dir);
     if (remove(path) != 0 && errno != ENOENT) return sw__seterr(SW_ERR_IO, "cannot remove the old %s: %s", path, strerror(errno));
