@@ -58,7 +58,9 @@ typedef struct sw_steady_result {
     double cost_of_transport;
     double torque_margin;  /* tau(omega) - P/omega, N m; NAN without motor line */
     double residual;       /* |<F> - (0, 0, m g)|, N */
-    double stick_margin;   /* stuck: min over directions of -<F>.u (N); else < 0 */
+    double stick_margin;   /* stuck: min over directions of -<F>.u at V -> 0 (N, > 0);
+                            * moving: minus the push in the first pushing
+                            * direction found (< 0; not the largest push) */
     int iterations;
     int evaluations;       /* cycle-force evaluations */
     char message[256];     /* why not converged, or "" */
