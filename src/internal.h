@@ -18,6 +18,11 @@ int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
 /* Closest of `names` to `key` by edit distance, or NULL if none is close. */
 const char *sw_suggest_among(const char *key, const char *const *names, size_t n);
 
+/* Line and column (1-based; 0 if unknown) of a libfyaml node, or of its
+ * key for an empty value; prints nothing (src/io.c). */
+struct fy_node;
+void sw__yaml_node_pos(struct fy_node *n, int *line, int *col);
+
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);
 

@@ -50,7 +50,7 @@ static struct fy_diag *silent_diag(void)
 }
 
 /* Line and column (1-based) of a node, from libfyaml's own report. */
-static void node_pos(struct fy_node *n, int *line, int *col)
+void sw__yaml_node_pos(struct fy_node *n, int *line, int *col)
 {
     *line = 0;
     *col = 0;
@@ -73,7 +73,7 @@ static void node_pos(struct fy_node *n, int *line, int *col)
         struct fy_node_pair *p;
         while ((p = fy_node_mapping_iterate(parent, &pit)))
             if (fy_node_pair_value(p) == n && fy_node_pair_key(p) && fy_node_pair_key(p) != n) {
-                node_pos(fy_node_pair_key(p), line, col);
+                sw__yaml_node_pos(fy_node_pair_key(p), line, col);
                 return;
             }
     }
@@ -88,7 +88,7 @@ static int SW_PRINTF(4, 5) node_err(const char *file, struct fy_node *n, int sta
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     int line, col;
-    node_pos(n, &line, &col);
+    sw__yaml_node_pos(n, &line, &col);
     if (line > 0) return sw__seterr(status, "%s:%d:%d: %s", file, line, col, msg);
     return sw__seterr(status, "%s: %s", file, msg);
 }
@@ -531,7 +531,7 @@ static int check_dup(const char *file, seen_keys *s, const char *full, struct fy
     for (int i = 0; i < s->n; i++)
         if (!strcmp(s->key[i], full)) {
             int l, c;
-            node_pos(s->node[i], &l, &c);
+            sw__yaml_node_pos(s->node[i], &l, &c);
             return node_err(file, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)",
                             full, l, c);
         }
@@ -982,7 +982,7 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
         }
         if ((tk->kind == T_ZETA && coef_node) || (tk->kind == T_COEFS && zeta_node)) {
             int l, c;
-            node_pos(coef_node ? coef_node : zeta_node, &l, &c);
+            sw__yaml_node_pos(coef_node ? coef_node : zeta_node, &l, &c);
             return node_err(file, kn, SW_ERR_PARSE,
                             "give either zeta_N_per_cm3 (generic coefficients) or coefficients (own set), not "
                             "both ('%s' at line %d, column %d)", coef_node ? "coefficients" : "zeta_N_per_cm3",

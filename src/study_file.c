@@ -26,42 +26,6 @@ static void silent(struct fy_diag *diag, void *user, const char *buf, size_t len
     (void)diag, (void)user, (void)buf, (void)len;
 }
 
-/* Line and column (1-based) of a node, from libfyaml's own report (it has
- * no public accessor for a node's mark in this version). */
-static void node_pos(struct fy_node *n, int *line, int *col)
-{
-    *line = *col = 0;
-    if (!n) return;
-    struct fy_diag_cfg cfg;
-    fy_diag_cfg_default(&cfg);
-    cfg.fp = NULL;
-    cfg.output_fn = silent;
-    cfg.colorize = false;
-    struct fy_diag *diag = fy_diag_create(&cfg);
-    if (!diag) return;
-    fy_diag_set_collect_errors(diag, true);
-    fy_diag_node_report(diag, n, FYET_ERROR, "position");
-    void *it = NULL;
-    struct fy_diag_error *e = fy_diag_errors_iterate(diag, &it);
-    if (e) {
-        *line = e->line;
-        *col = e->column;
-    }
-    fy_diag_destroy(diag);
-    if (*line > 0) return;
-    /* an empty value has no position: use its key's */
-    struct fy_node *parent = fy_node_get_parent(n);
-    if (parent && fy_node_get_type(parent) == FYNT_MAPPING) {
-        void *pit = NULL;
-        struct fy_node_pair *p;
-        while ((p = fy_node_mapping_iterate(parent, &pit)))
-            if (fy_node_pair_value(p) == n && fy_node_pair_key(p) && fy_node_pair_key(p) != n) {
-                node_pos(fy_node_pair_key(p), line, col);
-                return;
-            }
-    }
-}
-
 typedef struct ctx {
     const char *file;
     const char *base_dir;
@@ -76,7 +40,7 @@ static int SW_PRINTF(4, 5) err_at(const ctx *c, struct fy_node *n, int status, c
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     int line, col;
-    node_pos(n, &line, &col);
+    sw__yaml_node_pos(n, &line, &col);
     if (line > 0) return sw__seterr(status, "%s:%d:%d: %s", c->file, line, col, msg);
     return sw__seterr(status, "%s: %s", c->file, msg);
 }
@@ -220,7 +184,7 @@ static int check_dup(const ctx *c, seen_keys *s, const char *key, struct fy_node
     for (int i = 0; i < s->n; i++)
         if (!strcmp(s->key[i], key)) {
             int l, col;
-            node_pos(s->node[i], &l, &col);
+            sw__yaml_node_pos(s->node[i], &l, &col);
             return err_at(c, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)", key, l, col);
         }
     if (s->n < 48) {
