@@ -1715,10 +1715,9 @@ static void combo_summary(const problem *p, const combo_ctx *c, char *buf, size_
     }
 }
 
-int sw_optimize(sw_opt_result **out, const sw_study *s, sw_opt_progress_fn progress, void *payload)
+/* A problem for study s on the heap (freed with free()). */
+static int prob_new(problem **out, const sw_study *s)
 {
-    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_optimize: out is NULL");
-    *out = NULL;
     problem *p = malloc(sizeof *p);
     if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = prob_init(p, s);
@@ -1726,6 +1725,17 @@ int sw_optimize(sw_opt_result **out, const sw_study *s, sw_opt_progress_fn progr
         free(p);
         return st;
     }
+    *out = p;
+    return SW_OK;
+}
+
+int sw_optimize(sw_opt_result **out, const sw_study *s, sw_opt_progress_fn progress, void *payload)
+{
+    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_optimize: out is NULL");
+    *out = NULL;
+    problem *p = NULL;
+    int st = prob_new(&p, s);
+    if (st) return st;
     p->progress = progress;
     p->payload = payload;
     sw_opt_result *r = calloc(1, sizeof *r);
@@ -1948,16 +1958,13 @@ void sw_opt_result_free(sw_opt_result *r)
 
 /* ---- single evaluations and derivatives ------------------------------------------------ */
 
+
 int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x)
 {
     if (!out || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_study_evaluate: NULL argument");
-    problem *p = malloc(sizeof *p);
-    if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    int st = prob_init(p, s);
-    if (st) {
-        free(p);
-        return st;
-    }
+    problem *p = NULL;
+    int st = prob_new(&p, s);
+    if (st) return st;
     point pt;
     eval_point(p, x, &pt, NULL, NULL);
     pt.rec.merit = merit_of(p, &pt, 0);
@@ -1970,13 +1977,9 @@ int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x)
 int sw_study_gradient(double *grad, double *jac, int *n_constraints_out, const sw_study *s, const double *x)
 {
     if (!grad || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_study_gradient: NULL argument");
-    problem *p = malloc(sizeof *p);
-    if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    int st = prob_init(p, s);
-    if (st) {
-        free(p);
-        return st;
-    }
+    problem *p = NULL;
+    int st = prob_new(&p, s);
+    if (st) return st;
     if (n_constraints_out) *n_constraints_out = p->ncons;
     combo_ctx c;
     memset(&c, 0, sizeof c);
