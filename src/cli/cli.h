@@ -23,6 +23,10 @@ int cli_parse_int(const char *s, long lo, long hi, long *out);
 int cli_load_design(sw_design *d, const char *path);
 int cli_load_terrain(sw_terrain *t, const char *name_or_path);
 
+/* A copy of argv (the caller frees the array) with each "--opt=value"
+ * split into "--opt" "value" (at the first '='); NULL when out of memory. */
+char **cli_split_eq(int *argc, char **argv);
+
 /* Progress bar on stderr when it is a terminal (no-op otherwise). */
 void cli_progress(const char *what, size_t done, size_t total);
 

@@ -142,50 +142,7 @@ static const char eval_usage[] =
     "(default: glass-beads-1mm).  --slope and --rps override the design's hole and speed.\n"
     "--mass auto: the mass of the printed parts (sidewind export) plus motor.mass_g, not mass_g.\n";
 
-/* Split "--opt=value" into "--opt" "value" (argv copied, in `store`). */
-static char **split_eq(int *argc, char **argv, char ***store)
-{
-    char **out = malloc((size_t)(2 * *argc + 1) * sizeof *out);
-    if (!out) return NULL;
-    int n = 0;
-    for (int i = 0; i < *argc; i++) {
-        char *eq = argv[i][0] == '-' && argv[i][1] == '-' ? strchr(argv[i], '=') : NULL;
-        if (eq) {
-            *eq = '\0';
-            out[n++] = argv[i];
-            out[n++] = eq + 1;
-        } else {
-            out[n++] = argv[i];
-        }
-    }
-    out[n] = NULL;
-    *argc = n;
-    *store = out;
-    return out;
-}
-
-static int cmd_eval_impl(int argc, char **argv);
-static int cmd_sweep_impl(int argc, char **argv);
-
 int cmd_eval(int argc, char **argv)
-{
-    char **store;
-    if (!split_eq(&argc, argv, &store)) return cli_fail(CLI_RUNTIME, "out of memory");
-    int rc = cmd_eval_impl(argc, store);
-    free(store);
-    return rc;
-}
-
-int cmd_sweep(int argc, char **argv)
-{
-    char **store;
-    if (!split_eq(&argc, argv, &store)) return cli_fail(CLI_RUNTIME, "out of memory");
-    int rc = cmd_sweep_impl(argc, store);
-    free(store);
-    return rc;
-}
-
-static int cmd_eval_impl(int argc, char **argv)
 {
     eval_args a = {0};
     int mass_auto = 0;
@@ -300,7 +257,7 @@ static const char sweep_usage[] =
     "A table of steady states over one or two design keys (e.g. anchor.slope_deg=0:30:2.5,\n"
     "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n";
 
-static int cmd_sweep_impl(int argc, char **argv)
+int cmd_sweep(int argc, char **argv)
 {
     eval_args a = {0};
     a.opt = (sw_model_options)SW_MODEL_OPTIONS_INIT;

@@ -50,16 +50,12 @@ int cmd_export(int argc, char **argv)
     int json = 0;
     sw_parts_options o = SW_PARTS_OPTIONS_INIT;
     for (int i = 1; i < argc; i++) {
-        char *a = argv[i], *eq = NULL;
+        char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-        if (a[0] == '-' && a[1] == '-' && (eq = strchr(a, '='))) { /* --opt=value */
-            *eq = '\0';
-            val = eq + 1;
-        }
 #define TAKE()                                                                 \
     do {                                                                       \
         if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind export --help)", a); \
-        if (!eq) i++;                                                          \
+        i++;                                                               \
     } while (0)
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             fputs(export_usage, stdout);

@@ -41,19 +41,14 @@ static void json_string(FILE *f, const char *s)
     fputc('"', f);
 }
 
-/* Value of option `name` at argv[*i]: "--name=value" or "--name value".
+/* Value of option `name` at argv[*i] ("--name value"; main() has split
+ * "--name=value").
  * Returns 1 if argv[*i] is this option (value in *val, NULL if missing),
  * 0 otherwise. */
 static int opt_value(int argc, char **argv, int *i, const char *name, const char **val)
 {
     const char *a = argv[*i];
-    size_t n = strlen(name);
-    if (strncmp(a, name, n) != 0) return 0;
-    if (a[n] == '=') {
-        *val = a + n + 1;
-        return 1;
-    }
-    if (a[n] != '\0') return 0;
+    if (strcmp(a, name) != 0) return 0;
     *val = (*i + 1 < argc) ? argv[++*i] : NULL;
     return 1;
 }

@@ -139,17 +139,10 @@ int cmd_optimize(int argc, char **argv)
     long seed = -1, maxev = 0, jobs = 0;
     int quiet = 0;
     for (int i = 1; i < argc; i++) {
-        char opt[64];
         const char *o = argv[i], *val = NULL;
-        const char *eq = o[0] == '-' && o[1] == '-' ? strchr(o, '=') : NULL;
-        if (eq && (size_t)(eq - o) < sizeof opt) {
-            snprintf(opt, sizeof opt, "%.*s", (int)(eq - o), o);
-            o = opt;
-            val = eq + 1;
-        }
         int takes = !strcmp(o, "-o") || !strcmp(o, "--output") || !strcmp(o, "--algorithm") || !strcmp(o, "--seed") ||
                     !strcmp(o, "--max-evaluations") || !strcmp(o, "--jobs");
-        if (takes && !val) {
+        if (takes) {
             if (i + 1 >= argc) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind optimize --help)", o);
             val = argv[++i];
         }

@@ -77,16 +77,12 @@ int cmd_report(int argc, char **argv)
     const char *out = "report.html";
     sw_report_options o = SW_REPORT_OPTIONS_INIT;
     for (int i = 1; i < argc; i++) {
-        char *a = argv[i], *eq = NULL;
+        char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-        if (a[0] == '-' && a[1] == '-' && (eq = strchr(a, '='))) { /* --opt=value */
-            *eq = '\0';
-            val = eq + 1;
-        }
 #define TAKE()                                                                                   \
     do {                                                                                         \
         if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind report --help)", a); \
-        if (!eq) i++;                                                                            \
+        i++;                                                                                 \
     } while (0)
 #define PUSH(list, n, what)                                                                      \
     do {                                                                                         \

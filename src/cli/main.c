@@ -1,6 +1,7 @@
 /* sidewind: the command line.  A thin layer: parse, call the library,
  * report. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -45,8 +46,16 @@ int main(int argc, char **argv)
                 {"design", cmd_design}, {"terrain", cmd_terrain},
                 {"optimize", cmd_optimize}, {"export", cmd_export},
                 {"report", cmd_report}};
-    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-        if (!strcmp(cmd, cmds[i].name)) return cmds[i].run(argc - 1, argv + 1);
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        if (strcmp(cmd, cmds[i].name)) continue;
+        /* every command takes "--opt=value" as "--opt value" */
+        int n = argc - 1;
+        char **args = cli_split_eq(&n, argv + 1);
+        if (!args) return cli_fail(CLI_RUNTIME, "out of memory");
+        int rc = cmds[i].run(n, args);
+        free(args);
+        return rc;
+    }
     fprintf(stderr, "sidewind: unknown command '%s'\n\n%s", cmd, usage);
     return CLI_INPUT;
 }

@@ -100,3 +100,23 @@ void cli_progress(const char *what, size_t done, size_t total)
     if (done >= total) fputc('\n', stderr);
     fflush(stderr);
 }
+
+char **cli_split_eq(int *argc, char **argv)
+{
+    char **out = malloc((size_t)(2 * *argc + 1) * sizeof *out);
+    if (!out) return NULL;
+    int n = 0;
+    for (int i = 0; i < *argc; i++) {
+        char *eq = argv[i][0] == '-' && argv[i][1] == '-' ? strchr(argv[i], '=') : NULL;
+        if (eq) {
+            *eq = '\0';
+            out[n++] = argv[i];
+            out[n++] = eq + 1;
+        } else {
+            out[n++] = argv[i];
+        }
+    }
+    out[n] = NULL;
+    *argc = n;
+    return out;
+}
