@@ -29,6 +29,10 @@ if(SIDEWIND_NATIVE)
   list(APPEND SW_OPT_FLAGS -march=native)
 endif()
 set(SW_WARN_FLAGS -Wall -Wextra -Wshadow -Wpedantic -Wno-unused-parameter)
+# sanitizer / fuzzing build options (issue 8); must come before the targets
+include(${CMAKE_SOURCE_DIR}/cmake/hardening.cmake OPTIONAL)
+# study database and cluster runs (issue 6)
+include(${CMAKE_SOURCE_DIR}/cmake/study.cmake OPTIONAL)
 
 file(GLOB SW_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(sidewind SHARED ${SW_LIB_SOURCES})

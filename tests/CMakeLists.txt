@@ -42,3 +42,10 @@ foreach(script ${SW_CLI_TESTS})
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED staged
     ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
 endforeach()
+
+# Per-capability test blocks, each owned by its module.
+include(${CMAKE_CURRENT_SOURCE_DIR}/study.cmake OPTIONAL)    # issue 6: studies, examples
+include(${CMAKE_CURRENT_SOURCE_DIR}/mpm.cmake OPTIONAL)      # issue 7: MPM, calibration
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)   # issue 8: fuzz regressions
+  add_subdirectory(fuzz)
+endif()
