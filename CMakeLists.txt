@@ -31,8 +31,6 @@ endif()
 set(SW_WARN_FLAGS -Wall -Wextra -Wshadow -Wpedantic -Wno-unused-parameter)
 # sanitizer / fuzzing build options (issue 8); must come before the targets
 include(${CMAKE_SOURCE_DIR}/cmake/hardening.cmake OPTIONAL)
-# study database and cluster runs (issue 6)
-include(${CMAKE_SOURCE_DIR}/cmake/study.cmake OPTIONAL)
 
 file(GLOB SW_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(sidewind SHARED ${SW_LIB_SOURCES})
@@ -67,6 +65,8 @@ set_target_properties(sidewind_cli PROPERTIES OUTPUT_NAME sidewind
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_compile_options(sidewind_cli PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
 target_link_libraries(sidewind_cli PRIVATE sidewind OpenMP::OpenMP_C m)
+# study database and cluster runs (issue 6): links onto the targets above
+include(${CMAKE_SOURCE_DIR}/cmake/study.cmake OPTIONAL)
 
 install(TARGETS sidewind sidewind_cli
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
