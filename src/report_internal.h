@@ -90,6 +90,10 @@ void rp_colour_hex(int c, char out[8]);
 int rr_render_png_base64(rb_buf *out, const sw_mesh *m, double az_deg, double el_deg, int w, int h,
                          const unsigned char rgb[3], int *h_out);
 
+/* PNG (8-bit RGB, rows of w * 3 bytes, top first) of an image, appended to
+ * png; also used by the MPM snapshots (src/mpm_io.c). */
+int rr_png_encode(rb_buf *png, const unsigned char *rgb, int w, int h);
+
 /* ---- reading the optimizer's and the parts export's files (report_files.c) */
 
 #define RF_MAX_VARS 16

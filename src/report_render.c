@@ -48,7 +48,7 @@ static void png_chunk(rb_buf *b, const char *type, const unsigned char *data, si
     rb_write(b, (const char *)c, 4);
 }
 
-static int png_encode(rb_buf *png, const unsigned char *rgb, int w, int h)
+int rr_png_encode(rb_buf *png, const unsigned char *rgb, int w, int h)
 {
     size_t stride = (size_t)w * 3 + 1;
     unsigned char *raw = malloc(stride * (size_t)h);
@@ -266,7 +266,7 @@ int rr_render_png_base64(rb_buf *out, const sw_mesh *m, double az_deg, double el
                 small[3 * ((size_t)y * (size_t)w + (size_t)x) + (size_t)k] = (unsigned char)((sum + SS * SS / 2) / (SS * SS));
             }
     rb_buf png = {0};
-    st = png_encode(&png, small, w, h);
+    st = rr_png_encode(&png, small, w, h);
     if (!st) {
         rb_base64(out, (const unsigned char *)png.s, png.n);
         if (out->oom) st = sw__seterr(SW_ERR_NOMEM, "out of memory for a render");

@@ -13,6 +13,12 @@ const char *const sw_coef_names[SW_NCOEF] = {"A00", "A10", "B11", "B01", "Bm11",
 
 #define NCM3 1e6 /* N/cm^3 -> N/m^3 */
 #define G0 (13.8 * SW_DEG)
+/* Bed material for the MPM calibration (docs/mpm.md): friction angle,
+ * Young's modulus, Poisson ratio, no fit residual.  Glass beads: angle of
+ * repose 22-25 deg; a loose bead pack's modulus is tens of MPa at the
+ * confinement of a 10 cm bed.  Poppy seeds: placeholders until measured. */
+#define GB_MATERIAL 24.0 * SW_DEG, 50e6, 0.3, NAN
+#define POPPY_MATERIAL 30.0 * SW_DEG, 20e6, 0.3, NAN
 
 static const sw_terrain presets[] = {
     {"glass-beads-1mm",
@@ -20,17 +26,20 @@ static const sw_terrain presets[] = {
       0.33 * NCM3 * 0.055, 0.33 * NCM3 * -0.124, 0.33 * NCM3 * 0.253, 0.33 * NCM3 * 0.007,
       0.33 * NCM3 * 0.088},
      0.33 * NCM3, 0, 1.8, G0, 1.0, 1500.0, 1.0, SW_DH_REAR,
-     "0.8-1 mm glass beads: zeta from the paper's code and refs; lambda, k from Agarwal et al. 2021 (DRFT)"},
+     "0.8-1 mm glass beads: zeta from the paper's code and refs; lambda, k from Agarwal et al. 2021 (DRFT)",
+     GB_MATERIAL},
     {"poppy-seeds-lp",
      {0.051 * NCM3, 0.047 * NCM3, 0.053 * NCM3, 0.083 * NCM3, 0.020 * NCM3, -0.026 * NCM3,
       0.057 * NCM3, 0.0 * NCM3, 0.025 * NCM3},
      0.0, 1, 1.8, G0, 1.0, 638.0, 1.0, SW_DH_REAR,
-     "Li et al. 2013 loosely packed poppy seeds; C and gamma0 are placeholders until calibrated"},
+     "Li et al. 2013 loosely packed poppy seeds; C and gamma0 are placeholders until calibrated",
+     POPPY_MATERIAL},
     {"poppy-seeds-cp",
      {0.094 * NCM3, 0.092 * NCM3, 0.092 * NCM3, 0.151 * NCM3, 0.035 * NCM3, -0.039 * NCM3,
       0.086 * NCM3, 0.018 * NCM3, 0.046 * NCM3},
      0.0, 1, 1.8, G0, 1.0, 638.0, 1.0, SW_DH_REAR,
-     "Li et al. 2013 closely packed poppy seeds; C and gamma0 are placeholders until calibrated"},
+     "Li et al. 2013 closely packed poppy seeds; C and gamma0 are placeholders until calibrated",
+     POPPY_MATERIAL},
 };
 #define NPRESETS (sizeof presets / sizeof presets[0])
 
@@ -103,6 +112,14 @@ int sw_terrain_validate(const sw_terrain *t)
         return sw__seterr(SW_ERR_RANGE, "rho_c_kg_per_m3 = %g is out of range [0, 100000]", t->rho_c);
     if (!isfinite(t->dh_k) || t->dh_k < 0 || t->dh_k > 1e3)
         return sw__seterr(SW_ERR_RANGE, "dh_k = %g is out of range [0, 1000]", t->dh_k);
+    if (!isfinite(t->friction_angle) || !(t->friction_angle > 0) || !(t->friction_angle < 60 * SW_DEG))
+        return sw__seterr(SW_ERR_RANGE, "friction_angle_deg = %g is out of range (0, 60)", t->friction_angle / SW_DEG);
+    if (!isfinite(t->youngs_modulus) || !(t->youngs_modulus > 0) || t->youngs_modulus > 1e12)
+        return sw__seterr(SW_ERR_RANGE, "youngs_modulus_MPa = %g is out of range (0, 1e6]", t->youngs_modulus / 1e6);
+    if (!isfinite(t->poisson) || t->poisson < 0 || !(t->poisson < 0.5))
+        return sw__seterr(SW_ERR_RANGE, "poisson_ratio = %g is out of range [0, 0.5)", t->poisson);
+    if (!isnan(t->dh_residual) && !(t->dh_residual >= 0 && t->dh_residual <= 1))
+        return sw__seterr(SW_ERR_RANGE, "dh_k_residual_mm = %g is out of range [0, 1000]", t->dh_residual * 1e3);
     if (t->dh_mode != SW_DH_REAR && t->dh_mode != SW_DH_FRONT && t->dh_mode != SW_DH_OFF)
         return sw__seterr(SW_ERR_RANGE, "dh_mode is not one of rear, front, off");
     return SW_OK;

@@ -28,6 +28,12 @@ typedef struct sw_terrain {
     double dh_k;            /* dimensionless k of dh = k v^2 / g */
     sw_dh_mode dh_mode;
     char source[160];       /* where the values come from */
+    /* Material of the bed, for the MPM calibration (docs/mpm.md); its
+     * density is rho_c.  Files that leave them out get glass beads'. */
+    double friction_angle;  /* Drucker-Prager friction angle, rad */
+    double youngs_modulus;  /* Young's modulus of the bed, Pa */
+    double poisson;         /* Poisson ratio */
+    double dh_residual;     /* RMS residual of the fit that gave dh_k, m; NaN: not fitted */
 } sw_terrain;
 
 /* Generic coefficients of Li et al. (2013), per unit zeta. */

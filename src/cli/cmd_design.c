@@ -21,6 +21,7 @@ static const char design_usage[] =
 static const char terrain_usage[] =
     "usage: sidewind terrain list\n"
     "       sidewind terrain show NAME|FILE [--json]\n"
+    "       sidewind terrain calibrate NAME|FILE [options]   (fit dh_k with MPM; see its --help)\n"
     "\n"
     "list: the built-in terrain presets, one a line: name, zeta (N/cm^3) or\n"
     "      \"own coefficients\", dh_mode, source.\n"
@@ -229,6 +230,7 @@ int cmd_design(int argc, char **argv)
     int json;
     int rc = parse_show_args(argc - 2, argv + 2, design_usage, &path, &json, 0);
     if (rc >= 0) return rc;
+    if (cli_parse_only) return CLI_OK;
     sw_design d;
     rc = cli_load_design(&d, path);
     if (rc != CLI_OK) return rc;
@@ -268,12 +270,14 @@ int cmd_terrain(int argc, char **argv)
         }
         return finish_output();
     }
+    if (!strcmp(argv[1], "calibrate")) return cmd_terrain_calibrate(argc - 1, argv + 1);
     if (strcmp(argv[1], "show") != 0)
         return cli_fail(CLI_INPUT, "terrain: unknown subcommand '%s' (try 'sidewind terrain --help')", argv[1]);
     const char *name;
     int json;
     int rc = parse_show_args(argc - 2, argv + 2, terrain_usage, &name, &json, 1);
     if (rc >= 0) return rc;
+    if (cli_parse_only) return CLI_OK;
     sw_terrain t;
     rc = cli_load_terrain(&t, name);
     if (rc != CLI_OK) return rc;
