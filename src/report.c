@@ -262,7 +262,7 @@ int sw_report_add_study(sw_report *r, const char *dir)
     if (r->ns >= SW_REPORT_MAX_STUDIES)
         return sw__seterr(SW_ERR_LIMIT, "report: more than %d studies", SW_REPORT_MAX_STUDIES);
     struct stat sb;
-    if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+    if (stat(dir, &sb) != 0 || !(S_ISDIR(sb.st_mode) || S_ISREG(sb.st_mode))) /* a folder or a study database */
         return sw__seterr(SW_ERR_IO, "study folder %s: %s", dir, stat(dir, &sb) != 0 ? strerror(errno) : "not a folder");
     char real[4096];
     if (!realpath(dir, real)) snprintf(real, sizeof real, "%s", dir);

@@ -3,6 +3,7 @@
  * parts.json manifest (sidewind export, src/parts.c).  JSON is parsed with
  * libfyaml (diagnostics collected, never printed).  The manifest reader is
  * tolerant: a missing or odd field stays unknown and the report says so. */
+#define _POSIX_C_SOURCE 200809L /* strtok_r: without it, an implicit int truncates the pointer */
 #include <errno.h>
 #include <libfyaml.h>
 #include <math.h>
@@ -10,7 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <sys/stat.h>
+
 #include "report_internal.h"
+#include "sidewind/study.h"
 
 #define MAX_FILE_BYTES ((size_t)256 << 20)
 
@@ -85,6 +89,11 @@ static int jdoc_open(jdoc *j, const char *path, char *text, size_t len)
 {
     memset(j, 0, sizeof *j);
     j->text = text;
+    int u8 = sw__check_utf8(path, text, len); /* libfyaml can hang on invalid UTF-8 */
+    if (u8) {
+        jdoc_close(j);
+        return u8;
+    }
     struct fy_diag_cfg dc;
     fy_diag_cfg_default(&dc);
     dc.fp = NULL;
@@ -319,10 +328,79 @@ out:
     return st;
 }
 
+/* A study database (sidewind study, issue 6): its cases are the explored
+ * points, the study objective per case (sidewind/study.h) their value. */
+static int load_study_db(rf_study *s, const char *path)
+{
+    sw_study_db *db = NULL;
+    int st = sw_study_db_open(&db, path);
+    if (st) return st;
+    sw_objective o = SW_OBJ_SPEED;
+    snprintf(s->name, sizeof s->name, "%s", sw_study_db_name(db));
+    snprintf(s->objective, sizeof s->objective, "%s", sw_study_db_objective(db));
+    if (sw_objective_from_str(s->objective, &o) == SW_OK)
+        snprintf(s->objective_quantity, sizeof s->objective_quantity, "%s", sw_objective_quantity(o));
+    s->minimize = !strncmp(s->objective, "minimize", 8);
+    snprintf(s->algorithm, sizeof s->algorithm, "a planned study (sidewind study database)");
+    snprintf(s->constraint_handling, sizeof s->constraint_handling, "not applied");
+    snprintf(s->discrete, sizeof s->discrete, "as planned");
+    s->n_vars = sw_study_db_var_count(db) < RF_MAX_VARS ? sw_study_db_var_count(db) : RF_MAX_VARS;
+    for (int v = 0; v < s->n_vars; v++) snprintf(s->var[v], sizeof s->var[0], "%s", sw_study_db_var_key(db, v));
+    s->n_terrains = sw_study_db_terrain_count(db) < RF_MAX_TERRAINS ? sw_study_db_terrain_count(db) : RF_MAX_TERRAINS;
+    for (int k = 0; k < s->n_terrains; k++) {
+        sw_terrain t;
+        snprintf(s->terrain[k], sizeof s->terrain[0], "%s", sw_study_db_terrain_name(db, k));
+        snprintf(s->terrain_dh[k], sizeof s->terrain_dh[0], "%s",
+                 sw_terrain_preset(&t, s->terrain[k]) == SW_OK ? sw_dh_mode_str(t.dh_mode) : "file");
+        s->weight[k] = sw_study_db_terrain_weight(db, k);
+    }
+    sw_study_db_resolution(db, &s->n_phi, &s->n_psi);
+    s->tol = NAN;
+    s->seed = -1;
+    size_t n = (size_t)sw_study_db_case_count(db), nv = (size_t)(s->n_vars ? s->n_vars : 1);
+    s->index = malloc((n + 1) * sizeof *s->index);
+    s->x = malloc((n + 1) * nv * sizeof *s->x);
+    s->obj = malloc((n + 1) * sizeof *s->obj);
+    s->stage = malloc((n + 1) * sizeof *s->stage);
+    s->status = malloc((n + 1) * sizeof *s->status);
+    if (!s->index || !s->x || !s->obj || !s->stage || !s->status) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
+    s->best_evaluation = -1;
+    for (size_t i = 0; i < n && !st; i++) {
+        double x[SW_OPT_MAX_VARS], obj, t;
+        char status[32], kind[32];
+        if ((st = sw_study_db_case(&obj, status, kind, sizeof kind, x, db, (long)i))) break;
+        if (!status[0]) continue; /* no result yet */
+        size_t r = s->n++;
+        s->index[r] = (long)i;
+        for (size_t v = 0; v < (size_t)s->n_vars; v++) s->x[r * nv + v] = x[v];
+        s->obj[r] = obj;
+        snprintf(s->stage[r], sizeof s->stage[0], "%.11s", kind);
+        snprintf(s->status[r], sizeof s->status[0], "%.19s", status);
+        s->failed += strcmp(status, "ok") && strcmp(status, "stuck");
+        s->stuck += !strcmp(status, "stuck");
+        for (int k = 0; k < sw_study_db_terrain_count(db) && !st; k++)
+            if (!(st = sw_study_db_value(&t, NULL, 0, db, (long)i, k, "elapsed_s")) && isfinite(t)) s->wall_time += t;
+        if (isfinite(obj) && (!s->found || (s->minimize ? obj < s->best_objective : obj > s->best_objective))) {
+            s->found = s->feasible = 1;
+            s->best_objective = obj;
+            s->best_evaluation = (long)i;
+            snprintf(s->best_status, sizeof s->best_status, "%s", status);
+            for (int v = 0; v < s->n_vars; v++) s->best_x[v] = x[v];
+        }
+    }
+    s->evaluations = (long)s->n;
+    snprintf(s->stop_reason, sizeof s->stop_reason, "%zu of %zu cases done", s->n, n);
+    sw_study_db_close(db);
+    if (st) rf_study_free(s);
+    return st;
+}
+
 int rf_study_load(rf_study *s, const char *dir)
 {
     memset(s, 0, sizeof *s);
     snprintf(s->dir, sizeof s->dir, "%s", dir);
+    struct stat sb;
+    if (stat(dir, &sb) == 0 && S_ISREG(sb.st_mode)) return load_study_db(s, dir);
     char path[1200];
     snprintf(path, sizeof path, "%s/summary.json", dir);
     char *text;

@@ -18,6 +18,7 @@
 #include "internal.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"
+#include "study_internal.h"
 
 /* ---- positions and messages ------------------------------------------------- */
 
@@ -206,7 +207,7 @@ static void resolve_path(const ctx *c, const char *p, char *out, size_t cap)
 static const char *const top_keys[] = {"name", "design", "set", "terrains", "terrain", "objective", "variables",
                                        "constraints", "algorithm", "local_algorithm", "global_samples", "starts",
                                        "seed", "stop", "max_combinations", "stuck", "constraint_tolerance",
-                                       "penalty", "threads", "model"};
+                                       "penalty", "threads", "model", "cases"};
 #define NTOP (sizeof top_keys / sizeof top_keys[0])
 
 static int unknown_key(const ctx *c, struct fy_node *kn, const char *key, const char *where, const char *const *names,
@@ -493,7 +494,7 @@ static int parse_constraints(const ctx *c, sw_study *s, struct fy_node *v, struc
     return SW_OK;
 }
 
-static int parse_algorithm(const ctx *c, sw_study *s, struct fy_node *v, const char *key, char *out, size_t cap)
+static int parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, const char *key, char *out, size_t cap)
 {
     char buf[SW_OPT_ALGO_MAX];
     int st = get_string(c, v, key, buf, sizeof buf);
@@ -586,7 +587,9 @@ static int parse_model(const ctx *c, sw_study *s, struct fy_node *v, struct fy_n
     return SW_OK;
 }
 
-static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int *name_given)
+static int parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn);
+
+static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int *name_given, sw_study_cases *cases)
 {
     /* the design first: variables and their ranges are checked against it */
     struct fy_node *nodes[NTOP] = {0}, *keys[NTOP] = {0};
@@ -614,7 +617,7 @@ static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int 
     /* indices by name */
     int i_name = 0, i_design = 1, i_set = 2, i_terrains = 3, i_terrain = 4, i_obj = 5, i_vars = 6, i_cons = 7,
         i_alg = 8, i_local = 9, i_samples = 10, i_starts = 11, i_seed = 12, i_stop = 13, i_maxc = 14, i_stuck = 15,
-        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19;
+        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19, i_cases = 20;
     if (keys[i_name]) {
         if ((st = get_string(c, nodes[i_name], "name", s->name, sizeof s->name))) return st;
         const char *bad = NULL;
@@ -692,6 +695,15 @@ static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int 
         s->threads = (int)n;
     }
     if (keys[i_model] && (st = parse_model(c, s, nodes[i_model], keys[i_model]))) return st;
+    /* the case generators of a study run (issue 6) come last: they use the
+     * variables and the seed; sw_study_load() checks and drops them */
+    if (keys[i_cases]) {
+        sw_study_cases tmp;
+        sw_study_cases_init(&tmp);
+        st = parse_cases(c, s, cases ? cases : &tmp, nodes[i_cases], keys[i_cases]);
+        sw_study_cases_clear(&tmp);
+        if (st) return st;
+    }
     return SW_OK;
 }
 
@@ -710,7 +722,8 @@ static int blank(const char *t, size_t n)
     return 1;
 }
 
-int sw_study_load_string(sw_study *out, const char *text, size_t len, const char *name, const char *base_dir)
+static int load_text(sw_study *out, sw_study_cases *cases, const char *text, size_t len, const char *name,
+                     const char *base_dir)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load_string: out is NULL");
     ctx c = {name ? name : "<string>", base_dir, NULL};
@@ -719,6 +732,8 @@ int sw_study_load_string(sw_study *out, const char *text, size_t len, const char
         return sw__seterr(SW_ERR_IO, "%s: study file is larger than the limit of %zu bytes", c.file, SW_MAX_INPUT_BYTES);
     if (len == 0 || blank(text, len)) return sw__seterr(SW_ERR_PARSE, "%s: the study file is empty", c.file);
     if (memchr(text, '\0', len)) return sw__seterr(SW_ERR_PARSE, "%s: the file holds a NUL byte (not text)", c.file);
+    int u8 = sw__check_utf8(c.file, text, len); /* libfyaml can hang on invalid UTF-8 */
+    if (u8) return u8;
     sw_study *s = malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     sw_study_init(s);
@@ -770,7 +785,7 @@ int sw_study_load_string(sw_study *out, const char *text, size_t len, const char
         goto cleanup;
     }
     int name_given = 0;
-    st = study_from_root(&c, s, root, &name_given);
+    st = study_from_root(&c, s, root, &name_given, cases);
     if (st) goto cleanup;
     if (!name_given && name) { /* the file name without folder and extension */
         const char *b = strrchr(name, '/');
@@ -797,7 +812,12 @@ cleanup:
     return st;
 }
 
-int sw_study_load(sw_study *out, const char *path)
+int sw_study_load_string(sw_study *out, const char *text, size_t len, const char *name, const char *base_dir)
+{
+    return load_text(out, NULL, text, len, name, base_dir);
+}
+
+static int load_file(sw_study *out, sw_study_cases *cases, const char *path)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load: out is NULL");
     if (!path || !*path) return sw__seterr(SW_ERR_INVALID, "no study file given");
@@ -821,8 +841,234 @@ int sw_study_load(sw_study *out, const char *path)
         if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
         else dir[0] = '\0';
         if (slash == path) snprintf(dir, sizeof dir, "/");
-        st = sw_study_load_string(out, buf, n, path, dir[0] ? dir : NULL);
+        st = load_text(out, cases, buf, n, path, dir[0] ? dir : NULL);
     }
     free(buf);
     return st;
+}
+
+int sw_study_load(sw_study *out, const char *path) { return load_file(out, NULL, path); }
+
+int sw_study_load_cases(sw_study *out, sw_study_cases *cases, const char *path)
+{
+    if (!cases) return sw__seterr(SW_ERR_INVALID, "sw_study_load_cases: cases is NULL");
+    sw_study_cases_init(cases);
+    int st = load_file(out, cases, path);
+    if (st) sw_study_cases_clear(cases);
+    return st;
+}
+
+/* ---- case generators of a study run (issue 6; docs/study.md) ------------------ */
+
+static int var_index(const sw_study *s, const char *key)
+{
+    for (int i = 0; i < s->n_vars; i++)
+        if (!strcmp(s->vars[i].key, key)) return i;
+    return -1;
+}
+
+static int not_a_variable(const ctx *c, const sw_study *s, struct fy_node *k, const char *where, const char *key)
+{
+    char list[SW_OPT_MAX_VARS * (SW_OPT_KEY_MAX + 1) + 1];
+    size_t u = 0;
+    list[0] = '\0';
+    for (int i = 0; i < s->n_vars; i++) u += (size_t)snprintf(list + u, sizeof list - u, " %s", s->vars[i].key);
+    return err_at(c, k, SW_ERR_PARSE, "%s: '%s' is not one of the study's variables (they are:%s)", where, key, list);
+}
+
+/* grid: N (points of every continuous variable) or {key: N, ...}. */
+static int parse_grid(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+{
+    int points[SW_OPT_MAX_VARS] = {0}, st;
+    long n;
+    if (is_scalar(v)) {
+        if ((st = get_int(c, v, "grid", 2, 1000000, &n))) return st;
+        for (int i = 0; i < s->n_vars; i++) points[i] = (int)n;
+    } else if (v && fy_node_get_type(v) == FYNT_MAPPING) {
+        seen_keys seen = {.n = 0};
+        void *it = NULL;
+        struct fy_node_pair *p;
+        while ((p = fy_node_mapping_iterate(v, &it))) {
+            struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+            char key[SW_OPT_KEY_MAX], full[SW_OPT_KEY_MAX + 8];
+            if ((st = get_key(c, k, key, sizeof key)) || (st = check_dup(c, &seen, key, k))) return st;
+            int i = var_index(s, key);
+            if (i < 0) return not_a_variable(c, s, k, "grid", key);
+            if (s->vars[i].discrete)
+                return err_at(c, k, SW_ERR_PARSE, "grid: %s is a set of values: the grid takes all of them", key);
+            snprintf(full, sizeof full, "grid.%s", key);
+            if ((st = get_int(c, val, full, 2, 1000000, &n))) return st;
+            points[i] = (int)n;
+        }
+        for (int i = 0; i < s->n_vars; i++)
+            if (!s->vars[i].discrete && !points[i])
+                return err_at(c, v, SW_ERR_PARSE, "grid: give the number of points of %s", s->vars[i].key);
+    } else {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v, SW_ERR_PARSE, "grid: expected a number of points or {variable: points, ...}, got %s", what);
+    }
+    if ((st = sw_study_cases_add_grid(out, s, points))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
+/* lhs: {n: N, seed: S} (seed: the study's when left out). */
+static int parse_lhs(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "lhs");
+    if (st) return st;
+    static const char *const names[] = {"n", "seed"};
+    long n = 0, seed = (long)s->seed;
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (strcmp(key, "n") && strcmp(key, "seed")) return unknown_key(c, k, key, "lhs.", names, 2);
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        if (!strcmp(key, "n")) st = get_int(c, val, "lhs.n", 1, (double)SW_STUDY_MAX_CASES, &n);
+        else st = get_int(c, val, "lhs.seed", 0, 4294967295.0, &seed);
+        if (st) return st;
+    }
+    if (!n) return err_at(c, v, SW_ERR_PARSE, "lhs: give the number of cases, n");
+    if ((st = sw_study_cases_add_lhs(out, n, (unsigned long)seed))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
+/* list: [{key: value, ...}, ...]; a variable left out takes the base
+ * design's value.  Values are not range-checked here: a case that cannot
+ * be built is a failed case, recorded as data. */
+static int parse_list(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+{
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE || fy_node_sequence_item_count(v) < 1) {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v, SW_ERR_PARSE, "list: expected a sequence of cases ({variable: value, ...}), got %s", what);
+    }
+    long n = fy_node_sequence_item_count(v);
+    double *rows = malloc((size_t)n * (size_t)s->n_vars * sizeof *rows);
+    if (!rows) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    int st = SW_OK;
+    long r = 0;
+    void *it = NULL;
+    struct fy_node *item;
+    while (!st && (item = fy_node_sequence_iterate(v, &it))) {
+        for (int i = 0; i < s->n_vars; i++) rows[r * s->n_vars + i] = NAN;
+        if ((st = want_mapping(c, item, item, "list[]"))) break;
+        seen_keys seen = {.n = 0};
+        void *it2 = NULL;
+        struct fy_node_pair *p;
+        while (!st && (p = fy_node_mapping_iterate(item, &it2))) {
+            struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+            char key[SW_OPT_KEY_MAX];
+            if ((st = get_key(c, k, key, sizeof key)) || (st = check_dup(c, &seen, key, k))) break;
+            int i = var_index(s, key);
+            if (i < 0) {
+                st = not_a_variable(c, s, k, "list", key);
+                break;
+            }
+            st = get_number(c, val, key, &rows[r * s->n_vars + i]);
+        }
+        r++;
+    }
+    if (!st && (st = sw_study_cases_add_rows(out, s, n, rows))) st = prefix_at(c, v, st, NULL);
+    free(rows);
+    return st;
+}
+
+/* csv: FILE (relative to the study file): a header of variable keys. */
+static int parse_csv(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+{
+    char rel[1024], path[2048];
+    int st = get_string(c, v, "csv", rel, sizeof rel);
+    if (st) return st;
+    resolve_path(c, rel, path, sizeof path);
+    if (out->n >= SW_STUDY_MAX_GENERATORS)
+        return err_at(c, v, SW_ERR_LIMIT, "cases: at most %d generators", SW_STUDY_MAX_GENERATORS);
+    double *rows;
+    long n;
+    if ((st = sw__study_read_csv(&rows, &n, s, path))) return prefix_at(c, v, st, "csv");
+    sw_case_generator *g = &out->gen[out->n++];
+    memset(g, 0, sizeof *g);
+    g->kind = SW_GEN_CSV;
+    g->rows = rows;
+    g->n_rows = n;
+    snprintf(g->source, sizeof g->source, "%.*s", (int)sizeof g->source - 1, path);
+    return SW_OK;
+}
+
+/* optimize: {} or {algorithm: A, seed: S, max_evaluations: N}: the
+ * study's optimization, each of its evaluations a case. */
+static int parse_optimize(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v,
+                          struct fy_node *kn)
+{
+    int st;
+    if ((st = sw_study_cases_add_optimize(out))) return prefix_at(c, kn, st, NULL);
+    sw_case_generator *g = &out->gen[out->n - 1];
+    size_t len = 0;
+    const char *t = is_scalar(v) ? fy_node_get_scalar(v, &len) : NULL;
+    if (t && fy_node_get_style(v) == FYNS_PLAIN && (len == 0 || text_is(t, len, "null") || text_is(t, len, "~")))
+        return SW_OK; /* "optimize:" alone: the study's settings */
+    if ((st = want_mapping(c, v, kn, "optimize"))) return st;
+    static const char *const names[] = {"algorithm", "seed", "max_evaluations"};
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64];
+        long n;
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (strcmp(key, "algorithm") && strcmp(key, "seed") && strcmp(key, "max_evaluations"))
+            return unknown_key(c, k, key, "optimize.", names, 3);
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        if (!strcmp(key, "algorithm")) {
+            if ((st = parse_algorithm(c, s, val, "algorithm", g->algorithm, sizeof g->algorithm))) return st;
+        } else if (!strcmp(key, "seed")) {
+            if ((st = get_int(c, val, "optimize.seed", 0, 4294967295.0, &n))) return st;
+            g->seed = (unsigned long)n;
+            g->has_seed = 1;
+        } else {
+            if ((st = get_int(c, val, "optimize.max_evaluations", 1, 1e8, &n))) return st;
+            g->max_evaluations = n;
+        }
+    }
+    return SW_OK;
+}
+
+static int parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
+{
+    if (v && fy_node_get_type(v) == FYNT_SEQUENCE && fy_node_sequence_item_count(v) < 1)
+        return err_at(c, v, SW_ERR_PARSE, "cases: give at least one generator (grid, lhs, list, csv, optimize)");
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE) {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v ? v : kn, SW_ERR_PARSE,
+                      "cases: expected a sequence of generators (- grid: ..., - lhs: ..., - list: ..., - csv: ..., "
+                      "- optimize: ...), got %s", what);
+    }
+    static const char *const names[] = {"grid", "lhs", "list", "csv", "optimize"};
+    void *it = NULL;
+    struct fy_node *item;
+    int st;
+    while ((item = fy_node_sequence_iterate(v, &it))) {
+        if (!item || fy_node_get_type(item) != FYNT_MAPPING || fy_node_mapping_item_count(item) != 1)
+            return err_at(c, item, SW_ERR_PARSE, "cases: each generator is one of grid, lhs, list, csv, optimize "
+                                                 "with its settings (e.g. '- lhs: {n: 200, seed: 1}')");
+        void *it2 = NULL;
+        struct fy_node_pair *p = fy_node_mapping_iterate(item, &it2);
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (!strcmp(key, "grid")) st = parse_grid(c, s, out, val);
+        else if (!strcmp(key, "lhs")) st = parse_lhs(c, s, out, val, k);
+        else if (!strcmp(key, "list")) st = parse_list(c, s, out, val);
+        else if (!strcmp(key, "csv")) st = parse_csv(c, s, out, val);
+        else if (!strcmp(key, "optimize")) st = parse_optimize(c, s, out, val, k);
+        else st = unknown_key(c, k, key, "cases[].", names, 5);
+        if (st) return st;
+    }
+    return SW_OK;
 }

@@ -23,7 +23,8 @@ static const char report_usage[] =
     "export/<design name>/) with renders, and the settings to reproduce it.\n"
     "  -o FILE               output page (default report.html); written atomically\n"
     "  --terrain T           a preset or terrain file; repeat for more terrains\n"
-    "  --study DIR           a folder written by sidewind optimize (summary.json, history.csv)\n"
+    "  --study DIR|DB        a folder written by sidewind optimize (summary.json, history.csv)\n"
+    "                        or a database written by sidewind study\n"
     "  --parts DIR           a folder written by sidewind export, for the design its manifest names\n"
     "  --slopes FROM:TO:STEP slope sweep in deg (default 0:40:0.5)\n"
     "  --rps FROM:TO:STEP    motor-speed sweep in rev/s (default 0.25:3.5:0.05)\n"
@@ -151,6 +152,7 @@ int cmd_report(int argc, char **argv)
         if (*end || t < 0) return cli_fail(CLI_INPUT, "SOURCE_DATE_EPOCH='%s' is not a number of seconds", sde);
         o.date = t;
     }
+    if (cli_parse_only) return CLI_OK;
     sw_report *r;
     if ((st = sw_report_create(&r))) return cli_fail_status(st);
     int rc = CLI_OK;

@@ -1,0 +1,453 @@
+/* sidewind study: design studies into a SQLite database (issue 6).  Thin:
+ * load the study and its cases, make the plan, call sw_study_run(), print
+ * the summary.  Under mpirun (Open MPI; MPICH's PMI too) each rank runs its
+ * shard of the plan into its own database, and rank 0 merges them at the
+ * end; MPI_Init is called only when launched that way, so plain runs never
+ * touch MPI.  docs/study.md. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <omp.h>
+
+#include "cli.h"
+#include "sidewind/study.h"
+
+#ifdef SW_HAVE_MPI
+#include <mpi.h>
+#endif
+
+enum { CLI_INTERRUPTED = 130 };
+
+static const char study_usage[] =
+    "usage: sidewind study STUDY.yaml [--db FILE] [--resume] [--jobs N] [--shard K/N] [--quiet]\n"
+    "       sidewind study export DB --csv FILE [--no-timing]\n"
+    "       sidewind study merge OUT SHARD...\n"
+    "       sidewind study info DB\n"
+    "\n"
+    "Run a design study: every case of the study file's 'cases:' generators\n"
+    "(grid, lhs, list, csv, optimize; docs/study.md) on every terrain, each\n"
+    "result committed to a SQLite database as it finishes.  Failed cases are\n"
+    "stored with their status and message; the study goes on.  Prints a summary\n"
+    "(counts by status, best cases per objective) at the end.\n"
+    "\n"
+    "options:\n"
+    "  --db FILE        the database (default export/<study name>/study.db)\n"
+    "  --resume         continue an existing database of the same study: run only the\n"
+    "                   cases without a result (refused if the study file changed)\n"
+    "  --jobs N         threads (default: all cores)\n"
+    "  --shard K/N      run only the cases with index % N == K (0 <= K < N), into --db;\n"
+    "                   join the shards with 'sidewind study merge'\n"
+    "  --quiet          no progress line (it shows only on a terminal) and no summary\n"
+    "  -h, --help       this help\n"
+    "\n"
+    "Under mpirun (e.g. mpirun -n 4 sidewind study S.yaml --db D) rank K of N\n"
+    "runs shard K/N into D.shard-K-of-N; rank 0 merges them into D at the end.\n"
+    "\n"
+    "export writes one CSV row per case and terrain (atomically); --no-timing\n"
+    "leaves out the elapsed_s column, for comparing databases.  merge joins shard\n"
+    "databases of one study into OUT.  info prints the summary of a database.\n"
+    "\n"
+    "Exit status: 0 done (failed cases are data), 1 runtime failure (cannot write\n"
+    "the database), 2 bad study file, option or database (foreign, corrupt, of\n"
+    "another study), 130 interrupted (SIGINT/SIGTERM; the database is consistent\n"
+    "and --resume finishes it).\n";
+
+/* ---- signals and progress ------------------------------------------------------ */
+
+static volatile sig_atomic_t interrupted = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
+
+/* SIGINT/SIGTERM ask the run to stop; a second signal kills as usual
+ * (SA_RESETHAND), for a user who does not want to wait for running cases. */
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+typedef struct progress_state {
+    int tty;
+    double last;
+    int shown;
+} progress_state;
+
+static double mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Cases done, rate and ETA on a terminal, at most ten times a second. */
+static int show_progress(const sw_study_progress *p, void *payload)
+{
+    progress_state *ps = payload;
+    if (ps->tty) {
+        double t = mono();
+        if (!ps->shown || t - ps->last >= 0.1 || p->done == p->total) {
+            ps->last = t;
+            ps->shown = 1;
+            double rate = p->elapsed > 0 ? (double)p->ran / p->elapsed : 0;
+            long eta = rate > 0 ? (long)((double)(p->total - p->done) / rate + 0.5) : 0;
+            fprintf(stderr, "\rstudy: %ld/%ld cases (%ld failed), %.0f cases/s, ETA %ld:%02ld   ", p->done, p->total,
+                    p->failed, rate, eta / 60, eta % 60);
+            fflush(stderr);
+        }
+    }
+    return interrupted != 0;
+}
+
+/* ---- summary ---------------------------------------------------------------------- */
+
+static void print_case(sw_study_db *db, long id)
+{
+    double x[SW_OPT_MAX_VARS];
+    if (sw_study_db_case(NULL, NULL, NULL, 0, x, db, id) != SW_OK) return;
+    printf(" (");
+    for (int i = 0; i < sw_study_db_var_count(db); i++)
+        printf("%s%s %.6g", i ? ", " : "", sw_study_db_var_key(db, i), x[i]);
+    printf(")");
+}
+
+static void print_best(sw_study_db *db, const char *label, const sw_study_best *b, int nt, const char *unit)
+{
+    for (int k = 0; k < nt; k++) {
+        printf("  %-10s %s: ", k ? "" : label, sw_study_db_terrain_name(db, k));
+        if (b[k].id < 0) {
+            printf("none\n");
+            continue;
+        }
+        printf("case %ld, %.6g%s", b[k].id, b[k].value, unit);
+        print_case(db, b[k].id);
+        printf("\n");
+    }
+}
+
+static int print_summary(const char *path)
+{
+    sw_study_db *db = NULL;
+    int st = sw_study_db_open(&db, path);
+    if (st) return cli_fail_status(st);
+    sw_study_summary s;
+    if ((st = sw_study_db_summary(&s, db))) {
+        sw_study_db_close(db);
+        return cli_fail_status(st);
+    }
+    int nt = s.n_terrains;
+    printf("study %s: %s over %ld cases on", sw_study_db_name(db), sw_study_db_objective(db), s.cases);
+    for (int k = 0; k < nt; k++) printf("%s %s", k ? "," : "", sw_study_db_terrain_name(db, k));
+    printf("\n  database   %s: %ld of %ld cases done, %ld results\n", path, s.done, s.cases, s.results);
+    for (int k = 0; k < nt; k++) {
+        printf("  %-10s %s:", k ? "" : "status", sw_study_db_terrain_name(db, k));
+        for (int j = 0; j < SW_CASE_NSTATUS; j++) printf(" %s %ld", sw_case_status_str((sw_case_status)j), s.count[k][j]);
+        printf("\n");
+    }
+    print_best(db, "fastest", s.fastest, nt, " mm/s");
+    print_best(db, "farthest", s.farthest, nt, " body lengths per cycle");
+    print_best(db, "cheapest", s.cheapest, nt, " cost of transport");
+    printf("  objective  %s: ", sw_study_db_objective(db));
+    if (s.objective.id < 0) printf("no case with a value\n");
+    else {
+        printf("case %ld, %.6g", s.objective.id, s.objective.value);
+        print_case(db, s.objective.id);
+        printf("\n");
+    }
+    sw_study_db_close(db);
+    return CLI_OK;
+}
+
+/* ---- export, merge, info ------------------------------------------------------------ */
+
+static int cmd_export_db(int argc, char **argv)
+{
+    const char *db = NULL, *csv = NULL;
+    int timing = 1;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--csv")) {
+            if (i + 1 >= argc || !*argv[i + 1]) return cli_fail(CLI_INPUT, "--csv needs a file");
+            csv = argv[++i];
+        } else if (!strcmp(argv[i], "--no-timing")) {
+            timing = 0;
+        } else if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
+            fputs(study_usage, stdout);
+            return CLI_OK;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            return cli_fail(CLI_INPUT, "study export: unknown option '%s'", argv[i]);
+        } else if (!db) {
+            db = argv[i];
+        } else {
+            return cli_fail(CLI_INPUT, "study export: one database expected, got '%s' and '%s'", db, argv[i]);
+        }
+    }
+    if (!db || !csv) return cli_fail(CLI_INPUT, "usage: sidewind study export DB --csv FILE [--no-timing]");
+    if (cli_parse_only) return CLI_OK;
+    sw_study_db *d = NULL;
+    int st = sw_study_db_open(&d, db);
+    if (st) return cli_fail_status(st);
+    st = sw_study_db_export_csv(d, csv, timing);
+    long rows = sw_study_db_result_count(d);
+    sw_study_db_close(d);
+    if (st) return cli_fail_status(st);
+    printf("wrote %s (%ld results)\n", csv, rows);
+    return CLI_OK;
+}
+
+static int cmd_merge(int argc, char **argv)
+{
+    if (argc >= 2 && (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help"))) {
+        fputs(study_usage, stdout);
+        return CLI_OK;
+    }
+    if (argc < 3) return cli_fail(CLI_INPUT, "usage: sidewind study merge OUT SHARD...");
+    for (int i = 1; i < argc; i++)
+        if (argv[i][0] == '-') return cli_fail(CLI_INPUT, "study merge: unknown option '%s'", argv[i]);
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[1], argv[i])) return cli_fail(CLI_INPUT, "study merge: OUT %s is also a shard", argv[1]);
+    if (cli_parse_only) return CLI_OK;
+    int st = sw_study_merge(argv[1], argc - 2, (const char *const *)(argv + 2));
+    if (st) return cli_fail_status(st);
+    return print_summary(argv[1]);
+}
+
+/* ---- running ----------------------------------------------------------------------------- */
+
+typedef struct run_args {
+    const char *study, *db;
+    int resume, quiet, shard, n_shards, shard_given;
+    long jobs;
+    char defdb[4200];
+} run_args;
+
+static int parse_run_args(run_args *a, int argc, char **argv)
+{
+    memset(a, 0, sizeof *a);
+    a->n_shards = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        int takes = !strcmp(o, "--db") || !strcmp(o, "--jobs") || !strcmp(o, "--shard");
+        if (takes && (i + 1 >= argc || !*argv[i + 1]))
+            return cli_fail(CLI_INPUT, "%s needs a value (see sidewind study --help)", o);
+        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+            fputs(study_usage, stdout);
+            return -1;
+        } else if (!strcmp(o, "--db")) {
+            a->db = argv[++i];
+        } else if (!strcmp(o, "--jobs")) {
+            if (cli_parse_int(argv[++i], 1, 4096, &a->jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+        } else if (!strcmp(o, "--shard")) {
+            const char *v = argv[++i];
+            char *slash = strchr(v, '/');
+            long k, n;
+            char kb[32];
+            if (!slash || (size_t)(slash - v) >= sizeof kb) return cli_fail(CLI_INPUT, "--shard needs K/N, got '%s'", v);
+            snprintf(kb, sizeof kb, "%.*s", (int)(slash - v), v);
+            if (cli_parse_int(kb, 0, 1000000, &k) || cli_parse_int(slash + 1, 1, 1000000, &n) || k >= n)
+                return cli_fail(CLI_INPUT, "--shard %s: need K/N with 0 <= K < N", v);
+            a->shard = (int)k;
+            a->n_shards = (int)n;
+            a->shard_given = 1;
+        } else if (!strcmp(o, "--resume")) {
+            a->resume = 1;
+        } else if (!strcmp(o, "--quiet")) {
+            a->quiet = 1;
+        } else if (o[0] == '-' && o[1]) {
+            return cli_fail(CLI_INPUT, "study: unknown option '%s' (see sidewind study --help)", o);
+        } else if (!a->study) {
+            a->study = o;
+        } else {
+            return cli_fail(CLI_INPUT, "study: one study file expected, got '%s' and '%s'", a->study, o);
+        }
+    }
+    if (!a->study) return cli_fail(CLI_INPUT, "study: give a study file (see sidewind study --help)");
+    return CLI_OK;
+}
+
+/* Launched by mpirun?  Only then is MPI initialised. */
+static int mpi_launched(void)
+{
+    return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMI_SIZE") || getenv("PMIX_RANK");
+}
+
+/* Threads per process: all cores, shared among the ranks on this node. */
+static int default_jobs(void)
+{
+    const char *local = getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+    int n = omp_get_num_procs(), per = local ? atoi(local) : 1;
+    if (per < 1) per = 1;
+    return n / per > 0 ? n / per : 1;
+}
+
+typedef struct mpi_info {
+    int on, rank, size;
+} mpi_info;
+
+static void shard_name(char *out, size_t cap, const char *db, int k, int n)
+{
+    snprintf(out, cap, "%s.shard-%d-of-%d", db, k, n);
+}
+
+/* Rank 0, after every rank finished its shard: one database, shards removed. */
+static int merge_shards(const char *db, int n)
+{
+    char **names = calloc((size_t)n, sizeof *names);
+    int st = names ? SW_OK : SW_ERR_NOMEM;
+    for (int k = 0; k < n && !st; k++) {
+        names[k] = malloc(4200);
+        if (!names[k]) st = SW_ERR_NOMEM;
+        else shard_name(names[k], 4200, db, k, n);
+    }
+    if (!st) st = sw_study_merge(db, n, (const char *const *)names);
+    for (int k = 0; k < n && names; k++) {
+        if (!st && names[k]) unlink(names[k]);
+        free(names[k]);
+    }
+    free(names);
+    return st;
+}
+
+static int report_run(const run_args *a, const sw_study_run_info *info, const char *db, const mpi_info *m, int jobs)
+{
+    if (info->stopped) {
+        fprintf(stderr,
+                "sidewind: interrupted: %ld of %ld cases are done and saved in %s (%ld in this run); finish with:\n"
+                "  %ssidewind study %s --db %s --resume\n",
+                info->done, info->total, db, info->ran, m->on ? "mpirun ... " : "", a->study, a->db);
+        return CLI_INTERRUPTED;
+    }
+    if (!a->quiet && (!m->on || m->rank == 0))
+        fprintf(stderr, "study: ran %ld cases (%ld failed, %ld done before) with %d threads%s in %.3g s, %.0f cases/s\n",
+                info->ran, info->failed, info->before, jobs, m->on ? " per rank" : "", info->wall_time,
+                info->wall_time > 0 ? (double)info->ran / info->wall_time : 0.0);
+    return CLI_OK;
+}
+
+static int run_study(run_args *a, mpi_info *m)
+{
+    sw_study *s = malloc(sizeof *s);
+    sw_study_cases *cases = malloc(sizeof *cases);
+    sw_study_plan *plan = NULL;
+    if (!s || !cases) {
+        free(s);
+        free(cases);
+        return cli_fail(CLI_RUNTIME, "out of memory");
+    }
+    int rc = CLI_OK, st = sw_study_load_cases(s, cases, a->study);
+    if (!st) {
+        if (a->jobs > 0) s->threads = (int)a->jobs; /* the optimize generator's threads too */
+        st = sw_study_plan_make(&plan, s, cases);
+    }
+    if (st) {
+        rc = cli_fail_status(st);
+        goto cleanup;
+    }
+    char shard[4300];
+    if (!a->db) {
+        snprintf(a->defdb, sizeof a->defdb, "export/%s/study.db", s->name);
+        a->db = a->defdb;
+    }
+    const char *db = a->db;
+    sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
+    o.resume = a->resume;
+    o.jobs = a->jobs > 0 ? (int)a->jobs : default_jobs();
+    o.shard = a->shard;
+    o.n_shards = a->n_shards;
+    if (m->on) {
+        if (access(db, F_OK) == 0 && !a->resume) {
+            rc = cli_fail(CLI_INPUT, "%s exists: give another database (--db) or remove it", db);
+            goto cleanup;
+        }
+        o.shard = m->rank;
+        o.n_shards = m->size;
+        shard_name(shard, sizeof shard, db, m->rank, m->size);
+        db = shard;
+        o.resume = 1; /* a shard left by an interrupted run continues; a new one is made */
+        if (access(a->db, F_OK) == 0 && access(shard, F_OK) != 0) {
+            rc = cli_fail(CLI_INPUT, "%s is already merged: resume it without mpirun (or with --shard)", a->db);
+            goto cleanup;
+        }
+    }
+    progress_state ps = {!a->quiet && isatty(2) && (!m->on || m->rank == 0), 0, 0};
+    o.progress = show_progress;
+    o.payload = &ps;
+    catch_signals();
+    sw_study_run_info info;
+    st = sw_study_run(&info, s, plan, db, &o);
+    if (ps.shown) fputc('\n', stderr);
+    if (st) rc = cli_fail_status(st);
+    else rc = report_run(a, &info, db, m, o.jobs);
+    if (rc == CLI_OK && !a->quiet && !m->on) rc = print_summary(db);
+cleanup:
+    sw_study_plan_free(plan);
+    sw_study_cases_clear(cases);
+    free(cases);
+    free(s);
+    return rc;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    run_args a;
+    int rc = parse_run_args(&a, argc, argv);
+    if (rc) return rc < 0 ? CLI_OK : rc;
+    if (cli_parse_only) return CLI_OK;
+    mpi_info m = {0, 0, 1};
+#ifdef SW_HAVE_MPI
+    if (mpi_launched()) {
+        if (MPI_Init(NULL, NULL) != MPI_SUCCESS) return cli_fail(CLI_RUNTIME, "MPI_Init failed");
+        MPI_Comm_rank(MPI_COMM_WORLD, &m.rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &m.size);
+        m.on = m.size > 1;
+        if (m.on && a.shard_given) {
+            MPI_Finalize();
+            return cli_fail(CLI_INPUT, "--shard and mpirun: give one (mpirun makes each rank a shard)");
+        }
+    }
+#else
+    if (mpi_launched() && !a.shard_given)
+        fprintf(stderr, "sidewind: this sidewind was built without MPI: every rank runs the whole study\n");
+#endif
+    rc = run_study(&a, &m);
+#ifdef SW_HAVE_MPI
+    if (m.on) { /* every rank gets here, also after a failure: merge only when all finished */
+        int worst = rc;
+        MPI_Allreduce(&rc, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+        if (worst == CLI_OK && m.rank == 0) {
+            int st = merge_shards(a.db, m.size);
+            if (st) rc = cli_fail_status(st);
+            else if (!a.quiet) rc = print_summary(a.db);
+        } else if (worst != CLI_OK && rc == CLI_OK) {
+            rc = worst;
+        }
+    }
+    if (mpi_launched()) MPI_Finalize();
+#endif
+    return rc;
+}
+
+int cmd_study(int argc, char **argv)
+{
+    if (argc >= 2 && !strcmp(argv[1], "export")) return cmd_export_db(argc - 1, argv + 1);
+    if (argc >= 2 && !strcmp(argv[1], "merge")) return cmd_merge(argc - 1, argv + 1);
+    if (argc >= 2 && !strcmp(argv[1], "info")) {
+        if (argc != 3 || argv[2][0] == '-') return cli_fail(CLI_INPUT, "usage: sidewind study info DB");
+        if (cli_parse_only) return CLI_OK;
+        return print_summary(argv[2]);
+    }
+    return cmd_run(argc, argv);
+}

@@ -1,0 +1,46 @@
+/* Internal helpers of the study modules (study_plan.c, study_db.c,
+ * study_run.c, study_file.c's cases section); not installed. */
+#ifndef SIDEWIND_STUDY_INTERNAL_H
+#define SIDEWIND_STUDY_INTERNAL_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "sidewind/study.h"
+
+/* Result columns stored per (case, terrain), in file units; the last one
+ * (elapsed_s) is timing, not content. */
+#define SW_STUDY_NCOL 19
+#define SW_STUDY_COL_ELAPSED (SW_STUDY_NCOL - 1)
+
+/* Values of the result columns of a steady state (NaN where nothing
+ * applies); elapsed is the solve's wall time. */
+void sw__study_result_values(double *v, sw_case_status st, const sw_steady_result *r, const sw_design *d,
+                             double elapsed);
+
+/* Read explicit cases from a CSV file: a header of variable keys (a subset
+ * of s's variables, any order), then one row of numbers per case (an empty
+ * field: the base design's value, NaN here).  *rows is malloc'ed,
+ * n_rows x SW_OPT_MAX_VARS.  Errors "file:line: message" (SW_ERR_PARSE,
+ * SW_ERR_IO, SW_ERR_LIMIT). */
+int sw__study_read_csv(double **rows, long *n_rows, const sw_study *s, const char *path);
+
+/* FNV-1a, 64 bit: the plan's hash (not for security; a change detector). */
+uint64_t sw__fnv1a(uint64_t h, const void *data, size_t n);
+#define SW_FNV_OFFSET 0xcbf29ce484222325ULL
+
+/* A file written under a temporary name in the same folder and renamed on
+ * success (the pattern of optimize.c and parts.c). */
+typedef struct sw__afile {
+    char path[4096], tmp[4200];
+    FILE *f;
+} sw__afile;
+int sw__afile_open(sw__afile *a, const char *path);
+/* ok 0: discard.  SW_ERR_IO with the reason when writing failed. */
+int sw__afile_close(sw__afile *a, int ok);
+
+/* A number for CSV: "" for NaN, "inf"/"-inf", else the shortest text that
+ * reads back to the same double. */
+void sw__study_num(char *buf, size_t cap, double v);
+
+#endif

@@ -1,0 +1,287 @@
+#!/usr/bin/env bash
+# End-to-end tests of `sidewind study` (issue 6) against the installed
+# binary: a 692-case study (designs/study-paper-grid.yaml) run straight,
+# with 1 and 2 threads, killed with kill -9 and resumed, interrupted with
+# SIGINT and resumed, as two shards merged by hand and under mpirun; failed
+# cases recorded; foreign, corrupt and other-study databases refused.
+# Databases are compared through their canonical dump: the export CSV
+# without the timing column (cases, inputs, statuses, messages, outputs;
+# numbers as the shortest text that reads back to the same double).
+set -uo pipefail
+source "$(dirname "$0")/lib_cli.sh"
+
+STUDY=$SRC/designs/study-paper-grid.yaml
+cd "$TMP" || exit 1
+
+# runl ARGS...: run for long runs (the 60 s of `run` is too short under
+# valgrind, scripts/test.sh, where every run is some 50 times slower)
+runl() {
+    rc=0
+    timeout 900 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+}
+
+# dump DB OUT: the canonical content of a database
+dump() { "$SW" study export "$1" --csv "$2" --no-timing >/dev/null; }
+same() { # what a b
+    if cmp -s "$2" "$3"; then ok "$1"; else
+        bad "$1"
+        diff "$2" "$3" | head -4 | sed 's/^/    /'
+    fi
+}
+
+# ---- a straight run, its content and its values --------------------------------
+runl study "$STUDY" --db straight.db --jobs 2
+expect_rc "straight run" 0
+dump straight.db straight.csv
+# 21 x 21 grid, 200 LHS, 2 listed, then the optimizer's evaluations (49 in
+# the native build; a generic build's floating point may take another path)
+N=$(($(wc -l <straight.csv) - 1))
+expect_out "summary" "$N of $N cases done, $N results"
+expect_out "summary counts" "invalid 1"
+expect_out "summary best" "fastest"
+pycheck "$N cases, one row each: grid, lhs, list and optimize cases" "$TMP/straight.csv" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ids = [int(r["case"]) for r in rows]
+assert ids == list(range(len(rows))), "cases 0..N-1 once each, in order"
+kinds = {}
+for r in rows: kinds[r["kind"]] = kinds.get(r["kind"], 0) + 1
+assert kinds["grid"] == 441 and kinds["lhs"] == 200 and kinds["list"] == 2 and 20 <= kinds["optimize"] <= 60, kinds
+EOF
+pycheck "grid: 21 exact points per variable, the bounds included" "$TMP/straight.csv" <<'EOF'
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["kind"] == "grid"]
+s = sorted({float(r["anchor.slope_deg"]) for r in rows}); w = sorted({float(r["motor.speed_rps"]) for r in rows})
+# independent: k * range / 20, to within one rounding of the computation
+assert len(s) == 21 and len(w) == 21
+assert all(abs(a - 30 * k / 20) < 1e-12 for k, a in enumerate(s)), s
+assert all(abs(b - (0.5 + 2.5 * k / 20)) < 1e-12 for k, b in enumerate(w)), w
+assert s[-1] == 30 and w[-1] == 3
+EOF
+pycheck "lhs: one case in each of the 200 strata of each variable" "$TMP/straight.csv" <<'EOF'
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["kind"] == "lhs"]
+for key, lo, hi in (("anchor.slope_deg", 0, 30), ("motor.speed_rps", 0.5, 3)):
+    strata = sorted(int((float(r[key]) - lo) / (hi - lo) * 200) for r in rows)
+    assert strata == list(range(200)), key
+EOF
+pycheck "the failed case is data: status invalid with the reason" "$TMP/straight.csv" <<'EOF'
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["status"] == "invalid"]
+assert len(rows) == 1 and rows[0]["kind"] == "list" and float(rows[0]["anchor.slope_deg"]) == 95, rows
+assert "anchor.slope_deg = 95 is out of range" in rows[0]["message"], rows[0]["message"]
+assert rows[0]["speed_mm_s"] == "", "no made-up number for a failed case"
+# the left-out motor speed took the base design's 1.5 rev/s
+assert float(rows[0]["motor.speed_rps"]) == 1.5
+EOF
+# a value against sidewind eval: the same solver on the same inputs gives the
+# same bits; eval's JSON rounds to 10 significant digits, hence 1e-9
+"$SW" eval --slope 30 --rps 1.5 --json >eval30.json
+"$SW" eval --json >eval15.json
+pycheck "grid case (30 deg, 1.5 rev/s) and listed case (15 deg) agree with sidewind eval" "$TMP/straight.csv" "$TMP/eval30.json" "$TMP/eval15.json" <<'EOF'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+def find(kind, s, w):
+    return [r for r in rows if r["kind"] == kind and float(r["anchor.slope_deg"]) == s and float(r["motor.speed_rps"]) == w][0]
+e30, e15 = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+r = find("grid", 30, 1.5)
+assert r["status"] == "ok" and not e30["stuck"]
+for k in ("speed_mm_s", "heading_deg", "sinkage_mm", "power_W", "cost_of_transport"):
+    assert abs(float(r[k]) - e30[k]) <= 1e-9 * abs(e30[k]), (k, r[k], e30[k])
+r = find("list", 15, 1.5)
+assert e15["stuck"] and r["status"] == "stuck" and float(r["speed_mm_s"]) == 0
+assert abs(float(r["stick_margin_mg"]) - e15["stick_margin_mg"]) <= 1e-9 * abs(e15["stick_margin_mg"])
+EOF
+if ls "$TMP"/.straight.csv.tmp.* >/dev/null 2>&1; then bad "export left a temporary file"; else ok "export: no temporary file left"; fi
+if [ -e straight.db-wal ]; then bad "a finished study left its write-ahead log"; else ok "finished database is one file"; fi
+
+# ---- parallelism: the same content with 1 thread --------------------------------
+runl study "$STUDY" --db one.db --jobs 1 --quiet
+expect_rc "one thread" 0
+dump one.db one.csv
+same "1 thread == 2 threads (bit-identical values)" straight.csv one.csv
+
+# ---- no silent overwrite; resume of a finished study runs nothing -------------------
+run study "$STUDY" --db straight.db
+expect_rc "existing database without --resume" 2
+expect_err "existing database" "--resume"
+runl study "$STUDY" --db straight.db --resume
+expect_rc "resume of a finished study" 0
+expect_err "resume runs nothing" "ran 0 cases"
+dump straight.db straight2.csv
+same "resume of a finished study changes nothing" straight.csv straight2.csv
+
+# ---- kill -9 mid-way, then resume (a finer resolution makes the run ~4 s; under
+# valgrind the default resolution is slow enough) ---------------------------------
+res='model: {n_phi: 384, n_psi: 32}'
+[ -n "${SW_VALGRIND:-}" ] && res='model: {n_phi: 96, n_psi: 16}'
+sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e "s/^seed: 1\$/seed: 1\n$res/" "$STUDY" >slow.yaml
+count() { python3 -c "import sqlite3,sys; print(sqlite3.connect('file:'+sys.argv[1]+'?mode=ro', uri=True).execute('select count(*) from results').fetchone()[0])" "$1" 2>/dev/null || echo 0; }
+timeout 900 "$SW" study slow.yaml --db slow-straight.db --jobs 2 --quiet
+dump slow-straight.db slow-straight.csv
+"$SW" study slow.yaml --db killed.db --jobs 2 --quiet &
+pid=$!
+for _ in $(seq 1 20000); do
+    n=$(count killed.db)
+    [ "$n" -ge 150 ] && break
+    sleep 0.01
+done
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+n=$(count killed.db)
+# the finer resolution changes the optimizer's path, hence its number of cases
+total=$(count slow-straight.db)
+if [ "$n" -ge 150 ] && [ "$n" -lt "$total" ]; then ok "killed with kill -9 mid-way ($n of $total results)"
+else bad "kill -9 mid-way: $n of $total results"; fi
+runl study slow.yaml --db killed.db --resume --jobs 2
+expect_rc "resume after kill -9" 0
+expect_err "resume runs only the rest" "ran $((total - n)) cases"
+dump killed.db killed.csv
+same "killed + resumed == straight (same cases, same values)" slow-straight.csv killed.csv
+pycheck "every case stored once (results keyed by case and terrain)" "$TMP/killed.db" <<'EOF'
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+n = c.execute("select count(*) from cases").fetchone()[0]
+assert n > 600
+assert c.execute("select count(*), count(distinct case_id) from results").fetchone() == (n, n)
+EOF
+
+# ---- SIGINT: a clean stop, exit 130, a message on how to resume ----------------------
+"$SW" study slow.yaml --db int.db --jobs 2 --quiet >int.out 2>int.err &
+pid=$!
+for _ in $(seq 1 20000); do
+    [ "$(count int.db)" -ge 100 ] && break
+    sleep 0.01
+done
+kill -INT "$pid"
+rc=0
+wait "$pid" || rc=$?
+cp int.err "$TMP/err"
+expect_rc "SIGINT" 130
+expect_err "SIGINT says what is done" "cases are done and saved in int.db"
+expect_err "SIGINT says how to resume" "--resume"
+runl study slow.yaml --db int.db --resume --jobs 2 --quiet
+expect_rc "resume after SIGINT" 0
+dump int.db int.csv
+same "interrupted + resumed == straight" slow-straight.csv int.csv
+
+# ---- shards by hand and merge --------------------------------------------------------
+runl study "$STUDY" --db s0.db --shard 0/2 --quiet
+expect_rc "shard 0/2" 0
+runl study "$STUDY" --db s1.db --shard 1/2 --quiet
+expect_rc "shard 1/2" 0
+run study merge merged.db s0.db s1.db
+expect_rc "merge" 0
+dump merged.db merged.csv
+same "merged shards == one process" straight.csv merged.csv
+run study merge twice.db s0.db s0.db
+expect_rc "merge of one shard twice" 2
+sed 's/seed: 7/seed: 9/' "$STUDY" | sed "s#^design: .*#design: $SRC/designs/huang2023.yaml#" >other.yaml
+runl study other.yaml --db other.db --shard 1/2 --quiet --jobs 2
+run study merge mixed.db s0.db other.db
+expect_rc "merge of shards of different studies" 2
+expect_err "merge of different studies" "holds another study"
+
+# ---- MPI: two ranks == one process ---------------------------------------------------
+if command -v mpirun >/dev/null; then
+    root=""
+    [ "$(id -u)" -eq 0 ] && root=--allow-run-as-root
+    rc=0
+    # Open MPI keeps (and, dlopen'ing its components, hides from LeakSanitizer
+    # and valgrind by module name) allocations until exit: leak checks stay
+    # off for the MPI run only; the shard code it runs is leak-checked above
+    ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" timeout 900 mpirun $root --oversubscribe -n 2 \
+        "${SW_REAL:-$SW}" study "$STUDY" --db mpi.db >mpi.out 2>"$TMP/err" || rc=$?
+    expect_rc "mpirun -n 2" 0
+    if grep -q "$N of $N cases done" mpi.out; then ok "MPI: rank 0 prints the merged summary"; else bad "MPI summary"; fi
+    if ls mpi.db.shard-* >/dev/null 2>&1; then bad "MPI: shards left after the merge"; else ok "MPI: shards merged and removed"; fi
+    dump mpi.db mpi.csv
+    same "MPI 2 ranks == one process" straight.csv mpi.csv
+else
+    bad "mpirun not found (install openmpi-bin)"
+fi
+
+# ---- refused databases ----------------------------------------------------------------
+head -c 8192 /dev/urandom >junk.db
+run study info junk.db
+expect_rc "random bytes" 2
+expect_err "random bytes" "not a sidewind study database"
+python3 -c "import sqlite3; c = sqlite3.connect('foreign.db'); c.execute('create table t(x)'); c.commit()"
+run study export foreign.db --csv f.csv
+expect_rc "foreign SQLite file" 2
+expect_err "foreign SQLite file" "another application"
+run study "$STUDY" --db foreign.db --resume
+expect_rc "resume into a foreign SQLite file" 2
+cp straight.db corrupt.db
+python3 -c "
+f = open('corrupt.db', 'r+b'); f.seek(4096); f.write(b'\xff' * 200); f.close()"   # page 2's b-tree header
+run study info corrupt.db
+expect_rc "corrupt database" 2
+expect_err "corrupt database" "corrupt"
+run report --study junk.db -o r.html --no-renders
+expect_rc "report --study with a foreign file" 2
+expect_err "report --study with a foreign file" "not a sidewind study database"
+: >empty.db
+run study info empty.db
+expect_rc "empty file" 2
+sed 's/seed: 7/seed: 8/' "$STUDY" | sed "s#^design: .*#design: $SRC/designs/huang2023.yaml#" >changed.yaml
+run study changed.yaml --db straight.db --resume
+expect_rc "resume with a changed study file" 2
+expect_err "changed study" "the study file changed"
+
+# ---- study files: generators and their errors ------------------------------------------
+cat >cases.csv <<'EOF'
+motor.speed_rps, anchor.slope_deg
+2, 25
+1.25,
+# a comment line
+,30
+EOF
+cat >csv.yaml <<EOF
+design: $SRC/designs/huang2023.yaml
+objective: maximize speed
+variables:
+  anchor.slope_deg: {min: 0, max: 30}
+  motor.speed_rps: {min: 0.5, max: 3}
+cases:
+  - csv: cases.csv
+  - grid: {anchor.slope_deg: 2, motor.speed_rps: 3}
+EOF
+run study csv.yaml --db csv.db --quiet
+expect_rc "csv and grid generators" 0
+dump csv.db csvout.csv
+pycheck "csv rows (left-out values: the base design's) then the 2 x 3 grid" "$TMP/csvout.csv" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+x = [(r["kind"], float(r["anchor.slope_deg"]), float(r["motor.speed_rps"])) for r in rows]
+assert x[:3] == [("csv", 25, 2), ("csv", 15, 1.25), ("csv", 30, 1.5)], x[:3]
+assert x[3:] == [("grid", 0, 0.5), ("grid", 0, 1.75), ("grid", 0, 3), ("grid", 30, 0.5), ("grid", 30, 1.75), ("grid", 30, 3)], x[3:]
+EOF
+printf 'motor.speed_rps,rod.coils\n1,2\n' >bad.csv
+sed 's/cases.csv/bad.csv/' csv.yaml >badcsv.yaml
+expect_rejected "csv column that is not a variable" "speed_mm_s" study badcsv.yaml --db x.db
+expect_err "csv column" "bad.csv:1: column 'rod.coils' is not one of the study's variables"
+sed 's/- grid: {anchor.slope_deg: 2, motor.speed_rps: 3}/- lhs: {n: 0}/' csv.yaml >badlhs.yaml
+expect_rejected "lhs n = 0" "speed_mm_s" study badlhs.yaml --db x.db
+expect_err_re "lhs n = 0: file:line:col" "badlhs.yaml:8:[0-9]+: lhs.n = 0 is out of range"
+sed 's/- grid: {anchor.slope_deg: 2, motor.speed_rps: 3}/- sobol: 3/' csv.yaml >badgen.yaml
+expect_rejected "unknown generator" "speed_mm_s" study badgen.yaml --db x.db
+expect_err "unknown generator" "unknown key 'cases[].sobol'"
+sed '/^cases:/,$d' csv.yaml >nocases.yaml
+expect_rejected "a study without cases" "speed_mm_s" study nocases.yaml --db x.db
+expect_err "no cases" "has no cases"
+# the shipped CSV study: the paper's 10 experimental points on 3 terrains
+run study "$SRC/designs/study-paper-experiments.yaml" --db exp.db --quiet
+expect_rc "shipped CSV study" 0
+dump exp.db exp.csv
+pycheck "shipped CSV study: 10 cases x 3 terrains, in the CSV's order" "$TMP/exp.csv" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 30 and {r["terrain"] for r in rows} == {"glass-beads-1mm", "poppy-seeds-lp", "poppy-seeds-cp"}
+assert [float(r["anchor.slope_deg"]) for r in rows[::3]][:5] == [0, 7.5, 15, 22.5, 30]
+EOF
+# sidewind optimize reads the same files and ignores the cases
+run optimize csv.yaml -o opt --quiet
+expect_rc "optimize reads a study file with cases" 0
+
+finish
