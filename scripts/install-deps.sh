@@ -7,7 +7,10 @@ pkgs=(build-essential cmake pkg-config libfyaml-dev libassimp-dev libcmocka-dev
       python3
       prusa-slicer # tests/cli_export.sh: the exported parts must slice without repair
       libplplot-dev plplot-driver-cairo fonts-dejavu-core zlib1g-dev # report: plots (PLplot svg), renders
-      chromium) # tests/cli_report.sh: the page renders in headless Chromium
+      chromium # tests/cli_report.sh: the page renders in headless Chromium
+      valgrind # scripts/test.sh: the CLI tests once under memcheck
+      libsqlite3-dev openmpi-bin libopenmpi-dev # study: results database (SQLite), cluster runs (MPI)
+      clang libclang-rt-14-dev) # tests/fuzz: libFuzzer harnesses (scripts/fuzz.sh)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

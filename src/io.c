@@ -152,8 +152,11 @@ static int read_file(const char *path, const char *what, char **text, size_t *le
     return SW_OK;
 }
 
-/* The first byte that is not valid UTF-8 (line/col 1-based), or 0. */
-static int check_utf8(const char *file, const char *s, size_t n)
+/* The first byte that is not valid UTF-8 (line/col 1-based), or 0.  Every
+ * text handed to libfyaml goes through this first: libfyaml 0.8 loops
+ * forever on some invalid UTF-8 after a directive ("%#" then 0xff bytes;
+ * found by tests/fuzz/fuzz_study), and YAML must be Unicode anyway. */
+int sw__check_utf8(const char *file, const char *s, size_t n)
 {
     const unsigned char *p = (const unsigned char *)s;
     int line = 1, col = 1;
@@ -248,7 +251,7 @@ static int yaml_open(yaml_doc *y, const char *text, size_t len, const char *file
         return sw__seterr(SW_ERR_IO, "%s: %s input is larger than the limit of %zu bytes", file, what,
                           SW_MAX_INPUT_BYTES);
     if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", file);
-    int st = check_utf8(file, text, len);
+    int st = sw__check_utf8(file, text, len);
     if (st) return st;
     if (len == 0 || blank_text(text, len))
         return sw__seterr(SW_ERR_PARSE,
@@ -863,7 +866,7 @@ int sw_design_load(sw_design *out, const char *path)
 
 /* ---- terrains ------------------------------------------------------------ */
 
-enum { T_NAME, T_SOURCE, T_NUM, T_ZETA, T_DHMODE, T_COEFS };
+enum { T_NAME, T_SOURCE, T_NUM, T_ZETA, T_DHMODE, T_COEFS, T_OPTNUM /* written only when finite */ };
 
 typedef struct {
     const char *key;
@@ -888,6 +891,11 @@ static const terrain_key tkeys[] = {
     {"rho_c_kg_per_m3", T_NUM, TF(rho_c), 1, 0, 1e5, 0, 0, "critical bulk density, kg/m^3"},
     {"dh_k", T_NUM, TF(dh_k), 1, 0, 1e3, 0, 0, "k of the terrain correction dh = k v^2 / g"},
     {"dh_mode", T_DHMODE, TF(dh_mode), 1, 0, 0, 0, 0, "rear, front or off"},
+    /* bed material for the MPM calibration (docs/mpm.md) */
+    {"friction_angle_deg", T_NUM, TF(friction_angle), SW_DEG, 0, 60, 1, 1, "Drucker-Prager friction angle, deg"},
+    {"youngs_modulus_MPa", T_NUM, TF(youngs_modulus), 1e6, 0, 1e6, 1, 0, "Young's modulus of the bed, MPa"},
+    {"poisson_ratio", T_NUM, TF(poisson), 1, 0, 0.5, 0, 1, "Poisson ratio of the bed"},
+    {"dh_k_residual_mm", T_OPTNUM, TF(dh_residual), 1e-3, 0, 1e3, 0, 0, "RMS residual of the MPM fit of dh_k, mm"},
 };
 #define NTKEYS (sizeof tkeys / sizeof tkeys[0])
 
@@ -978,7 +986,8 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
             if (s) return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (did you mean '%s'?)", key, s);
             return node_err(file, kn, SW_ERR_PARSE,
                             "unknown key '%s' (known keys: name source zeta_N_per_cm3 coefficients C gamma0_deg "
-                            "lambda rho_c_kg_per_m3 dh_k dh_mode)", key);
+                            "lambda rho_c_kg_per_m3 dh_k dh_mode friction_angle_deg youngs_modulus_MPa "
+                            "poisson_ratio dh_k_residual_mm)", key);
         }
         if ((tk->kind == T_ZETA && coef_node) || (tk->kind == T_COEFS && zeta_node)) {
             int l, c;
@@ -1013,7 +1022,8 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
             t->dh_mode = m;
             break;
         }
-        case T_NUM: {
+        case T_NUM:
+        case T_OPTNUM: {
             double x;
             st = get_number_in(file, v, key, tk->min, tk->max, tk->min_open, tk->max_open, tk->help, &x);
             if (!st) *(double *)((char *)t + tk->offset) = x * tk->scale;
@@ -1299,6 +1309,13 @@ int sw_terrain_write_yaml(FILE *f, const sw_terrain *t)
     }
     snprintf(v, sizeof v, "\"%s\"", sw_dh_mode_str(t->dh_mode));
     put_line(f, 0, "dh_mode", v, "rear, front or off");
+    for (size_t i = 0; i < NTKEYS; i++) {
+        if (tkeys[i].kind != T_OPTNUM) continue; /* only then is the field a double (UBSan) */
+        double x = *(const double *)((const char *)t + tkeys[i].offset);
+        if (!isfinite(x)) continue;
+        sw_format_scaled(v, sizeof v, x, tkeys[i].scale);
+        put_line(f, 0, tkeys[i].key, v, tkeys[i].help);
+    }
     if (!t->has_coefficients) {
         fputs("# derived: coefficients = zeta x generic set, N/cm^3 (comments, not read back):\n", f);
         for (int i = 0; i < SW_NCOEF; i++) fprintf(f, "#   %s: %.6g\n", sw_coef_names[i], t->coef[i] / NCM3);

@@ -94,6 +94,11 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
     size_t toklen = 0, nf = 0;
     long line = 1, tokline = 1, facet_line = 0;
     int toolong = 0, skip_line = 0, skip_name = 0, ended = 0, in_facet = 0, verts = 0, coords_left = 0;
+    /* assimp reads "facet normal nx ny nz" and "vertex x y z" each from one
+     * line and throws otherwise (leaking its half-built mesh; found by
+     * tests/fuzz/fuzz_stl): check that here, with a message of our own */
+    int want_normal = 0, normal_left = 0;
+    long num_line = 0;
     int rc = SW_OK;
     if (fseeko(f, 0, SEEK_SET) != 0) {
         free(buf);
@@ -121,6 +126,27 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
                     /* the rest of an endsolid line */
                 } else if (skip_name) {
                     skip_name = 0; /* the solid's name */
+                } else if (want_normal) {
+                    want_normal = 0;
+                    if (strcmp(tok, "normal") != 0 || tokline != facet_line) {
+                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: 'facet' must be followed by 'normal nx ny nz' on its line",
+                                        path, facet_line);
+                        goto out;
+                    }
+                    normal_left = 3;
+                    num_line = tokline;
+                } else if ((normal_left > 0 || coords_left > 0) && tokline != num_line) {
+                    rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' needs its three numbers on its own line", path,
+                                    num_line, normal_left > 0 ? "facet normal" : "vertex");
+                    goto out;
+                } else if (normal_left > 0) {
+                    char *end;
+                    if (toolong || (strtod(tok, &end), *end != '\0')) {
+                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: facet normal component '%.32s%s' is not a number",
+                                        path, tokline, tok, toolong ? "..." : "");
+                        goto out;
+                    }
+                    normal_left--;
                 } else if (coords_left > 0) {
                     char *end;
                     double v = toolong ? NAN : strtod(tok, &end);
@@ -165,6 +191,7 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
                         nf++;
                         verts = 0;
                         facet_line = tokline;
+                        want_normal = 1;
                     }
                 } else if (!strcmp(tok, "vertex")) {
                     if (!in_facet || verts >= 3) {
@@ -175,6 +202,7 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
                     }
                     verts++;
                     coords_left = 3;
+                    num_line = tokline;
                     ended = 0;
                 }
                 toklen = 0;

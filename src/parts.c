@@ -1963,9 +1963,28 @@ typedef struct {
     sw_part_mesh mesh;
     sw_mesh_checks chk;
     int st;
+    int written; /* its file is complete under its final name */
     char err[1024];
     double sec;
 } job;
+
+/* The message of an interrupted export: what is complete on disk and what
+ * is not, so that the user knows what to keep (the manifest, written last,
+ * never is).  Just "interrupted" when nothing was written. */
+static int interrupted_msg(const job *jobs, int n, const char *dir, const char *ext)
+{
+    int any = 0;
+    for (int i = 0; i < n; i++) any |= jobs[i].written;
+    if (!any) return sw__seterr(SW_ERR_IO, "interrupted");
+    char done[256] = "", todo[256] = "";
+    for (int i = 0; i < n; i++) {
+        char *l = jobs[i].written ? done : todo;
+        size_t k = strlen(l);
+        snprintf(l + k, sizeof done - k, "%s%s%s", k ? ", " : "", kind_names[jobs[i].kind], ext);
+    }
+    return sw__seterr(SW_ERR_IO, "interrupted: complete: %s in %s/; not written: %s%sparts.json (the manifest)", done,
+                      dir, todo, todo[0] ? ", " : "");
+}
 
 static void fill_info(sw_part_info *pi, const char *name, const char *file, const sw_parts_options *o, int count,
                       const sw_part_mesh *m, const sw_mesh_checks *c, const pgeo *p, double sec)
@@ -2159,10 +2178,15 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
                 char fp[4200];
                 snprintf(fp, sizeof fp, "%s/%s%s", dir, kind_names[jb->kind], ext);
                 jb->st = sw_part_mesh_write(&jb->mesh, fp, o->format);
+                jb->written = !jb->st;
             }
         }
         if (jb->st) snprintf(jb->err, sizeof jb->err, "%s", sw_errmsg());
         jb->sec = now_s() - ts;
+    }
+    if (cancelled(o)) {
+        st = interrupted_msg(jobs, 4, dir, ext);
+        goto done;
     }
     for (int i = 0; i < 4; i++)
         if (jobs[i].st) {
@@ -2208,7 +2232,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     out->motor_mass_g = p.motor_mass_g;
     out->total_mass_g = out->printed_mass_g + out->motor_mass_g;
     if (cancelled(o)) {
-        st = sw__seterr(SW_ERR_IO, "interrupted");
+        st = interrupted_msg(jobs, 4, dir, ext);
         goto done;
     }
     out->seconds = now_s() - t0;

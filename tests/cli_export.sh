@@ -173,7 +173,9 @@ for sig in INT TERM KILL; do
         kill -s "$sig" "$pid" 2>/dev/null || true
         wait "$pid" || rc=$?
         case "$sig:$rc" in
-        INT:0 | INT:130 | TERM:0 | TERM:130 | KILL:0 | KILL:137) ;;
+        # TERM:143: the signal came before the handler was installed (a loaded
+        # machine can take longer than 0.05 s to start); check_folder still applies
+        INT:0 | INT:130 | TERM:0 | TERM:130 | TERM:143 | KILL:0 | KILL:137) ;;
         *) bad "SIG$sig after ${delay}s: exit $rc" ;;
         esac
         if msg=$(check_folder "SIG$sig" "$d" "$rc" "$([ "$sig" = KILL ] && echo 1 || echo 0)" 2>&1); then

@@ -65,7 +65,7 @@ assert best == s["best_objective"] or abs(best - s["best_objective"]) < 1e-9
 # the model: speed rises with slope up to the range's end (docs/optimize.md)
 assert s["best"]["anchor.slope_deg"] > 29.9, s["best"]
 assert 9 < s["best_objective"] < 12
-assert s["wall_time_s"] < 10
+assert s["wall_time_s"] < 10 or "SW_VALGRIND" in __import__("os").environ  # memcheck: 20-50x slower
 EOF
 
 # the same seed: the same history

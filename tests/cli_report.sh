@@ -142,7 +142,7 @@ if [ "$(ls -A "$TMP/page")" = "report.html" ]; then ok "report: no temporary fil
 else bad "report: the folder holds $(ls -A "$TMP/page" | tr '\n' ' ')"; fi
 pycheck "report: takes less than 15 s (two designs, two terrains, the default sweeps, renders)" "$t0" "$t1" <<'EOF'
 import sys
-assert float(sys.argv[2]) - float(sys.argv[1]) < 15, float(sys.argv[2]) - float(sys.argv[1])
+assert float(sys.argv[2]) - float(sys.argv[1]) < 15 or "SW_VALGRIND" in __import__("os").environ, float(sys.argv[2]) - float(sys.argv[1])  # memcheck: 20-50x slower
 EOF
 
 pycheck "page is self-contained: every src/href is data: or #fragment, no script, link, @import, url(file), http" \
@@ -429,7 +429,7 @@ t = open(sys.argv[1], encoding='utf-8').read()
 assert 'data-terrain-name="glass-beads-1mm"' in t and 'data-terrain="1"' not in t
 assert 'id="studies"' in t and 'Study paper-robot' in t           # best.yaml beside its summary.json
 assert sys.argv[4] != '1' or 'class="manifest"' in t               # parts.json beside best.yaml
-assert float(sys.argv[3]) - float(sys.argv[2]) < 10
+assert float(sys.argv[3]) - float(sys.argv[2]) < 10 or "SW_VALGRIND" in __import__("os").environ  # memcheck: 20-50x slower
 EOF
 
 finish

@@ -217,7 +217,9 @@ expect_input_error "sweep --n-phi 100000000 --n-psi 1000" sweep --vary anchor.sl
 expect_err_re "sweep --n-phi 100000000 --n-psi 1000" '[0-9] ?(GiB|GB|MiB|MB|TiB|TB|bytes)'
 if [ $(($(date +%s) - t0)) -le 10 ]; then ok "sweep: huge resolution refused quickly"; else bad "sweep: huge resolution took $(($(date +%s) - t0)) s"; fi
 expect_input_error "sweep --jobs 0" sweep --vary anchor.slope_deg=0:30:15 --jobs 0 --csv "$C"
-expect_input_error "sweep --csv into a missing directory" sweep --vary anchor.slope_deg=0:30:7.5 --csv /nonexistent/dir/x.csv
+# an output that cannot be written is a runtime failure (exit 1, README), found before any case is computed
+run sweep --vary anchor.slope_deg=0:30:7.5 --csv /nonexistent/dir/x.csv
+expect_rc "sweep --csv into a missing directory" 1
 expect_err "sweep --csv into a missing directory" "/nonexistent/dir/x.csv"
 
 # a failed sweep leaves an existing CSV alone

@@ -14,12 +14,64 @@ SRC=${SW_SOURCE_DIR:-$(cd "$(dirname "$0")/.." && pwd)}
 TMP=$(mktemp -d "${TMPDIR:-/tmp}/sw_$(basename "$0" .sh).XXXXXX")
 trap 'rm -rf "$TMP"' EXIT
 
+# SW_VALGRIND (scripts/test.sh sets it for its valgrind stage): a valgrind
+# command line every run of $SW goes through.  $SW becomes a wrapper script,
+# so that scripts calling "$SW" directly are covered too; valgrind writes to
+# one log per process (never to the program's stderr, which tests read), and
+# `finish` fails the script if any log shows an error or a definite leak.
+# OMP_WAIT_POLICY=passive: valgrind runs one thread at a time, and OpenMP
+# threads spinning at a barrier would only burn time.
+if [ -n "${SW_VALGRIND:-}" ]; then
+    mkdir -p "$TMP/vg/bin" "$TMP/vg/log"
+    SW_REAL=$(cd "$(dirname "$SW")" && pwd)/$(basename "$SW")
+    # Not under valgrind: what runs CGAL's Boolean operations (export, and
+    # eval --mass auto, which meshes the parts).  CGAL's exact predicates
+    # use interval arithmetic that switches the FPU rounding mode, which
+    # valgrind does not emulate for SSE: the filters then give wrong answers
+    # and CGAL crashes (a null pointer in Constrained_triangulation_2), which
+    # says nothing about our code.  The asan stage checks those runs.
+    cat >"$TMP/vg/bin/sidewind" <<EOF_VG
+#!/bin/sh
+[ "\$1" = export ] && exec "$SW_REAL" "\$@"
+prev=
+for a in "\$@"; do
+    [ "\$prev" = --mass ] && [ "\$a" = auto ] && exec "$SW_REAL" "\$@"
+    prev=\$a
+done
+OMP_WAIT_POLICY=passive exec $SW_VALGRIND --log-file="$TMP/vg/log/%p.log" "$SW_REAL" "\$@"
+EOF_VG
+    chmod +x "$TMP/vg/bin/sidewind"
+    SW=$TMP/vg/bin/sidewind
+fi
+# Time limits of run / expect_rejected: 60 s and 20 s, ten times that under
+# valgrind (memcheck runs the program 20-50 times slower, on one core).
+SW_TIME_SCALE=1
+[ -n "${SW_VALGRIND:-}" ] && SW_TIME_SCALE=10
+# vg_check: 0 unless a valgrind log (SW_VALGRIND) has errors or definite leaks
+vg_check() {
+    [ -n "${SW_VALGRIND:-}" ] || return 0
+    local f n=0 bad_logs=0
+    for f in "$TMP"/vg/log/*.log; do
+        [ -e "$f" ] || continue
+        n=$((n + 1))
+        if grep -qE 'ERROR SUMMARY: [1-9]|definitely lost: [1-9]' "$f"; then
+            bad_logs=$((bad_logs + 1))
+            echo "valgrind: $(grep -m1 -E '^==[0-9]+== Command:' "$f")"
+            grep -E '^==[0-9]+== (Invalid|Conditional|Use of|Syscall|Mismatched|.*definitely lost)' "$f" | head -5
+            cp "$f" "${SW_VALGRIND_KEEP:-/tmp}/" 2>/dev/null || true
+        fi
+    done
+    if [ "$bad_logs" -eq 0 ]; then ok "valgrind: $n runs, no errors, no definite leaks"
+    else bad "valgrind: $bad_logs of $n runs with errors or definite leaks"; fi
+}
+
 pass=0
 fail=0
 ok() { pass=$((pass + 1)); echo "ok   - $1"; }
 bad() { fail=$((fail + 1)); echo "FAIL - $1"; }
 # finish: print the counts; fails if a check failed
 finish() {
+    vg_check
     echo "$pass passed, $fail failed"
     [ "$fail" -eq 0 ]
 }
@@ -27,7 +79,7 @@ finish() {
 # run ARGS...: run $SW (60 s at most), keep stdout/stderr/exit code (never aborts)
 run() {
     rc=0
-    timeout 60 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    timeout $((60 * SW_TIME_SCALE)) "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
 }
 show_err() { sed 's/^/    stderr: /' "$TMP/err" | head -5; }
 expect_rc() { # what wanted
@@ -75,7 +127,7 @@ expect_rejected() {
     local what=$1 result_re=$2
     shift 2
     rc=0
-    timeout 20 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    timeout $((20 * SW_TIME_SCALE)) "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
     expect_rc "$what" 2
     if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
         bad "$what: stderr does not start with 'sidewind: '"

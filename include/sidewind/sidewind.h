@@ -15,6 +15,8 @@
 #include "optimize.h"
 #include "parts.h"
 #include "report.h"
+#include "mpm.h"
+#include "study.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -1,5 +1,8 @@
 /* sidewind CLI: shared helpers of the subcommands.  Exit codes: 0 ok,
- * 1 runtime failure (no steady state), 2 usage or input error. */
+ * 1 runtime failure (no steady state, an output that cannot be written),
+ * 2 usage or input error (including an input file that cannot be read),
+ * 130 interrupted by SIGINT/SIGTERM/SIGHUP (128 + SIGINT, the shell's
+ * convention; nothing partial is left). */
 #ifndef SIDEWIND_CLI_H
 #define SIDEWIND_CLI_H
 
@@ -17,6 +20,11 @@ int cli_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)
 int cli_parse_double(const char *s, double *out);
 int cli_parse_vec(const char *s, double *out, int n);
 int cli_parse_int(const char *s, long lo, long hi, long *out);
+
+/* Set by the argument-parser fuzz harness (tests/fuzz/fuzz_cli.c): each
+ * command returns CLI_OK right after its options are parsed and checked,
+ * before it reads a file or computes anything.  0 in the tool. */
+extern int cli_parse_only;
 
 /* Load a design (NULL = embedded default) and a terrain (NULL = default);
  * return a CLI exit code and report errors. */
@@ -36,8 +44,11 @@ int cmd_sweep(int argc, char **argv);
 int cmd_force(int argc, char **argv);
 int cmd_design(int argc, char **argv);
 int cmd_terrain(int argc, char **argv);
+/* terrain calibrate (src/cli/cmd_calibrate.c); argv starts at "calibrate" */
+int cmd_terrain_calibrate(int argc, char **argv);
 int cmd_optimize(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_report(int argc, char **argv);
+int cmd_study(int argc, char **argv);
 
 #endif

@@ -1,6 +1,8 @@
 /* sidewind eval / sweep: steady states of a design. */
+#define _POSIX_C_SOURCE 200809L /* SIGHUP */
 #include <math.h>
 #include <omp.h>
+#include <signal.h>
 #include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
@@ -179,6 +181,7 @@ int cmd_eval(int argc, char **argv)
             return cli_fail(CLI_INPUT, "eval: more than one design given ('%s')", o);
         }
     }
+    if (cli_parse_only) return CLI_OK;
     sw_design d;
     sw_terrain t;
     int rc = cli_load_design(&d, a.design);
@@ -251,6 +254,18 @@ static int parse_vary(const char *s, vary *v)
     return 0;
 }
 
+/* SIGINT, SIGTERM, SIGHUP during a sweep: the cases not started are
+ * skipped, nothing is written (a table with holes would look complete),
+ * exit 130.  A second signal ends the program at once. */
+static volatile sig_atomic_t sweep_stop;
+enum { SWEEP_INTERRUPTED = 130 }; /* cli.h: 128 + SIGINT */
+
+static void sweep_on_signal(int sig)
+{
+    sweep_stop = 1;
+    signal(sig, SIG_DFL);
+}
+
 static const char sweep_usage[] =
     "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--terrain T]\n"
     "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T]\n"
@@ -299,6 +314,7 @@ int cmd_sweep(int argc, char **argv)
     int vst = sw_model_options_validate(&a.opt);
     if (vst) return cli_fail_status(vst);
     if (nv == 2 && !strcmp(v[0].key, v[1].key)) return cli_fail(CLI_INPUT, "sweep: the same key twice");
+    if (cli_parse_only) return CLI_OK;
     sw_design base;
     sw_terrain t;
     int rc = cli_load_design(&base, a.design);
@@ -330,17 +346,27 @@ int cmd_sweep(int argc, char **argv)
     FILE *out = stdout;
     char tmp[4096] = "";
     if (a.csv) {
+        /* fail before the computing if the table cannot be written; the
+         * temporary file itself is created only once the table is complete,
+         * so that even SIGKILL leaves nothing behind */
         snprintf(tmp, sizeof tmp, "%s.tmp.%ld", a.csv, (long)getpid());
         out = fopen(tmp, "w");
         if (!out) {
             free(ds); free(rs); free(sts); free(msgs);
-            return cli_fail(CLI_INPUT, "cannot write '%s'", a.csv);
+            return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
         }
+        fclose(out);
+        remove(tmp);
     }
     if (jobs > 0) omp_set_num_threads((int)jobs);
+    sweep_stop = 0;
+    signal(SIGINT, sweep_on_signal);
+    signal(SIGTERM, sweep_on_signal);
+    signal(SIGHUP, sweep_on_signal);
     size_t done = 0;
 #pragma omp parallel for schedule(dynamic, 1)
     for (size_t c = 0; c < total; c++) {
+        if (sweep_stop) continue;
         sts[c] = sw_design_validate(&ds[c]);
         if (!sts[c]) sts[c] = sw_steady_solve(&rs[c], &ds[c], &t, &a.opt);
         if (sts[c]) snprintf(msgs[c], sizeof msgs[c], "%s", sw_errmsg());
@@ -348,7 +374,18 @@ int cmd_sweep(int argc, char **argv)
         done++;
         if (omp_get_thread_num() == 0) cli_progress("sweep", done, total);
     }
+    if (sweep_stop) {
+        if (isatty(2)) fputc('\n', stderr); /* end the progress bar's line */
+        fprintf(stderr, "sidewind: interrupted after %zu of %zu cases; nothing written%s%s\n", done, total,
+                a.csv ? " to " : "", a.csv ? a.csv : "");
+        free(ds); free(rs); free(sts); free(msgs);
+        return SWEEP_INTERRUPTED;
+    }
     cli_progress("sweep", total, total);
+    if (a.csv && !(out = fopen(tmp, "w"))) {
+        free(ds); free(rs); free(sts); free(msgs);
+        return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+    }
     /* header: varied keys, then the eval --json names */
     fprintf(out, "%s", v[0].key);
     if (nv == 2) fprintf(out, ",%s", v[1].key);

@@ -88,6 +88,7 @@ int cmd_export(int argc, char **argv)
     }
     int st = sw_parts_options_validate(&o);
     if (st) return cli_fail_status(st);
+    if (cli_parse_only) return CLI_OK;
     sw_design d;
     int rc = cli_load_design(&d, design);
     if (rc) return rc;
@@ -106,7 +107,10 @@ int cmd_export(int argc, char **argv)
     st = sw_parts_export(r, &d, dir, &o);
     if (st) {
         int code = stop ? 130 : (st == SW_ERR_IO || !sw_status_is_input_error(st)) ? CLI_RUNTIME : CLI_INPUT;
-        cli_fail(code, "%s", sw_errmsg());
+        if (stop && !strcmp(sw_errmsg(), "interrupted")) /* the library says what is complete, if anything */
+            cli_fail(code, "interrupted: nothing written in %s/", dir);
+        else
+            cli_fail(code, "%s", sw_errmsg());
         free(r);
         return code;
     }

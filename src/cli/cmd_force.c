@@ -118,6 +118,7 @@ int cmd_force(int argc, char **argv)
     if (s_origin && cli_parse_vec(s_origin, origin, 3))
         return cli_fail(CLI_INPUT, "force: --origin '%s' is not three finite numbers x,y,z", s_origin);
 
+    if (cli_parse_only) return CLI_OK;
     sw_terrain t;
     int code = cli_load_terrain(&t, terrain);
     if (code) return code;

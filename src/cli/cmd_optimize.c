@@ -1,6 +1,7 @@
 /* sidewind optimize: run a study file (issue 4).  Thin: load the study,
  * apply the command-line overrides, call sw_optimize(), write the outputs,
  * report. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime; gcc -fopenmp only happens to imply it */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -173,6 +174,7 @@ int cmd_optimize(int argc, char **argv)
         }
     }
     if (!study) return cli_fail(CLI_INPUT, "optimize: give a study file (see sidewind optimize --help)");
+    if (cli_parse_only) return CLI_OK;
     sw_study *s = malloc(sizeof *s);
     if (!s) return cli_fail(CLI_RUNTIME, "out of memory");
     int st = sw_study_load(s, study);

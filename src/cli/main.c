@@ -20,6 +20,7 @@ static const char usage[] =
     "  optimize STUDY.yaml    optimize a design (NLopt, Ipopt) over a study file\n"
     "  export [DESIGN]        printable parts (STL, 3MF, OBJ, PLY) and their manifest\n"
     "  report DESIGN... -o F  one HTML page comparing designs (tables, plots, parts)\n"
+    "  study STUDY.yaml       a design study into a SQLite database (resumable, parallel, MPI)\n"
     "\n"
     "Run 'sidewind COMMAND --help' for a command's options.\n"
     "Without DESIGN the embedded default (the paper's robot, huang2023) is used.\n";
@@ -45,7 +46,7 @@ int main(int argc, char **argv)
     } cmds[] = {{"eval", cmd_eval}, {"sweep", cmd_sweep}, {"force", cmd_force},
                 {"design", cmd_design}, {"terrain", cmd_terrain},
                 {"optimize", cmd_optimize}, {"export", cmd_export},
-                {"report", cmd_report}};
+                {"report", cmd_report}, {"study", cmd_study}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
         if (strcmp(cmd, cmds[i].name)) continue;
         /* every command takes "--opt=value" as "--opt value" */

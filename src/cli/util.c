@@ -8,6 +8,8 @@
 
 #include "cli.h"
 
+int cli_parse_only = 0;
+
 int cli_fail_status(int status)
 {
     const char *m = sw_errmsg();

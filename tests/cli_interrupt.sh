@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# No lost or partial output (issue 8): a long sweep and a long export
+# interrupted by SIGINT or SIGTERM leave no partial or temporary file, exit
+# 130 and say what they finished; an output that cannot be written is a
+# runtime failure (exit 1), never a silent loss.  Runs against $SW.
+set -euo pipefail
+
+# shellcheck source=tests/lib_cli.sh
+source "$(dirname "$0")/lib_cli.sh"
+
+# How long to let a command work before the signal.  The command must be
+# past its start-up (signal handlers installed) and still far from done:
+# under valgrind (SW_VALGRIND) start-up alone takes seconds.
+if [ -n "${SW_VALGRIND:-}" ]; then delay=15; else delay=1.5; fi
+
+# interrupt SIG ARGS...: start $SW ARGS, send SIG after $delay s, wait;
+# sets rc, stdout in $TMP/out, stderr in $TMP/err
+interrupt() {
+    local sig=$1
+    shift
+    "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
+    local pid=$!
+    sleep "$delay"
+    kill -s "$sig" "$pid" 2>/dev/null || true
+    rc=0
+    wait "$pid" || rc=$?
+}
+
+# ---- a long sweep -----------------------------------------------------------
+# 15001 cases: ~5 s natively on 2 cores, minutes under valgrind
+for sig in INT TERM; do
+    csv="$TMP/sweep_$sig.csv"
+    interrupt "$sig" sweep --vary anchor.slope_deg=0:30:0.002 --csv "$csv"
+    expect_rc "sweep SIG$sig" 130
+    expect_err_re "sweep SIG$sig" "^sidewind: interrupted after [0-9]+ of 15001 cases; nothing written to $csv\$"
+    left=$(find "$TMP" -maxdepth 1 -name "sweep_$sig.csv*" | wc -l)
+    if [ "$left" -eq 0 ]; then ok "sweep SIG$sig: no table, no temporary file"; else
+        bad "sweep SIG$sig: left $(ls "$TMP"/sweep_"$sig".csv*)"
+    fi
+done
+# to stdout: not a line of the table may come out (a cut table looks whole)
+interrupt INT sweep --vary anchor.slope_deg=0:30:0.002
+expect_rc "sweep to stdout SIGINT" 130
+if [ ! -s "$TMP/out" ]; then ok "sweep to stdout SIGINT: nothing on stdout"; else bad "sweep to stdout SIGINT: stdout has $(wc -l <"$TMP/out") lines"; fi
+# an earlier complete table survives an interrupted rerun (rename, not rewrite)
+run sweep --vary anchor.slope_deg=0:30:15 --csv "$TMP/keep.csv"
+expect_rc "sweep small table" 0
+cp "$TMP/keep.csv" "$TMP/keep.ref"
+interrupt TERM sweep --vary anchor.slope_deg=0:30:0.002 --csv "$TMP/keep.csv"
+expect_rc "sweep over an old table, SIGTERM" 130
+if cmp -s "$TMP/keep.csv" "$TMP/keep.ref"; then ok "the old table is untouched"; else bad "the old table changed"; fi
+
+# ---- a long export ----------------------------------------------------------
+# finer than the default tolerance: seconds of meshing per part.  export
+# never runs under valgrind (tests/lib_cli.sh says why), so its timing is
+# the same in every stage.
+tol=0.002
+delay=1.5
+for sig in INT TERM; do
+    d="$TMP/export_$sig"
+    interrupt "$sig" export -o "$d" --tolerance "$tol"
+    expect_rc "export SIG$sig" 130
+    expect_err_re "export SIG$sig" "^sidewind: interrupted: (complete: [a-z_.]+(, [a-z_.]+)* in $d/; not written: .*parts.json \(the manifest\)|nothing written in $d/)\$"
+    pycheck "export SIG$sig: no partial or temporary file; what the message calls complete is" "$d" "$TMP/err" <<'PY'
+import os, re, sys
+d, err = sys.argv[1], open(sys.argv[2]).read()
+names = sorted(os.listdir(d)) if os.path.isdir(d) else []
+assert not [n for n in names if "tmp" in n], names          # no temporary file
+assert "parts.json" not in names, names                      # no manifest
+m = re.search(r"complete: ([^ ;]+(?:, [^ ;]+)*) in", err)
+complete = m.group(1).split(", ") if m else []
+assert sorted(complete) == names, (complete, names)          # the message is the truth
+for n in names:                                              # and each file is whole
+    b = open(os.path.join(d, n), "rb").read()
+    count = int.from_bytes(b[80:84], "little")
+    assert len(b) == 84 + 50 * count and count > 0, (n, len(b), count)
+PY
+done
+
+# ---- an output that cannot be written: exit 1 (runtime), not 2 -----------------
+mkdir -p "$TMP/ro"
+touch "$TMP/file"
+run sweep --vary anchor.slope_deg=0:30:15 --csv "$TMP/file/table.csv"
+expect_rc "sweep --csv into a file's path" 1
+expect_err "sweep --csv into a file's path" "cannot write"
+run export -o "$TMP/file/parts"
+expect_rc "export -o under a file" 1
+run optimize "$SRC/designs/study-paper-robot.yaml" -o "$TMP/file/opt" --max-evaluations 4 --quiet
+expect_rc "optimize -o under a file" 1
+# and an input that cannot be read stays an input error (2)
+run eval "$TMP/missing.yaml"
+expect_rc "eval of a missing file" 2
+
+finish

@@ -1,0 +1,2 @@
+rod:
+  length_mm: -350

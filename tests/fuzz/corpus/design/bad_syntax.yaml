@@ -1,0 +1,3 @@
+rod:
+  coils: 2
+ length_mm: 350

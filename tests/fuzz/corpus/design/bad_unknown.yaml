@@ -1,0 +1,3 @@
+rod:
+  coils: 2
+  helix_angel_deg: 60
