@@ -93,5 +93,6 @@ for s in $STAGES; do
 done
 echo "=== test.sh summary"
 for l in "${summary[@]}"; do echo "  $l"; done
-echo "test.sh: $passed passed, $failed failed (stages: $STAGES)"
+echo "test.sh ran the stages: $STAGES"
+echo "stages: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -124,6 +124,7 @@ pid=$!
 for _ in $(seq 1 20000); do
     n=$(count killed.db)
     [ "$n" -ge 150 ] && break
+    kill -0 "$pid" 2>/dev/null || break # it ended (or died) on its own
     sleep 0.01
 done
 kill -9 "$pid" 2>/dev/null
@@ -151,6 +152,7 @@ EOF
 pid=$!
 for _ in $(seq 1 20000); do
     [ "$(count int.db)" -ge 100 ] && break
+    kill -0 "$pid" 2>/dev/null || break
     sleep 0.01
 done
 kill -INT "$pid"
