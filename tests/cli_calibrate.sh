@@ -27,6 +27,9 @@ expect_rc "terrain show of the output" 0
 got=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dh_k"])' "$TMP/out" 2>/dev/null)
 if python3 -c 'import sys; a,b=float(sys.argv[1]),float(sys.argv[2]); sys.exit(0 if abs(a-b)<=1e-5*max(1,abs(a)) else 1)' "$k" "$got" 2>/dev/null
 then ok "dh_k round-trips ($k)"; else bad "dh_k $got in the file, $k fitted"; fi
+gotr=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dh_k_residual_mm"])' "$TMP/out" 2>/dev/null)
+if python3 -c 'import sys; a,b=float(sys.argv[1]),float(sys.argv[2]); sys.exit(0 if abs(a-b)<=1e-5*max(1,abs(a)) else 1)' "$res" "$gotr" 2>/dev/null
+then ok "dh_k_residual_mm in terrain show --json ($gotr)"; else bad "residual: $gotr in show --json, $res fitted"; fi
 run terrain show "$TMP/gb.yaml"
 expect_out "residual in the file" "dh_k_residual_mm"
 lj=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["lambda"])' "$TMP/gb.json" 2>/dev/null)

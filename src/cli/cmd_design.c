@@ -195,6 +195,16 @@ static void json_terrain(FILE *f, const sw_terrain *t)
     json_scaled(f, t->dh_k, 1);
     fputs(",\n  \"dh_mode\": ", f);
     json_string(f, sw_dh_mode_str(t->dh_mode));
+    if (isfinite(t->dh_residual)) { /* only once fitted (sidewind terrain calibrate) */
+        fputs(",\n  \"dh_k_residual_mm\": ", f);
+        json_scaled(f, t->dh_residual, 1e-3);
+    }
+    fputs(",\n  \"friction_angle_deg\": ", f); /* the bed's material (docs/mpm.md) */
+    json_scaled(f, t->friction_angle, DEG);
+    fputs(",\n  \"youngs_modulus_MPa\": ", f);
+    json_scaled(f, t->youngs_modulus, 1e6);
+    fputs(",\n  \"poisson_ratio\": ", f);
+    json_scaled(f, t->poisson, 1);
     if (!t->has_coefficients) {
         fputs(",\n  \"derived\": {\"coefficients_N_per_cm3\": {", f);
         for (int i = 0; i < SW_NCOEF; i++) {
