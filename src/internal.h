@@ -3,6 +3,7 @@
 #define SIDEWIND_INTERNAL_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "sidewind/status.h"
 
@@ -30,6 +31,17 @@ int sw__check_utf8(const char *file, const char *s, size_t n);
 
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);
+
+/* Atomic output (src/fsutil.c): open writes to a temp file next to path
+ * (.NAME.tmp-PID-N, unique per process and call); commit renames it over
+ * path, or removes it when writing failed or ok is 0 (then SW_ERR_IO, with a
+ * message only for a write failure). */
+typedef struct sw__atomic_file {
+    FILE *f;
+    char path[4096], tmp[4200];
+} sw__atomic_file;
+int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode);
+int sw__atomic_commit(sw__atomic_file *a, int ok);
 
 #define SW_PI 3.14159265358979323846
 #define SW_G 9.80665 /* standard gravity, m/s^2 */

@@ -82,13 +82,5 @@ double sw__mpm_alpha(const sw_mpm_material *m, double q);
 /* Kirchhoff stress of particle i from its F (elastic, no return mapping). */
 void sw__mpm_stress(sw_mpm *s, size_t i);
 
-/* Atomic text output: open a temp file next to path; commit renames it over
- * path (or removes it if writing failed or ok is 0). */
-typedef struct sw__atomic_file {
-    FILE *f;
-    char path[4096], tmp[4200];
-} sw__atomic_file;
-int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode);
-int sw__atomic_commit(sw__atomic_file *a, int ok);
 
 #endif

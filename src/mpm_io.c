@@ -1,6 +1,5 @@
-/* MPM snapshots (CSV, PNG) and the atomic file writes the solver and the
- * calibration share (temp file next to the target, then rename, as
- * src/parts.c and src/optimize.c do). */
+/* MPM snapshots (CSV, PNG); files are written atomically (sw__atomic_open,
+ * src/fsutil.c). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -12,39 +11,6 @@
 #include "internal.h"
 #include "mpm_internal.h"
 #include "report_internal.h"
-
-static atomic_uint tmp_counter;
-
-int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode)
-{
-    a->f = NULL;
-    size_t n = strlen(path);
-    if (n == 0 || n >= sizeof a->path) return sw__seterr(SW_ERR_IO, "output file name is empty or too long");
-    memcpy(a->path, path, n + 1);
-    const char *slash = strrchr(path, '/');
-    unsigned k = atomic_fetch_add(&tmp_counter, 1u);
-    if (slash)
-        snprintf(a->tmp, sizeof a->tmp, "%.*s/.%s.tmp-%ld-%u", (int)(slash - path), path, slash + 1, (long)getpid(), k);
-    else snprintf(a->tmp, sizeof a->tmp, ".%s.tmp-%ld-%u", path, (long)getpid(), k);
-    a->f = fopen(a->tmp, mode);
-    if (!a->f) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
-    return SW_OK;
-}
-
-int sw__atomic_commit(sw__atomic_file *a, int ok)
-{
-    if (!a->f) return SW_ERR_IO;
-    int bad = ferror(a->f);
-    if (fclose(a->f) != 0) bad = 1;
-    a->f = NULL;
-    if (!ok || bad || rename(a->tmp, a->path) != 0) {
-        int e = errno;
-        remove(a->tmp);
-        if (!ok) return SW_ERR_IO;
-        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(bad ? EIO : e));
-    }
-    return SW_OK;
-}
 
 static double pressure_of(const sw_mpm *s, size_t i)
 {

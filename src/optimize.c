@@ -2013,31 +2013,13 @@ int sw_study_gradient(double *grad, double *jac, int *n_constraints_out, const s
 /* ---- outputs ----------------------------------------------------------------------------- */
 
 
-typedef struct afile {
-    char path[4200], tmp[4300];
-    FILE *f;
-} afile;
-
-static int afile_open(afile *a, const char *dir, const char *name)
+/* dir/name, written atomically (src/fsutil.c) */
+static int afile_open(sw__atomic_file *a, const char *dir, const char *name)
 {
-    snprintf(a->path, sizeof a->path, "%s/%s", dir, name);
-    snprintf(a->tmp, sizeof a->tmp, "%s/.%s.tmp.%ld", dir, name, (long)getpid());
-    a->f = fopen(a->tmp, "w");
-    if (!a->f) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->tmp, strerror(errno));
-    return SW_OK;
-}
-
-static int afile_close(afile *a, int ok)
-{
-    int bad = ferror(a->f);
-    if (fclose(a->f) != 0) bad = 1;
-    a->f = NULL;
-    if (!ok || bad || rename(a->tmp, a->path) != 0) {
-        int e = errno;
-        remove(a->tmp);
-        return ok ? sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e)) : SW_ERR_IO;
-    }
-    return SW_OK;
+    char path[4096];
+    int n = snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
+    return sw__atomic_open(a, path, "w");
 }
 
 static void json_str(FILE *f, const char *s)
@@ -2232,7 +2214,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
     if (!r || !s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_write: NULL argument");
     int st = sw__mkdir_p(dir);
     if (st) return st;
-    afile a;
+    sw__atomic_file a;
     int wrote_design = 0;
     if (r->found) {
         if ((st = afile_open(&a, dir, "best.yaml"))) return st;
@@ -2240,14 +2222,14 @@ int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
                 sw_objective_quantity(s->objective), r->best.objective, sw_eval_status_str(r->best.status));
         fprintf(a.f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
         int ok = sw_design_write_yaml(a.f, &r->best_design) == SW_OK;
-        if ((st = afile_close(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
+        if ((st = sw__atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
         wrote_design = 1;
     }
     if ((st = afile_open(&a, dir, "history.csv"))) return st;
     write_history(r, s, a.f);
-    if ((st = afile_close(&a, 1))) return st;
+    if ((st = sw__atomic_commit(&a, 1))) return st;
     if ((st = afile_open(&a, dir, "summary.json"))) return st;
     write_summary(r, s, a.f, wrote_design);
-    if ((st = afile_close(&a, 1))) return st;
+    if ((st = sw__atomic_commit(&a, 1))) return st;
     return SW_OK;
 }

@@ -92,33 +92,6 @@ void sw__study_num(char *buf, size_t cap, double v)
 
 /* ---- atomic files --------------------------------------------------------------- */
 
-int sw__afile_open(sw__afile *a, const char *path)
-{
-    a->f = NULL;
-    if (strlen(path) >= sizeof a->path) return sw__seterr(SW_ERR_IO, "%s: path too long", path);
-    snprintf(a->path, sizeof a->path, "%s", path);
-    const char *slash = strrchr(path, '/');
-    int dl = slash ? (int)(slash - path + 1) : 0;
-    snprintf(a->tmp, sizeof a->tmp, "%.*s.%s.tmp.%ld", dl, path, slash ? slash + 1 : path, (long)getpid());
-    a->f = fopen(a->tmp, "w");
-    if (!a->f) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->tmp, strerror(errno));
-    return SW_OK;
-}
-
-int sw__afile_close(sw__afile *a, int ok)
-{
-    if (!a->f) return SW_ERR_IO;
-    int bad = ferror(a->f);
-    if (fclose(a->f) != 0) bad = 1;
-    a->f = NULL;
-    if (!ok || bad || rename(a->tmp, a->path) != 0) {
-        int e = errno;
-        remove(a->tmp);
-        return ok ? sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e)) : SW_ERR_IO;
-    }
-    return SW_OK;
-}
-
 /* ---- small SQLite helpers ---------------------------------------------------------- */
 
 static int db_fail(sqlite3 *db, int status, const char *path, const char *what)
@@ -889,8 +862,8 @@ int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
     snprintf(sql + u, sizeof sql - u, " FROM results r JOIN cases c ON c.id = r.case_id ORDER BY r.case_id, r.terrain");
     if (!st && sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
         st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
-    sw__afile a = {.f = NULL};
-    if (!st) st = sw__afile_open(&a, path);
+    sw__atomic_file a = {.f = NULL};
+    if (!st) st = sw__atomic_open(&a, path, "w");
     if (!st) {
         fputs("case,generator,kind,row", a.f);
         for (int i = 0; i < d->n_vars; i++) fprintf(a.f, ",%s", d->var[i]);
@@ -919,7 +892,7 @@ int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
             fputc('\n', a.f);
         }
         if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
-        int cst = sw__afile_close(&a, !st);
+        int cst = sw__atomic_commit(&a, !st);
         if (!st) st = cst;
     }
     sqlite3_finalize(q);

@@ -29,15 +29,6 @@ int sw__study_read_csv(double **rows, long *n_rows, const sw_study *s, const cha
 uint64_t sw__fnv1a(uint64_t h, const void *data, size_t n);
 #define SW_FNV_OFFSET 0xcbf29ce484222325ULL
 
-/* A file written under a temporary name in the same folder and renamed on
- * success (the pattern of optimize.c and parts.c). */
-typedef struct sw__afile {
-    char path[4096], tmp[4200];
-    FILE *f;
-} sw__afile;
-int sw__afile_open(sw__afile *a, const char *path);
-/* ok 0: discard.  SW_ERR_IO with the reason when writing failed. */
-int sw__afile_close(sw__afile *a, int ok);
 
 /* A number for CSV: "" for NaN, "inf"/"-inf", else the shortest text that
  * reads back to the same double. */
