@@ -896,6 +896,9 @@ static const terrain_key tkeys[] = {
     {"youngs_modulus_MPa", T_NUM, TF(youngs_modulus), 1e6, 0, 1e6, 1, 0, "Young's modulus of the bed, MPa"},
     {"poisson_ratio", T_NUM, TF(poisson), 1, 0, 0.5, 0, 1, "Poisson ratio of the bed"},
     {"dh_k_residual_mm", T_OPTNUM, TF(dh_residual), 1e-3, 0, 1e3, 0, 0, "RMS residual of the MPM fit of dh_k, mm"},
+    /* grazing faces (SPEC §3) */
+    {"wall_friction_deg", T_NUM, TF(wall_friction), SW_DEG, 0, 60, 0, 1, "wall friction angle of a printed part on the bed, deg"},
+    {"K0", T_OPTNUM, TF(K0), 1, 0, 3, 0, 0, "at-rest earth pressure coefficient (default 1 - sin(friction angle))"},
 };
 #define NTKEYS (sizeof tkeys / sizeof tkeys[0])
 
@@ -987,7 +990,7 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
             return node_err(file, kn, SW_ERR_PARSE,
                             "unknown key '%s' (known keys: name source zeta_N_per_cm3 coefficients C gamma0_deg "
                             "lambda rho_c_kg_per_m3 dh_k dh_mode friction_angle_deg youngs_modulus_MPa "
-                            "poisson_ratio dh_k_residual_mm)", key);
+                            "poisson_ratio dh_k_residual_mm wall_friction_deg K0)", key);
         }
         if ((tk->kind == T_ZETA && coef_node) || (tk->kind == T_COEFS && zeta_node)) {
             int l, c;

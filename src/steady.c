@@ -1058,6 +1058,7 @@ static void fill_failed(const ctx *c, sw_steady_result *o)
     o->ride_height = o->sinkage = o->foot_depth = o->body_lengths_per_cycle = NAN;
     o->power = o->torque = o->cost_of_transport = o->torque_margin = NAN;
     o->stick_margin = o->residual = NAN;
+    o->roll_moment = o->yaw_moment = NAN;
     o->exceeds_wave_bound = 0;
     o->wave_bound = dv.wave_speed_bound;
 }

@@ -19,6 +19,12 @@ const char *const sw_coef_names[SW_NCOEF] = {"A00", "A10", "B11", "B01", "Bm11",
  * confinement of a 10 cm bed.  Poppy seeds: placeholders until measured. */
 #define GB_MATERIAL 24.0 * SW_DEG, 50e6, 0.3, NAN
 #define POPPY_MATERIAL 30.0 * SW_DEG, 20e6, 0.3, NAN
+/* Wall friction of a printed (PLA) part on the bed, delta_w = 2/3 phi (the
+ * common estimate for a smooth wall against sand, e.g. Potyondy 1961, used
+ * until a measurement is found), and K0 from Jaky (NaN).  Glass beads:
+ * 16 deg; poppy seeds: 20 deg. */
+#define GB_WALL 16.0 * SW_DEG, NAN
+#define POPPY_WALL 20.0 * SW_DEG, NAN
 
 static const sw_terrain presets[] = {
     {"glass-beads-1mm",
@@ -27,19 +33,19 @@ static const sw_terrain presets[] = {
       0.33 * NCM3 * 0.088},
      0.33 * NCM3, 0, 1.8, G0, 1.0, 1500.0, 1.0, SW_DH_REAR,
      "0.8-1 mm glass beads: zeta from the paper's code and refs; lambda, k from Agarwal et al. 2021 (DRFT)",
-     GB_MATERIAL},
+     GB_MATERIAL, GB_WALL},
     {"poppy-seeds-lp",
      {0.051 * NCM3, 0.047 * NCM3, 0.053 * NCM3, 0.083 * NCM3, 0.020 * NCM3, -0.026 * NCM3,
       0.057 * NCM3, 0.0 * NCM3, 0.025 * NCM3},
      0.0, 1, 1.8, G0, 1.0, 638.0, 1.0, SW_DH_REAR,
      "Li et al. 2013 loosely packed poppy seeds; C and gamma0 are placeholders until calibrated",
-     POPPY_MATERIAL},
+     POPPY_MATERIAL, POPPY_WALL},
     {"poppy-seeds-cp",
      {0.094 * NCM3, 0.092 * NCM3, 0.092 * NCM3, 0.151 * NCM3, 0.035 * NCM3, -0.039 * NCM3,
       0.086 * NCM3, 0.018 * NCM3, 0.046 * NCM3},
      0.0, 1, 1.8, G0, 1.0, 638.0, 1.0, SW_DH_REAR,
      "Li et al. 2013 closely packed poppy seeds; C and gamma0 are placeholders until calibrated",
-     POPPY_MATERIAL},
+     POPPY_MATERIAL, POPPY_WALL},
 };
 #define NPRESETS (sizeof presets / sizeof presets[0])
 
@@ -62,6 +68,8 @@ int sw_terrain_preset(sw_terrain *out, const char *name)
 }
 
 void sw_terrain_default(sw_terrain *out) { *out = presets[0]; }
+
+double sw_terrain_K0(const sw_terrain *t) { return isnan(t->K0) ? 1.0 - sin(t->friction_angle) : t->K0; }
 
 void sw_terrain_set_zeta(sw_terrain *t, double zeta)
 {
@@ -120,6 +128,10 @@ int sw_terrain_validate(const sw_terrain *t)
         return sw__seterr(SW_ERR_RANGE, "poisson_ratio = %g is out of range [0, 0.5)", t->poisson);
     if (!isnan(t->dh_residual) && !(t->dh_residual >= 0 && t->dh_residual <= 1))
         return sw__seterr(SW_ERR_RANGE, "dh_k_residual_mm = %g is out of range [0, 1000]", t->dh_residual * 1e3);
+    if (!isfinite(t->wall_friction) || t->wall_friction < 0 || !(t->wall_friction < 60 * SW_DEG))
+        return sw__seterr(SW_ERR_RANGE, "wall_friction_deg = %g is out of range [0, 60)", t->wall_friction / SW_DEG);
+    if (!isnan(t->K0) && !(t->K0 >= 0 && t->K0 <= 3))
+        return sw__seterr(SW_ERR_RANGE, "K0 = %g is out of range [0, 3]", t->K0);
     if (t->dh_mode != SW_DH_REAR && t->dh_mode != SW_DH_FRONT && t->dh_mode != SW_DH_OFF)
         return sw__seterr(SW_ERR_RANGE, "dh_mode is not one of rear, front, off");
     return SW_OK;

@@ -34,6 +34,7 @@ typedef struct sw_cycle_force {
     double power;     /* -<sum dF . v>, W */
     double sinkage;   /* depth of the shells' lowest point, m (<0: above sand) */
     double foot_depth;/* depth of the feet's lower edge, m */
+    double moment[3]; /* <M> about the body's centre (X/2, 0, h), N m: roll (x), pitch (y), yaw (z) */
     size_t elements;  /* elements carrying force */
 } sw_cycle_force;
 
@@ -58,6 +59,10 @@ typedef struct sw_steady_result {
     double cost_of_transport;
     double torque_margin;  /* tau(omega) - P/omega, N m; NAN without motor line */
     double residual;       /* |<F> - (0, 0, m g)|, N */
+    double roll_moment;    /* <M_x> of the sand about the body axis through its centre, N m
+                            * (> 0 turns the wave plane's upper side towards +y) */
+    double yaw_moment;     /* <M_z> about the vertical through the body's centre, N m
+                            * (> 0 turns the heading counter-clockwise seen from above) */
     double stick_margin;   /* stuck: min over directions of -<F>.u at V -> 0 (N, > 0);
                             * moving: minus the push in the first pushing
                             * direction found (< 0; not the largest push) */

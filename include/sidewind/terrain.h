@@ -8,7 +8,12 @@
 extern "C" {
 #endif
 
-/* Local terrain correction dh = k v_h^2 / g (SPEC §3). */
+/* Local terrain correction dh = k v_h^2 / g (SPEC §3, docs/model.md):
+ * front: sand piles up ahead of every leading element by dh of its own
+ *        horizontal speed (the default);
+ * rear:  the side of the body facing away from its motion sees the surface
+ *        lowered by dh of the body's own speed (vanishes at rest);
+ * off:   no correction. */
 typedef enum { SW_DH_REAR = 0, SW_DH_FRONT = 1, SW_DH_OFF = 2 } sw_dh_mode;
 
 /* Index of the nine Fourier coefficients of Li et al. (2013):
@@ -34,7 +39,16 @@ typedef struct sw_terrain {
     double youngs_modulus;  /* Young's modulus of the bed, Pa */
     double poisson;         /* Poisson ratio */
     double dh_residual;     /* RMS residual of the fit that gave dh_k, m; NaN: not fitted */
+    /* Grazing faces (SPEC §3): a face sliding along itself is sheared by
+     * wall friction mu_w sigma_n, with sigma_n the at-rest earth pressure
+     * K0 rho_c g d on a vertical face (docs/model.md).  friction_angle
+     * above is the internal friction angle phi. */
+    double wall_friction;   /* wall friction angle delta_w of a printed part on the bed, rad */
+    double K0;              /* at-rest earth pressure coefficient; NaN: 1 - sin(phi) (Jaky) */
 } sw_terrain;
+
+/* K0 of a terrain: its own, else Jaky's 1 - sin(friction_angle). */
+double sw_terrain_K0(const sw_terrain *t);
 
 /* Generic coefficients of Li et al. (2013), per unit zeta. */
 extern const double sw_generic_coef[SW_NCOEF];
