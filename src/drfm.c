@@ -14,14 +14,24 @@ void sw_drfm_params_init(sw_drfm_params *out, const sw_terrain *t)
     out->tan2_gamma0 = tg * tg;
     out->inv_f2max = 1.0 / (1.0 + t->C / sqrt(out->tan2_gamma0 + 1.0));
     out->lambda_rho = t->lambda * t->rho_c;
+    out->wall_mu = tan(t->wall_friction);
+    out->K0 = sw_terrain_K0(t);
+    out->rho_g = t->rho_c * SW_G;
 }
 
 /* Normals nearly vertical (horizontal part below 1e-6) take e2 from the
- * velocity (SPEC §3); below that too, e2 = x. */
+ * velocity (SPEC §3); below that too, e2 = x.  A grazing face takes e2
+ * normal to the horizontal velocity instead: a horizontal face moving
+ * horizontally slides along itself, so that motion is edgewise (e1, whose
+ * DRFM shear the grazing rule replaces by wall friction), and only its
+ * vertical intrusion meets the DRFM stress: continuous in the direction of
+ * the motion, unlike the horizontal plate's drag of the paper's formula. */
 #define HORIZ_EPS2 1e-12
 
-void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
-                    double *restrict fx, double *restrict fy, double *restrict fz)
+/* The kernel of both entry points; `grazing` is a compile-time constant
+ * there, so each gets its own branch-free loop. */
+static inline void forces(const sw_drfm_params *p, size_t n, const sw_elements *e, double *restrict fx,
+                          double *restrict fy, double *restrict fz, const int grazing)
 {
     const double *restrict Nx = e->nx, *restrict Ny = e->ny, *restrict Nz = e->nz;
     const double *restrict Vx = e->vx, *restrict Vy = e->vy, *restrict Vz = e->vz;
@@ -31,6 +41,7 @@ void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
     const double C01 = p->coef[SW_C01], Cm11 = p->coef[SW_CM11], D10 = p->coef[SW_D10];
     const double ax00 = p->ax00, Cc = p->C, t2 = p->tan2_gamma0, if2 = p->inv_f2max;
     const double lr = p->lambda_rho;
+    const double mu = p->wall_mu, K0 = p->K0, rg = p->rho_g;
 
 #pragma omp simd
     for (size_t i = 0; i < n; i++) {
@@ -42,8 +53,8 @@ void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
         /* e2: horizontal projection of n, else of v, else x (SPEC §3) */
         int use_n = hn2 > HORIZ_EPS2;
         int use_v = hv2 > HORIZ_EPS2 * v2;
-        double ex = use_n ? nx : (use_v ? vx : 1.0);
-        double ey = use_n ? ny : (use_v ? vy : 0.0);
+        double ex = use_n ? nx : (use_v ? (grazing ? -vy : vx) : 1.0);
+        double ey = use_n ? ny : (use_v ? (grazing ? vx : vy) : 0.0);
         double inv_he = 1.0 / sqrt(ex * ex + ey * ey);
         ex *= inv_he;
         ey *= inv_he;
@@ -76,7 +87,7 @@ void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
         /* DRFM scaling of the e2-e3 part */
         double f2 = (1.0 + Cc / sqrt(t2 + m2)) * m * if2;
         /* sigma = f2(-ax e2 + az z) - sign(v.e1) f1 ax(0,0) e1, f1 = |v.e1| */
-        double s1 = -w1 * ax00, s2 = -f2 * ax, s3 = f2 * az;
+        double s1 = grazing ? 0.0 : -w1 * ax00, s2 = -f2 * ax, s3 = f2 * az;
         double da = D[i] * Ar[i];
         double sp = lr * nv * Ar[i]; /* speed term: lambda rho |v|^2 vhat (n.vhat) dA */
         double gx = (s1 * ey + s2 * ex) * da - sp * vx;
@@ -86,7 +97,29 @@ void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
         fx[i] = active ? gx : 0.0;
         fy[i] = active ? gy : 0.0;
         fz[i] = active ? gz : 0.0;
+        if (grazing) {
+            /* wall friction on every submerged face: tau = mu_w sigma_n
+             * against the tangential velocity, times its share of |v| */
+            int wet = (D[i] > 0.0) & (Ar[i] > 0.0) & (v2 > 0.0);
+            double sn = rg * D[i] * (K0 * hn2 + nz * nz); /* n.sigma.n at rest */
+            double tk = wet ? -mu * sn * Ar[i] * inv_v : 0.0;
+            fx[i] += tk * (vx - nv * nx);
+            fy[i] += tk * (vy - nv * ny);
+            fz[i] += tk * (vz - nv * nz);
+        }
     }
+}
+
+void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
+                    double *restrict fx, double *restrict fy, double *restrict fz)
+{
+    forces(p, n, e, fx, fy, fz, 0);
+}
+
+void sw_drfm_forces_grazing(const sw_drfm_params *p, size_t n, const sw_elements *e,
+                            double *restrict fx, double *restrict fy, double *restrict fz)
+{
+    forces(p, n, e, fx, fy, fz, 1);
 }
 
 void sw_drfm_element(const sw_drfm_params *p, const double n[3], const double v[3],
@@ -94,6 +127,13 @@ void sw_drfm_element(const sw_drfm_params *p, const double n[3], const double v[
 {
     sw_elements e = {&n[0], &n[1], &n[2], &v[0], &v[1], &v[2], &depth, &area};
     sw_drfm_forces(p, 1, &e, &f_out[0], &f_out[1], &f_out[2]);
+}
+
+void sw_drfm_element_grazing(const sw_drfm_params *p, const double n[3], const double v[3],
+                             double depth, double area, double f_out[3])
+{
+    sw_elements e = {&n[0], &n[1], &n[2], &v[0], &v[1], &v[2], &depth, &area};
+    sw_drfm_forces_grazing(p, 1, &e, &f_out[0], &f_out[1], &f_out[2]);
 }
 
 void sw_drfm_alpha(const sw_drfm_params *p, double beta, double gamma, double *az_out,

@@ -500,12 +500,13 @@ static void cross3(const double a[3], const double b[3], double out[3])
     out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static void flush(batch *b, const sw_drfm_params *p, const double origin[3], sums *s)
+static void flush(batch *b, const sw_drfm_params *p, int grazing, const double origin[3], sums *s)
 {
     if (b->n == 0) return;
     double **a = b->a;
     sw_elements e = {a[B_NX], a[B_NY], a[B_NZ], a[B_VX], a[B_VY], a[B_VZ], a[B_DEPTH], a[B_AREA]};
-    sw_drfm_forces(p, b->n, &e, a[B_FX], a[B_FY], a[B_FZ]);
+    if (grazing) sw_drfm_forces_grazing(p, b->n, &e, a[B_FX], a[B_FY], a[B_FZ]);
+    else sw_drfm_forces(p, b->n, &e, a[B_FX], a[B_FY], a[B_FZ]);
     /* sum the batch first, then add it to the totals (blocked summation) */
     double f[3] = {0, 0, 0}, m[3] = {0, 0, 0}, pw = 0;
     for (size_t i = 0; i < b->n; i++) {
@@ -559,6 +560,13 @@ static int clip_below(const double p[][3], int n, double zc, double q[][3])
 int sw_mesh_force(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *motion,
                   const sw_terrain *t, double surface_z)
 {
+    return sw_mesh_force_ex(out, m, motion, t, surface_z, NULL);
+}
+
+int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *motion,
+                     const sw_terrain *t, double surface_z, const sw_mesh_force_options *opt)
+{
+    const int grazing = opt ? opt->wall_friction != 0 : 0;
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_mesh_force: out is NULL");
     memset(out, 0, sizeof *out);
     if (!m || !motion || !t) return sw__seterr(SW_ERR_INVALID, "sw_mesh_force: NULL argument");
@@ -682,9 +690,9 @@ int sw_mesh_force(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *m
         b.a[B_CX][j] = cw[0];
         b.a[B_CY][j] = cw[1];
         b.a[B_CZ][j] = cw[2];
-        if (b.n == BATCH) flush(&b, &prm, O, &s);
+        if (b.n == BATCH) flush(&b, &prm, grazing, O, &s);
     }
-    flush(&b, &prm, O, &s);
+    flush(&b, &prm, grazing, O, &s);
     free(block);
 
     for (int k = 0; k < 3; k++) {

@@ -12,14 +12,21 @@
  * - Elements are also clipped at the leading boundary n.v = 0 and at the
  *   rear/front switch of the dh correction, by linear interpolation between
  *   the element's edges, so the force is continuous in the state.
- * - Each anchor is its foot: a rectangular plate (SPEC §2) from the foot's
- *   lower edge to the top of the shells, translating with the body; a face
- *   of it has uniform stress, so one element per face is exact. */
+ * - Each anchor is the body the parts module prints (src/anchor.c): flat
+ *   faces translating with the body, one element per face (exact), with
+ *   the grazing-face rule of SPEC §3 (wall friction on faces sliding along
+ *   themselves) instead of the edgewise DRFM shear.
+ * - dh (SPEC §3): front mode raises the surface ahead of every leading
+ *   element by dh of its own horizontal speed; rear mode lowers it on the
+ *   side facing away from the body's motion by dh of the body's own speed,
+ *   so both vanish continuously at rest (the tube's elements move with the
+ *   wave even then). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "anchor.h"
 #include "internal.h"
 #include "sidewind/drfm.h"
 #include "sidewind/steady.h"
@@ -29,7 +36,7 @@
 
 /* One ring of the body tube at phase phi (SPEC §2). */
 typedef struct ring {
-    double g, t[3], u[3], om, kap, zc0, vw[3];
+    double g, t[3], u[3], om, kap, zc0, yc0, vw[3];
     double w_ring; /* its share of the body: L times its phase weight / 2 pi */
 } ring;
 
@@ -44,7 +51,7 @@ typedef struct ring_state {
 typedef struct ring_cache {
     ring r;
     ring_state rs;
-    double dlead, dfront;
+    double dlead;
     int leads;
 } ring_cache;
 
@@ -57,11 +64,17 @@ typedef struct ctx {
     sw_dh_mode mode;
     double A, R, L, omega, mg;
     double st, ct;
-    double foot_w, foot_t, foot_b;
+    sw__anchor anc;     /* the head and tail anchors (src/anchor.c) */
+    double xc;          /* the body's centre along x, X / 2 */
+    double dh_rear;     /* rear mode: k |Vb| / g at this evaluation (arc_nodes) */
     int nphi, npsi;
-    size_t cap, n;
+    size_t cap, n, n_tube; /* elements: [0, n_tube) the tube's, then the anchors' */
     double *buf; /* 11 arrays of cap */
     double *nx, *ny, *nz, *vx, *vy, *vz, *dep, *area, *fx, *fy, *fz;
+    double *apx, *apy, *apz; /* anchor elements' positions about (xc, 0, h) */
+    int *ring_end;      /* ring_end[j]: end of ring j's elements */
+    int want_moments;
+    int body_only;      /* no anchors (sw_model_options.body_only) */
     int evals;
     double dfdh;        /* last slope dFz/dh seen by solve_h */
     double htol;        /* tolerance of the inner h solve, fraction of m g */
@@ -111,6 +124,8 @@ static void set_tau(ctx *c, double tau)
 
 static void ctx_free(ctx *c)
 {
+    free(c->apx);
+    free(c->ring_end);
     free(c->gl_phi_x);
     free(c->gl_phi_w);
     free(c->rc);
@@ -126,7 +141,7 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
                           o->n_phi, o->n_psi, SW_PSI_MAX);
     /* per ring at most 4 arcs of n_psi Gauss nodes (rear mode: two leading
      * pieces on each side of the rear/front switch) */
-    size_t cap = 4 * (size_t)o->n_phi * (size_t)o->n_psi + 16;
+    size_t cap = 4 * (size_t)o->n_phi * (size_t)o->n_psi + SW__ANCHOR_MAX_ELEMENTS;
     if ((size_t)o->n_phi > SW_MAX_ELEMENTS || (size_t)o->n_psi > SW_MAX_ELEMENTS || cap > SW_MAX_ELEMENTS)
         return sw__seterr(SW_ERR_LIMIT,
                           "resolution n_phi = %d x n_psi = %d needs up to %.3g elements (%.3g GiB); the limit is %zu",
@@ -146,9 +161,9 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
     c->mg = d->mass * SW_G;
     c->st = sin(d->slope);
     c->ct = cos(d->slope);
-    c->foot_w = d->foot_width;
-    c->foot_t = d->foot_thickness;
-    c->foot_b = d->foot_below_axis;
+    sw__anchor_init(&c->anc, d);
+    c->body_only = o->body_only != 0;
+    c->xc = 0.5 * dv.axial_length;
     c->nphi = o->n_phi;
     c->npsi = o->n_psi;
     c->buf = malloc(11 * cap * sizeof(double));
@@ -170,26 +185,17 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
     c->gl_phi_x = malloc((size_t)c->nphi * sizeof(double));
     c->gl_phi_w = malloc((size_t)c->nphi * sizeof(double));
     c->rc = malloc((size_t)c->nphi * sizeof *c->rc);
-    if (!c->gl_phi_x || !c->gl_phi_w || !c->rc) {
+    c->apx = malloc(3 * SW__ANCHOR_MAX_ELEMENTS * sizeof(double));
+    c->ring_end = malloc((size_t)c->nphi * sizeof(int));
+    if (!c->gl_phi_x || !c->gl_phi_w || !c->rc || !c->apx || !c->ring_end) {
         ctx_free(c);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");
     }
+    c->apy = c->apx + SW__ANCHOR_MAX_ELEMENTS;
+    c->apz = c->apy + SW__ANCHOR_MAX_ELEMENTS;
     gauss_legendre(c->nphi / 2, c->gl_phi_x, c->gl_phi_w);
     c->htol = 1e-9;
     return SW_OK;
-}
-
-static void push(ctx *c, const double n[3], const double v[3], double depth, double area)
-{
-    size_t i = c->n++;
-    c->nx[i] = n[0];
-    c->ny[i] = n[1];
-    c->nz[i] = n[2];
-    c->vx[i] = v[0];
-    c->vy[i] = v[1];
-    c->vz[i] = v[2];
-    c->dep[i] = depth;
-    c->area[i] = area;
 }
 
 /* Geometry of the ring at phase phi (sin, cos given). */
@@ -212,6 +218,7 @@ static void ring_at(const ctx *c, double sp, double cp, ring *r)
     /* signed curvature about u: dA = R g (1 - kap R cos psi) ds dpsi */
     r->kap = -c->kw * ca * sa * cp / (g * g * g);
     r->zc0 = c->A * c->st * cp;
+    r->yc0 = c->A * c->ct * cp;
     /* wave velocity of the axis: dp/dt = -A omega sin phi e */
     r->vw[0] = 0.0;
     r->vw[1] = -Aw * sp * c->ct;
@@ -245,18 +252,20 @@ static double vh2_at(const ctx *c, const ring_state *rs, double cchi, double sch
     return vx * vx + vy * vy;
 }
 
-/* The end of the arc where the surface shifted by soff * dh cuts the ring:
- * cos chi = (zc - soff dh(chi)) / (R rho) on the side sgn, by fixed-point
- * steps from the plain end (dh varies slowly with chi; three steps leave an
- * error of third order in dh, and keep the end continuous in the state).
- * Returns the half-width on that side, in [0, pi]. */
-static double arc_end(const ctx *c, const ring_state *rs, double soff, double sgn, double c0)
+/* The end of the arc where the surface raised by kf v_h^2 + shift cuts the
+ * ring: cos chi = (zc - kf v_h^2(chi) - shift) / (R rho) on the side sgn.
+ * With kf = 0 in closed form; else by fixed-point steps from the plain end
+ * (dh varies slowly with chi; three steps leave an error of third order in
+ * dh, and keep the end continuous in the state).  Returns the half-width on
+ * that side, in [0, pi]. */
+static double arc_end(const ctx *c, const ring_state *rs, double kf, double shift, double sgn, double c0)
 {
-    double k = c->dh_k / SW_G, Rr = c->R * rs->rho;
-    double cc = c0 > 1.0 ? 1.0 : (c0 < -1.0 ? -1.0 : c0);
-    for (int it = 0; it < 3; it++) {
+    double Rr = c->R * rs->rho;
+    double cc = (kf > 0 ? c0 : (rs->zc - shift) / Rr);
+    cc = cc > 1.0 ? 1.0 : (cc < -1.0 ? -1.0 : cc);
+    for (int it = 0; kf > 0 && it < 3; it++) {
         double sc = sqrt(1.0 - cc * cc);
-        cc = (rs->zc - soff * k * vh2_at(c, rs, cc, sgn * sc)) / Rr;
+        cc = (rs->zc - shift - kf * vh2_at(c, rs, cc, sgn * sc)) / Rr;
         cc = cc > 1.0 ? 1.0 : (cc < -1.0 ? -1.0 : cc);
     }
     return acos(cc);
@@ -281,15 +290,19 @@ static int cut_half(double in[][2], int n, double d, double out[][2])
     return m;
 }
 
-/* Gauss-Legendre nodes on chi in [p, q] of a ring, all below the surface
- * shifted by soff * dh and leading: one element each, weight = Gauss weight
+/* Gauss-Legendre nodes on chi in [p, q] of a ring, all leading, below the
+ * surface raised by kf v_h^2 and lowered by cr max(0, -n.(bx, by)) (rear
+ * mode: cr = k |Vb| / g with b = Vb, so the lowering is dh of the body's
+ * speed straight behind, fading to 0 where the element faces sideways;
+ * 0 otherwise; a node lifted out of the sand gets depth 0): one element each, weight = Gauss weight
  * times the surface metric R g (1 - kappa R cos psi) and the ring's share
  * L / n_phi of the body (SPEC §2: dA = |dP/ds x dP/dpsi| ds dpsi). */
-static void arc_nodes(ctx *c, const ring_state *rs, double p, double q, double soff)
+static void arc_nodes(ctx *c, const ring_state *rs, double p, double q, double kf, double cr, double bx,
+                      double by)
 {
     const ring *r = rs->r;
     const int m = c->npsi;
-    const double R = c->R, st = c->st, ct = c->ct, dhk = c->dh_k / SW_G;
+    const double R = c->R, st = c->st, ct = c->ct;
     const double mid = 0.5 * (p + q), half = 0.5 * (q - p);
     double cm, sm, sh, ch;
     sincos_poly(0.5 * mid, &sh, &ch); /* |mid| <= pi */
@@ -324,7 +337,8 @@ static void arc_nodes(ctx *c, const ring_state *rs, double p, double q, double s
         Ovx[i] = vx;
         Ovy[i] = vy;
         Ovz[i] = vz;
-        double dep = -(zc + R * nz) + soff * dhk * (vx * vx + vy * vy);
+        double back = -(nx * bx + ny * by);
+        double dep = -(zc + R * nz) + kf * (vx * vx + vy * vy) - cr * (back > 0.0 ? back : 0.0);
         Odep[i] = dep > 0.0 ? dep : 0.0;
         Oar[i] = gw[i] * afc * (1.0 - kR * cps);
     }
@@ -386,10 +400,6 @@ static void prepare_rings(ctx *c, const double vb[3])
         double b = -st * rs->w[1] + ct * rs->w[2];
         k->leads = !(a == 0.0 && b == 0.0);
         k->dlead = k->leads ? atan2(-a * rs->sl + b * rs->cl, a * rs->cl + b * rs->sl) : 0.0;
-        /* front side n.Vb > 0, centred at dfront */
-        double ab = r->u[0] * vb[0] + r->u[1] * vb[1];
-        double bb = -st * vb[1];
-        k->dfront = atan2(-ab * rs->sl + bb * rs->cl, ab * rs->cl + bb * rs->sl);
     }
     c->rc_vb[0] = vb[0];
     c->rc_vb[1] = vb[1];
@@ -409,7 +419,8 @@ static void build_tube(ctx *c, const double vb[3], double h, double *lowest)
     const double R = c->R;
     const int mode = c->mode;
     const int dh_on = c->dh_k > 0 && mode != SW_DH_OFF;
-    const int plain = !dh_on || (mode == SW_DH_REAR && vb[0] == 0.0 && vb[1] == 0.0);
+    const int plain = !dh_on || mode == SW_DH_REAR;
+    const double kf = c->dh_k / SW_G;
     prepare_rings(c, vb);
     *lowest = -1e300;
     for (int jr = 0; jr < c->nphi; jr++) {
@@ -418,90 +429,101 @@ static void build_tube(ctx *c, const double vb[3], double h, double *lowest)
         rs->zc = k->r.zc0 + h;
         double low = R * rs->rho - rs->zc; /* depth of the ring's lowest point */
         if (low > *lowest) *lowest = low;
+        c->ring_end[jr] = (int)c->n;
         if (!k->leads) continue; /* nothing leads */
         double c0 = rs->zc / (R * rs->rho);
         double hw = c0 >= 1.0 ? 0.0 : (c0 <= -1.0 ? SW_PI : acos(c0));
-        double arcs[2][2], cut[4][2], lead[4][2];
+        double arcs[2][2], cut[4][2];
         if (plain) {
             if (!(hw > 0)) continue;
             arcs[0][0] = -hw;
             arcs[0][1] = hw;
             int n = cut_half(arcs, 1, k->dlead, cut);
-            for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 0.0);
+            /* rear: the side facing away from the body's motion sees the
+             * surface lowered by dh of the body's speed times its share
+             * facing backwards, node by node: continuous in the state, and
+             * vanishing with the speed */
+            for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 0.0, c->dh_rear, vb[0], vb[1]);
         } else if (mode == SW_DH_FRONT) {
             /* sand piles up ahead: every leading element sees z + dh */
-            double hp = arc_end(c, rs, 1.0, 1.0, c0), hm = arc_end(c, rs, 1.0, -1.0, c0);
-            if (!(hp + hm > 0)) continue;
+            double hp = arc_end(c, rs, kf, 0.0, 1.0, c0), hm = arc_end(c, rs, kf, 0.0, -1.0, c0);
+            if (!(hp + hm > 0)) {
+                c->ring_end[jr] = (int)c->n;
+                continue;
+            }
             arcs[0][0] = -hm;
             arcs[0][1] = hp;
             int n = cut_half(arcs, 1, k->dlead, cut);
-            for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 1.0);
-        } else {
-            /* rear: the side with n.Vb < 0 sees the surface lowered by dh */
-            if (hw > 0) {
-                arcs[0][0] = -hw;
-                arcs[0][1] = hw;
-                int n = cut_half(arcs, 1, k->dlead, lead);
-                int nf = cut_half(lead, n, k->dfront, cut);
-                for (int i = 0; i < nf; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 0.0);
-            }
-            double hp = arc_end(c, rs, -1.0, 1.0, c0), hm = arc_end(c, rs, -1.0, -1.0, c0);
-            if (hp + hm > 0) {
-                arcs[0][0] = -hm;
-                arcs[0][1] = hp;
-                int n = cut_half(arcs, 1, k->dlead, lead);
-                double drear = k->dfront > 0 ? k->dfront - SW_PI : k->dfront + SW_PI;
-                int nr = cut_half(lead, n, drear, cut);
-                for (int i = 0; i < nr; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], -1.0);
-            }
+            for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], kf, 0.0, 0.0, 0.0);
         }
+        c->ring_end[jr] = (int)c->n;
     }
 }
 
-/* The two feet: plates normal to x, from z = h - b up to the shells' top. */
-static void build_feet(ctx *c, const double vb[3], double h)
+/* The anchors' faces (src/anchor.c), after the tube's elements. */
+static void build_anchors(ctx *c, const double vb[3], double h)
 {
-    if (!(c->foot_w > 0)) return;
-    static const double N[5][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, -1}};
-    double zbot = h - c->foot_b, ztopf = h + c->R;
     double vh2 = vb[0] * vb[0] + vb[1] * vb[1];
-    double dh = c->dh_k * vh2 / SW_G;
-    for (int f = 0; f < 5; f++) {
-        const double *n = N[f];
-        double nv = n[0] * vb[0] + n[1] * vb[1];
-        double zs = 0.0;
-        if (c->mode == SW_DH_FRONT) zs = dh;
-        else if (c->mode == SW_DH_REAR && nv < 0) zs = -dh;
-        double depth, area;
-        if (f < 4) {
-            double top = ztopf < zs ? ztopf : zs;
-            double hs = top - zbot;
-            if (!(hs > 0)) continue;
-            double width = f < 2 ? c->foot_w : c->foot_t;
-            depth = zs - 0.5 * (zbot + top);
-            area = 2.0 * width * hs; /* head and tail feet */
-        } else {
-            depth = zs - zbot;
-            area = 2.0 * c->foot_w * c->foot_t;
-        }
-        if (depth > 0) push(c, n, vb, depth, area);
-    }
+    double dh = c->mode == SW_DH_OFF ? 0.0 : c->dh_k * vh2 / SW_G;
+    double zl = c->mode == SW_DH_FRONT ? dh : 0.0, zt = c->mode == SW_DH_REAR ? -dh : zl;
+    if (c->body_only) return;
+    size_t b = c->n;
+    sw__anchor_out o = {c->nx + b, c->ny + b, c->nz + b, c->vx + b, c->vy + b, c->vz + b,
+                        c->dep + b, c->area + b, c->apx, c->apy, c->apz};
+    c->n += sw__anchor_elements(&c->anc, vb, h, zl, zt, c->xc, &o);
 }
 
 typedef struct eval_out {
     double F[3], power, lowest;
+    double M[3]; /* moments about (xc, 0, h), when c->want_moments */
 } eval_out;
+
+/* Cycle-averaged moments about the body's centre (xc, 0, h).  The tube's
+ * elements at body coordinate s sit at x = s sin(alpha), but every ring's
+ * force is the phase mean, the same at every s, so the x lever averages
+ * to zero over the body (int_0^L (s sin a - X/2) ds = 0): only the levers
+ * in y and z remain, which depend on the phase alone. */
+static void moments(const ctx *c, double M[3])
+{
+    double mx = 0, my = 0, mz = 0, R = c->R;
+    int i0 = 0;
+    for (int jr = 0; jr < c->nphi; jr++) {
+        const ring *r = &c->rc[jr].r;
+        for (int i = i0; i < c->ring_end[jr]; i++) {
+            double y = r->yc0 + R * c->ny[i], z = r->zc0 + R * c->nz[i];
+            mx += y * c->fz[i] - z * c->fy[i];
+            my += z * c->fx[i];
+            mz -= y * c->fx[i];
+        }
+        i0 = c->ring_end[jr];
+    }
+    for (size_t i = c->n_tube; i < c->n; i++) {
+        size_t k = i - c->n_tube;
+        double x = c->apx[k], y = c->apy[k], z = c->apz[k];
+        mx += y * c->fz[i] - z * c->fy[i];
+        my += z * c->fx[i] - x * c->fz[i];
+        mz += x * c->fy[i] - y * c->fx[i];
+    }
+    M[0] = mx;
+    M[1] = my;
+    M[2] = mz;
+}
 
 static void evaluate(ctx *c, double vx, double vy, double h, eval_out *o)
 {
     double vb[3] = {vx, vy, 0.0};
     c->n = 0;
+    /* rear mode: cr of arc_nodes */
+    c->dh_rear = c->mode == SW_DH_REAR ? c->dh_k * sqrt(vx * vx + vy * vy) / SW_G : 0.0;
     build_tube(c, vb, h, &o->lowest);
-    build_feet(c, vb, h);
+    c->n_tube = c->n;
+    build_anchors(c, vb, h);
     c->evals++;
-    size_t n = c->n;
+    size_t n = c->n, nt = c->n_tube;
     sw_elements e = {c->nx, c->ny, c->nz, c->vx, c->vy, c->vz, c->dep, c->area};
-    sw_drfm_forces(&c->P, n, &e, c->fx, c->fy, c->fz);
+    sw_drfm_forces(&c->P, nt, &e, c->fx, c->fy, c->fz);
+    sw_elements ea = {c->nx + nt, c->ny + nt, c->nz + nt, c->vx + nt, c->vy + nt, c->vz + nt, c->dep + nt, c->area + nt};
+    sw_drfm_forces_grazing(&c->P, n - nt, &ea, c->fx + nt, c->fy + nt, c->fz + nt);
     double Fx = 0, Fy = 0, Fz = 0, P = 0;
 #pragma omp simd reduction(+ : Fx, Fy, Fz) reduction(- : P)
     for (size_t i = 0; i < n; i++) {
@@ -514,6 +536,8 @@ static void evaluate(ctx *c, double vx, double vy, double h, eval_out *o)
     o->F[1] = Fy;
     o->F[2] = Fz;
     o->power = P;
+    if (c->want_moments) moments(c, o->M);
+    else o->M[0] = o->M[1] = o->M[2] = NAN;
 }
 
 /* Ride height carrying the weight at body velocity (vx, vy): the 1-D root
@@ -524,8 +548,9 @@ static void evaluate(ctx *c, double vx, double vy, double h, eval_out *o)
 static int solve_h(ctx *c, double vx, double vy, double *h, double tol, eval_out *o)
 {
     const double mg = c->mg, R = c->R;
-    const double hmax = R + (c->foot_b > R ? c->foot_b : R) + 0.1 * R;
-    const double hmin = -4.0 * R - c->foot_b;
+    const double reach = fmax(fmax(R, c->anc.Ra), c->anc.foot_b);
+    const double hmax = R + reach + 0.1 * R;
+    const double hmin = -4.0 * R - c->anc.foot_b;
     double h0 = *h < hmax ? (*h > hmin ? *h : hmin) : hmax;
     eval_out e0, e1;
     evaluate(c, vx, vy, h0, &e0);
@@ -990,11 +1015,13 @@ int sw_cycle_force_eval(sw_cycle_force *out, const sw_design *d, const sw_terrai
     st = ctx_init(&c, d, t, opt);
     if (st) return st;
     eval_out e;
+    c.want_moments = 1;
     evaluate(&c, vx, vy, h, &e);
     memcpy(out->force, e.F, sizeof e.F);
+    memcpy(out->moment, e.M, sizeof e.M);
     out->power = e.power;
     out->sinkage = e.lowest;
-    out->foot_depth = c.foot_w > 0 ? c.foot_b - h : NAN;
+    out->foot_depth = c.anc.foot_w > 0 ? c.anc.foot_b - h : NAN;
     size_t act = 0;
     for (size_t i = 0; i < c.n; i++) act += (c.fx[i] != 0 || c.fy[i] != 0 || c.fz[i] != 0);
     out->elements = act;
@@ -1014,7 +1041,7 @@ static void fill_result(ctx *c, sw_steady_result *o, double vx, double vy, doubl
     o->heading = o->speed > 0 ? atan2(vy, vx) : 0.0;
     o->ride_height = h;
     o->sinkage = e->lowest;
-    o->foot_depth = c->foot_w > 0 ? c->foot_b - h : NAN;
+    o->foot_depth = c->anc.foot_w > 0 ? c->anc.foot_b - h : NAN;
     o->body_lengths_per_cycle = o->speed / d->motor_rps / dv.axial_length;
     o->wave_bound = dv.wave_speed_bound;
     o->exceeds_wave_bound = o->speed > dv.wave_speed_bound * (1.0 + 1e-9);
@@ -1028,6 +1055,13 @@ static void fill_result(ctx *c, sw_steady_result *o, double vx, double vy, doubl
     double rz = e->F[2] - c->mg;
     double rx = o->stuck ? 0.0 : e->F[0], ry = o->stuck ? 0.0 : e->F[1];
     o->residual = sqrt(rx * rx + ry * ry + rz * rz);
+    /* the moments at the steady state (SPEC §4) */
+    eval_out em;
+    c->want_moments = 1;
+    evaluate(c, vx, vy, h, &em);
+    c->want_moments = 0;
+    o->roll_moment = em.M[0];
+    o->yaw_moment = em.M[2];
 }
 
 int sw_model_options_validate(const sw_model_options *o)

@@ -1,6 +1,7 @@
 /* Steady state (SPEC §4) and the cycle-averaged force of the body tube and
- * feet, against independent values: the rigid-body mesh calculator on a
- * triangulated robot, symmetries, rate independence and SPEC §6. */
+ * the anchors, against independent values: the rigid-body mesh calculator
+ * on a triangulated robot, symmetries, continuity, rate independence and
+ * SPEC §6. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -78,10 +79,11 @@ static size_t box(double *o, double x0, double x1, double y0, double y1, double 
     return n;
 }
 
+/* The tube alone (the anchors are meshed by anchor_mesh). */
 static sw_mesh robot_mesh(const sw_design *d, double h, int ns, int npsi)
 {
     sw_mesh m;
-    m.n_tri = 2 * (size_t)ns * npsi + 24;
+    m.n_tri = 2 * (size_t)ns * npsi;
     m.xyz = malloc(9 * m.n_tri * sizeof(double));
     size_t n = 0;
     for (int i = 0; i < ns; i++)
@@ -98,11 +100,70 @@ static sw_mesh robot_mesh(const sw_design *d, double h, int ns, int npsi)
             tri(m.xyz + 9 * n++, P00, P11, P10);
             tri(m.xyz + 9 * n++, P00, P01, P11);
         }
-    double R = 0.5 * d->shell_diameter, W = d->foot_width, T = d->foot_thickness, b = d->foot_below_axis;
-    double X = d->rod_length * sin(d->helix_angle);
+    m.n_tri = n;
+    return m;
+}
+
+/* The anchors as the model describes the printed parts (docs/model.md):
+ * without feet, a prism over the 48-gon of the printed ring's radius Ra
+ * (vertices at 2 pi (j + 1/2) / 48), anchor.length_mm long, ending at the
+ * body's ends x = 0 and X, with its face towards the shells open inside the
+ * shells' radius R (an annulus); with feet, only the foot plates, as boxes
+ * [rear face, + thickness] x [-W/2, W/2] x [h - b, h + R] (valid where the
+ * ring is above the sand: the caller's h keeps it there). */
+static sw_mesh anchor_mesh(const sw_design *d, double h)
+{
+    enum { SEG = 48 };
+    sw_part_geometry g;
+    memset(&g, 0, sizeof g);
+    assert_int_equal(sw_parts_geometry(&g, d), SW_OK);
+    double Ra = g.anchor_radius_mm * 1e-3, R = 0.5 * d->shell_diameter, La = d->anchor_length;
+    double X = d->rod_length * sin(d->helix_angle), W = d->foot_width, T = d->foot_thickness;
+    sw_mesh m;
+    m.xyz = malloc(9 * (size_t)(2 * 5 * SEG + 24) * sizeof(double));
+    size_t n = 0;
     if (W > 0) {
-        n += box(m.xyz + 9 * n, -0.5 * T, 0.5 * T, -0.5 * W, 0.5 * W, h - b, h + R);
-        n += box(m.xyz + 9 * n, X - 0.5 * T, X + 0.5 * T, -0.5 * W, 0.5 * W, h - b, h + R);
+        double b = d->foot_below_axis;
+        n += box(m.xyz + 9 * n, -La, -La + T, -0.5 * W, 0.5 * W, h - b, h + R);
+        n += box(m.xyz + 9 * n, X + La - T, X + La, -0.5 * W, 0.5 * W, h - b, h + R);
+        m.n_tri = n;
+        return m;
+    }
+    for (int tail = 0; tail < 2; tail++) {
+        /* sg: outward along x of the rear face */
+        double sg = tail ? 1 : -1, xf = tail ? X : 0, xr = xf + sg * La;
+        for (int j = 0; j < SEG; j++) {
+            double a0 = 2 * M_PI * (j + 0.5) / SEG, a1 = 2 * M_PI * (j + 1.5) / SEG;
+            double o0[3] = {0, Ra * cos(a0), h + Ra * sin(a0)}, o1[3] = {0, Ra * cos(a1), h + Ra * sin(a1)};
+            double i0[3] = {0, R * cos(a0), h + R * sin(a0)}, i1[3] = {0, R * cos(a1), h + R * sin(a1)};
+            double c[3] = {xr, 0, h}, rr0[3], rr1[3], rf0[3], rf1[3], fi0[3], fi1[3];
+            memcpy(rr0, o0, sizeof o0);
+            memcpy(rr1, o1, sizeof o1);
+            memcpy(rf0, o0, sizeof o0);
+            memcpy(rf1, o1, sizeof o1);
+            memcpy(fi0, i0, sizeof i0);
+            memcpy(fi1, i1, sizeof i1);
+            rr0[0] = rr1[0] = xr;
+            rf0[0] = rf1[0] = fi0[0] = fi1[0] = xf;
+            /* side: outward radially */
+            if (tail) {
+                tri(m.xyz + 9 * n++, rf0, rr1, rr0);
+                tri(m.xyz + 9 * n++, rf0, rf1, rr1);
+            } else {
+                tri(m.xyz + 9 * n++, rr0, rf1, rf0);
+                tri(m.xyz + 9 * n++, rr0, rr1, rf1);
+            }
+            /* rear cap (normal sg x) and front annulus (normal -sg x) */
+            if (tail) {
+                tri(m.xyz + 9 * n++, c, rr0, rr1);
+                tri(m.xyz + 9 * n++, rf0, fi0, fi1);
+                tri(m.xyz + 9 * n++, rf0, fi1, rf1);
+            } else {
+                tri(m.xyz + 9 * n++, c, rr1, rr0);
+                tri(m.xyz + 9 * n++, rf0, rf1, fi1);
+                tri(m.xyz + 9 * n++, rf0, fi1, fi0);
+            }
+        }
     }
     m.n_tri = n;
     return m;
@@ -111,31 +172,50 @@ static sw_mesh robot_mesh(const sw_design *d, double h, int ns, int npsi)
 /* With the motor nearly still the robot is a rigid body translating at Vb,
  * and (the body holding n whole wavelengths) its instantaneous force equals
  * the cycle average.  The mesh calculator (triangle clipping, an
- * independent algorithm) must agree with the ring quadrature. */
+ * independent algorithm) must agree with the ring quadrature for the tube
+ * (the paper's formula) and with the anchors' faces (the grazing-face
+ * treatment, its --wall-friction option).  feet: 1 keeps the default feet
+ * (then h must keep the anchor ring above the sand, see anchor_mesh). */
 static void check_against_mesh(sw_dh_mode mode, double slope_deg, double vx, double vy, double h, int feet)
 {
     sw_design d = paper(slope_deg);
     if (feet == 0) d.foot_width = 0;
+    else d.foot_below_axis = 0.040; /* the foot reaches the sand below the ring */
     d.motor_rps = 1e-9;
     sw_terrain t = beads(mode, 1.0, 1.0);
     sw_model_options o = SW_MODEL_OPTIONS_INIT;
     sw_cycle_force cf;
     assert_int_equal(sw_cycle_force_eval(&cf, &d, &t, &o, vx, vy, h), SW_OK);
-    sw_mesh m = robot_mesh(&d, h, 3000, 360);
+    sw_mesh m = robot_mesh(&d, h, 3000, 360), ma = anchor_mesh(&d, h);
     sw_rigid_motion mo = {{vx, vy, 0}, {0, 0, 0}, {0, 0, 0}};
-    sw_body_force bf;
+    sw_body_force bf, ba;
+    sw_mesh_force_options wall = SW_MESH_FORCE_OPTIONS_INIT;
+    wall.wall_friction = 1;
     assert_int_equal(sw_mesh_force(&bf, &m, &mo, &t, 0.0), SW_OK);
+    assert_int_equal(sw_mesh_force_ex(&ba, &ma, &mo, &t, 0.0, &wall), SW_OK);
     sw_mesh_free(&m);
-    double scale = fabs(bf.force[2]);
+    sw_mesh_free(&ma);
+    /* the anchors' share is not vacuous */
+    assert_true(fabs(ba.force[0]) + fabs(ba.force[1]) + fabs(ba.force[2]) > 0.01 * fabs(bf.force[2] + ba.force[2]));
+    for (int i = 0; i < 3; i++) bf.force[i] += ba.force[i];
+    double scale = sqrt(bf.force[0] * bf.force[0] + bf.force[1] * bf.force[1] + bf.force[2] * bf.force[2]);
     /* mesh: 3000 x 360 facets, chord error ~(pi/360)^2/2 ~ 4e-5; tube:
-     * default resolution (convergence study: ~1e-4); 1e-3 of |Fz| covers
+     * default resolution (convergence study: ~1e-4); 1e-3 of |F| covers
      * both with margin, and is far below what a modelling error gives
      * (an inward winding, for one, changed Fz by half) */
     int bad = 0;
     for (int i = 0; i < 3; i++) bad |= fabs(cf.force[i] - bf.force[i]) > 1e-3 * scale;
-    if (bad || getenv("SW_VERBOSE"))
-        printf("mode %d slope %g: tube (%.6f %.6f %.6f) mesh (%.6f %.6f %.6f) N\n", mode, slope_deg,
-               cf.force[0], cf.force[1], cf.force[2], bf.force[0], bf.force[1], bf.force[2]);
+    if (bad || getenv("SW_VERBOSE")) {
+        sw_model_options bo = o;
+        bo.body_only = 1;
+        sw_cycle_force cb;
+        assert_int_equal(sw_cycle_force_eval(&cb, &d, &t, &bo, vx, vy, h), SW_OK);
+        printf("mode %d slope %g: model (%.6f %.6f %.6f) mesh (%.6f %.6f %.6f) N; anchors: model (%.6f %.6f "
+               "%.6f) mesh (%.6f %.6f %.6f) N\n",
+               mode, slope_deg, cf.force[0], cf.force[1], cf.force[2], bf.force[0], bf.force[1], bf.force[2],
+               cf.force[0] - cb.force[0], cf.force[1] - cb.force[1], cf.force[2] - cb.force[2], ba.force[0],
+               ba.force[1], ba.force[2]);
+    }
     assert_false(bad);
     assert_true(scale > 0.5); /* the comparison is not vacuous */
 }
@@ -143,18 +223,19 @@ static void check_against_mesh(sw_dh_mode mode, double slope_deg, double vx, dou
 static void test_tube_vs_mesh_off(void **s)
 {
     (void)s;
-    check_against_mesh(SW_DH_OFF, 15.0, 0.004, 0.010, 0.013, 1);
-    check_against_mesh(SW_DH_OFF, 0.0, -0.010, 0.002, 0.010, 1);
-    check_against_mesh(SW_DH_OFF, 30.0, 0.001, -0.008, 0.016, 1);
     check_against_mesh(SW_DH_OFF, 15.0, 0.004, 0.010, 0.013, 0);
+    check_against_mesh(SW_DH_OFF, 0.0, -0.010, 0.002, 0.010, 0);
+    check_against_mesh(SW_DH_OFF, 30.0, 0.001, -0.008, 0.016, 0);
     check_against_mesh(SW_DH_OFF, 7.5, 0.0, 0.020, 0.0, 0); /* axis at the surface */
+    check_against_mesh(SW_DH_OFF, 30.0, 0.003, 0.010, 0.026, 1); /* the feet: ring above the sand */
 }
 
 static void test_tube_vs_mesh_front(void **s)
 {
     (void)s;
-    check_against_mesh(SW_DH_FRONT, 20.0, 0.05, 0.2, 0.014, 1);
+    check_against_mesh(SW_DH_FRONT, 20.0, 0.05, 0.2, 0.014, 0);
     check_against_mesh(SW_DH_FRONT, 10.0, -0.1, 0.3, 0.012, 0);
+    check_against_mesh(SW_DH_FRONT, 25.0, 0.02, 0.1, 0.027, 1);
 }
 
 /* theta = 0: the body is symmetric under y -> -y with phi -> phi + pi, so at
@@ -191,16 +272,18 @@ static void test_stuck_with_feet(void **s)
     assert_true(r.sinkage > 0 && r.sinkage < d.shell_diameter);
 }
 
-/* Without feet the body creeps along its axis at theta = 0 and has no
- * lateral speed (SPEC §4, §6). */
-static void test_creep_without_feet(void **s)
+/* The body alone (no anchors) creeps along its axis at theta = 0 and has
+ * no lateral speed (SPEC §4, §6); with the anchors it is stuck (above). */
+static void test_body_alone_creeps(void **s)
 {
     (void)s;
     sw_design d = paper(0.0);
     d.foot_width = 0;
     sw_terrain t = beads(SW_DH_REAR, 1.0, 1.0);
     sw_steady_result r;
-    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_OK);
+    sw_model_options o = SW_MODEL_OPTIONS_INIT;
+    o.body_only = 1;
+    assert_int_equal(sw_steady_solve(&r, &d, &t, &o), SW_OK);
     assert_false(r.stuck);
     assert_true(r.converged);
     printf("no feet, theta 0: vx %.4f mm/s vy %.3g mm/s\n", r.vx * 1e3, r.vy * 1e3);
@@ -361,39 +444,103 @@ static int load_case(const char *design, const char *terrain, sw_design *d, sw_t
     return 0;
 }
 
-/* Rear mode at 3 rev/s: the force depends steeply on the direction of V
- * near V = 0 (the rear side rotates with it).  A Cartesian Newton failed on
- * this design; the polar unknowns converge.  The solution balances. */
-static void test_rear_steep_polar(void **s)
+/* Two designs of the first round's rear mode, whose verdicts were
+ * artefacts of its switch at V_b = 0 (SPEC §3, withdrawn): on one the
+ * force depended steeply on the direction of V near rest (only polar
+ * unknowns converged), the other had "no steady motion" (the force had no
+ * root: stick-slip).  With the rear lowering driven by the body's own
+ * speed both are regular steady states: the first stuck with a margin,
+ * the second moving, balanced to the solver's tolerance.  (The no-steady-
+ * state path itself is tested by test_no_support.) */
+static void test_rear_artefacts_gone(void **s)
 {
     (void)s;
     sw_design d;
     sw_terrain t;
     if (load_case("polar.yaml", "polar_terrain.yaml", &d, &t)) skip();
     sw_steady_result r;
+    double mg = d.mass * 9.80665;
     assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_OK);
-    assert_true(r.converged && !r.stuck && r.speed > 0);
-    assert_true(r.residual < 1e-6 * d.mass * 9.80665);
+    assert_true(r.converged && r.stuck && r.stick_margin > 0.01 * mg);
+    if (load_case("stick_slip.yaml", "stick_slip_terrain.yaml", &d, &t)) skip();
+    mg = d.mass * 9.80665;
+    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_OK);
+    assert_true(r.converged && !r.stuck && r.speed > 0 && r.speed < r.wave_bound);
+    assert_true(r.residual < 1e-6 * mg);
+    sw_cycle_force f;
+    assert_int_equal(sw_cycle_force_eval(&f, &d, &t, NULL, r.vx, r.vy, r.ride_height), SW_OK);
+    assert_true(hypot(f.force[0], f.force[1]) < 1e-6 * mg);
 }
 
-/* A design that can start but has no steady motion: the robot is not
- * stuck (a direction pushes), yet over a dense grid of velocities the
- * horizontal force never vanishes (minimum 0.01 m g, found by brute force
- * when this case was analysed).  The solver must say so, with no made-up
- * numbers. */
-static void test_no_steady_motion(void **s)
+/* SPEC §3 continuity (issue 12 A), for the default design in each dh
+ * mode.  The tube's elements move with the wave even at rest, so its
+ * cycle-averaged force at V_b = 0 and at 1e-9 A w u agree to 1e-6 m g for
+ * 24 directions u (a term switched on by "any nonzero body velocity" would
+ * show as a jump of order dh's share, 0.1 m g before).  The whole robot's
+ * force at a vanishing speed eps u turns continuously with u: between u and
+ * u rotated by 1e-6 rad it changes by less than 1e-3 m g (the anchors are
+ * Coulomb-like in the speed but not in the direction), pure axial and pure
+ * lateral included (0, 90, 180, 270 deg are among the 24). */
+static void test_continuity_at_rest(void **s)
 {
     (void)s;
-    sw_design d;
+    sw_dh_mode modes[] = {SW_DH_FRONT, SW_DH_REAR, SW_DH_OFF};
+    for (int im = 0; im < 3; im++) {
+        sw_design d = paper(15.0);
+        sw_terrain t;
+        sw_terrain_default(&t);
+        t.dh_mode = modes[im];
+        sw_derived dv;
+        sw_design_derive(&dv, &d);
+        double Aw = dv.amplitude * dv.omega, mg = d.mass * 9.80665, h = 0.0155;
+        sw_model_options tube = SW_MODEL_OPTIONS_INIT, whole = SW_MODEL_OPTIONS_INIT;
+        tube.body_only = 1;
+        sw_cycle_force f0;
+        assert_int_equal(sw_cycle_force_eval(&f0, &d, &t, &tube, 0.0, 0.0, h), SW_OK);
+        assert_true(f0.force[2] > 0.3 * mg); /* the tube carries weight there */
+        double worst_tube = 0, worst_dir = 0;
+        for (int k = 0; k < 24; k++) {
+            double th = 2 * M_PI * k / 24, e = 1e-9 * Aw;
+            sw_cycle_force f1, fa, fb;
+            assert_int_equal(sw_cycle_force_eval(&f1, &d, &t, &tube, e * cos(th), e * sin(th), h), SW_OK);
+            for (int i = 0; i < 3; i++) worst_tube = fmax(worst_tube, fabs(f1.force[i] - f0.force[i]) / mg);
+            double ee = 1e-6 * Aw, th2 = th + 1e-6;
+            assert_int_equal(sw_cycle_force_eval(&fa, &d, &t, &whole, ee * cos(th), ee * sin(th), h), SW_OK);
+            assert_int_equal(sw_cycle_force_eval(&fb, &d, &t, &whole, ee * cos(th2), ee * sin(th2), h), SW_OK);
+            for (int i = 0; i < 3; i++) worst_dir = fmax(worst_dir, fabs(fb.force[i] - fa.force[i]) / mg);
+        }
+        printf("dh %s: tube |F(1e-9 Aw u) - F(0)| <= %.2e m g; robot |F(u') - F(u)| <= %.2e m g\n",
+               sw_dh_mode_str(modes[im]), worst_tube, worst_dir);
+        assert_true(worst_tube < 1e-6);
+        assert_true(worst_dir < 1e-3);
+    }
+}
+
+/* The anchors' faces: the paper's edgewise shear jumps when a face that
+ * slides along itself turns from trailing to leading; the grazing-face
+ * rule does not.  One vertical face (normal x) moved along y at angles
+ * +-1e-6 rad across its plane: the paper's formula jumps by the full
+ * alpha_x(0,0) d A, the grazing kernel changes by O(1e-6) of its force; and
+ * its shear is mu_w K0 rho_c g d A (SPEC §3), against the closed form. */
+static void test_grazing_face(void **s)
+{
+    (void)s;
     sw_terrain t;
-    if (load_case("stick_slip.yaml", "stick_slip_terrain.yaml", &d, &t)) skip();
-    sw_steady_result r;
-    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_ERR_NO_STEADY);
-    assert_false(r.converged);
-    assert_false(r.stuck);
-    assert_true(isnan(r.speed) && isnan(r.ride_height) && isnan(r.power));
-    assert_non_null(strstr(r.message, "no steady motion"));
-    assert_true(r.wave_bound > 0);
+    sw_terrain_default(&t);
+    sw_drfm_params p;
+    sw_drfm_params_init(&p, &t);
+    double n[3] = {1, 0, 0}, d = 0.01, A = 1e-4, fp[3], fm[3], gp[3], gm[3];
+    double vp[3] = {1e-6 * 0.1, 0.1, 0}, vm[3] = {-1e-6 * 0.1, 0.1, 0};
+    sw_drfm_element(&p, n, vp, d, A, fp);
+    sw_drfm_element(&p, n, vm, d, A, fm);
+    sw_drfm_element_grazing(&p, n, vp, d, A, gp);
+    sw_drfm_element_grazing(&p, n, vm, d, A, gm);
+    double ax00 = t.coef[SW_C11] + t.coef[SW_C01] + t.coef[SW_CM11];
+    assert_float_equal(fabs(fp[1] - fm[1]), ax00 * d * A, 1e-3 * ax00 * d * A); /* the jump */
+    double K0 = 1 - sin(t.friction_angle), tau = tan(t.wall_friction) * K0 * t.rho_c * 9.80665 * d * A;
+    assert_float_equal(gm[1], -tau, 1e-9 * tau);           /* trailing: friction only */
+    assert_float_equal(gp[1], gm[1], 1e-5 * tau);          /* continuous across the plane */
+    assert_true(tau < 0.15 * ax00 * d * A && tau > 0.03 * ax00 * d * A); /* SPEC §3: 5-15 % of it */
 }
 
 int main(void)
@@ -401,11 +548,12 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tube_vs_mesh_off),  cmocka_unit_test(test_tube_vs_mesh_front),
         cmocka_unit_test(test_symmetry_theta0),   cmocka_unit_test(test_stuck_with_feet),
-        cmocka_unit_test(test_creep_without_feet), cmocka_unit_test(test_rate_independence),
+        cmocka_unit_test(test_body_alone_creeps), cmocka_unit_test(test_rate_independence),
         cmocka_unit_test(test_moving_solution),   cmocka_unit_test(test_smooth_in_slope),
         cmocka_unit_test(test_no_support),        cmocka_unit_test(test_resolution_limits),
-        cmocka_unit_test(test_wave_bound_shipped), cmocka_unit_test(test_rear_steep_polar),
-        cmocka_unit_test(test_no_steady_motion),
+        cmocka_unit_test(test_wave_bound_shipped), cmocka_unit_test(test_rear_artefacts_gone),
+        cmocka_unit_test(test_continuity_at_rest),
+        cmocka_unit_test(test_grazing_face),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

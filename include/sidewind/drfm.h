@@ -21,6 +21,11 @@ typedef struct sw_drfm_params {
     double tan2_gamma0;    /* tan^2(gamma0) */
     double inv_f2max;      /* 1 / (1 + C / sqrt(tan^2 gamma0 + 1)) */
     double lambda_rho;     /* lambda * rho_c, kg/m^3 */
+    /* grazing faces (SPEC §3): wall friction mu_w sigma_n with the at-rest
+     * normal stress sigma_n = rho_c g d (K0 (1 - n_z^2) + n_z^2) */
+    double wall_mu;        /* mu_w = tan(delta_w) */
+    double K0;             /* at-rest earth pressure coefficient */
+    double rho_g;          /* rho_c g, N/m^3 */
 } sw_drfm_params;
 
 void sw_drfm_params_init(sw_drfm_params *out, const sw_terrain *t);
@@ -40,9 +45,19 @@ typedef struct sw_elements {
 void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
                     double *restrict fx, double *restrict fy, double *restrict fz);
 
+/* The same for faces that may slide along themselves (SPEC §3, grazing
+ * faces; docs/model.md): leading faces keep the DRFM stress without its
+ * edgewise e1 term; every submerged face (leading or not) is sheared by wall
+ * friction -mu_w sigma_n (v - (n.v) n) / |v| dA, which grows with the
+ * tangential share of v and is continuous in the direction of v. */
+void sw_drfm_forces_grazing(const sw_drfm_params *p, size_t n, const sw_elements *e,
+                            double *restrict fx, double *restrict fy, double *restrict fz);
+
 /* One element (convenience for tests and the mesh calculator). */
 void sw_drfm_element(const sw_drfm_params *p, const double n[3], const double v[3],
                      double depth, double area, double f_out[3]);
+void sw_drfm_element_grazing(const sw_drfm_params *p, const double n[3], const double v[3],
+                             double depth, double area, double f_out[3]);
 
 /* Reference forms with explicit angles (calls trig; for tests and reports):
  * alpha_z, alpha_x in N/m^3 at attack angle beta and intrusion angle gamma. */

@@ -46,6 +46,22 @@ typedef struct sw_body_force {
 int sw_mesh_force(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *motion,
                   const sw_terrain *t, double surface_z);
 
+/* Options of the mesh calculator.  wall_friction = 0 (default): the
+ * paper's element formula exactly (SPEC §3), to compare with published
+ * 3D-RFT codes; 1: the grazing-face treatment the evaluator uses for the
+ * anchors (sw_drfm_forces_grazing: no edgewise DRFM shear, wall friction
+ * on every submerged face). */
+typedef struct sw_mesh_force_options {
+    unsigned version;  /* SW_MESH_FORCE_OPTIONS_VERSION */
+    int wall_friction;
+} sw_mesh_force_options;
+#define SW_MESH_FORCE_OPTIONS_VERSION 1
+#define SW_MESH_FORCE_OPTIONS_INIT {.version = SW_MESH_FORCE_OPTIONS_VERSION, .wall_friction = 0}
+
+/* sw_mesh_force with options (NULL: the defaults). */
+int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *motion,
+                     const sw_terrain *t, double surface_z, const sw_mesh_force_options *opt);
+
 #ifdef __cplusplus
 }
 #endif

@@ -17,9 +17,11 @@ typedef struct sw_model_options {
     int n_dir;         /* directions of the stick test */
     int max_iter;      /* Newton iterations */
     double tol;        /* residual tolerance, fraction of m g */
+    int body_only;     /* 1: the body tube alone, without the anchors (for the
+                        * decomposition of SPEC §4 and §6; not a robot) */
 } sw_model_options;
 
-#define SW_MODEL_OPTIONS_INIT {96, 16, 24, 60, 1e-9}
+#define SW_MODEL_OPTIONS_INIT {96, 16, 24, 60, 1e-9, 0}
 
 /* Largest resolution accepted (elements per force evaluation). */
 #define SW_MAX_ELEMENTS ((size_t)20000000)

@@ -21,25 +21,13 @@ static const char force_usage[] =
     "  --omega wx,wy,wz       angular velocity about the origin, rad/s (default 0,0,0)\n"
     "  --origin x,y,z         reference point of the motion and the moment (default 0,0,0)\n"
     "  --terrain NAME|FILE    terrain preset or file (default glass-beads-1mm)\n"
+    "  --wall-friction        grazing faces: wall friction instead of the edgewise DRFM shear\n"
+    "                         (the evaluator's anchor treatment; default: the paper's formula)\n"
     "  --json                 print one JSON object\n"
     "  -h, --help             this help\n"
     "\n"
     "Output: force (N), moment about the origin (N m), mechanical power -sum dF.v (W),\n"
     "elements carrying force / triangles.\n";
-
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        if (*p == '"' || *p == '\\')
-            fprintf(f, "\\%c", *p);
-        else if (*p < 0x20)
-            fprintf(f, "\\u%04x", *p);
-        else
-            fputc(*p, f);
-    }
-    fputc('"', f);
-}
 
 /* Value of option `name` at argv[*i] ("--name value"; main() has split
  * "--name=value").
@@ -58,6 +46,7 @@ int cmd_force(int argc, char **argv)
     const char *mesh_path = NULL, *units = "mm", *terrain = NULL;
     const char *s_surface = NULL, *s_vel = NULL, *s_omega = NULL, *s_origin = NULL;
     int json = 0, no_more_opts = 0;
+    sw_mesh_force_options fo = SW_MESH_FORCE_OPTIONS_INIT;
 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = NULL;
@@ -72,6 +61,10 @@ int cmd_force(int argc, char **argv)
             }
             if (!strcmp(a, "--json")) {
                 json = 1;
+                continue;
+            }
+            if (!strcmp(a, "--wall-friction")) {
+                fo.wall_friction = 1;
                 continue;
             }
             static const char *const names[] = {"--units", "--surface-z", "--velocity", "--omega",
@@ -134,7 +127,7 @@ int cmd_force(int argc, char **argv)
         mo.origin[k] = origin[k] * scale;
     }
     sw_body_force bf;
-    st = sw_mesh_force(&bf, &mesh, &mo, &t, surface * scale);
+    st = sw_mesh_force_ex(&bf, &mesh, &mo, &t, surface * scale, &fo);
     size_t ntri = mesh.n_tri;
     sw_mesh_free(&mesh);
     if (st) return cli_fail_status(st);
@@ -144,13 +137,14 @@ int cmd_force(int argc, char **argv)
                "\"elements_active\":%zu,\"elements_total\":%zu,\"terrain\":",
                bf.force[0], bf.force[1], bf.force[2], bf.moment[0], bf.moment[1], bf.moment[2], bf.power,
                bf.elements_active, bf.elements_total);
-        json_string(stdout, t.name);
+        cli_json_string(stdout, t.name);
         fputs(",\"units\":", stdout);
-        json_string(stdout, units);
+        cli_json_string(stdout, units);
+        printf(",\"wall_friction\":%s", fo.wall_friction ? "true" : "false");
         fputs("}\n", stdout);
     } else {
         printf("mesh:      %s (%zu triangles, %s)\n", mesh_path, ntri, units);
-        printf("terrain:   %s\n", t.name);
+        printf("terrain:   %s%s\n", t.name, fo.wall_friction ? " (grazing faces: wall friction)" : "");
         printf("surface:   z = %g %s; velocity (%g, %g, %g) %s/s, omega (%g, %g, %g) rad/s about (%g, %g, %g) %s\n",
                surface, units, vel[0], vel[1], vel[2], units, omega[0], omega[1], omega[2], origin[0],
                origin[1], origin[2], units);
