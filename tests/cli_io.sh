@@ -122,9 +122,9 @@ run terrain list
 expect_rc "terrain list" 0
 expect_quiet "terrain list"
 if [ "$(wc -l <"$TMP/out")" -eq 3 ]; then ok "terrain list: 3 lines"; else bad "terrain list: $(wc -l <"$TMP/out") lines"; fi
-if grep -E '^glass-beads-1mm +zeta 0\.33 N/cm\^3 +dh_mode rear +0\.8-1 mm glass beads' "$TMP/out" >/dev/null; then
+if grep -E '^glass-beads-1mm +zeta 0\.33 N/cm\^3 +dh_mode front +0\.8-1 mm glass beads' "$TMP/out" >/dev/null; then
     ok "terrain list: glass-beads-1mm line"; else bad "terrain list: glass-beads-1mm line"; fi
-if grep -E '^poppy-seeds-lp +own coefficients +dh_mode rear +Li et al\. 2013' "$TMP/out" >/dev/null; then
+if grep -E '^poppy-seeds-lp +own coefficients +dh_mode front +Li et al\. 2013' "$TMP/out" >/dev/null; then
     ok "terrain list: poppy-seeds-lp line"; else bad "terrain list: poppy-seeds-lp line"; fi
 expect_out "terrain list" "poppy-seeds-cp"
 
@@ -136,7 +136,10 @@ expect_rc "terrain show glass-beads-1mm" 0
 expect_out "terrain show glass-beads-1mm" "name: glass-beads-1mm"
 expect_out "terrain show glass-beads-1mm" "zeta_N_per_cm3: 0.33"
 expect_out "terrain show glass-beads-1mm" "gamma0_deg: 13.8"
-expect_out "terrain show glass-beads-1mm" "dh_mode: \"rear\""
+expect_out "terrain show glass-beads-1mm" "dh_mode: \"front\""
+# k as fitted by the MPM calibration (designs/terrains/glass-beads-1mm-mpm.yaml), wall friction 2/3 phi
+expect_out "terrain show glass-beads-1mm" "dh_k: 1.0452266932963132"
+expect_out "terrain show glass-beads-1mm" "wall_friction_deg: 16"
 
 # its output is a terrain file
 cp "$TMP/out" "$TMP/glass.yaml"

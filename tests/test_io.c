@@ -101,7 +101,12 @@ static int terrain_diff(const sw_terrain *a, const sw_terrain *b)
         bad++;                                                                                  \
     }
     EQ(zeta) EQ(has_coefficients) EQ(C) EQ(gamma0) EQ(lambda) EQ(rho_c) EQ(dh_k) EQ(dh_mode)
+    EQ(friction_angle) EQ(youngs_modulus) EQ(poisson) EQ(wall_friction)
 #undef EQ
+    if (!(a->K0 == b->K0 || (isnan(a->K0) && isnan(b->K0)))) { /* NaN: Jaky's, from friction_angle */
+        print_error("terrain %s field K0: %.17g != %.17g\n", a->name, a->K0, b->K0);
+        bad++;
+    }
     for (int i = 0; i < SW_NCOEF; i++)
         if (!(a->coef[i] == b->coef[i])) {
             print_error("terrain %s coef %s: %.17g != %.17g\n", a->name, sw_coef_names[i], a->coef[i], b->coef[i]);
@@ -487,7 +492,14 @@ static void test_terrain_files(void **state)
     assert_int_equal(st, SW_OK);
     assert_true(t.zeta == 0.33 * 1e6);
     assert_true(t.gamma0 == 13.8 * SW_DEG);
-    assert_int_equal(t.dh_mode, SW_DH_REAR);
+    sw_terrain_default(&p); /* the file holds the preset's values */
+    assert_int_equal(t.dh_mode, SW_DH_FRONT);
+    assert_int_equal(t.dh_mode, p.dh_mode);
+    assert_true(t.dh_k == p.dh_k);
+    assert_true(t.wall_friction == 16.0 * SW_DEG);
+    snprintf(p.name, sizeof p.name, "%s", t.name);
+    snprintf(p.source, sizeof p.source, "%s", t.source);
+    assert_int_equal(terrain_diff(&t, &p), 0);
 }
 
 static void test_terrain_bad(void **state)

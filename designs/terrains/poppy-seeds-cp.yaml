@@ -17,5 +17,8 @@ C: 1.8                        # placeholder until calibrated
 gamma0_deg: 13.8              # placeholder until calibrated
 lambda: 1.0
 rho_c_kg_per_m3: 638
-dh_k: 1.0
-dh_mode: rear
+dh_k: 1.0                     # dh = k v^2 / g, Agarwal et al. 2021 (not calibrated)
+dh_mode: front                # rear | front | off (SPEC §3); front is the default reading
+friction_angle_deg: 30        # placeholder until measured; K0 = 1 - sin(phi)
+youngs_modulus_MPa: 20        # placeholder until measured (MPM calibration only)
+wall_friction_deg: 20         # PLA on the seeds, delta_w = 2/3 phi until measured (grazing faces, SPEC §3)
