@@ -163,6 +163,23 @@ static int q_foot(const sw_design *d, const sw_derived *v, const sw_steady_resul
     return d->foot_width > 0;
 }
 
+/* The cycle-averaged moments about the body's centre, in N m and in m g R
+ * (R the shell radius, as sidewind eval); not applicable when the solver
+ * gave none. */
+#define MOMENT(fname, expr)                                                                   \
+    static int fname(const sw_design *d, const sw_derived *v, const sw_steady_result *r, double *out) \
+    {                                                                                         \
+        (void)d;                                                                              \
+        (void)v;                                                                              \
+        *out = (expr);                                                                        \
+        return !isnan(*out);                                                                  \
+    }
+
+MOMENT(q_roll, r->roll_moment)
+MOMENT(q_roll_mgr, r->roll_moment / (d->mass * SW_G * 0.5 * d->shell_diameter))
+MOMENT(q_yaw, r->yaw_moment)
+MOMENT(q_yaw_mgr, r->yaw_moment / (d->mass * SW_G * 0.5 * d->shell_diameter))
+
 static int q_torque_margin(const sw_design *d, const sw_derived *v, const sw_steady_result *r, double *out)
 {
     (void)v;
@@ -200,6 +217,10 @@ static const qty_entry qtys[] = {
     {{"torque_Nm", SW_QTY_RESULT, "motor torque P / omega, N m"}, q_torque, 0.01},
     {{"cost_of_transport", SW_QTY_RESULT, "P / (m g speed); infinite when stuck"}, q_cot, 10},
     {{"torque_margin_Nm", SW_QTY_RESULT, "motor torque line minus the torque needed (no line: not applicable), N m"}, q_torque_margin, 0.01},
+    {{"roll_moment_Nm", SW_QTY_RESULT, "cycle-averaged roll moment of the sand about the body axis, N m"}, q_roll, 0.01},
+    {{"roll_moment_mgR", SW_QTY_RESULT, "roll moment in m g R (R: shell radius)"}, q_roll_mgr, 0.1},
+    {{"yaw_moment_Nm", SW_QTY_RESULT, "cycle-averaged yaw moment about the vertical through the centre, N m"}, q_yaw, 0.01},
+    {{"yaw_moment_mgR", SW_QTY_RESULT, "yaw moment in m g R (R: shell radius)"}, q_yaw_mgr, 0.1},
     {{"wave_bound_margin_mm_s", SW_QTY_RESULT, "wave bound minus speed (>= 0: within the bound), mm/s"}, q_wave_margin, 10},
     {{"stick_margin_mg", SW_QTY_RESULT, "net force resisting a start, m g (> 0: stuck)"}, q_stick, 0.1},
 };
@@ -2162,6 +2183,15 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
         json_num(f, b->cost_of_transport);
         fputs(", \"torque_margin_Nm\": ", f);
         json_num(f, b->torque_margin);
+        double mgr = mg * 0.5 * r->best_design.shell_diameter; /* m g R, R the shell radius */
+        fputs(", \"roll_moment_Nm\": ", f);
+        json_num(f, b->roll_moment);
+        fputs(", \"roll_moment_mgR\": ", f);
+        json_num(f, b->roll_moment / mgr);
+        fputs(", \"yaw_moment_Nm\": ", f);
+        json_num(f, b->yaw_moment);
+        fputs(", \"yaw_moment_mgR\": ", f);
+        json_num(f, b->yaw_moment / mgr);
         fputs(", \"wave_bound_mm_s\": ", f);
         json_num(f, b->wave_bound * MM);
         fprintf(f, ", \"stuck\": %s, \"stick_margin_mg\": ", b->stuck ? "true" : "false");

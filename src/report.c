@@ -983,6 +983,10 @@ static const rrow rrows[] = {
     {"torque_Nm", "motor torque P/&omega;", "N m", R_NUM, 4, R_STATE},
     {"cost_of_transport", "cost of transport P/(m g v)", "", R_NUM, 4, R_BEST_MIN | R_STATE},
     {"torque_margin_Nm", "torque margin (motor line)", "N m", R_NUM, 4, R_STATE},
+    {"roll_moment_Nm", "roll moment about the body axis", "N m", R_NUM, 4, R_STATE},
+    {"roll_moment_mgR", "roll moment / (m g R), R the shell radius", "", R_NUM, 3, R_STATE},
+    {"yaw_moment_Nm", "yaw moment about the vertical", "N m", R_NUM, 4, R_STATE},
+    {"yaw_moment_mgR", "yaw moment / (m g R)", "", R_NUM, 3, R_STATE},
     {"wave_bound_mm_s", "wave bound A&omega; cos&theta;", "mm/s", R_NUM, 4, 0},
     {"exceeds_wave_bound", "exceeds the wave bound", "", R_BOOL, 0, R_STATE},
     {"stuck", "stuck (cannot start)", "", R_BOOL, 0, R_STATE},
@@ -1015,6 +1019,10 @@ static double eval_value(const char *key, const sw_design *d, const sw_steady_re
     if (!strcmp(key, "torque_Nm")) return r->torque;
     if (!strcmp(key, "cost_of_transport")) return r->cost_of_transport;
     if (!strcmp(key, "torque_margin_Nm")) return r->torque_margin;
+    if (!strcmp(key, "roll_moment_Nm")) return r->roll_moment;
+    if (!strcmp(key, "roll_moment_mgR")) return r->roll_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter);
+    if (!strcmp(key, "yaw_moment_Nm")) return r->yaw_moment;
+    if (!strcmp(key, "yaw_moment_mgR")) return r->yaw_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter);
     if (!strcmp(key, "stuck")) return (double)r->stuck;
     if (!strcmp(key, "stick_margin_mg")) return r->stick_margin / (d->mass * 9.80665);
     if (!strcmp(key, "converged")) return (double)r->converged;

@@ -31,8 +31,21 @@
 static const char *const columns[SW_STUDY_NCOL] = {
     "speed_mm_s", "heading_deg", "axial_speed_mm_s", "lateral_speed_mm_s", "ride_height_mm",
     "sinkage_mm", "foot_depth_mm", "body_lengths_per_cycle", "wave_bound_mm_s", "exceeds_wave_bound",
-    "power_W", "torque_Nm", "cost_of_transport", "torque_margin_Nm", "stick_margin_mg",
-    "residual_N", "iterations", "evaluations", "elapsed_s"};
+    "power_W", "torque_Nm", "cost_of_transport", "torque_margin_Nm", "roll_moment_Nm", "roll_moment_mgR",
+    "yaw_moment_Nm", "yaw_moment_mgR", "stick_margin_mg", "residual_N", "iterations", "evaluations", "elapsed_s"};
+
+/* The schema version that introduced each column: a database of an older
+ * version has no such column, and reads as NULL (NaN) there. */
+static int column_since(int i)
+{
+    return !strncmp(columns[i], "roll_moment_", 12) || !strncmp(columns[i], "yaw_moment_", 11) ? 2 : 1;
+}
+
+static int column_is_integer(int i)
+{
+    return !strcmp(columns[i], "exceeds_wave_bound") || !strcmp(columns[i], "iterations") ||
+           !strcmp(columns[i], "evaluations");
+}
 
 const char *sw_study_result_column(int i) { return i >= 0 && i < SW_STUDY_NCOL ? columns[i] : NULL; }
 
@@ -77,10 +90,14 @@ void sw__study_result_values(double *v, sw_case_status st, const sw_steady_resul
     v[11] = r->torque;
     v[12] = r->cost_of_transport;
     v[13] = r->torque_margin;
-    v[14] = r->stick_margin / mg;
-    v[15] = r->residual;
-    v[16] = r->iterations;
-    v[17] = r->evaluations;
+    v[14] = r->roll_moment;
+    v[15] = r->roll_moment / (mg * 0.5 * d->shell_diameter); /* m g R, R the shell radius (as eval) */
+    v[16] = r->yaw_moment;
+    v[17] = r->yaw_moment / (mg * 0.5 * d->shell_diameter);
+    v[18] = r->stick_margin / mg;
+    v[19] = r->residual;
+    v[20] = r->iterations;
+    v[21] = r->evaluations;
 }
 
 void sw__study_num(char *buf, size_t cap, double v)
@@ -182,7 +199,7 @@ static int create_schema(sqlite3 *db, const char *path)
         SW_STUDY_APPLICATION_ID, SW_STUDY_SCHEMA_VERSION);
     for (int i = 0; i < SW_STUDY_NCOL && u < sizeof sql; i++)
         u += (size_t)snprintf(sql + u, sizeof sql - u, ", %s %s", columns[i],
-                              (i == 9 || i == 16 || i == 17) ? "INTEGER" : "REAL");
+                              column_is_integer(i) ? "INTEGER" : "REAL");
     if (u < sizeof sql) snprintf(sql + u, sizeof sql - u, ", PRIMARY KEY(case_id, terrain)) WITHOUT ROWID;");
     return exec(db, path, sql);
 }
@@ -359,9 +376,16 @@ int sw__study_db_create(const char *path, const sw_study *s, const sw_study_plan
 
 /* ---- opening and checking ------------------------------------------------------------- */
 
+/* The oldest schema version this sidewind reads.  Version 1 (sidewind
+ * before the roll and yaw moments) has the same tables without the moment
+ * columns: it is read with those columns NULL, never written to. */
+#define SCHEMA_VERSION_MIN 1
+
 /* The checks every open makes: SQLite can read it, it is ours, its schema
- * version is known, and SQLite's quick_check finds it intact. */
-static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int *shard, int *n_shards)
+ * version is known, and SQLite's quick_check finds it intact.  *version
+ * gets the schema version (SCHEMA_VERSION_MIN..SW_STUDY_SCHEMA_VERSION). */
+static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int *shard, int *n_shards,
+                    int *version)
 {
     long long app = 0, ver = 0;
     int st = query_int(db, path, "PRAGMA application_id", &app);
@@ -374,9 +398,10 @@ static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int 
         return sw__seterr(SW_ERR_PARSE, "%s: not a sidewind study database (a SQLite file of another application, "
                                         "application_id %lld)", path, app);
     if ((st = query_int(db, path, "PRAGMA user_version", &ver))) return st;
-    if (ver != SW_STUDY_SCHEMA_VERSION)
-        return sw__seterr(SW_ERR_PARSE, "%s: study database schema version %lld; this sidewind reads version %d", path,
-                          ver, SW_STUDY_SCHEMA_VERSION);
+    if (ver < SCHEMA_VERSION_MIN || ver > SW_STUDY_SCHEMA_VERSION)
+        return sw__seterr(SW_ERR_PARSE, "%s: study database schema version %lld; this sidewind reads versions %d to %d",
+                          path, ver, SCHEMA_VERSION_MIN, SW_STUDY_SCHEMA_VERSION);
+    *version = (int)ver;
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(db, "PRAGMA quick_check", -1, &q, NULL) != SQLITE_OK)
         return sw__seterr(SW_ERR_PARSE, "%s: the database is corrupt (%s)", path, sqlite3_errmsg(db));
@@ -400,6 +425,17 @@ static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int 
     if (*n_shards < 1 || *shard < 0 || *shard >= *n_shards)
         return sw__seterr(SW_ERR_PARSE, "%s: the database's shard %d of %d makes no sense", path, *shard, *n_shards);
     return SW_OK;
+}
+
+/* Resume and merge write the current schema only: an older database would
+ * mix rows with and without the newer columns. */
+static int check_current(const char *path, int version, const char *what)
+{
+    if (version == SW_STUDY_SCHEMA_VERSION) return SW_OK;
+    return sw__seterr(SW_ERR_PARSE, "%s: a study database of schema version %d, made by an older sidewind (without "
+                                    "the roll and yaw moment columns): this sidewind reads it (study info, study "
+                                    "export, report --study) but does not %s it; run the study into a new database "
+                                    "(--db)", path, version, what);
 }
 
 static int open_existing(sqlite3 **db, const char *path, int flags)
@@ -433,8 +469,9 @@ int sw__study_db_open_rw(sqlite3 **out, const char *path, uint64_t hash, int sha
     int st = open_existing(&db, path, SQLITE_OPEN_READWRITE);
     if (st) return st;
     char h[64], want[64];
-    int sh = 0, ns = 1;
-    st = check_db(db, path, h, sizeof h, &sh, &ns);
+    int sh = 0, ns = 1, ver = 0;
+    st = check_db(db, path, h, sizeof h, &sh, &ns, &ver);
+    if (!st) st = check_current(path, ver, "resume");
     snprintf(want, sizeof want, "%016" PRIx64, hash);
     if (!st && strcmp(h, want))
         st = sw__seterr(SW_ERR_PARSE, "%s: the database holds a different study (plan hash %s; the study file now "
@@ -528,7 +565,7 @@ struct sw_study_db {
     char path[4096];
     char name[SW_NAME_MAX + 64], objective[64], hash[64];
     long n_cases, n_results, n_done;
-    int n_vars, n_terrains, shard, n_shards, n_phi, n_psi;
+    int n_vars, n_terrains, shard, n_shards, n_phi, n_psi, version;
     char (*var)[SW_OPT_KEY_MAX];
     char (*terrain)[64];
     double *weight;
@@ -588,7 +625,7 @@ int sw_study_db_open(sw_study_db **out, const char *path)
     if (!d) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     snprintf(d->path, sizeof d->path, "%s", path);
     int st = open_existing(&d->db, path, SQLITE_OPEN_READONLY);
-    if (!st) st = check_db(d->db, path, d->hash, sizeof d->hash, &d->shard, &d->n_shards);
+    if (!st) st = check_db(d->db, path, d->hash, sizeof d->hash, &d->shard, &d->n_shards, &d->version);
     if (!st) st = meta_get(d->db, path, "study_name", d->name, sizeof d->name);
     if (!st) st = meta_get(d->db, path, "objective", d->objective, sizeof d->objective);
     if (!st) st = load_names(d);
@@ -621,6 +658,7 @@ int sw_study_db_var_count(const sw_study_db *d) { return d ? d->n_vars : 0; }
 int sw_study_db_terrain_count(const sw_study_db *d) { return d ? d->n_terrains : 0; }
 long sw_study_db_result_count(const sw_study_db *d) { return d ? d->n_results : 0; }
 long sw_study_db_done_count(const sw_study_db *d) { return d ? d->n_done : 0; }
+int sw_study_db_schema_version(const sw_study_db *d) { return d ? d->version : 0; }
 const char *sw_study_db_var_key(const sw_study_db *d, int i) { return d && i >= 0 && i < d->n_vars ? d->var[i] : NULL; }
 void sw_study_db_resolution(const sw_study_db *d, int *n_phi, int *n_psi)
 {
@@ -652,7 +690,7 @@ int sw_study_db_value(double *out, char *status, size_t cap, sw_study_db *d, lon
     if (var < 0 && col < 0) return sw__seterr(SW_ERR_INVALID, "'%s' is neither a result column nor a variable", column);
     char sql[256];
     snprintf(sql, sizeof sql, "SELECT status, %s FROM results WHERE case_id = ?1 AND terrain = ?2",
-             col >= 0 ? columns[col] : "NULL");
+             col >= 0 && column_since(col) <= d->version ? columns[col] : "NULL");
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK) return db_fail(d->db, SW_ERR_IO, d->path, "query");
     int st = SW_OK;
@@ -855,10 +893,12 @@ int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
     if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "reading the inputs");
     sqlite3_finalize(q);
     q = NULL;
-    char sql[1024];
+    char sql[2048];
     size_t u = (size_t)snprintf(sql, sizeof sql,
                                 "SELECT r.case_id, c.generator, c.kind, c.row, r.terrain, r.status, r.message");
-    for (int i = 0; i < SW_STUDY_NCOL; i++) u += (size_t)snprintf(sql + u, sizeof sql - u, ", r.%s", columns[i]);
+    for (int i = 0; i < SW_STUDY_NCOL; i++) /* a column the database's version has not: NULL */
+        u += (size_t)snprintf(sql + u, sizeof sql - u, column_since(i) <= d->version ? ", r.%s" : ", NULL AS %s",
+                              columns[i]);
     snprintf(sql + u, sizeof sql - u, " FROM results r JOIN cases c ON c.id = r.case_id ORDER BY r.case_id, r.terrain");
     if (!st && sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
         st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
@@ -956,9 +996,10 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
     for (int i = 0; i < n_shards && !st; i++) {
         sqlite3 *db;
         if ((st = open_existing(&db, shard_paths[i], SQLITE_OPEN_READONLY))) break;
-        int sh = 0, ns = 1;
-        st = check_db(db, shard_paths[i], h, sizeof h, &sh, &ns);
+        int sh = 0, ns = 1, ver = 0;
+        st = check_db(db, shard_paths[i], h, sizeof h, &sh, &ns, &ver);
         sqlite3_close(db);
+        if (!st) st = check_current(shard_paths[i], ver, "merge");
         if (st) break;
         if (i == 0) {
             snprintf(hash0, sizeof hash0, "%s", h);

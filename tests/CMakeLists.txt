@@ -29,6 +29,12 @@ add_executable(bench_export bench_export.c)
 target_link_libraries(bench_export PRIVATE sidewind m)
 add_test(NAME bench_export_smoke COMMAND bench_export --quick)
 
+# The library's own steady state, for the CLI tests to compare eval and
+# sweep with (SW_STEADY_CHECK).
+add_executable(steady_check steady_check.c)
+target_compile_options(steady_check PRIVATE -Wall -Wextra)
+target_link_libraries(steady_check PRIVATE sidewind m)
+
 # CLI end-to-end tests run the installed binary: install into a staging
 # prefix first, then run every tests/cli_*.sh against it.
 set(SW_STAGE ${CMAKE_BINARY_DIR}/stage)
@@ -40,7 +46,7 @@ foreach(script ${SW_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${script})
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED staged
-    ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
+    ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference;SW_STEADY_CHECK=$<TARGET_FILE:steady_check>")
 endforeach()
 
 # Per-capability test blocks, each owned by its module.

@@ -278,6 +278,58 @@ for x in s[1:]:
     assert abs(x - s[0]) <= 1e-9 * s[0], f"sinkage {s}"
 EOF
 
+# ---- roll and yaw moments: the library's values --------------------------------
+# steady_check (tests/steady_check.c, SW_STEADY_CHECK set by ctest) solves the
+# same case with sw_steady_solve() and prints the moments to 17 digits; eval
+# prints them to 10 (%.10g), and the m g R values are the same division
+moment_cases=("default" "s0:--slope 0" "s22:--slope 22.5" "s30:--slope 30 --rps 2.5"
+              "cp:--terrain poppy-seeds-cp --slope 22.5" "f22:$DATA/slope22.yaml")
+if [ -z "${SW_STEADY_CHECK:-}" ] || [ ! -x "$SW_STEADY_CHECK" ]; then
+    bad "SW_STEADY_CHECK (the build's tests/steady_check) is not set: ctest sets it"
+else
+    for c in "${moment_cases[@]}"; do
+        name=${c%%:*}
+        args=""
+        [ "$c" != "$name" ] && args=${c#*:}
+        # shellcheck disable=SC2086 # the arguments are words
+        "$SW_STEADY_CHECK" $args >"$TMP/lib_$name.json"
+    done
+    pycheck "eval --json: roll/yaw moments (N m and m g R) equal sw_steady_solve's" "$TMP" "${moment_cases[@]%%:*}" <<'EOF'
+import json, sys
+tmp = sys.argv[1]
+for name in sys.argv[2:]:
+    e = json.load(open(f"{tmp}/{name}.json"))
+    lib = json.load(open(f"{tmp}/lib_{name}.json"))
+    assert lib["status"] == 0 and lib["converged"] is e["converged"] and lib["stuck"] is e["stuck"], (name, lib, e["stuck"])
+    mgr = lib["mass_kg"] * 9.80665 * 0.5 * lib["shell_diameter_m"]
+    for m in ("roll_moment", "yaw_moment"):
+        v = lib[m + "_Nm"]
+        assert m + "_Nm" in e and m + "_mgR" in e, (name, m)
+        if v is None:
+            assert e[m + "_Nm"] is None and e[m + "_mgR"] is None, (name, m, e[m + "_Nm"])
+            continue
+        assert e[m + "_Nm"] == float("%.10g" % v), (name, m, e[m + "_Nm"], v)
+        assert e[m + "_mgR"] == float("%.10g" % (v / mgr)), (name, m, e[m + "_mgR"], v / mgr)
+# a moving robot on sand feels the moments (the solver computes them)
+for name in ("s22", "s30", "cp"):
+    e = json.load(open(f"{tmp}/{name}.json"))
+    assert e["roll_moment_Nm"] is not None and e["yaw_moment_Nm"] is not None, (name, "no moments for a moving robot")
+EOF
+    run eval --slope 22.5
+    expect_rc "eval --slope 22.5 (text)" 0
+    pycheck "eval text: one 'moments' line, roll and yaw as the library's (%.4g N m, %.3g m g R)" "$TMP/out" "$TMP/lib_s22.json" <<'EOF'
+import json, sys
+txt = open(sys.argv[1]).read()
+lib = json.load(open(sys.argv[2]))
+lines = [l for l in txt.splitlines() if l.strip().startswith("moments")]
+assert len(lines) == 1, lines
+mgr = lib["mass_kg"] * 9.80665 * 0.5 * lib["shell_diameter_m"]
+want = "roll %.4g N m (%.3g m g R), yaw %.4g N m (%.3g m g R)" % (
+    lib["roll_moment_Nm"], lib["roll_moment_Nm"] / mgr, lib["yaw_moment_Nm"], lib["yaw_moment_Nm"] / mgr)
+assert lines[0].split(None, 1)[1] == want, (lines[0], want)
+EOF
+fi
+
 # ---- bad input: exit 2, a "sidewind: " message --------------------------------
 expect_input_error "eval --bogus" eval --bogus
 expect_err "eval --bogus" "--bogus"
@@ -328,8 +380,11 @@ if txt.strip():
     assert d.get("converged") is False, f"converged = {d.get('converged')}"
     assert d.get("stuck") is not True, "a sinking robot is reported stuck"
     for k in ["speed_mm_s", "lateral_speed_mm_s", "axial_speed_mm_s", "body_lengths_per_cycle",
-              "ride_height_mm", "sinkage_mm", "power_W", "torque_Nm", "cost_of_transport"]:
+              "ride_height_mm", "sinkage_mm", "power_W", "torque_Nm", "cost_of_transport",
+              "roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]:
         assert d.get(k) is None, f"{k} = {d.get(k)!r} although no steady state exists"
+    for k in ["roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]:
+        assert k in d, f"no key {k} (null when there is no steady state)"
 EOF
 
 finish

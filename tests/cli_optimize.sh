@@ -21,7 +21,8 @@ expect_out "sidewind --help lists optimize" "optimize STUDY.yaml"
 
 run optimize --quantities
 expect_rc "optimize --quantities" 0
-for q in amplitude_mm min_bend_radius_mm shell_count helix_clearance_mm torque_margin_Nm speed_mm_s mass_g rod.length_mm; do
+for q in amplitude_mm min_bend_radius_mm shell_count helix_clearance_mm torque_margin_Nm speed_mm_s mass_g rod.length_mm \
+    roll_moment_Nm roll_moment_mgR yaw_moment_Nm yaw_moment_mgR; do
     expect_out "optimize --quantities" "$q"
 done
 
@@ -54,6 +55,12 @@ assert len(rows) == s["evaluations"], (len(rows), s["evaluations"])
 assert e["speed_mm_s"] == s["best_objective"] or abs(e["speed_mm_s"] - s["best_objective"]) <= 1e-9 * s["best_objective"], \
     (e["speed_mm_s"], s["best_objective"])
 assert abs(e["slope_deg"] - s["best"]["anchor.slope_deg"]) < 1e-9
+# the best design's results list the moments as eval does (N m and m g R)
+b0 = s["best_results"][0]
+for k in ["speed_mm_s", "sinkage_mm", "power_W", "roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]:
+    assert k in b0, f"best_results lacks {k}"
+    assert e[k] is not None and b0[k] is not None, (k, e[k], b0[k])
+    assert abs(b0[k] - e[k]) <= 1e-9 * abs(e[k]), (k, b0[k], e[k])
 assert abs(e["motor_rps"] - s["best"]["motor.speed_rps"]) < 1e-9
 assert all(c["holds"] for c in s["constraints"]), s["constraints"]
 head = list(rows[0].keys())

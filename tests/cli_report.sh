@@ -191,7 +191,8 @@ for k, t in enumerate(terrains):
         want = ['speed_mm_s', 'body_lengths_per_cycle', 'heading_deg', 'sinkage_mm', 'power_W', 'torque_Nm',
                 'cost_of_transport', 'wave_bound_mm_s', 'converged', 'stuck', 'stick_margin_mg', 'residual_N',
                 'lateral_speed_mm_s', 'axial_speed_mm_s', 'ride_height_mm', 'foot_depth_mm', 'iterations',
-                'evaluations', 'exceeds_wave_bound', 'torque_margin_Nm', 'slope_deg', 'motor_rps']
+                'evaluations', 'exceeds_wave_bound', 'torque_margin_Nm', 'slope_deg', 'motor_rps',
+                'roll_moment_Nm', 'roll_moment_mgR', 'yaw_moment_Nm', 'yaw_moment_mgR']
         want += [k for k in ('mass_g',) if k in e]   # eval's newer keys
         for key in want:
             assert key in cells, (d, t, key)
@@ -208,7 +209,7 @@ for k, t in enumerate(terrains):
 # the paper robot is stuck at 15 deg on glass beads, the optimized one moves (README)
 assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '0'][0]['data-value'] == 'true'
 assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '1'][0]['data-value'] == 'false'
-assert checked >= 2 * 2 * 22, checked
+assert checked >= 2 * 2 * 26, checked
 EOF
 
 pycheck "candidates table: every key of design show --json, the same values; differences from the first highlighted" \

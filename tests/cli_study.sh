@@ -88,6 +88,13 @@ r = find("grid", 30, 1.5)
 assert r["status"] == "ok" and not e30["stuck"]
 for k in ("speed_mm_s", "heading_deg", "sinkage_mm", "power_W", "cost_of_transport"):
     assert abs(float(r[k]) - e30[k]) <= 1e-9 * abs(e30[k]), (k, r[k], e30[k])
+# the moments: the stored double, rounded to eval's 10 digits, is eval's number
+for k in ("roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"):
+    assert k in r and e30[k] is not None, k
+    assert float("%.10g" % float(r[k])) == e30[k], (k, r[k], e30[k])
+for f in rows:
+    if f["status"] not in ("ok", "stuck"):
+        assert all(f[k] == "" for k in ("roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR")), f
 r = find("list", 15, 1.5)
 assert e15["stuck"] and r["status"] == "stuck" and float(r["speed_mm_s"]) == 0
 assert abs(float(r["stick_margin_mg"]) - e15["stick_margin_mg"]) <= 1e-9 * abs(e15["stick_margin_mg"])
@@ -230,6 +237,61 @@ sed 's/seed: 7/seed: 8/' "$STUDY" | sed "s#^design: .*#design: $SRC/designs/huan
 run study changed.yaml --db straight.db --resume
 expect_rc "resume with a changed study file" 2
 expect_err "changed study" "the study file changed"
+
+# ---- a database of schema version 1 (an older sidewind, without the moments) ------------
+# tests/data/study/schema1.db: 4 cases on 2 terrains made by sidewind 0.1.0
+cp "$SRC/tests/data/study/schema1.db" v1.db
+run study info v1.db
+expect_rc "study info of a schema-1 database" 0
+expect_out "study info of a schema-1 database" "4 of 4 cases done, 8 results"
+expect_out "study info says it is an older schema" "schema     version 1"
+run study export v1.db --csv v1.csv --no-timing
+expect_rc "study export of a schema-1 database" 0
+pycheck "schema-1 export: every stored value as stored, the moment columns empty" "$TMP/v1.csv" "$TMP/v1.db" "$TMP/straight.csv" <<'EOF'
+import csv, sqlite3, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+head = next(csv.reader(open(sys.argv[1])))
+# the columns of a new database's export, in the same order
+assert head[head.index("terrain"):] == next(csv.reader(open(sys.argv[3])))[next(csv.reader(open(sys.argv[3]))).index("terrain"):]
+moments = ["roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]
+assert all(m in head for m in moments), head
+db = sqlite3.connect("file:" + sys.argv[2] + "?mode=ro", uri=True)
+cols = [c[1] for c in db.execute("pragma table_info(results)")]
+assert not any(m in cols for m in moments), cols
+assert len(rows) == 8
+for r in rows:
+    assert all(r[m] == "" for m in moments), r
+    stored = db.execute("select * from results where case_id = ? and terrain = ?",
+                        (int(r["case"]), ["glass-beads-1mm", "poppy-seeds-lp"].index(r["terrain"]))).fetchone()
+    for c, v in zip(cols, stored):
+        if c in ("case_id", "terrain", "elapsed_s"): continue
+        want = "" if v is None else v
+        got = r[c]
+        if isinstance(want, (int, float)): got, want = float(got), float(want)
+        assert got == want, (r["case"], c, got, want)
+EOF
+cat >v1study.yaml <<EOF
+design: $SRC/designs/huang2023.yaml
+objective: maximize speed
+terrains: [glass-beads-1mm, poppy-seeds-lp]
+variables:
+  anchor.slope_deg: {min: 15, max: 30}
+cases:
+  - grid: 3
+  - list:
+      - {anchor.slope_deg: 95}
+EOF
+run study v1study.yaml --db v1.db --resume
+expect_rc "resume of a schema-1 database" 2
+expect_err "resume of a schema-1 database: why" "schema version 1, made by an older sidewind"
+expect_err "resume of a schema-1 database: what to do" "run the study into a new database"
+run study merge v1merged.db v1.db
+expect_rc "merge of a schema-1 shard" 2
+expect_err "merge of a schema-1 shard" "does not merge it"
+if [ -e v1merged.db ]; then bad "merge of a schema-1 shard wrote a file"; else ok "merge of a schema-1 shard: nothing written"; fi
+if cmp -s v1.db "$SRC/tests/data/study/schema1.db"; then ok "the schema-1 database is untouched"; else bad "the schema-1 database changed"; fi
+run report --study v1.db -o v1.html --no-renders
+expect_rc "report --study of a schema-1 database" 0
 
 # ---- study files: generators and their errors ------------------------------------------
 cat >cases.csv <<'EOF'

@@ -51,7 +51,8 @@ assert len(set(head)) == len(head), f"duplicate columns {head}"
 j = json.load(open(sys.argv[2]))
 need = ["speed_mm_s", "heading_deg", "lateral_speed_mm_s", "axial_speed_mm_s", "body_lengths_per_cycle",
         "ride_height_mm", "sinkage_mm", "wave_bound_mm_s", "exceeds_wave_bound", "power_W", "torque_Nm",
-        "cost_of_transport", "stuck", "converged", "iterations", "residual_N", "slope_deg", "motor_rps"]
+        "cost_of_transport", "stuck", "converged", "iterations", "residual_N", "slope_deg", "motor_rps",
+        "roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]
 missing = [k for k in need if k not in head]
 assert not missing, f"header lacks {missing}"
 # the columns eval also has come in eval's order
@@ -92,6 +93,12 @@ for r, e in zip(rows, evs):
     for k in ["speed_mm_s", "sinkage_mm", "lateral_speed_mm_s", "wave_bound_mm_s"]:
         a, b = float(r[k]), e[k]
         assert abs(a - b) <= 1e-9 * max(abs(a), abs(b)), f"slope {e['slope_deg']}: {k} sweep {a} eval {b}"
+    # the moments: the same solve, so eval's 10 digits are the sweep's value rounded
+    for k in ["roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]:
+        if e[k] is None:
+            assert r[k] == "", f"slope {e['slope_deg']}: {k} sweep {r[k]!r}, eval null"
+        else:
+            assert float("%.10g" % float(r[k])) == e[k], f"slope {e['slope_deg']}: {k} sweep {r[k]} eval {e[k]}"
     st = r["stuck"].strip().lower() in ("1", "true")
     assert st == e["stuck"], f"slope {e['slope_deg']}: stuck sweep {r['stuck']} eval {e['stuck']}"
 EOF
@@ -182,7 +189,8 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 assert len(rows) == 2, len(rows)
 for r in rows:
     assert r["converged"].strip().lower() in ("0", "false"), f"converged = {r['converged']!r}"
-    for k in ["speed_mm_s", "lateral_speed_mm_s", "axial_speed_mm_s", "ride_height_mm", "sinkage_mm", "power_W"]:
+    for k in ["speed_mm_s", "lateral_speed_mm_s", "axial_speed_mm_s", "ride_height_mm", "sinkage_mm", "power_W",
+              "roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"]:
         assert r[k].strip() in ("", "nan", "NaN", "null"), f"{k} = {r[k]!r} although no steady state exists"
 EOF
 

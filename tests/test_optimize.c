@@ -221,6 +221,24 @@ static void test_constraints_hold(void **state)
         double v;
         assert_int_equal(sw_opt_quantity_eval(&v, "torque_margin_Nm", &r->best_design, &sr), SW_OK);
         assert_true(v == sr.torque_margin);
+        /* the moments, in N m and in m g R (R the shell radius), bit for bit */
+        double mgr = r->best_design.mass * 9.80665 * 0.5 * r->best_design.shell_diameter;
+        const char *mq[4] = {"roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"};
+        double mw[4] = {sr.roll_moment, sr.roll_moment / mgr, sr.yaw_moment, sr.yaw_moment / mgr};
+        for (int m = 0; m < 4; m++) {
+            assert_non_null(sw_opt_quantity_find(mq[m]));
+            assert_int_equal(sw_opt_quantity_find(mq[m])->kind, SW_QTY_RESULT);
+            assert_int_equal(sw_opt_quantity_eval(&v, mq[m], &r->best_design, &sr), SW_OK);
+            assert_memory_equal(&v, &mw[m], sizeof v);
+            assert_true(isfinite(v)); /* moving: the solver gives them */
+        }
+        /* no moments (no steady state): not applicable, NaN */
+        sw_steady_result none = sr;
+        none.roll_moment = none.yaw_moment = NAN;
+        for (int m = 0; m < 4; m++) {
+            assert_int_equal(sw_opt_quantity_eval(&v, mq[m], &r->best_design, &none), SW_OK);
+            assert_true(isnan(v));
+        }
         sw_opt_result_free(r);
     }
 }

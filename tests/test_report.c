@@ -220,6 +220,8 @@ static void test_results_are_the_solvers(void **state)
             assert_memory_equal(&got.sinkage, &want.sinkage, sizeof got.sinkage);
             assert_memory_equal(&got.power, &want.power, sizeof got.power);
             assert_memory_equal(&got.stick_margin, &want.stick_margin, sizeof got.stick_margin);
+            assert_memory_equal(&got.roll_moment, &want.roll_moment, sizeof got.roll_moment);
+            assert_memory_equal(&got.yaw_moment, &want.yaw_moment, sizeof got.yaw_moment);
         }
     sw_steady_result r0, r1, r2;
     int s2;
@@ -242,6 +244,24 @@ static void test_results_are_the_solvers(void **state)
     snprintf(v, sizeof v, "%.10g", r0.stick_margin / (x.d[0].mass * 9.80665));
     snprintf(want, sizeof want, "data-design=\"0\" data-key=\"stick_margin_mg\" data-value=\"%s\"", v);
     assert_non_null(strstr(html, want));
+    /* the roll and yaw moments of each candidate on the first terrain: eval's
+     * keys and values (N m, and m g R with R the shell radius); none without
+     * a steady state */
+    const sw_steady_result *rr[3] = {&r0, &r1, &r2};
+    for (int i = 0; i < 3; i++) {
+        double mgr = x.d[i].mass * 9.80665 * 0.5 * x.d[i].shell_diameter;
+        const char *key[4] = {"roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"};
+        double val[4] = {rr[i]->roll_moment, rr[i]->roll_moment / mgr, rr[i]->yaw_moment, rr[i]->yaw_moment / mgr};
+        for (int m = 0; m < 4; m++) {
+            if (isnan(val[m])) snprintf(v, sizeof v, "null");
+            else snprintf(v, sizeof v, "%.10g", val[m]);
+            snprintf(want, sizeof want, "data-design=\"%d\" data-key=\"%s\" data-value=\"%s\"", i, key[m], v);
+            assert_non_null(strstr(html, want));
+        }
+    }
+    assert_true(isfinite(r1.roll_moment) && isfinite(r1.yaw_moment)); /* moving: the solver gives them */
+    assert_non_null(strstr(html, "data-design=\"2\" data-key=\"roll_moment_Nm\" data-value=\"null\">\xe2\x80\x94<"));
+    assert_non_null(strstr(html, "data-design=\"2\" data-key=\"yaw_moment_mgR\" data-value=\"null\">\xe2\x80\x94<"));
     /* stuck: shown as such, cost of transport null (infinite), no heading made up */
     assert_non_null(strstr(html, "data-design=\"0\" data-key=\"stuck\" data-value=\"true\">yes<"));
     assert_non_null(strstr(html, "data-design=\"0\" data-key=\"cost_of_transport\" data-value=\"null\">\xe2\x88\x9e (stuck)<"));

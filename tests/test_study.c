@@ -232,6 +232,16 @@ static void test_run_values(void **state)
             assert_int_equal(sw_study_db_value(&sink, NULL, 0, db, i, k, "sinkage_mm"), SW_OK);
             assert_true(v == r.speed * 1e3); /* the same computation: bit-identical */
             assert_true(sink == r.sinkage * 1e3);
+            /* the roll and yaw moments, in N m and in m g R (R the shell radius) */
+            double mgr = d.mass * 9.80665 * 0.5 * d.shell_diameter;
+            const char *mcol[4] = {"roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"};
+            double mwant[4] = {r.roll_moment, r.roll_moment / mgr, r.yaw_moment, r.yaw_moment / mgr};
+            for (int m = 0; m < 4; m++) {
+                double got;
+                assert_int_equal(sw_study_db_value(&got, NULL, 0, db, i, k, mcol[m]), SW_OK);
+                assert_memory_equal(&got, &mwant[m], sizeof got); /* bit for bit; NaN too */
+            }
+            if (!r.stuck) assert_true(isfinite(r.roll_moment) && isfinite(r.yaw_moment));
             assert_string_equal(status, r.stuck ? "stuck" : "ok");
             moving += !r.stuck;
             mean += s->weights[k] / 4 * (r.stuck ? 0 : r.speed * 1e3);
@@ -289,6 +299,14 @@ static void test_failed_cases(void **state)
     assert_true(isnan(v));
     assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, 1, 0, "speed_mm_s"), SW_OK);
     assert_string_equal(st, "invalid");
+    /* no made-up moments for a failed case: NULL, read as NaN */
+    const char *mcol[4] = {"roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"};
+    for (int m = 0; m < 4; m++)
+        for (long i = 0; i < 2; i++) {
+            assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, i, 0, mcol[m]), SW_OK);
+            assert_string_equal(st, "invalid");
+            assert_true(isnan(v));
+        }
     assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, 2, 0, "speed_mm_s"), SW_OK);
     assert_string_equal(st, "ok");
     assert_true(v > 0);
@@ -427,6 +445,103 @@ static void test_refused(void **state)
     free(s);
 }
 
+static void copy_file(const char *from, const char *to)
+{
+    FILE *a = fopen(from, "rb"), *b = fopen(to, "wb");
+    assert_non_null(a);
+    assert_non_null(b);
+    char buf[8192];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, a)) > 0) assert_int_equal(fwrite(buf, 1, n, b), n);
+    fclose(a);
+    assert_int_equal(fclose(b), 0);
+}
+
+/* A database of schema version 1, made by sidewind 0.1.0 before the roll
+ * and yaw moments (tests/data/study/schema1.db: slopes 15 (stuck), 22.5,
+ * 30 and a listed 95 (invalid) on glass beads and poppy seeds), still
+ * reads: its values as stored, the moment columns it has not NaN.  It is
+ * not resumed or merged (rows with and without moments would mix). */
+static void test_schema1_readable(void **state)
+{
+    (void)state;
+    const char *path = tmp("schema1.db");
+    copy_file(src_path("tests/data/study/schema1.db"), path);
+    sw_study_db *db = NULL;
+    assert_int_equal(sw_study_db_open(&db, path), SW_OK);
+    assert_int_equal(sw_study_db_schema_version(db), 1);
+    assert_int_equal(sw_study_db_case_count(db), 4);
+    assert_int_equal(sw_study_db_terrain_count(db), 2);
+    /* the values stored (Python's sqlite3 reads them as these shortest round-trip texts) */
+    const double speed[3][2] = {{0.0, 0.0}, {7.244957756740543, 5.240830245865101},
+                                {10.604763031303397, 8.223317007027504}};
+    const char *want_status[4] = {"stuck", "ok", "ok", "invalid"};
+    for (long i = 0; i < 4; i++)
+        for (int k = 0; k < 2; k++) {
+            double v;
+            char st[32];
+            assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, i, k, "speed_mm_s"), SW_OK);
+            assert_string_equal(st, want_status[i]);
+            if (i < 3) assert_true(v == speed[i][k]);
+            else assert_true(isnan(v));
+            for (int j = 0; sw_study_result_column(j); j++) {
+                const char *col = sw_study_result_column(j);
+                assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, i, k, col), SW_OK);
+                if (strstr(col, "_moment_")) assert_true(isnan(v));
+            }
+        }
+    sw_study_summary sum;
+    assert_int_equal(sw_study_db_summary(&sum, db), SW_OK);
+    assert_int_equal(sum.fastest[0].id, 2);
+    /* the export has every column of this version; the moments are empty */
+    const char *csv = tmp("schema1.csv");
+    assert_int_equal(sw_study_db_export_csv(db, csv, 0), SW_OK);
+    sw_study_db_close(db);
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    char head[4096], row[4096];
+    assert_non_null(fgets(head, sizeof head, f));
+    assert_non_null(strstr(head, ",torque_margin_Nm,roll_moment_Nm,roll_moment_mgR,yaw_moment_Nm,yaw_moment_mgR,"));
+    assert_non_null(fgets(row, sizeof row, f)); /* case 0, glass beads: stuck */
+    assert_non_null(fgets(row, sizeof row, f));
+    assert_non_null(fgets(row, sizeof row, f)); /* case 1, glass beads: moving */
+    fclose(f);
+    int field = 0, roll = -1;
+    for (char *t = strtok(head, ","); t; t = strtok(NULL, ","), field++)
+        if (!strcmp(t, "roll_moment_Nm")) roll = field;
+    assert_true(roll > 0);
+    const char *p = row;
+    for (int j = 0; j < roll; j++) p = strchr(p, ',') + 1;
+    assert_true(!strncmp(p, ",,,,", 4)); /* four empty moment fields */
+    const char *start = "1,0,grid,1,22.5,glass-beads-1mm,ok,\"\",7.244957756740543,";
+    assert_true(!strncmp(row, start, strlen(start)));
+    /* resume and merge refuse it, saying why */
+    sw_study *s = small_study();
+    sw_study_plan *plan = grid_plan(s, 2, 2);
+    sw_study_run_info info;
+    sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
+    o.resume = 1;
+    assert_int_equal(sw_study_run(&info, s, plan, path, &o), SW_ERR_PARSE);
+    assert_non_null(strstr(sw_errmsg(), "schema version 1, made by an older sidewind"));
+    assert_non_null(strstr(sw_errmsg(), "new database"));
+    const char *shards[1] = {path};
+    assert_int_equal(sw_study_merge(tmp("merged1.db"), 1, shards), SW_ERR_PARSE);
+    assert_non_null(strstr(sw_errmsg(), "does not merge it"));
+    assert_int_equal(access(tmp("merged1.db"), F_OK), -1);
+    /* untouched: still version 1 and readable */
+    assert_int_equal(sw_study_db_open(&db, path), SW_OK);
+    assert_int_equal(sw_study_db_schema_version(db), 1);
+    sw_study_db_close(db);
+    /* a new database is of the current version */
+    assert_int_equal(sw_study_run(&info, s, plan, tmp("schema2.db"), NULL), SW_OK);
+    assert_int_equal(sw_study_db_open(&db, tmp("schema2.db")), SW_OK);
+    assert_int_equal(sw_study_db_schema_version(db), SW_STUDY_SCHEMA_VERSION);
+    assert_int_equal(SW_STUDY_SCHEMA_VERSION, 2);
+    sw_study_db_close(db);
+    sw_study_plan_free(plan);
+    free(s);
+}
+
 /* The loader: a cases section with a key that is not a variable is an
  * error at its line and column; sw_study_load() reads the file as an
  * optimize study. */
@@ -471,7 +586,7 @@ int main(void)
         cmocka_unit_test(test_lhs_strata),         cmocka_unit_test(test_run_values),
         cmocka_unit_test(test_failed_cases),       cmocka_unit_test(test_stop_resume),
         cmocka_unit_test(test_shards_merge),       cmocka_unit_test(test_refused),
-        cmocka_unit_test(test_loader),
+        cmocka_unit_test(test_loader),             cmocka_unit_test(test_schema1_readable),
     };
     return cmocka_run_group_tests(tests, setup_dir, remove_dir);
 }

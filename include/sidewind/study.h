@@ -37,7 +37,7 @@ extern "C" {
 
 #define SW_STUDY_MAX_GENERATORS 16
 #define SW_STUDY_MAX_CASES 2000000L /* cases of one plan */
-#define SW_STUDY_SCHEMA_VERSION 1   /* of the database; PRAGMA user_version */
+#define SW_STUDY_SCHEMA_VERSION 2   /* of the database; PRAGMA user_version (2: the roll and yaw moments) */
 #define SW_STUDY_APPLICATION_ID 0x53574e44 /* 'SWND': PRAGMA application_id */
 
 /* ---- case generators ------------------------------------------------------ */
@@ -199,9 +199,15 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
 typedef struct sw_study_db sw_study_db; /* opaque, read-only */
 
 /* Open and check a database (application id, schema version, meta table,
- * an integrity check).  *out is owned by the caller (sw_study_db_close). */
+ * an integrity check).  *out is owned by the caller (sw_study_db_close).
+ * A database of schema version 1 (an older sidewind, without the roll and
+ * yaw moment columns) opens too and reads NaN in those columns; resuming
+ * or merging it is refused (SW_ERR_PARSE). */
 int sw_study_db_open(sw_study_db **out, const char *path);
 void sw_study_db_close(sw_study_db *db);
+
+/* The database's schema version (1 .. SW_STUDY_SCHEMA_VERSION; 0 for NULL). */
+int sw_study_db_schema_version(const sw_study_db *db);
 
 /* The study's name, objective ("maximize speed"), shard and hash text. */
 const char *sw_study_db_name(const sw_study_db *db);

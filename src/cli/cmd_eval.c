@@ -63,6 +63,10 @@ static void json_num(FILE *f, const char *key, double v, int comma)
     X("torque_Nm", r->torque)                                                          \
     X("cost_of_transport", r->cost_of_transport)                                       \
     X("torque_margin_Nm", r->torque_margin)                                            \
+    X("roll_moment_Nm", r->roll_moment)                                                \
+    X("roll_moment_mgR", r->roll_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter)) \
+    X("yaw_moment_Nm", r->yaw_moment)                                                  \
+    X("yaw_moment_mgR", r->yaw_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter))   \
     X("stuck", (double)r->stuck)                                                       \
     X("stick_margin_mg", r->stick_margin / (d->mass * 9.80665))                        \
     X("converged", (double)r->converged)                                               \
@@ -104,6 +108,13 @@ static void print_json(FILE *f, const sw_design *d, const sw_terrain *t, const s
     fputs("\"\n}\n", f);
 }
 
+/* "%.4g N m (%.3g m g R)", or "n/a" when the solver gave no moment */
+static void moment_text(FILE *f, double m, double mgr)
+{
+    if (isfinite(m)) fprintf(f, "%.4g N m (%.3g m g R)", m, m / mgr);
+    else fputs("n/a", f);
+}
+
 static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const sw_steady_result *r,
                         const sw_derived *dv)
 {
@@ -133,6 +144,15 @@ static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const 
     fprintf(f, "  power          %8.4f W     torque %.4g N m, cost of transport %.4g\n", r->power,
             r->torque, r->cost_of_transport);
     if (isfinite(r->torque_margin)) fprintf(f, "  torque margin  %8.4g N m\n", r->torque_margin);
+    /* cycle-averaged moments of the sand about the body's centre, also in
+     * units of m g R (R the shell radius): roll turns the wave plane, yaw
+     * the heading */
+    double mgr = d->mass * 9.80665 * 0.5 * d->shell_diameter;
+    fputs("  moments        roll ", f);
+    moment_text(f, r->roll_moment, mgr);
+    fputs(", yaw ", f);
+    moment_text(f, r->yaw_moment, mgr);
+    fputc('\n', f);
     fprintf(f, "  solver         %s, %d iterations, %d evaluations, residual %.2e N\n",
             r->converged ? "converged" : "NOT converged", r->iterations, r->evaluations, r->residual);
 }
