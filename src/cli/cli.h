@@ -38,6 +38,12 @@ char **cli_split_eq(int *argc, char **argv);
 /* Progress bar on stderr when it is a terminal (no-op otherwise). */
 void cli_progress(const char *what, size_t done, size_t total);
 
+/* s as a JSON string, quotes included (control characters escaped). */
+void cli_json_string(FILE *f, const char *s);
+/* s as a CSV field: in double quotes, a quote doubled (RFC 4180), line
+ * breaks as blanks. */
+void cli_csv_text(FILE *f, const char *s);
+
 /* Subcommands: argc/argv start at the subcommand's name. */
 int cmd_eval(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
@@ -50,5 +56,6 @@ int cmd_optimize(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_report(int argc, char **argv);
 int cmd_study(int argc, char **argv);
+int cmd_validate(int argc, char **argv);
 
 #endif

@@ -61,19 +61,6 @@ static int parse_show_args(int argc, char **argv, const char *usage, const char 
 
 /* ---- JSON output ---------------------------------------------------------- */
 
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
-        else if (*p == '\n') fputs("\\n", f);
-        else if (*p == '\t') fputs("\\t", f);
-        else if (*p < 0x20 || *p == 0x7F) fprintf(f, "\\u%04x", *p);
-        else fputc(*p, f);
-    }
-    fputc('"', f);
-}
-
 /* Numbers in the library's shortest round-trip form (sw_format_scaled,
  * sw_design_format_number).  JSON has no NaN: non-finite values print as
  * null. */
@@ -95,7 +82,7 @@ static void json_plain(FILE *f, double v)
 static void json_design_value(FILE *f, const sw_design *d, const sw_key_info *k)
 {
     if (k->type == SW_KEY_STRING) {
-        json_string(f, !strcmp(k->key, "name") ? d->name : "");
+        cli_json_string(f, !strcmp(k->key, "name") ? d->name : "");
     } else if (k->type == SW_KEY_LIST) {
         fputc('[', f);
         for (int i = 0; i < d->n_slope_holes && i < SW_MAX_SLOPE_HOLES; i++) {
@@ -169,9 +156,9 @@ static void json_design(FILE *f, const sw_design *d)
 static void json_terrain(FILE *f, const sw_terrain *t)
 {
     fputs("{\n  \"name\": ", f);
-    json_string(f, t->name);
+    cli_json_string(f, t->name);
     fputs(",\n  \"source\": ", f);
-    json_string(f, t->source);
+    cli_json_string(f, t->source);
     if (t->has_coefficients) {
         fputs(",\n  \"coefficients\": {", f);
         for (int i = 0; i < SW_NCOEF; i++) {
@@ -194,7 +181,7 @@ static void json_terrain(FILE *f, const sw_terrain *t)
     fputs(",\n  \"dh_k\": ", f);
     json_scaled(f, t->dh_k, 1);
     fputs(",\n  \"dh_mode\": ", f);
-    json_string(f, sw_dh_mode_str(t->dh_mode));
+    cli_json_string(f, sw_dh_mode_str(t->dh_mode));
     if (isfinite(t->dh_residual)) { /* only once fitted (sidewind terrain calibrate) */
         fputs(",\n  \"dh_k_residual_mm\": ", f);
         json_scaled(f, t->dh_residual, 1e-3);
