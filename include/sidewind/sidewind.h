@@ -17,6 +17,7 @@
 #include "report.h"
 #include "mpm.h"
 #include "study.h"
+#include "validate.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -21,6 +21,7 @@ static const char usage[] =
     "  export [DESIGN]        printable parts (STL, 3MF, OBJ, PLY) and their manifest\n"
     "  report DESIGN... -o F  one HTML page comparing designs (tables, plots, parts)\n"
     "  study STUDY.yaml       a design study into a SQLite database (resumable, parallel, MPI)\n"
+    "  validate [DESIGN]      the paper's experiments and findings against the model (SPEC §8)\n"
     "\n"
     "Run 'sidewind COMMAND --help' for a command's options.\n"
     "Without DESIGN the embedded default (the paper's robot, huang2023) is used.\n";
@@ -46,7 +47,8 @@ int main(int argc, char **argv)
     } cmds[] = {{"eval", cmd_eval}, {"sweep", cmd_sweep}, {"force", cmd_force},
                 {"design", cmd_design}, {"terrain", cmd_terrain},
                 {"optimize", cmd_optimize}, {"export", cmd_export},
-                {"report", cmd_report}, {"study", cmd_study}};
+                {"report", cmd_report}, {"study", cmd_study},
+                {"validate", cmd_validate}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
         if (strcmp(cmd, cmds[i].name)) continue;
         /* every command takes "--opt=value" as "--opt value" */
