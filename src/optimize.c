@@ -2156,6 +2156,13 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
         fputs(": ", f);
         json_num(f, r->best.x[i]);
     }
+    fputs("},\n  \"best_at_bound\": {", f);
+    for (int i = 0; i < s->n_vars && r->found; i++) {
+        fputs(i ? ", " : "", f);
+        json_str(f, s->vars[i].key);
+        fputs(": ", f);
+        json_str(f, sw_opt_bound_str(sw_opt_variable_at_bound(&s->vars[i], r->best.x[i])));
+    }
     fputs("},\n  \"best_status\": ", f);
     json_str(f, r->found ? sw_eval_status_str(r->best.status) : "none");
     fputs(",\n  \"best_message\": ", f);
@@ -2262,4 +2269,26 @@ int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
     write_summary(r, s, a.f, wrote_design);
     if ((st = sw__atomic_commit(&a, 1))) return st;
     return SW_OK;
+}
+
+int sw_opt_variable_at_bound(const sw_opt_variable *v, double x)
+{
+    double lo = v->lower, hi = v->upper;
+    if (v->discrete) {
+        lo = hi = v->values[0];
+        for (int i = 1; i < v->n_values; i++) {
+            if (v->values[i] < lo) lo = v->values[i];
+            if (v->values[i] > hi) hi = v->values[i];
+        }
+    }
+    double tol = 1e-6 * (hi - lo);
+    if (!(hi > lo)) return 0;
+    if (x <= lo + tol) return -1;
+    if (x >= hi - tol) return 1;
+    return 0;
+}
+
+const char *sw_opt_bound_str(int at_bound)
+{
+    return at_bound < 0 ? "lower" : (at_bound > 0 ? "upper" : "interior");
 }

@@ -88,6 +88,14 @@ typedef struct sw_opt_variable {
     double values[SW_OPT_MAX_VALUES];
 } sw_opt_variable;
 
+/* Where a value of a variable sits in its range: -1 on the lower bound,
+ * 1 on the upper, 0 inside (within 1e-6 of the range; discrete: on the
+ * smallest or largest of its values).  A best design on a bound says the
+ * range, not the physics, stopped the search. */
+int sw_opt_variable_at_bound(const sw_opt_variable *v, double x);
+/* "lower", "upper" or "interior". */
+const char *sw_opt_bound_str(int at_bound);
+
 typedef struct sw_opt_constraint {
     char quantity[SW_OPT_KEY_MAX]; /* a name sw_opt_quantity_find() knows */
     double lower, upper;           /* -INFINITY / INFINITY: no bound */

@@ -100,8 +100,11 @@ static void report(const sw_study *s, const sw_opt_result *r, const char *dir)
     } else {
         printf("  best           %s = %.6g %s%s\n", sw_objective_quantity(s->objective), r->best.objective,
                unit_of(s->objective), r->feasible ? "" : "  (NOT feasible)");
-        for (int i = 0; i < s->n_vars; i++)
-            printf("    %-24s %.10g%s\n", s->vars[i].key, r->best.x[i], s->vars[i].discrete ? "  (set)" : "");
+        for (int i = 0; i < s->n_vars; i++) {
+            int b = sw_opt_variable_at_bound(&s->vars[i], r->best.x[i]);
+            printf("    %-24s %.10g%s%s%s\n", s->vars[i].key, r->best.x[i], s->vars[i].discrete ? "  (set)" : "",
+                   b ? "  on the " : "", b ? (b < 0 ? "lower bound of its range" : "upper bound of its range") : "");
+        }
         if (r->best.message[0]) printf("    note: %s\n", r->best.message);
         for (int k = 0; k < s->n_terrains && r->best.status != SW_EVAL_NO_STEADY; k++) {
             const sw_steady_result *b = &r->best_steady[k];
