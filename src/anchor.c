@@ -126,6 +126,28 @@ static void build_outline(sw__anchor *a)
     }
 }
 
+/* The ring polygon of radius r. */
+static void gon(double r, double *y, double *z)
+{
+    for (int j = 0; j < SW__ANCHOR_SEG; j++) {
+        double t = 2.0 * SW_PI * (j + 0.5) / SW__ANCHOR_SEG;
+        y[j] = r * cos(t);
+        z[j] = r * sin(t);
+    }
+}
+
+/* Outward normals (counter-clockwise polygon) and lengths of its edges. */
+static void edges(int n, const double *y, const double *z, double *ny, double *nz, double *len)
+{
+    for (int i = 0; i < n; i++) {
+        int j = (i + 1) % n;
+        double dy = y[j] - y[i], dz = z[j] - z[i], l = hypot(dy, dz);
+        len[i] = l;
+        ny[i] = l > 0 ? dz / l : 0.0;
+        nz[i] = l > 0 ? -dy / l : 0.0;
+    }
+}
+
 void sw__anchor_init(sw__anchor *a, const sw_design *d)
 {
     memset(a, 0, sizeof *a);
@@ -138,6 +160,10 @@ void sw__anchor_init(sw__anchor *a, const sw_design *d)
     a->x_head = 0.0;
     a->x_tail = d->rod_length * sin(d->helix_angle);
     build_outline(a);
+    gon(a->Ra, a->ry, a->rz);
+    gon(a->R, a->sy, a->sz);
+    edges(a->n_out, a->oy, a->oz, a->ony, a->onz, a->ol);
+    edges(SW__ANCHOR_SEG, a->ry, a->rz, a->rny, a->rnz, a->rl);
 }
 
 /* Area and centroid of the part of a polygon (y, z) below z = zs
@@ -179,20 +205,12 @@ static double poly_below(int n, const double *y, const double *z, double zs, dou
     return A;
 }
 
-/* The ring polygon of radius r. */
-static void gon(double r, double *y, double *z)
-{
-    for (int j = 0; j < SW__ANCHOR_SEG; j++) {
-        double t = 2.0 * SW_PI * (j + 0.5) / SW__ANCHOR_SEG;
-        y[j] = r * cos(t);
-        z[j] = r * sin(t);
-    }
-}
 
 typedef struct emit {
     sw__anchor_out *o;
     size_t n;
     const double *vb;
+    double inv_v;  /* 1 / |vb|, 0 at rest */
     double zl, zt; /* surface for leading / trailing faces, relative to the axis */
 } emit;
 
@@ -219,8 +237,7 @@ static void put(emit *e, const double n[3], double depth, double area, double px
  * the direction; the same for both when they are equal). */
 static double surf(const emit *e, const double n[3])
 {
-    double v = hypot(e->vb[0], e->vb[1]);
-    double back = v > 0 ? -(n[0] * e->vb[0] + n[1] * e->vb[1]) / v : 0.0;
+    double back = -(n[0] * e->vb[0] + n[1] * e->vb[1]) * e->inv_v;
     return e->zl + (e->zt - e->zl) * (back > 0 ? back : 0.0);
 }
 
@@ -237,15 +254,16 @@ static void x_face(emit *e, double sg, double x, int np, const double *py, const
     put(e, n, zs - zc, area, x, yc, zc);
 }
 
-/* The sides of a prism over a polygon's edges, length len along x,
- * centred at x. */
-static void sides(emit *e, double x, double len, int n, const double *y, const double *z)
+/* The sides of a prism over a polygon's edges (outward normals ny, nz,
+ * lengths l), length len along x, centred at x. */
+static void sides(emit *e, double x, double len, int n, const double *y, const double *z, const double *ny,
+                  const double *nz, const double *el)
 {
     for (int i = 0; i < n; i++) {
         int j = (i + 1) % n;
-        double dy = y[j] - y[i], dz = z[j] - z[i], l = hypot(dy, dz);
+        double dy = y[j] - y[i], dz = z[j] - z[i], l = el[i];
         if (!(l > 0)) continue;
-        double nn[3] = {0, dz / l, -dy / l}, zs = surf(e, nn);
+        double nn[3] = {0, ny[i], nz[i]}, zs = surf(e, nn);
         /* the part of the edge below zs */
         double t0 = 0, t1 = 1;
         if (dz != 0) {
@@ -264,10 +282,9 @@ static void sides(emit *e, double x, double len, int n, const double *y, const d
 size_t sw__anchor_elements(const sw__anchor *a, const double vb[3], double h, double zs_lead,
                            double zs_trail, double xc, sw__anchor_out *o)
 {
-    emit e = {o, 0, vb, zs_lead - h, zs_trail - h};
-    double ry[SW__ANCHOR_SEG], rz[SW__ANCHOR_SEG], sy[SW__ANCHOR_SEG], sz[SW__ANCHOR_SEG];
-    gon(a->Ra, ry, rz);
-    gon(a->R, sy, sz);
+    double v = hypot(vb[0], vb[1]);
+    emit e = {o, 0, vb, v > 0 ? 1.0 / v : 0.0, zs_lead - h, zs_trail - h};
+    const double *ry = a->ry, *rz = a->rz, *sy = a->sy, *sz = a->sz;
     double ring = a->length - a->plate;
     for (int tail = 0; tail < 2; tail++) {
         /* sg: the outward direction of the anchor's rear face */
@@ -276,8 +293,8 @@ size_t sw__anchor_elements(const sw__anchor *a, const double vb[3], double h, do
         x_face(&e, sg, rear - xc, a->n_out, a->oy, a->oz, 0, NULL, NULL);
         x_face(&e, -sg, inner - xc, a->n_out, a->oy, a->oz, SW__ANCHOR_SEG, ry, rz);
         if (a->Ra > a->R) x_face(&e, -sg, front - xc, SW__ANCHOR_SEG, ry, rz, SW__ANCHOR_SEG, sy, sz);
-        sides(&e, 0.5 * (rear + inner) - xc, a->plate, a->n_out, a->oy, a->oz);
-        if (ring > 0) sides(&e, 0.5 * (inner + front) - xc, ring, SW__ANCHOR_SEG, ry, rz);
+        sides(&e, 0.5 * (rear + inner) - xc, a->plate, a->n_out, a->oy, a->oz, a->ony, a->onz, a->ol);
+        if (ring > 0) sides(&e, 0.5 * (inner + front) - xc, ring, SW__ANCHOR_SEG, ry, rz, a->rny, a->rnz, a->rl);
     }
     return e.n;
 }

@@ -31,6 +31,11 @@ typedef struct sw__anchor {
     double x_head, x_tail; /* axial position of the head's and the tail's front face, m */
     int n_out;         /* plate outline (y, z about the axis), counter-clockwise */
     double oy[SW__ANCHOR_OUTLINE], oz[SW__ANCHOR_OUTLINE];
+    double ry[SW__ANCHOR_SEG], rz[SW__ANCHOR_SEG]; /* the ring polygon (radius Ra) */
+    double sy[SW__ANCHOR_SEG], sz[SW__ANCHOR_SEG]; /* the shells' polygon (radius R) */
+    /* outward normals and lengths of the outline's and the ring's edges */
+    double ony[SW__ANCHOR_OUTLINE], onz[SW__ANCHOR_OUTLINE], ol[SW__ANCHOR_OUTLINE];
+    double rny[SW__ANCHOR_SEG], rnz[SW__ANCHOR_SEG], rl[SW__ANCHOR_SEG];
     int ra_from_parts; /* 1: Ra is the printed ring's; 0: the ring before its hood */
 } sw__anchor;
 

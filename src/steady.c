@@ -115,6 +115,34 @@ static void gauss_legendre(int n, double *x, double *w)
     }
 }
 
+/* Gauss-Legendre nodes of order n, remembered per thread for the last few
+ * orders (every solve builds two contexts; the nodes cost as much as a
+ * force evaluation). */
+static void gauss_nodes(int n, double *x, double *w)
+{
+    enum { SLOTS = 4, MAXN = SW_PSI_MAX };
+    static _Thread_local struct {
+        int n[SLOTS], next;
+        double x[SLOTS][MAXN], w[SLOTS][MAXN];
+    } cache;
+    if (n > MAXN) {
+        gauss_legendre(n, x, w);
+        return;
+    }
+    for (int k = 0; k < SLOTS; k++)
+        if (cache.n[k] == n) {
+            memcpy(x, cache.x[k], (size_t)n * sizeof *x);
+            memcpy(w, cache.w[k], (size_t)n * sizeof *w);
+            return;
+        }
+    gauss_legendre(n, x, w);
+    int k = cache.next;
+    cache.next = (k + 1) % SLOTS;
+    cache.n[k] = n;
+    memcpy(cache.x[k], x, (size_t)n * sizeof *x);
+    memcpy(cache.w[k], w, (size_t)n * sizeof *w);
+}
+
 static void set_tau(ctx *c, double tau)
 {
     c->P = c->P0;
@@ -177,7 +205,7 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
                         &c->dep, &c->area, &c->fx, &c->fy, &c->fz};
     for (int i = 0; i < 11; i++) *arr[i] = c->buf + (size_t)i * cap;
     c->gl_w = c->gl_x + c->npsi;
-    gauss_legendre(c->npsi, c->gl_x, c->gl_w);
+    gauss_nodes(c->npsi, c->gl_x, c->gl_w);
 
     c->sa = sin(d->helix_angle);
     c->ca = cos(d->helix_angle);
@@ -193,7 +221,7 @@ static int ctx_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mo
     }
     c->apy = c->apx + SW__ANCHOR_MAX_ELEMENTS;
     c->apz = c->apy + SW__ANCHOR_MAX_ELEMENTS;
-    gauss_legendre(c->nphi / 2, c->gl_phi_x, c->gl_phi_w);
+    gauss_nodes(c->nphi / 2, c->gl_phi_x, c->gl_phi_w);
     c->htol = 1e-9;
     return SW_OK;
 }
@@ -252,23 +280,32 @@ static double vh2_at(const ctx *c, const ring_state *rs, double cchi, double sch
     return vx * vx + vy * vy;
 }
 
-/* The end of the arc where the surface raised by kf v_h^2 + shift cuts the
- * ring: cos chi = (zc - kf v_h^2(chi) - shift) / (R rho) on the side sgn.
- * With kf = 0 in closed form; else by fixed-point steps from the plain end
+/* The two ends of the arc where the surface raised by kf v_h^2 cuts the
+ * ring (front mode): cos chi = (zc - kf v_h^2(chi)) / (R rho) on each side
+ * of the lowest point, by three fixed-point steps from the plain end c0
  * (dh varies slowly with chi; three steps leave an error of third order in
- * dh, and keep the end continuous in the state).  Returns the half-width on
- * that side, in [0, pi]. */
-static double arc_end(const ctx *c, const ring_state *rs, double kf, double shift, double sgn, double c0)
+ * dh, and keep the ends continuous in the state).  Both sides in one loop:
+ * two independent chains.  Half-widths in [0, pi]; 0, 0 for a ring that
+ * even the largest dh of the ring cannot reach. */
+static void front_ends(const ctx *c, const ring_state *rs, double kf, double c0, double *hp, double *hm)
 {
-    double Rr = c->R * rs->rho;
-    double cc = (kf > 0 ? c0 : (rs->zc - shift) / Rr);
-    cc = cc > 1.0 ? 1.0 : (cc < -1.0 ? -1.0 : cc);
-    for (int it = 0; kf > 0 && it < 3; it++) {
-        double sc = sqrt(1.0 - cc * cc);
-        cc = (rs->zc - shift - kf * vh2_at(c, rs, cc, sgn * sc)) / Rr;
-        cc = cc > 1.0 ? 1.0 : (cc < -1.0 ? -1.0 : cc);
+    const double inv = 1.0 / (c->R * rs->rho);
+    /* bound on v_h over the ring: |w_h| + R |om| */
+    double wh = hypot(rs->w[0], rs->w[1]) + c->R * fabs(rs->r->om);
+    if (c0 - kf * wh * wh * inv >= 1.0) {
+        *hp = *hm = 0.0;
+        return;
     }
-    return acos(cc);
+    double cp = c0 > 1.0 ? 1.0 : (c0 < -1.0 ? -1.0 : c0), cm = cp;
+    for (int it = 0; it < 3; it++) {
+        double sp = sqrt(1.0 - cp * cp), sm = sqrt(1.0 - cm * cm);
+        cp = (rs->zc - kf * vh2_at(c, rs, cp, sp)) * inv;
+        cm = (rs->zc - kf * vh2_at(c, rs, cm, -sm)) * inv;
+        cp = cp > 1.0 ? 1.0 : (cp < -1.0 ? -1.0 : cp);
+        cm = cm > 1.0 ? 1.0 : (cm < -1.0 ? -1.0 : cm);
+    }
+    *hp = acos(cp);
+    *hm = acos(cm);
 }
 
 /* Intersect intervals (chi, within [-pi, pi]) with the half circle centred
@@ -432,10 +469,10 @@ static void build_tube(ctx *c, const double vb[3], double h, double *lowest)
         c->ring_end[jr] = (int)c->n;
         if (!k->leads) continue; /* nothing leads */
         double c0 = rs->zc / (R * rs->rho);
-        double hw = c0 >= 1.0 ? 0.0 : (c0 <= -1.0 ? SW_PI : acos(c0));
         double arcs[2][2], cut[4][2];
         if (plain) {
-            if (!(hw > 0)) continue;
+            if (c0 >= 1.0) continue;
+            double hw = c0 <= -1.0 ? SW_PI : acos(c0);
             arcs[0][0] = -hw;
             arcs[0][1] = hw;
             int n = cut_half(arcs, 1, k->dlead, cut);
@@ -446,7 +483,8 @@ static void build_tube(ctx *c, const double vb[3], double h, double *lowest)
             for (int i = 0; i < n; i++) arc_nodes(c, rs, cut[i][0], cut[i][1], 0.0, c->dh_rear, vb[0], vb[1]);
         } else if (mode == SW_DH_FRONT) {
             /* sand piles up ahead: every leading element sees z + dh */
-            double hp = arc_end(c, rs, kf, 0.0, 1.0, c0), hm = arc_end(c, rs, kf, 0.0, -1.0, c0);
+            double hp, hm;
+            front_ends(c, rs, kf, c0, &hp, &hm);
             if (!(hp + hm > 0)) {
                 c->ring_end[jr] = (int)c->n;
                 continue;
