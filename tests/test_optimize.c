@@ -42,15 +42,33 @@ static double speed_of(int n, const char *const *keys, const double *vals)
     return r.speed * 1e3;
 }
 
-static double speed_rps_at_20(double rps)
+static double speed_foot_at_20(double width)
 {
-    const char *k[] = {"anchor.slope_deg", "motor.speed_rps"};
-    double v[] = {20, rps};
+    const char *k[] = {"anchor.slope_deg", "anchor.foot_width_mm"};
+    double v[] = {20, width};
     return speed_of(2, k, v);
 }
 
-/* The known-optimum problem: motor speed at the 20 deg slope in dh_mode
- * rear has an interior maximum of the speed (docs/model.md). */
+/* The known-optimum problem: the feet's width at the 20 deg slope (1.5
+ * rev/s) has an interior maximum of the speed, about 27 mm (the speed rises
+ * with the width below it and falls beyond, smoothly).  The motor speed,
+ * this problem until the physics of issue 12, has none in front mode: the
+ * speed rises with it over 0.5-3.5 rev/s at every slope. */
+#define FOOT_LO 10.0
+#define FOOT_HI 50.0
+#define FOOT_STEP 0.08 /* dense sampling: 500 steps over the range */
+static void study_foot20(sw_study *s, const char *alg)
+{
+    sw_study_init(s);
+    snprintf(s->name, sizeof s->name, "foot20");
+    assert_int_equal(sw_design_set(&s->base, "anchor.slope_deg", 20), SW_OK);
+    assert_int_equal(sw_study_add_range(s, "anchor.foot_width_mm", FOOT_LO, FOOT_HI), SW_OK);
+    snprintf(s->algorithm, sizeof s->algorithm, "%s", alg);
+}
+
+/* A cheap 1-D study for the tests of the run's machinery (silence, progress,
+ * time limit): motor speed at 20 deg (about 1 ms an evaluation, ten times
+ * faster than the feet's width). */
 static void study_rps20(sw_study *s, const char *alg)
 {
     sw_study_init(s);
@@ -60,33 +78,33 @@ static void study_rps20(sw_study *s, const char *alg)
     snprintf(s->algorithm, sizeof s->algorithm, "%s", alg);
 }
 
-/* Dense sampling (0.0025 rev/s), then golden-section refinement in the
- * best sample's bracket. */
+/* Dense sampling (FOOT_STEP), then golden-section refinement in the best
+ * sample's bracket. */
 static void dense_optimum(double *x_out, double *f_out)
 {
     double bx = 0, bf = -1;
     for (int i = 0; i <= 500; i++) {
-        double x = 0.5 + 0.0025 * i, f = speed_rps_at_20(x);
+        double x = FOOT_LO + FOOT_STEP * i, f = speed_foot_at_20(x);
         if (f > bf) {
             bf = f;
             bx = x;
         }
     }
-    double a = bx - 0.0025, b = bx + 0.0025, g = 0.5 * (sqrt(5.0) - 1);
-    double c = b - g * (b - a), d = a + g * (b - a), fc = speed_rps_at_20(c), fd = speed_rps_at_20(d);
+    double a = bx - FOOT_STEP, b = bx + FOOT_STEP, g = 0.5 * (sqrt(5.0) - 1);
+    double c = b - g * (b - a), d = a + g * (b - a), fc = speed_foot_at_20(c), fd = speed_foot_at_20(d);
     for (int it = 0; it < 30; it++) {
         if (fc > fd) {
             b = d;
             d = c;
             fd = fc;
             c = b - g * (b - a);
-            fc = speed_rps_at_20(c);
+            fc = speed_foot_at_20(c);
         } else {
             a = c;
             c = d;
             fc = fd;
             d = a + g * (b - a);
-            fd = speed_rps_at_20(d);
+            fd = speed_foot_at_20(d);
         }
     }
     *x_out = 0.5 * (a + b);
@@ -103,22 +121,22 @@ static void test_known_optimum(void **state)
 {
     (void)state;
     dense_optimum(&ref_x, &ref_f);
-    print_message("dense sampling: %.6f mm/s at %.5f rev/s\n", ref_f, ref_x);
-    assert_true(ref_x > 0.6 && ref_x < 1.65); /* interior */
+    print_message("dense sampling: %.6f mm/s at foot width %.4f mm\n", ref_f, ref_x);
+    assert_true(ref_x > FOOT_LO + 5 && ref_x < FOOT_HI - 5); /* interior */
     static const char *const algs[] = {"nlopt:LN_BOBYQA", "nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt", "auto"};
     for (size_t k = 0; k < sizeof algs / sizeof algs[0]; k++) {
         sw_study s;
-        study_rps20(&s, algs[k]);
+        study_foot20(&s, algs[k]);
         sw_opt_result *r = NULL;
         assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
         assert_true(r->feasible);
-        print_message("%-16s %.6f mm/s at %.5f rev/s, %ld evaluations (%s)\n", algs[k], r->best.objective,
+        print_message("%-16s %.6f mm/s at %.4f mm, %ld evaluations (%s)\n", algs[k], r->best.objective,
                       r->best.x[0], r->evaluations, r->stop_reason);
         assert_true(r->best.objective >= 0.995 * ref_f);
         assert_true(r->best.objective <= ref_f * (1 + 1e-6)); /* no better than the true maximum */
-        assert_true(fabs(r->best.x[0] - ref_x) < 0.05);
+        assert_true(fabs(r->best.x[0] - ref_x) < 0.05); /* mm */
         /* the reported objective is the evaluator's at the reported point */
-        assert_true(r->best.objective == speed_rps_at_20(r->best.x[0]));
+        assert_true(r->best.objective == speed_foot_at_20(r->best.x[0]));
         sw_opt_result_free(r);
     }
 }
@@ -214,7 +232,8 @@ static void test_constraints_hold(void **state)
         assert_true(sr.torque_margin >= 0);
         assert_true(sr.sinkage * 1e3 <= 9.6);
         assert_true(sr.speed <= sr.wave_bound);
-        /* active: the unconstrained optimum (about 1.53 rev/s) is beyond it */
+        /* active: the unconstrained optimum (the range's end, 2.5 rev/s: the speed rises with the
+         * motor speed) is beyond it */
         assert_true(r->best.x[0] < 1.5 && r->best.x[0] > 1.0);
         assert_true(sr.torque_margin < 2e-4 || sr.sinkage * 1e3 > 9.59);
         /* and the quantities agree with sw_opt_quantity_eval */
@@ -299,7 +318,7 @@ static void test_pure_enumeration(void **state)
     }
     assert_true(r->best.objective == best);
     assert_true(r->best.x[0] == bx);
-    assert_int_equal(r->stuck, 3); /* 0, 7.5, 15 deg: stuck, a valid result */
+    assert_int_equal(r->stuck, 2); /* 0 and 7.5 deg: stuck, a valid result */
     sw_opt_result_free(r);
 }
 
@@ -308,16 +327,19 @@ static void test_pure_enumeration(void **state)
 static void test_gradient_check(void **state)
 {
     (void)state;
-    /* two variables at a moving point, an interior one and one on a bound */
+    /* two variables at a moving point, an interior one and one on a bound.
+     * The slope range starts at 19.5 deg: at 0.5 rev/s the speed (continuous,
+     * piecewise smooth) has a kink near 20.01 deg, inside the reference's
+     * forward stencil from 20 deg; 19.4-19.7 deg is free of kinks. */
     struct {
         double slope, rps;
-    } pts[] = {{25, 1.2}, {21.3, 0.9}, {30, 2.0}, {20, 0.5}};
+    } pts[] = {{25, 1.2}, {21.3, 0.9}, {30, 2.0}, {19.5, 0.5}};
     for (size_t k = 0; k < sizeof pts / sizeof pts[0]; k++) {
         sw_study s;
         sw_study_init(&s);
         assert_int_equal(sw_design_set(&s.base, "motor.stall_torque_Nm", 0.05), SW_OK);
         assert_int_equal(sw_design_set(&s.base, "motor.no_load_rps", 4), SW_OK);
-        assert_int_equal(sw_study_add_range(&s, "anchor.slope_deg", 20, 30), SW_OK);
+        assert_int_equal(sw_study_add_range(&s, "anchor.slope_deg", 19.5, 30), SW_OK);
         assert_int_equal(sw_study_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
         double x[2] = {pts[k].slope, pts[k].rps}, g[2], jac[2 * SW_OPT_MAX_CONSTRAINTS];
         int m = 0;
@@ -325,11 +347,11 @@ static void test_gradient_check(void **state)
         /* reference: central differences of the evaluator at two steps */
         const char *keys[] = {"motor.stall_torque_Nm", "motor.no_load_rps", "anchor.slope_deg", "motor.speed_rps"};
         for (int i = 0; i < 2; i++) {
-            double range = i == 0 ? 10 : 2, ref[2];
+            double range = i == 0 ? 10.5 : 2, ref[2];
             for (int q = 0; q < 2; q++) {
                 double h = (q == 0 ? 2e-4 : 1e-3) * range;
                 double vp[4] = {0.05, 4, x[0], x[1]}, vm[4] = {0.05, 4, x[0], x[1]};
-                double lo = i == 0 ? 20 : 0.5;
+                double lo = i == 0 ? 19.5 : 0.5;
                 if (x[i] - h < lo) { /* forward at the bound */
                     double v1[4] = {0.05, 4, x[0], x[1]}, v2[4] = {0.05, 4, x[0], x[1]};
                     v1[2 + i] += h;
@@ -543,7 +565,7 @@ static void test_stuck_guidance(void **state)
         sw_study s;
         sw_study_init(&s);
         assert_int_equal(sw_study_add_range(&s, "anchor.slope_deg", 0, 30), SW_OK);
-        s.vars[0].start = 10; /* stuck there */
+        s.vars[0].start = 1; /* stuck there, and at the first step (6 deg: a fifth of the range) */
         s.stuck_guidance = guide;
         snprintf(s.algorithm, sizeof s.algorithm, "nlopt:LN_COBYLA");
         sw_opt_result *r = NULL;
