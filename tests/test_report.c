@@ -190,7 +190,8 @@ static void test_results_are_the_solvers(void **state)
     (void)state;
     three x;
     assert_int_equal(sw_report_create(&x.r), SW_OK);
-    sw_design_default(&x.d[0]); /* stuck at 15 deg */
+    sw_design_default(&x.d[0]);
+    assert_int_equal(sw_design_set(&x.d[0], "anchor.slope_deg", 0), SW_OK); /* stuck (SPEC §8 finding 1) */
     sw_design_default(&x.d[1]);
     assert_int_equal(sw_design_set(&x.d[1], "anchor.slope_deg", 22.5), SW_OK); /* moves */
     strcpy(x.d[1].name, "moving");
