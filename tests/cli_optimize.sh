@@ -41,13 +41,17 @@ expect_rc "eval best.yaml" 0
 cp "$TMP/out" "$TMP/pr-eval.json"
 run design show "$TMP/pr/best.yaml"
 expect_rc "design show best.yaml (a design file as is)" 0
+run eval --slope 30 --rps 3 --json # the corner of the ranges, evaluated directly
+expect_rc "eval --slope 30 --rps 3" 0
+cp "$TMP/out" "$TMP/pr-corner.json"
 
 pycheck "paper-robot: summary, history, and the best design re-evaluates to the objective" \
-    "$TMP/pr/summary.json" "$TMP/pr/history.csv" "$TMP/pr-eval.json" <<'EOF'
+    "$TMP/pr/summary.json" "$TMP/pr/history.csv" "$TMP/pr-eval.json" "$TMP/pr-corner.json" <<'EOF'
 import csv, json, sys
 s = json.load(open(sys.argv[1]))
 rows = list(csv.DictReader(open(sys.argv[2])))
 e = json.load(open(sys.argv[3]))
+corner = json.load(open(sys.argv[4]))
 for k in ["best_objective", "constraints", "algorithm", "evaluations", "wall_time_s", "stop_reason", "best", "feasible"]:
     assert k in s, f"summary lacks {k}"
 assert s["feasible"] is True
@@ -69,9 +73,13 @@ for k in ["anchor.slope_deg", "motor.speed_rps", "speed_mm_s", "status", "messag
 assert {r["status"] for r in rows} <= {"ok", "stuck", "infeasible", "invalid", "no_steady_state"}
 best = max(float(r["speed_mm_s"]) for r in rows if r["status"] in ("ok", "stuck"))
 assert best == s["best_objective"] or abs(best - s["best_objective"]) < 1e-9
-# the model: speed rises with slope up to the range's end (docs/optimize.md)
+# the model: speed rises with slope and with motor speed up to the ranges' ends
+# (docs/optimize.md): the best is the corner, 30 deg and 3 rev/s, as eval gives it
 assert s["best"]["anchor.slope_deg"] > 29.9, s["best"]
-assert 9 < s["best_objective"] < 12
+assert s["best"]["motor.speed_rps"] > 2.99, s["best"]
+assert s["best_at_bound"] == {"anchor.slope_deg": "upper", "motor.speed_rps": "upper"}, s["best_at_bound"]
+assert not corner["stuck"] and corner["converged"], corner
+assert abs(s["best_objective"] - corner["speed_mm_s"]) <= 1e-4 * corner["speed_mm_s"], (s["best_objective"], corner["speed_mm_s"])
 assert s["wall_time_s"] < 10 or "SW_VALGRIND" in __import__("os").environ  # memcheck: 20-50x slower
 EOF
 
