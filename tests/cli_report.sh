@@ -15,6 +15,12 @@ case $SW in */*) SW=$(cd "$(dirname "$SW")" && pwd)/$(basename "$SW") ;; esac
 mkdir -p "$TMP/designs"
 cp "$SRC/designs/huang2023.yaml" "$SRC/designs/study-paper-robot.yaml" "$TMP/designs/"
 DESIGNS=$TMP/designs
+# the paper's robot in its 0 deg hole, where it is stuck (SPEC §8 finding 1): the report's
+# first candidate, so that the tables show one stuck and one moving design
+sed -e 's/^name: huang2023$/name: huang2023-0deg/' -e 's/^  slope_deg: 15 .*$/  slope_deg: 0/' \
+    "$DESIGNS/huang2023.yaml" >"$DESIGNS/huang2023-0deg.yaml"
+if grep -q '^  slope_deg: 0$' "$DESIGNS/huang2023-0deg.yaml" && grep -q '^name: huang2023-0deg$' "$DESIGNS/huang2023-0deg.yaml"
+then ok "huang2023-0deg.yaml: the paper's robot in its 0 deg hole"; else bad "huang2023-0deg.yaml: the sed did not apply"; fi
 
 # ---- helpers: a PNG decoder and an HTML table reader (python3's standard library only) ------
 cat >"$TMP/rcheck.py" <<'EOF'
@@ -131,7 +137,7 @@ fi
 OUT=$TMP/page/report.html
 mkdir -p "$TMP/page"
 t0=$(date +%s.%N)
-run report "$DESIGNS/huang2023.yaml" "$BEST" --terrain glass-beads-1mm --terrain poppy-seeds-lp \
+run report "$DESIGNS/huang2023-0deg.yaml" "$BEST" --terrain glass-beads-1mm --terrain poppy-seeds-lp \
     --study "$TMP/study" -o "$OUT"
 t1=$(date +%s.%N)
 expect_rc "report over two designs and two terrains" 0
@@ -170,7 +176,7 @@ assert '<?xml' not in text and 'DOCTYPE svg' not in text
 EOF
 
 pycheck "numbers in the steady-state tables equal sidewind eval --json (2 designs x 2 terrains)" \
-    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023.yaml" "$BEST" <<'EOF'
+    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023-0deg.yaml" "$BEST" <<'EOF'
 import json, sys
 sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
 rcheck.SW = sys.argv[3]
@@ -206,14 +212,14 @@ for k, t in enumerate(terrains):
             assert 'stuck' in cells['speed_mm_s']['_text'] and 'stuck' in g[0]['_text'], (d, t)
         else:
             assert rcheck.shown_matches(g[0]['_text'].split()[0], e['speed_mm_s'])
-# the paper robot is stuck at 15 deg on glass beads, the optimized one moves (README)
+# the paper robot is stuck at 0 deg on glass beads (SPEC §8 finding 1), the optimized one moves
 assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '0'][0]['data-value'] == 'true'
 assert [c for c in results if c['data-key'] == 'stuck' and c.get('data-design') == '1'][0]['data-value'] == 'false'
 assert checked >= 2 * 2 * 26, checked
 EOF
 
 pycheck "candidates table: every key of design show --json, the same values; differences from the first highlighted" \
-    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023.yaml" "$BEST" <<'EOF'
+    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023-0deg.yaml" "$BEST" <<'EOF'
 import json, sys
 sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
 rcheck.SW = sys.argv[3]
