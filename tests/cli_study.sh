@@ -78,12 +78,14 @@ EOF
 # same bits; eval's JSON rounds to 10 significant digits, hence 1e-9
 "$SW" eval --slope 30 --rps 1.5 --json >eval30.json
 "$SW" eval --json >eval15.json
-pycheck "grid case (30 deg, 1.5 rev/s) and listed case (15 deg) agree with sidewind eval" "$TMP/straight.csv" "$TMP/eval30.json" "$TMP/eval15.json" <<'EOF'
+"$SW" eval --slope 0 --json >eval0.json
+pycheck "grid cases (30 deg moving, 0 deg stuck; 1.5 rev/s) and listed case (15 deg) agree with sidewind eval" \
+    "$TMP/straight.csv" "$TMP/eval30.json" "$TMP/eval15.json" "$TMP/eval0.json" <<'EOF'
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 def find(kind, s, w):
     return [r for r in rows if r["kind"] == kind and float(r["anchor.slope_deg"]) == s and float(r["motor.speed_rps"]) == w][0]
-e30, e15 = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+e30, e15, e0 = json.load(open(sys.argv[2])), json.load(open(sys.argv[3])), json.load(open(sys.argv[4]))
 r = find("grid", 30, 1.5)
 assert r["status"] == "ok" and not e30["stuck"]
 for k in ("speed_mm_s", "heading_deg", "sinkage_mm", "power_W", "cost_of_transport"):
@@ -95,9 +97,15 @@ for k in ("roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR"
 for f in rows:
     if f["status"] not in ("ok", "stuck"):
         assert all(f[k] == "" for k in ("roll_moment_Nm", "roll_moment_mgR", "yaw_moment_Nm", "yaw_moment_mgR")), f
+# the paper's 15 deg hole moves; at 0 deg the robot is stuck (SPEC §8 finding 1): the
+# stuck case is a result, its stick margin eval's
 r = find("list", 15, 1.5)
-assert e15["stuck"] and r["status"] == "stuck" and float(r["speed_mm_s"]) == 0
-assert abs(float(r["stick_margin_mg"]) - e15["stick_margin_mg"]) <= 1e-9 * abs(e15["stick_margin_mg"])
+assert r["status"] == "ok" and not e15["stuck"]
+for k in ("speed_mm_s", "heading_deg", "sinkage_mm", "power_W", "cost_of_transport"):
+    assert abs(float(r[k]) - e15[k]) <= 1e-9 * abs(e15[k]), (k, r[k], e15[k])
+r = find("grid", 0, 1.5)
+assert e0["stuck"] and r["status"] == "stuck" and float(r["speed_mm_s"]) == 0
+assert abs(float(r["stick_margin_mg"]) - e0["stick_margin_mg"]) <= 1e-9 * abs(e0["stick_margin_mg"])
 EOF
 if ls "$TMP"/.straight.csv.tmp.* >/dev/null 2>&1; then bad "export left a temporary file"; else ok "export: no temporary file left"; fi
 if [ -e straight.db-wal ]; then bad "a finished study left its write-ahead log"; else ok "finished database is one file"; fi
