@@ -56,7 +56,7 @@ shell)
         [ -s "pipe/$f" ] && ok "shell example wrote $f" || bad "shell example: no $f"
     done
     grep -q "paper-grid" pipe/report.html && ok "report shows the study database" || bad "report lacks the study"
-    pycheck "shell example: the study's 22.5 deg, 1.5 rev/s case == sidewind eval; the 15 deg case is stuck as eval says" \
+    pycheck "shell example: the study's 22.5 deg, 1.5 rev/s case == sidewind eval; the 15 deg case moves as eval says" \
         "$TMP/pipe/study.csv" "$(eval_speed --slope 22.5 --rps 1.5)" "$TMP/pipe/eval.json" <<'PY'
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -65,7 +65,9 @@ r = [r for r in rows if r["kind"] == "grid" and float(r["anchor.slope_deg"]) == 
 assert abs(float(r["speed_mm_s"]) - float(sys.argv[2])) <= 1e-9 * float(sys.argv[2]), (r["speed_mm_s"], sys.argv[2])
 e = json.load(open(sys.argv[3]))
 r = [r for r in rows if r["kind"] == "list" and float(r["anchor.slope_deg"]) == 15][0]
-assert e["stuck"] and r["status"] == "stuck"
+# the paper's robot moves in its 15 deg hole (SPEC §8 finding 2)
+assert not e["stuck"] and r["status"] == "ok", (e["stuck"], r["status"])
+assert abs(float(r["speed_mm_s"]) - e["speed_mm_s"]) <= 1e-9 * e["speed_mm_s"], (r["speed_mm_s"], e["speed_mm_s"])
 PY
     ;;
 *)
