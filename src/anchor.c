@@ -279,14 +279,18 @@ static void sides(emit *e, double x, double len, int n, const double *y, const d
     }
 }
 
-size_t sw__anchor_elements(const sw__anchor *a, const double vb[3], double h, double zs_lead,
-                           double zs_trail, double xc, sw__anchor_out *o)
+size_t sw__anchor_elements(const sw__anchor *a, const double vb[2][3], double h, const double zs_lead[2],
+                           const double zs_trail[2], double xc, sw__anchor_out *o)
 {
-    double v = hypot(vb[0], vb[1]);
-    emit e = {o, 0, vb, v > 0 ? 1.0 / v : 0.0, zs_lead - h, zs_trail - h};
+    emit e = {o, 0, vb[0], 0.0, 0.0, 0.0};
     const double *ry = a->ry, *rz = a->rz, *sy = a->sy, *sz = a->sz;
     double ring = a->length - a->plate;
     for (int tail = 0; tail < 2; tail++) {
+        double v = hypot(vb[tail][0], vb[tail][1]);
+        e.vb = vb[tail];
+        e.inv_v = v > 0 ? 1.0 / v : 0.0;
+        e.zl = zs_lead[tail] - h;
+        e.zt = zs_trail[tail] - h;
         /* sg: the outward direction of the anchor's rear face */
         double sg = tail ? 1.0 : -1.0, front = tail ? a->x_tail : a->x_head;
         double rear = front + sg * a->length, inner = front + sg * ring;

@@ -52,14 +52,15 @@ typedef struct sw__anchor_out {
     double *px, *py, *pz;
 } sw__anchor_out;
 
-/* Append the submerged faces of both anchors at body velocity vb (m/s,
- * horizontal), axis height h (m).  The free surface is z = zs_lead for
- * faces looking ahead or sideways and moves to zs_trail with a face's share
- * looking backwards (the terrain correction); positions are relative to
- * (xc, 0, h).  Returns the number of
- * elements written (at most SW__ANCHOR_MAX_ELEMENTS). */
-size_t sw__anchor_elements(const sw__anchor *a, const double vb[3], double h, double zs_lead,
-                           double zs_trail, double xc, sw__anchor_out *o);
+/* Append the submerged faces of both anchors, [0] the head, [1] the tail,
+ * translating at vb[k] (m/s, horizontal; the same for both unless the body
+ * yaws), axis height h (m).  An anchor's free surface is z = zs_lead[k] for
+ * faces looking ahead or sideways and moves to zs_trail[k] with a face's
+ * share looking backwards (the terrain correction); positions are relative
+ * to (xc, 0, h).  Returns the number of elements written (at most
+ * SW__ANCHOR_MAX_ELEMENTS). */
+size_t sw__anchor_elements(const sw__anchor *a, const double vb[2][3], double h, const double zs_lead[2],
+                           const double zs_trail[2], double xc, sw__anchor_out *o);
 
 /* Depth of the anchors' lowest point below the surface z = 0 at axis
  * height h (m; < 0: above the sand). */

@@ -75,6 +75,7 @@ typedef struct ctx {
     int *ring_end;      /* ring_end[j]: end of ring j's elements */
     int want_moments;
     int body_only;      /* no anchors (sw_model_options.body_only) */
+    double yaw;         /* yaw rate, rad/s (yaw_balance); 0: the phase collapse holds */
     int evals;
     double dfdh;        /* last slope dFz/dh seen by solve_h */
     double htol;        /* tolerance of the inner h solve, fraction of m g */
@@ -431,6 +432,7 @@ static void prepare_rings(ctx *c, const double vb[3])
         rs->cl = -uz / rs->rho;
         rs->sl = -wz / rs->rho;
         for (int i = 0; i < 3; i++) rs->w[i] = r->vw[i] + vb[i];
+        rs->w[0] -= c->yaw * r->yc0; /* yaw: -Omega y of the axis (docs/model.md) */
         /* leading: n.v = a cos psi + b sin psi > 0 (relative to psi_low:
          * centred at dlead) */
         double a = r->u[0] * rs->w[0] + r->u[1] * rs->w[1] + r->u[2] * rs->w[2];
@@ -498,17 +500,27 @@ static void build_tube(ctx *c, const double vb[3], double h, double *lowest)
     }
 }
 
-/* The anchors' faces (src/anchor.c), after the tube's elements. */
+/* The anchors' faces (src/anchor.c), after the tube's elements.  Each
+ * translates at vb plus the yaw's Omega z x (its centre - the body's). */
 static void build_anchors(ctx *c, const double vb[3], double h)
 {
-    double vh2 = vb[0] * vb[0] + vb[1] * vb[1];
-    double dh = c->mode == SW_DH_OFF ? 0.0 : c->dh_k * vh2 / SW_G;
-    double zl = c->mode == SW_DH_FRONT ? dh : 0.0, zt = c->mode == SW_DH_REAR ? -dh : zl;
     if (c->body_only) return;
+    const sw__anchor *a = &c->anc;
+    double xa[2] = {a->x_head - 0.5 * a->length, a->x_tail + 0.5 * a->length};
+    double va[2][3], zl[2], zt[2];
+    for (int k = 0; k < 2; k++) {
+        va[k][0] = vb[0];
+        va[k][1] = vb[1] + c->yaw * (xa[k] - c->xc);
+        va[k][2] = 0.0;
+        double vh2 = va[k][0] * va[k][0] + va[k][1] * va[k][1];
+        double dh = c->mode == SW_DH_OFF ? 0.0 : c->dh_k * vh2 / SW_G;
+        zl[k] = c->mode == SW_DH_FRONT ? dh : 0.0;
+        zt[k] = c->mode == SW_DH_REAR ? -dh : zl[k];
+    }
     size_t b = c->n;
     sw__anchor_out o = {c->nx + b, c->ny + b, c->nz + b, c->vx + b, c->vy + b, c->vz + b,
                         c->dep + b, c->area + b, c->apx, c->apy, c->apz};
-    c->n += sw__anchor_elements(&c->anc, vb, h, zl, zt, c->xc, &o);
+    c->n += sw__anchor_elements(a, (const double(*)[3])va, h, zl, zt, c->xc, &o);
 }
 
 typedef struct eval_out {
@@ -525,7 +537,7 @@ static void moments(const ctx *c, double M[3])
 {
     double mx = 0, my = 0, mz = 0, R = c->R;
     int i0 = 0;
-    for (int jr = 0; jr < c->nphi; jr++) {
+    for (int jr = 0; jr < c->nphi && c->n_tube > 0; jr++) {
         const ring *r = &c->rc[jr].r;
         for (int i = i0; i < c->ring_end[jr]; i++) {
             double y = r->yc0 + R * c->ny[i], z = r->zc0 + R * c->nz[i];
@@ -547,8 +559,14 @@ static void moments(const ctx *c, double M[3])
     M[2] = mz;
 }
 
+static void evaluate_yawing(ctx *c, double vx, double vy, double h, eval_out *o);
+
 static void evaluate(ctx *c, double vx, double vy, double h, eval_out *o)
 {
+    if (c->yaw != 0.0) {
+        evaluate_yawing(c, vx, vy, h, o);
+        return;
+    }
     double vb[3] = {vx, vy, 0.0};
     c->n = 0;
     /* rear mode: cr of arc_nodes */
@@ -576,6 +594,77 @@ static void evaluate(ctx *c, double vx, double vy, double h, eval_out *o)
     o->power = P;
     if (c->want_moments) moments(c, o->M);
     else o->M[0] = o->M[1] = o->M[2] = NAN;
+}
+
+/* Forces, power and (want_moments) moments of elements [i0, n), added. */
+static void add_range(ctx *c, size_t i0, double w, double F[3], double *P)
+{
+    double Fx = 0, Fy = 0, Fz = 0, Pw = 0;
+    for (size_t i = i0; i < c->n; i++) {
+        Fx += c->fx[i];
+        Fy += c->fy[i];
+        Fz += c->fz[i];
+        Pw -= c->fx[i] * c->vx[i] + c->fy[i] * c->vy[i] + c->fz[i] * c->vz[i];
+    }
+    F[0] += w * Fx;
+    F[1] += w * Fy;
+    F[2] += w * Fz;
+    *P += w * Pw;
+}
+
+/* A yawing body (yaw rate c->yaw): a point at x moves with
+ * Vb + Omega z x (r - centre), so the tube's force depends on x along the
+ * body and the phase collapse no longer holds.  The body is cut into
+ * SW_YAW_SLICES slices of equal length, each a phase average (the rings)
+ * at its own translation Vb + Omega (x_s - xc) y; the -Omega y part is
+ * taken at the ring's axis (docs/model.md).  The x lever of each slice
+ * enters the moments. */
+#define SW_YAW_SLICES 8
+static void evaluate_yawing(ctx *c, double vx, double vy, double h, eval_out *o)
+{
+    double F[3] = {0, 0, 0}, P = 0, M[3] = {0, 0, 0}, X = 2.0 * c->xc, w = 1.0 / SW_YAW_SLICES;
+    o->lowest = -1e300;
+    c->evals++;
+    for (int is = 0; is < SW_YAW_SLICES; is++) {
+        double xs = X * (is + 0.5) / SW_YAW_SLICES, lever = xs - c->xc;
+        double vb[3] = {vx, vy + c->yaw * lever, 0.0}, low;
+        c->n = 0;
+        c->dh_rear = c->mode == SW_DH_REAR ? c->dh_k * hypot(vb[0], vb[1]) / SW_G : 0.0;
+        build_tube(c, vb, h, &low);
+        if (low > o->lowest) o->lowest = low;
+        c->n_tube = c->n;
+        sw_elements e = {c->nx, c->ny, c->nz, c->vx, c->vy, c->vz, c->dep, c->area};
+        sw_drfm_forces(&c->P, c->n, &e, c->fx, c->fy, c->fz);
+        double Fs[3] = {0, 0, 0}, Ps = 0;
+        add_range(c, 0, 1.0, Fs, &Ps);
+        for (int k = 0; k < 3; k++) F[k] += w * Fs[k];
+        P += w * Ps;
+        if (c->want_moments) {
+            double Ms[3];
+            moments(c, Ms);
+            M[0] += w * Ms[0];
+            M[1] += w * (Ms[1] - lever * Fs[2]);
+            M[2] += w * (Ms[2] + lever * Fs[1]);
+        }
+    }
+    /* the anchors, each at its own translation */
+    c->n = 0;
+    c->n_tube = 0;
+    double vb[3] = {vx, vy, 0.0};
+    build_anchors(c, vb, h);
+    sw_elements ea = {c->nx, c->ny, c->nz, c->vx, c->vy, c->vz, c->dep, c->area};
+    sw_drfm_forces_grazing(&c->P, c->n, &ea, c->fx, c->fy, c->fz);
+    add_range(c, 0, 1.0, F, &P);
+    if (c->want_moments) {
+        double Ma[3];
+        moments(c, Ma);
+        for (int k = 0; k < 3; k++) M[k] += Ma[k];
+    }
+    memcpy(o->F, F, sizeof F);
+    o->power = P;
+    if (c->want_moments) memcpy(o->M, M, sizeof M);
+    else o->M[0] = o->M[1] = o->M[2] = NAN;
+    c->rc_valid = 0; /* the ring cache holds the last slice */
 }
 
 /* Ride height carrying the weight at body velocity (vx, vy): the 1-D root
@@ -1100,6 +1189,62 @@ static void fill_result(ctx *c, sw_steady_result *o, double vx, double vy, doubl
     c->want_moments = 0;
     o->roll_moment = em.M[0];
     o->yaw_moment = em.M[2];
+    o->yaw_rate = c->yaw;
+    o->turning_radius = c->yaw != 0.0 ? o->speed / fabs(c->yaw) : INFINITY;
+}
+
+/* <M_z> at the steady state with yaw rate om, by Newton from x (Cartesian
+ * unknowns, updated).  0 on success. */
+static int yaw_moment_at(ctx *c, double om, double x[3], const sw_model_options *opt, double *mz)
+{
+    c->yaw = om;
+    c->rc_valid = 0;
+    int it = 0;
+    eval_out e;
+    if (newton(c, x, opt->tol, opt->max_iter, &it, &e)) return -1;
+    double vx, vy, h;
+    state_of(c, x, &vx, &vy, &h);
+    c->want_moments = 1;
+    evaluate(c, vx, vy, h, &e);
+    c->want_moments = 0;
+    *mz = e.M[2];
+    return 0;
+}
+
+/* --yaw free (SPEC §4): the yaw rate where <M_z> vanishes, by secant steps
+ * from the moving state without yaw (x, Cartesian), each step a steady
+ * state at that yaw rate.  The yaw resistance grows with the rate, so the
+ * root has the sign of the moment at rest; the first step turns at a radius
+ * of 20 body lengths.  Converged at |M_z| <= tol m g R.  0 on success. */
+static int yaw_balance(ctx *c, double x[3], sw_steady_result *out, const sw_model_options *opt)
+{
+    const double mgR = c->mg * c->R, X = 2.0 * c->xc, Aw = c->A * c->omega;
+    double m0 = out->yaw_moment, om0 = 0.0;
+    if (!(fabs(m0) > opt->tol * mgR)) return 0;
+    double om1 = (m0 > 0 ? 0.05 : -0.05) * out->speed / X, m1, x1[3] = {x[0], x[1], x[2]};
+    if (yaw_moment_at(c, om1, x1, opt, &m1)) return -1;
+    for (int it = 0; it < 40 && fabs(m1) > opt->tol * mgR; it++) {
+        if (m1 == m0) return -1;
+        double om2 = om1 - m1 * (om1 - om0) / (m1 - m0);
+        double lim = 4.0 * fabs(om1 - om0) + 1e-12;
+        if (om2 - om1 > lim) om2 = om1 + lim;
+        if (om1 - om2 > lim) om2 = om1 - lim;
+        double x2[3] = {x1[0], x1[1], x1[2]}, m2;
+        if (yaw_moment_at(c, om2, x2, opt, &m2)) return -1;
+        om0 = om1;
+        m0 = m1;
+        om1 = om2;
+        m1 = m2;
+        memcpy(x1, x2, sizeof x1);
+    }
+    if (fabs(m1) > opt->tol * mgR) return -1;
+    memcpy(x, x1, sizeof x1);
+    c->yaw = om1;
+    eval_out e;
+    double rr[3];
+    residual(c, x, rr, &e);
+    fill_result(c, out, x[0] * Aw, x[1] * Aw, x[2] * c->R, &e);
+    return 0;
 }
 
 int sw_model_options_validate(const sw_model_options *o)
@@ -1130,7 +1275,7 @@ static void fill_failed(const ctx *c, sw_steady_result *o)
     o->ride_height = o->sinkage = o->foot_depth = o->body_lengths_per_cycle = NAN;
     o->power = o->torque = o->cost_of_transport = o->torque_margin = NAN;
     o->stick_margin = o->residual = NAN;
-    o->roll_moment = o->yaw_moment = NAN;
+    o->roll_moment = o->yaw_moment = o->yaw_rate = o->turning_radius = NAN;
     o->exceeds_wave_bound = 0;
     o->wave_bound = dv.wave_speed_bound;
 }
@@ -1307,6 +1452,15 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         residual(&c, x, rr, &e);
         fill_result(&c, out, x[0] * Aw, x[1] * Aw, x[2] * R, &e);
         out->converged = 1;
+        if (opt->yaw_free && yaw_balance(&c, x, out, opt)) {
+            snprintf(out->message, sizeof out->message,
+                     "no steady turn: the robot moves (%.4g mm/s without yaw) but no yaw rate balances its yaw "
+                     "moment (%.3g m g R)",
+                     out->speed * 1e3, out->yaw_moment / (c.mg * R));
+            st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
+            fill_failed(&c, out);
+            goto done;
+        }
     }
 done:
     out->evaluations = c.evals + cc.evals;

@@ -387,4 +387,26 @@ if txt.strip():
         assert k in d, f"no key {k} (null when there is no steady state)"
 EOF
 
+# ---- --yaw free: the turning radius is speed / |yaw rate|, the yaw moment balanced ----
+run eval --yaw free --json
+expect_rc "eval --yaw free --json" 0
+pycheck "eval --yaw free: turning radius = speed / |yaw rate|, yaw moment balanced" "$TMP/out" <<'EOF'
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+w = math.radians(d["yaw_rate_deg_s"])
+assert w != 0, "no yaw rate"
+r = d["turning_radius_mm"]
+assert abs(r - d["speed_mm_s"] / abs(w)) <= 1e-8 * r, (r, d["speed_mm_s"] / abs(w))
+assert abs(d["yaw_moment_mgR"]) <= 1e-9, d["yaw_moment_mgR"]
+EOF
+run eval --json
+pycheck "eval without --yaw: no yaw keys" "$TMP/out" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert "yaw_rate_deg_s" not in d and "turning_radius_mm" not in d
+EOF
+run eval --yaw free
+expect_out "eval --yaw free (text)" "turning        radius"
+expect_input_error "eval --yaw sideways" eval --yaw sideways
+
 finish

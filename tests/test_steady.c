@@ -543,6 +543,42 @@ static void test_grazing_face(void **s)
     assert_true(tau < 0.15 * ax00 * d * A && tau > 0.03 * ax00 * d * A); /* SPEC §3: 5-15 % of it */
 }
 
+/* --yaw free (SPEC §4): the yaw rate balances the yaw moment.  On the
+ * default design at 15 deg: the steady state holds all four balances, the
+ * turning radius is speed / |yaw rate|, and the rate has the sign of the
+ * moment without yaw (the yaw resistance grows with the rate, so the body
+ * turns the way the moment pushes it).  By symmetry the body alone at
+ * theta = 0 has no yaw moment: no yaw rate, the same state as without. */
+static void test_yaw_free(void **s)
+{
+    (void)s;
+    sw_design d = paper(15.0);
+    sw_terrain t;
+    sw_terrain_default(&t);
+    sw_model_options o = SW_MODEL_OPTIONS_INIT, f = o;
+    f.yaw_free = 1;
+    sw_steady_result r0, r;
+    assert_int_equal(sw_steady_solve(&r0, &d, &t, &o), SW_OK);
+    assert_int_equal(sw_steady_solve(&r, &d, &t, &f), SW_OK);
+    double mg = d.mass * 9.80665, mgR = mg * 0.5 * d.shell_diameter;
+    assert_true(r0.converged && !r0.stuck && r0.yaw_rate == 0.0 && isinf(r0.turning_radius));
+    assert_true(r.converged && !r.stuck);
+    assert_true(fabs(r.yaw_moment) <= o.tol * mgR);
+    assert_true(r.residual < 1e-6 * mg);
+    assert_true(r.yaw_rate != 0.0 && (r.yaw_rate > 0) == (r0.yaw_moment > 0));
+    assert_float_equal(r.turning_radius, r.speed / fabs(r.yaw_rate), 1e-15 * r.turning_radius);
+    printf("yaw free at 15 deg: %.4f mm/s (fixed %.4f), yaw rate %.4f deg/s, radius %.3f m\n", r.speed * 1e3,
+           r0.speed * 1e3, r.yaw_rate / DEG, r.turning_radius);
+    /* the body alone at theta = 0: symmetric, no yaw */
+    sw_design d0 = paper(0.0);
+    o.body_only = f.body_only = 1;
+    assert_int_equal(sw_steady_solve(&r0, &d0, &t, &o), SW_OK);
+    assert_int_equal(sw_steady_solve(&r, &d0, &t, &f), SW_OK);
+    assert_true(!r.stuck && r.speed > 1e-3);
+    assert_true(r.yaw_rate == 0.0);
+    assert_true(r.speed == r0.speed && r.ride_height == r0.ride_height);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -553,7 +589,7 @@ int main(void)
         cmocka_unit_test(test_no_support),        cmocka_unit_test(test_resolution_limits),
         cmocka_unit_test(test_wave_bound_shipped), cmocka_unit_test(test_rear_artefacts_gone),
         cmocka_unit_test(test_continuity_at_rest),
-        cmocka_unit_test(test_grazing_face),
+        cmocka_unit_test(test_grazing_face),      cmocka_unit_test(test_yaw_free),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -19,9 +19,11 @@ typedef struct sw_model_options {
     double tol;        /* residual tolerance, fraction of m g */
     int body_only;     /* 1: the body tube alone, without the anchors (for the
                         * decomposition of SPEC §4 and §6; not a robot) */
+    int yaw_free;      /* 1: a yaw rate is an unknown too, with <M_z> = 0
+                        * (SPEC §4 --yaw free; docs/model.md); 0: no yaw */
 } sw_model_options;
 
-#define SW_MODEL_OPTIONS_INIT {96, 16, 24, 60, 1e-9, 0}
+#define SW_MODEL_OPTIONS_INIT {96, 16, 24, 60, 1e-9, 0, 0}
 
 /* Largest resolution accepted (elements per force evaluation). */
 #define SW_MAX_ELEMENTS ((size_t)20000000)
@@ -65,6 +67,8 @@ typedef struct sw_steady_result {
                             * (> 0 turns the wave plane's upper side towards +y) */
     double yaw_moment;     /* <M_z> about the vertical through the body's centre, N m
                             * (> 0 turns the heading counter-clockwise seen from above) */
+    double yaw_rate;       /* rad/s (> 0 counter-clockwise); 0 unless yaw_free */
+    double turning_radius; /* speed / |yaw_rate|, m; INFINITY for a yaw rate of 0 */
     double stick_margin;   /* stuck: min over directions of -<F>.u at V -> 0 (N, > 0);
                             * moving: minus the push in the first pushing
                             * direction found (< 0; not the largest push) */

@@ -32,6 +32,10 @@ static int common_option(eval_args *a, int argc, char **argv, int *i)
         else a->opt.n_psi = (int)n;
     } else if (!strcmp(o, "--tol")) {
         if (cli_parse_double(val, &a->opt.tol) || !(a->opt.tol > 0)) return cli_fail(CLI_INPUT, "--tol needs a positive number");
+    } else if (!strcmp(o, "--yaw")) {
+        if (!val || (strcmp(val, "free") && strcmp(val, "fixed")))
+            return cli_fail(CLI_INPUT, "--yaw takes 'free' (a yaw rate balancing the yaw moment) or 'fixed'");
+        a->opt.yaw_free = !strcmp(val, "free");
     } else {
         return -1;
     }
@@ -87,7 +91,7 @@ static int is_bool(const char *k)
 }
 
 static void print_json(FILE *f, const sw_design *d, const sw_terrain *t, const sw_steady_result *r,
-                       const sw_derived *dv)
+                       const sw_derived *dv, int yaw_free)
 {
     fprintf(f, "{\n");
 #define X(key, val)                                                                    \
@@ -99,6 +103,10 @@ static void print_json(FILE *f, const sw_design *d, const sw_terrain *t, const s
     fprintf(f, "  \"terrain\": \"%s\",\n", t->name);
     fprintf(f, "  \"dh_mode\": \"%s\",\n", dh_str(t));
     fprintf(f, "  \"design\": \"%s\",\n", d->name);
+    if (yaw_free) {
+        json_num(f, "yaw_rate_deg_s", r->yaw_rate * 180.0 / 3.14159265358979323846, 1);
+        json_num(f, "turning_radius_mm", r->turning_radius * 1e3, 1);
+    }
     fputs("  \"message\": \"", f);
     for (const unsigned char *p = (const unsigned char *)r->message; *p; p++) {
         if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
@@ -116,7 +124,7 @@ static void moment_text(FILE *f, double m, double mgr)
 }
 
 static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const sw_steady_result *r,
-                        const sw_derived *dv)
+                        const sw_derived *dv, int yaw_free)
 {
     fprintf(f, "design %s on %s (dh_mode %s): slope %.4g deg%s, motor %.4g rev/s\n", d->name, t->name,
             dh_str(t), d->slope * 180 / 3.14159265358979323846, dv->slope_in_hole_set ? "" : " (not in the hole set)",
@@ -153,16 +161,25 @@ static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const 
     fputs(", yaw ", f);
     moment_text(f, r->yaw_moment, mgr);
     fputc('\n', f);
+    if (yaw_free && !r->stuck) {
+        if (r->yaw_rate != 0.0)
+            fprintf(f, "  turning        radius %.4g m, yaw rate %.4g deg/s (%s seen from above)\n",
+                    r->turning_radius, r->yaw_rate * 180 / 3.14159265358979323846,
+                    r->yaw_rate > 0 ? "counter-clockwise" : "clockwise");
+        else
+            fputs("  turning        none (no yaw moment to balance)\n", f);
+    }
     fprintf(f, "  solver         %s, %d iterations, %d evaluations, residual %.2e N\n",
             r->converged ? "converged" : "NOT converged", r->iterations, r->evaluations, r->residual);
 }
 
 static const char eval_usage[] =
     "usage: sidewind eval [DESIGN] [--terrain NAME|FILE] [--slope DEG] [--rps X] [--json]\n"
-    "                     [--n-phi N] [--n-psi N] [--tol T] [--mass auto]\n"
+    "                     [--n-phi N] [--n-psi N] [--tol T] [--mass auto] [--yaw free|fixed]\n"
     "Steady-state speed of a design (default: the embedded huang2023) on a terrain\n"
     "(default: glass-beads-1mm).  --slope and --rps override the design's hole and speed.\n"
-    "--mass auto: the mass of the printed parts (sidewind export) plus motor.mass_g, not mass_g.\n";
+    "--mass auto: the mass of the printed parts (sidewind export) plus motor.mass_g, not mass_g.\n"
+    "--yaw free: a yaw rate is an unknown too, balancing the yaw moment; reports the turning radius.\n";
 
 int cmd_eval(int argc, char **argv)
 {
@@ -221,8 +238,8 @@ int cmd_eval(int argc, char **argv)
     if (st && st != SW_ERR_NO_STEADY) return cli_fail_status(st);
     sw_derived dv;
     sw_design_derive(&dv, &d);
-    if (a.json) print_json(stdout, &d, &t, &r, &dv);
-    else print_human(stdout, &d, &t, &r, &dv);
+    if (a.json) print_json(stdout, &d, &t, &r, &dv, a.opt.yaw_free);
+    else print_human(stdout, &d, &t, &r, &dv, a.opt.yaw_free);
     if (mass_auto && !a.json) printf("  mass (auto)    %8.1f g     printed parts and motor (sidewind export)\n", d.mass * 1e3);
     if (st == SW_ERR_NO_STEADY) {
         fprintf(stderr, "sidewind: no steady state: %s\n", r.message);
@@ -288,7 +305,7 @@ static void sweep_on_signal(int sig)
 
 static const char sweep_usage[] =
     "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--terrain T]\n"
-    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T]\n"
+    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T] [--yaw free|fixed]\n"
     "A table of steady states over one or two design keys (e.g. anchor.slope_deg=0:30:2.5,\n"
     "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n";
 
