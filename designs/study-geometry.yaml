@@ -3,7 +3,7 @@
 # the shells (an implicit constraint: helix_clearance_mm >= 0), which ties
 # the amplitude L cos(alpha) / (2 pi n) to the shell; the coils are a
 # discrete set, each optimized on its own.  Anchors in the 22.5 deg hole
-# (the model's paper robot is stuck at 15 deg), motor at 1.5 rev/s.
+# (the paper robot moves at 16.4 mm/s there), motor at 1.5 rev/s.
 #   sidewind optimize designs/study-geometry.yaml
 name: geometry
 design: huang2023.yaml

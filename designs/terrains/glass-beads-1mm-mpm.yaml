@@ -1,6 +1,9 @@
 # Glass beads with dh_k fitted by the MPM calibration (docs/mpm.md), written by
 #   sidewind terrain calibrate glass-beads-1mm -o designs/terrains/glass-beads-1mm-mpm.yaml
 # (default resolution, 16 cells per diameter; 192 s on 2 loaded cores).
+# Edited since: dh_mode front and wall_friction_deg, the preset's reading
+# and grazing-face key (the fit of dh_k does not depend on either); the
+# built-in preset glass-beads-1mm now carries this dh_k.
 # sidewind terrain: every key, resolved (zeta and coefficients in N/cm^3)
 name: glass-beads-1mm-mpm
 source: "dh_k: sidewind MPM calibration (intercept fit, 5 speeds, D 40 mm); 0.8-1 mm glass beads: zeta from the paper's code and refs; lambda, k from Agarwal et al. 202"
@@ -13,7 +16,8 @@ dh_k: 1.0452266932963132                 # k of the terrain correction dh = k v^
 friction_angle_deg: 24                   # Drucker-Prager friction angle, deg
 youngs_modulus_MPa: 50                   # Young's modulus of the bed, MPa
 poisson_ratio: 0.3                       # Poisson ratio of the bed
-dh_mode: "rear"                          # rear, front or off
+wall_friction_deg: 16                    # wall friction angle of a printed part on the bed, deg
+dh_mode: "front"                         # rear, front or off
 dh_k_residual_mm: 2.017386880769309      # RMS residual of the MPM fit of dh_k, mm
 # derived: coefficients = zeta x generic set, N/cm^3 (comments, not read back):
 #   A00: 0.06798
