@@ -735,6 +735,34 @@ static int cleanup(void **state)
     return 0;
 }
 
+/* Where a best value sits in its range: on a bound within 1e-6 of the
+ * range, else interior; discrete variables by their smallest and largest
+ * value, in any order. */
+static void test_at_bound(void **state)
+{
+    (void)state;
+    sw_opt_variable v;
+    memset(&v, 0, sizeof v);
+    v.lower = 0.5;
+    v.upper = 3.0;
+    assert_int_equal(sw_opt_variable_at_bound(&v, 3.0), 1);
+    assert_int_equal(sw_opt_variable_at_bound(&v, 3.0 - 2e-6), 1);   /* within 1e-6 of 2.5 */
+    assert_int_equal(sw_opt_variable_at_bound(&v, 3.0 - 3e-6), 0);
+    assert_int_equal(sw_opt_variable_at_bound(&v, 0.5), -1);
+    assert_int_equal(sw_opt_variable_at_bound(&v, 1.7), 0);
+    assert_string_equal(sw_opt_bound_str(1), "upper");
+    assert_string_equal(sw_opt_bound_str(-1), "lower");
+    assert_string_equal(sw_opt_bound_str(0), "interior");
+    v.discrete = 1;
+    v.n_values = 3;
+    v.values[0] = 15;
+    v.values[1] = 0;
+    v.values[2] = 30;
+    assert_int_equal(sw_opt_variable_at_bound(&v, 0), -1);
+    assert_int_equal(sw_opt_variable_at_bound(&v, 30), 1);
+    assert_int_equal(sw_opt_variable_at_bound(&v, 15), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -752,6 +780,7 @@ int main(void)
         cmocka_unit_test(test_ipopt_silent),
         cmocka_unit_test(test_progress_stop),
         cmocka_unit_test(test_max_time),
+        cmocka_unit_test(test_at_bound),
     };
     return cmocka_run_group_tests(tests, NULL, cleanup);
 }
