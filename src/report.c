@@ -74,6 +74,7 @@ struct sw_report {
     rb_buf fig_conv[SW_REPORT_MAX_STUDIES], fig_pts[SW_REPORT_MAX_STUDIES][3];
     int n_pts[SW_REPORT_MAX_STUDIES];
     char pts_axes[SW_REPORT_MAX_STUDIES][3][160];
+    rv_section val; /* "Against the paper" (report_validate.c) */
     sw_report_stats stats;
 };
 
@@ -142,6 +143,7 @@ static void free_computed(sw_report *r)
         free(c->renders);
         c->renders = NULL;
     }
+    rv_free(&r->val);
     if (r->default_terrain) {
         r->nt = 0;
         r->default_terrain = 0;
@@ -877,9 +879,18 @@ int sw_report_compute(sw_report *r, const sw_report_options *o)
         if ((st = plot_study(r, s))) goto fail;
     double t2 = now_s();
     r->stats.plot_s = t2 - t1;
+    if (o->validation) {
+        /* the paper's experiments on the first candidate and terrain */
+        if ((st = rv_compute(&r->val, &r->c[0].d, r->c[0].label, &r->t[0], &r->o.model, nth)))
+            goto fail;
+        r->stats.validation_solves = r->val.solves;
+        r->stats.plots += r->val.res ? 2 : 0;
+    }
+    double t2v = now_s();
+    r->stats.validation_s = t2v - t2;
     if (o->renders && (st = render_all(r, nth))) goto fail;
     double t3 = now_s();
-    r->stats.render_s = t3 - t2;
+    r->stats.render_s = t3 - t2v;
     r->stats.total_s = t3 - t0;
     r->computed = 1;
     return SW_OK;
@@ -1179,6 +1190,7 @@ static void write_header(rb_buf *b, const sw_report *r)
         rb_html(b, r->t[k].name);
         rb_puts(b, "</a>");
     }
+    rv_write_nav(b, &r->val);
     if (r->ns) rb_puts(b, "<a href=\"#studies\">Studies</a>");
     rb_puts(b, "<a href=\"#parts\">Parts</a><a href=\"#settings\">Settings &amp; reproduction</a></div></nav>\n");
 }
@@ -1290,6 +1302,7 @@ static void write_summary(rb_buf *b, const sw_report *r)
         }
         rb_printf(b, ", %ld evaluations.</li>\n", st->evaluations);
     }
+    rv_write_summary(b, &r->val);
     rb_puts(b, "</ul>\n<p class=\"note\">Speeds are steady states of the DRFM model (docs/model.md) at each "
                "candidate's own slope hole and motor speed. A stuck robot is a genuine steady state with speed 0; "
                "where no steady state exists the tables show no number. Every value in the tables below equals "
@@ -1860,11 +1873,15 @@ static void write_settings(rb_buf *b, const sw_report *r, int secno)
     rb_printf(b, "Each steady state in the tables: <code>sidewind eval DESIGN --terrain TERRAIN --json --n-phi %d "
                  "--n-psi %d --tol %g</code>.</p>\n",
               r->o.model.n_phi, r->o.model.n_psi, r->o.model.tol);
+    int vplots = r->val.res ? 2 : 0; /* "Against the paper": its own time */
     rb_printf(b, "<p class=\"note\">sidewind %s, generated %s. %ld steady states (%ld per candidate and terrain on "
-                 "average) in %.2f s on %d thread%s, %d plots in %.2f s, %d renders in %.2f s: %.2f s in all.</p>\n",
+                 "average) in %.2f s on %d thread%s, %d plots in %.2f s, ",
               sw_version(), date, r->stats.solves, r->stats.solves / (r->nd * r->nt), r->stats.solve_s,
-              r->stats.threads, r->stats.threads == 1 ? "" : "s", r->stats.plots, r->stats.plot_s, r->stats.renders,
-              r->stats.render_s, r->stats.total_s);
+              r->stats.threads, r->stats.threads == 1 ? "" : "s", r->stats.plots - vplots, r->stats.plot_s);
+    if (r->val.run)
+        rb_printf(b, "against the paper %ld steady states and %d plots in %.2f s, ", r->stats.validation_solves, vplots,
+                  r->stats.validation_s);
+    rb_printf(b, "%d renders in %.2f s: %.2f s in all.</p>\n", r->stats.renders, r->stats.render_s, r->stats.total_s);
     rb_puts(b, "</section>\n");
 }
 
@@ -1877,6 +1894,7 @@ static int build_html(rb_buf *b, const sw_report *r)
     write_candidates(b, r);
     int sec = 3;
     for (int k = 0; k < r->nt; k++) write_terrain(b, r, k, sec++);
+    if (r->val.run) rv_write(b, &r->val, sec++);
     if (r->ns) write_studies(b, r, sec++);
     write_parts(b, r, sec++);
     write_settings(b, r, sec++);

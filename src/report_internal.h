@@ -1,6 +1,7 @@
 /* Internal pieces of the HTML report (src/report*.c; not installed):
- * a growable text buffer, the PLplot SVG plots, the mesh renderer and the
- * readers of the optimizer's and the parts export's output files. */
+ * a growable text buffer, the PLplot SVG plots, the mesh renderer, the
+ * readers of the optimizer's and the parts export's output files and the
+ * section "Against the paper". */
 #ifndef SIDEWIND_REPORT_INTERNAL_H
 #define SIDEWIND_REPORT_INTERNAL_H
 
@@ -8,6 +9,7 @@
 
 #include "internal.h"
 #include "sidewind/mesh.h"
+#include "sidewind/validate.h"
 
 /* ---- a growable text buffer (report_util.c) ------------------------------ */
 
@@ -170,5 +172,33 @@ typedef struct rf_parts {
 /* Read a parts.json manifest, tolerant of missing fields (they stay NaN,
  * -1 or ""); SW_ERR_IO / SW_ERR_PARSE when it cannot be read at all. */
 int rf_parts_load(rf_parts *p, const char *path);
+
+/* ---- the section "Against the paper" (report_validate.c) ------------------------
+ *
+ * sw_validate() on one design and terrain (the report's first candidate
+ * and first terrain) at the report's model options, with the resolution
+ * check; the page shows its findings and curves as they are in the result. */
+
+typedef struct rv_section {
+    int run;                   /* rv_compute was called: the section is in the page */
+    sw_validate_result *res;   /* NULL when sw_validate could not run */
+    char error[600];           /* why it could not run */
+    char unchecked[600];       /* why the resolution check was not made, or "" */
+    sw_design d;
+    char label[96], terrain[64];
+    rb_buf fig_slope, fig_motor;
+    long solves;               /* steady states solved */
+} rv_section;
+
+/* Run the experiments and draw both curves.  An experiment that cannot run
+ * (sw_validate's error) is not an error of the report: the section says
+ * why.  SW_ERR_NOMEM / SW_ERR_INTERNAL (a plot) are returned. */
+int rv_compute(rv_section *v, const sw_design *d, const char *label, const sw_terrain *t, const sw_model_options *m,
+               int threads);
+/* The navigation link, the summary's line and the section (secno). */
+void rv_write_nav(rb_buf *b, const rv_section *v);
+void rv_write_summary(rb_buf *b, const rv_section *v);
+void rv_write(rb_buf *b, const rv_section *v, int secno);
+void rv_free(rv_section *v);
 
 #endif

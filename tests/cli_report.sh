@@ -439,4 +439,48 @@ assert sys.argv[4] != '1' or 'class="manifest"' in t               # parts.json 
 assert float(sys.argv[3]) - float(sys.argv[2]) < 10 or "SW_VALGRIND" in __import__("os").environ  # memcheck: 20-50x slower
 EOF
 
+# ---- "Against the paper": the first design on the first terrain, as sidewind validate judges it
+# (validate replaces the slope and motor speed point by point: the 0 deg hole does not matter) ----
+pycheck "against the paper: the heading, four findings rows and the bound; verdicts and numbers of validate --json" \
+    "$TMP/rcheck.py" "$OUT" "$SW" "$DESIGNS/huang2023-0deg.yaml" "$TMP/dom.html" <<'EOF'
+import html, json, re, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+rcheck.SW = sys.argv[3]
+text = open(sys.argv[2], encoding='utf-8').read()
+sec = text[text.index('<section id="paper">'):]
+sec = sec[:sec.index('</section>')]
+assert re.search(r'<h2>\d+\. Against the paper</h2>', sec), sec[:200]
+assert '<a href="#paper">Against the paper</a>' in text
+assert text.index('id="paper"') < text.index('id="studies"') < text.index('id="parts"')
+rows = re.findall(r'<tr class="(finding|bound)" data-finding="(\d)" data-holds="(\w+)" data-holds-base="(\w+)" '
+                  r'data-holds-fine="(\w+)">(.*?)</tr>', sec)
+assert [r[0] for r in rows] == ['finding'] * 4 + ['bound'], [r[0] for r in rows]
+rc, out, err = rcheck.sw('validate', sys.argv[4], '--terrain', 'glass-beads-1mm', '--json')
+assert rc == 0, (rc, err)
+v = json.loads(out)
+assert v['resolution_check']['checked'] is True
+for (kind, fid, holds, hb, hf, row), f in zip(rows, v['findings'] + [v['wave_bound']]):
+    assert int(fid) == f['id'], (fid, f['id'])
+    want = tuple(json.dumps(f[k]) for k in ('holds', 'holds_base', 'holds_twice_resolution'))
+    assert (holds, hb, hf) == want, (fid, holds, hb, hf, want)
+    assert '>%s</span>' % ('holds' if f['holds'] else 'fails') in row.split('class="verdict"')[1], (fid, row[-200:])
+    base = html.unescape(re.search(r'<span data-numbers="base">(.*?)</span>', row).group(1))
+    assert base == f['numbers'], (fid, base, f['numbers'])
+    fine = re.search(r'data-numbers="fine">at 192 x 32: (.*?)</span>', row)
+    shown = html.unescape(fine.group(1)) if fine else f['numbers']   # shown only where it differs
+    assert shown == f['numbers_twice_resolution'], (fid, shown, f['numbers_twice_resolution'])
+m = re.search(r'data-resolution-check="true" data-verdicts-changed="(\d+)"', sec)
+assert m and int(m.group(1)) == v['resolution_check']['verdicts_changed'], m
+assert ('none changed' in sec) == (v['resolution_check']['verdicts_changed'] == 0)
+assert sec.count('<svg class="plot"') == 2, sec.count('<svg class="plot"')
+dom = open(sys.argv[5], encoding='utf-8').read()     # Chromium's DOM of the page (loaded above)
+assert 'id="paper"' in dom and dom.count('class="finding"') == 4
+EOF
+run report "$DESIGNS/huang2023.yaml" --no-validation -o "$TMP/noval.html" --slopes 10:30:10 --rps 1:2:0.5 --no-renders
+expect_rc "report --no-validation" 0
+if grep -q 'id="paper"\|#paper' "$TMP/noval.html"; then bad "report --no-validation: the section is there"
+else ok "report --no-validation: no section \"Against the paper\", no link to it"; fi
+run report --help
+expect_out "report --help lists --no-validation" "--no-validation"
+
 finish

@@ -133,13 +133,15 @@ static int count_of(const char *s, const char *what)
     return n;
 }
 
-/* Small sweeps: the tests are about the page, not the physics. */
+/* Small sweeps: the tests are about the page, not the physics.  The
+ * section "Against the paper" is left out (test_against_the_paper has it). */
 static sw_report_options quick_options(void)
 {
     sw_report_options o = SW_REPORT_OPTIONS_INIT;
     o.slope_from_deg = 10, o.slope_to_deg = 30, o.slope_step_deg = 5;
     o.rps_from = 1, o.rps_to = 2, o.rps_step = 0.5;
     o.date = 0;
+    o.validation = 0;
     return o;
 }
 
@@ -610,6 +612,220 @@ static void test_plot_svg(void **state)
     rb_free(&a.out);
 }
 
+/* ---- "Against the paper": sw_validate's verdicts and numbers, as they are ------------------ */
+
+typedef struct paper_run {
+    sw_report *r;
+    sw_report_options o;
+    int st;
+} paper_run;
+
+static void compute_paper(void *arg)
+{
+    paper_run *x = arg;
+    x->st = sw_report_compute(x->r, &x->o);
+}
+
+/* s as the page writes text (HTML-escaped); caller frees */
+static char *escaped(const char *s)
+{
+    rb_buf b = {0};
+    rb_html(&b, s);
+    return b.s ? b.s : strdup("");
+}
+
+/* The section "Against the paper" of a page (caller frees), NULL if absent. */
+__attribute__((noinline)) static char *paper_section(const char *html)
+{
+    const char *a = strstr(html, "<section id=\"paper\">");
+    if (!a) return NULL;
+    const char *e = strstr(a, "</section>");
+    assert_non_null(e);
+    return strndup(a, (size_t)(e - a));
+}
+
+/* The table row of finding id (0: the bound), as a string (caller frees). */
+static char *finding_row(const char *sec, const sw_validate_finding *f)
+{
+    char want[200];
+    snprintf(want, sizeof want, "data-finding=\"%d\" data-holds=\"%s\" data-holds-base=\"%s\" data-holds-fine=\"%s\">",
+             f->id, f->holds ? "true" : "false", f->holds_base ? "true" : "false",
+             f->holds_fine < 0 ? "null" : f->holds_fine ? "true" : "false");
+    const char *a = strstr(sec, want);
+    assert_non_null(a);
+    const char *e = strstr(a, "</tr>");
+    assert_non_null(e);
+    return strndup(a, (size_t)(e - a));
+}
+
+/* Every verdict, number and point of the section equals r's. */
+static void expect_section_is(const char *sec, const sw_validate_result *r)
+{
+    char want[600];
+    assert_int_equal(count_of(sec, "<tr class=\"finding\""), SW_VALIDATE_FINDINGS);
+    assert_int_equal(count_of(sec, "<tr class=\"bound\""), 1);
+    for (int i = 0; i <= SW_VALIDATE_FINDINGS; i++) {
+        const sw_validate_finding *f = i < SW_VALIDATE_FINDINGS ? &r->findings[i] : &r->wave_bound;
+        char *row = finding_row(sec, f), *e;
+        snprintf(want, sizeof want, "<td class=\"verdict\"><span class=\"badge %s\">%s</span>", f->holds ? "b-ok" : "b-fail",
+                 f->holds ? "holds" : "fails");
+        assert_non_null(strstr(row, want));
+        e = escaped(f->numbers);
+        snprintf(want, sizeof want, "<span data-numbers=\"base\">%s</span>", e);
+        assert_non_null(strstr(row, want));
+        free(e);
+        if (f->numbers_fine[0]) {
+            e = escaped(f->numbers_fine);
+            snprintf(want, sizeof want, "data-numbers=\"fine\">at %d x %d: %s</span>", r->fine.model.n_phi,
+                     r->fine.model.n_psi, e);
+            assert_non_null(strstr(row, want));
+            free(e);
+        } else {
+            assert_null(strstr(row, "data-numbers=\"fine\""));
+        }
+        e = escaped(f->paper);
+        assert_non_null(strstr(row, e));
+        free(e);
+        e = escaped(f->rule);
+        assert_non_null(strstr(row, e));
+        free(e);
+        free(row);
+    }
+    snprintf(want, sizeof want, "data-resolution-check=\"%s\" data-verdicts-changed=\"%d\">",
+             r->resolution_checked ? "true" : "false", r->verdicts_changed);
+    assert_non_null(strstr(sec, want));
+    /* every point's speed: the solve's, as %.10g (0 when stuck, null without a steady state) */
+    for (int k = 0; k < (r->resolution_checked ? 2 : 1); k++)
+        for (int m = 0; m < 2; m++)
+            for (int i = 0; i < (m ? SW_VALIDATE_MOTOR_POINTS : SW_VALIDATE_SLOPE_POINTS); i++) {
+                const sw_validate_curves *c = k ? &r->fine : &r->base;
+                const sw_validate_point *p = m ? &c->motor[i] : &c->slope[i];
+                char v[40];
+                if (p->status) snprintf(v, sizeof v, "null");
+                else snprintf(v, sizeof v, "%.10g", p->r.speed * 1e3);
+                snprintf(want, sizeof want, "data-curve=\"%s\" data-index=\"%d\" data-res=\"%s\" data-key=\"speed_mm_s\" "
+                         "data-value=\"%s\">%s", m ? "motor" : "slope", i, k ? "fine" : "base", v,
+                         p->status ? "\xe2\x80\x94" : p->r.stuck ? "0 (stuck)" : "");
+                assert_non_null(strstr(sec, want));
+                assert_true(!p->r.stuck || p->r.speed == 0);
+            }
+    /* both curves as plots, ids of their own */
+    assert_int_equal(count_of(sec, "<svg class=\"plot\""), 2);
+    assert_non_null(strstr(sec, "id=\"v-slope-"));
+    assert_non_null(strstr(sec, "id=\"v-motor-"));
+}
+
+static void test_against_the_paper(void **state)
+{
+    (void)state;
+    sw_design d, other;
+    sw_design_default(&d); /* the reference: the first candidate */
+    sw_design_default(&other);
+    assert_int_equal(sw_design_set(&other, "mass_g", 1e6), SW_OK); /* not the one judged */
+    strcpy(other.name, "other");
+    sw_terrain t[2];
+    assert_int_equal(sw_terrain_preset(&t[0], "glass-beads-1mm"), SW_OK);
+    assert_int_equal(sw_terrain_preset(&t[1], "poppy-seeds-lp"), SW_OK);
+    paper_run x = {NULL, quick_options(), 0};
+    x.o.validation = 1;
+    assert_int_equal(sw_report_create(&x.r), SW_OK);
+    assert_int_equal(sw_report_add_design(x.r, &d, NULL), SW_OK);
+    assert_int_equal(sw_report_add_design(x.r, &other, NULL), SW_OK);
+    for (int k = 0; k < 2; k++) assert_int_equal(sw_report_add_terrain(x.r, &t[k]), SW_OK);
+    assert_int_equal(printed_by(compute_paper, &x), 0); /* the library prints nothing */
+    assert_int_equal(x.st, SW_OK);
+
+    /* the direct call: the first design, the first terrain, the report's model options, the check on */
+    sw_validate_options vo = SW_VALIDATE_OPTIONS_INIT;
+    vo.model = x.o.model;
+    sw_validate_result *want = malloc(sizeof *want);
+    assert_non_null(want);
+    assert_int_equal(sw_validate(want, &d, &t[0], &vo), SW_OK);
+    assert_true(want->resolution_checked);
+    assert_int_equal(want->fine.model.n_phi, 2 * x.o.model.n_phi);
+
+    char *html = page_of(x.r), *sec = paper_section(html);
+    assert_non_null(sec);
+    assert_non_null(strstr(sec, ". Against the paper</h2>"));
+    assert_non_null(strstr(html, "<a href=\"#paper\">Against the paper</a>"));
+    assert_non_null(strstr(sec, "<b>huang2023</b> (the first candidate) on <b>glass-beads-1mm</b>"));
+    expect_section_is(sec, want);
+    assert_non_null(strstr(sec, want->verdicts_changed ? "changed</b>" : "(192 x 32 against 96 x 16, n_phi &times; "
+                                                                         "n_psi): none changed."));
+    /* before the studies and parts; the summary says how many hold */
+    assert_true(strstr(html, "<section id=\"paper\">") < strstr(html, "<section id=\"parts\">"));
+    int nh = 0;
+    for (int i = 0; i < SW_VALIDATE_FINDINGS; i++) nh += want->findings[i].holds;
+    char line[200];
+    snprintf(line, sizeof line, "%d of 4 findings of the paper hold", nh);
+    assert_non_null(strstr(html, line));
+    sw_report_stats st;
+    assert_int_equal(sw_report_get_stats(x.r, &st), SW_OK);
+    assert_int_equal(st.validation_solves, 2 * (SW_VALIDATE_SLOPE_POINTS + SW_VALIDATE_MOTOR_POINTS));
+    assert_int_equal(st.plots, 2 * 3 + 2);
+    free(sec);
+    free(html);
+
+    /* left out: no section, no link, no solves */
+    x.o.validation = 0;
+    assert_int_equal(sw_report_compute(x.r, &x.o), SW_OK);
+    html = page_of(x.r);
+    assert_null(strstr(html, "id=\"paper\""));
+    assert_null(strstr(html, "#paper"));
+    assert_int_equal(sw_report_get_stats(x.r, &st), SW_OK);
+    assert_int_equal(st.validation_solves, 0);
+    assert_int_equal(st.plots, 2 * 3);
+    free(html);
+    sw_report_free(x.r);
+
+    /* a reference without any steady state: every point left out of the curves and listed, every finding fails */
+    x.o.validation = 1;
+    assert_int_equal(sw_report_create(&x.r), SW_OK);
+    assert_int_equal(sw_report_add_design(x.r, &other, NULL), SW_OK);
+    assert_int_equal(sw_report_compute(x.r, &x.o), SW_OK);
+    assert_int_equal(sw_validate(want, &other, &t[0], &vo), SW_OK);
+    html = page_of(x.r);
+    sec = paper_section(html);
+    assert_non_null(sec);
+    expect_section_is(sec, want);
+    for (int i = 0; i < SW_VALIDATE_FINDINGS; i++) assert_false(want->findings[i].holds);
+    const char *miss = strstr(sec, "<span data-missing=\"slope\">");
+    assert_non_null(miss);
+    char *reason = escaped(want->base.slope[0].r.message);
+    assert_true(reason[0]);
+    snprintf(line, sizeof line, "at 96 x 16: 0, 2.5, 5, 7.5, 10, 12.5, 15, 17.5, 20, 22.5, 25, 27.5, 30&deg; (%.100s", reason);
+    assert_non_null(strstr(miss, line));
+    miss = strstr(sec, "<span data-missing=\"motor\">");
+    assert_non_null(miss);
+    snprintf(line, sizeof line, "at 96 x 16: 0.5, 1, 1.5, 2, 2.5, 3 rev/s (%.100s", reason);
+    assert_non_null(strstr(miss, line));
+    free(reason);
+    free(sec);
+    free(html);
+    sw_report_free(x.r);
+
+    /* twice the resolution past the limits: the verdicts at the report's, and the page says why */
+    x.o.model.n_phi = 4, x.o.model.n_psi = 600; /* 1200 > the largest n_psi */
+    assert_int_equal(sw_report_create(&x.r), SW_OK);
+    assert_int_equal(sw_report_add_design(x.r, &d, NULL), SW_OK);
+    assert_int_equal(sw_report_compute(x.r, &x.o), SW_OK);
+    vo.model = x.o.model;
+    vo.resolution_check = 0;
+    assert_int_equal(sw_validate(want, &d, &t[0], &vo), SW_OK);
+    html = page_of(x.r);
+    sec = paper_section(html);
+    assert_non_null(sec);
+    expect_section_is(sec, want);
+    assert_non_null(strstr(sec, "the verdicts are those at 4 x 600 only: the check at twice the resolution could not "
+                                "be made (resolution n_phi = 8, n_psi = 1200"));
+    assert_int_equal(sw_report_get_stats(x.r, &st), SW_OK);
+    assert_int_equal(st.validation_solves, SW_VALIDATE_SLOPE_POINTS + SW_VALIDATE_MOTOR_POINTS);
+    free(sec);
+    free(html);
+    sw_report_free(x.r);
+    free(want);
+}
+
 /* ---- output: checked first, written atomically --------------------------------------------- */
 
 static void test_output(void **state)
@@ -671,6 +887,7 @@ int main(void)
         cmocka_unit_test(test_parts),
         cmocka_unit_test(test_render),
         cmocka_unit_test(test_plot_svg),
+        cmocka_unit_test(test_against_the_paper),
         cmocka_unit_test(test_output),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -5,10 +5,12 @@
  * optimize`) and the parts manifests found for the designs (parts.json of
  * sw_parts_export / `sidewind export`).  sw_report_compute() solves the
  * steady state of every candidate on every terrain and the sweeps behind the
- * plots (in parallel, OpenMP), draws the plots (PLplot's svg device) and
- * renders the parts; sw_report_save() writes one self-contained HTML file
- * (inline SVG and PNG, inline styles, no script, nothing loaded from
- * anywhere) atomically.  docs/report.md describes the page.
+ * plots (in parallel, OpenMP), draws the plots (PLplot's svg device),
+ * renders the parts and runs the paper's experiments on the first candidate
+ * and terrain (sw_validate: the section "Against the paper");
+ * sw_report_save() writes one self-contained HTML file (inline SVG and PNG,
+ * inline styles, no script, nothing loaded from anywhere) atomically.
+ * docs/report.md describes the page.
  *
  * The numbers of the results tables are those of `sidewind eval --json`
  * for the same design, terrain and resolution: each cell carries the JSON
@@ -43,12 +45,15 @@ typedef struct sw_report_options {
     double rps_from, rps_to, rps_step;
     int threads;             /* OpenMP threads; 0: OpenMP's default */
     int renders;             /* 1: render each exported part from two viewpoints */
+    int validation;          /* 1: the section "Against the paper": sw_validate() on the
+                              * first candidate and the first terrain at `model`, with
+                              * the resolution check (sidewind/validate.h) */
     long long date;          /* shown in the page (Unix time, s); < 0: now */
     const char *title;       /* NULL: from the candidates' names */
     const char *command;     /* the command line that made the report (shown), or NULL */
 } sw_report_options;
 
-#define SW_REPORT_OPTIONS_INIT {SW_MODEL_OPTIONS_INIT, 0.0, 40.0, 0.5, 0.25, 3.5, 0.05, 0, 1, -1, NULL, NULL}
+#define SW_REPORT_OPTIONS_INIT {SW_MODEL_OPTIONS_INIT, 0.0, 40.0, 0.5, 0.25, 3.5, 0.05, 0, 1, 1, -1, NULL, NULL}
 
 /* Range checks (SW_ERR_RANGE / SW_ERR_LIMIT with the numbers). */
 int sw_report_options_validate(const sw_report_options *o);
@@ -106,7 +111,9 @@ typedef struct sw_report_stats {
     int threads;
     int studies;             /* given and found (a candidate that is a study's best design) */
     int plots, renders;
+    long validation_solves;  /* steady states of "Against the paper" (not in `solves`) */
     double solve_s, plot_s, render_s, total_s; /* wall time of sw_report_compute */
+    double validation_s;     /* of it, "Against the paper" (its solves and plots) */
 } sw_report_stats;
 
 int sw_report_get_stats(const sw_report *r, sw_report_stats *out);

@@ -13,14 +13,15 @@ static const char report_usage[] =
     "usage: sidewind report [DESIGN...] [--terrain T ...] [--study DIR ...] [--parts DIR ...]\n"
     "                       [-o FILE] [--slopes FROM:TO:STEP] [--rps FROM:TO:STEP]\n"
     "                       [--n-phi N] [--n-psi N] [--tol T] [--jobs N] [--title TEXT]\n"
-    "                       [--no-renders] [--quiet]\n"
+    "                       [--no-renders] [--no-validation] [--quiet]\n"
     "One self-contained HTML page (inline SVG plots and styles, nothing loaded from\n"
     "elsewhere) comparing candidate designs (default: the embedded huang2023): every\n"
     "design key and derived quantity, the steady state on each terrain (default\n"
     "glass-beads-1mm; the numbers of `sidewind eval --json`), speed vs slope and vs motor\n"
-    "speed, cost of transport vs speed, each optimization study's convergence and\n"
-    "explored points, exported parts (a parts.json beside the design or in\n"
-    "export/<design name>/) with renders, and the settings to reproduce it.\n"
+    "speed, cost of transport vs speed, the paper's experiments and findings on the\n"
+    "first design and terrain (as sidewind validate), each optimization study's\n"
+    "convergence and explored points, exported parts (a parts.json beside the design\n"
+    "or in export/<design name>/) with renders, and the settings to reproduce it.\n"
     "  -o FILE               output page (default report.html); written atomically\n"
     "  --terrain T           a preset or terrain file; repeat for more terrains\n"
     "  --study DIR|DB        a folder written by sidewind optimize (summary.json, history.csv)\n"
@@ -32,6 +33,7 @@ static const char report_usage[] =
     "  --jobs N              threads for the sweeps (default: all cores)\n"
     "  --title TEXT          the page's title\n"
     "  --no-renders          list exported parts without rendering them\n"
+    "  --no-validation       leave out the section \"Against the paper\"\n"
     "  --quiet               print nothing on success\n"
     "Exit 2 for a bad option, a missing or invalid design, terrain or study, or an output\n"
     "that cannot be written (nothing is written then); 1 when the page cannot be made.\n";
@@ -132,6 +134,8 @@ int cmd_report(int argc, char **argv)
             o.title = val;
         } else if (!strcmp(a, "--no-renders")) {
             o.renders = 0;
+        } else if (!strcmp(a, "--no-validation")) {
+            o.validation = 0;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             quiet = 1;
         } else if (a[0] == '-' && a[1]) {
@@ -181,11 +185,14 @@ int cmd_report(int argc, char **argv)
         sw_report_get_stats(r, &s);
         char studies_txt[32] = "";
         if (s.studies) snprintf(studies_txt, sizeof studies_txt, ", %d stud%s", s.studies, s.studies == 1 ? "y" : "ies");
-        printf("report: %zu candidate%s on %zu terrain%s%s; %ld steady states in %.2f s (%d thread%s), "
+        char val_txt[96] = "";
+        if (s.validation_solves)
+            snprintf(val_txt, sizeof val_txt, ", against the paper %ld in %.2f s", s.validation_solves, s.validation_s);
+        printf("report: %zu candidate%s on %zu terrain%s%s; %ld steady states in %.2f s (%d thread%s)%s, "
                "%d plots, %d renders; %.2f s in all\nwrote %s\n",
                sw_report_design_count(r), sw_report_design_count(r) == 1 ? "" : "s", sw_report_terrain_count(r),
                sw_report_terrain_count(r) == 1 ? "" : "s", studies_txt, s.solves, s.solve_s, s.threads,
-               s.threads == 1 ? "" : "s", s.plots,
+               s.threads == 1 ? "" : "s", val_txt, s.plots,
                s.renders, s.total_s, out);
     }
     sw_report_free(r);
