@@ -4,7 +4,6 @@
 
 #include "anchor.h"
 #include "internal.h"
-#include "sidewind/parts.h"
 
 #define MM 1e-3
 
@@ -30,15 +29,14 @@ static double printed_ring_radius(const sw_design *d, int *from_parts)
         *from_parts = cache.from_parts;
         return cache.Ra;
     }
-    /* the parts geometry may fail for a design the evaluator accepts; its
-     * message must not replace the caller's last error */
+    /* the parts' formulas run past the checks a design may fail (the
+     * evaluator accepts designs the parts module refuses), so the ring
+     * does not jump at the edge of what can be built; their messages must
+     * not replace the caller's last error */
     char saved[1024];
     snprintf(saved, sizeof saved, "%s", sw_errmsg());
-    sw_part_geometry g;
-    memset(&g, 0, sizeof g);
-    (void)sw_parts_geometry(&g, d);
+    double Ra = sw__parts_anchor_radius(d);
     sw__seterr(SW_OK, "%s", saved);
-    double Ra = g.anchor_radius_mm * MM;
     int fp = Ra > 0;
     if (!fp) Ra = 0.5 * d->shell_diameter + d->clearance + d->shell_wall;
     memcpy(&cache.key, &key, sizeof key);

@@ -448,6 +448,7 @@ typedef struct {
     double bore_r, sleeve_r, sleeve_top;
     double density_g_mm3, motor_mass_g;
     double tilt; /* end tilt, rad */
+    int keep_going, first_err; /* GEO_FAIL */
 } pgeo;
 
 /* A convex polygon in the joint plane (x, z relative to the pin axis). */
@@ -585,10 +586,23 @@ static void hole_rows(pgeo *p)
 }
 
 static int geo_err(const char *fmt, ...) SW_PRINTF(1, 2);
+static int geo_derive(pgeo *p, const sw_design *d);
 
-static int geo_derive(pgeo *p, const sw_design *d)
+/* A failed check: return its status, or with p->keep_going remember the
+ * first and go on (sw__parts_anchor_radius: the anchor ring's radius of a
+ * design the checks refuse, computed by the same formulas, so that the
+ * force model's anchor does not jump at the edge of what can be built). */
+#define GEO_FAIL(...)                                \
+    do {                                             \
+        int st_ = geo_err(__VA_ARGS__);              \
+        if (!p->keep_going) return st_;              \
+        if (!p->first_err) p->first_err = st_;       \
+    } while (0)
+
+static int geo_derive_mode(pgeo *p, const sw_design *d, int keep_going)
 {
     memset(p, 0, sizeof *p);
+    p->keep_going = keep_going;
     sw_part_geometry *g = &p->g;
     int st = sw_design_validate(d);
     if (st) return st;
@@ -614,15 +628,15 @@ static int geo_derive(pgeo *p, const sw_design *d)
     g->pin_hole_mm = 2 * p->hole_r;
     g->shell_print_length_mm = p->pitch + 2 * p->r_l;
     if (!(p->c > 0))
-        return geo_err("shell.clearance_mm = 0: the pinned lugs of neighbouring shells need a clearance to turn");
+        GEO_FAIL("shell.clearance_mm = 0: the pinned lugs of neighbouring shells need a clearance to turn");
     if (layer < 0.6)
-        return geo_err("the lug layers are %.2f mm thick ((shell.wall_mm %.2f - shell.clearance_mm %.2f) / 2); "
+        GEO_FAIL("the lug layers are %.2f mm thick ((shell.wall_mm %.2f - shell.clearance_mm %.2f) / 2); "
                        "they need 0.6 mm at least: thicken the wall",
                        layer, wall, p->c);
     double b_side = d->shell_side_length * MMPM;
     double q_s = 0.5 * (p->pitch - b_side);
     if (q_s < p->q_h)
-        return geo_err("shell.side_length_mm = %.2f leaves no room for the pin lugs: with the %.2f mm pitch the ring "
+        GEO_FAIL("shell.side_length_mm = %.2f leaves no room for the pin lugs: with the %.2f mm pitch the ring "
                        "may be at most %.2f mm long at its sides (lug radius %.2f mm + clearance %.2f mm each end)",
                        b_side, p->pitch, p->pitch - 2 * p->q_h, p->r_l, p->c);
     p->s = (q_s - p->q_h) / p->R;
@@ -637,7 +651,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     g->web_radius_mm = p->r_web;
     double band_at_web = p->pitch - 2 * qf(p, p->r_web);
     if (p->t_w + 0.1 > band_at_web)
-        return geo_err("shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
+        GEO_FAIL("shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
                        "(%.2f mm from the axis); lengthen shell.side_length_mm or thin the web",
                        p->t_w, band_at_web, p->r_web);
     /* rod and slot */
@@ -658,17 +672,17 @@ static int geo_derive(pgeo *p, const sw_design *d)
     g->rod_sweep_radius_mm = p->A + p->r;
     double web_edge = p->Ri - 0.5, corner = hypot(0.5 * p->slot_long, 0.5 * p->slot_narrow);
     if (corner > web_edge)
-        return geo_err("the rod (%.2f mm) is thicker than the web allows: the slot %.2f x %.2f mm (helix diameter "
+        GEO_FAIL("the rod (%.2f mm) is thicker than the web allows: the slot %.2f x %.2f mm (helix diameter "
                        "%.2f + rod + clearance by rod + clearance) reaches %.2f mm from the axis at its corners, the "
                        "web only %.2f mm (shell inner radius %.2f mm less a 0.5 mm rim)",
                        2 * p->r, p->slot_long, p->slot_narrow, 2 * p->A, corner, web_edge, p->Ri);
     /* the helix tube itself: no folding, turns apart */
     double kap = p->k * cos(p->alpha), turn = p->X / p->coils * cos(p->alpha);
     if (p->r * kap > 0.8)
-        return geo_err("the rod (%.2f mm) is too thick for its helix: the helix bends with a %.2f mm radius",
+        GEO_FAIL("the rod (%.2f mm) is too thick for its helix: the helix bends with a %.2f mm radius",
                        2 * p->r, 1 / kap);
     if (turn < 2 * p->r + p->c)
-        return geo_err("the helix's turns are %.2f mm apart across the rod, less than the rod (%.2f mm) + clearance",
+        GEO_FAIL("the helix's turns are %.2f mm apart across the rod, less than the rod (%.2f mm) + clearance",
                        turn, 2 * p->r);
     /* bending (SPEC §2): chords of the pitch along the backbone at its
      * largest curvature turn by 2 asin(pitch kappa / 2) */
@@ -687,7 +701,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     g->bend_layers_deg = layers * RAD2DEG;
     g->bend_allowed_deg = allowed * RAD2DEG;
     if (allowed < need)
-        return geo_err("the shells cannot bend as far as the wave needs: %.2f deg between neighbours at the "
+        GEO_FAIL("the shells cannot bend as far as the wave needs: %.2f deg between neighbours at the "
                        "backbone's tightest bend (radius %.1f mm over the %.1f mm pitch), the chain allows %.2f deg "
                        "(rings touch at %.2f deg, lug layers at %.2f deg); shorten shell.length_mm or "
                        "shell.side_length_mm, or raise shell.clearance_mm",
@@ -696,7 +710,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     /* the inner lug layer turns inwards as the chain bends: keep it off the rod */
     double rin = sqrt(fmax(0.0, p->Ri * p->Ri - rho2 * sin(allowed)));
     if (rin < p->A + p->r + 0.5 * p->c)
-        return geo_err("the inner pin lugs swing to %.2f mm from the axis as the chain bends, into the spinning "
+        GEO_FAIL("the inner pin lugs swing to %.2f mm from the axis as the chain bends, into the spinning "
                        "helix (%.2f mm): thicken the shell wall or narrow the helix",
                        rin, p->A + p->r);
     /* rod ends */
@@ -706,7 +720,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     g->hub_diameter_mm = 2 * p->hub_r;
     p->hex = d->coupling == 2.0;
     if (d->coupling != 1.0 && d->coupling != 2.0)
-        return geo_err("motor.coupling = %g: give 1 (D-flat) or 2 (hex)", d->coupling);
+        GEO_FAIL("motor.coupling = %g: give 1 (D-flat) or 2 (hex)", d->coupling);
     double shaft = d->shaft_diameter * MMPM;
     p->sock_r = 0.5 * (shaft + p->c);
     double sock_outer = p->sock_r;
@@ -716,7 +730,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     } else {
         double f = d->shaft_flat * MMPM;
         if (!(f < shaft) || f < 0.5 * shaft)
-            return geo_err("motor.shaft_flat_mm = %.2f: a D-flat shaft of %.2f mm measures between %.2f and %.2f "
+            GEO_FAIL("motor.shaft_flat_mm = %.2f: a D-flat shaft of %.2f mm measures between %.2f and %.2f "
                            "mm across its flat",
                            f, shaft, 0.5 * shaft, shaft);
         p->sock_flat = f - 0.5 * shaft + 0.5 * p->c;
@@ -724,10 +738,10 @@ static int geo_derive(pgeo *p, const sw_design *d)
     g->socket_across_mm = 2 * p->sock_r;
     g->socket_flat_mm = p->sock_flat;
     if (p->hub_r < sock_outer + 1.0)
-        return geo_err("rod.hub_diameter_mm = %.2f leaves less than 1 mm around the %.2f mm shaft socket",
+        GEO_FAIL("rod.hub_diameter_mm = %.2f leaves less than 1 mm around the %.2f mm shaft socket",
                        2 * p->hub_r, 2 * sock_outer);
     if (p->hub_r <= p->r_sp + 0.3)
-        return geo_err("rod.hub_diameter_mm = %.2f: the hub must be thicker than the rod's spoke (%.2f mm)",
+        GEO_FAIL("rod.hub_diameter_mm = %.2f: the hub must be thicker than the rod's spoke (%.2f mm)",
                        2 * p->hub_r, 2 * p->r_sp);
     p->journal_len = d->journal_length * MMPM;
     g->journal_length_mm = p->journal_len;
@@ -741,7 +755,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     p->foot_w = d->foot_width * MMPM;
     p->foot_b = d->foot_below_axis * MMPM;
     if (p->La < p->t_p + 1.0)
-        return geo_err("anchor.length_mm = %.2f: the anchor ring must be longer than its rear plate "
+        GEO_FAIL("anchor.length_mm = %.2f: the anchor ring must be longer than its rear plate "
                        "(anchor.foot_thickness_mm %.2f) by 1 mm at least",
                        p->La, p->t_p);
     /* the anchor's face stands back from the first row of pins as far as the
@@ -754,7 +768,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
         if (eb >= p->tilt + 2 * SW_DEG) break;
     }
     if (eb < p->tilt + 2 * SW_DEG)
-        return geo_err("the end shells tilt up to %.1f deg against the anchors (90 deg - rod.helix_angle_deg), more "
+        GEO_FAIL("the end shells tilt up to %.1f deg against the anchors (90 deg - rod.helix_angle_deg), more "
                        "than an anchor joint allows (%.1f deg): raise rod.helix_angle_deg",
                        p->tilt * RAD2DEG, eb * RAD2DEG);
     p->q_a = qa;
@@ -765,7 +779,7 @@ static int geo_derive(pgeo *p, const sw_design *d)
     double span = p->holes[p->nholes - 1] - p->holes[0];
     p->hood_margin = (p->r_l + 0.5) / p->R; /* angular room for a hole's lug */
     if (span + 2 * p->hood_margin > SW_PI - 2 * p->hood_margin)
-        return geo_err("anchor.slope_holes_deg spans %.1f deg: the upper and lower pin holes' lugs would overlap "
+        GEO_FAIL("anchor.slope_holes_deg spans %.1f deg: the upper and lower pin holes' lugs would overlap "
                        "(at most %.1f deg)",
                        span * RAD2DEG, (SW_PI - 4 * p->hood_margin) * RAD2DEG);
     for (int it = 0; it < 3; it++) {
@@ -780,6 +794,8 @@ static int geo_derive(pgeo *p, const sw_design *d)
     /* the anchor ring carries the hood: its wall is the hood's and 1 mm more
      * inwards (no shared surface); the hub turns inside it */
     p->Ri_a = p->R_hin - 1.0;
+    /* sw__parts_anchor_radius: the ring is sized; the rest is not needed */
+    if (p->keep_going) return p->first_err;
     if (p->hub_r + p->c > p->Ri_a)
         return geo_err("rod.hub_diameter_mm = %.2f does not turn inside the anchor's bore (%.2f mm)", 2 * p->hub_r,
                        2 * p->Ri_a);
@@ -868,6 +884,15 @@ static int geo_err(const char *fmt, ...)
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
     return sw__seterr(SW_ERR_RANGE, "%s", buf);
+}
+
+static int geo_derive(pgeo *p, const sw_design *d) { return geo_derive_mode(p, d, 0); }
+
+double sw__parts_anchor_radius(const sw_design *d)
+{
+    pgeo p;
+    (void)geo_derive_mode(&p, d, 1);
+    return p.R_a > 0 ? p.R_a * 1e-3 : 0.0;
 }
 
 int sw_parts_geometry(sw_part_geometry *out, const sw_design *d)

@@ -579,6 +579,47 @@ static void test_yaw_free(void **s)
     assert_true(r.speed == r0.speed && r.ride_height == r0.ride_height);
 }
 
+/* The anchors are what the parts module prints, also for a design it
+ * refuses (its formulas run past the failed check), so the force model has
+ * no jump at the edge of what can be built: the first fallback (the ring
+ * without its hood, 22.8 against 24.6 mm) made the speed jump by 15 % at
+ * such an edge, and an optimizer sat on the unbuildable side.  Bisect the
+ * helix angle of the default design where the parts' web check starts to
+ * fail (between 58 and 59 deg) and compare the speeds 1e-6 rad either
+ * side: they differ by a smooth step only. */
+static void test_anchor_at_buildability_edge(void **s)
+{
+    (void)s;
+    sw_design d = paper(22.5);
+    sw_part_geometry g;
+    double lo = 58.0 * DEG, hi = 59.0 * DEG;
+    d.helix_angle = lo;
+    int ok_lo = sw_parts_geometry(&g, &d) == SW_OK;
+    d.helix_angle = hi;
+    int ok_hi = sw_parts_geometry(&g, &d) == SW_OK;
+    assert_true(!ok_lo && ok_hi); /* an edge lies between */
+    for (int it = 0; it < 40; it++) {
+        d.helix_angle = 0.5 * (lo + hi);
+        if (sw_parts_geometry(&g, &d) == SW_OK) hi = d.helix_angle;
+        else lo = d.helix_angle;
+    }
+    double v[2], a[2] = {lo - 1e-6, hi + 1e-6};
+    sw_terrain t;
+    sw_terrain_default(&t);
+    for (int k = 0; k < 2; k++) {
+        d.helix_angle = a[k];
+        assert_int_equal(sw_parts_geometry(&g, &d) == SW_OK, k == 1);
+        sw_steady_result r;
+        assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_OK);
+        assert_true(!r.stuck);
+        v[k] = r.speed;
+    }
+    printf("buildability edge at alpha = %.6f deg: %.6f | %.6f mm/s\n", lo / DEG, v[0] * 1e3, v[1] * 1e3);
+    /* the speed changes by ~1 mm/s per degree here: 2e-6 rad moves it by
+     * ~1e-4 mm/s; a jump of the ring's radius by 1.8 mm would be mm/s */
+    assert_true(fabs(v[1] - v[0]) < 1e-3 * v[0]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -590,6 +631,7 @@ int main(void)
         cmocka_unit_test(test_wave_bound_shipped), cmocka_unit_test(test_rear_artefacts_gone),
         cmocka_unit_test(test_continuity_at_rest),
         cmocka_unit_test(test_grazing_face),      cmocka_unit_test(test_yaw_free),
+        cmocka_unit_test(test_anchor_at_buildability_edge),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
