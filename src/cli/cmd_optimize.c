@@ -103,7 +103,9 @@ static void report(const sw_study *s, const sw_opt_result *r, const char *dir)
         for (int i = 0; i < s->n_vars; i++) {
             int b = sw_opt_variable_at_bound(&s->vars[i], r->best.x[i]);
             printf("    %-24s %.10g%s%s%s\n", s->vars[i].key, r->best.x[i], s->vars[i].discrete ? "  (set)" : "",
-                   b ? "  on the " : "", b ? (b < 0 ? "lower bound of its range" : "upper bound of its range") : "");
+                   b ? "  on the " : "",
+                   !b ? "" : s->vars[i].discrete ? (b < 0 ? "smallest of its set" : "largest of its set")
+                                                 : (b < 0 ? "lower bound of its range" : "upper bound of its range"));
         }
         if (r->best.message[0]) printf("    note: %s\n", r->best.message);
         for (int k = 0; k < s->n_terrains && r->best.status != SW_EVAL_NO_STEADY; k++) {
