@@ -210,7 +210,34 @@ typedef struct emit {
     const double *vb;
     double inv_v;  /* 1 / |vb|, 0 at rest */
     double zl, zt; /* surface for leading / trailing faces, relative to the axis */
+    /* clipped polygons of this anchor (the outline and the ring polygon
+     * serve two faces each, mostly at the same surface) */
+    struct {
+        const double *py;
+        double zs, A, yc, zc;
+    } memo[4];
+    int n_memo;
 } emit;
+
+static double clipped(emit *e, int n, const double *y, const double *z, double zs, double *yc, double *zc)
+{
+    for (int k = 0; k < e->n_memo; k++)
+        if (e->memo[k].py == y && e->memo[k].zs == zs) {
+            *yc = e->memo[k].yc;
+            *zc = e->memo[k].zc;
+            return e->memo[k].A;
+        }
+    double A = poly_below(n, y, z, zs, yc, zc);
+    if (e->n_memo < 4) {
+        int k = e->n_memo++;
+        e->memo[k].py = y;
+        e->memo[k].zs = zs;
+        e->memo[k].A = A;
+        e->memo[k].yc = *yc;
+        e->memo[k].zc = *zc;
+    }
+    return A;
+}
 
 static void put(emit *e, const double n[3], double depth, double area, double px, double py, double pz)
 {
@@ -245,7 +272,7 @@ static void x_face(emit *e, double sg, double x, int np, const double *py, const
                    const double *qy, const double *qz)
 {
     double n[3] = {sg, 0, 0}, zs = surf(e, n), y1, z1, y2 = 0, z2 = 0;
-    double A = poly_below(np, py, pz, zs, &y1, &z1), B = nq ? poly_below(nq, qy, qz, zs, &y2, &z2) : 0.0;
+    double A = clipped(e, np, py, pz, zs, &y1, &z1), B = nq ? clipped(e, nq, qy, qz, zs, &y2, &z2) : 0.0;
     double area = A - B;
     if (!(area > 1e-14 * (A + 1e-30))) return;
     double yc = (A * y1 - B * y2) / area, zc = (A * z1 - B * z2) / area;
@@ -280,15 +307,18 @@ static void sides(emit *e, double x, double len, int n, const double *y, const d
 size_t sw__anchor_elements(const sw__anchor *a, const double vb[2][3], double h, const double zs_lead[2],
                            const double zs_trail[2], double xc, sw__anchor_out *o)
 {
-    emit e = {o, 0, vb[0], 0.0, 0.0, 0.0};
+    emit e;
+    memset(&e, 0, sizeof e);
+    e.o = o;
     const double *ry = a->ry, *rz = a->rz, *sy = a->sy, *sz = a->sz;
     double ring = a->length - a->plate;
     for (int tail = 0; tail < 2; tail++) {
-        double v = hypot(vb[tail][0], vb[tail][1]);
+        double v = sqrt(vb[tail][0] * vb[tail][0] + vb[tail][1] * vb[tail][1]);
         e.vb = vb[tail];
         e.inv_v = v > 0 ? 1.0 / v : 0.0;
         e.zl = zs_lead[tail] - h;
         e.zt = zs_trail[tail] - h;
+        e.n_memo = 0;
         /* sg: the outward direction of the anchor's rear face */
         double sg = tail ? 1.0 : -1.0, front = tail ? a->x_tail : a->x_head;
         double rear = front + sg * a->length, inner = front + sg * ring;

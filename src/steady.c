@@ -292,7 +292,7 @@ static void front_ends(const ctx *c, const ring_state *rs, double kf, double c0,
 {
     const double inv = 1.0 / (c->R * rs->rho);
     /* bound on v_h over the ring: |w_h| + R |om| */
-    double wh = hypot(rs->w[0], rs->w[1]) + c->R * fabs(rs->r->om);
+    double wh = sqrt(rs->w[0] * rs->w[0] + rs->w[1] * rs->w[1]) + c->R * fabs(rs->r->om);
     if (c0 - kf * wh * wh * inv >= 1.0) {
         *hp = *hm = 0.0;
         return;
