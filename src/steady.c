@@ -706,7 +706,8 @@ static int solve_h(ctx *c, double vx, double vy, double *h, double tol, eval_out
             return 0;
         }
         if ((f0 > 0) != (f1 > 0)) break;
-        if ((h1 <= hmin && f1 < 0) || (h1 >= hmax && f1 > 0) || it > 40) return -1;
+        if (h1 >= hmax && f1 > 0) return -2; /* lifted off at every height */
+        if ((h1 <= hmin && f1 < 0) || it > 40) return -1;
         double sl = h1 != h0 ? (f1 - f0) / (h1 - h0) : 0.0;
         /* keep a secant slope only if it points the right way */
         slope = sl < 0 ? sl : slope * 0.5;
@@ -1316,9 +1317,17 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     /* 1. ride height at rest (the feet carry no force at V = 0) */
     double h = R, hc;
     eval_out ec;
-    if (solve_h(&cc, 0.0, 0.0, &h, 1e-6, &ec) || solve_h(&c, 0.0, 0.0, &h, 1e-11, &e)) {
-        snprintf(out->message, sizeof out->message,
-                 "the sand cannot carry the weight (%.3g N): no ride height balances it", c.mg);
+    int sh = solve_h(&cc, 0.0, 0.0, &h, 1e-6, &ec);
+    if (!sh) sh = solve_h(&c, 0.0, 0.0, &h, 1e-11, &e);
+    if (sh) {
+        if (sh == -2)
+            snprintf(out->message, sizeof out->message,
+                     "no ride height balances the weight (%.3g N): the sand lifts the body off at every height "
+                     "(the terrain correction dh_k = %.3g raises the surface by %.3g mm at the wave speed)",
+                     c.mg, t->dh_k, t->dh_k * c.A * c.omega * c.A * c.omega / SW_G * 1e3);
+        else
+            snprintf(out->message, sizeof out->message,
+                     "the sand cannot carry the weight (%.3g N): no ride height balances it", c.mg);
         st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
         fill_failed(&c, out);
         goto done;

@@ -382,6 +382,16 @@ static void test_no_support(void **s)
     assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_ERR_NO_STEADY);
     assert_false(r.converged);
     assert_non_null(strstr(sw_errmsg(), "cannot carry"));
+    /* the other way round: a front correction so large (k = 9.46, the MPM's
+     * origin fit; dh 39 mm at the wave speed of 2.5 rev/s) that the raised
+     * surface lifts the body at every ride height: said so, not "cannot
+     * carry" */
+    d = paper(15.0);
+    d.motor_rps = 2.5;
+    t = beads(SW_DH_FRONT, 1.0, 9.46);
+    assert_int_equal(sw_steady_solve(&r, &d, &t, NULL), SW_ERR_NO_STEADY);
+    assert_non_null(strstr(sw_errmsg(), "lifts the body off"));
+    assert_true(isnan(r.speed));
 }
 
 /* Resolutions are range-checked; a huge one is refused before allocating. */
