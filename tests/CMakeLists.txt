@@ -55,3 +55,11 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/mpm.cmake OPTIONAL)      # issue 7: MPM, cal
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)   # issue 8: fuzz regressions
   add_subdirectory(fuzz)
 endif()
+
+# The public headers compile as C++ (-pedantic -Werror, with every _INIT
+# macro) and a C++ program calls the library (issue 13, header hygiene).
+add_executable(headers_cxx headers_cxx.cpp)
+set_target_properties(headers_cxx PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_compile_options(headers_cxx PRIVATE -Wall -Wextra -Werror -pedantic)
+target_link_libraries(headers_cxx PRIVATE sidewind)
+add_test(NAME headers_cxx COMMAND headers_cxx)

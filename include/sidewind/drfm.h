@@ -9,6 +9,17 @@
 #include <stddef.h>
 #include "terrain.h"
 
+/* C99 restrict, which C++ lacks (the public headers compile as both). */
+#if defined(__cplusplus)
+#if defined(__GNUC__)
+#define SW_RESTRICT __restrict__
+#else
+#define SW_RESTRICT
+#endif
+#else
+#define SW_RESTRICT restrict
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -43,7 +54,7 @@ typedef struct sw_elements {
 
 /* Force on each element, written to fx, fy, fz (N).  Arrays must not alias. */
 void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
-                    double *restrict fx, double *restrict fy, double *restrict fz);
+                    double *SW_RESTRICT fx, double *SW_RESTRICT fy, double *SW_RESTRICT fz);
 
 /* The same for faces that may slide along themselves (SPEC §3, grazing
  * faces; docs/model.md): leading faces keep the DRFM stress without its
@@ -51,7 +62,7 @@ void sw_drfm_forces(const sw_drfm_params *p, size_t n, const sw_elements *e,
  * friction -mu_w sigma_n (v - (n.v) n) / |v| dA, which grows with the
  * tangential share of v and is continuous in the direction of v. */
 void sw_drfm_forces_grazing(const sw_drfm_params *p, size_t n, const sw_elements *e,
-                            double *restrict fx, double *restrict fy, double *restrict fz);
+                            double *SW_RESTRICT fx, double *SW_RESTRICT fy, double *SW_RESTRICT fz);
 
 /* One element (convenience for tests and the mesh calculator). */
 void sw_drfm_element(const sw_drfm_params *p, const double n[3], const double v[3],
