@@ -28,6 +28,14 @@ expect_out "validate" "verdicts checked at twice the resolution (192 x 32 agains
 if grep -qE '^1 +\|.*\| holds$' "$TMP/out"; then ok "validate: finding 1 holds"; else bad "validate: finding 1 does not hold"; fi
 n=$(grep -cE '^(1|2|3|4|bound) +\|.*\| (holds|fails)' "$TMP/out" || true)
 if [ "$n" -eq 5 ]; then ok "validate: four findings and the bound, each holds or fails"; else bad "validate: $n verdict rows, want 5"; fi
+# the pointer to the analysis is there exactly when a verdict fails
+nf=$(grep -cE '^(1|2|3|4|bound) +\|.*\| fails' "$TMP/out" || true)
+if grep -q '^why a finding fails: docs/model.md' "$TMP/out"; then why=1; else why=0; fi
+if { [ "$nf" -gt 0 ] && [ "$why" -eq 1 ]; } || { [ "$nf" -eq 0 ] && [ "$why" -eq 0 ]; }; then
+    ok "validate: the 'why a finding fails' line iff a verdict fails ($nf fail)"
+else
+    bad "validate: $nf verdicts fail but the 'why' line is $([ "$why" -eq 1 ] && echo present || echo missing)"
+fi
 
 # ---- JSON: the verdicts are the rules on the reported curves ------------------
 run validate --json

@@ -102,6 +102,11 @@ static void print_findings(FILE *f, const sw_validate_result *r)
         fprintf(f, "verdicts checked at twice the resolution (%d x %d against %d x %d, n_phi x n_psi): %s\n",
                 r->fine.model.n_phi, r->fine.model.n_psi, r->base.model.n_phi, r->base.model.n_psi,
                 r->verdicts_changed ? "some changed (a verdict holds only if it holds at both)" : "none changed");
+    int failing = 0;
+    for (int i = 0; i <= SW_VALIDATE_FINDINGS; i++) failing |= !all[i]->holds;
+    if (failing)
+        fputs("why a finding fails: docs/model.md, \"Against the paper\" (the force decomposition and each "
+              "candidate mechanism, measured)\n", f);
 }
 
 static void print_verdicts(FILE *f, const int *holds)
