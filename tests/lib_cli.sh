@@ -80,6 +80,26 @@ finish() {
 run() {
     rc=0
     timeout $((60 * SW_TIME_SCALE)) "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    golden_keep "$@"
+}
+# SW_GOLDEN_DIR (scripts/golden.sh sets it): every --json output of run is
+# kept there, numbered per script, with this run's scratch directory written
+# as $TMP, so that two builds' outputs can be compared byte for byte.
+golden_n=0
+golden_keep() {
+    [ -n "${SW_GOLDEN_DIR:-}" ] || return 0
+    local a
+    for a in "$@"; do
+        if [ "$a" = --json ]; then
+            golden_n=$((golden_n + 1))
+            local f
+            f=$SW_GOLDEN_DIR/$(basename "$0" .sh).$(printf %03d $golden_n)
+            printf '%s\n' "$*" | sed "s|$TMP|\$TMP|g" >"$f.args"
+            sed "s|$TMP|\$TMP|g" "$TMP/out" >"$f.json"
+            echo "$rc" >"$f.rc"
+            return 0
+        fi
+    done
 }
 show_err() { sed 's/^/    stderr: /' "$TMP/err" | head -5; }
 expect_rc() { # what wanted

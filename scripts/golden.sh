@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Golden outputs of a build, for comparing two versions of the code byte for
+# byte (docs/architecture.md, "Moving code"):
+#   scripts/golden.sh OUT_DIR
+# builds this checkout in ./build-golden (Release, tests on), then writes into
+# OUT_DIR
+#   main/      the main job's outputs: its stdout, stderr and every file it
+#              writes under export/ (run in a scratch copy of the tree);
+#   cli/       every --json output of the CLI end-to-end tests (tests/cli_*.sh,
+#              through lib_cli.sh's run), numbered per script, with its
+#              arguments and exit code.
+# Compare two trees with  diff -r OLD NEW  (the tool version string and the
+# report's generation time are written as VERSION and TIME).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+OUT=${1:?usage: scripts/golden.sh OUT_DIR}
+mkdir -p "$OUT/main" "$OUT/cli"
+OUT=$(cd "$OUT" && pwd)
+cmake -S . -B build-golden -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build-golden -j "$(nproc)" >/dev/null
+SW=$ROOT/build-golden/sidewind
+VER=$("$SW" --version | awk '{print $NF}')
+norm() { sed -e "s|$VER|VERSION|g" -e 's/[0-9]\{4\}-[0-9][0-9]-[0-9][0-9][T ][0-9:]\{8\}Z\{0,1\}\( UTC\)\{0,1\}/TIME/g'; }
+
+# the main job as scripts/main-job.sh runs it, in a scratch copy of the
+# tree (designs/, scripts/, build -> build-golden), so export/ stays untouched
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cp -r designs scripts "$work/"
+mkdir -p "$work/export"
+ln -s "$ROOT/build-golden" "$work/build"
+bash "$work/scripts/main-job.sh" >"$OUT/main/stdout" 2>"$OUT/main/stderr" || echo "exit $?" >>"$OUT/main/stdout"
+(cd "$work/export" && find . -type f | sort | while read -r f; do
+    mkdir -p "$OUT/main/export/$(dirname "$f")"
+    case $f in
+        *.stl|*.3mf|*.png|*.gz) cmp_f=$(sha256sum <"$f"); echo "$cmp_f" >"$OUT/main/export/$f.sha256" ;;
+        *) norm <"$f" >"$OUT/main/export/$f" ;;
+    esac
+done)
+for f in "$OUT"/main/stdout "$OUT"/main/stderr; do norm <"$f" >"$f.n" && mv "$f.n" "$f"; done
+
+# the CLI tests' --json outputs
+rm -f "$OUT"/cli/*
+cmake --install build-golden --prefix build-golden/stage >/dev/null
+for t in tests/cli_*.sh; do
+    SW=$ROOT/build-golden/stage/bin/sidewind SW_SOURCE_DIR=$ROOT SW_REFERENCE_DIR=$ROOT/../shared/reference \
+        SW_STEADY_CHECK=$ROOT/build-golden/tests/steady_check SW_GOLDEN_DIR=$OUT/cli \
+        bash "$t" >"$OUT/cli/$(basename "$t" .sh).log" 2>&1 || echo "golden.sh: $t failed" >&2
+done
+for f in "$OUT"/cli/*.json; do norm <"$f" >"$f.n" && mv "$f.n" "$f"; done
+echo "golden.sh: $(find "$OUT/main" -type f | wc -l) main-job files, $(ls "$OUT"/cli/*.json | wc -l) CLI --json outputs in $OUT"
