@@ -32,11 +32,16 @@ set(SW_WARN_FLAGS -Wall -Wextra -Wshadow -Wpedantic -Wno-unused-parameter)
 # sanitizer / fuzzing build options (issue 8); must come before the targets
 include(${CMAKE_SOURCE_DIR}/cmake/hardening.cmake OPTIONAL)
 
-file(GLOB SW_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+# The library: one folder per subsystem under src/ (docs/architecture.md),
+# everything but the command line (src/cli/).  Internal headers are named by
+# their path from src/ ("model/anchor.h").
+file(GLOB_RECURSE SW_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+list(FILTER SW_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(sidewind SHARED ${SW_LIB_SOURCES})
 target_include_directories(sidewind PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(sidewind PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(sidewind PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
 target_link_libraries(sidewind PRIVATE PkgConfig::FYAML assimp::assimp OpenMP::OpenMP_C m)
 set_target_properties(sidewind PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
@@ -45,9 +50,9 @@ target_link_libraries(sidewind PRIVATE NLopt::nlopt PkgConfig::IPOPT)
 target_link_libraries(sidewind PRIVATE PkgConfig::PLPLOT ZLIB::ZLIB) # report: plots, PNG renders
 
 # CGAL (C++, header-only, ~45 s and 1.7 GiB per translation unit): all of it
-# in src/cgal/*.cpp behind a C header, built as an object library so that its
+# in src/parts/cgal/*.cpp behind a C header, built as an object library so that its
 # compile options (C++ only) stay away from the C sources.
-file(GLOB SW_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cgal/*.cpp)
+file(GLOB SW_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/parts/cgal/*.cpp)
 if(SW_CGAL_SOURCES)
   add_library(sidewind_cgal OBJECT ${SW_CGAL_SOURCES})
   set_target_properties(sidewind_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON
@@ -63,6 +68,7 @@ file(GLOB SW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(sidewind_cli ${SW_CLI_SOURCES})
 set_target_properties(sidewind_cli PROPERTIES OUTPUT_NAME sidewind
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+target_include_directories(sidewind_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(sidewind_cli PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
 target_link_libraries(sidewind_cli PRIVATE sidewind OpenMP::OpenMP_C m)
 # study database and cluster runs (issue 6): links onto the targets above

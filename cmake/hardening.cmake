@@ -24,7 +24,7 @@ endif()
 if(SIDEWIND_SANITIZE)
   # -g: reports name file:line.  Release keeps -O3: the suite must fit CI.
   # Our code is C: it is instrumented.  The C++ is CGAL's header code behind
-  # src/cgal/*.cpp; instrumented, test_parts took 12 minutes instead of
+  # src/parts/cgal/*.cpp; instrumented, test_parts took 12 minutes instead of
   # seconds, more than half the CI budget, for a third-party library with
   # its own test suite.  It runs uninstrumented (its allocations still go
   # through ASan's malloc, so our misuse of its memory is still caught).

@@ -13,7 +13,7 @@
 
 #include <cmocka.h>
 
-#include "internal.h"
+#include "base/internal.h"
 #include "sidewind/sidewind.h"
 
 static const char *src_dir(void)

@@ -26,7 +26,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "internal.h"
+#include "base/internal.h"
 #include "sidewind/sidewind.h"
 
 /* ------------------------------------------------------------------ */

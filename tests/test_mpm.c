@@ -11,7 +11,7 @@
 
 #include "sidewind/sidewind.h"
 #include "sidewind/mpm.h"
-#include "mpm_internal.h" /* sw__mpm_alpha */
+#include "mpm/internal.h" /* sw__mpm_alpha */
 
 #define DEG (3.14159265358979323846 / 180.0)
 

@@ -22,7 +22,7 @@
 
 #include <cmocka.h>
 
-#include "report_internal.h"
+#include "report/internal.h"
 #include "sidewind/sidewind.h"
 
 /* ---- helpers ------------------------------------------------------------------ */

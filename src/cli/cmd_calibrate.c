@@ -10,7 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "sidewind/mpm.h"
 
 static const char calibrate_usage[] =

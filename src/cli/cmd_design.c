@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "cli.h"
+#include "cli/cli.h"
 
 static const char design_usage[] =
     "usage: sidewind design show [DESIGN] [--json]\n"

@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "cli.h"
+#include "cli/cli.h"
 
 static const char force_usage[] =
     "usage: sidewind force MESH.stl [options]\n"

@@ -8,7 +8,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "cli.h"
+#include "cli/cli.h"
 
 static const char optimize_usage[] =
     "usage: sidewind optimize STUDY.yaml [-o DIR] [--algorithm A] [--seed N]\n"

@@ -15,7 +15,7 @@
 
 #include <omp.h>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "sidewind/study.h"
 
 #ifdef SW_HAVE_MPI

@@ -5,7 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "cli.h"
+#include "cli/cli.h"
 
 static const char validate_usage[] =
     "usage: sidewind validate [DESIGN] [--terrain NAME|FILE] [--json|--csv] [--sensitivity]\n"

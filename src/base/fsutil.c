@@ -1,0 +1,66 @@
+/* File-system helpers shared by the modules that write outputs. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include "base/internal.h"
+
+int sw__mkdir_p(const char *dir)
+{
+    char buf[4096];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof buf) return sw__seterr(SW_ERR_IO, "output folder name '%s' is empty or too long", dir);
+    memcpy(buf, dir, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] != '/' && buf[i] != '\0') continue;
+        char c = buf[i];
+        buf[i] = '\0';
+        struct stat sb;
+        if (stat(buf, &sb) != 0) {
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return sw__seterr(SW_ERR_IO, "%s: cannot create the folder: %s", buf, strerror(errno));
+        } else if (!S_ISDIR(sb.st_mode)) {
+            return sw__seterr(SW_ERR_IO, "%s: exists and is not a folder", buf);
+        }
+        buf[i] = c;
+    }
+    return SW_OK;
+}
+
+static atomic_uint tmp_counter;
+
+int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode)
+{
+    a->f = NULL;
+    size_t n = strlen(path);
+    if (n == 0 || n >= sizeof a->path) return sw__seterr(SW_ERR_IO, "output file name is empty or too long");
+    memcpy(a->path, path, n + 1);
+    const char *slash = strrchr(path, '/');
+    unsigned k = atomic_fetch_add(&tmp_counter, 1u);
+    if (slash)
+        snprintf(a->tmp, sizeof a->tmp, "%.*s/.%s.tmp-%ld-%u", (int)(slash - path), path, slash + 1, (long)getpid(), k);
+    else snprintf(a->tmp, sizeof a->tmp, ".%s.tmp-%ld-%u", path, (long)getpid(), k);
+    a->f = fopen(a->tmp, mode);
+    if (!a->f) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    return SW_OK;
+}
+
+int sw__atomic_commit(sw__atomic_file *a, int ok)
+{
+    if (!a->f) return SW_ERR_IO;
+    int bad = ferror(a->f);
+    if (fclose(a->f) != 0) bad = 1;
+    a->f = NULL;
+    if (!ok || bad || rename(a->tmp, a->path) != 0) {
+        int e = errno;
+        remove(a->tmp);
+        if (!ok) return SW_ERR_IO;
+        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(bad ? EIO : e));
+    }
+    return SW_OK;
+}

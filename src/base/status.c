@@ -1,0 +1,42 @@
+/* Status codes and the thread-local last error message. */
+#include <stdarg.h>
+#include <stdio.h>
+
+#include "base/internal.h"
+#include "sidewind/sidewind.h"
+
+static _Thread_local char errbuf[1024];
+
+const char *sw_status_str(int status)
+{
+    switch (status) {
+#define SW_X_CASE(name, value, text) \
+    case value:                      \
+        return text;
+        SW_STATUS_TABLE(SW_X_CASE)
+#undef SW_X_CASE
+    default:
+        return "unknown status";
+    }
+}
+
+const char *sw_errmsg(void) { return errbuf; }
+
+void sw_errclear(void) { errbuf[0] = '\0'; }
+
+int sw_status_is_input_error(int status)
+{
+    return status == SW_ERR_INVALID || status == SW_ERR_IO || status == SW_ERR_PARSE ||
+           status == SW_ERR_RANGE || status == SW_ERR_LIMIT;
+}
+
+int sw__seterr(int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(errbuf, sizeof errbuf, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+const char *sw_version(void) { return SW_VERSION_STRING; }

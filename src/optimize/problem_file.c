@@ -1,0 +1,1074 @@
+/* Study files (issue 4): YAML 1.2 or JSON through libfyaml, as design and
+ * terrain files are (SPEC §7).  The checks of types, keys and values are
+ * ours; every message is "file:line:column: message".  The design and the
+ * terrain files a study names load through the public io.h functions,
+ * relative to the study file's folder.  docs/optimize.md lists the keys. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <libfyaml.h>
+
+#include "base/internal.h"
+#include "sidewind/io.h"
+#include "sidewind/optimize.h"
+#include "study/internal.h"
+
+/* ---- positions and messages ------------------------------------------------- */
+
+static void silent(struct fy_diag *diag, void *user, const char *buf, size_t len)
+{
+    (void)diag, (void)user, (void)buf, (void)len;
+}
+
+typedef struct ctx {
+    const char *file;
+    const char *base_dir;
+    struct fy_node *at; /* the node of the last error, for the caller */
+} ctx;
+
+static int SW_PRINTF(4, 5) err_at(const ctx *c, struct fy_node *n, int status, const char *fmt, ...)
+{
+    char msg[900];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    int line, col;
+    sw__yaml_node_pos(n, &line, &col);
+    if (line > 0) return sw__seterr(status, "%s:%d:%d: %s", c->file, line, col, msg);
+    return sw__seterr(status, "%s: %s", c->file, msg);
+}
+
+/* The current library message, placed at node n. */
+static int prefix_at(const ctx *c, struct fy_node *n, int status, const char *what)
+{
+    char msg[1000];
+    snprintf(msg, sizeof msg, "%s", sw_errmsg());
+    return err_at(c, n, sw_status_is_input_error(status) ? status : SW_ERR_PARSE, "%s%s%s", what ? what : "",
+                  what ? ": " : "", msg);
+}
+
+/* ---- scalars ------------------------------------------------------------------ */
+
+static int text_is(const char *t, size_t n, const char *w) { return strlen(w) == n && memcmp(t, w, n) == 0; }
+
+static void describe(struct fy_node *n, char *buf, size_t cap)
+{
+    if (!n) {
+        snprintf(buf, cap, "nothing");
+        return;
+    }
+    if (fy_node_get_type(n) == FYNT_MAPPING) {
+        snprintf(buf, cap, "a mapping");
+        return;
+    }
+    if (fy_node_get_type(n) == FYNT_SEQUENCE) {
+        snprintf(buf, cap, "a sequence");
+        return;
+    }
+    size_t len = 0;
+    const char *t = fy_node_get_scalar(n, &len);
+    if (!t) t = "";
+    int shown = len > 40 ? 40 : (int)len;
+    if (fy_node_get_style(n) != FYNS_PLAIN) snprintf(buf, cap, "the string \"%.*s\"", shown, t);
+    else if (len == 0 || text_is(t, len, "~") || text_is(t, len, "null")) snprintf(buf, cap, "null (an empty value)");
+    else snprintf(buf, cap, "'%.*s'", shown, t);
+}
+
+static int is_scalar(struct fy_node *n) { return n && fy_node_get_type(n) == FYNT_SCALAR && !fy_node_is_alias(n); }
+
+/* A finite number from a plain decimal scalar (YAML 1.2 core / JSON). */
+static int get_number(const ctx *c, struct fy_node *n, const char *key, double *out)
+{
+    char what[96];
+    size_t len = 0;
+    const char *t = is_scalar(n) ? fy_node_get_scalar(n, &len) : NULL;
+    if (!t || fy_node_get_style(n) != FYNS_PLAIN) {
+        describe(n, what, sizeof what);
+        return err_at(c, n, SW_ERR_PARSE, "%s: expected a number, got %s", key, what);
+    }
+    size_t i = 0, digits = 0;
+    if (i < len && (t[i] == '+' || t[i] == '-')) i++;
+    while (i < len && t[i] >= '0' && t[i] <= '9') i++, digits++;
+    if (i < len && t[i] == '.') {
+        i++;
+        while (i < len && t[i] >= '0' && t[i] <= '9') i++, digits++;
+    }
+    if (digits && i < len && (t[i] == 'e' || t[i] == 'E')) {
+        i++;
+        if (i < len && (t[i] == '+' || t[i] == '-')) i++;
+        size_t ed = 0;
+        while (i < len && t[i] >= '0' && t[i] <= '9') i++, ed++;
+        if (!ed) digits = 0;
+    }
+    if (!digits || i != len || len >= 64) {
+        describe(n, what, sizeof what);
+        return err_at(c, n, SW_ERR_PARSE, "%s: expected a number, got %s", key, what);
+    }
+    char buf[64];
+    memcpy(buf, t, len);
+    buf[len] = '\0';
+    double v = strtod(buf, NULL);
+    if (!isfinite(v)) return err_at(c, n, SW_ERR_RANGE, "%s: value must be a finite number, got '%s'", key, buf);
+    *out = v;
+    return SW_OK;
+}
+
+static int get_int(const ctx *c, struct fy_node *n, const char *key, double lo, double hi, long *out)
+{
+    double v;
+    int st = get_number(c, n, key, &v);
+    if (st) return st;
+    if (v != floor(v)) return err_at(c, n, SW_ERR_RANGE, "%s = %g: must be a whole number", key, v);
+    if (v < lo || v > hi) return err_at(c, n, SW_ERR_RANGE, "%s = %g is out of range [%g, %g]", key, v, lo, hi);
+    *out = (long)v;
+    return SW_OK;
+}
+
+static int get_string(const ctx *c, struct fy_node *n, const char *key, char *out, size_t cap)
+{
+    char what[96];
+    size_t len = 0;
+    const char *t = is_scalar(n) ? fy_node_get_scalar(n, &len) : NULL;
+    int plain = t && fy_node_get_style(n) == FYNS_PLAIN;
+    if (!t || (plain && (len == 0 || text_is(t, len, "~") || text_is(t, len, "null") || text_is(t, len, "true") ||
+                         text_is(t, len, "false")))) {
+        describe(n, what, sizeof what);
+        return err_at(c, n, SW_ERR_PARSE, "%s: expected a string, got %s", key, what);
+    }
+    if (len >= cap) return err_at(c, n, SW_ERR_LIMIT, "%s: %zu characters is too long (at most %zu)", key, len, cap - 1);
+    for (size_t i = 0; i < len; i++)
+        if ((unsigned char)t[i] < 0x20 || t[i] == 0x7F)
+            return err_at(c, n, SW_ERR_PARSE, "%s: control characters are not allowed", key);
+    memcpy(out, t, len);
+    out[len] = '\0';
+    return SW_OK;
+}
+
+static int get_key(const ctx *c, struct fy_node *k, char *buf, size_t cap)
+{
+    if (!is_scalar(k)) return err_at(c, k, SW_ERR_PARSE, "keys must be plain names");
+    size_t len = 0;
+    const char *t = fy_node_get_scalar(k, &len);
+    if (!t) t = "";
+    if (len >= cap) return err_at(c, k, SW_ERR_PARSE, "key of %zu characters is too long", len);
+    memcpy(buf, t, len);
+    buf[len] = '\0';
+    if (strlen(buf) != len) return err_at(c, k, SW_ERR_PARSE, "key holds a NUL character");
+    return SW_OK;
+}
+
+static int want_mapping(const ctx *c, struct fy_node *v, struct fy_node *kn, const char *key)
+{
+    if (v && fy_node_get_type(v) == FYNT_MAPPING) return SW_OK;
+    char what[96];
+    describe(v, what, sizeof what);
+    return err_at(c, v ? v : kn, SW_ERR_PARSE, "%s must be a mapping, got %s", key, what);
+}
+
+/* Keys of one mapping seen so far, to report duplicates with both places. */
+typedef struct {
+    char key[48][SW_OPT_KEY_MAX + 32];
+    struct fy_node *node[48];
+    int n;
+} seen_keys;
+
+static int check_dup(const ctx *c, seen_keys *s, const char *key, struct fy_node *k)
+{
+    for (int i = 0; i < s->n; i++)
+        if (!strcmp(s->key[i], key)) {
+            int l, col;
+            sw__yaml_node_pos(s->node[i], &l, &col);
+            return err_at(c, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)", key, l, col);
+        }
+    if (s->n < 48) {
+        snprintf(s->key[s->n], sizeof s->key[0], "%s", key);
+        s->node[s->n++] = k;
+    }
+    return SW_OK;
+}
+
+/* A path relative to the study file's folder (absolute paths stay). */
+static void resolve_path(const ctx *c, const char *p, char *out, size_t cap)
+{
+    if (p[0] == '/' || !c->base_dir || !c->base_dir[0]) snprintf(out, cap, "%s", p);
+    else snprintf(out, cap, "%s/%s", c->base_dir, p);
+}
+
+/* ---- sections ---------------------------------------------------------------- */
+
+static const char *const top_keys[] = {"name", "design", "set", "terrains", "terrain", "objective", "variables",
+                                       "constraints", "algorithm", "local_algorithm", "global_samples", "starts",
+                                       "seed", "stop", "max_combinations", "stuck", "constraint_tolerance",
+                                       "penalty", "threads", "model", "cases"};
+#define NTOP (sizeof top_keys / sizeof top_keys[0])
+
+static int unknown_key(const ctx *c, struct fy_node *kn, const char *key, const char *where, const char *const *names,
+                       size_t n)
+{
+    const char *s = sw_suggest_among(key, names, n);
+    if (s) return err_at(c, kn, SW_ERR_PARSE, "unknown key '%s%s' (did you mean '%s'?)", where, key, s);
+    char list[600];
+    size_t u = 0;
+    list[0] = '\0';
+    for (size_t i = 0; i < n && u < sizeof list; i++) u += (size_t)snprintf(list + u, sizeof list - u, " %s", names[i]);
+    return err_at(c, kn, SW_ERR_PARSE, "unknown key '%s%s' (known keys:%s)", where, key, list);
+}
+
+static int design_key_at(const ctx *c, struct fy_node *kn, const char *key)
+{
+    const sw_key_info *k = sw_design_key_find(key);
+    if (k && (k->type == SW_KEY_NUMBER || k->type == SW_KEY_INTEGER)) return SW_OK;
+    const char *s = sw_design_key_suggest(key);
+    if (k) return err_at(c, kn, SW_ERR_PARSE, "'%s' is not a numeric design key", key);
+    return err_at(c, kn, SW_ERR_PARSE, "unknown design key '%s'%s%s%s", key, s ? " (did you mean '" : "", s ? s : "",
+                  s ? "'?)" : "");
+}
+
+static int parse_set(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "set");
+    if (st) return st;
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[SW_OPT_KEY_MAX];
+        if ((st = get_key(c, k, key, sizeof key)) || (st = design_key_at(c, k, key)) || (st = check_dup(c, &seen, key, k)))
+            return st;
+        double x;
+        if ((st = get_number(c, val, key, &x))) return st;
+        if ((st = sw_design_set(&s->base, key, x))) return prefix_at(c, val, st, "set");
+    }
+    return SW_OK;
+}
+
+static int parse_terrain_item(const ctx *c, sw_study *s, struct fy_node *item)
+{
+    if (s->n_terrains >= SW_OPT_MAX_TERRAINS)
+        return err_at(c, item, SW_ERR_LIMIT, "terrains: at most %d", SW_OPT_MAX_TERRAINS);
+    char name[1024];
+    double weight = 1.0;
+    struct fy_node *at = item;
+    int st;
+    if (item && fy_node_get_type(item) == FYNT_MAPPING) {
+        struct fy_node *tn = NULL;
+        seen_keys seen = {.n = 0};
+        void *it = NULL;
+        struct fy_node_pair *p;
+        static const char *const names[] = {"terrain", "weight"};
+        while ((p = fy_node_mapping_iterate(item, &it))) {
+            struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+            char key[64];
+            if ((st = get_key(c, k, key, sizeof key))) return st;
+            if (strcmp(key, "terrain") && strcmp(key, "weight")) return unknown_key(c, k, key, "terrains[].", names, 2);
+            if ((st = check_dup(c, &seen, key, k))) return st;
+            if (!strcmp(key, "terrain")) {
+                if ((st = get_string(c, val, "terrain", name, sizeof name))) return st;
+                tn = val;
+            } else {
+                if ((st = get_number(c, val, "weight", &weight))) return st;
+                if (!(weight > 0)) return err_at(c, val, SW_ERR_RANGE, "weight = %g: must be > 0", weight);
+            }
+        }
+        if (!tn) return err_at(c, item, SW_ERR_PARSE, "terrains: give 'terrain: NAME|FILE' (and optionally 'weight:')");
+        at = tn;
+    } else if ((st = get_string(c, item, "terrain", name, sizeof name))) {
+        return st;
+    }
+    sw_terrain *t = &s->terrains[s->n_terrains];
+    if (sw_terrain_preset(t, name) != SW_OK) {
+        char path[2048];
+        resolve_path(c, name, path, sizeof path);
+        struct stat sb;
+        if (stat(path, &sb) != 0)
+            return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is neither a preset (glass-beads-1mm, poppy-seeds-lp, "
+                                                 "poppy-seeds-cp) nor a file (%s)", name, path);
+        if ((st = sw_terrain_load(t, path))) return prefix_at(c, at, st, "terrain");
+    }
+    for (int i = 0; i < s->n_terrains; i++)
+        if (!strcmp(s->terrains[i].name, t->name))
+            return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is given twice", t->name);
+    s->weights[s->n_terrains] = weight;
+    s->n_terrains++;
+    return SW_OK;
+}
+
+static int parse_terrains(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn, int single)
+{
+    s->n_terrains = 0;
+    if (single) return parse_terrain_item(c, s, v);
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE) {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v ? v : kn, SW_ERR_PARSE,
+                      "terrains: expected a sequence of names or files (or {terrain: X, weight: W}), got %s", what);
+    }
+    if (fy_node_sequence_item_count(v) < 1) return err_at(c, v, SW_ERR_PARSE, "terrains: give at least one");
+    void *it = NULL;
+    struct fy_node *item;
+    int st;
+    while ((item = fy_node_sequence_iterate(v, &it)))
+        if ((st = parse_terrain_item(c, s, item))) return st;
+    return SW_OK;
+}
+
+/* A discrete set from a sequence of numbers. */
+static int parse_values(const ctx *c, sw_opt_variable *var, const sw_design *base, struct fy_node *seq)
+{
+    int n = fy_node_sequence_item_count(seq);
+    if (n < 1) return err_at(c, seq, SW_ERR_PARSE, "%s: give at least one value", var->key);
+    if (n > SW_OPT_MAX_VALUES) return err_at(c, seq, SW_ERR_LIMIT, "%s: %d values, at most %d", var->key, n, SW_OPT_MAX_VALUES);
+    void *it = NULL;
+    struct fy_node *item;
+    int i = 0, st;
+    while ((item = fy_node_sequence_iterate(seq, &it))) {
+        char k[SW_OPT_KEY_MAX + 16];
+        snprintf(k, sizeof k, "%s[%d]", var->key, i);
+        double x;
+        if ((st = get_number(c, item, k, &x))) return st;
+        sw_design d = *base;
+        if ((st = sw_design_set(&d, var->key, x))) return prefix_at(c, item, st, NULL);
+        for (int j = 0; j < i; j++)
+            if (var->values[j] == x) return err_at(c, item, SW_ERR_PARSE, "%s: the value %g is given twice", var->key, x);
+        var->values[i++] = x;
+    }
+    var->n_values = i;
+    var->discrete = 1;
+    var->lower = var->upper = var->start = NAN;
+    return SW_OK;
+}
+
+static int parse_variable(const ctx *c, sw_study *s, struct fy_node *kn, const char *key, struct fy_node *v)
+{
+    if (s->n_vars >= SW_OPT_MAX_VARS) return err_at(c, kn, SW_ERR_LIMIT, "at most %d variables", SW_OPT_MAX_VARS);
+    int st = design_key_at(c, kn, key);
+    if (st) return st;
+    sw_opt_variable *var = &s->vars[s->n_vars];
+    memset(var, 0, sizeof *var);
+    snprintf(var->key, sizeof var->key, "%s", key);
+    if (v && fy_node_get_type(v) == FYNT_SEQUENCE) {
+        if ((st = parse_values(c, var, &s->base, v))) return st;
+    } else if (is_scalar(v) && fy_node_get_style(v) == FYNS_PLAIN) {
+        size_t len = 0;
+        const char *t = fy_node_get_scalar(v, &len);
+        if (!text_is(t, len, "holes"))
+            return err_at(c, v, SW_ERR_PARSE, "variable %s: give {min: A, max: B} for a range, a list [a, b, ...] for "
+                                              "a set, or 'holes' (anchor.slope_deg)", key);
+        if (strcmp(key, "anchor.slope_deg"))
+            return err_at(c, v, SW_ERR_PARSE, "variable %s: 'holes' is only for anchor.slope_deg", key);
+        var->discrete = 1;
+        var->n_values = s->base.n_slope_holes;
+        for (int i = 0; i < var->n_values; i++) var->values[i] = s->base.slope_holes[i] / SW_DEG;
+        var->lower = var->upper = var->start = NAN;
+    } else if (v && fy_node_get_type(v) == FYNT_MAPPING) {
+        static const char *const names[] = {"min", "max", "start", "values"};
+        struct fy_node *nmin = NULL, *nmax = NULL, *nval = NULL;
+        seen_keys seen = {.n = 0};
+        void *it = NULL;
+        struct fy_node_pair *p;
+        var->start = NAN;
+        while ((p = fy_node_mapping_iterate(v, &it))) {
+            struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+            char sub[64], full[SW_OPT_KEY_MAX + 80];
+            if ((st = get_key(c, k, sub, sizeof sub))) return st;
+            snprintf(full, sizeof full, "%s.", key);
+            int known = 0;
+            for (int i = 0; i < 4; i++) known |= !strcmp(sub, names[i]);
+            if (!known) return unknown_key(c, k, sub, full, names, 4);
+            if ((st = check_dup(c, &seen, sub, k))) return st;
+            snprintf(full, sizeof full, "%s.%s", key, sub);
+            if (!strcmp(sub, "values")) {
+                if (!val || fy_node_get_type(val) != FYNT_SEQUENCE)
+                    return err_at(c, val ? val : k, SW_ERR_PARSE, "%s: expected a list of values", full);
+                nval = val;
+                if ((st = parse_values(c, var, &s->base, val))) return st;
+                continue;
+            }
+            double x;
+            if ((st = get_number(c, val, full, &x))) return st;
+            sw_design d = s->base;
+            if ((st = sw_design_set(&d, key, x))) return prefix_at(c, val, st, full);
+            if (!strcmp(sub, "min")) var->lower = x, nmin = val;
+            else if (!strcmp(sub, "max")) var->upper = x, nmax = val;
+            else var->start = x;
+        }
+        if (nval) {
+            if (nmin || nmax || !isnan(var->start))
+                return err_at(c, nval, SW_ERR_PARSE, "variable %s: give either values or min/max, not both", key);
+        } else {
+            if (!nmin || !nmax) return err_at(c, v, SW_ERR_PARSE, "variable %s: give both min and max", key);
+            if (!(var->lower < var->upper))
+                return err_at(c, nmax, SW_ERR_RANGE, "variable %s: max %g must be above min %g", key, var->upper, var->lower);
+            if (!isnan(var->start) && !(var->start >= var->lower && var->start <= var->upper))
+                return err_at(c, v, SW_ERR_RANGE, "variable %s: start %g is outside [%g, %g]", key, var->start,
+                              var->lower, var->upper);
+        }
+    } else {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v ? v : kn, SW_ERR_PARSE,
+                      "variable %s: expected {min: A, max: B}, a list of values or 'holes', got %s", key, what);
+    }
+    s->n_vars++;
+    return SW_OK;
+}
+
+static int parse_variables(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "variables");
+    if (st) return st;
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    s->n_vars = 0;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[SW_OPT_KEY_MAX];
+        if ((st = get_key(c, k, key, sizeof key)) || (st = check_dup(c, &seen, key, k))) return st;
+        if ((st = parse_variable(c, s, k, key, val))) return st;
+    }
+    if (s->n_vars == 0) return err_at(c, v, SW_ERR_PARSE, "variables: give at least one");
+    return SW_OK;
+}
+
+static int parse_constraints(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "constraints");
+    if (st) return st;
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    s->n_constraints = 0;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char q[SW_OPT_KEY_MAX];
+        if ((st = get_key(c, k, q, sizeof q)) || (st = check_dup(c, &seen, q, k))) return st;
+        if (!sw_opt_quantity_find(q)) {
+            const char *sug = sw_opt_quantity_suggest(q);
+            return err_at(c, k, SW_ERR_PARSE, "unknown quantity '%s'%s%s%s (the quantities are listed by "
+                                              "'sidewind optimize --quantities')", q, sug ? " (did you mean '" : "",
+                          sug ? sug : "", sug ? "'?)" : "");
+        }
+        if (s->n_constraints >= SW_OPT_MAX_CONSTRAINTS - 4)
+            return err_at(c, k, SW_ERR_LIMIT, "at most %d constraints", SW_OPT_MAX_CONSTRAINTS - 4);
+        if ((st = want_mapping(c, val, k, q))) return st;
+        sw_opt_constraint *con = &s->constraints[s->n_constraints];
+        memset(con, 0, sizeof *con);
+        snprintf(con->quantity, sizeof con->quantity, "%s", q);
+        con->lower = -INFINITY;
+        con->upper = INFINITY;
+        static const char *const names[] = {"min", "max", "scale"};
+        seen_keys s2 = {.n = 0};
+        void *it2 = NULL;
+        struct fy_node_pair *p2;
+        int bounds = 0;
+        while ((p2 = fy_node_mapping_iterate(val, &it2))) {
+            struct fy_node *k2 = fy_node_pair_key(p2), *v2 = fy_node_pair_value(p2);
+            char sub[64], full[SW_OPT_KEY_MAX + 80];
+            if ((st = get_key(c, k2, sub, sizeof sub))) return st;
+            snprintf(full, sizeof full, "%s.", q);
+            if (strcmp(sub, "min") && strcmp(sub, "max") && strcmp(sub, "scale")) return unknown_key(c, k2, sub, full, names, 3);
+            if ((st = check_dup(c, &s2, sub, k2))) return st;
+            snprintf(full, sizeof full, "%s.%s", q, sub);
+            double x;
+            if ((st = get_number(c, v2, full, &x))) return st;
+            if (!strcmp(sub, "min")) con->lower = x, bounds++;
+            else if (!strcmp(sub, "max")) con->upper = x, bounds++;
+            else if (!(x > 0)) return err_at(c, v2, SW_ERR_RANGE, "%s = %g: must be > 0", full, x);
+            else con->scale = x;
+        }
+        if (!bounds) return err_at(c, val, SW_ERR_PARSE, "constraint %s: give min, max or both", q);
+        if (con->lower > con->upper)
+            return err_at(c, val, SW_ERR_RANGE, "constraint %s: min %g is above max %g", q, con->lower, con->upper);
+        s->n_constraints++;
+    }
+    return SW_OK;
+}
+
+static int parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, const char *key, char *out, size_t cap)
+{
+    char buf[SW_OPT_ALGO_MAX];
+    int st = get_string(c, v, key, buf, sizeof buf);
+    if (st) return st;
+    snprintf(out, cap, "%s", buf);
+    /* check it here, so that a bad name points at its line */
+    sw_study t = *s;
+    snprintf(t.algorithm, sizeof t.algorithm, "%s", !strcmp(key, "algorithm") ? buf : "auto");
+    snprintf(t.local_algorithm, sizeof t.local_algorithm, "%s", !strcmp(key, "algorithm") ? "nlopt:LN_COBYLA" : buf);
+    if (!strcmp(key, "local_algorithm") && !strcmp(buf, "ipopt")) return SW_OK;
+    if (!strcmp(key, "algorithm") && (!strcmp(buf, "auto") || !strcmp(buf, "ipopt"))) return SW_OK;
+    if (strncmp(buf, "nlopt:", 6))
+        return err_at(c, v, SW_ERR_PARSE, "%s '%s': give %snlopt:NAME (e.g. nlopt:LN_COBYLA)", key, buf,
+                      !strcmp(key, "algorithm") ? "auto, ipopt or " : "ipopt or ");
+    /* sw_study_validate names the NLopt problem; the rest of t is only a carrier */
+    t.n_vars = 1;
+    memset(&t.vars[0], 0, sizeof t.vars[0]);
+    snprintf(t.vars[0].key, sizeof t.vars[0].key, "motor.speed_rps");
+    t.vars[0].lower = 1;
+    t.vars[0].upper = 2;
+    t.vars[0].start = NAN;
+    t.n_constraints = 0;
+    snprintf(t.name, sizeof t.name, "check");
+    if ((st = sw_study_validate(&t))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
+static int parse_stop(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "stop");
+    if (st) return st;
+    static const char *const names[] = {"max_evaluations", "max_time_s", "xtol", "ftol_rel"};
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64], full[80];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        int known = 0;
+        for (int i = 0; i < 4; i++) known |= !strcmp(key, names[i]);
+        if (!known) return unknown_key(c, k, key, "stop.", names, 4);
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        snprintf(full, sizeof full, "stop.%s", key);
+        if (!strcmp(key, "max_evaluations")) {
+            if ((st = get_int(c, val, full, 1, 1e8, &s->max_evaluations))) return st;
+            continue;
+        }
+        double x;
+        if ((st = get_number(c, val, full, &x))) return st;
+        if (!strcmp(key, "max_time_s")) {
+            if (!(x >= 0)) return err_at(c, val, SW_ERR_RANGE, "%s = %g: must be >= 0 (0: no limit)", full, x);
+            s->max_time = x;
+        } else {
+            if (!(x >= 0 && x < 1)) return err_at(c, val, SW_ERR_RANGE, "%s = %g: give 0 <= %s < 1", full, x, key);
+            if (!strcmp(key, "xtol")) s->xtol = x;
+            else s->ftol_rel = x;
+        }
+    }
+    return SW_OK;
+}
+
+static int parse_model(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "model");
+    if (st) return st;
+    static const char *const names[] = {"n_phi", "n_psi", "tol"};
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64], full[80];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (strcmp(key, "n_phi") && strcmp(key, "n_psi") && strcmp(key, "tol")) return unknown_key(c, k, key, "model.", names, 3);
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        snprintf(full, sizeof full, "model.%s", key);
+        long n;
+        if (!strcmp(key, "tol")) {
+            double x;
+            if ((st = get_number(c, val, full, &x))) return st;
+            s->model.tol = x;
+        } else {
+            if ((st = get_int(c, val, full, 1, 1e8, &n))) return st;
+            if (!strcmp(key, "n_phi")) s->model.n_phi = (int)n;
+            else s->model.n_psi = (int)n;
+        }
+        if ((st = sw_model_options_validate(&s->model))) return prefix_at(c, val, st, NULL);
+    }
+    return SW_OK;
+}
+
+static int parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn);
+
+static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int *name_given, sw_study_cases *cases)
+{
+    /* the design first: variables and their ranges are checked against it */
+    struct fy_node *nodes[NTOP] = {0}, *keys[NTOP] = {0};
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    int st;
+    while ((p = fy_node_mapping_iterate(root, &it))) {
+        struct fy_node *k = fy_node_pair_key(p);
+        char key[64];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        int idx = -1;
+        for (size_t i = 0; i < NTOP; i++)
+            if (!strcmp(key, top_keys[i])) idx = (int)i;
+        if (idx < 0) {
+            if (sw_design_key_find(key) || strchr(key, '.'))
+                return err_at(c, k, SW_ERR_PARSE, "unknown key '%s' (design values go under 'set:' or into the design "
+                                                  "file; variables under 'variables:')", key);
+            return unknown_key(c, k, key, "", top_keys, NTOP);
+        }
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        nodes[idx] = fy_node_pair_value(p);
+        keys[idx] = k;
+    }
+    /* indices by name */
+    int i_name = 0, i_design = 1, i_set = 2, i_terrains = 3, i_terrain = 4, i_obj = 5, i_vars = 6, i_cons = 7,
+        i_alg = 8, i_local = 9, i_samples = 10, i_starts = 11, i_seed = 12, i_stop = 13, i_maxc = 14, i_stuck = 15,
+        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19, i_cases = 20;
+    if (keys[i_name]) {
+        if ((st = get_string(c, nodes[i_name], "name", s->name, sizeof s->name))) return st;
+        const char *bad = NULL;
+        size_t n = strlen(s->name);
+        if (!n || !strcmp(s->name, ".") || !strcmp(s->name, "..") || s->name[0] == ' ' || s->name[n - 1] == ' ')
+            bad = "is not usable";
+        for (size_t i = 0; i < n && !bad; i++)
+            if (strchr("/\\:*?\"<>|", s->name[i])) bad = "may not hold any of / \\ : * ? \" < > |";
+        if (bad) return err_at(c, nodes[i_name], SW_ERR_PARSE, "name '%s' %s (names are used for output folders)", s->name, bad);
+        *name_given = 1;
+    }
+    if (keys[i_design]) {
+        char rel[1024], path[2048];
+        if ((st = get_string(c, nodes[i_design], "design", rel, sizeof rel))) return st;
+        resolve_path(c, rel, path, sizeof path);
+        if ((st = sw_design_load(&s->base, path))) return prefix_at(c, nodes[i_design], st, "design");
+    }
+    if (keys[i_set] && (st = parse_set(c, s, nodes[i_set], keys[i_set]))) return st;
+    if (keys[i_terrains] && keys[i_terrain])
+        return err_at(c, keys[i_terrain], SW_ERR_PARSE, "give either terrain or terrains, not both");
+    if (keys[i_terrains] && (st = parse_terrains(c, s, nodes[i_terrains], keys[i_terrains], 0))) return st;
+    if (keys[i_terrain] && (st = parse_terrains(c, s, nodes[i_terrain], keys[i_terrain], 1))) return st;
+    if (!keys[i_obj]) return err_at(c, root, SW_ERR_PARSE, "no objective: give e.g. 'objective: maximize speed'");
+    {
+        char o[96];
+        if ((st = get_string(c, nodes[i_obj], "objective", o, sizeof o))) return st;
+        if ((st = sw_objective_from_str(o, &s->objective))) return prefix_at(c, nodes[i_obj], st, NULL);
+    }
+    if (!keys[i_vars]) return err_at(c, root, SW_ERR_PARSE, "no variables: give 'variables:' with at least one design key");
+    if ((st = parse_variables(c, s, nodes[i_vars], keys[i_vars]))) return st;
+    if (keys[i_cons] && (st = parse_constraints(c, s, nodes[i_cons], keys[i_cons]))) return st;
+    if (keys[i_alg] && (st = parse_algorithm(c, s, nodes[i_alg], "algorithm", s->algorithm, sizeof s->algorithm))) return st;
+    if (keys[i_local] &&
+        (st = parse_algorithm(c, s, nodes[i_local], "local_algorithm", s->local_algorithm, sizeof s->local_algorithm)))
+        return st;
+    long n;
+    if (keys[i_samples]) {
+        if ((st = get_int(c, nodes[i_samples], "global_samples", 0, 100000, &n))) return st;
+        s->global_samples = (int)n;
+    }
+    if (keys[i_starts]) {
+        if ((st = get_int(c, nodes[i_starts], "starts", 1, 1000, &n))) return st;
+        s->starts = (int)n;
+    }
+    if (keys[i_seed]) {
+        if ((st = get_int(c, nodes[i_seed], "seed", 0, 4294967295.0, &n))) return st;
+        s->seed = (unsigned long)n;
+    }
+    if (keys[i_stop] && (st = parse_stop(c, s, nodes[i_stop], keys[i_stop]))) return st;
+    if (keys[i_maxc]) {
+        if ((st = get_int(c, nodes[i_maxc], "max_combinations", 1, 1000000, &n))) return st;
+        s->max_combinations = (int)n;
+    }
+    if (keys[i_stuck]) {
+        char w[32];
+        if ((st = get_string(c, nodes[i_stuck], "stuck", w, sizeof w))) return st;
+        if (!strcmp(w, "guide")) s->stuck_guidance = 1;
+        else if (!strcmp(w, "flat")) s->stuck_guidance = 0;
+        else return err_at(c, nodes[i_stuck], SW_ERR_PARSE, "stuck: '%s' is not guide or flat", w);
+    }
+    if (keys[i_ctol]) {
+        double x;
+        if ((st = get_number(c, nodes[i_ctol], "constraint_tolerance", &x))) return st;
+        if (!(x >= 0)) return err_at(c, nodes[i_ctol], SW_ERR_RANGE, "constraint_tolerance = %g: must be >= 0", x);
+        s->constraint_tol = x;
+    }
+    if (keys[i_pen]) {
+        double x;
+        if ((st = get_number(c, nodes[i_pen], "penalty", &x))) return st;
+        if (!(x > 0)) return err_at(c, nodes[i_pen], SW_ERR_RANGE, "penalty = %g: must be > 0", x);
+        s->penalty = x;
+    }
+    if (keys[i_thr]) {
+        if ((st = get_int(c, nodes[i_thr], "threads", 0, 4096, &n))) return st;
+        s->threads = (int)n;
+    }
+    if (keys[i_model] && (st = parse_model(c, s, nodes[i_model], keys[i_model]))) return st;
+    /* the case generators of a study run (issue 6) come last: they use the
+     * variables and the seed; sw_study_load() checks and drops them */
+    if (keys[i_cases]) {
+        sw_study_cases tmp;
+        sw_study_cases_init(&tmp);
+        st = parse_cases(c, s, cases ? cases : &tmp, nodes[i_cases], keys[i_cases]);
+        sw_study_cases_clear(&tmp);
+        if (st) return st;
+    }
+    return SW_OK;
+}
+
+/* ---- entry points ------------------------------------------------------------- */
+
+static int blank(const char *t, size_t n)
+{
+    int comment = 0;
+    for (size_t i = 0; i < n; i++) {
+        char ch = t[i];
+        if (ch == '\n' || ch == '\r') comment = 0;
+        else if (comment) continue;
+        else if (ch == '#') comment = 1;
+        else if (ch != ' ' && ch != '\t') return 0;
+    }
+    return 1;
+}
+
+static int load_text(sw_study *out, sw_study_cases *cases, const char *text, size_t len, const char *name,
+                     const char *base_dir)
+{
+    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load_string: out is NULL");
+    ctx c = {name ? name : "<string>", base_dir, NULL};
+    if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", c.file);
+    if (len > SW_MAX_INPUT_BYTES)
+        return sw__seterr(SW_ERR_IO, "%s: study file is larger than the limit of %zu bytes", c.file, SW_MAX_INPUT_BYTES);
+    if (len == 0 || blank(text, len)) return sw__seterr(SW_ERR_PARSE, "%s: the study file is empty", c.file);
+    if (memchr(text, '\0', len)) return sw__seterr(SW_ERR_PARSE, "%s: the file holds a NUL byte (not text)", c.file);
+    int u8 = sw__check_utf8(c.file, text, len); /* libfyaml can hang on invalid UTF-8 */
+    if (u8) return u8;
+    sw_study *s = malloc(sizeof *s);
+    if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    sw_study_init(s);
+    struct fy_diag_cfg dcfg;
+    fy_diag_cfg_default(&dcfg);
+    dcfg.fp = NULL;
+    dcfg.output_fn = silent;
+    dcfg.colorize = false;
+    struct fy_diag *diag = fy_diag_create(&dcfg);
+    struct fy_parser *fyp = NULL;
+    struct fy_document *doc = NULL;
+    int st = SW_OK;
+    if (!diag) {
+        st = sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML diagnostics", c.file);
+        goto cleanup;
+    }
+    fy_diag_set_collect_errors(diag, true);
+    struct fy_parse_cfg pcfg;
+    memset(&pcfg, 0, sizeof pcfg);
+    pcfg.flags = (enum fy_parse_cfg_flags)(FYPCF_QUIET | FYPCF_DEFAULT_VERSION_1_2 | FYPCF_JSON_NONE |
+                                           FYPCF_ALLOW_DUPLICATE_KEYS);
+    pcfg.diag = diag;
+    fyp = fy_parser_create(&pcfg);
+    if (!fyp || fy_parser_set_string(fyp, text, len) != 0) {
+        st = sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML parser", c.file);
+        goto cleanup;
+    }
+    doc = fy_parse_load_document(fyp);
+    if (!doc || fy_diag_got_error(diag)) {
+        void *it = NULL;
+        struct fy_diag_error *e;
+        st = sw__seterr(SW_ERR_PARSE, "%s: YAML syntax error", c.file);
+        while ((e = fy_diag_errors_iterate(diag, &it)))
+            if (e->type >= FYET_ERROR) {
+                st = sw__seterr(SW_ERR_PARSE, "%s:%d:%d: %s", c.file, e->line, e->column, e->msg ? e->msg : "syntax error");
+                break;
+            }
+        goto cleanup;
+    }
+    struct fy_document *second = fy_parse_load_document(fyp);
+    if (second) {
+        st = err_at(&c, fy_document_root(second), SW_ERR_PARSE, "a second YAML document: a study file holds one");
+        fy_parse_document_destroy(fyp, second);
+        goto cleanup;
+    }
+    struct fy_node *root = fy_document_root(doc);
+    if (!root || fy_node_get_type(root) != FYNT_MAPPING) {
+        st = err_at(&c, root, SW_ERR_PARSE, "a study file must be a mapping of keys to values");
+        goto cleanup;
+    }
+    int name_given = 0;
+    st = study_from_root(&c, s, root, &name_given, cases);
+    if (st) goto cleanup;
+    if (!name_given && name) { /* the file name without folder and extension */
+        const char *b = strrchr(name, '/');
+        b = b ? b + 1 : name;
+        const char *dot = strrchr(b, '.');
+        size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
+        if (n > 0 && n < sizeof s->name && !strpbrk(b, "\\:*?\"<>|")) {
+            memcpy(s->name, b, n);
+            s->name[n] = '\0';
+        }
+    }
+    if ((st = sw_study_validate(s))) {
+        char msg[1000];
+        snprintf(msg, sizeof msg, "%s", sw_errmsg());
+        st = sw__seterr(st, "%s: %s", c.file, msg);
+        goto cleanup;
+    }
+    *out = *s;
+cleanup:
+    if (doc) fy_parse_document_destroy(fyp, doc);
+    if (fyp) fy_parser_destroy(fyp);
+    if (diag) fy_diag_destroy(diag);
+    free(s);
+    return st;
+}
+
+int sw_study_load_string(sw_study *out, const char *text, size_t len, const char *name, const char *base_dir)
+{
+    return load_text(out, NULL, text, len, name, base_dir);
+}
+
+static int load_file(sw_study *out, sw_study_cases *cases, const char *path)
+{
+    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load: out is NULL");
+    if (!path || !*path) return sw__seterr(SW_ERR_INVALID, "no study file given");
+    FILE *f = fopen(path, "rb");
+    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot open the study file: %s", path, strerror(errno));
+    char *buf = malloc(SW_MAX_INPUT_BYTES + 1);
+    if (!buf) {
+        fclose(f);
+        return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    }
+    size_t n = fread(buf, 1, SW_MAX_INPUT_BYTES + 1, f);
+    int bad = ferror(f);
+    fclose(f);
+    int st;
+    if (bad) st = sw__seterr(SW_ERR_IO, "%s: cannot read the study file", path);
+    else if (n > SW_MAX_INPUT_BYTES)
+        st = sw__seterr(SW_ERR_IO, "%s: study file is larger than the limit of %zu bytes", path, SW_MAX_INPUT_BYTES);
+    else {
+        char dir[2048];
+        const char *slash = strrchr(path, '/');
+        if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+        else dir[0] = '\0';
+        if (slash == path) snprintf(dir, sizeof dir, "/");
+        st = load_text(out, cases, buf, n, path, dir[0] ? dir : NULL);
+    }
+    free(buf);
+    return st;
+}
+
+int sw_study_load(sw_study *out, const char *path) { return load_file(out, NULL, path); }
+
+int sw_study_load_cases(sw_study *out, sw_study_cases *cases, const char *path)
+{
+    if (!cases) return sw__seterr(SW_ERR_INVALID, "sw_study_load_cases: cases is NULL");
+    sw_study_cases_init(cases);
+    int st = load_file(out, cases, path);
+    if (st) sw_study_cases_clear(cases);
+    return st;
+}
+
+/* ---- case generators of a study run (issue 6; docs/study.md) ------------------ */
+
+static int var_index(const sw_study *s, const char *key)
+{
+    for (int i = 0; i < s->n_vars; i++)
+        if (!strcmp(s->vars[i].key, key)) return i;
+    return -1;
+}
+
+static int not_a_variable(const ctx *c, const sw_study *s, struct fy_node *k, const char *where, const char *key)
+{
+    char list[SW_OPT_MAX_VARS * (SW_OPT_KEY_MAX + 1) + 1];
+    size_t u = 0;
+    list[0] = '\0';
+    for (int i = 0; i < s->n_vars; i++) u += (size_t)snprintf(list + u, sizeof list - u, " %s", s->vars[i].key);
+    return err_at(c, k, SW_ERR_PARSE, "%s: '%s' is not one of the study's variables (they are:%s)", where, key, list);
+}
+
+/* grid: N (points of every continuous variable) or {key: N, ...}. */
+static int parse_grid(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+{
+    int points[SW_OPT_MAX_VARS] = {0}, st;
+    long n;
+    if (is_scalar(v)) {
+        if ((st = get_int(c, v, "grid", 2, 1000000, &n))) return st;
+        for (int i = 0; i < s->n_vars; i++) points[i] = (int)n;
+    } else if (v && fy_node_get_type(v) == FYNT_MAPPING) {
+        seen_keys seen = {.n = 0};
+        void *it = NULL;
+        struct fy_node_pair *p;
+        while ((p = fy_node_mapping_iterate(v, &it))) {
+            struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+            char key[SW_OPT_KEY_MAX], full[SW_OPT_KEY_MAX + 8];
+            if ((st = get_key(c, k, key, sizeof key)) || (st = check_dup(c, &seen, key, k))) return st;
+            int i = var_index(s, key);
+            if (i < 0) return not_a_variable(c, s, k, "grid", key);
+            if (s->vars[i].discrete)
+                return err_at(c, k, SW_ERR_PARSE, "grid: %s is a set of values: the grid takes all of them", key);
+            snprintf(full, sizeof full, "grid.%s", key);
+            if ((st = get_int(c, val, full, 2, 1000000, &n))) return st;
+            points[i] = (int)n;
+        }
+        for (int i = 0; i < s->n_vars; i++)
+            if (!s->vars[i].discrete && !points[i])
+                return err_at(c, v, SW_ERR_PARSE, "grid: give the number of points of %s", s->vars[i].key);
+    } else {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v, SW_ERR_PARSE, "grid: expected a number of points or {variable: points, ...}, got %s", what);
+    }
+    if ((st = sw_study_cases_add_grid(out, s, points))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
+/* lhs: {n: N, seed: S} (seed: the study's when left out). */
+static int parse_lhs(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
+{
+    int st = want_mapping(c, v, kn, "lhs");
+    if (st) return st;
+    static const char *const names[] = {"n", "seed"};
+    long n = 0, seed = (long)s->seed;
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (strcmp(key, "n") && strcmp(key, "seed")) return unknown_key(c, k, key, "lhs.", names, 2);
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        if (!strcmp(key, "n")) st = get_int(c, val, "lhs.n", 1, (double)SW_STUDY_MAX_CASES, &n);
+        else st = get_int(c, val, "lhs.seed", 0, 4294967295.0, &seed);
+        if (st) return st;
+    }
+    if (!n) return err_at(c, v, SW_ERR_PARSE, "lhs: give the number of cases, n");
+    if ((st = sw_study_cases_add_lhs(out, n, (unsigned long)seed))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
+/* list: [{key: value, ...}, ...]; a variable left out takes the base
+ * design's value.  Values are not range-checked here: a case that cannot
+ * be built is a failed case, recorded as data. */
+static int parse_list(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+{
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE || fy_node_sequence_item_count(v) < 1) {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v, SW_ERR_PARSE, "list: expected a sequence of cases ({variable: value, ...}), got %s", what);
+    }
+    long n = fy_node_sequence_item_count(v);
+    double *rows = malloc((size_t)n * (size_t)s->n_vars * sizeof *rows);
+    if (!rows) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    int st = SW_OK;
+    long r = 0;
+    void *it = NULL;
+    struct fy_node *item;
+    while (!st && (item = fy_node_sequence_iterate(v, &it))) {
+        for (int i = 0; i < s->n_vars; i++) rows[r * s->n_vars + i] = NAN;
+        if ((st = want_mapping(c, item, item, "list[]"))) break;
+        seen_keys seen = {.n = 0};
+        void *it2 = NULL;
+        struct fy_node_pair *p;
+        while (!st && (p = fy_node_mapping_iterate(item, &it2))) {
+            struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+            char key[SW_OPT_KEY_MAX];
+            if ((st = get_key(c, k, key, sizeof key)) || (st = check_dup(c, &seen, key, k))) break;
+            int i = var_index(s, key);
+            if (i < 0) {
+                st = not_a_variable(c, s, k, "list", key);
+                break;
+            }
+            st = get_number(c, val, key, &rows[r * s->n_vars + i]);
+        }
+        r++;
+    }
+    if (!st && (st = sw_study_cases_add_rows(out, s, n, rows))) st = prefix_at(c, v, st, NULL);
+    free(rows);
+    return st;
+}
+
+/* csv: FILE (relative to the study file): a header of variable keys. */
+static int parse_csv(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+{
+    char rel[1024], path[2048];
+    int st = get_string(c, v, "csv", rel, sizeof rel);
+    if (st) return st;
+    resolve_path(c, rel, path, sizeof path);
+    if (out->n >= SW_STUDY_MAX_GENERATORS)
+        return err_at(c, v, SW_ERR_LIMIT, "cases: at most %d generators", SW_STUDY_MAX_GENERATORS);
+    double *rows;
+    long n;
+    if ((st = sw__study_read_csv(&rows, &n, s, path))) return prefix_at(c, v, st, "csv");
+    sw_case_generator *g = &out->gen[out->n++];
+    memset(g, 0, sizeof *g);
+    g->kind = SW_GEN_CSV;
+    g->rows = rows;
+    g->n_rows = n;
+    snprintf(g->source, sizeof g->source, "%.*s", (int)sizeof g->source - 1, path);
+    return SW_OK;
+}
+
+/* optimize: {} or {algorithm: A, seed: S, max_evaluations: N}: the
+ * study's optimization, each of its evaluations a case. */
+static int parse_optimize(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v,
+                          struct fy_node *kn)
+{
+    int st;
+    if ((st = sw_study_cases_add_optimize(out))) return prefix_at(c, kn, st, NULL);
+    sw_case_generator *g = &out->gen[out->n - 1];
+    size_t len = 0;
+    const char *t = is_scalar(v) ? fy_node_get_scalar(v, &len) : NULL;
+    if (t && fy_node_get_style(v) == FYNS_PLAIN && (len == 0 || text_is(t, len, "null") || text_is(t, len, "~")))
+        return SW_OK; /* "optimize:" alone: the study's settings */
+    if ((st = want_mapping(c, v, kn, "optimize"))) return st;
+    static const char *const names[] = {"algorithm", "seed", "max_evaluations"};
+    seen_keys seen = {.n = 0};
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64];
+        long n;
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (strcmp(key, "algorithm") && strcmp(key, "seed") && strcmp(key, "max_evaluations"))
+            return unknown_key(c, k, key, "optimize.", names, 3);
+        if ((st = check_dup(c, &seen, key, k))) return st;
+        if (!strcmp(key, "algorithm")) {
+            if ((st = parse_algorithm(c, s, val, "algorithm", g->algorithm, sizeof g->algorithm))) return st;
+        } else if (!strcmp(key, "seed")) {
+            if ((st = get_int(c, val, "optimize.seed", 0, 4294967295.0, &n))) return st;
+            g->seed = (unsigned long)n;
+            g->has_seed = 1;
+        } else {
+            if ((st = get_int(c, val, "optimize.max_evaluations", 1, 1e8, &n))) return st;
+            g->max_evaluations = n;
+        }
+    }
+    return SW_OK;
+}
+
+static int parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
+{
+    if (v && fy_node_get_type(v) == FYNT_SEQUENCE && fy_node_sequence_item_count(v) < 1)
+        return err_at(c, v, SW_ERR_PARSE, "cases: give at least one generator (grid, lhs, list, csv, optimize)");
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE) {
+        char what[96];
+        describe(v, what, sizeof what);
+        return err_at(c, v ? v : kn, SW_ERR_PARSE,
+                      "cases: expected a sequence of generators (- grid: ..., - lhs: ..., - list: ..., - csv: ..., "
+                      "- optimize: ...), got %s", what);
+    }
+    static const char *const names[] = {"grid", "lhs", "list", "csv", "optimize"};
+    void *it = NULL;
+    struct fy_node *item;
+    int st;
+    while ((item = fy_node_sequence_iterate(v, &it))) {
+        if (!item || fy_node_get_type(item) != FYNT_MAPPING || fy_node_mapping_item_count(item) != 1)
+            return err_at(c, item, SW_ERR_PARSE, "cases: each generator is one of grid, lhs, list, csv, optimize "
+                                                 "with its settings (e.g. '- lhs: {n: 200, seed: 1}')");
+        void *it2 = NULL;
+        struct fy_node_pair *p = fy_node_mapping_iterate(item, &it2);
+        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
+        char key[64];
+        if ((st = get_key(c, k, key, sizeof key))) return st;
+        if (!strcmp(key, "grid")) st = parse_grid(c, s, out, val);
+        else if (!strcmp(key, "lhs")) st = parse_lhs(c, s, out, val, k);
+        else if (!strcmp(key, "list")) st = parse_list(c, s, out, val);
+        else if (!strcmp(key, "csv")) st = parse_csv(c, s, out, val);
+        else if (!strcmp(key, "optimize")) st = parse_optimize(c, s, out, val, k);
+        else st = unknown_key(c, k, key, "cases[].", names, 5);
+        if (st) return st;
+    }
+    return SW_OK;
+}

@@ -1,0 +1,403 @@
+/* The report's plots: PLplot's "svg" device writing into memory.
+ *
+ * Traps (DEPS.md): PLplot's CMake config is broken (we use pkg-config);
+ * an unknown device name, or a device without an output file, makes PLplot
+ * prompt on stdin, so the device is looked up in plgDevs() first and the
+ * output is always given (an open_memstream stream, which plend1() closes).
+ * PLplot keeps one global state: every plot runs under a mutex, on a
+ * stream of its own (the caller's current stream is restored).  plabort()
+ * messages go to our handler, never to stderr. */
+#define _GNU_SOURCE /* open_memstream */
+#include <math.h>
+#include <plplot.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "report/internal.h"
+
+static pthread_mutex_t pl_lock = PTHREAD_MUTEX_INITIALIZER;
+static char pl_abort_msg[256];
+
+static void pl_abort_handler(PLCHAR_VECTOR msg)
+{
+    if (!pl_abort_msg[0]) snprintf(pl_abort_msg, sizeof pl_abort_msg, "%s", msg ? msg : "PLplot error");
+}
+
+/* Palette (sRGB): black, the Okabe-Ito colours (colour-blind safe, distinct
+ * in grey print together with the line styles), greys. */
+static const unsigned char palette[RP_NCOLOURS][3] = {
+    {0, 0, 0},       {0, 114, 178},   {213, 94, 0},    {0, 158, 115},   {204, 121, 167}, {230, 159, 0},
+    {86, 180, 233},  {120, 60, 20},   {90, 90, 90},    {140, 140, 140}, {225, 225, 225},
+};
+
+void rp_colour_hex(int c, char out[8])
+{
+    if (c < 0 || c >= RP_NCOLOURS) c = 0;
+    snprintf(out, 8, "#%02x%02x%02x", palette[c][0], palette[c][1], palette[c][2]);
+}
+
+static int has_svg_device(void)
+{
+    enum { MAXDEV = 128 };
+    const char *menu[MAXDEV], *devs[MAXDEV];
+    const char **pm = menu, **pd = devs;
+    int n = MAXDEV;
+    plgDevs(&pm, &pd, &n);
+    for (int i = 0; i < n && i < MAXDEV; i++)
+        if (pd[i] && !strcmp(pd[i], "svg")) return 1;
+    return 0;
+}
+
+/* PLplot's text escape character is '#': user text gets it doubled. */
+static void pl_text(char *out, size_t cap, const char *s)
+{
+    size_t k = 0;
+    for (; s && *s && k + 2 < cap; s++) {
+        if (*s == '#') out[k++] = '#';
+        out[k++] = *s;
+    }
+    out[k] = '\0';
+}
+
+static int finite2(double x, double y) { return isfinite(x) && isfinite(y); }
+
+static double yval(const rp_plot *p, double y)
+{
+    if (!p->logy) return y;
+    return y > 0 ? log10(y) : NAN;
+}
+
+/* Data range with a margin; "nice" enough for PLplot's own tick choice. */
+static void data_range(const rp_plot *p, double *x0, double *x1, double *y0, double *y1)
+{
+    double xa = INFINITY, xb = -INFINITY, ya = INFINITY, yb = -INFINITY;
+    for (int k = 0; k < p->n_series; k++) {
+        const rp_series *s = &p->s[k];
+        for (int i = 0; i < s->n; i++) {
+            double y = yval(p, s->y[i]);
+            if (!finite2(s->x[i], y)) continue;
+            if (s->x[i] < xa) xa = s->x[i];
+            if (s->x[i] > xb) xb = s->x[i];
+            if (y < ya) ya = y;
+            if (y > yb) yb = y;
+        }
+    }
+    if (!(xa <= xb)) xa = 0, xb = 1;
+    if (!(ya <= yb)) ya = 0, yb = 1;
+    if (p->ymin_zero && !p->logy && ya > 0) ya = 0;
+    if (xb - xa <= 1e-12 * (fabs(xa) + fabs(xb)) || xb == xa) {
+        double d = xa != 0 ? 0.05 * fabs(xa) : 0.5;
+        xa -= d, xb += d;
+    }
+    if (yb - ya <= 1e-12 * (fabs(ya) + fabs(yb)) || yb == ya) {
+        double d = ya != 0 ? 0.1 * fabs(ya) : 0.5;
+        if (p->ymin_zero && !p->logy && ya == 0) yb = ya + 2 * d;
+        else ya -= d, yb += d;
+    }
+    double px = 0.02 * (xb - xa), py = 0.06 * (yb - ya);
+    *x0 = isnan(p->xmin) ? xa - (isnan(p->xmax) ? px : 0) : p->xmin;
+    *x1 = isnan(p->xmax) ? xb + px : p->xmax;
+    if (p->logy) {
+        *y0 = isnan(p->ymin) ? ya - py : log10(p->ymin);
+        *y1 = isnan(p->ymax) ? yb + py : log10(p->ymax);
+    } else {
+        *y0 = isnan(p->ymin) ? (p->ymin_zero && ya >= 0 ? 0 : ya - py) : p->ymin;
+        *y1 = isnan(p->ymax) ? yb + py : p->ymax;
+    }
+    if (!(*x1 > *x0)) *x1 = *x0 + 1;
+    if (!(*y1 > *y0)) *y1 = *y0 + 1;
+}
+
+static void set_colour(int c) { plcol0((c >= 0 && c < RP_NCOLOURS ? c : 0) + 1); }
+
+static double cmap_frac(const rp_plot *p, double v)
+{
+    double f = p->vmax > p->vmin ? (v - p->vmin) / (p->vmax - p->vmin) : 0.5;
+    return f < 0 ? 0 : f > 1 ? 1 : f;
+}
+
+static void draw_series(const rp_plot *p, const rp_series *s, double x0, double x1, double y0, double y1)
+{
+    double *xs = malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *xs);
+    double *ys = malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *ys);
+    if (!xs || !ys) {
+        free(xs);
+        free(ys);
+        return;
+    }
+    if (s->line_style > 0 && s->n > 1) {
+        set_colour(s->colour);
+        pllsty(s->line_style);
+        plwidth(s->line_width > 0 ? s->line_width : 2.0);
+        int m = 0;
+        for (int i = 0; i <= s->n; i++) {
+            double y = i < s->n ? yval(p, s->y[i]) : NAN;
+            if (i < s->n && finite2(s->x[i], y)) {
+                xs[m] = s->x[i];
+                ys[m] = y;
+                m++;
+                continue;
+            }
+            if (m > 1) plline(m, xs, ys);
+            m = 0;
+        }
+        pllsty(1);
+    }
+    if (s->marker) {
+        char glyph[32];
+        pl_text(glyph, sizeof glyph, s->marker);
+        plschr(0, s->marker_scale > 0 ? s->marker_scale : 0.9);
+        plwidth(1.0);
+        for (int i = 0; i < s->n; i++) {
+            double y = yval(p, s->y[i]);
+            if (!finite2(s->x[i], y) || s->x[i] < x0 || s->x[i] > x1 || y < y0 || y > y1) continue;
+            if (s->value) {
+                if (!isfinite(s->value[i])) continue;
+                plcol1(cmap_frac(p, s->value[i]));
+            } else {
+                set_colour(s->colour);
+            }
+            double xx = s->x[i];
+            plstring(1, &xx, &y, glyph);
+        }
+    }
+    free(xs);
+    free(ys);
+}
+
+/* Legend below the plot (entries in columns), colour bar right of it. */
+static int legend_entries(const rp_plot *p)
+{
+    int n = 0;
+    for (int k = 0; k < p->n_series; k++) n += p->s[k].label != NULL;
+    return n;
+}
+
+static int legend_cols(int n) { return n <= 1 ? 1 : n <= 4 ? 2 : 3; }
+
+#define LEGEND_ROW 0.055 /* height of a legend row, fraction of the page */
+
+static void draw_legend(const rp_plot *p, double vx0, double vx1, double top)
+{
+    int n = legend_entries(p);
+    if (n == 0) return;
+    int cols = legend_cols(n), rows = (n + cols - 1) / cols;
+    plvpor(vx0, vx1, top - rows * LEGEND_ROW, top);
+    plwind(0, cols, 0, rows);
+    double unit = (vx1 - vx0) / cols; /* one column in page fractions */
+    double seg = 0.06 / unit;         /* the line sample's length in column units */
+    int e = 0;
+    for (int k = 0; k < p->n_series; k++) {
+        const rp_series *s = &p->s[k];
+        if (!s->label) continue;
+        double x0 = e % cols, yy = rows - e / cols - 0.5;
+        if (s->line_style > 0) {
+            double lx[2] = {x0, x0 + seg}, ly[2] = {yy, yy};
+            set_colour(s->colour);
+            pllsty(s->line_style);
+            plwidth(s->line_width > 0 ? s->line_width : 2.0);
+            plline(2, lx, ly);
+            pllsty(1);
+        }
+        const char *lm = s->marker ? s->marker : s->legend_marker;
+        if (lm) {
+            char glyph[32];
+            pl_text(glyph, sizeof glyph, lm);
+            double mx = x0 + seg / 2, my = yy;
+            plschr(0, s->marker_scale > 0 ? s->marker_scale : 0.9);
+            plwidth(1.0);
+            if (s->value) plcol1(0.5);
+            else set_colour(s->colour);
+            plstring(1, &mx, &my, glyph);
+        }
+        char t[256];
+        pl_text(t, sizeof t, s->label);
+        plschr(0, 1.12);
+        set_colour(RP_BLACK);
+        plptex(x0 + seg + 0.015 / unit, yy, 1, 0, 0, t);
+        e++;
+    }
+}
+
+static void draw_colour_bar(const rp_plot *p, double x0, double y0, double y1)
+{
+    plvpor(x0, x0 + 0.03, y0, y1);
+    plwind(0, 1, p->vmin, p->vmax);
+    enum { NB = 64 };
+    for (int j = 0; j < NB; j++) {
+        double a = p->vmin + (p->vmax - p->vmin) * j / NB, b = p->vmin + (p->vmax - p->vmin) * (j + 1) / NB;
+        double fx[4] = {0, 1, 1, 0}, fy[4] = {a, a, b, b};
+        plcol1((j + 0.5) / NB);
+        plfill(4, fx, fy);
+    }
+    set_colour(RP_BLACK);
+    plwidth(1.0);
+    plschr(0, 0.95);
+    plbox("bc", 0, 0, "bcmstv", 0, 0);
+    if (p->vlabel) {
+        char t[256];
+        pl_text(t, sizeof t, p->vlabel);
+        plschr(0, 1.1);
+        plmtex("r", 4.2, 0.5, 0.5, t);
+    }
+}
+
+static void compact_svg(rb_buf *out, const char *svg, size_t len, const char *prefix, const char *title)
+{
+    const char *start = strstr(svg, "<svg");
+    if (!start) return;
+    size_t i = (size_t)(start - svg);
+    /* the root element's attributes: drop width/height (the viewBox stays) */
+    const char *gt = strchr(start, '>');
+    if (!gt) return;
+    rb_puts(out, "<svg class=\"plot\" role=\"img\" aria-label=\"");
+    rb_html(out, title ? title : "plot");
+    rb_puts(out, "\"");
+    const char *vb = strstr(start, "viewBox=\"");
+    if (vb && vb < gt) {
+        const char *e = strchr(vb + 9, '"');
+        if (e) {
+            rb_puts(out, " ");
+            rb_write(out, vb, (size_t)(e - vb + 1));
+        }
+    }
+    rb_puts(out, ">"); /* inline SVG in HTML needs no namespace */
+    i = (size_t)(gt - svg) + 1;
+    size_t plen = strlen(prefix);
+    char prev = '>';
+    while (i < len) {
+        char c = svg[i];
+        if (c == '\n' || c == '\r') {
+            while (i < len && (svg[i] == '\n' || svg[i] == '\r' || svg[i] == ' ' || svg[i] == '\t')) i++;
+            if (prev != '>' && i < len && svg[i] != '>' && svg[i] != '/') {
+                rb_write(out, " ", 1);
+                prev = ' ';
+            }
+            continue;
+        }
+        if (!strncmp(svg + i, "id=\"", 4)) {
+            rb_write(out, "id=\"", 4);
+            rb_write(out, prefix, plen);
+            rb_write(out, "-", 1);
+            i += 4;
+            prev = '-';
+            continue;
+        }
+        if (!strncmp(svg + i, "url(#", 5)) {
+            rb_write(out, "url(#", 5);
+            rb_write(out, prefix, plen);
+            rb_write(out, "-", 1);
+            i += 5;
+            prev = '-';
+            continue;
+        }
+        rb_write(out, &c, 1);
+        prev = c;
+        i++;
+    }
+}
+
+int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
+{
+    if (!out || !p) return sw__seterr(SW_ERR_INVALID, "rp_plot_svg: NULL argument");
+    pthread_mutex_lock(&pl_lock);
+    if (!has_svg_device()) {
+        pthread_mutex_unlock(&pl_lock);
+        return sw__seterr(SW_ERR_INTERNAL, "PLplot has no 'svg' device (install libplplot's drivers)");
+    }
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) {
+        pthread_mutex_unlock(&pl_lock);
+        return sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");
+    }
+    PLINT old = 0, strm = 0;
+    plgstrm(&old);
+    plmkstrm(&strm);
+    pl_abort_msg[0] = '\0';
+    plsabort(pl_abort_handler);
+    plsdev("svg");
+    plsfile(f); /* plend1() closes it */
+    double W = p->width > 0 ? p->width : 820, H = p->height > 0 ? p->height : 600;
+    plspage(0, 0, (PLINT)W, (PLINT)H, 0, 0);
+    plscmap0n(16);
+    plscolbg(255, 255, 255);
+    for (int c = 0; c < RP_NCOLOURS; c++) plscol0(c + 1, palette[c][0], palette[c][1], palette[c][2]);
+    {
+        /* viridis-like colour map for values */
+        PLFLT pos[5] = {0, 0.25, 0.5, 0.75, 1};
+        PLFLT r[5] = {68 / 255., 59 / 255., 33 / 255., 94 / 255., 253 / 255.};
+        PLFLT g[5] = {1 / 255., 82 / 255., 145 / 255., 201 / 255., 231 / 255.};
+        PLFLT b[5] = {84 / 255., 139 / 255., 140 / 255., 98 / 255., 37 / 255.};
+        plscmap1n(256);
+        plscmap1l(1, 5, pos, r, g, b, NULL);
+    }
+    plinit();
+    pladv(0);
+    double x0, x1, y0, y1;
+    data_range(p, &x0, &x1, &y0, &y1);
+    int nleg = legend_entries(p);
+    int rows = nleg ? (nleg + legend_cols(nleg) - 1) / legend_cols(nleg) : 0;
+    int bar = p->colour_bar && p->vmax > p->vmin;
+    double leg_top = 0.04 + rows * LEGEND_ROW;
+    double vx0 = 0.10, vx1 = bar ? 0.80 : 0.975, vy0 = leg_top + 0.115, vy1 = p->title ? 0.915 : 0.965;
+    plvpor(vx0, vx1, vy0, vy1);
+    plwind(x0, x1, y0, y1);
+    /* grid first, then the data, then the frame on top */
+    plschr(0, 1.2);
+    set_colour(RP_LIGHTGREY);
+    plwidth(0.8);
+    plbox("g", 0, 0, p->logy ? "gl" : "g", 0, 0);
+    for (int k = 0; k < p->n_series; k++) draw_series(p, &p->s[k], x0, x1, y0, y1);
+    for (int k = 0; k < p->n_notes; k++) {
+        const rp_note *nt = &p->notes[k];
+        double y = yval(p, nt->y);
+        if (!finite2(nt->x, y) || nt->x < x0 || nt->x > x1 || y < y0 || y > y1) continue;
+        char t[64];
+        pl_text(t, sizeof t, nt->text);
+        plschr(0, 0.8);
+        set_colour(nt->colour);
+        plptex(nt->x + 0.012 * (x1 - x0), y + 0.015 * (y1 - y0), 1, 0, 0, t);
+    }
+    /* back to the plot box (the markers may have moved the window) */
+    plvpor(vx0, vx1, vy0, vy1);
+    plwind(x0, x1, y0, y1);
+    set_colour(RP_BLACK);
+    plwidth(1.2);
+    pllsty(1);
+    plschr(0, 1.2);
+    plbox("bcnst", 0, 0, p->logy ? "bcnstvl" : "bcnstv", 0, 0);
+    char t[512];
+    plschr(0, 1.3);
+    if (p->xlabel) {
+        pl_text(t, sizeof t, p->xlabel);
+        plmtex("b", 2.7, 0.5, 0.5, t);
+    }
+    if (p->ylabel) {
+        pl_text(t, sizeof t, p->ylabel);
+        plmtex("l", 3.7, 0.5, 0.5, t);
+    }
+    if (p->title) {
+        plschr(0, 1.3);
+        pl_text(t, sizeof t, p->title);
+        plmtex("t", 1.0, 0.5, 0.5, t);
+    }
+    if (bar) draw_colour_bar(p, vx1 + 0.02, vy0, vy1);
+    if (nleg) draw_legend(p, vx0, vx1 > 0.9 ? vx1 : 0.975, leg_top);
+    plend1();
+    if (old != strm) plsstrm(old);
+    int st = SW_OK;
+    if (pl_abort_msg[0]) st = sw__seterr(SW_ERR_INTERNAL, "PLplot: %s", pl_abort_msg);
+    else if (!buf || len == 0 || !strstr(buf, "</svg>"))
+        st = sw__seterr(SW_ERR_INTERNAL, "PLplot's svg device wrote no complete SVG");
+    pthread_mutex_unlock(&pl_lock);
+    if (!st) {
+        compact_svg(out, buf, len, id_prefix ? id_prefix : "p", p->title);
+        if (out->oom) st = sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");
+    }
+    free(buf);
+    return st;
+}

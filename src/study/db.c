@@ -1,0 +1,1029 @@
+/* The study database (issue 6): SQLite, one file per study (or per shard).
+ *
+ * Identification: PRAGMA application_id 'SWND', PRAGMA user_version = the
+ * schema version, and a meta table (schema_version, study_hash, shard, ...).
+ * A file without them, or failing SQLite's quick_check, is refused.
+ * Tables: meta, variables, terrains, cases, inputs (the plan, written before
+ * any case runs) and results (one row per case and terrain; PRIMARY KEY
+ * (case_id, terrain), so a result can never be stored twice).
+ * docs/study.md shows the schema and the reasons.  Every sqlite3 call's
+ * return is checked; errors carry SQLite's message. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <sqlite3.h>
+
+#include "base/internal.h"
+#include "sidewind/io.h"
+#include "sidewind/sidewind.h"
+#include "study/db.h"
+
+/* ---- result columns --------------------------------------------------------- */
+
+static const char *const columns[SW_STUDY_NCOL] = {
+    "speed_mm_s", "heading_deg", "axial_speed_mm_s", "lateral_speed_mm_s", "ride_height_mm",
+    "sinkage_mm", "foot_depth_mm", "body_lengths_per_cycle", "wave_bound_mm_s", "exceeds_wave_bound",
+    "power_W", "torque_Nm", "cost_of_transport", "torque_margin_Nm", "roll_moment_Nm", "roll_moment_mgR",
+    "yaw_moment_Nm", "yaw_moment_mgR", "stick_margin_mg", "residual_N", "iterations", "evaluations", "elapsed_s"};
+
+/* The schema version that introduced each column: a database of an older
+ * version has no such column, and reads as NULL (NaN) there. */
+static int column_since(int i)
+{
+    return !strncmp(columns[i], "roll_moment_", 12) || !strncmp(columns[i], "yaw_moment_", 11) ? 2 : 1;
+}
+
+static int column_is_integer(int i)
+{
+    return !strcmp(columns[i], "exceeds_wave_bound") || !strcmp(columns[i], "iterations") ||
+           !strcmp(columns[i], "evaluations");
+}
+
+const char *sw_study_result_column(int i) { return i >= 0 && i < SW_STUDY_NCOL ? columns[i] : NULL; }
+
+static int column_index(const char *name)
+{
+    for (int i = 0; i < SW_STUDY_NCOL; i++)
+        if (!strcmp(columns[i], name)) return i;
+    return -1;
+}
+
+const char *sw_case_status_str(sw_case_status s)
+{
+    static const char *const names[SW_CASE_NSTATUS] = {"ok", "stuck", "invalid", "no_steady_state", "error"};
+    return (unsigned)s < SW_CASE_NSTATUS ? names[s] : "unknown";
+}
+
+static int status_from_str(const char *s)
+{
+    for (int i = 0; i < SW_CASE_NSTATUS; i++)
+        if (!strcmp(s, sw_case_status_str((sw_case_status)i))) return i;
+    return -1;
+}
+
+void sw__study_result_values(double *v, sw_case_status st, const sw_steady_result *r, const sw_design *d,
+                             double elapsed)
+{
+    for (int i = 0; i < SW_STUDY_NCOL; i++) v[i] = NAN;
+    v[SW_STUDY_COL_ELAPSED] = elapsed;
+    if (st != SW_CASE_OK && st != SW_CASE_STUCK) return;
+    double mg = d->mass * SW_G;
+    v[0] = r->speed * 1e3;
+    v[1] = r->heading / SW_DEG;
+    v[2] = r->vx * 1e3;
+    v[3] = r->vy * 1e3;
+    v[4] = r->ride_height * 1e3;
+    v[5] = r->sinkage * 1e3;
+    v[6] = r->foot_depth * 1e3;
+    v[7] = r->body_lengths_per_cycle;
+    v[8] = r->wave_bound * 1e3;
+    v[9] = r->exceeds_wave_bound;
+    v[10] = r->power;
+    v[11] = r->torque;
+    v[12] = r->cost_of_transport;
+    v[13] = r->torque_margin;
+    v[14] = r->roll_moment;
+    v[15] = r->roll_moment / (mg * 0.5 * d->shell_diameter); /* m g R, R the shell radius (as eval) */
+    v[16] = r->yaw_moment;
+    v[17] = r->yaw_moment / (mg * 0.5 * d->shell_diameter);
+    v[18] = r->stick_margin / mg;
+    v[19] = r->residual;
+    v[20] = r->iterations;
+    v[21] = r->evaluations;
+}
+
+void sw__study_num(char *buf, size_t cap, double v)
+{
+    if (isnan(v)) snprintf(buf, cap, "%s", "");
+    else if (isinf(v)) snprintf(buf, cap, "%s", v > 0 ? "inf" : "-inf");
+    else sw_format_scaled(buf, cap, v, 1.0);
+}
+
+/* ---- atomic files --------------------------------------------------------------- */
+
+/* ---- small SQLite helpers ---------------------------------------------------------- */
+
+static int db_fail(sqlite3 *db, int status, const char *path, const char *what)
+{
+    return sw__seterr(status, "%s: %s: %s", path, what, db ? sqlite3_errmsg(db) : "cannot open");
+}
+
+static int exec(sqlite3 *db, const char *path, const char *sql)
+{
+    char *err = NULL;
+    int rc = sqlite3_exec(db, sql, NULL, NULL, &err);
+    if (rc == SQLITE_OK) return SW_OK;
+    int st = sw__seterr(SW_ERR_IO, "%s: %s", path, err ? err : sqlite3_errstr(rc));
+    sqlite3_free(err);
+    return st;
+}
+
+/* One integer from a query (a PRAGMA), or an error. */
+static int query_int(sqlite3 *db, const char *path, const char *sql, long long *out)
+{
+    sqlite3_stmt *q = NULL;
+    int rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
+    if (rc != SQLITE_OK) return db_fail(db, rc == SQLITE_NOTADB ? SW_ERR_PARSE : SW_ERR_IO, path, sql);
+    rc = sqlite3_step(q);
+    if (rc == SQLITE_ROW) *out = sqlite3_column_int64(q, 0);
+    else *out = 0;
+    int st = (rc == SQLITE_ROW || rc == SQLITE_DONE) ? SW_OK : db_fail(db, SW_ERR_IO, path, sql);
+    sqlite3_finalize(q);
+    return st;
+}
+
+static int meta_get(sqlite3 *db, const char *path, const char *key, char *out, size_t cap)
+{
+    sqlite3_stmt *q = NULL;
+    out[0] = '\0';
+    if (sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(db, SW_ERR_PARSE, path, "no meta table (not a sidewind study database)");
+    int st = SW_OK;
+    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) != SQLITE_OK) st = db_fail(db, SW_ERR_IO, path, "meta");
+    int rc = st ? SQLITE_ERROR : sqlite3_step(q);
+    if (rc == SQLITE_ROW) {
+        const unsigned char *t = sqlite3_column_text(q, 0);
+        snprintf(out, cap, "%s", t ? (const char *)t : "");
+    } else if (rc == SQLITE_DONE) {
+        st = sw__seterr(SW_ERR_PARSE, "%s: not a sidewind study database (meta has no '%s')", path, key);
+    } else if (!st) {
+        st = db_fail(db, SW_ERR_IO, path, "reading meta");
+    }
+    sqlite3_finalize(q);
+    return st;
+}
+
+static int meta_put(sqlite3_stmt *q, sqlite3 *db, const char *path, const char *key, const char *value)
+{
+    if (sqlite3_reset(q) != SQLITE_OK || sqlite3_bind_text(q, 1, key, -1, SQLITE_TRANSIENT) != SQLITE_OK ||
+        sqlite3_bind_text(q, 2, value, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(q) != SQLITE_DONE)
+        return db_fail(db, SW_ERR_IO, path, "writing meta");
+    return SW_OK;
+}
+
+static int bind_real(sqlite3_stmt *q, int i, double v)
+{
+    return isnan(v) ? sqlite3_bind_null(q, i) : sqlite3_bind_double(q, i, v);
+}
+
+static double col_real(sqlite3_stmt *q, int i)
+{
+    return sqlite3_column_type(q, i) == SQLITE_NULL ? NAN : sqlite3_column_double(q, i);
+}
+
+/* ---- schema ---------------------------------------------------------------------- */
+
+static int create_schema(sqlite3 *db, const char *path)
+{
+    char sql[4096];
+    size_t u = (size_t)snprintf(sql, sizeof sql,
+        "PRAGMA application_id = %d; PRAGMA user_version = %d;"
+        "CREATE TABLE meta(key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL) WITHOUT ROWID;"
+        "CREATE TABLE variables(idx INTEGER PRIMARY KEY, key TEXT NOT NULL UNIQUE);"
+        "CREATE TABLE terrains(idx INTEGER PRIMARY KEY, name TEXT NOT NULL UNIQUE, weight REAL NOT NULL,"
+        " definition TEXT NOT NULL);"
+        "CREATE TABLE cases(id INTEGER PRIMARY KEY, generator INTEGER NOT NULL, kind TEXT NOT NULL,"
+        " row INTEGER NOT NULL);"
+        "CREATE TABLE inputs(case_id INTEGER NOT NULL REFERENCES cases(id), var INTEGER NOT NULL"
+        " REFERENCES variables(idx), value REAL, PRIMARY KEY(case_id, var)) WITHOUT ROWID;"
+        "CREATE TABLE results(case_id INTEGER NOT NULL REFERENCES cases(id), terrain INTEGER NOT NULL"
+        " REFERENCES terrains(idx), status TEXT NOT NULL, message TEXT NOT NULL",
+        SW_STUDY_APPLICATION_ID, SW_STUDY_SCHEMA_VERSION);
+    for (int i = 0; i < SW_STUDY_NCOL && u < sizeof sql; i++)
+        u += (size_t)snprintf(sql + u, sizeof sql - u, ", %s %s", columns[i],
+                              column_is_integer(i) ? "INTEGER" : "REAL");
+    if (u < sizeof sql) snprintf(sql + u, sizeof sql - u, ", PRIMARY KEY(case_id, terrain)) WITHOUT ROWID;");
+    return exec(db, path, sql);
+}
+
+static int text_of(char **buf, const sw_design *d, const sw_terrain *t)
+{
+    size_t len = 0;
+    *buf = NULL;
+    FILE *f = open_memstream(buf, &len);
+    if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    int st = d ? sw_design_write_yaml(f, d) : sw_terrain_write_yaml(f, t);
+    if (fclose(f) != 0 && !st) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
+    return st;
+}
+
+static int write_meta(sqlite3 *db, const char *path, const sw_study *s, const sw_study_plan *p, int shard,
+                      int n_shards)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(db, "INSERT INTO meta(key, value) VALUES(?1, ?2)", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(db, SW_ERR_IO, path, "meta");
+    char b[64], *design = NULL;
+    int st = text_of(&design, &s->base, NULL);
+    snprintf(b, sizeof b, "%d", SW_STUDY_SCHEMA_VERSION);
+    if (!st) st = meta_put(q, db, path, "schema_version", b);
+    snprintf(b, sizeof b, "%016" PRIx64, p->hash);
+    if (!st) st = meta_put(q, db, path, "study_hash", b);
+    if (!st) st = meta_put(q, db, path, "study_name", s->name);
+    if (!st) st = meta_put(q, db, path, "objective", sw_objective_str(s->objective));
+    if (!st) st = meta_put(q, db, path, "sidewind_version", sw_version());
+    snprintf(b, sizeof b, "%ld", p->n_cases);
+    if (!st) st = meta_put(q, db, path, "n_cases", b);
+    snprintf(b, sizeof b, "%d", shard);
+    if (!st) st = meta_put(q, db, path, "shard", b);
+    snprintf(b, sizeof b, "%d", n_shards);
+    if (!st) st = meta_put(q, db, path, "n_shards", b);
+    snprintf(b, sizeof b, "%d %d", s->model.n_phi, s->model.n_psi);
+    if (!st) st = meta_put(q, db, path, "resolution", b);
+    if (!st) st = meta_put(q, db, path, "base_design", design ? design : "");
+    free(design);
+    sqlite3_finalize(q);
+    return st;
+}
+
+static int write_plan(sqlite3 *db, const char *path, const sw_study *s, const sw_study_plan *p)
+{
+    sqlite3_stmt *qv = NULL, *qt = NULL, *qc = NULL, *qi = NULL;
+    int st = SW_OK;
+    if (sqlite3_prepare_v2(db, "INSERT INTO variables(idx, key) VALUES(?1, ?2)", -1, &qv, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(db, "INSERT INTO terrains(idx, name, weight, definition) VALUES(?1, ?2, ?3, ?4)", -1,
+                           &qt, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(db, "INSERT INTO cases(id, generator, kind, row) VALUES(?1, ?2, ?3, ?4)", -1, &qc,
+                           NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(db, "INSERT INTO inputs(case_id, var, value) VALUES(?1, ?2, ?3)", -1, &qi, NULL) !=
+            SQLITE_OK) {
+        st = db_fail(db, SW_ERR_IO, path, "preparing the plan");
+        goto cleanup;
+    }
+    for (int i = 0; i < s->n_vars && !st; i++)
+        if (sqlite3_reset(qv) != SQLITE_OK || sqlite3_bind_int(qv, 1, i) != SQLITE_OK ||
+            sqlite3_bind_text(qv, 2, s->vars[i].key, -1, SQLITE_STATIC) != SQLITE_OK || sqlite3_step(qv) != SQLITE_DONE)
+            st = db_fail(db, SW_ERR_IO, path, "writing the variables");
+    double wsum = 0;
+    for (int k = 0; k < s->n_terrains; k++) wsum += s->weights[k];
+    for (int k = 0; k < s->n_terrains && !st; k++) {
+        char *def = NULL;
+        if ((st = text_of(&def, NULL, &s->terrains[k]))) {
+            free(def);
+            break;
+        }
+        if (sqlite3_reset(qt) != SQLITE_OK || sqlite3_bind_int(qt, 1, k) != SQLITE_OK ||
+            sqlite3_bind_text(qt, 2, s->terrains[k].name, -1, SQLITE_STATIC) != SQLITE_OK ||
+            sqlite3_bind_double(qt, 3, s->weights[k] / wsum) != SQLITE_OK ||
+            sqlite3_bind_text(qt, 4, def, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(qt) != SQLITE_DONE)
+            st = db_fail(db, SW_ERR_IO, path, "writing the terrains");
+        free(def);
+    }
+    for (long c = 0; c < p->n_cases && !st; c++) {
+        const sw_study_case *k = &p->cases[c];
+        if (sqlite3_reset(qc) != SQLITE_OK || sqlite3_bind_int64(qc, 1, k->id) != SQLITE_OK ||
+            sqlite3_bind_int(qc, 2, k->generator) != SQLITE_OK ||
+            sqlite3_bind_text(qc, 3, sw_gen_kind_str(k->kind), -1, SQLITE_STATIC) != SQLITE_OK ||
+            sqlite3_bind_int64(qc, 4, k->row) != SQLITE_OK || sqlite3_step(qc) != SQLITE_DONE) {
+            st = db_fail(db, SW_ERR_IO, path, "writing the cases");
+            break;
+        }
+        for (int i = 0; i < s->n_vars && !st; i++)
+            if (sqlite3_reset(qi) != SQLITE_OK || sqlite3_bind_int64(qi, 1, k->id) != SQLITE_OK ||
+                sqlite3_bind_int(qi, 2, i) != SQLITE_OK || bind_real(qi, 3, k->x[i]) != SQLITE_OK ||
+                sqlite3_step(qi) != SQLITE_DONE)
+                st = db_fail(db, SW_ERR_IO, path, "writing the inputs");
+    }
+cleanup:
+    sqlite3_finalize(qv);
+    sqlite3_finalize(qt);
+    sqlite3_finalize(qc);
+    sqlite3_finalize(qi);
+    return st;
+}
+
+/* Remove the journal files a database at `path` may have left: a new file
+ * renamed onto that name must never meet an old write-ahead log. */
+static void remove_journals(const char *path)
+{
+    char p[4400];
+    snprintf(p, sizeof p, "%s-wal", path);
+    unlink(p);
+    snprintf(p, sizeof p, "%s-shm", path);
+    unlink(p);
+    snprintf(p, sizeof p, "%s-journal", path);
+    unlink(p);
+}
+
+static void temp_name(char *out, size_t cap, const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    int dl = slash ? (int)(slash - path + 1) : 0;
+    snprintf(out, cap, "%.*s.%s.tmp.%ld", dl, path, slash ? slash + 1 : path, (long)getpid());
+}
+
+/* Open a new database file at tmp (removing a leftover), in rollback-journal
+ * mode so that it is one file when renamed. */
+static int open_new(sqlite3 **db, const char *tmp)
+{
+    unlink(tmp);
+    remove_journals(tmp);
+    *db = NULL;
+    int rc = sqlite3_open_v2(tmp, db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    if (rc != SQLITE_OK) {
+        int st = sw__seterr(SW_ERR_IO, "%s: cannot create the database: %s", tmp,
+                            *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
+        sqlite3_close(*db);
+        *db = NULL;
+        return st;
+    }
+    return SW_OK;
+}
+
+static int finish_new(sqlite3 *db, const char *tmp, const char *path, int st)
+{
+    if (sqlite3_close(db) != SQLITE_OK && !st) st = sw__seterr(SW_ERR_IO, "%s: cannot close the database", tmp);
+    if (!st) {
+        remove_journals(path);
+        if (rename(tmp, path) != 0) st = sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    }
+    if (st) {
+        unlink(tmp);
+        remove_journals(tmp);
+    }
+    return st;
+}
+
+int sw__study_db_create(const char *path, const sw_study *s, const sw_study_plan *p, int shard, int n_shards)
+{
+    char tmp[4200];
+    temp_name(tmp, sizeof tmp, path);
+    const char *slash = strrchr(path, '/');
+    if (slash && slash != path) { /* the database's folder, as other outputs create theirs */
+        char dir[4096];
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+        int mst = sw__mkdir_p(dir);
+        if (mst) return mst;
+    }
+    sqlite3 *db;
+    int st = open_new(&db, tmp);
+    if (st) return st;
+    st = exec(db, tmp, "BEGIN");
+    if (!st) st = create_schema(db, tmp);
+    if (!st) st = write_meta(db, tmp, s, p, shard, n_shards);
+    if (!st) st = write_plan(db, tmp, s, p);
+    if (!st) st = exec(db, tmp, "COMMIT");
+    return finish_new(db, tmp, path, st);
+}
+
+/* ---- opening and checking ------------------------------------------------------------- */
+
+/* The oldest schema version this sidewind reads.  Version 1 (sidewind
+ * before the roll and yaw moments) has the same tables without the moment
+ * columns: it is read with those columns NULL, never written to. */
+#define SCHEMA_VERSION_MIN 1
+
+/* The checks every open makes: SQLite can read it, it is ours, its schema
+ * version is known, and SQLite's quick_check finds it intact.  *version
+ * gets the schema version (SCHEMA_VERSION_MIN..SW_STUDY_SCHEMA_VERSION). */
+static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int *shard, int *n_shards,
+                    int *version)
+{
+    long long app = 0, ver = 0;
+    int st = query_int(db, path, "PRAGMA application_id", &app);
+    if (st) {
+        char m[600];
+        snprintf(m, sizeof m, "%s", sqlite3_errmsg(db));
+        return sw__seterr(SW_ERR_PARSE, "%s: not a sidewind study database (%s)", path, m);
+    }
+    if (app != SW_STUDY_APPLICATION_ID)
+        return sw__seterr(SW_ERR_PARSE, "%s: not a sidewind study database (a SQLite file of another application, "
+                                        "application_id %lld)", path, app);
+    if ((st = query_int(db, path, "PRAGMA user_version", &ver))) return st;
+    if (ver < SCHEMA_VERSION_MIN || ver > SW_STUDY_SCHEMA_VERSION)
+        return sw__seterr(SW_ERR_PARSE, "%s: study database schema version %lld; this sidewind reads versions %d to %d",
+                          path, ver, SCHEMA_VERSION_MIN, SW_STUDY_SCHEMA_VERSION);
+    *version = (int)ver;
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(db, "PRAGMA quick_check", -1, &q, NULL) != SQLITE_OK)
+        return sw__seterr(SW_ERR_PARSE, "%s: the database is corrupt (%s)", path, sqlite3_errmsg(db));
+    int rc = sqlite3_step(q);
+    char first[300] = "";
+    if (rc == SQLITE_ROW) {
+        const unsigned char *t = sqlite3_column_text(q, 0);
+        snprintf(first, sizeof first, "%s", t ? (const char *)t : "");
+    }
+    sqlite3_finalize(q);
+    if (rc != SQLITE_ROW || strcmp(first, "ok"))
+        return sw__seterr(SW_ERR_PARSE, "%s: the database is corrupt (quick_check: %s)", path,
+                          rc == SQLITE_ROW ? first : sqlite3_errmsg(db));
+    char b[64];
+    if ((st = meta_get(db, path, "schema_version", b, sizeof b))) return st;
+    if ((st = meta_get(db, path, "study_hash", hash, hcap))) return st;
+    if ((st = meta_get(db, path, "shard", b, sizeof b))) return st;
+    *shard = atoi(b);
+    if ((st = meta_get(db, path, "n_shards", b, sizeof b))) return st;
+    *n_shards = atoi(b);
+    if (*n_shards < 1 || *shard < 0 || *shard >= *n_shards)
+        return sw__seterr(SW_ERR_PARSE, "%s: the database's shard %d of %d makes no sense", path, *shard, *n_shards);
+    return SW_OK;
+}
+
+/* Resume and merge write the current schema only: an older database would
+ * mix rows with and without the newer columns. */
+static int check_current(const char *path, int version, const char *what)
+{
+    if (version == SW_STUDY_SCHEMA_VERSION) return SW_OK;
+    return sw__seterr(SW_ERR_PARSE, "%s: a study database of schema version %d, made by an older sidewind (without "
+                                    "the roll and yaw moment columns): this sidewind reads it (study info, study "
+                                    "export, report --study) but does not %s it; run the study into a new database "
+                                    "(--db)", path, version, what);
+}
+
+static int open_existing(sqlite3 **db, const char *path, int flags)
+{
+    *db = NULL;
+    struct stat sb;
+    if (stat(path, &sb) != 0) return sw__seterr(SW_ERR_IO, "%s: cannot open the database: %s", path, strerror(errno));
+    if (!S_ISREG(sb.st_mode)) return sw__seterr(SW_ERR_IO, "%s: not a file", path);
+    if (sb.st_size == 0) return sw__seterr(SW_ERR_PARSE, "%s: an empty file, not a sidewind study database", path);
+    int rc = sqlite3_open_v2(path, db, flags, NULL);
+    if (rc != SQLITE_OK) {
+        int st = sw__seterr(SW_ERR_IO, "%s: cannot open the database: %s", path,
+                            *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
+        sqlite3_close(*db);
+        *db = NULL;
+        return st;
+    }
+    /* a busy writer (a running study) holds the lock for a moment only */
+    if (sqlite3_busy_timeout(*db, 5000) != SQLITE_OK) {
+        int st = db_fail(*db, SW_ERR_IO, path, "busy timeout");
+        sqlite3_close(*db);
+        *db = NULL;
+        return st;
+    }
+    return SW_OK;
+}
+
+int sw__study_db_open_rw(sqlite3 **out, const char *path, uint64_t hash, int shard, int n_shards)
+{
+    sqlite3 *db;
+    int st = open_existing(&db, path, SQLITE_OPEN_READWRITE);
+    if (st) return st;
+    char h[64], want[64];
+    int sh = 0, ns = 1, ver = 0;
+    st = check_db(db, path, h, sizeof h, &sh, &ns, &ver);
+    if (!st) st = check_current(path, ver, "resume");
+    snprintf(want, sizeof want, "%016" PRIx64, hash);
+    if (!st && strcmp(h, want))
+        st = sw__seterr(SW_ERR_PARSE, "%s: the database holds a different study (plan hash %s; the study file now "
+                                      "gives %s): the study file changed since the database was made; run it into "
+                                      "a new database (--db) instead of resuming", path, h, want);
+    if (!st && (sh != shard || ns != n_shards))
+        st = sw__seterr(SW_ERR_PARSE, "%s: the database is shard %d of %d, this run is shard %d of %d", path, sh, ns,
+                        shard, n_shards);
+    /* WAL: a commit appends to the log (no rewrite of the file), readers
+     * see a consistent snapshot while the study runs, and a kill -9 at any
+     * moment leaves the last committed case in place.  synchronous=NORMAL:
+     * after a power loss the last few commits may be rolled back (never a
+     * corrupt file); resume runs those cases again (docs/study.md). */
+    if (!st) st = exec(db, path, "PRAGMA journal_mode = WAL; PRAGMA synchronous = NORMAL");
+    if (st) {
+        sqlite3_close(db);
+        return st;
+    }
+    *out = db;
+    return SW_OK;
+}
+
+int sw__study_db_done(sqlite3 *db, const char *path, unsigned char *done, long n_cases)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(db, "SELECT DISTINCT case_id FROM results", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(db, SW_ERR_IO, path, "reading the results");
+    int rc, st = SW_OK;
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+        long long id = sqlite3_column_int64(q, 0);
+        if (id < 0 || id >= n_cases) {
+            st = sw__seterr(SW_ERR_PARSE, "%s: a result of case %lld, beyond the plan's %ld cases", path, id, n_cases);
+            break;
+        }
+        done[id] = 1;
+    }
+    if (!st && rc != SQLITE_DONE) st = db_fail(db, SW_ERR_IO, path, "reading the results");
+    sqlite3_finalize(q);
+    return st;
+}
+
+int sw__study_db_prepare_insert(sqlite3 *db, const char *path, sqlite3_stmt **out)
+{
+    char sql[2048];
+    size_t u = (size_t)snprintf(sql, sizeof sql, "INSERT INTO results(case_id, terrain, status, message");
+    for (int i = 0; i < SW_STUDY_NCOL; i++) u += (size_t)snprintf(sql + u, sizeof sql - u, ", %s", columns[i]);
+    u += (size_t)snprintf(sql + u, sizeof sql - u, ") VALUES(?, ?, ?, ?");
+    for (int i = 0; i < SW_STUDY_NCOL; i++) u += (size_t)snprintf(sql + u, sizeof sql - u, ", ?");
+    snprintf(sql + u, sizeof sql - u, ")");
+    if (sqlite3_prepare_v2(db, sql, -1, out, NULL) != SQLITE_OK) return db_fail(db, SW_ERR_IO, path, "preparing");
+    return SW_OK;
+}
+
+int sw__study_db_put(sqlite3 *db, sqlite3_stmt *ins, const char *path, long id, int n_terrains,
+                     const sw_case_status *status, const double *values, const char *message)
+{
+    int st = exec(db, path, "BEGIN IMMEDIATE");
+    if (st) return st;
+    for (int k = 0; k < n_terrains && !st; k++) {
+        int ok = sqlite3_reset(ins) == SQLITE_OK && sqlite3_bind_int64(ins, 1, id) == SQLITE_OK &&
+                 sqlite3_bind_int(ins, 2, k) == SQLITE_OK &&
+                 sqlite3_bind_text(ins, 3, sw_case_status_str(status[k]), -1, SQLITE_STATIC) == SQLITE_OK &&
+                 sqlite3_bind_text(ins, 4, status[k] == SW_CASE_OK || status[k] == SW_CASE_STUCK ? "" : message,
+                                   -1, SQLITE_TRANSIENT) == SQLITE_OK;
+        for (int i = 0; i < SW_STUDY_NCOL && ok; i++)
+            ok = bind_real(ins, 5 + i, values[k * SW_STUDY_NCOL + i]) == SQLITE_OK;
+        if (!ok || sqlite3_step(ins) != SQLITE_DONE) st = db_fail(db, SW_ERR_IO, path, "storing a result");
+    }
+    if (st) {
+        char m[1100];
+        snprintf(m, sizeof m, "%s", sw_errmsg());
+        sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+        return sw__seterr(st, "%s", m);
+    }
+    return exec(db, path, "COMMIT");
+}
+
+int sw__study_db_finish(sqlite3 *db, const char *path, int tidy)
+{
+    int st = SW_OK;
+    /* a finished study becomes one self-contained file again (no -wal) */
+    if (tidy) st = exec(db, path, "PRAGMA journal_mode = DELETE");
+    if (sqlite3_close(db) != SQLITE_OK && !st) st = sw__seterr(SW_ERR_IO, "%s: cannot close the database", path);
+    return st;
+}
+
+/* ---- the reader -------------------------------------------------------------------------- */
+
+struct sw_study_db {
+    sqlite3 *db;
+    char path[4096];
+    char name[SW_NAME_MAX + 64], objective[64], hash[64];
+    long n_cases, n_results, n_done;
+    int n_vars, n_terrains, shard, n_shards, n_phi, n_psi, version;
+    char (*var)[SW_OPT_KEY_MAX];
+    char (*terrain)[64];
+    double *weight;
+};
+
+static int load_names(sw_study_db *d)
+{
+    sqlite3_stmt *q = NULL;
+    long long n = 0;
+    int st = query_int(d->db, d->path, "SELECT count(*) FROM variables", &n);
+    if (st) return st;
+    if (n < 1 || n > SW_OPT_MAX_VARS) return sw__seterr(SW_ERR_PARSE, "%s: %lld variables", d->path, n);
+    d->n_vars = (int)n;
+    if ((st = query_int(d->db, d->path, "SELECT count(*) FROM terrains", &n))) return st;
+    if (n < 1 || n > SW_OPT_MAX_TERRAINS) return sw__seterr(SW_ERR_PARSE, "%s: %lld terrains", d->path, n);
+    d->n_terrains = (int)n;
+    if ((st = query_int(d->db, d->path, "SELECT count(*) FROM cases", &n))) return st;
+    d->n_cases = (long)n;
+    if ((st = query_int(d->db, d->path, "SELECT count(*) FROM results", &n))) return st;
+    d->n_results = (long)n;
+    if ((st = query_int(d->db, d->path, "SELECT count(DISTINCT case_id) FROM results", &n))) return st;
+    d->n_done = (long)n;
+    d->var = calloc((size_t)d->n_vars, sizeof *d->var);
+    d->terrain = calloc((size_t)d->n_terrains, sizeof *d->terrain);
+    d->weight = calloc((size_t)d->n_terrains, sizeof *d->weight);
+    if (!d->var || !d->terrain || !d->weight) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    if (sqlite3_prepare_v2(d->db, "SELECT idx, key FROM variables ORDER BY idx", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(d->db, SW_ERR_PARSE, d->path, "variables");
+    int rc, i = 0;
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW && i < d->n_vars) {
+        const unsigned char *t = sqlite3_column_text(q, 1);
+        if (sqlite3_column_int(q, 0) != i || !t) break;
+        snprintf(d->var[i++], sizeof d->var[0], "%s", (const char *)t);
+    }
+    sqlite3_finalize(q);
+    if (i != d->n_vars) return sw__seterr(SW_ERR_PARSE, "%s: the variables table is not 0..%d", d->path, d->n_vars - 1);
+    if (sqlite3_prepare_v2(d->db, "SELECT idx, name, weight FROM terrains ORDER BY idx", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(d->db, SW_ERR_PARSE, d->path, "terrains");
+    i = 0;
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW && i < d->n_terrains) {
+        const unsigned char *t = sqlite3_column_text(q, 1);
+        if (sqlite3_column_int(q, 0) != i || !t) break;
+        d->weight[i] = sqlite3_column_double(q, 2);
+        snprintf(d->terrain[i++], sizeof d->terrain[0], "%s", (const char *)t);
+    }
+    sqlite3_finalize(q);
+    if (i != d->n_terrains)
+        return sw__seterr(SW_ERR_PARSE, "%s: the terrains table is not 0..%d", d->path, d->n_terrains - 1);
+    return SW_OK;
+}
+
+int sw_study_db_open(sw_study_db **out, const char *path)
+{
+    if (!out || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_open: NULL argument");
+    *out = NULL;
+    sw_study_db *d = calloc(1, sizeof *d);
+    if (!d) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    snprintf(d->path, sizeof d->path, "%s", path);
+    int st = open_existing(&d->db, path, SQLITE_OPEN_READONLY);
+    if (!st) st = check_db(d->db, path, d->hash, sizeof d->hash, &d->shard, &d->n_shards, &d->version);
+    if (!st) st = meta_get(d->db, path, "study_name", d->name, sizeof d->name);
+    if (!st) st = meta_get(d->db, path, "objective", d->objective, sizeof d->objective);
+    if (!st) st = load_names(d);
+    char res[64];
+    if (!st) st = meta_get(d->db, path, "resolution", res, sizeof res);
+    if (!st && sscanf(res, "%d %d", &d->n_phi, &d->n_psi) != 2)
+        st = sw__seterr(SW_ERR_PARSE, "%s: meta resolution '%s' is not two numbers", path, res);
+    if (st) {
+        sw_study_db_close(d);
+        return st;
+    }
+    *out = d;
+    return SW_OK;
+}
+
+void sw_study_db_close(sw_study_db *d)
+{
+    if (!d) return;
+    sqlite3_close(d->db);
+    free(d->var);
+    free(d->terrain);
+    free(d->weight);
+    free(d);
+}
+
+const char *sw_study_db_name(const sw_study_db *d) { return d ? d->name : NULL; }
+const char *sw_study_db_objective(const sw_study_db *d) { return d ? d->objective : NULL; }
+long sw_study_db_case_count(const sw_study_db *d) { return d ? d->n_cases : 0; }
+int sw_study_db_var_count(const sw_study_db *d) { return d ? d->n_vars : 0; }
+int sw_study_db_terrain_count(const sw_study_db *d) { return d ? d->n_terrains : 0; }
+long sw_study_db_result_count(const sw_study_db *d) { return d ? d->n_results : 0; }
+long sw_study_db_done_count(const sw_study_db *d) { return d ? d->n_done : 0; }
+int sw_study_db_schema_version(const sw_study_db *d) { return d ? d->version : 0; }
+const char *sw_study_db_var_key(const sw_study_db *d, int i) { return d && i >= 0 && i < d->n_vars ? d->var[i] : NULL; }
+void sw_study_db_resolution(const sw_study_db *d, int *n_phi, int *n_psi)
+{
+    if (n_phi) *n_phi = d ? d->n_phi : 0;
+    if (n_psi) *n_psi = d ? d->n_psi : 0;
+}
+
+double sw_study_db_terrain_weight(const sw_study_db *d, int k)
+{
+    return d && k >= 0 && k < d->n_terrains ? d->weight[k] : NAN;
+}
+
+const char *sw_study_db_terrain_name(const sw_study_db *d, int k)
+{
+    return d && k >= 0 && k < d->n_terrains ? d->terrain[k] : NULL;
+}
+
+int sw_study_db_value(double *out, char *status, size_t cap, sw_study_db *d, long id, int k, const char *column)
+{
+    if (!out || !d || !column) return sw__seterr(SW_ERR_INVALID, "sw_study_db_value: NULL argument");
+    *out = NAN;
+    if (status && cap) status[0] = '\0';
+    if (id < 0 || id >= d->n_cases || k < 0 || k >= d->n_terrains)
+        return sw__seterr(SW_ERR_INVALID, "case %ld, terrain %d: out of range (%ld cases, %d terrains)", id, k,
+                          d->n_cases, d->n_terrains);
+    int var = -1, col = column_index(column);
+    for (int i = 0; i < d->n_vars; i++)
+        if (!strcmp(d->var[i], column)) var = i;
+    if (var < 0 && col < 0) return sw__seterr(SW_ERR_INVALID, "'%s' is neither a result column nor a variable", column);
+    char sql[256];
+    snprintf(sql, sizeof sql, "SELECT status, %s FROM results WHERE case_id = ?1 AND terrain = ?2",
+             col >= 0 && column_since(col) <= d->version ? columns[col] : "NULL");
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK) return db_fail(d->db, SW_ERR_IO, d->path, "query");
+    int st = SW_OK;
+    if (sqlite3_bind_int64(q, 1, id) != SQLITE_OK || sqlite3_bind_int(q, 2, k) != SQLITE_OK) st = SW_ERR_IO;
+    int rc = st ? SQLITE_ERROR : sqlite3_step(q);
+    if (rc == SQLITE_ROW) {
+        const unsigned char *t = sqlite3_column_text(q, 0);
+        if (status && cap) snprintf(status, cap, "%s", t ? (const char *)t : "");
+        if (col >= 0) *out = col_real(q, 1);
+    } else if (rc != SQLITE_DONE) {
+        st = db_fail(d->db, SW_ERR_IO, d->path, "query");
+    }
+    sqlite3_finalize(q);
+    if (st || var < 0) return st;
+    if (sqlite3_prepare_v2(d->db, "SELECT value FROM inputs WHERE case_id = ?1 AND var = ?2", -1, &q, NULL) !=
+        SQLITE_OK)
+        return db_fail(d->db, SW_ERR_IO, d->path, "query");
+    if (sqlite3_bind_int64(q, 1, id) != SQLITE_OK || sqlite3_bind_int(q, 2, var) != SQLITE_OK) st = SW_ERR_IO;
+    rc = st ? SQLITE_ERROR : sqlite3_step(q);
+    if (rc == SQLITE_ROW) *out = col_real(q, 0);
+    else if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "query");
+    sqlite3_finalize(q);
+    return st;
+}
+
+/* ---- per-case objective ------------------------------------------------------------------- */
+
+/* What sw_optimize() calls the objective, from a case's rows: the weighted
+ * mean speed / body lengths per cycle (stuck: 0) / cost of transport
+ * (stuck: infinite), or the smallest speed; NaN if a terrain failed or has
+ * no result. */
+typedef struct case_acc {
+    int rows, failed, worst;
+    double speed, blpc, cot, minspeed;
+} case_acc;
+
+static void acc_reset(case_acc *a)
+{
+    memset(a, 0, sizeof *a);
+    a->minspeed = INFINITY;
+}
+
+static void acc_add(case_acc *a, int status, double w, double speed, double blpc, double cot)
+{
+    a->rows++;
+    if (status > a->worst) a->worst = status;
+    if (status != SW_CASE_OK && status != SW_CASE_STUCK) {
+        a->failed = 1;
+        return;
+    }
+    if (status == SW_CASE_STUCK) speed = blpc = 0, cot = INFINITY;
+    a->speed += w * speed;
+    a->blpc += w * blpc;
+    a->cot += w * cot;
+    if (speed < a->minspeed) a->minspeed = speed;
+}
+
+static double acc_objective(const case_acc *a, int n_terrains, const char *objective)
+{
+    if (a->failed || a->rows != n_terrains) return NAN;
+    if (!strcmp(objective, sw_objective_str(SW_OBJ_BODY_LENGTHS_PER_CYCLE))) return a->blpc;
+    if (!strcmp(objective, sw_objective_str(SW_OBJ_COST_OF_TRANSPORT))) return a->cot;
+    if (!strcmp(objective, sw_objective_str(SW_OBJ_WORST_CASE_SPEED))) return a->minspeed;
+    return a->speed;
+}
+
+static int minimizing(const char *objective) { return !strncmp(objective, "minimize", 8); }
+
+#define RESULT_SQL "SELECT case_id, terrain, status, speed_mm_s, body_lengths_per_cycle, cost_of_transport FROM results"
+
+int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, double *x, sw_study_db *d, long id)
+{
+    if (!d) return sw__seterr(SW_ERR_INVALID, "sw_study_db_case: NULL argument");
+    if (objective) *objective = NAN;
+    if (status && cap) status[0] = '\0';
+    if (kind && cap) kind[0] = '\0';
+    if (id < 0 || id >= d->n_cases) return sw__seterr(SW_ERR_INVALID, "case %ld: out of range", id);
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(d->db, RESULT_SQL " WHERE case_id = ?1 ORDER BY terrain", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(d->db, SW_ERR_IO, d->path, "query");
+    int st = sqlite3_bind_int64(q, 1, id) == SQLITE_OK ? SW_OK : SW_ERR_IO, rc;
+    case_acc a;
+    acc_reset(&a);
+    while (!st && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+        int k = sqlite3_column_int(q, 1);
+        const unsigned char *t = sqlite3_column_text(q, 2);
+        int s = t ? status_from_str((const char *)t) : -1;
+        if (k < 0 || k >= d->n_terrains || s < 0) {
+            st = sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
+            break;
+        }
+        acc_add(&a, s, d->weight[k], col_real(q, 3), col_real(q, 4), col_real(q, 5));
+    }
+    if (!st && rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "query");
+    sqlite3_finalize(q);
+    if (st) return st;
+    if (objective) *objective = acc_objective(&a, d->n_terrains, d->objective);
+    if (status && cap && a.rows) snprintf(status, cap, "%s", sw_case_status_str((sw_case_status)a.worst));
+    if (sqlite3_prepare_v2(d->db, "SELECT kind FROM cases WHERE id = ?1", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(d->db, SW_ERR_IO, d->path, "query");
+    if (sqlite3_bind_int64(q, 1, id) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW && kind && cap) {
+        const unsigned char *t = sqlite3_column_text(q, 0);
+        snprintf(kind, cap, "%s", t ? (const char *)t : "");
+    }
+    sqlite3_finalize(q);
+    for (int i = 0; x && i < d->n_vars && !st; i++) {
+        char sname[8];
+        st = sw_study_db_value(&x[i], sname, sizeof sname, d, id, 0, d->var[i]);
+    }
+    return st;
+}
+
+static void best_update(sw_study_best *b, long id, double v, int minimize)
+{
+    if (!isfinite(v)) return;
+    if (b->id < 0 || (minimize ? v < b->value : v > b->value)) {
+        b->id = id;
+        b->value = v;
+    }
+}
+
+int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
+{
+    if (!out || !d) return sw__seterr(SW_ERR_INVALID, "sw_study_db_summary: NULL argument");
+    memset(out, 0, sizeof *out);
+    out->cases = d->n_cases;
+    out->done = d->n_done;
+    out->results = d->n_results;
+    out->n_terrains = d->n_terrains;
+    sw_study_best none = {-1, NAN};
+    out->objective = none;
+    for (int k = 0; k < SW_OPT_MAX_TERRAINS; k++) out->fastest[k] = out->farthest[k] = out->cheapest[k] = none;
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(d->db, RESULT_SQL " ORDER BY case_id, terrain", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(d->db, SW_ERR_IO, d->path, "query");
+    int st = SW_OK, rc, minimize = minimizing(d->objective);
+    long cur = -1;
+    case_acc a;
+    acc_reset(&a);
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+        long id = (long)sqlite3_column_int64(q, 0);
+        int k = sqlite3_column_int(q, 1);
+        const unsigned char *t = sqlite3_column_text(q, 2);
+        int s = t ? status_from_str((const char *)t) : -1;
+        if (k < 0 || k >= d->n_terrains || s < 0) {
+            st = sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
+            break;
+        }
+        if (id != cur) {
+            if (cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
+            acc_reset(&a);
+            cur = id;
+        }
+        double sp = col_real(q, 3), bl = col_real(q, 4), cot = col_real(q, 5);
+        acc_add(&a, s, d->weight[k], sp, bl, cot);
+        out->count[k][s]++;
+        best_update(&out->fastest[k], id, sp, 0);
+        if (s == SW_CASE_OK) {
+            best_update(&out->farthest[k], id, bl, 0);
+            best_update(&out->cheapest[k], id, cot, 1);
+        }
+    }
+    if (!st && rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "query");
+    if (!st && cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
+    sqlite3_finalize(q);
+    return st;
+}
+
+/* ---- export -------------------------------------------------------------------------------- */
+
+static void csv_text(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"') fputs("\"\"", f);
+        else if (*s == '\n' || *s == '\r') fputc(' ', f);
+        else fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
+{
+    if (!d || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_export_csv: NULL argument");
+    size_t nx = (size_t)(d->n_cases ? d->n_cases : 1) * (size_t)d->n_vars;
+    double *x = malloc(nx * sizeof *x);
+    if (!x) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    for (size_t i = 0; i < nx; i++) x[i] = NAN;
+    sqlite3_stmt *q = NULL;
+    int st = SW_OK, rc;
+    if (sqlite3_prepare_v2(d->db, "SELECT case_id, var, value FROM inputs", -1, &q, NULL) != SQLITE_OK) {
+        free(x);
+        return db_fail(d->db, SW_ERR_IO, d->path, "reading the inputs");
+    }
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+        long long id = sqlite3_column_int64(q, 0);
+        int v = sqlite3_column_int(q, 1);
+        if (id >= 0 && id < d->n_cases && v >= 0 && v < d->n_vars) x[id * d->n_vars + v] = col_real(q, 2);
+    }
+    if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "reading the inputs");
+    sqlite3_finalize(q);
+    q = NULL;
+    char sql[2048];
+    size_t u = (size_t)snprintf(sql, sizeof sql,
+                                "SELECT r.case_id, c.generator, c.kind, c.row, r.terrain, r.status, r.message");
+    for (int i = 0; i < SW_STUDY_NCOL; i++) /* a column the database's version has not: NULL */
+        u += (size_t)snprintf(sql + u, sizeof sql - u, column_since(i) <= d->version ? ", r.%s" : ", NULL AS %s",
+                              columns[i]);
+    snprintf(sql + u, sizeof sql - u, " FROM results r JOIN cases c ON c.id = r.case_id ORDER BY r.case_id, r.terrain");
+    if (!st && sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
+        st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
+    sw__atomic_file a = {.f = NULL};
+    if (!st) st = sw__atomic_open(&a, path, "w");
+    if (!st) {
+        fputs("case,generator,kind,row", a.f);
+        for (int i = 0; i < d->n_vars; i++) fprintf(a.f, ",%s", d->var[i]);
+        fputs(",terrain,status,message", a.f);
+        int ncol = with_timing ? SW_STUDY_NCOL : SW_STUDY_COL_ELAPSED;
+        for (int i = 0; i < ncol; i++) fprintf(a.f, ",%s", columns[i]);
+        fputc('\n', a.f);
+        char num[48];
+        while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+            long long id = sqlite3_column_int64(q, 0);
+            int k = sqlite3_column_int(q, 4);
+            const unsigned char *kind = sqlite3_column_text(q, 2), *stt = sqlite3_column_text(q, 5),
+                                *msg = sqlite3_column_text(q, 6);
+            fprintf(a.f, "%lld,%d,%s,%lld", id, sqlite3_column_int(q, 1), kind ? (const char *)kind : "",
+                    (long long)sqlite3_column_int64(q, 3));
+            for (int i = 0; i < d->n_vars; i++) {
+                sw__study_num(num, sizeof num, id >= 0 && id < d->n_cases ? x[id * d->n_vars + i] : NAN);
+                fprintf(a.f, ",%s", num);
+            }
+            fprintf(a.f, ",%s,%s,", k >= 0 && k < d->n_terrains ? d->terrain[k] : "?", stt ? (const char *)stt : "");
+            csv_text(a.f, msg ? (const char *)msg : "");
+            for (int i = 0; i < ncol; i++) {
+                sw__study_num(num, sizeof num, col_real(q, 7 + i));
+                fprintf(a.f, ",%s", num);
+            }
+            fputc('\n', a.f);
+        }
+        if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
+        int cst = sw__atomic_commit(&a, !st);
+        if (!st) st = cst;
+    }
+    sqlite3_finalize(q);
+    free(x);
+    return st;
+}
+
+/* ---- merge ------------------------------------------------------------------------------- */
+
+static int attach(sqlite3 *db, const char *tmp, const char *shard)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(db, "ATTACH DATABASE ?1 AS shard", -1, &q, NULL) != SQLITE_OK)
+        return db_fail(db, SW_ERR_IO, tmp, "attach");
+    int st = SW_OK;
+    if (sqlite3_bind_text(q, 1, shard, -1, SQLITE_STATIC) != SQLITE_OK || sqlite3_step(q) != SQLITE_DONE)
+        st = db_fail(db, SW_ERR_IO, shard, "cannot attach");
+    sqlite3_finalize(q);
+    return st;
+}
+
+static int merge_one(sqlite3 *db, const char *tmp, const char *shard, int first)
+{
+    int st = attach(db, tmp, shard);
+    if (st) return st;
+    /* one transaction per shard: DETACH is not allowed inside one (the
+     * merged file is renamed into place only at the end, so it is atomic) */
+    st = exec(db, tmp, "BEGIN");
+    if (!st && first)
+        st = exec(db, tmp,
+                  "INSERT INTO meta SELECT key, value FROM shard.meta WHERE key NOT IN ('shard', 'n_shards');"
+                  "INSERT INTO meta VALUES('shard', '0'), ('n_shards', '1');"
+                  "INSERT INTO variables SELECT * FROM shard.variables;"
+                  "INSERT INTO terrains SELECT * FROM shard.terrains;"
+                  "INSERT INTO cases SELECT * FROM shard.cases;"
+                  "INSERT INTO inputs SELECT * FROM shard.inputs;");
+    if (!st) {
+        char *err = NULL;
+        int rc = sqlite3_exec(db, "INSERT INTO results SELECT * FROM shard.results", NULL, NULL, &err);
+        if (rc == SQLITE_CONSTRAINT)
+            st = sw__seterr(SW_ERR_PARSE, "%s: holds a result that an earlier shard holds too (shards of one run "
+                                          "never overlap): %s", shard, err ? err : "");
+        else if (rc != SQLITE_OK)
+            st = sw__seterr(SW_ERR_IO, "%s: %s", shard, err ? err : sqlite3_errstr(rc));
+        sqlite3_free(err);
+    }
+    if (!st) st = exec(db, tmp, "COMMIT");
+    else sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+    int dst = exec(db, tmp, "DETACH DATABASE shard");
+    return st ? st : dst;
+}
+
+int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_paths)
+{
+    if (!out_path || n_shards < 1 || !shard_paths) return sw__seterr(SW_ERR_INVALID, "merge: give shards");
+    char hash0[64] = "", h[64];
+    int *seen = calloc((size_t)n_shards, sizeof *seen);
+    if (!seen) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    int st = SW_OK, ns0 = 0;
+    /* check every shard before writing anything */
+    for (int i = 0; i < n_shards && !st; i++) {
+        sqlite3 *db;
+        if ((st = open_existing(&db, shard_paths[i], SQLITE_OPEN_READONLY))) break;
+        int sh = 0, ns = 1, ver = 0;
+        st = check_db(db, shard_paths[i], h, sizeof h, &sh, &ns, &ver);
+        sqlite3_close(db);
+        if (!st) st = check_current(shard_paths[i], ver, "merge");
+        if (st) break;
+        if (i == 0) {
+            snprintf(hash0, sizeof hash0, "%s", h);
+            ns0 = ns;
+        } else if (strcmp(h, hash0)) {
+            st = sw__seterr(SW_ERR_PARSE, "%s: holds another study than %s (plan hash %s, not %s)", shard_paths[i],
+                            shard_paths[0], h, hash0);
+        } else if (ns != ns0) {
+            st = sw__seterr(SW_ERR_PARSE, "%s: shard of %d, %s is a shard of %d", shard_paths[i], ns, shard_paths[0],
+                            ns0);
+        }
+        for (int j = 0; j < i && !st; j++)
+            if (seen[j] == sh + 1)
+                st = sw__seterr(SW_ERR_PARSE, "%s and %s are the same shard (%d of %d)", shard_paths[j],
+                                shard_paths[i], sh, ns);
+        seen[i] = sh + 1;
+    }
+    free(seen);
+    if (st) return st;
+    char tmp[4200];
+    temp_name(tmp, sizeof tmp, out_path);
+    sqlite3 *db;
+    if ((st = open_new(&db, tmp))) return st;
+    st = create_schema(db, tmp);
+    for (int i = 0; i < n_shards && !st; i++) st = merge_one(db, tmp, shard_paths[i], i == 0);
+    return finish_new(db, tmp, out_path, st);
+}
