@@ -206,7 +206,7 @@ expect_bad "no variables" "bad.yaml:1:1: no variables" $'objective: maximize spe
 expect_bad "empty file" "bad.yaml: the study file is empty" $'# nothing\n'
 
 expect_rejected "missing study file" 'best|speed' optimize "$TMP/none.yaml"
-expect_err "missing study file" "cannot open the study file"
+expect_err "missing study file" "cannot open study file"
 expect_rejected "no study file" 'best|speed' optimize
 expect_rejected "bad --algorithm" 'best|speed' optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/x" --algorithm nlopt:NOPE
 expect_err "bad --algorithm" "NLopt has no algorithm 'NOPE'"

@@ -8,15 +8,13 @@
 #define SIDEWIND_IO_H
 
 #include <stdio.h>
+#include "status.h"
 #include "design.h"
 #include "terrain.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* Largest input file read (bytes). */
-#define SW_MAX_INPUT_BYTES ((size_t)16 << 20)
 
 /* Load a design file on top of the embedded default, then validate it.
  * Status SW_ERR_IO (missing file), SW_ERR_PARSE (syntax, types, unknown

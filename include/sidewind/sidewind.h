@@ -3,8 +3,7 @@
 #ifndef SIDEWIND_H
 #define SIDEWIND_H
 
-#define SW_VERSION_STRING "0.1.0"
-
+#include "version.h"
 #include "status.h"
 #include "design.h"
 #include "terrain.h"
@@ -17,13 +16,6 @@
 #include "report.h"
 #include "mpm.h"
 #include "study.h"
+#include "sweep.h"
 #include "validate.h"
-
-#ifdef __cplusplus
-extern "C" {
-#endif
-const char *sw_version(void);
-#ifdef __cplusplus
-}
-#endif
 #endif

@@ -12,6 +12,9 @@
 extern "C" {
 #endif
 
+/* Largest input file the library reads (bytes). */
+#define SW_MAX_INPUT_BYTES ((size_t)16 << 20)
+
 /* X(name, value, text) -- the one table of codes and their meanings. */
 #define SW_STATUS_TABLE(X)                                                   \
     X(SW_OK, 0, "ok")                                                        \

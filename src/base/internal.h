@@ -19,15 +19,7 @@ int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
 /* Closest of `names` to `key` by edit distance, or NULL if none is close. */
 const char *sw_suggest_among(const char *key, const char *const *names, size_t n);
 
-/* Line and column (1-based; 0 if unknown) of a libfyaml node, or of its
- * key for an empty value; prints nothing (src/io.c). */
-struct fy_node;
-void sw__yaml_node_pos(struct fy_node *n, int *line, int *col);
-
-/* SW_ERR_PARSE "file:line:col: the file is not UTF-8 text" for the first
- * invalid byte (or a NUL) of s[0..n), else SW_OK (src/io.c).  Call it
- * before any libfyaml parse: libfyaml 0.8 can hang on invalid UTF-8. */
-int sw__check_utf8(const char *file, const char *s, size_t n);
+/* The YAML / JSON reader, positions and the UTF-8 check: base/yaml.h. */
 
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);

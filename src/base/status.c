@@ -3,7 +3,6 @@
 #include <stdio.h>
 
 #include "base/internal.h"
-#include "sidewind/sidewind.h"
 
 static _Thread_local char errbuf[1024];
 
@@ -38,5 +37,3 @@ int sw__seterr(int status, const char *fmt, ...)
     va_end(ap);
     return status;
 }
-
-const char *sw_version(void) { return SW_VERSION_STRING; }

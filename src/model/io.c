@@ -19,462 +19,12 @@
 #include <libfyaml.h>
 
 #include "base/internal.h"
+#include "base/yaml.h"
 #include "sidewind/io.h"
 #include "sidewind/parts.h"
 
 #define NCM3 1e6 /* N/cm^3 -> N/m^3 */
 #define MAX_SECTIONS 16
-
-/* ---- messages ---------------------------------------------------------- */
-
-/* libfyaml's diagnostics are collected, never printed. */
-static void silent_output(struct fy_diag *diag, void *user, const char *buf, size_t len)
-{
-    (void)diag;
-    (void)user;
-    (void)buf;
-    (void)len;
-}
-
-/* A diagnostics object that collects errors and prints nothing (or NULL). */
-static struct fy_diag *silent_diag(void)
-{
-    struct fy_diag_cfg cfg;
-    fy_diag_cfg_default(&cfg);
-    cfg.fp = NULL;
-    cfg.output_fn = silent_output;
-    cfg.colorize = false;
-    struct fy_diag *diag = fy_diag_create(&cfg);
-    if (diag) fy_diag_set_collect_errors(diag, true);
-    return diag;
-}
-
-/* Line and column (1-based) of a node, from libfyaml's own report. */
-void sw__yaml_node_pos(struct fy_node *n, int *line, int *col)
-{
-    *line = 0;
-    *col = 0;
-    if (!n) return;
-    struct fy_diag *diag = silent_diag();
-    if (!diag) return;
-    fy_diag_node_report(diag, n, FYET_ERROR, "position");
-    void *it = NULL;
-    struct fy_diag_error *e = fy_diag_errors_iterate(diag, &it);
-    if (e) {
-        *line = e->line;
-        *col = e->column;
-    }
-    fy_diag_destroy(diag);
-    if (*line > 0) return;
-    /* An empty value has no position: use its key's. */
-    struct fy_node *parent = fy_node_get_parent(n);
-    if (parent && fy_node_get_type(parent) == FYNT_MAPPING) {
-        void *pit = NULL;
-        struct fy_node_pair *p;
-        while ((p = fy_node_mapping_iterate(parent, &pit)))
-            if (fy_node_pair_value(p) == n && fy_node_pair_key(p) && fy_node_pair_key(p) != n) {
-                sw__yaml_node_pos(fy_node_pair_key(p), line, col);
-                return;
-            }
-    }
-}
-
-/* "file:line:col: message" at node n (or "file: message" without a node). */
-static int SW_PRINTF(4, 5) node_err(const char *file, struct fy_node *n, int status, const char *fmt, ...)
-{
-    char msg[768];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    int line, col;
-    sw__yaml_node_pos(n, &line, &col);
-    if (line > 0) return sw__seterr(status, "%s:%d:%d: %s", file, line, col, msg);
-    return sw__seterr(status, "%s: %s", file, msg);
-}
-
-/* Prefix the current message (from another sidewind call) with a position. */
-static int prefix_err(const char *file, struct fy_node *n, int status)
-{
-    char msg[1024];
-    snprintf(msg, sizeof msg, "%s", sw_errmsg());
-    return node_err(file, n, status, "%s", msg);
-}
-
-/* ---- reading ------------------------------------------------------------ */
-
-static int read_file(const char *path, const char *what, char **text, size_t *len)
-{
-    *text = NULL;
-    *len = 0;
-    if (!path || !*path) return sw__seterr(SW_ERR_INVALID, "no %s file name given", what);
-    FILE *f = fopen(path, "rb");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot open %s file: %s", path, what, strerror(errno));
-    size_t cap = 0, n = 0;
-    char *buf = NULL;
-    for (;;) {
-        if (n == cap) {
-            size_t ncap = cap ? 2 * cap : 65536;
-            if (ncap > SW_MAX_INPUT_BYTES + 1) ncap = SW_MAX_INPUT_BYTES + 1;
-            if (ncap == cap) { /* read one byte past the limit: too large */
-                free(buf);
-                fclose(f);
-                return sw__seterr(SW_ERR_IO, "%s: %s file is larger than the limit of %zu bytes", path,
-                                  what, SW_MAX_INPUT_BYTES);
-            }
-            char *nb = realloc(buf, ncap);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return sw__seterr(SW_ERR_NOMEM, "%s: out of memory reading the %s file", path, what);
-            }
-            buf = nb;
-            cap = ncap;
-        }
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    int bad = ferror(f);
-    int err = errno;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return sw__seterr(SW_ERR_IO, "%s: cannot read %s file: %s", path, what, strerror(err));
-    }
-    if (n > SW_MAX_INPUT_BYTES) {
-        free(buf);
-        return sw__seterr(SW_ERR_IO, "%s: %s file is larger than the limit of %zu bytes", path, what,
-                          SW_MAX_INPUT_BYTES);
-    }
-    *text = buf;
-    *len = n;
-    return SW_OK;
-}
-
-/* The first byte that is not valid UTF-8 (line/col 1-based), or 0.  Every
- * text handed to libfyaml goes through this first: libfyaml 0.8 loops
- * forever on some invalid UTF-8 after a directive ("%#" then 0xff bytes;
- * found by tests/fuzz/fuzz_study), and YAML must be Unicode anyway. */
-int sw__check_utf8(const char *file, const char *s, size_t n)
-{
-    const unsigned char *p = (const unsigned char *)s;
-    int line = 1, col = 1;
-    for (size_t i = 0; i < n;) {
-        unsigned c = p[i];
-        size_t k = 0;
-        unsigned min = 0, cp = 0;
-        if (c < 0x80) k = 1;
-        else if ((c & 0xE0) == 0xC0) { k = 2; cp = c & 0x1F; min = 0x80; }
-        else if ((c & 0xF0) == 0xE0) { k = 3; cp = c & 0x0F; min = 0x800; }
-        else if ((c & 0xF8) == 0xF0) { k = 4; cp = c & 0x07; min = 0x10000; }
-        int ok = k > 0 && i + k <= n;
-        for (size_t j = 1; ok && j < k; j++) {
-            if ((p[i + j] & 0xC0) != 0x80) ok = 0;
-            else cp = (cp << 6) | (p[i + j] & 0x3F);
-        }
-        if (ok && k > 1 && (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))) ok = 0;
-        if (ok && c == 0) ok = 0;
-        if (!ok)
-            return sw__seterr(SW_ERR_PARSE, "%s:%d:%d: the file is not UTF-8 text (byte 0x%02x)", file, line,
-                              col, c);
-        if (c == '\n') {
-            line++;
-            col = 1;
-        } else {
-            col++;
-        }
-        i += k;
-    }
-    return SW_OK;
-}
-
-/* ---- parsing ------------------------------------------------------------ */
-
-typedef struct {
-    const char *file;    /* name used in messages */
-    struct fy_diag *diag;
-    struct fy_parser *fyp;
-    struct fy_document *doc;
-} yaml_doc;
-
-static void yaml_close(yaml_doc *y)
-{
-    if (y->doc) fy_parse_document_destroy(y->fyp, y->doc);
-    if (y->fyp) fy_parser_destroy(y->fyp);
-    if (y->diag) fy_diag_destroy(y->diag);
-    memset(y, 0, sizeof *y);
-}
-
-/* The first collected libfyaml error as "file:line:col: message". */
-static int syntax_err(yaml_doc *y)
-{
-    void *it = NULL;
-    struct fy_diag_error *e;
-    while ((e = fy_diag_errors_iterate(y->diag, &it)))
-        if (e->type >= FYET_ERROR)
-            return sw__seterr(SW_ERR_PARSE, "%s:%d:%d: %s", y->file, e->line, e->column,
-                              e->msg ? e->msg : "syntax error");
-    return sw__seterr(SW_ERR_PARSE, "%s: YAML syntax error", y->file);
-}
-
-/* Only blanks and comments: the document is empty. */
-static int blank_text(const char *s, size_t n)
-{
-    int in_comment = 0;
-    for (size_t i = 0; i < n; i++) {
-        char c = s[i];
-        if (c == '\n' || c == '\r') in_comment = 0;
-        else if (in_comment) continue;
-        else if (c == '#') in_comment = 1;
-        else if (c != ' ' && c != '\t' && c != '\f' && c != '\v') {
-            /* a UTF-8 byte order mark at the very start */
-            if (i == 0 && n >= 3 && (unsigned char)s[0] == 0xEF && (unsigned char)s[1] == 0xBB &&
-                (unsigned char)s[2] == 0xBF) {
-                i += 2;
-                continue;
-            }
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* Parse one YAML document whose root must be a mapping. */
-static int yaml_open(yaml_doc *y, const char *text, size_t len, const char *file, const char *what,
-                     struct fy_node **root)
-{
-    memset(y, 0, sizeof *y);
-    y->file = file;
-    *root = NULL;
-    if (len > SW_MAX_INPUT_BYTES)
-        return sw__seterr(SW_ERR_IO, "%s: %s input is larger than the limit of %zu bytes", file, what,
-                          SW_MAX_INPUT_BYTES);
-    if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", file);
-    int st = sw__check_utf8(file, text, len);
-    if (st) return st;
-    if (len == 0 || blank_text(text, len))
-        return sw__seterr(SW_ERR_PARSE,
-                          "%s: the %s file is empty; give at least one key (an empty mapping '{}' means "
-                          "all defaults)", file, what);
-
-    y->diag = silent_diag();
-    if (!y->diag) return sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML diagnostics", file);
-
-    struct fy_parse_cfg pcfg;
-    memset(&pcfg, 0, sizeof pcfg);
-    /* Duplicate keys are allowed here so that we report them ourselves,
-     * with the dotted key and both positions. */
-    pcfg.flags = (enum fy_parse_cfg_flags)(FYPCF_QUIET | FYPCF_DEFAULT_VERSION_1_2 | FYPCF_JSON_NONE |
-                                           FYPCF_ALLOW_DUPLICATE_KEYS);
-    pcfg.diag = y->diag;
-    y->fyp = fy_parser_create(&pcfg);
-    if (!y->fyp) {
-        yaml_close(y);
-        return sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML parser", file);
-    }
-    if (fy_parser_set_string(y->fyp, text, len) != 0) {
-        int e = syntax_err(y);
-        yaml_close(y);
-        return e;
-    }
-    y->doc = fy_parse_load_document(y->fyp);
-    if (!y->doc || fy_diag_got_error(y->diag)) {
-        int e = fy_diag_got_error(y->diag) ? syntax_err(y)
-                                           : sw__seterr(SW_ERR_PARSE, "%s: no YAML document found", file);
-        yaml_close(y);
-        return e;
-    }
-    struct fy_document *second = fy_parse_load_document(y->fyp);
-    if (second || fy_diag_got_error(y->diag)) {
-        int e;
-        if (second) {
-            e = node_err(file, fy_document_root(second), SW_ERR_PARSE,
-                         "a second YAML document: a %s file holds one document", what);
-            fy_parse_document_destroy(y->fyp, second);
-        } else {
-            e = syntax_err(y);
-        }
-        yaml_close(y);
-        return e;
-    }
-    struct fy_node *r = fy_document_root(y->doc);
-    if (!r) {
-        yaml_close(y);
-        return sw__seterr(SW_ERR_PARSE, "%s: the %s file is empty; give at least one key", file, what);
-    }
-    if (fy_node_get_type(r) != FYNT_MAPPING) {
-        int e = node_err(file, r, SW_ERR_PARSE, "a %s file must be a mapping of keys to values", what);
-        yaml_close(y);
-        return e;
-    }
-    *root = r;
-    return SW_OK;
-}
-
-/* ---- scalars ------------------------------------------------------------ */
-
-static int is_plain(struct fy_node *n) { return fy_node_get_style(n) == FYNS_PLAIN; }
-
-static int text_is(const char *t, size_t n, const char *w) { return strlen(w) == n && memcmp(t, w, n) == 0; }
-
-/* Whether t (n bytes) is one of the nw words w. */
-static int text_among(const char *t, size_t n, const char *const *w, size_t nw)
-{
-    for (size_t i = 0; i < nw; i++)
-        if (text_is(t, n, w[i])) return 1;
-    return 0;
-}
-
-static int is_null_text(const char *t, size_t n)
-{
-    static const char *const w[] = {"~", "null", "Null", "NULL"};
-    return n == 0 || text_among(t, n, w, sizeof w / sizeof w[0]);
-}
-
-static int is_bool_text(const char *t, size_t n)
-{
-    static const char *const w[] = {"true", "True", "TRUE", "false", "False", "FALSE"};
-    return text_among(t, n, w, sizeof w / sizeof w[0]);
-}
-
-static int is_nonfinite_text(const char *t, size_t n)
-{
-    if (n > 0 && (t[0] == '+' || t[0] == '-')) {
-        t++;
-        n--;
-    }
-    static const char *const w[] = {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"};
-    return text_among(t, n, w, sizeof w / sizeof w[0]);
-}
-
-/* The YAML 1.2 core / JSON decimal grammar:
- * [-+]? ( digits ( . digits? )? | . digits ) ( [eE] [-+]? digits )? */
-static int decimal_grammar(const char *t, size_t n)
-{
-    size_t i = 0, digits = 0;
-    if (i < n && (t[i] == '+' || t[i] == '-')) i++;
-    while (i < n && t[i] >= '0' && t[i] <= '9') { i++; digits++; }
-    if (i < n && t[i] == '.') {
-        i++;
-        while (i < n && t[i] >= '0' && t[i] <= '9') { i++; digits++; }
-    }
-    if (digits == 0) return 0;
-    if (i < n && (t[i] == 'e' || t[i] == 'E')) {
-        i++;
-        if (i < n && (t[i] == '+' || t[i] == '-')) i++;
-        size_t ed = 0;
-        while (i < n && t[i] >= '0' && t[i] <= '9') { i++; ed++; }
-        if (ed == 0) return 0;
-    }
-    return i == n;
-}
-
-/* Kind of a value, for messages: "a mapping", "the string \"60\"", ... */
-static void describe(struct fy_node *n, char *buf, size_t cap)
-{
-    if (!n) {
-        snprintf(buf, cap, "nothing");
-        return;
-    }
-    switch (fy_node_get_type(n)) {
-    case FYNT_MAPPING: snprintf(buf, cap, "a mapping"); return;
-    case FYNT_SEQUENCE: snprintf(buf, cap, "a sequence"); return;
-    default: break;
-    }
-    if (fy_node_is_alias(n)) {
-        snprintf(buf, cap, "an alias");
-        return;
-    }
-    size_t len = 0;
-    const char *t = fy_node_get_scalar(n, &len);
-    if (!t) t = "";
-    int shown = len > 40 ? 40 : (int)len;
-    const char *more = len > 40 ? "..." : "";
-    if (!is_plain(n)) snprintf(buf, cap, "the string \"%.*s%s\"", shown, t, more);
-    else if (is_null_text(t, len)) snprintf(buf, cap, "null (an empty value)");
-    else if (is_bool_text(t, len)) snprintf(buf, cap, "the boolean '%.*s'", shown, t);
-    else snprintf(buf, cap, "'%.*s%s'", shown, t, more);
-}
-
-/* "key: expected WANT, got <what n is>SUFFIX" at node n. */
-static int expected_err(const char *file, struct fy_node *n, const char *key, const char *want, const char *suffix)
-{
-    char what[96];
-    describe(n, what, sizeof what);
-    return node_err(file, n, SW_ERR_PARSE, "%s: expected %s, got %s%s", key, want, what, suffix);
-}
-
-/* The text of the scalar n given for `key`, which should be WANT ("a
- * number"): an error for nothing, a collection, an alias or a tag other
- * than tag_a or tag_b (may be NULL); *tagged says whether n has a tag. */
-static int scalar_text(const char *file, struct fy_node *n, const char *key, const char *want, const char *tag_a,
-                       const char *tag_b, const char **t, size_t *len, int *tagged)
-{
-    if (!n || fy_node_get_type(n) != FYNT_SCALAR || fy_node_is_alias(n)) return expected_err(file, n, key, want, "");
-    size_t tl = 0;
-    const char *tag = fy_node_get_tag(n, &tl);
-    *tagged = tag != NULL && tl > 0;
-    if (*tagged && !text_is(tag, tl, tag_a) && !(tag_b && text_is(tag, tl, tag_b)))
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected %s, got a value tagged '%.*s'", key, want, (int)tl,
-                        tag);
-    *len = 0;
-    *t = fy_node_get_scalar(n, len);
-    if (!*t) *t = "";
-    return SW_OK;
-}
-
-/* A finite number from a plain decimal scalar. */
-static int get_number(const char *file, struct fy_node *n, const char *key, double *out)
-{
-    const char *t = "";
-    size_t len = 0;
-    int tagged = 0;
-    int st = scalar_text(file, n, key, "a number", "tag:yaml.org,2002:float", "tag:yaml.org,2002:int", &t, &len,
-                         &tagged);
-    if (st) return st;
-    if (!is_plain(n) && !tagged) return expected_err(file, n, key, "a number", " (leave out the quotes)");
-    if (is_nonfinite_text(t, len))
-        return node_err(file, n, SW_ERR_RANGE, "%s: value must be a finite number, got '%.*s'", key,
-                        (int)len, t);
-    if (!decimal_grammar(t, len)) return expected_err(file, n, key, "a number", "");
-    char buf[512];
-    if (len >= sizeof buf)
-        return node_err(file, n, SW_ERR_LIMIT, "%s: number of %zu characters is too long", key, len);
-    memcpy(buf, t, len);
-    buf[len] = '\0';
-    errno = 0;
-    char *end;
-    double v = strtod(buf, &end);
-    if (*end != '\0')
-        return node_err(file, n, SW_ERR_PARSE, "%s: expected a number, got '%s'", key, buf);
-    if (!isfinite(v))
-        return node_err(file, n, SW_ERR_RANGE, "%s: value must be a finite number, got '%s'", key, buf);
-    *out = v;
-    return SW_OK;
-}
-
-/* A string value (any scalar style; not null, not a collection). */
-static int get_string(const char *file, struct fy_node *n, const char *key, char *out, size_t cap)
-{
-    const char *t = "";
-    size_t len = 0;
-    int tagged = 0;
-    int st = scalar_text(file, n, key, "a string", "tag:yaml.org,2002:str", NULL, &t, &len, &tagged);
-    if (st) return st;
-    if (is_plain(n) && !tagged && (is_null_text(t, len) || is_bool_text(t, len)))
-        return expected_err(file, n, key, "a string", "");
-    if (len >= cap)
-        return node_err(file, n, SW_ERR_LIMIT, "%s: %zu bytes is too long (at most %zu)", key, len, cap - 1);
-    for (size_t i = 0; i < len; i++) {
-        unsigned char c = (unsigned char)t[i];
-        if (c < 0x20 || c == 0x7F)
-            return node_err(file, n, SW_ERR_PARSE, "%s: control characters are not allowed", key);
-    }
-    memcpy(out, t, len);
-    out[len] = '\0';
-    return SW_OK;
-}
 
 /* Names become output folder names: no path separators, nothing a file
  * system refuses, not "." or "..", no surrounding blanks. */
@@ -495,11 +45,11 @@ static const char *name_problem(const char *s)
 static int get_name(const char *file, struct fy_node *n, const char *key, char *out, size_t cap)
 {
     char buf[256];
-    int st = get_string(file, n, key, buf, cap < sizeof buf ? cap : sizeof buf);
+    int st = sw__yaml_string(file, n, key, buf, cap < sizeof buf ? cap : sizeof buf);
     if (st) return st;
     const char *p = name_problem(buf);
-    if (p) return node_err(file, n, SW_ERR_PARSE, "%s '%s' %s (names are used for output folders)", key, buf, p);
-    memcpy(out, buf, strlen(buf) + 1); /* get_string kept it below cap */
+    if (p) return sw__yaml_err(file, n, SW_ERR_PARSE, "%s '%s' %s (names are used for output folders)", key, buf, p);
+    memcpy(out, buf, strlen(buf) + 1); /* sw__yaml_string kept it below cap */
     return SW_OK;
 }
 
@@ -520,55 +70,6 @@ static void stem_name(const char *path, char *out, size_t cap)
     tmp[n] = '\0';
     if (name_problem(tmp)) return;
     memcpy(out, tmp, n + 1);
-}
-
-/* Keys of one mapping seen so far, to report duplicates. */
-typedef struct {
-    char key[32][96];
-    struct fy_node *node[32];
-    int n;
-} seen_keys;
-
-static int check_dup(const char *file, seen_keys *s, const char *full, struct fy_node *k)
-{
-    for (int i = 0; i < s->n; i++)
-        if (!strcmp(s->key[i], full)) {
-            int l, c;
-            sw__yaml_node_pos(s->node[i], &l, &c);
-            return node_err(file, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)",
-                            full, l, c);
-        }
-    if (s->n < 32) {
-        snprintf(s->key[s->n], sizeof s->key[0], "%s", full);
-        s->node[s->n] = k;
-        s->n++;
-    }
-    return SW_OK;
-}
-
-/* The text of key node k of a mapping into buf, "section.key" inside a
- * section: an error for a key that is not a plain scalar or was given
- * before in the same mapping (seen). */
-static int read_key(const char *file, struct fy_node *k, const char *section, seen_keys *seen, char *buf,
-                    size_t cap)
-{
-    if (!k || fy_node_get_type(k) != FYNT_SCALAR || fy_node_is_alias(k))
-        return node_err(file, k, SW_ERR_PARSE, "%s%skeys must be plain names, not %s", section ? section : "",
-                        section ? ": " : "",
-                        !k ? "empty" : fy_node_get_type(k) == FYNT_MAPPING ? "mappings" :
-                        fy_node_get_type(k) == FYNT_SEQUENCE ? "sequences" : "aliases");
-    size_t len = 0;
-    const char *t = fy_node_get_scalar(k, &len);
-    if (!t) t = "";
-    char leaf[96];
-    if (len >= sizeof leaf) len = sizeof leaf - 1;
-    memcpy(leaf, t, len);
-    leaf[len] = '\0';
-    if (strlen(leaf) != len) /* an embedded NUL */
-        return node_err(file, k, SW_ERR_PARSE, "key holds a NUL character");
-    if (section) snprintf(buf, cap, "%s.%s", section, leaf);
-    else snprintf(buf, cap, "%s", leaf);
-    return check_dup(file, seen, buf, k);
 }
 
 /* A known key that is `key` with its unit left out ("zeta" ->
@@ -603,18 +104,18 @@ static int is_design_word(const char *k)
     return 0;
 }
 
-/* A number (get_number) within its range, in file units; the message as in
+/* A number (sw__yaml_number) within its range, in file units; the message as in
  * design.c. */
 static int get_number_in(const char *file, struct fy_node *n, const char *key, double lo, double hi, int lo_open,
                          int hi_open, const char *help, double *out)
 {
     double v;
-    int st = get_number(file, n, key, &v);
+    int st = sw__yaml_number(file, n, key, &v);
     if (st) return st;
     int lo_bad = lo_open ? !(v > lo) : !(v >= lo);
     int hi_bad = hi_open ? !(v < hi) : !(v <= hi);
     if (lo_bad || hi_bad)
-        return node_err(file, n, SW_ERR_RANGE, "%s = %g is out of range %c%g, %g%c (%s)", key, v,
+        return sw__yaml_err(file, n, SW_ERR_RANGE, "%s = %g is out of range %c%g, %g%c (%s)", key, v,
                         lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']', help);
     *out = v;
     return SW_OK;
@@ -657,13 +158,13 @@ static void design_sections(section_list *s)
 static int design_slopes(const char *file, sw_design *d, const sw_key_info *k, struct fy_node *v)
 {
     if (!v || fy_node_get_type(v) != FYNT_SEQUENCE)
-        return expected_err(file, v, k->key, "a sequence of angles such as [0, 7.5, 15]", "");
+        return sw__yaml_expected(file, v, k->key, "a sequence of angles such as [0, 7.5, 15]", "");
     int count = fy_node_sequence_item_count(v);
     if (count < 1)
-        return node_err(file, v, SW_ERR_RANGE, "%s: no holes given; give 1 to %d angles", k->key,
+        return sw__yaml_err(file, v, SW_ERR_RANGE, "%s: no holes given; give 1 to %d angles", k->key,
                         SW_MAX_SLOPE_HOLES);
     if (count > SW_MAX_SLOPE_HOLES)
-        return node_err(file, v, SW_ERR_LIMIT, "%s: %d holes, at most %d", k->key, count, SW_MAX_SLOPE_HOLES);
+        return sw__yaml_err(file, v, SW_ERR_LIMIT, "%s: %d holes, at most %d", k->key, count, SW_MAX_SLOPE_HOLES);
     double vals[SW_MAX_SLOPE_HOLES];
     void *it = NULL;
     struct fy_node *item;
@@ -671,11 +172,11 @@ static int design_slopes(const char *file, sw_design *d, const sw_key_info *k, s
     while ((item = fy_node_sequence_iterate(v, &it)) && i < SW_MAX_SLOPE_HOLES) {
         char ik[128];
         snprintf(ik, sizeof ik, "%s[%d]", k->key, i);
-        double x;
+        double x = 0;
         int st = get_number_in(file, item, ik, k->min, k->max, k->min_open, k->max_open, k->help, &x);
         if (st) return st;
         if (i > 0 && !(x > vals[i - 1]))
-            return node_err(file, item, SW_ERR_RANGE, "%s must be strictly ascending: %g after %g", k->key, x,
+            return sw__yaml_err(file, item, SW_ERR_RANGE, "%s must be strictly ascending: %g after %g", k->key, x,
                             vals[i - 1]);
         vals[i++] = x;
     }
@@ -689,10 +190,10 @@ static int design_value(const char *file, sw_design *d, const sw_key_info *k, st
     switch (k->type) {
     case SW_KEY_STRING:
         if (!strcmp(k->key, "name")) return get_name(file, v, k->key, d->name, sizeof d->name);
-        return node_err(file, v, SW_ERR_INTERNAL, "%s: no reader for this string key", k->key);
+        return sw__yaml_err(file, v, SW_ERR_INTERNAL, "%s: no reader for this string key", k->key);
     case SW_KEY_LIST:
         if (!strcmp(k->key, "anchor.slope_holes_deg")) return design_slopes(file, d, k, v);
-        return node_err(file, v, SW_ERR_INTERNAL, "%s: no reader for this list key", k->key);
+        return sw__yaml_err(file, v, SW_ERR_INTERNAL, "%s: no reader for this list key", k->key);
     case SW_KEY_NUMBER:
     case SW_KEY_INTEGER: {
         double x;
@@ -704,16 +205,16 @@ static int design_value(const char *file, sw_design *d, const sw_key_info *k, st
                 return SW_OK;
             }
         }
-        int st = get_number(file, v, k->key, &x);
+        int st = sw__yaml_number(file, v, k->key, &x);
         if (st) return st;
         if (k->type == SW_KEY_INTEGER && x != floor(x))
-            return node_err(file, v, SW_ERR_RANGE, "%s = %g: must be a whole number", k->key, x);
+            return sw__yaml_err(file, v, SW_ERR_RANGE, "%s = %g: must be a whole number", k->key, x);
         st = sw_design_set(d, k->key, x);
-        if (st) return prefix_err(file, v, st == SW_ERR_INVALID ? SW_ERR_PARSE : st);
+        if (st) return sw__yaml_prefix_err(file, v, st == SW_ERR_INVALID ? SW_ERR_PARSE : st);
         return SW_OK;
     }
     }
-    return node_err(file, v, SW_ERR_INTERNAL, "%s: unknown key type", k->key);
+    return sw__yaml_err(file, v, SW_ERR_INTERNAL, "%s: unknown key type", k->key);
 }
 
 /* "did you mean" tail for an unknown key, or the list of known keys. */
@@ -764,14 +265,14 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
 {
     section_list secs;
     design_sections(&secs);
-    seen_keys top;
+    sw__yaml_seen top;
     top.n = 0;
     void *it = NULL;
     struct fy_node_pair *p;
     while ((p = fy_node_mapping_iterate(root, &it))) {
         struct fy_node *kn = fy_node_pair_key(p), *v = fy_node_pair_value(p);
         char key[96];
-        int st = read_key(file, kn, NULL, &top, key, sizeof key);
+        int st = sw__yaml_key(file, kn, NULL, &top, key, sizeof key);
         if (st) return st;
         int sec = -1;
         for (int i = 0; i < secs.n; i++)
@@ -780,14 +281,14 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
         if (sec < 0 && (!k || strchr(key, '.'))) {
             char hint[512];
             if (k) /* a dotted key at the top */
-                return node_err(file, kn, SW_ERR_PARSE,
+                return sw__yaml_err(file, kn, SW_ERR_PARSE,
                                 "key '%s' must be nested under its section ('%.*s:' then '%s:')", key,
                                 (int)(strchr(key, '.') - key), key, strchr(key, '.') + 1);
             if (is_terrain_word(key))
-                return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (a terrain key: is this a terrain file?)",
+                return sw__yaml_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (a terrain key: is this a terrain file?)",
                                 key);
             design_hint(hint, sizeof hint, key, NULL, 0, &secs);
-            return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s'%s", key, hint);
+            return sw__yaml_err(file, kn, SW_ERR_PARSE, "unknown key '%s'%s", key, hint);
         }
         if (k) {
             st = design_value(file, d, k, v);
@@ -798,24 +299,24 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
         /* a section */
         if (!v || fy_node_get_type(v) != FYNT_MAPPING) {
             char what[96];
-            describe(v, what, sizeof what);
-            return node_err(file, v ? v : kn, SW_ERR_PARSE, "section '%s' must be a mapping of its keys, got %s",
+            sw__yaml_describe(v, what, sizeof what);
+            return sw__yaml_err(file, v ? v : kn, SW_ERR_PARSE, "section '%s' must be a mapping of its keys, got %s",
                             key, what);
         }
-        seen_keys inner;
+        sw__yaml_seen inner;
         inner.n = 0;
         void *it2 = NULL;
         struct fy_node_pair *p2;
         while ((p2 = fy_node_mapping_iterate(v, &it2))) {
             struct fy_node *kn2 = fy_node_pair_key(p2), *v2 = fy_node_pair_value(p2);
             char full[200];
-            st = read_key(file, kn2, key, &inner, full, sizeof full);
+            st = sw__yaml_key(file, kn2, key, &inner, full, sizeof full);
             if (st) return st;
             const sw_key_info *k2 = sw_design_key_find(full);
             if (!k2) {
                 char hint[512];
                 design_hint(hint, sizeof hint, full, secs.name[sec], secs.len[sec], &secs);
-                return node_err(file, kn2, SW_ERR_PARSE, "unknown key '%s'%s", full, hint);
+                return sw__yaml_err(file, kn2, SW_ERR_PARSE, "unknown key '%s'%s", full, hint);
             }
             st = design_value(file, d, k2, v2);
             if (st) return st;
@@ -830,17 +331,17 @@ int sw_design_load_string(sw_design *out, const char *text, size_t len, const ch
     const char *file = name ? name : "<string>";
     sw_design d;
     sw_design_default(&d);
-    yaml_doc y;
+    sw__yaml_doc y;
     struct fy_node *root;
-    int st = yaml_open(&y, text, len, file, "design", &root);
+    int st = sw__yaml_open(&y, text, len, file, "design", &root);
     if (st) return st;
     int name_given = 0;
     st = design_from_root(&d, file, root, &name_given);
-    yaml_close(&y);
+    sw__yaml_close(&y);
     if (st) return st;
     if (!name_given) stem_name(name, d.name, sizeof d.name);
     st = sw_design_validate(&d);
-    if (st) return prefix_err(file, NULL, st);
+    if (st) return sw__yaml_prefix_err(file, NULL, st);
     if (d.mass_auto) {
         /* mass_g: auto: the printed parts (meshed) plus the motor */
         double kg;
@@ -857,7 +358,7 @@ int sw_design_load(sw_design *out, const char *path)
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_design_load: out is NULL");
     char *text;
     size_t len;
-    int st = read_file(path, "design", &text, &len);
+    int st = sw__read_text_file(path, "design", &text, &len);
     if (st) return st;
     st = sw_design_load_string(out, text, len, path);
     free(text);
@@ -905,18 +406,18 @@ static const terrain_key tkeys[] = {
 static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk, struct fy_node *v)
 {
     if (!v || fy_node_get_type(v) != FYNT_MAPPING)
-        return expected_err(file, v, "coefficients",
+        return sw__yaml_expected(file, v, "coefficients",
                             "a mapping of all nine of A00 A10 B11 B01 Bm11 C11 C01 Cm11 D10 (N/cm^3)", "");
     double c[SW_NCOEF];
     int given[SW_NCOEF] = {0};
-    seen_keys seen;
+    sw__yaml_seen seen;
     seen.n = 0;
     void *it = NULL;
     struct fy_node_pair *p;
     while ((p = fy_node_mapping_iterate(v, &it))) {
         struct fy_node *kn = fy_node_pair_key(p), *vn = fy_node_pair_value(p);
         char full[128];
-        int st = read_key(file, kn, "coefficients", &seen, full, sizeof full);
+        int st = sw__yaml_key(file, kn, "coefficients", &seen, full, sizeof full);
         if (st) return st;
         const char *leaf = full + strlen("coefficients.");
         int idx = -1;
@@ -933,9 +434,9 @@ static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk,
                 if (!strcmp(alt, sw_coef_names[i])) s = sw_coef_names[i];
             if (!s) s = sw_suggest_among(leaf, sw_coef_names, SW_NCOEF);
             if (s)
-                return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (did you mean 'coefficients.%s'?)",
+                return sw__yaml_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (did you mean 'coefficients.%s'?)",
                                 full, s);
-            return node_err(file, kn, SW_ERR_PARSE,
+            return sw__yaml_err(file, kn, SW_ERR_PARSE,
                             "unknown key '%s' (the coefficients are A00 A10 B11 B01 Bm11 C11 C01 Cm11 D10)", full);
         }
         double x;
@@ -949,7 +450,7 @@ static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk,
     for (int i = 0; i < SW_NCOEF; i++)
         if (!given[i]) used += (size_t)snprintf(missing + used, sizeof missing - used, " %s", sw_coef_names[i]);
     if (used)
-        return node_err(file, v, SW_ERR_PARSE, "coefficients: missing%s (give all nine, N/cm^3)", missing);
+        return sw__yaml_err(file, v, SW_ERR_PARSE, "coefficients: missing%s (give all nine, N/cm^3)", missing);
     for (int i = 0; i < SW_NCOEF; i++) t->coef[i] = c[i] * NCM3;
     t->zeta = 0.0;
     t->has_coefficients = 1;
@@ -959,7 +460,7 @@ static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk,
 static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *root, int *name_given,
                              int *source_given)
 {
-    seen_keys seen;
+    sw__yaml_seen seen;
     seen.n = 0;
     struct fy_node *zeta_node = NULL, *coef_node = NULL;
     double zeta = 0;
@@ -968,7 +469,7 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
     while ((p = fy_node_mapping_iterate(root, &it))) {
         struct fy_node *kn = fy_node_pair_key(p), *v = fy_node_pair_value(p);
         char key[96];
-        int st = read_key(file, kn, NULL, &seen, key, sizeof key);
+        int st = sw__yaml_key(file, kn, NULL, &seen, key, sizeof key);
         if (st) return st;
         const terrain_key *tk = NULL;
         for (size_t i = 0; i < NTKEYS; i++)
@@ -982,12 +483,12 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
             for (int i = 0; i < SW_NCOEF; i++)
                 if (!strcmp(key, sw_coef_names[i])) is_coef = 1;
             if (is_coef)
-                return node_err(file, kn, SW_ERR_PARSE, "key '%s' belongs under 'coefficients:'", key);
+                return sw__yaml_err(file, kn, SW_ERR_PARSE, "key '%s' belongs under 'coefficients:'", key);
             if (is_design_word(key))
-                return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (a design key: is this a design file?)",
+                return sw__yaml_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (a design key: is this a design file?)",
                                 key);
-            if (s) return node_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (did you mean '%s'?)", key, s);
-            return node_err(file, kn, SW_ERR_PARSE,
+            if (s) return sw__yaml_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (did you mean '%s'?)", key, s);
+            return sw__yaml_err(file, kn, SW_ERR_PARSE,
                             "unknown key '%s' (known keys: name source zeta_N_per_cm3 coefficients C gamma0_deg "
                             "lambda rho_c_kg_per_m3 dh_k dh_mode friction_angle_deg youngs_modulus_MPa "
                             "poisson_ratio dh_k_residual_mm wall_friction_deg K0)", key);
@@ -995,7 +496,7 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
         if ((tk->kind == T_ZETA && coef_node) || (tk->kind == T_COEFS && zeta_node)) {
             int l, c;
             sw__yaml_node_pos(coef_node ? coef_node : zeta_node, &l, &c);
-            return node_err(file, kn, SW_ERR_PARSE,
+            return sw__yaml_err(file, kn, SW_ERR_PARSE,
                             "give either zeta_N_per_cm3 (generic coefficients) or coefficients (own set), not "
                             "both ('%s' at line %d, column %d)", coef_node ? "coefficients" : "zeta_N_per_cm3",
                             l, c);
@@ -1006,19 +507,19 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
             *name_given = 1;
             break;
         case T_SOURCE:
-            st = get_string(file, v, key, t->source, sizeof t->source);
+            st = sw__yaml_string(file, v, key, t->source, sizeof t->source);
             *source_given = 1;
             break;
         case T_DHMODE: {
             char mode[32];
-            st = get_string(file, v, key, mode, sizeof mode);
-            if (st == SW_ERR_LIMIT) st = node_err(file, v, SW_ERR_PARSE, "dh_mode must be rear, front or off");
+            st = sw__yaml_string(file, v, key, mode, sizeof mode);
+            if (st == SW_ERR_LIMIT) st = sw__yaml_err(file, v, SW_ERR_PARSE, "dh_mode must be rear, front or off");
             if (st) break;
             sw_dh_mode m;
             if (sw_dh_mode_from_str(mode, &m)) {
                 static const char *const modes[] = {"rear", "front", "off"};
                 const char *s = sw_suggest_among(mode, modes, 3);
-                st = node_err(file, v, SW_ERR_PARSE, "dh_mode '%s' is not one of rear, front, off%s%s%s", mode,
+                st = sw__yaml_err(file, v, SW_ERR_PARSE, "dh_mode '%s' is not one of rear, front, off%s%s%s", mode,
                               s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
                 break;
             }
@@ -1056,19 +557,19 @@ int sw_terrain_load_string(sw_terrain *out, const char *text, size_t len, const 
     /* Coefficients of a zeta terrain are always zeta x generic, computed
      * by sw_terrain_set_zeta, so that files round-trip to the bit. */
     if (!t.has_coefficients) sw_terrain_set_zeta(&t, t.zeta);
-    yaml_doc y;
+    sw__yaml_doc y;
     struct fy_node *root;
-    int st = yaml_open(&y, text, len, file, "terrain", &root);
+    int st = sw__yaml_open(&y, text, len, file, "terrain", &root);
     if (st) return st;
     int name_given = 0, source_given = 0;
     st = terrain_from_root(&t, file, root, &name_given, &source_given);
-    yaml_close(&y);
+    sw__yaml_close(&y);
     if (st) return st;
     if (!name_given) stem_name(name, t.name, sizeof t.name);
     if (!source_given)
         snprintf(t.source, sizeof t.source, "terrain file %.80s; keys not given there take glass-beads-1mm's values", file);
     st = sw_terrain_validate(&t);
-    if (st) return prefix_err(file, NULL, st);
+    if (st) return sw__yaml_prefix_err(file, NULL, st);
     *out = t;
     return SW_OK;
 }
@@ -1078,7 +579,7 @@ int sw_terrain_load(sw_terrain *out, const char *path)
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_terrain_load: out is NULL");
     char *text;
     size_t len;
-    int st = read_file(path, "terrain", &text, &len);
+    int st = sw__read_text_file(path, "terrain", &text, &len);
     if (st) return st;
     st = sw_terrain_load_string(out, text, len, path);
     free(text);

@@ -16,16 +16,12 @@
 #include <libfyaml.h>
 
 #include "base/internal.h"
+#include "base/yaml.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"
 #include "study/internal.h"
 
 /* ---- positions and messages ------------------------------------------------- */
-
-static void silent(struct fy_diag *diag, void *user, const char *buf, size_t len)
-{
-    (void)diag, (void)user, (void)buf, (void)len;
-}
 
 typedef struct ctx {
     const char *file;
@@ -40,10 +36,7 @@ static int SW_PRINTF(4, 5) err_at(const ctx *c, struct fy_node *n, int status, c
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    int line, col;
-    sw__yaml_node_pos(n, &line, &col);
-    if (line > 0) return sw__seterr(status, "%s:%d:%d: %s", c->file, line, col, msg);
-    return sw__seterr(status, "%s: %s", c->file, msg);
+    return sw__yaml_err(c->file, n, status, "%s", msg);
 }
 
 /* The current library message, placed at node n. */
@@ -57,68 +50,13 @@ static int prefix_at(const ctx *c, struct fy_node *n, int status, const char *wh
 
 /* ---- scalars ------------------------------------------------------------------ */
 
-static int text_is(const char *t, size_t n, const char *w) { return strlen(w) == n && memcmp(t, w, n) == 0; }
-
-static void describe(struct fy_node *n, char *buf, size_t cap)
-{
-    if (!n) {
-        snprintf(buf, cap, "nothing");
-        return;
-    }
-    if (fy_node_get_type(n) == FYNT_MAPPING) {
-        snprintf(buf, cap, "a mapping");
-        return;
-    }
-    if (fy_node_get_type(n) == FYNT_SEQUENCE) {
-        snprintf(buf, cap, "a sequence");
-        return;
-    }
-    size_t len = 0;
-    const char *t = fy_node_get_scalar(n, &len);
-    if (!t) t = "";
-    int shown = len > 40 ? 40 : (int)len;
-    if (fy_node_get_style(n) != FYNS_PLAIN) snprintf(buf, cap, "the string \"%.*s\"", shown, t);
-    else if (len == 0 || text_is(t, len, "~") || text_is(t, len, "null")) snprintf(buf, cap, "null (an empty value)");
-    else snprintf(buf, cap, "'%.*s'", shown, t);
-}
 
 static int is_scalar(struct fy_node *n) { return n && fy_node_get_type(n) == FYNT_SCALAR && !fy_node_is_alias(n); }
 
-/* A finite number from a plain decimal scalar (YAML 1.2 core / JSON). */
+/* Numbers and strings as in every input file (base/yaml.h). */
 static int get_number(const ctx *c, struct fy_node *n, const char *key, double *out)
 {
-    char what[96];
-    size_t len = 0;
-    const char *t = is_scalar(n) ? fy_node_get_scalar(n, &len) : NULL;
-    if (!t || fy_node_get_style(n) != FYNS_PLAIN) {
-        describe(n, what, sizeof what);
-        return err_at(c, n, SW_ERR_PARSE, "%s: expected a number, got %s", key, what);
-    }
-    size_t i = 0, digits = 0;
-    if (i < len && (t[i] == '+' || t[i] == '-')) i++;
-    while (i < len && t[i] >= '0' && t[i] <= '9') i++, digits++;
-    if (i < len && t[i] == '.') {
-        i++;
-        while (i < len && t[i] >= '0' && t[i] <= '9') i++, digits++;
-    }
-    if (digits && i < len && (t[i] == 'e' || t[i] == 'E')) {
-        i++;
-        if (i < len && (t[i] == '+' || t[i] == '-')) i++;
-        size_t ed = 0;
-        while (i < len && t[i] >= '0' && t[i] <= '9') i++, ed++;
-        if (!ed) digits = 0;
-    }
-    if (!digits || i != len || len >= 64) {
-        describe(n, what, sizeof what);
-        return err_at(c, n, SW_ERR_PARSE, "%s: expected a number, got %s", key, what);
-    }
-    char buf[64];
-    memcpy(buf, t, len);
-    buf[len] = '\0';
-    double v = strtod(buf, NULL);
-    if (!isfinite(v)) return err_at(c, n, SW_ERR_RANGE, "%s: value must be a finite number, got '%s'", key, buf);
-    *out = v;
-    return SW_OK;
+    return sw__yaml_number(c->file, n, key, out);
 }
 
 static int get_int(const ctx *c, struct fy_node *n, const char *key, double lo, double hi, long *out)
@@ -134,22 +72,7 @@ static int get_int(const ctx *c, struct fy_node *n, const char *key, double lo, 
 
 static int get_string(const ctx *c, struct fy_node *n, const char *key, char *out, size_t cap)
 {
-    char what[96];
-    size_t len = 0;
-    const char *t = is_scalar(n) ? fy_node_get_scalar(n, &len) : NULL;
-    int plain = t && fy_node_get_style(n) == FYNS_PLAIN;
-    if (!t || (plain && (len == 0 || text_is(t, len, "~") || text_is(t, len, "null") || text_is(t, len, "true") ||
-                         text_is(t, len, "false")))) {
-        describe(n, what, sizeof what);
-        return err_at(c, n, SW_ERR_PARSE, "%s: expected a string, got %s", key, what);
-    }
-    if (len >= cap) return err_at(c, n, SW_ERR_LIMIT, "%s: %zu characters is too long (at most %zu)", key, len, cap - 1);
-    for (size_t i = 0; i < len; i++)
-        if ((unsigned char)t[i] < 0x20 || t[i] == 0x7F)
-            return err_at(c, n, SW_ERR_PARSE, "%s: control characters are not allowed", key);
-    memcpy(out, t, len);
-    out[len] = '\0';
-    return SW_OK;
+    return sw__yaml_string(c->file, n, key, out, cap);
 }
 
 static int get_key(const ctx *c, struct fy_node *k, char *buf, size_t cap)
@@ -169,30 +92,16 @@ static int want_mapping(const ctx *c, struct fy_node *v, struct fy_node *kn, con
 {
     if (v && fy_node_get_type(v) == FYNT_MAPPING) return SW_OK;
     char what[96];
-    describe(v, what, sizeof what);
+    sw__yaml_describe(v, what, sizeof what);
     return err_at(c, v ? v : kn, SW_ERR_PARSE, "%s must be a mapping, got %s", key, what);
 }
 
 /* Keys of one mapping seen so far, to report duplicates with both places. */
-typedef struct {
-    char key[48][SW_OPT_KEY_MAX + 32];
-    struct fy_node *node[48];
-    int n;
-} seen_keys;
+typedef sw__yaml_seen seen_keys;
 
 static int check_dup(const ctx *c, seen_keys *s, const char *key, struct fy_node *k)
 {
-    for (int i = 0; i < s->n; i++)
-        if (!strcmp(s->key[i], key)) {
-            int l, col;
-            sw__yaml_node_pos(s->node[i], &l, &col);
-            return err_at(c, k, SW_ERR_PARSE, "duplicate key '%s' (first given at line %d, column %d)", key, l, col);
-        }
-    if (s->n < 48) {
-        snprintf(s->key[s->n], sizeof s->key[0], "%s", key);
-        s->node[s->n++] = k;
-    }
-    return SW_OK;
+    return sw__yaml_check_dup(c->file, s, key, k);
 }
 
 /* A path relative to the study file's folder (absolute paths stay). */
@@ -308,7 +217,7 @@ static int parse_terrains(const ctx *c, sw_study *s, struct fy_node *v, struct f
     if (single) return parse_terrain_item(c, s, v);
     if (!v || fy_node_get_type(v) != FYNT_SEQUENCE) {
         char what[96];
-        describe(v, what, sizeof what);
+        sw__yaml_describe(v, what, sizeof what);
         return err_at(c, v ? v : kn, SW_ERR_PARSE,
                       "terrains: expected a sequence of names or files (or {terrain: X, weight: W}), got %s", what);
     }
@@ -360,7 +269,7 @@ static int parse_variable(const ctx *c, sw_study *s, struct fy_node *kn, const c
     } else if (is_scalar(v) && fy_node_get_style(v) == FYNS_PLAIN) {
         size_t len = 0;
         const char *t = fy_node_get_scalar(v, &len);
-        if (!text_is(t, len, "holes"))
+        if (!sw__text_is(t, len, "holes"))
             return err_at(c, v, SW_ERR_PARSE, "variable %s: give {min: A, max: B} for a range, a list [a, b, ...] for "
                                               "a set, or 'holes' (anchor.slope_deg)", key);
         if (strcmp(key, "anchor.slope_deg"))
@@ -414,7 +323,7 @@ static int parse_variable(const ctx *c, sw_study *s, struct fy_node *kn, const c
         }
     } else {
         char what[96];
-        describe(v, what, sizeof what);
+        sw__yaml_describe(v, what, sizeof what);
         return err_at(c, v ? v : kn, SW_ERR_PARSE,
                       "variable %s: expected {min: A, max: B}, a list of values or 'holes', got %s", key, what);
     }
@@ -737,53 +646,10 @@ static int load_text(sw_study *out, sw_study_cases *cases, const char *text, siz
     sw_study *s = malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     sw_study_init(s);
-    struct fy_diag_cfg dcfg;
-    fy_diag_cfg_default(&dcfg);
-    dcfg.fp = NULL;
-    dcfg.output_fn = silent;
-    dcfg.colorize = false;
-    struct fy_diag *diag = fy_diag_create(&dcfg);
-    struct fy_parser *fyp = NULL;
-    struct fy_document *doc = NULL;
-    int st = SW_OK;
-    if (!diag) {
-        st = sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML diagnostics", c.file);
-        goto cleanup;
-    }
-    fy_diag_set_collect_errors(diag, true);
-    struct fy_parse_cfg pcfg;
-    memset(&pcfg, 0, sizeof pcfg);
-    pcfg.flags = (enum fy_parse_cfg_flags)(FYPCF_QUIET | FYPCF_DEFAULT_VERSION_1_2 | FYPCF_JSON_NONE |
-                                           FYPCF_ALLOW_DUPLICATE_KEYS);
-    pcfg.diag = diag;
-    fyp = fy_parser_create(&pcfg);
-    if (!fyp || fy_parser_set_string(fyp, text, len) != 0) {
-        st = sw__seterr(SW_ERR_NOMEM, "%s: cannot create the YAML parser", c.file);
-        goto cleanup;
-    }
-    doc = fy_parse_load_document(fyp);
-    if (!doc || fy_diag_got_error(diag)) {
-        void *it = NULL;
-        struct fy_diag_error *e;
-        st = sw__seterr(SW_ERR_PARSE, "%s: YAML syntax error", c.file);
-        while ((e = fy_diag_errors_iterate(diag, &it)))
-            if (e->type >= FYET_ERROR) {
-                st = sw__seterr(SW_ERR_PARSE, "%s:%d:%d: %s", c.file, e->line, e->column, e->msg ? e->msg : "syntax error");
-                break;
-            }
-        goto cleanup;
-    }
-    struct fy_document *second = fy_parse_load_document(fyp);
-    if (second) {
-        st = err_at(&c, fy_document_root(second), SW_ERR_PARSE, "a second YAML document: a study file holds one");
-        fy_parse_document_destroy(fyp, second);
-        goto cleanup;
-    }
-    struct fy_node *root = fy_document_root(doc);
-    if (!root || fy_node_get_type(root) != FYNT_MAPPING) {
-        st = err_at(&c, root, SW_ERR_PARSE, "a study file must be a mapping of keys to values");
-        goto cleanup;
-    }
+    sw__yaml_doc y;
+    struct fy_node *root;
+    int st = sw__yaml_open(&y, text, len, c.file, "study", &root);
+    if (st) goto cleanup;
     int name_given = 0;
     st = study_from_root(&c, s, root, &name_given, cases);
     if (st) goto cleanup;
@@ -805,9 +671,7 @@ static int load_text(sw_study *out, sw_study_cases *cases, const char *text, siz
     }
     *out = *s;
 cleanup:
-    if (doc) fy_parse_document_destroy(fyp, doc);
-    if (fyp) fy_parser_destroy(fyp);
-    if (diag) fy_diag_destroy(diag);
+    sw__yaml_close(&y);
     free(s);
     return st;
 }
@@ -821,28 +685,16 @@ static int load_file(sw_study *out, sw_study_cases *cases, const char *path)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load: out is NULL");
     if (!path || !*path) return sw__seterr(SW_ERR_INVALID, "no study file given");
-    FILE *f = fopen(path, "rb");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot open the study file: %s", path, strerror(errno));
-    char *buf = malloc(SW_MAX_INPUT_BYTES + 1);
-    if (!buf) {
-        fclose(f);
-        return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    }
-    size_t n = fread(buf, 1, SW_MAX_INPUT_BYTES + 1, f);
-    int bad = ferror(f);
-    fclose(f);
-    int st;
-    if (bad) st = sw__seterr(SW_ERR_IO, "%s: cannot read the study file", path);
-    else if (n > SW_MAX_INPUT_BYTES)
-        st = sw__seterr(SW_ERR_IO, "%s: study file is larger than the limit of %zu bytes", path, SW_MAX_INPUT_BYTES);
-    else {
-        char dir[2048];
-        const char *slash = strrchr(path, '/');
-        if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
-        else dir[0] = '\0';
-        if (slash == path) snprintf(dir, sizeof dir, "/");
-        st = load_text(out, cases, buf, n, path, dir[0] ? dir : NULL);
-    }
+    char *buf;
+    size_t n;
+    int st = sw__read_text_file(path, "study", &buf, &n);
+    if (st) return st;
+    char dir[2048];
+    const char *slash = strrchr(path, '/');
+    if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    else dir[0] = '\0';
+    if (slash == path) snprintf(dir, sizeof dir, "/");
+    st = load_text(out, cases, buf, n, path, dir[0] ? dir : NULL);
     free(buf);
     return st;
 }
@@ -905,7 +757,7 @@ static int parse_grid(const ctx *c, const sw_study *s, sw_study_cases *out, stru
                 return err_at(c, v, SW_ERR_PARSE, "grid: give the number of points of %s", s->vars[i].key);
     } else {
         char what[96];
-        describe(v, what, sizeof what);
+        sw__yaml_describe(v, what, sizeof what);
         return err_at(c, v, SW_ERR_PARSE, "grid: expected a number of points or {variable: points, ...}, got %s", what);
     }
     if ((st = sw_study_cases_add_grid(out, s, points))) return prefix_at(c, v, st, NULL);
@@ -944,7 +796,7 @@ static int parse_list(const ctx *c, const sw_study *s, sw_study_cases *out, stru
 {
     if (!v || fy_node_get_type(v) != FYNT_SEQUENCE || fy_node_sequence_item_count(v) < 1) {
         char what[96];
-        describe(v, what, sizeof what);
+        sw__yaml_describe(v, what, sizeof what);
         return err_at(c, v, SW_ERR_PARSE, "list: expected a sequence of cases ({variable: value, ...}), got %s", what);
     }
     long n = fy_node_sequence_item_count(v);
@@ -1009,7 +861,7 @@ static int parse_optimize(const ctx *c, const sw_study *s, sw_study_cases *out, 
     sw_case_generator *g = &out->gen[out->n - 1];
     size_t len = 0;
     const char *t = is_scalar(v) ? fy_node_get_scalar(v, &len) : NULL;
-    if (t && fy_node_get_style(v) == FYNS_PLAIN && (len == 0 || text_is(t, len, "null") || text_is(t, len, "~")))
+    if (t && fy_node_get_style(v) == FYNS_PLAIN && (len == 0 || sw__text_is(t, len, "null") || sw__text_is(t, len, "~")))
         return SW_OK; /* "optimize:" alone: the study's settings */
     if ((st = want_mapping(c, v, kn, "optimize"))) return st;
     static const char *const names[] = {"algorithm", "seed", "max_evaluations"};
@@ -1044,7 +896,7 @@ static int parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, str
         return err_at(c, v, SW_ERR_PARSE, "cases: give at least one generator (grid, lhs, list, csv, optimize)");
     if (!v || fy_node_get_type(v) != FYNT_SEQUENCE) {
         char what[96];
-        describe(v, what, sizeof what);
+        sw__yaml_describe(v, what, sizeof what);
         return err_at(c, v ? v : kn, SW_ERR_PARSE,
                       "cases: expected a sequence of generators (- grid: ..., - lhs: ..., - list: ..., - csv: ..., "
                       "- optimize: ...), got %s", what);

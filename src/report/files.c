@@ -13,6 +13,7 @@
 
 #include <sys/stat.h>
 
+#include "base/yaml.h"
 #include "report/internal.h"
 #include "sidewind/study.h"
 
