@@ -254,6 +254,53 @@ void sw_opt_result_free(sw_opt_result *r);
  * renamed.  SW_ERR_IO with a message on failure. */
 int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir);
 
+/* What an output folder of sw_opt_write() says, read back (the report
+ * shows it; src/optimize/read.c): the summary.json's fields and the
+ * history.csv's evaluations.  Tolerant: a missing value reads as unknown
+ * (NaN, -1, "").  Texts are as written (a case-study database read into
+ * the same struct, src/report/files.c, fills them its own way). */
+typedef struct sw_opt_output_constraint {
+    char quantity[64];
+    double min, max, value;      /* NaN: no bound / not evaluated */
+    int applies, holds, implicit;
+} sw_opt_output_constraint;
+
+typedef struct sw_opt_output {
+    char dir[1024];              /* the folder (or file) read */
+    char name[128];
+    char objective[64];          /* "maximize speed" */
+    char objective_quantity[64]; /* "speed_mm_s" */
+    char algorithm[256], constraint_handling[64], discrete[256];
+    char stop_reason[512], best_status[32], best_design[256];
+    int found, feasible, minimize;
+    double best_objective, wall_time;
+    long evaluations, failed, infeasible, stuck, best_evaluation, seed;
+    int n_vars;                  /* the history's variable columns */
+    char var[SW_OPT_MAX_VARS][64];
+    double best_x[SW_OPT_MAX_VARS];
+    int n_terrains;
+    char terrain[SW_OPT_MAX_TERRAINS][64];
+    char terrain_dh[SW_OPT_MAX_TERRAINS][16];
+    double weight[SW_OPT_MAX_TERRAINS];
+    int n_constraints;
+    sw_opt_output_constraint cons[SW_OPT_MAX_CONSTRAINTS];
+    int n_phi, n_psi;
+    double tol;
+    /* history.csv: one row per evaluation (arrays from malloc) */
+    size_t n;
+    long *index;
+    double *x;                   /* n * n_vars */
+    double *obj;                 /* NaN: failed; inf: stuck cost of transport */
+    char (*stage)[12];
+    char (*status)[20];
+} sw_opt_output;
+
+/* Read dir/summary.json and dir/history.csv into *out.  SW_ERR_IO
+ * (missing), SW_ERR_PARSE (malformed, with the file and the reason). */
+int sw_opt_output_load(sw_opt_output *out, const char *dir);
+/* Free the history arrays *o holds (o itself is the caller's); NULL-safe. */
+void sw_opt_output_free(sw_opt_output *o);
+
 /* One evaluation at x (every variable, file units, in study order), as a run
  * makes it (stage SW_STAGE_CHECK, combination 0). */
 int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x);

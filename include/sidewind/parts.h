@@ -212,6 +212,41 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
  * the parts at a 0.02 mm tolerance (no checks, no files): their volume is
  * about 0.1 % below the exact solids' (inscribed facets). */
 int sw_parts_mass(const sw_design *d, double *out_kg);
+/* A design that says mass_g: auto (d->mass_auto) gets d->mass from
+ * sw_parts_mass(); others are left alone.  Call it after loading a design
+ * (or a problem's base design) and before evaluating it: the loaders do not
+ * mesh parts.  `file` (may be NULL) names the design in the message. */
+int sw_parts_resolve_mass(sw_design *d, const char *file);
+
+/* A parts.json manifest read back (the report shows it; src/parts/read.c).
+ * Tolerant of missing fields: they stay unknown (NaN, -1 or ""), so a
+ * manifest by hand or by an older version still reads. */
+typedef struct sw_parts_manifest_part {
+    char name[64], file[256], format[16];
+    int count, plate;
+    long triangles, vertices;    /* -1: not given */
+    double volume_mm3, mass_g;   /* NaN: not given */
+    double bbox_min[3], bbox_max[3];
+    int has_bbox;
+    int checks_known, checks_ok; /* closed, manifold, outward, no self-intersection, no degenerate face, volume > 0 */
+    char checks[256];            /* what failed, or "" */
+} sw_parts_manifest_part;
+
+typedef struct sw_parts_manifest {
+    char path[1100];             /* the manifest read */
+    char dir[1024];              /* its folder: part files are relative to it */
+    char design[128];            /* "" when the manifest does not say */
+    char generator[64], format[16];
+    double tolerance_mm, angle_deg, density;
+    double printed_g, motor_g, total_g;
+    double bend_needed_deg, bend_allowed_deg;
+    int n_parts;                 /* the first SW_PARTS_MAX */
+    sw_parts_manifest_part parts[SW_PARTS_MAX];
+} sw_parts_manifest;
+
+/* Read the manifest at `path` into *out; SW_ERR_IO / SW_ERR_PARSE when it
+ * cannot be read at all (not JSON, no "parts" list). */
+int sw_parts_manifest_load(sw_parts_manifest *out, const char *path);
 
 #ifdef __cplusplus
 }

@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include "base/internal.h"
+#include "base/png.h"
 #include "mpm/internal.h"
-#include "report/internal.h"
 
 static double pressure_of(const sw_mpm *s, size_t i)
 {
@@ -77,19 +77,17 @@ int sw_mpm_write_png(const sw_mpm *s, const char *path, int w)
                 double nx, ny, x = (X + 0.5) / sc, y = (h - 1 - Y + 0.5) / sc;
                 if (sw__body_sdf(&s->body, x, y, &nx, &ny) < 0) memset(rgb + 3 * ((size_t)Y * (size_t)w + (size_t)X), 90, 3);
             }
-    rb_buf png = {0};
-    int st = rr_png_encode(&png, rgb, w, h);
+    unsigned char *png = NULL;
+    size_t n = 0;
+    int st = sw__png_encode(&png, &n, rgb, w, h);
     free(rgb);
-    if (st) {
-        rb_free(&png);
-        return st;
-    }
+    if (st) return st;
     sw__atomic_file a;
     st = sw__atomic_open(&a, path, "wb");
     if (!st) {
-        fwrite(png.s, 1, png.n, a.f);
+        fwrite(png, 1, n, a.f);
         st = sw__atomic_commit(&a, 1);
     }
-    rb_free(&png);
+    free(png);
     return st;
 }

@@ -1,7 +1,10 @@
-/* Internal pieces of the HTML report (src/report*.c; not installed):
- * a growable text buffer, the PLplot SVG plots, the mesh renderer, the
- * readers of the optimizer's and the parts export's output files and the
- * section "Against the paper". */
+/* Internal pieces of the HTML report (src/report/; not installed): a
+ * growable text buffer, the PLplot SVG plots, the mesh renderer, the
+ * report's own state (struct sw_report) shared by its files, the HTML
+ * helpers, the figures, the computations, the page's writers and the
+ * section "Against the paper".  The optimizer's and the export's output
+ * files are read through their modules' readers (sw_opt_output_load,
+ * sw_parts_manifest_load). */
 #ifndef SIDEWIND_REPORT_INTERNAL_H
 #define SIDEWIND_REPORT_INTERNAL_H
 
@@ -9,9 +12,12 @@
 
 #include "base/internal.h"
 #include "sidewind/mesh.h"
+#include "sidewind/optimize.h"
+#include "sidewind/parts.h"
+#include "sidewind/report.h"
 #include "sidewind/validate.h"
 
-/* ---- a growable text buffer (report_util.c) ------------------------------ */
+/* ---- a growable text buffer (util.c) ------------------------------ */
 
 typedef struct rb_buf {
     char *s;    /* NUL-terminated when n > 0 */
@@ -28,7 +34,7 @@ void rb_html(rb_buf *b, const char *s);
 /* Base64 of n bytes. */
 void rb_base64(rb_buf *b, const unsigned char *p, size_t n);
 
-/* ---- plots: PLplot's svg device (report_plot.c) ----------------------------
+/* ---- plots: PLplot's svg device (plot.c) ----------------------------
  *
  * Colours are indices into the report's palette: 0 black, 1.. the
  * candidates' colours (colour-blind safe), RP_GREY. Markers are Unicode
@@ -82,7 +88,7 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix);
 /* "#rrggbb" of palette colour c. */
 void rp_colour_hex(int c, char out[8]);
 
-/* ---- renders of part meshes (report_render.c) ------------------------------ */
+/* ---- renders of part meshes (render.c) ------------------------------ */
 
 /* Orthographic view of mesh m (any unit) from azimuth az and elevation el
  * (deg; the view looks from the direction (cos el cos az, cos el sin az,
@@ -92,88 +98,14 @@ void rp_colour_hex(int c, char out[8]);
 int rr_render_png_base64(rb_buf *out, const sw_mesh *m, double az_deg, double el_deg, int w, int h,
                          const unsigned char rgb[3], int *h_out);
 
-/* PNG (8-bit RGB, rows of w * 3 bytes, top first) of an image, appended to
- * png; also used by the MPM snapshots (src/mpm_io.c). */
-int rr_png_encode(rb_buf *png, const unsigned char *rgb, int w, int h);
+/* ---- a study folder or a case-study database (files.c) ------------------- */
 
-/* ---- reading the optimizer's and the parts export's files (report_files.c) */
+/* A study for the page: `dir` a folder of sidewind optimize (read with
+ * sw_opt_output_load) or a case-study database file (sidewind study, read
+ * through the sw_study_db_* API into the same struct). */
+int rf_study_load(sw_opt_output *s, const char *dir);
 
-#define RF_MAX_VARS 16
-#define RF_MAX_TERRAINS 8
-#define RF_MAX_CONSTRAINTS 32
-#define RF_TEXT 256
-
-typedef struct rf_constraint {
-    char quantity[64];
-    double min, max, value;
-    int applies, holds, implicit;
-} rf_constraint;
-
-typedef struct rf_study {
-    char dir[1024];
-    char name[128];
-    char objective[64];          /* "maximize speed" */
-    char objective_quantity[64]; /* "speed_mm_s" */
-    char algorithm[RF_TEXT], constraint_handling[64], discrete[RF_TEXT];
-    char stop_reason[2 * RF_TEXT], best_status[32], best_design[RF_TEXT];
-    int found, feasible, minimize;
-    double best_objective, wall_time;
-    long evaluations, failed, infeasible, stuck, best_evaluation, seed;
-    int n_vars;
-    char var[RF_MAX_VARS][64];
-    double best_x[RF_MAX_VARS];
-    int n_terrains;
-    char terrain[RF_MAX_TERRAINS][64];
-    char terrain_dh[RF_MAX_TERRAINS][16];
-    double weight[RF_MAX_TERRAINS];
-    int n_constraints;
-    rf_constraint cons[RF_MAX_CONSTRAINTS];
-    int n_phi, n_psi;
-    double tol;
-    /* history.csv: one row per evaluation */
-    size_t n;
-    long *index;
-    double *x;        /* n * n_vars */
-    double *obj;      /* NaN: failed; inf: stuck cost of transport */
-    char (*stage)[12];
-    char (*status)[20];
-} rf_study;
-
-/* Read dir/summary.json and dir/history.csv.  SW_ERR_IO (missing),
- * SW_ERR_PARSE (malformed, with the file and the reason). */
-int rf_study_load(rf_study *s, const char *dir);
-void rf_study_free(rf_study *s);
-
-#define RF_MAX_PARTS 40
-
-typedef struct rf_part {
-    char name[64], file[256], format[16];
-    int count, plate;
-    long triangles, vertices;    /* -1: not given */
-    double volume_mm3, mass_g;   /* NaN: not given */
-    double bbox_min[3], bbox_max[3];
-    int has_bbox;
-    int checks_known, checks_ok; /* closed, manifold, outward, no self-intersection, no degenerate face, volume > 0 */
-    char checks[RF_TEXT];        /* what failed, or "" */
-} rf_part;
-
-typedef struct rf_parts {
-    char path[1100];             /* the manifest read */
-    char dir[1024];
-    char design[128];            /* "" when the manifest does not say */
-    char generator[64], format[16];
-    double tolerance_mm, angle_deg, density;
-    double printed_g, motor_g, total_g;
-    double bend_needed_deg, bend_allowed_deg;
-    int n_parts;
-    rf_part parts[RF_MAX_PARTS];
-} rf_parts;
-
-/* Read a parts.json manifest, tolerant of missing fields (they stay NaN,
- * -1 or ""); SW_ERR_IO / SW_ERR_PARSE when it cannot be read at all. */
-int rf_parts_load(rf_parts *p, const char *path);
-
-/* ---- the section "Against the paper" (report_validate.c) ------------------------
+/* ---- the section "Against the paper" (validate.c) ------------------------
  *
  * sw_validate() on one design and terrain (the report's first candidate
  * and first terrain) at the report's model options, with the resolution
@@ -200,5 +132,118 @@ void rv_write_nav(rb_buf *b, const rv_section *v);
 void rv_write_summary(rb_buf *b, const rv_section *v);
 void rv_write(rb_buf *b, const rv_section *v, int secno);
 void rv_free(rv_section *v);
+
+/* ---- the report's state (shared by report.c, compute.c, figures.c, page.c, sections.c) */
+
+#define PI_EVAL 3.14159265358979323846 /* as src/cli/cmd_eval.c writes it */
+#define G_EVAL 9.80665
+
+typedef struct pt {
+    double speed;  /* mm/s; NaN without a steady state */
+    double cot;    /* cost of transport; inf when stuck */
+    int stuck, st; /* st: sw_steady_solve's status (or the design's) */
+} pt;
+
+typedef struct tres {
+    sw_steady_result r;
+    int st;
+    char msg[256];
+    pt *slope, *rps;            /* the sweeps */
+    pt holes[SW_MAX_SLOPE_HOLES];
+} tres;
+
+typedef struct render {
+    rb_buf png[2];  /* base64 */
+    int h[2];
+    char note[300]; /* why there is no render */
+} render;
+
+typedef struct cand {
+    sw_design d;
+    char path[1024];
+    char label[96];
+    sw_parts_manifest *parts;
+    char parts_note[1400];
+    render *renders; /* one per part of the manifest */
+} cand;
+
+struct sw_report {
+    int nd, nt, ns;
+    cand c[SW_REPORT_MAX_DESIGNS];
+    sw_terrain t[SW_REPORT_MAX_TERRAINS];
+    int default_terrain;
+    sw_opt_output s[SW_REPORT_MAX_STUDIES];
+    char study_real[SW_REPORT_MAX_STUDIES][4096]; /* to add a folder once */
+    int computed;
+    sw_report_options o;
+    char title[300];
+    char command[4096];
+    long long date;
+    int nslope, nrps;
+    double *slopes, *rpss;
+    tres *res; /* nd * nt */
+    rb_buf fig_slope[SW_REPORT_MAX_TERRAINS], fig_rps[SW_REPORT_MAX_TERRAINS], fig_cot[SW_REPORT_MAX_TERRAINS];
+    rb_buf fig_conv[SW_REPORT_MAX_STUDIES], fig_pts[SW_REPORT_MAX_STUDIES][3];
+    int n_pts[SW_REPORT_MAX_STUDIES];
+    char pts_axes[SW_REPORT_MAX_STUDIES][3][160];
+    rv_section val; /* "Against the paper" (validate.c) */
+    sw_report_stats stats;
+};
+
+/* Candidate i's result on terrain k. */
+static inline tres *rep_res(const sw_report *r, int i, int k) { return &r->res[(size_t)i * (size_t)r->nt + (size_t)k]; }
+static inline double rep_deg(double rad) { return rad * 180.0 / PI_EVAL; }
+/* Candidate i's colour and line style in every figure and table. */
+static inline int rep_cand_colour(int i) { return 1 + i % 8; }
+static inline int rep_cand_style(int i)
+{
+    static const int styles[8] = {1, 3, 4, 5, 2, 6, 7, 8}; /* solid, long dashes, ... */
+    return styles[i % 8];
+}
+
+/* Drop what sw_report_compute() made (report.c). */
+void rep_free_computed(sw_report *r);
+
+/* ---- computations (compute.c) ------------------------------------------------ */
+
+/* The two viewpoints of the renders (deg): from the front, right and
+ * above, and from the opposite side, below. */
+extern const double rc_view_az[2], rc_view_el[2];
+/* The earlier candidate whose exported parts are the same meshes as
+ * candidate i's (name, triangles, volume and size of every part), or -1. */
+int rc_same_parts(const sw_report *r, int i);
+
+/* ---- figures (figures.c) --------------------------------------------------- */
+
+/* Terrain k's sweep plots (fig_slope, fig_rps, fig_cot) and study si's
+ * plots (fig_conv, fig_pts); SW_ERR_NOMEM / SW_ERR_INTERNAL. */
+int rg_plot_terrain(sw_report *r, int k);
+int rg_plot_study(sw_report *r, int si);
+
+/* ---- HTML helpers (html.c) ------------------------------------------------- */
+
+/* As `sidewind eval --json` writes a number (%.10g; null if not finite). */
+void rh_fmt_json(char *b, size_t cap, double v);
+/* For reading: `sig` significant digits, fixed notation between 1e-4 and
+ * 1e7 (trailing zeros kept: the digits shown are the digits known). */
+void rh_fmt_sig(char *b, size_t cap, double v, int sig);
+/* "YYYY-MM-DD HH:MM UTC" of a time in seconds. */
+void rh_date_str(char *b, size_t cap, long long t);
+/* The page's style sheet. */
+void rh_css(rb_buf *b);
+void rh_td_text(rb_buf *b, const char *cls, const char *text);
+/* A table head: `first` header cells, then one per candidate (with its file). */
+void rh_cand_head(rb_buf *b, const sw_report *r, const char *first, int files);
+/* "moving", "stuck" (with its margin in m g) or why there is no state. */
+void rh_state_badge(rb_buf *b, const tres *q, double mg);
+void rh_num_cell(rb_buf *b, double v, int sig);
+/* A design (is_design) or a terrain as YAML in a <pre>. */
+void rh_yaml_block(rb_buf *b, int is_design, const void *obj);
+
+/* ---- the page's closing sections (sections.c) -------------------------------- */
+
+void rw_studies(rb_buf *b, const sw_report *r, int secno);
+void rw_parts(rb_buf *b, const sw_report *r, int secno);
+void rw_settings(rb_buf *b, const sw_report *r, int secno);
 
 #endif
