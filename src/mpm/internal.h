@@ -1,5 +1,8 @@
-/* Internals of the MPM solver and the calibration (src/mpm*.c,
- * src/calibrate.c; not installed). */
+/* Internals of the MPM solver and the calibration (src/mpm/: mpm.c the
+ * solver object and its particles, step.c the time step, material.c the
+ * material law, io.c snapshots, calibrate.c the dh calibration; not
+ * installed).  Calls run one way: mpm.c and step.c call material.c, never
+ * each other. */
 #ifndef SIDEWIND_MPM_INTERNAL_H
 #define SIDEWIND_MPM_INTERNAL_H
 
@@ -21,6 +24,8 @@ typedef struct sw_mpm_body {
  * state q, volume correction log J (Tampubolon et al. 2017). */
 enum { PX, PY, VX, VY, C00, C01, C10, C11, F00, F01, F10, F11, T00, T01, T11, PQ, PV, SW_MPM_NARR };
 #define NARR SW_MPM_NARR
+
+enum { PAD = 3 }; /* grid nodes outside the container on each side */
 
 struct sw_mpm {
     sw_mpm_material mat;
@@ -69,18 +74,19 @@ static inline double sw__body_sdf(const sw_mpm_body *b, double x, double y, doub
     return qx > qy ? qx : qy;
 }
 
-/* Drucker-Prager cone ||dev tau|| <= -alpha tr tau of the 2D model (Klar et
- * al. 2016 with d = 2).  In the plane it is the Mohr-Coulomb condition
- * (s1 - s2)/2 <= sin(phi_2D) (-(s1 + s2)/2) with sin(phi_2D) = sqrt(2) alpha,
- * so alpha = sin(phi)/sqrt(2) makes the in-plane friction angle phi.  (Klar's
- * 3D fit sqrt(2/3) 2 sin(phi)/(3 - sin(phi)) would give 21 deg for 24.) */
-static inline double sw__dp_alpha(double phi) { return sin(phi) * 0.70710678118654752; }
+/* ---- the material law (src/mpm/material.c) ---- */
 
+/* SW_OK, or SW_ERR_INVALID with the reason the material is not usable. */
+int sw__mpm_material_check(const sw_mpm_material *m);
+/* Lame constants mu, lambda of the material's E and Poisson ratio. */
+void sw__mpm_lame(const sw_mpm_material *m, double *mu, double *la);
 /* Cone alpha of material m at accumulated plastic strain q (hardening). */
 double sw__mpm_alpha(const sw_mpm_material *m, double q);
-
 /* Kirchhoff stress of particle i from its F (elastic, no return mapping). */
 void sw__mpm_stress(sw_mpm *s, size_t i);
-
+/* End of G2P for particle i: from the trial elastic deformation gradient
+ * (g00 g01; g10 g11) = (I + dt C) F, the return mapping and the particle's
+ * new F, hardening state q, volume correction and Kirchhoff stress. */
+void sw__mpm_return_map(const sw_mpm *s, size_t i, double g00, double g01, double g10, double g11);
 
 #endif

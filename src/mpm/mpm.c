@@ -23,62 +23,6 @@
 #include "base/internal.h"
 #include "mpm/internal.h"
 
-enum { PAD = 3 }; /* grid nodes outside the container on each side */
-
-
-double sw__mpm_alpha(const sw_mpm_material *m, double q)
-{
-    double phi = m->friction_angle;
-    /* Klar et al. 2016 eq. 29: phi_F = h0 + (h1 q - h3) exp(-h2 q), h0 = phi */
-    if (m->hardening) phi += ((m->h1_deg * q - m->h3_deg) * exp(-m->h2 * q)) * SW_DEG;
-    if (phi < 0) phi = 0;
-    return sw__dp_alpha(phi);
-}
-
-void sw_mpm_material_from_terrain(sw_mpm_material *out, const sw_terrain *t, double E)
-{
-    sw_mpm_material m = SW_MPM_MATERIAL_INIT;
-    m.density = t->rho_c;
-    m.friction_angle = t->friction_angle;
-    m.poisson = t->poisson;
-    m.youngs_modulus = E > 0 ? E : t->youngs_modulus;
-    *out = m;
-}
-
-static int material_check(const sw_mpm_material *m)
-{
-    if (!m) return sw__seterr(SW_ERR_INVALID, "mpm: material is NULL");
-    if (!(m->density > 0) || !isfinite(m->density) || m->density > 1e5)
-        return sw__seterr(SW_ERR_INVALID, "mpm: density %g kg/m^3 is not in (0, 1e5]", m->density);
-    if (!(m->friction_angle >= 0) || !(m->friction_angle < 60 * SW_DEG))
-        return sw__seterr(SW_ERR_INVALID, "mpm: friction angle %g deg is not in [0, 60)", m->friction_angle / SW_DEG);
-    if (!(m->youngs_modulus > 0) || !isfinite(m->youngs_modulus) || m->youngs_modulus > 1e12)
-        return sw__seterr(SW_ERR_INVALID, "mpm: Young's modulus %g Pa is not in (0, 1e12]", m->youngs_modulus);
-    if (!(m->poisson >= 0) || !(m->poisson < 0.49))
-        return sw__seterr(SW_ERR_INVALID, "mpm: Poisson ratio %g is not in [0, 0.49)", m->poisson);
-    if (m->hardening && (!isfinite(m->h1_deg) || !(m->h2 >= 0) || !isfinite(m->h2) || !isfinite(m->h3_deg)))
-        return sw__seterr(SW_ERR_INVALID, "mpm: hardening parameters must be finite, h2 >= 0");
-    return SW_OK;
-}
-
-static void lame(const sw_mpm_material *m, double *mu, double *la)
-{
-    double E = m->youngs_modulus, nu = m->poisson;
-    *mu = E / (2 * (1 + nu));
-    *la = E * nu / ((1 + nu) * (1 - 2 * nu));
-}
-
-double sw_mpm_stable_dt(const sw_mpm_material *m, double dx, double cfl, double vmax)
-{
-    if (!m || !(m->density > 0) || !(m->youngs_modulus > 0) || !(m->poisson >= 0) || !(m->poisson < 0.5) ||
-        !(dx > 0) || !(cfl > 0) || !(vmax >= 0))
-        return NAN;
-    double mu, la;
-    lame(m, &mu, &la);
-    double cp = sqrt((la + 2 * mu) / m->density);
-    return cfl * dx / (cp + vmax);
-}
-
 static int options_check(const sw_mpm_material *m, const sw_mpm_options *o, double W, double H, double *dt)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "mpm: options are NULL");
@@ -115,7 +59,7 @@ int sw_mpm_create(sw_mpm **out, const sw_mpm_material *m, const sw_mpm_options *
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "mpm: out is NULL");
     *out = NULL;
-    int st = material_check(m);
+    int st = sw__mpm_material_check(m);
     double dt = 0;
     if (!st) st = options_check(m, o, W, H, &dt);
     if (st) return st;
@@ -135,7 +79,7 @@ int sw_mpm_create(sw_mpm **out, const sw_mpm_material *m, const sw_mpm_options *
     double sp = o->dx / o->ppc;
     s->vol0 = sp * sp;
     s->mp = m->density * s->vol0;
-    lame(m, &s->mu, &s->la);
+    sw__mpm_lame(m, &s->mu, &s->la);
     s->alpha0 = sw__mpm_alpha(m, 0.0);
     s->nthreads = o->threads > 0 ? o->threads : omp_get_max_threads();
     if (s->nthreads < 1) s->nthreads = 1;

@@ -1,5 +1,6 @@
-/* The MPM time step: P2G, grid update, G2P with the Drucker-Prager return
- * mapping (see src/mpm.c for the overview, docs/mpm.md for the choices). */
+/* The MPM time step: P2G, grid update, G2P ending in the material's return
+ * mapping (src/mpm/material.c; see src/mpm/mpm.c for the overview,
+ * docs/mpm.md for the choices). */
 #include <limits.h>
 #include <math.h>
 #include <omp.h>
@@ -9,8 +10,6 @@
 #include "base/internal.h"
 #include "mpm/internal.h"
 
-enum { PAD = 3 };
-
 /* Quadratic B-spline weights of the 3 nodes from base; f = x/dx - base in [0.5, 1.5). */
 static inline void bspline(double f, double w[3])
 {
@@ -18,78 +17,6 @@ static inline void bspline(double f, double w[3])
     w[0] = 0.5 * a * a;
     w[1] = 0.75 - b * b;
     w[2] = 0.5 * c * c;
-}
-
-/* ---- 2x2 SVD in closed form (sqrt only) -----------------------------------
- * F = R S (polar), S = V diag(s1, s2) V^T, so F = U diag V^T with U = R V.
- * Rotations are kept as (cos, sin) pairs. */
-typedef struct {
-    double cu, su, cv, sv, s1, s2;
-} svd2;
-
-static inline svd2 svd2_of(double f00, double f01, double f10, double f11)
-{
-    svd2 r;
-    double a = f00 + f11, b = f10 - f01, n = sqrt(a * a + b * b);
-    double c = 1, s = 0;
-    if (n > 1e-300) c = a / n, s = b / n;
-    double s00 = c * f00 + s * f10, s01 = c * f01 + s * f11, s11 = -s * f01 + c * f11;
-    double m = 0.5 * (s00 + s11), d = 0.5 * (s00 - s11), h = sqrt(d * d + s01 * s01);
-    double cp = 1, sp = 0;
-    if (h > 1e-300) {
-        double c2 = d / h; /* cos 2phi; sin 2phi = s01 / h */
-        cp = sqrt(0.5 * (1 + c2));
-        sp = copysign(sqrt(fmax(0.0, 0.5 * (1 - c2))), s01);
-    }
-    r.cv = cp, r.sv = sp;
-    r.cu = c * cp - s * sp, r.su = s * cp + c * sp;
-    r.s1 = m + h, r.s2 = m - h;
-    return r;
-}
-
-/* Kirchhoff stress tau = U (2 mu eps + lambda tr(eps) I) U^T of Hencky
- * strains (e1, e2), written to t[0..2] = (t00, t01, t11). */
-static inline void kirchhoff(const svd2 *r, double mu, double la, double e1, double e2, double *t00, double *t01,
-                             double *t11)
-{
-    double tr = e1 + e2, a = 2 * mu * e1 + la * tr, b = 2 * mu * e2 + la * tr;
-    double cc = r->cu * r->cu, ss = r->su * r->su, cs = r->cu * r->su;
-    *t00 = a * cc + b * ss;
-    *t01 = (a - b) * cs;
-    *t11 = a * ss + b * cc;
-}
-
-/* Singular values floored: a particle crushed to (near) zero volume must not
- * give log(0); 1e-4 is far beyond any physical compression of sand. */
-#define SIG_MIN 1e-4
-
-void sw__mpm_stress(sw_mpm *s, size_t i)
-{
-    double **p = s->p;
-    svd2 r = svd2_of(p[F00][i], p[F01][i], p[F10][i], p[F11][i]);
-    double e1 = log(fmax(r.s1, SIG_MIN)), e2 = log(fmax(r.s2, SIG_MIN));
-    kirchhoff(&r, s->mu, s->la, e1, e2, &p[T00][i], &p[T01][i], &p[T11][i]);
-}
-
-/* Drucker-Prager return mapping on the Hencky strain (Klar et al. 2016,
- * sec. 7.3, with d = 2): project (e1, e2) onto the cone; returns the
- * plastic increment dq (0: elastic). */
-static inline double dp_project(double *e1, double *e2, double alpha, double mu, double la)
-{
-    double tr = *e1 + *e2;
-    if (tr >= 0) { /* expansion: cohesionless sand carries no tension, to the tip */
-        double dq = sqrt(*e1 * *e1 + *e2 * *e2);
-        *e1 = *e2 = 0;
-        return dq;
-    }
-    double eh = 0.5 * (*e1 - *e2); /* deviatoric part (eh, -eh) */
-    double nh = 1.4142135623730951 * fabs(eh);
-    double dg = nh + (la + mu) / mu * tr * alpha; /* (d lambda + 2 mu) / (2 mu), d = 2 */
-    if (dg <= 0 || nh <= 0) return 0;
-    double f = dg / nh;
-    *e1 -= f * eh;
-    *e2 += f * eh;
-    return dg;
 }
 
 /* ---- P2G ------------------------------------------------------------------- */
@@ -231,8 +158,8 @@ static void grid_update(sw_mpm *s)
 static int g2p(sw_mpm *s)
 {
     const double inv = s->inv_dx, dx = s->dx, dt = s->dt, ox = s->ox, oy = s->oy;
-    const double c4 = 4.0 * inv * inv, mu = s->mu, la = s->la, alpha0 = s->alpha0;
-    const int nx = s->nx, hard = s->mat.hardening;
+    const double c4 = 4.0 * inv * inv;
+    const int nx = s->nx;
     const double xlo = ox + 0.5 * dx + 1e-9 * dx, xhi = ox + (s->nx - 1.5) * dx - 1e-9 * dx;
     const double ylo = oy + 0.5 * dx + 1e-9 * dx, yhi = oy + (s->ny - 1.5) * dx - 1e-9 * dx;
     const double *gr = s->grid;
@@ -273,28 +200,8 @@ static int g2p(sw_mpm *s)
         double f00 = p[F00][i], f01 = p[F01][i], f10 = p[F10][i], f11 = p[F11][i];
         double g00 = f00 + dt * (c00 * f00 + c01 * f10), g01 = f01 + dt * (c00 * f01 + c01 * f11);
         double g10 = f10 + dt * (c10 * f00 + c11 * f10), g11 = f11 + dt * (c10 * f01 + c11 * f11);
-        svd2 r = svd2_of(g00, g01, g10, g11);
-        double e1 = log(fmax(r.s1, SIG_MIN)), e2 = log(fmax(r.s2, SIG_MIN));
-        /* volume correction (Tampubolon et al. 2017): the log-volume a
-         * projection to the tip took away is given back, so that sand that
-         * dilated is stress-free until compressed to its former volume
-         * instead of locking in the expansion (the "volume gain") */
-        double vc = p[PV][i], tr_trial = e1 + e2;
-        e1 += 0.5 * vc, e2 += 0.5 * vc;
-        double alpha = hard ? sw__mpm_alpha(&s->mat, p[PQ][i]) : alpha0;
-        double dq = dp_project(&e1, &e2, alpha, mu, la);
-        p[PV][i] = dq > 0 ? vc + tr_trial - (e1 + e2) : 0.0;
-        if (dq > 0 || vc != 0 || r.s2 < SIG_MIN) {
-            double s1 = exp(e1), s2 = exp(e2);
-            g00 = s1 * r.cu * r.cv + s2 * r.su * r.sv;
-            g01 = s1 * r.cu * r.sv - s2 * r.su * r.cv;
-            g10 = s1 * r.su * r.cv - s2 * r.cu * r.sv;
-            g11 = s1 * r.su * r.sv + s2 * r.cu * r.cv;
-            p[PQ][i] += dq;
-        }
-        p[F00][i] = g00, p[F01][i] = g01, p[F10][i] = g10, p[F11][i] = g11;
-        kirchhoff(&r, mu, la, e1, e2, &p[T00][i], &p[T01][i], &p[T11][i]);
-        if (!isfinite(g00 + g01 + g10 + g11 + vx + vy) && i > bad) bad = i;
+        sw__mpm_return_map(s, (size_t)i, g00, g01, g10, g11);
+        if (!isfinite(p[F00][i] + p[F01][i] + p[F10][i] + p[F11][i] + vx + vy) && i > bad) bad = i;
     }
     if (bad >= 0) {
         size_t i = (size_t)bad;
