@@ -29,6 +29,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include "optimize.h"
 
 #ifdef __cplusplus
@@ -248,6 +249,10 @@ int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, do
  * and terrain; with_timing 0 leaves the elapsed_s column out, for
  * comparing databases), to a temporary name then renamed. */
 int sw_study_db_export_csv(sw_study_db *db, const char *path, int with_timing);
+
+/* s as a CSV field, as the exports write text: in double quotes, a quote
+ * doubled (RFC 4180), line breaks as blanks. */
+void sw_csv_text(FILE *f, const char *s);
 
 /* What a study's end prints: counts by status on each terrain and the best
  * cases per objective. */

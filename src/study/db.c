@@ -107,11 +107,16 @@ void sw__study_num(char *buf, size_t cap, double v)
     else sw_format_scaled(buf, cap, v, 1.0);
 }
 
-/* ---- atomic files --------------------------------------------------------------- */
+/* ---- for the reader (db_read.c) ------------------------------------------------- */
+
+int sw__study_column_since(int i) { return column_since(i); }
+int sw__study_column_index(const char *name) { return column_index(name); }
+int sw__study_status_from_str(const char *s) { return status_from_str(s); }
+
 
 /* ---- small SQLite helpers ---------------------------------------------------------- */
 
-static int db_fail(sqlite3 *db, int status, const char *path, const char *what)
+int sw__db_fail(sqlite3 *db, int status, const char *path, const char *what)
 {
     return sw__seterr(status, "%s: %s: %s", path, what, db ? sqlite3_errmsg(db) : "cannot open");
 }
@@ -127,27 +132,27 @@ static int exec(sqlite3 *db, const char *path, const char *sql)
 }
 
 /* One integer from a query (a PRAGMA), or an error. */
-static int query_int(sqlite3 *db, const char *path, const char *sql, long long *out)
+int sw__db_query_int(sqlite3 *db, const char *path, const char *sql, long long *out)
 {
     sqlite3_stmt *q = NULL;
     int rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
-    if (rc != SQLITE_OK) return db_fail(db, rc == SQLITE_NOTADB ? SW_ERR_PARSE : SW_ERR_IO, path, sql);
+    if (rc != SQLITE_OK) return sw__db_fail(db, rc == SQLITE_NOTADB ? SW_ERR_PARSE : SW_ERR_IO, path, sql);
     rc = sqlite3_step(q);
     if (rc == SQLITE_ROW) *out = sqlite3_column_int64(q, 0);
     else *out = 0;
-    int st = (rc == SQLITE_ROW || rc == SQLITE_DONE) ? SW_OK : db_fail(db, SW_ERR_IO, path, sql);
+    int st = (rc == SQLITE_ROW || rc == SQLITE_DONE) ? SW_OK : sw__db_fail(db, SW_ERR_IO, path, sql);
     sqlite3_finalize(q);
     return st;
 }
 
-static int meta_get(sqlite3 *db, const char *path, const char *key, char *out, size_t cap)
+int sw__db_meta_get(sqlite3 *db, const char *path, const char *key, char *out, size_t cap)
 {
     sqlite3_stmt *q = NULL;
     out[0] = '\0';
     if (sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(db, SW_ERR_PARSE, path, "no meta table (not a sidewind study database)");
+        return sw__db_fail(db, SW_ERR_PARSE, path, "no meta table (not a sidewind study database)");
     int st = SW_OK;
-    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) != SQLITE_OK) st = db_fail(db, SW_ERR_IO, path, "meta");
+    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) != SQLITE_OK) st = sw__db_fail(db, SW_ERR_IO, path, "meta");
     int rc = st ? SQLITE_ERROR : sqlite3_step(q);
     if (rc == SQLITE_ROW) {
         const unsigned char *t = sqlite3_column_text(q, 0);
@@ -155,7 +160,7 @@ static int meta_get(sqlite3 *db, const char *path, const char *key, char *out, s
     } else if (rc == SQLITE_DONE) {
         st = sw__seterr(SW_ERR_PARSE, "%s: not a sidewind study database (meta has no '%s')", path, key);
     } else if (!st) {
-        st = db_fail(db, SW_ERR_IO, path, "reading meta");
+        st = sw__db_fail(db, SW_ERR_IO, path, "reading meta");
     }
     sqlite3_finalize(q);
     return st;
@@ -165,7 +170,7 @@ static int meta_put(sqlite3_stmt *q, sqlite3 *db, const char *path, const char *
 {
     if (sqlite3_reset(q) != SQLITE_OK || sqlite3_bind_text(q, 1, key, -1, SQLITE_TRANSIENT) != SQLITE_OK ||
         sqlite3_bind_text(q, 2, value, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(q) != SQLITE_DONE)
-        return db_fail(db, SW_ERR_IO, path, "writing meta");
+        return sw__db_fail(db, SW_ERR_IO, path, "writing meta");
     return SW_OK;
 }
 
@@ -174,7 +179,7 @@ static int bind_real(sqlite3_stmt *q, int i, double v)
     return isnan(v) ? sqlite3_bind_null(q, i) : sqlite3_bind_double(q, i, v);
 }
 
-static double col_real(sqlite3_stmt *q, int i)
+double sw__db_col_real(sqlite3_stmt *q, int i)
 {
     return sqlite3_column_type(q, i) == SQLITE_NULL ? NAN : sqlite3_column_double(q, i);
 }
@@ -220,7 +225,7 @@ static int write_meta(sqlite3 *db, const char *path, const sw_study *s, const sw
 {
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(db, "INSERT INTO meta(key, value) VALUES(?1, ?2)", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(db, SW_ERR_IO, path, "meta");
+        return sw__db_fail(db, SW_ERR_IO, path, "meta");
     char b[64], *design = NULL;
     int st = text_of(&design, &s->base, NULL);
     snprintf(b, sizeof b, "%d", SW_STUDY_SCHEMA_VERSION);
@@ -255,13 +260,13 @@ static int write_plan(sqlite3 *db, const char *path, const sw_study *s, const sw
                            NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(db, "INSERT INTO inputs(case_id, var, value) VALUES(?1, ?2, ?3)", -1, &qi, NULL) !=
             SQLITE_OK) {
-        st = db_fail(db, SW_ERR_IO, path, "preparing the plan");
+        st = sw__db_fail(db, SW_ERR_IO, path, "preparing the plan");
         goto cleanup;
     }
     for (int i = 0; i < s->n_vars && !st; i++)
         if (sqlite3_reset(qv) != SQLITE_OK || sqlite3_bind_int(qv, 1, i) != SQLITE_OK ||
             sqlite3_bind_text(qv, 2, s->vars[i].key, -1, SQLITE_STATIC) != SQLITE_OK || sqlite3_step(qv) != SQLITE_DONE)
-            st = db_fail(db, SW_ERR_IO, path, "writing the variables");
+            st = sw__db_fail(db, SW_ERR_IO, path, "writing the variables");
     double wsum = 0;
     for (int k = 0; k < s->n_terrains; k++) wsum += s->weights[k];
     for (int k = 0; k < s->n_terrains && !st; k++) {
@@ -274,7 +279,7 @@ static int write_plan(sqlite3 *db, const char *path, const sw_study *s, const sw
             sqlite3_bind_text(qt, 2, s->terrains[k].name, -1, SQLITE_STATIC) != SQLITE_OK ||
             sqlite3_bind_double(qt, 3, s->weights[k] / wsum) != SQLITE_OK ||
             sqlite3_bind_text(qt, 4, def, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(qt) != SQLITE_DONE)
-            st = db_fail(db, SW_ERR_IO, path, "writing the terrains");
+            st = sw__db_fail(db, SW_ERR_IO, path, "writing the terrains");
         free(def);
     }
     for (long c = 0; c < p->n_cases && !st; c++) {
@@ -283,14 +288,14 @@ static int write_plan(sqlite3 *db, const char *path, const sw_study *s, const sw
             sqlite3_bind_int(qc, 2, k->generator) != SQLITE_OK ||
             sqlite3_bind_text(qc, 3, sw_gen_kind_str(k->kind), -1, SQLITE_STATIC) != SQLITE_OK ||
             sqlite3_bind_int64(qc, 4, k->row) != SQLITE_OK || sqlite3_step(qc) != SQLITE_DONE) {
-            st = db_fail(db, SW_ERR_IO, path, "writing the cases");
+            st = sw__db_fail(db, SW_ERR_IO, path, "writing the cases");
             break;
         }
         for (int i = 0; i < s->n_vars && !st; i++)
             if (sqlite3_reset(qi) != SQLITE_OK || sqlite3_bind_int64(qi, 1, k->id) != SQLITE_OK ||
                 sqlite3_bind_int(qi, 2, i) != SQLITE_OK || bind_real(qi, 3, k->x[i]) != SQLITE_OK ||
                 sqlite3_step(qi) != SQLITE_DONE)
-                st = db_fail(db, SW_ERR_IO, path, "writing the inputs");
+                st = sw__db_fail(db, SW_ERR_IO, path, "writing the inputs");
     }
 cleanup:
     sqlite3_finalize(qv);
@@ -384,11 +389,11 @@ int sw__study_db_create(const char *path, const sw_study *s, const sw_study_plan
 /* The checks every open makes: SQLite can read it, it is ours, its schema
  * version is known, and SQLite's quick_check finds it intact.  *version
  * gets the schema version (SCHEMA_VERSION_MIN..SW_STUDY_SCHEMA_VERSION). */
-static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int *shard, int *n_shards,
-                    int *version)
+int sw__db_check(sqlite3 *db, const char *path, char *hash, size_t hcap, int *shard, int *n_shards,
+                 int *version)
 {
     long long app = 0, ver = 0;
-    int st = query_int(db, path, "PRAGMA application_id", &app);
+    int st = sw__db_query_int(db, path, "PRAGMA application_id", &app);
     if (st) {
         char m[600];
         snprintf(m, sizeof m, "%s", sqlite3_errmsg(db));
@@ -397,7 +402,7 @@ static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int 
     if (app != SW_STUDY_APPLICATION_ID)
         return sw__seterr(SW_ERR_PARSE, "%s: not a sidewind study database (a SQLite file of another application, "
                                         "application_id %lld)", path, app);
-    if ((st = query_int(db, path, "PRAGMA user_version", &ver))) return st;
+    if ((st = sw__db_query_int(db, path, "PRAGMA user_version", &ver))) return st;
     if (ver < SCHEMA_VERSION_MIN || ver > SW_STUDY_SCHEMA_VERSION)
         return sw__seterr(SW_ERR_PARSE, "%s: study database schema version %lld; this sidewind reads versions %d to %d",
                           path, ver, SCHEMA_VERSION_MIN, SW_STUDY_SCHEMA_VERSION);
@@ -416,11 +421,11 @@ static int check_db(sqlite3 *db, const char *path, char *hash, size_t hcap, int 
         return sw__seterr(SW_ERR_PARSE, "%s: the database is corrupt (quick_check: %s)", path,
                           rc == SQLITE_ROW ? first : sqlite3_errmsg(db));
     char b[64];
-    if ((st = meta_get(db, path, "schema_version", b, sizeof b))) return st;
-    if ((st = meta_get(db, path, "study_hash", hash, hcap))) return st;
-    if ((st = meta_get(db, path, "shard", b, sizeof b))) return st;
+    if ((st = sw__db_meta_get(db, path, "schema_version", b, sizeof b))) return st;
+    if ((st = sw__db_meta_get(db, path, "study_hash", hash, hcap))) return st;
+    if ((st = sw__db_meta_get(db, path, "shard", b, sizeof b))) return st;
     *shard = atoi(b);
-    if ((st = meta_get(db, path, "n_shards", b, sizeof b))) return st;
+    if ((st = sw__db_meta_get(db, path, "n_shards", b, sizeof b))) return st;
     *n_shards = atoi(b);
     if (*n_shards < 1 || *shard < 0 || *shard >= *n_shards)
         return sw__seterr(SW_ERR_PARSE, "%s: the database's shard %d of %d makes no sense", path, *shard, *n_shards);
@@ -438,7 +443,7 @@ static int check_current(const char *path, int version, const char *what)
                                     "(--db)", path, version, what);
 }
 
-static int open_existing(sqlite3 **db, const char *path, int flags)
+int sw__db_open_existing(sqlite3 **db, const char *path, int flags)
 {
     *db = NULL;
     struct stat sb;
@@ -455,7 +460,7 @@ static int open_existing(sqlite3 **db, const char *path, int flags)
     }
     /* a busy writer (a running study) holds the lock for a moment only */
     if (sqlite3_busy_timeout(*db, 5000) != SQLITE_OK) {
-        int st = db_fail(*db, SW_ERR_IO, path, "busy timeout");
+        int st = sw__db_fail(*db, SW_ERR_IO, path, "busy timeout");
         sqlite3_close(*db);
         *db = NULL;
         return st;
@@ -466,11 +471,11 @@ static int open_existing(sqlite3 **db, const char *path, int flags)
 int sw__study_db_open_rw(sqlite3 **out, const char *path, uint64_t hash, int shard, int n_shards)
 {
     sqlite3 *db;
-    int st = open_existing(&db, path, SQLITE_OPEN_READWRITE);
+    int st = sw__db_open_existing(&db, path, SQLITE_OPEN_READWRITE);
     if (st) return st;
     char h[64], want[64];
     int sh = 0, ns = 1, ver = 0;
-    st = check_db(db, path, h, sizeof h, &sh, &ns, &ver);
+    st = sw__db_check(db, path, h, sizeof h, &sh, &ns, &ver);
     if (!st) st = check_current(path, ver, "resume");
     snprintf(want, sizeof want, "%016" PRIx64, hash);
     if (!st && strcmp(h, want))
@@ -498,7 +503,7 @@ int sw__study_db_done(sqlite3 *db, const char *path, unsigned char *done, long n
 {
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(db, "SELECT DISTINCT case_id FROM results", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(db, SW_ERR_IO, path, "reading the results");
+        return sw__db_fail(db, SW_ERR_IO, path, "reading the results");
     int rc, st = SW_OK;
     while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
         long long id = sqlite3_column_int64(q, 0);
@@ -508,7 +513,7 @@ int sw__study_db_done(sqlite3 *db, const char *path, unsigned char *done, long n
         }
         done[id] = 1;
     }
-    if (!st && rc != SQLITE_DONE) st = db_fail(db, SW_ERR_IO, path, "reading the results");
+    if (!st && rc != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_IO, path, "reading the results");
     sqlite3_finalize(q);
     return st;
 }
@@ -521,7 +526,7 @@ int sw__study_db_prepare_insert(sqlite3 *db, const char *path, sqlite3_stmt **ou
     u += (size_t)snprintf(sql + u, sizeof sql - u, ") VALUES(?, ?, ?, ?");
     for (int i = 0; i < SW_STUDY_NCOL; i++) u += (size_t)snprintf(sql + u, sizeof sql - u, ", ?");
     snprintf(sql + u, sizeof sql - u, ")");
-    if (sqlite3_prepare_v2(db, sql, -1, out, NULL) != SQLITE_OK) return db_fail(db, SW_ERR_IO, path, "preparing");
+    if (sqlite3_prepare_v2(db, sql, -1, out, NULL) != SQLITE_OK) return sw__db_fail(db, SW_ERR_IO, path, "preparing");
     return SW_OK;
 }
 
@@ -538,7 +543,7 @@ int sw__study_db_put(sqlite3 *db, sqlite3_stmt *ins, const char *path, long id, 
                                    -1, SQLITE_TRANSIENT) == SQLITE_OK;
         for (int i = 0; i < SW_STUDY_NCOL && ok; i++)
             ok = bind_real(ins, 5 + i, values[k * SW_STUDY_NCOL + i]) == SQLITE_OK;
-        if (!ok || sqlite3_step(ins) != SQLITE_DONE) st = db_fail(db, SW_ERR_IO, path, "storing a result");
+        if (!ok || sqlite3_step(ins) != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_IO, path, "storing a result");
     }
     if (st) {
         char m[1100];
@@ -558,398 +563,16 @@ int sw__study_db_finish(sqlite3 *db, const char *path, int tidy)
     return st;
 }
 
-/* ---- the reader -------------------------------------------------------------------------- */
-
-struct sw_study_db {
-    sqlite3 *db;
-    char path[4096];
-    char name[SW_NAME_MAX + 64], objective[64], hash[64];
-    long n_cases, n_results, n_done;
-    int n_vars, n_terrains, shard, n_shards, n_phi, n_psi, version;
-    char (*var)[SW_OPT_KEY_MAX];
-    char (*terrain)[64];
-    double *weight;
-};
-
-static int load_names(sw_study_db *d)
-{
-    sqlite3_stmt *q = NULL;
-    long long n = 0;
-    int st = query_int(d->db, d->path, "SELECT count(*) FROM variables", &n);
-    if (st) return st;
-    if (n < 1 || n > SW_OPT_MAX_VARS) return sw__seterr(SW_ERR_PARSE, "%s: %lld variables", d->path, n);
-    d->n_vars = (int)n;
-    if ((st = query_int(d->db, d->path, "SELECT count(*) FROM terrains", &n))) return st;
-    if (n < 1 || n > SW_OPT_MAX_TERRAINS) return sw__seterr(SW_ERR_PARSE, "%s: %lld terrains", d->path, n);
-    d->n_terrains = (int)n;
-    if ((st = query_int(d->db, d->path, "SELECT count(*) FROM cases", &n))) return st;
-    d->n_cases = (long)n;
-    if ((st = query_int(d->db, d->path, "SELECT count(*) FROM results", &n))) return st;
-    d->n_results = (long)n;
-    if ((st = query_int(d->db, d->path, "SELECT count(DISTINCT case_id) FROM results", &n))) return st;
-    d->n_done = (long)n;
-    d->var = calloc((size_t)d->n_vars, sizeof *d->var);
-    d->terrain = calloc((size_t)d->n_terrains, sizeof *d->terrain);
-    d->weight = calloc((size_t)d->n_terrains, sizeof *d->weight);
-    if (!d->var || !d->terrain || !d->weight) return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    if (sqlite3_prepare_v2(d->db, "SELECT idx, key FROM variables ORDER BY idx", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(d->db, SW_ERR_PARSE, d->path, "variables");
-    int rc, i = 0;
-    while ((rc = sqlite3_step(q)) == SQLITE_ROW && i < d->n_vars) {
-        const unsigned char *t = sqlite3_column_text(q, 1);
-        if (sqlite3_column_int(q, 0) != i || !t) break;
-        snprintf(d->var[i++], sizeof d->var[0], "%s", (const char *)t);
-    }
-    sqlite3_finalize(q);
-    if (i != d->n_vars) return sw__seterr(SW_ERR_PARSE, "%s: the variables table is not 0..%d", d->path, d->n_vars - 1);
-    if (sqlite3_prepare_v2(d->db, "SELECT idx, name, weight FROM terrains ORDER BY idx", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(d->db, SW_ERR_PARSE, d->path, "terrains");
-    i = 0;
-    while ((rc = sqlite3_step(q)) == SQLITE_ROW && i < d->n_terrains) {
-        const unsigned char *t = sqlite3_column_text(q, 1);
-        if (sqlite3_column_int(q, 0) != i || !t) break;
-        d->weight[i] = sqlite3_column_double(q, 2);
-        snprintf(d->terrain[i++], sizeof d->terrain[0], "%s", (const char *)t);
-    }
-    sqlite3_finalize(q);
-    if (i != d->n_terrains)
-        return sw__seterr(SW_ERR_PARSE, "%s: the terrains table is not 0..%d", d->path, d->n_terrains - 1);
-    return SW_OK;
-}
-
-int sw_study_db_open(sw_study_db **out, const char *path)
-{
-    if (!out || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_open: NULL argument");
-    *out = NULL;
-    sw_study_db *d = calloc(1, sizeof *d);
-    if (!d) return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    snprintf(d->path, sizeof d->path, "%s", path);
-    int st = open_existing(&d->db, path, SQLITE_OPEN_READONLY);
-    if (!st) st = check_db(d->db, path, d->hash, sizeof d->hash, &d->shard, &d->n_shards, &d->version);
-    if (!st) st = meta_get(d->db, path, "study_name", d->name, sizeof d->name);
-    if (!st) st = meta_get(d->db, path, "objective", d->objective, sizeof d->objective);
-    if (!st) st = load_names(d);
-    char res[64];
-    if (!st) st = meta_get(d->db, path, "resolution", res, sizeof res);
-    if (!st && sscanf(res, "%d %d", &d->n_phi, &d->n_psi) != 2)
-        st = sw__seterr(SW_ERR_PARSE, "%s: meta resolution '%s' is not two numbers", path, res);
-    if (st) {
-        sw_study_db_close(d);
-        return st;
-    }
-    *out = d;
-    return SW_OK;
-}
-
-void sw_study_db_close(sw_study_db *d)
-{
-    if (!d) return;
-    sqlite3_close(d->db);
-    free(d->var);
-    free(d->terrain);
-    free(d->weight);
-    free(d);
-}
-
-const char *sw_study_db_name(const sw_study_db *d) { return d ? d->name : NULL; }
-const char *sw_study_db_objective(const sw_study_db *d) { return d ? d->objective : NULL; }
-long sw_study_db_case_count(const sw_study_db *d) { return d ? d->n_cases : 0; }
-int sw_study_db_var_count(const sw_study_db *d) { return d ? d->n_vars : 0; }
-int sw_study_db_terrain_count(const sw_study_db *d) { return d ? d->n_terrains : 0; }
-long sw_study_db_result_count(const sw_study_db *d) { return d ? d->n_results : 0; }
-long sw_study_db_done_count(const sw_study_db *d) { return d ? d->n_done : 0; }
-int sw_study_db_schema_version(const sw_study_db *d) { return d ? d->version : 0; }
-const char *sw_study_db_var_key(const sw_study_db *d, int i) { return d && i >= 0 && i < d->n_vars ? d->var[i] : NULL; }
-void sw_study_db_resolution(const sw_study_db *d, int *n_phi, int *n_psi)
-{
-    if (n_phi) *n_phi = d ? d->n_phi : 0;
-    if (n_psi) *n_psi = d ? d->n_psi : 0;
-}
-
-double sw_study_db_terrain_weight(const sw_study_db *d, int k)
-{
-    return d && k >= 0 && k < d->n_terrains ? d->weight[k] : NAN;
-}
-
-const char *sw_study_db_terrain_name(const sw_study_db *d, int k)
-{
-    return d && k >= 0 && k < d->n_terrains ? d->terrain[k] : NULL;
-}
-
-int sw_study_db_value(double *out, char *status, size_t cap, sw_study_db *d, long id, int k, const char *column)
-{
-    if (!out || !d || !column) return sw__seterr(SW_ERR_INVALID, "sw_study_db_value: NULL argument");
-    *out = NAN;
-    if (status && cap) status[0] = '\0';
-    if (id < 0 || id >= d->n_cases || k < 0 || k >= d->n_terrains)
-        return sw__seterr(SW_ERR_INVALID, "case %ld, terrain %d: out of range (%ld cases, %d terrains)", id, k,
-                          d->n_cases, d->n_terrains);
-    int var = -1, col = column_index(column);
-    for (int i = 0; i < d->n_vars; i++)
-        if (!strcmp(d->var[i], column)) var = i;
-    if (var < 0 && col < 0) return sw__seterr(SW_ERR_INVALID, "'%s' is neither a result column nor a variable", column);
-    char sql[256];
-    snprintf(sql, sizeof sql, "SELECT status, %s FROM results WHERE case_id = ?1 AND terrain = ?2",
-             col >= 0 && column_since(col) <= d->version ? columns[col] : "NULL");
-    sqlite3_stmt *q = NULL;
-    if (sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK) return db_fail(d->db, SW_ERR_IO, d->path, "query");
-    int st = SW_OK;
-    if (sqlite3_bind_int64(q, 1, id) != SQLITE_OK || sqlite3_bind_int(q, 2, k) != SQLITE_OK) st = SW_ERR_IO;
-    int rc = st ? SQLITE_ERROR : sqlite3_step(q);
-    if (rc == SQLITE_ROW) {
-        const unsigned char *t = sqlite3_column_text(q, 0);
-        if (status && cap) snprintf(status, cap, "%s", t ? (const char *)t : "");
-        if (col >= 0) *out = col_real(q, 1);
-    } else if (rc != SQLITE_DONE) {
-        st = db_fail(d->db, SW_ERR_IO, d->path, "query");
-    }
-    sqlite3_finalize(q);
-    if (st || var < 0) return st;
-    if (sqlite3_prepare_v2(d->db, "SELECT value FROM inputs WHERE case_id = ?1 AND var = ?2", -1, &q, NULL) !=
-        SQLITE_OK)
-        return db_fail(d->db, SW_ERR_IO, d->path, "query");
-    if (sqlite3_bind_int64(q, 1, id) != SQLITE_OK || sqlite3_bind_int(q, 2, var) != SQLITE_OK) st = SW_ERR_IO;
-    rc = st ? SQLITE_ERROR : sqlite3_step(q);
-    if (rc == SQLITE_ROW) *out = col_real(q, 0);
-    else if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "query");
-    sqlite3_finalize(q);
-    return st;
-}
-
-/* ---- per-case objective ------------------------------------------------------------------- */
-
-/* What sw_optimize() calls the objective, from a case's rows: the weighted
- * mean speed / body lengths per cycle (stuck: 0) / cost of transport
- * (stuck: infinite), or the smallest speed; NaN if a terrain failed or has
- * no result. */
-typedef struct case_acc {
-    int rows, failed, worst;
-    double speed, blpc, cot, minspeed;
-} case_acc;
-
-static void acc_reset(case_acc *a)
-{
-    memset(a, 0, sizeof *a);
-    a->minspeed = INFINITY;
-}
-
-static void acc_add(case_acc *a, int status, double w, double speed, double blpc, double cot)
-{
-    a->rows++;
-    if (status > a->worst) a->worst = status;
-    if (status != SW_CASE_OK && status != SW_CASE_STUCK) {
-        a->failed = 1;
-        return;
-    }
-    if (status == SW_CASE_STUCK) speed = blpc = 0, cot = INFINITY;
-    a->speed += w * speed;
-    a->blpc += w * blpc;
-    a->cot += w * cot;
-    if (speed < a->minspeed) a->minspeed = speed;
-}
-
-static double acc_objective(const case_acc *a, int n_terrains, const char *objective)
-{
-    if (a->failed || a->rows != n_terrains) return NAN;
-    if (!strcmp(objective, sw_objective_str(SW_OBJ_BODY_LENGTHS_PER_CYCLE))) return a->blpc;
-    if (!strcmp(objective, sw_objective_str(SW_OBJ_COST_OF_TRANSPORT))) return a->cot;
-    if (!strcmp(objective, sw_objective_str(SW_OBJ_WORST_CASE_SPEED))) return a->minspeed;
-    return a->speed;
-}
-
-static int minimizing(const char *objective) { return !strncmp(objective, "minimize", 8); }
-
-#define RESULT_SQL "SELECT case_id, terrain, status, speed_mm_s, body_lengths_per_cycle, cost_of_transport FROM results"
-
-int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, double *x, sw_study_db *d, long id)
-{
-    if (!d) return sw__seterr(SW_ERR_INVALID, "sw_study_db_case: NULL argument");
-    if (objective) *objective = NAN;
-    if (status && cap) status[0] = '\0';
-    if (kind && cap) kind[0] = '\0';
-    if (id < 0 || id >= d->n_cases) return sw__seterr(SW_ERR_INVALID, "case %ld: out of range", id);
-    sqlite3_stmt *q = NULL;
-    if (sqlite3_prepare_v2(d->db, RESULT_SQL " WHERE case_id = ?1 ORDER BY terrain", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(d->db, SW_ERR_IO, d->path, "query");
-    int st = sqlite3_bind_int64(q, 1, id) == SQLITE_OK ? SW_OK : SW_ERR_IO, rc;
-    case_acc a;
-    acc_reset(&a);
-    while (!st && (rc = sqlite3_step(q)) == SQLITE_ROW) {
-        int k = sqlite3_column_int(q, 1);
-        const unsigned char *t = sqlite3_column_text(q, 2);
-        int s = t ? status_from_str((const char *)t) : -1;
-        if (k < 0 || k >= d->n_terrains || s < 0) {
-            st = sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
-            break;
-        }
-        acc_add(&a, s, d->weight[k], col_real(q, 3), col_real(q, 4), col_real(q, 5));
-    }
-    if (!st && rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "query");
-    sqlite3_finalize(q);
-    if (st) return st;
-    if (objective) *objective = acc_objective(&a, d->n_terrains, d->objective);
-    if (status && cap && a.rows) snprintf(status, cap, "%s", sw_case_status_str((sw_case_status)a.worst));
-    if (sqlite3_prepare_v2(d->db, "SELECT kind FROM cases WHERE id = ?1", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(d->db, SW_ERR_IO, d->path, "query");
-    if (sqlite3_bind_int64(q, 1, id) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW && kind && cap) {
-        const unsigned char *t = sqlite3_column_text(q, 0);
-        snprintf(kind, cap, "%s", t ? (const char *)t : "");
-    }
-    sqlite3_finalize(q);
-    for (int i = 0; x && i < d->n_vars && !st; i++) {
-        char sname[8];
-        st = sw_study_db_value(&x[i], sname, sizeof sname, d, id, 0, d->var[i]);
-    }
-    return st;
-}
-
-static void best_update(sw_study_best *b, long id, double v, int minimize)
-{
-    if (!isfinite(v)) return;
-    if (b->id < 0 || (minimize ? v < b->value : v > b->value)) {
-        b->id = id;
-        b->value = v;
-    }
-}
-
-int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
-{
-    if (!out || !d) return sw__seterr(SW_ERR_INVALID, "sw_study_db_summary: NULL argument");
-    memset(out, 0, sizeof *out);
-    out->cases = d->n_cases;
-    out->done = d->n_done;
-    out->results = d->n_results;
-    out->n_terrains = d->n_terrains;
-    sw_study_best none = {-1, NAN};
-    out->objective = none;
-    for (int k = 0; k < SW_OPT_MAX_TERRAINS; k++) out->fastest[k] = out->farthest[k] = out->cheapest[k] = none;
-    sqlite3_stmt *q = NULL;
-    if (sqlite3_prepare_v2(d->db, RESULT_SQL " ORDER BY case_id, terrain", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(d->db, SW_ERR_IO, d->path, "query");
-    int st = SW_OK, rc, minimize = minimizing(d->objective);
-    long cur = -1;
-    case_acc a;
-    acc_reset(&a);
-    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
-        long id = (long)sqlite3_column_int64(q, 0);
-        int k = sqlite3_column_int(q, 1);
-        const unsigned char *t = sqlite3_column_text(q, 2);
-        int s = t ? status_from_str((const char *)t) : -1;
-        if (k < 0 || k >= d->n_terrains || s < 0) {
-            st = sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
-            break;
-        }
-        if (id != cur) {
-            if (cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
-            acc_reset(&a);
-            cur = id;
-        }
-        double sp = col_real(q, 3), bl = col_real(q, 4), cot = col_real(q, 5);
-        acc_add(&a, s, d->weight[k], sp, bl, cot);
-        out->count[k][s]++;
-        best_update(&out->fastest[k], id, sp, 0);
-        if (s == SW_CASE_OK) {
-            best_update(&out->farthest[k], id, bl, 0);
-            best_update(&out->cheapest[k], id, cot, 1);
-        }
-    }
-    if (!st && rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "query");
-    if (!st && cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
-    sqlite3_finalize(q);
-    return st;
-}
-
-/* ---- export -------------------------------------------------------------------------------- */
-
-static void csv_text(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"') fputs("\"\"", f);
-        else if (*s == '\n' || *s == '\r') fputc(' ', f);
-        else fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
-int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
-{
-    if (!d || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_export_csv: NULL argument");
-    size_t nx = (size_t)(d->n_cases ? d->n_cases : 1) * (size_t)d->n_vars;
-    double *x = malloc(nx * sizeof *x);
-    if (!x) return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    for (size_t i = 0; i < nx; i++) x[i] = NAN;
-    sqlite3_stmt *q = NULL;
-    int st = SW_OK, rc;
-    if (sqlite3_prepare_v2(d->db, "SELECT case_id, var, value FROM inputs", -1, &q, NULL) != SQLITE_OK) {
-        free(x);
-        return db_fail(d->db, SW_ERR_IO, d->path, "reading the inputs");
-    }
-    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
-        long long id = sqlite3_column_int64(q, 0);
-        int v = sqlite3_column_int(q, 1);
-        if (id >= 0 && id < d->n_cases && v >= 0 && v < d->n_vars) x[id * d->n_vars + v] = col_real(q, 2);
-    }
-    if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "reading the inputs");
-    sqlite3_finalize(q);
-    q = NULL;
-    char sql[2048];
-    size_t u = (size_t)snprintf(sql, sizeof sql,
-                                "SELECT r.case_id, c.generator, c.kind, c.row, r.terrain, r.status, r.message");
-    for (int i = 0; i < SW_STUDY_NCOL; i++) /* a column the database's version has not: NULL */
-        u += (size_t)snprintf(sql + u, sizeof sql - u, column_since(i) <= d->version ? ", r.%s" : ", NULL AS %s",
-                              columns[i]);
-    snprintf(sql + u, sizeof sql - u, " FROM results r JOIN cases c ON c.id = r.case_id ORDER BY r.case_id, r.terrain");
-    if (!st && sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
-        st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
-    sw__atomic_file a = {.f = NULL};
-    if (!st) st = sw__atomic_open(&a, path, "w");
-    if (!st) {
-        fputs("case,generator,kind,row", a.f);
-        for (int i = 0; i < d->n_vars; i++) fprintf(a.f, ",%s", d->var[i]);
-        fputs(",terrain,status,message", a.f);
-        int ncol = with_timing ? SW_STUDY_NCOL : SW_STUDY_COL_ELAPSED;
-        for (int i = 0; i < ncol; i++) fprintf(a.f, ",%s", columns[i]);
-        fputc('\n', a.f);
-        char num[48];
-        while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
-            long long id = sqlite3_column_int64(q, 0);
-            int k = sqlite3_column_int(q, 4);
-            const unsigned char *kind = sqlite3_column_text(q, 2), *stt = sqlite3_column_text(q, 5),
-                                *msg = sqlite3_column_text(q, 6);
-            fprintf(a.f, "%lld,%d,%s,%lld", id, sqlite3_column_int(q, 1), kind ? (const char *)kind : "",
-                    (long long)sqlite3_column_int64(q, 3));
-            for (int i = 0; i < d->n_vars; i++) {
-                sw__study_num(num, sizeof num, id >= 0 && id < d->n_cases ? x[id * d->n_vars + i] : NAN);
-                fprintf(a.f, ",%s", num);
-            }
-            fprintf(a.f, ",%s,%s,", k >= 0 && k < d->n_terrains ? d->terrain[k] : "?", stt ? (const char *)stt : "");
-            csv_text(a.f, msg ? (const char *)msg : "");
-            for (int i = 0; i < ncol; i++) {
-                sw__study_num(num, sizeof num, col_real(q, 7 + i));
-                fprintf(a.f, ",%s", num);
-            }
-            fputc('\n', a.f);
-        }
-        if (rc != SQLITE_DONE) st = db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
-        int cst = sw__atomic_commit(&a, !st);
-        if (!st) st = cst;
-    }
-    sqlite3_finalize(q);
-    free(x);
-    return st;
-}
-
 /* ---- merge ------------------------------------------------------------------------------- */
 
 static int attach(sqlite3 *db, const char *tmp, const char *shard)
 {
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(db, "ATTACH DATABASE ?1 AS shard", -1, &q, NULL) != SQLITE_OK)
-        return db_fail(db, SW_ERR_IO, tmp, "attach");
+        return sw__db_fail(db, SW_ERR_IO, tmp, "attach");
     int st = SW_OK;
     if (sqlite3_bind_text(q, 1, shard, -1, SQLITE_STATIC) != SQLITE_OK || sqlite3_step(q) != SQLITE_DONE)
-        st = db_fail(db, SW_ERR_IO, shard, "cannot attach");
+        st = sw__db_fail(db, SW_ERR_IO, shard, "cannot attach");
     sqlite3_finalize(q);
     return st;
 }
@@ -995,9 +618,9 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
     /* check every shard before writing anything */
     for (int i = 0; i < n_shards && !st; i++) {
         sqlite3 *db;
-        if ((st = open_existing(&db, shard_paths[i], SQLITE_OPEN_READONLY))) break;
+        if ((st = sw__db_open_existing(&db, shard_paths[i], SQLITE_OPEN_READONLY))) break;
         int sh = 0, ns = 1, ver = 0;
-        st = check_db(db, shard_paths[i], h, sizeof h, &sh, &ns, &ver);
+        st = sw__db_check(db, shard_paths[i], h, sizeof h, &sh, &ns, &ver);
         sqlite3_close(db);
         if (!st) st = check_current(shard_paths[i], ver, "merge");
         if (st) break;
