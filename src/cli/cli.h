@@ -6,10 +6,34 @@
 #ifndef SIDEWIND_CLI_H
 #define SIDEWIND_CLI_H
 
+#include <signal.h>
 #include <stdio.h>
 #include "sidewind/sidewind.h"
 
-enum { CLI_OK = 0, CLI_RUNTIME = 1, CLI_INPUT = 2 };
+enum { CLI_OK = 0, CLI_RUNTIME = 1, CLI_INPUT = 2, CLI_INTERRUPTED = 130 };
+/* Returned by a command's option parser when it printed the usage: the
+ * command then returns CLI_OK. */
+enum { CLI_HELP = -1 };
+
+/* "-h" or "--help" */
+int cli_is_help(const char *arg);
+/* --jobs N (1..4096) into *jobs: 0, or CLI_INPUT after the message. */
+int cli_opt_jobs(const char *val, long *jobs);
+/* The model options a command takes (which: CLI_MODEL_RES for --n-phi N and
+ * --n-psi N, CLI_MODEL_TOL for --tol T) into m: -1 when opt is none of
+ * them, 0 when val was taken, else CLI_INPUT after the message. */
+enum { CLI_MODEL_RES = 1, CLI_MODEL_TOL = 2 };
+int cli_model_option(sw_model_options *m, int which, const char *opt, const char *val);
+
+/* Set to 1 by SIGINT and SIGTERM (and SIGHUP with CLI_SIG_HUP) once
+ * cli_catch_signals() ran: a long command stops at its next safe point,
+ * writes nothing partial and exits CLI_INTERRUPTED.  The handler is reset
+ * when it runs, so a second signal ends the program at once.
+ * CLI_SIG_RESTART restarts interrupted system calls (signal()'s BSD
+ * semantics); without it they fail with EINTR. */
+extern volatile sig_atomic_t cli_interrupted;
+enum { CLI_SIG_HUP = 1, CLI_SIG_RESTART = 2 };
+void cli_catch_signals(int flags);
 
 /* "sidewind: <message>" on stderr; returns CLI_INPUT or CLI_RUNTIME by status. */
 int cli_fail_status(int status);
@@ -40,9 +64,7 @@ void cli_progress(const char *what, size_t done, size_t total);
 
 /* s as a JSON string, quotes included (control characters escaped). */
 void cli_json_string(FILE *f, const char *s);
-/* s as a CSV field: in double quotes, a quote doubled (RFC 4180), line
- * breaks as blanks. */
-void cli_csv_text(FILE *f, const char *s);
+/* CSV text fields: sw_csv_text (sidewind/study.h). */
 
 /* Subcommands: argc/argv start at the subcommand's name. */
 int cmd_eval(int argc, char **argv);

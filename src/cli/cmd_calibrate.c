@@ -3,7 +3,6 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -52,14 +51,6 @@ static const char calibrate_usage[] =
     "Exit 2 for bad input, 1 when the simulation fails, 130 when interrupted (no partial\n"
     "file is left).\n";
 
-static volatile sig_atomic_t stop;
-
-static void on_signal(int sig)
-{
-    stop = 1;
-    signal(sig, SIG_DFL); /* a second one ends it at once */
-}
-
 typedef struct progress_state {
     int tty;
     double t0;
@@ -97,7 +88,7 @@ static int on_progress(const sw_cal_progress *p, void *payload)
         fflush(stderr);
         ps->shown = 1;
     }
-    return stop != 0;
+    return cli_interrupted != 0;
 }
 
 static int parse_speeds(const char *s, sw_cal_options *o)
@@ -185,141 +176,183 @@ static int write_terrain(const sw_terrain *t, const char *path)
     int st = sw_terrain_write_yaml(f, t);
     int bad = st || ferror(f);
     if (fclose(f) != 0) bad = 1;
-    if (bad || stop || rename(tmp, path) != 0) {
+    if (bad || cli_interrupted || rename(tmp, path) != 0) {
         remove(tmp);
-        return stop ? 130 : cli_fail(CLI_RUNTIME, "%s: cannot write", path);
+        return cli_interrupted ? CLI_INTERRUPTED : cli_fail(CLI_RUNTIME, "%s: cannot write", path);
     }
     return CLI_OK;
 }
 
-int cmd_terrain_calibrate(int argc, char **argv)
+typedef struct cal_args {
+    const char *terrain, *out, *snaps;
+    int json, quiet, zeta, lam;
+    sw_cal_options o;
+} cal_args;
+
+/* An option with a value (val: the next argument, NULL at the end): -1 if a
+ * is not one of them, 0 when val was taken, else the exit code after the
+ * message. */
+static int value_option(cal_args *c, const char *a, const char *val)
 {
-    const char *terrain = NULL, *out = NULL, *snaps = NULL;
-    int json = 0, quiet = 0, zeta = 0, lam = 0;
-    sw_cal_options o = SW_CAL_OPTIONS_INIT;
-    sw_design d;
-    sw_design_default(&d);
-    o.diameter = d.shell_diameter;
+    sw_cal_options *o = &c->o;
+    double x;
+    long n;
+#define NEED()                                                                                           \
+    do {                                                                                                 \
+        if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind terrain calibrate --help)", a); \
+    } while (0)
+    if (!strcmp(a, "--diameter")) {
+        NEED();
+        if (cli_parse_double(val, &x) || !(x >= 5 && x <= 500))
+            return cli_fail(CLI_INPUT, "--diameter '%s' is not a number in [5, 500] mm", val);
+        o->diameter = x * 1e-3;
+    } else if (!strcmp(a, "--depth")) {
+        NEED();
+        if (cli_parse_double(val, &x) || !(x >= 0 && x <= 1000))
+            return cli_fail(CLI_INPUT, "--depth '%s' is not a number in [0, 1000] mm", val);
+        o->depth = x * 1e-3;
+    } else if (!strcmp(a, "--speeds")) {
+        NEED();
+        if (parse_speeds(val, o))
+            return cli_fail(CLI_INPUT, "--speeds '%s' is not a comma list of 1 to %d speeds in (0, 5000] mm/s", val,
+                            SW_CAL_MAX_SPEEDS);
+    } else if (!strcmp(a, "--resolution")) {
+        NEED();
+        if (parse_resolution(val, &o->cells_per_diameter))
+            return cli_fail(CLI_INPUT, "--resolution '%s' is not coarse, default, fine or 4..64 cells per diameter", val);
+    } else if (!strcmp(a, "--distance")) {
+        NEED();
+        if (cli_parse_double(val, &x) || !(x >= 0.5 && x <= 20))
+            return cli_fail(CLI_INPUT, "--distance '%s' is not a number in [0.5, 20] diameters", val);
+        o->drag_diameters = x;
+    } else if (!strcmp(a, "--youngs-modulus")) {
+        NEED();
+        if (!strcmp(val, "terrain")) o->youngs_modulus = 0;
+        else if (cli_parse_double(val, &x) || !(x > 0 && x <= 1e6))
+            return cli_fail(CLI_INPUT, "--youngs-modulus '%s' is not 'terrain' or a number in (0, 1e6] MPa", val);
+        else o->youngs_modulus = x * 1e6;
+    } else if (!strcmp(a, "--fit")) {
+        NEED();
+        if (!strcmp(val, "origin")) o->fit = SW_CAL_FIT_ORIGIN;
+        else if (!strcmp(val, "intercept")) o->fit = SW_CAL_FIT_INTERCEPT;
+        else return cli_fail(CLI_INPUT, "--fit '%s' is not origin or intercept", val);
+    } else if (!strcmp(a, "--cfl")) {
+        NEED();
+        if (cli_parse_double(val, &x) || !(x > 0 && x <= 1))
+            return cli_fail(CLI_INPUT, "--cfl '%s' is not in (0, 1]: above 1 the explicit step is unstable", val);
+        o->mpm.cfl = x;
+    } else if (!strcmp(a, "--dt")) {
+        NEED();
+        if (cli_parse_double(val, &x) || !(x > 0)) return cli_fail(CLI_INPUT, "--dt '%s' is not a time step > 0 s", val);
+        o->mpm.dt = x;
+    } else if (!strcmp(a, "--threads")) {
+        NEED();
+        if (cli_parse_int(val, 1, 1024, &n)) return cli_fail(CLI_INPUT, "--threads '%s' is not in 1..1024", val);
+        o->mpm.threads = (int)n;
+    } else if (!strcmp(a, "--snapshots")) {
+        NEED();
+        c->snaps = val;
+    } else if (!strcmp(a, "--snapshot-every")) {
+        NEED();
+        if (cli_parse_double(val, &x) || !(x > 0 && x <= 100))
+            return cli_fail(CLI_INPUT, "--snapshot-every '%s' is not in (0, 100] s", val);
+        o->snapshot_every = x;
+    } else if (!strcmp(a, "--snapshot-format")) {
+        NEED();
+        if (!strcmp(val, "png")) o->snapshot_png = 1;
+        else if (!strcmp(val, "csv")) o->snapshot_png = 0;
+        else return cli_fail(CLI_INPUT, "--snapshot-format '%s' is not csv or png", val);
+    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+        NEED();
+        c->out = val;
+    } else {
+        return -1;
+    }
+#undef NEED
+    return 0;
+}
+
+/* The options into c: CLI_OK, CLI_HELP after the usage, or an exit code
+ * after the message. */
+static int parse_args(cal_args *c, int argc, char **argv)
+{
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        double x;
-        long n;
-#define NEED()                                                                                   \
-    do {                                                                                         \
-        if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind terrain calibrate --help)", a); \
-        i++;                                                                                     \
-    } while (0)
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            fputs(calibrate_usage, stdout);
-            return CLI_OK;
-        } else if (!strcmp(a, "--json")) json = 1;
-        else if (!strcmp(a, "--quiet")) quiet = 1;
-        else if (!strcmp(a, "--zeta")) zeta = 1;
-        else if (!strcmp(a, "--lambda")) lam = 1;
-        else if (!strcmp(a, "--diameter")) {
-            NEED();
-            if (cli_parse_double(val, &x) || !(x >= 5 && x <= 500))
-                return cli_fail(CLI_INPUT, "--diameter '%s' is not a number in [5, 500] mm", val);
-            o.diameter = x * 1e-3;
-        } else if (!strcmp(a, "--depth")) {
-            NEED();
-            if (cli_parse_double(val, &x) || !(x >= 0 && x <= 1000))
-                return cli_fail(CLI_INPUT, "--depth '%s' is not a number in [0, 1000] mm", val);
-            o.depth = x * 1e-3;
-        } else if (!strcmp(a, "--speeds")) {
-            NEED();
-            if (parse_speeds(val, &o))
-                return cli_fail(CLI_INPUT, "--speeds '%s' is not a comma list of 1 to %d speeds in (0, 5000] mm/s", val,
-                                SW_CAL_MAX_SPEEDS);
-        } else if (!strcmp(a, "--resolution")) {
-            NEED();
-            if (parse_resolution(val, &o.cells_per_diameter))
-                return cli_fail(CLI_INPUT, "--resolution '%s' is not coarse, default, fine or 4..64 cells per diameter", val);
-        } else if (!strcmp(a, "--distance")) {
-            NEED();
-            if (cli_parse_double(val, &x) || !(x >= 0.5 && x <= 20))
-                return cli_fail(CLI_INPUT, "--distance '%s' is not a number in [0.5, 20] diameters", val);
-            o.drag_diameters = x;
-        } else if (!strcmp(a, "--youngs-modulus")) {
-            NEED();
-            if (!strcmp(val, "terrain")) o.youngs_modulus = 0;
-            else if (cli_parse_double(val, &x) || !(x > 0 && x <= 1e6))
-                return cli_fail(CLI_INPUT, "--youngs-modulus '%s' is not 'terrain' or a number in (0, 1e6] MPa", val);
-            else o.youngs_modulus = x * 1e6;
-        } else if (!strcmp(a, "--fit")) {
-            NEED();
-            if (!strcmp(val, "origin")) o.fit = SW_CAL_FIT_ORIGIN;
-            else if (!strcmp(val, "intercept")) o.fit = SW_CAL_FIT_INTERCEPT;
-            else return cli_fail(CLI_INPUT, "--fit '%s' is not origin or intercept", val);
-        } else if (!strcmp(a, "--cfl")) {
-            NEED();
-            if (cli_parse_double(val, &x) || !(x > 0 && x <= 1))
-                return cli_fail(CLI_INPUT, "--cfl '%s' is not in (0, 1]: above 1 the explicit step is unstable", val);
-            o.mpm.cfl = x;
-        } else if (!strcmp(a, "--dt")) {
-            NEED();
-            if (cli_parse_double(val, &x) || !(x > 0)) return cli_fail(CLI_INPUT, "--dt '%s' is not a time step > 0 s", val);
-            o.mpm.dt = x;
-        } else if (!strcmp(a, "--threads")) {
-            NEED();
-            if (cli_parse_int(val, 1, 1024, &n)) return cli_fail(CLI_INPUT, "--threads '%s' is not in 1..1024", val);
-            o.mpm.threads = (int)n;
-        } else if (!strcmp(a, "--snapshots")) {
-            NEED();
-            snaps = val;
-        } else if (!strcmp(a, "--snapshot-every")) {
-            NEED();
-            if (cli_parse_double(val, &x) || !(x > 0 && x <= 100))
-                return cli_fail(CLI_INPUT, "--snapshot-every '%s' is not in (0, 100] s", val);
-            o.snapshot_every = x;
-        } else if (!strcmp(a, "--snapshot-format")) {
-            NEED();
-            if (!strcmp(val, "png")) o.snapshot_png = 1;
-            else if (!strcmp(val, "csv")) o.snapshot_png = 0;
-            else return cli_fail(CLI_INPUT, "--snapshot-format '%s' is not csv or png", val);
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            NEED();
-            out = val;
-        } else if (a[0] == '-' && a[1]) {
-            return cli_fail(CLI_INPUT, "unknown option '%s' (see sidewind terrain calibrate --help)", a);
-        } else if (terrain) {
-            return cli_fail(CLI_INPUT, "one terrain expected, got '%s' and '%s'", terrain, a);
-        } else terrain = a;
-#undef NEED
+        if (cli_is_help(a)) return fputs(calibrate_usage, stdout), CLI_HELP;
+        else if (!strcmp(a, "--json")) c->json = 1;
+        else if (!strcmp(a, "--quiet")) c->quiet = 1;
+        else if (!strcmp(a, "--zeta")) c->zeta = 1;
+        else if (!strcmp(a, "--lambda")) c->lam = 1;
+        else {
+            int rc = value_option(c, a, val);
+            if (rc == 0) i++;
+            else if (rc > 0) return rc;
+            else if (a[0] == '-' && a[1])
+                return cli_fail(CLI_INPUT, "unknown option '%s' (see sidewind terrain calibrate --help)", a);
+            else if (c->terrain) return cli_fail(CLI_INPUT, "one terrain expected, got '%s' and '%s'", c->terrain, a);
+            else c->terrain = a;
+        }
     }
-    if (!terrain) return cli_fail(CLI_INPUT, "give a terrain preset name or file (see sidewind terrain calibrate --help)");
-    if (o.fit == SW_CAL_FIT_INTERCEPT && o.n_speeds < 2) return cli_fail(CLI_INPUT, "--fit intercept needs 2 speeds or more");
-    if (lam && o.n_speeds < 2) return cli_fail(CLI_INPUT, "--lambda needs 2 speeds or more");
-    if (o.depth > 2 * o.diameter)
-        return cli_fail(CLI_INPUT, "--depth %g mm is deeper than 2 diameters (%g mm)", o.depth * 1e3, 2 * o.diameter * 1e3);
-    if (cli_parse_only) return CLI_OK;
+    const sw_cal_options *o = &c->o;
+    if (!c->terrain) return cli_fail(CLI_INPUT, "give a terrain preset name or file (see sidewind terrain calibrate --help)");
+    if (o->fit == SW_CAL_FIT_INTERCEPT && o->n_speeds < 2) return cli_fail(CLI_INPUT, "--fit intercept needs 2 speeds or more");
+    if (c->lam && o->n_speeds < 2) return cli_fail(CLI_INPUT, "--lambda needs 2 speeds or more");
+    if (o->depth > 2 * o->diameter)
+        return cli_fail(CLI_INPUT, "--depth %g mm is deeper than 2 diameters (%g mm)", o->depth * 1e3, 2 * o->diameter * 1e3);
+    return CLI_OK;
+}
+
+/* The calibrated terrain's name (a preset gets "-mpm": it must not come back
+ * under the preset's own name) and source: the calibration first, then as
+ * much of the old source as fits. */
+static void mark_calibrated(sw_terrain *t, const cal_args *a, const sw_calibration *c)
+{
+    sw_terrain pre;
+    if (sw_terrain_preset(&pre, a->terrain) == SW_OK && strlen(t->name) + 4 < sizeof t->name) strcat(t->name, "-mpm");
+    char src[2 * sizeof t->source];
+    snprintf(src, sizeof src, "dh_k%s%s: sidewind MPM calibration (%s fit, %d speeds, D %.4g mm); %s",
+             a->zeta ? ", zeta" : "", a->lam ? ", lambda" : "", a->o.fit == SW_CAL_FIT_ORIGIN ? "origin" : "intercept",
+             c->n, a->o.diameter * 1e3, t->source);
+    size_t len = strlen(src);
+    if (len >= sizeof t->source) len = sizeof t->source - 1;
+    memcpy(t->source, src, len);
+    t->source[len] = '\0';
+}
+
+static int interrupted(void)
+{
+    fprintf(stderr, "sidewind: interrupted; nothing written\n");
+    return CLI_INTERRUPTED;
+}
+
+int cmd_terrain_calibrate(int argc, char **argv)
+{
+    cal_args a = {.o = SW_CAL_OPTIONS_INIT};
+    sw_design d;
+    sw_design_default(&d);
+    a.o.diameter = d.shell_diameter;
+    int rc = parse_args(&a, argc, argv);
+    if (rc || cli_parse_only) return rc == CLI_HELP ? CLI_OK : rc;
+    sw_cal_options *o = &a.o;
     sw_terrain t;
-    int rc = cli_load_terrain(&t, terrain);
-    if (rc != CLI_OK) return rc;
-    if (zeta && t.has_coefficients)
+    if ((rc = cli_load_terrain(&t, a.terrain)) != CLI_OK) return rc;
+    if (a.zeta && t.has_coefficients)
         return cli_fail(CLI_INPUT, "--zeta: terrain '%s' has its own coefficient set, not a zeta scale", t.name);
-    o.snapshot_dir = snaps;
-    progress_state ps = {!quiet && isatty(2), wall_now(), 0};
-    o.progress = on_progress;
-    o.payload = &ps;
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
+    o->snapshot_dir = a.snaps;
+    progress_state ps = {!a.quiet && isatty(2), wall_now(), 0};
+    o->progress = on_progress;
+    o->payload = &ps;
+    cli_catch_signals(CLI_SIG_RESTART); /* a second one ends it at once */
     sw_calibration c;
-    int st = sw_terrain_calibrate(&c, &t, &o);
+    int st = sw_terrain_calibrate(&c, &t, o);
     if (ps.shown) fputc('\n', stderr);
-    if (stop) {
-        fprintf(stderr, "sidewind: interrupted; nothing written\n");
-        return 130;
-    }
+    if (cli_interrupted) return interrupted();
     if (st) return cli_fail_status(st);
     sw_zeta_calibration z = {0};
-    if (zeta) {
-        st = sw_terrain_calibrate_zeta(&z, &t, &o);
+    if (a.zeta) {
+        st = sw_terrain_calibrate_zeta(&z, &t, o);
         if (ps.shown) fputc('\n', stderr);
-        if (stop) {
-            fprintf(stderr, "sidewind: interrupted; nothing written\n");
-            return 130;
-        }
+        if (cli_interrupted) return interrupted();
         if (st) return cli_fail_status(st);
         if (!(z.zeta > 0)) return cli_fail(CLI_RUNTIME, "--zeta: the fit gave zeta = %.3g N/cm^3, not positive", z.zeta * 1e-6);
     }
@@ -329,31 +362,20 @@ int cmd_terrain_calibrate(int argc, char **argv)
                         "see --json for the measurements", c.k);
     t.dh_k = c.k;
     t.dh_residual = c.residual;
-    if (lam) {
+    if (a.lam) {
         if (!(c.lambda >= 0 && c.lambda <= 100))
             return cli_fail(CLI_RUNTIME, "--lambda: the fit gave lambda = %.3g, outside [0, 100]", c.lambda);
         t.lambda = c.lambda;
     }
-    /* a calibrated preset must not come back under the preset's own name */
-    sw_terrain pre;
-    if (sw_terrain_preset(&pre, terrain) == SW_OK && strlen(t.name) + 4 < sizeof t.name) strcat(t.name, "-mpm");
-    /* the calibration first, then as much of the old source as fits */
-    char src[2 * sizeof t.source];
-    snprintf(src, sizeof src, "dh_k%s%s: sidewind MPM calibration (%s fit, %d speeds, D %.4g mm); %s",
-             zeta ? ", zeta" : "", lam ? ", lambda" : "", o.fit == SW_CAL_FIT_ORIGIN ? "origin" : "intercept", c.n, o.diameter * 1e3,
-             t.source);
-    size_t len = strlen(src);
-    if (len >= sizeof t.source) len = sizeof t.source - 1;
-    memcpy(t.source, src, len);
-    t.source[len] = '\0';
-    FILE *info = out ? stdout : stderr;
-    if (zeta) {
-        fprintf(json ? stderr : info, "# zeta from a %.4g mm plate pushed to %.4g mm: %.4g N/cm^3 (was %.4g), RMS residual %.3g Pa, %.1f s\n",
-                o.diameter * 1e3, z.depth_max * 1e3, z.zeta * 1e-6, t.zeta * 1e-6, z.residual, z.wall_time);
+    mark_calibrated(&t, &a, &c);
+    FILE *info = a.out ? stdout : stderr;
+    if (a.zeta) {
+        fprintf(a.json ? stderr : info, "# zeta from a %.4g mm plate pushed to %.4g mm: %.4g N/cm^3 (was %.4g), RMS residual %.3g Pa, %.1f s\n",
+                o->diameter * 1e3, z.depth_max * 1e3, z.zeta * 1e-6, t.zeta * 1e-6, z.residual, z.wall_time);
         sw_terrain_set_zeta(&t, z.zeta);
     }
-    if (json) print_json(stdout, &t, &c, &o);
-    else print_summary(info, &c, &o);
-    if (json && !out) return CLI_OK;
-    return write_terrain(&t, out);
+    if (a.json) print_json(stdout, &t, &c, o);
+    else print_summary(info, &c, o);
+    if (a.json && !a.out) return CLI_OK;
+    return write_terrain(&t, a.out);
 }

@@ -33,7 +33,6 @@ static const char terrain_usage[] =
     "  --json      print a JSON object instead of YAML\n"
     "  -h, --help  this help\n";
 
-static int is_help(const char *a) { return !strcmp(a, "-h") || !strcmp(a, "--help"); }
 
 /* Arguments after the subcommand: at most one positional, --json, --help.
  * Returns -1 to continue, else an exit code. */
@@ -44,7 +43,7 @@ static int parse_show_args(int argc, char **argv, const char *usage, const char 
     *json = 0;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
-        if (is_help(a)) {
+        if (cli_is_help(a)) {
             fputs(usage, stdout);
             return CLI_OK;
         }
@@ -217,7 +216,7 @@ int cmd_design(int argc, char **argv)
         fputs(design_usage, stderr);
         return CLI_INPUT;
     }
-    if (is_help(argv[1])) {
+    if (cli_is_help(argv[1])) {
         fputs(design_usage, stdout);
         return CLI_OK;
     }
@@ -246,13 +245,13 @@ int cmd_terrain(int argc, char **argv)
         fputs(terrain_usage, stderr);
         return CLI_INPUT;
     }
-    if (is_help(argv[1])) {
+    if (cli_is_help(argv[1])) {
         fputs(terrain_usage, stdout);
         return CLI_OK;
     }
     if (!strcmp(argv[1], "list")) {
         for (int i = 2; i < argc; i++) {
-            if (is_help(argv[i])) {
+            if (cli_is_help(argv[i])) {
                 fputs(terrain_usage, stdout);
                 return CLI_OK;
             }

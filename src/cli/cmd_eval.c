@@ -1,13 +1,13 @@
-/* sidewind eval / sweep: steady states of a design. */
+/* sidewind eval / sweep: steady states of a design (the sweep itself is
+ * the library's, sidewind/sweep.h). */
 #define _POSIX_C_SOURCE 200809L /* SIGHUP */
 #include <math.h>
-#include <omp.h>
-#include <signal.h>
 #include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/cli.h"
+#include "model/quantities.h"
 
 typedef struct eval_args {
     const char *design, *terrain, *csv;
@@ -22,16 +22,12 @@ static int common_option(eval_args *a, int argc, char **argv, int *i)
 {
     const char *o = argv[*i];
     const char *val = *i + 1 < argc ? argv[*i + 1] : NULL;
-    long n;
+    int c;
     if (!strcmp(o, "--terrain")) {
         if (!val) return cli_fail(CLI_INPUT, "--terrain needs a preset name or a file");
         a->terrain = val;
-    } else if (!strcmp(o, "--n-phi") || !strcmp(o, "--n-psi")) {
-        if (cli_parse_int(val, 1, 100000000, &n)) return cli_fail(CLI_INPUT, "%s needs a positive integer", o);
-        if (o[5] == 'h') a->opt.n_phi = (int)n;
-        else a->opt.n_psi = (int)n;
-    } else if (!strcmp(o, "--tol")) {
-        if (cli_parse_double(val, &a->opt.tol) || !(a->opt.tol > 0)) return cli_fail(CLI_INPUT, "--tol needs a positive number");
+    } else if ((c = cli_model_option(&a->opt, CLI_MODEL_RES | CLI_MODEL_TOL, o, val)) >= 0) {
+        if (c) return c;
     } else if (!strcmp(o, "--yaw")) {
         if (!val || (strcmp(val, "free") && strcmp(val, "fixed")))
             return cli_fail(CLI_INPUT, "--yaw takes 'free' (a yaw rate balancing the yaw moment) or 'fixed'");
@@ -51,43 +47,24 @@ static void json_num(FILE *f, const char *key, double v, int comma)
     else fprintf(f, "  \"%s\": null%s\n", key, comma ? "," : "");
 }
 
-/* The columns of eval --json and sweep --csv, in order. */
-#define RESULT_COLUMNS(X)                                                              \
-    X("speed_mm_s", r->speed * 1e3)                                                    \
-    X("heading_deg", r->heading * 180.0 / 3.14159265358979323846)                                        \
-    X("lateral_speed_mm_s", r->vy * 1e3)                                               \
-    X("axial_speed_mm_s", r->vx * 1e3)                                                 \
-    X("body_lengths_per_cycle", r->body_lengths_per_cycle)                             \
-    X("ride_height_mm", r->ride_height * 1e3)                                          \
-    X("sinkage_mm", r->sinkage * 1e3)                                                  \
-    X("foot_depth_mm", r->foot_depth * 1e3)                                            \
-    X("wave_bound_mm_s", r->wave_bound * 1e3)                                          \
-    X("exceeds_wave_bound", (double)r->exceeds_wave_bound)                             \
-    X("power_W", r->power)                                                             \
-    X("torque_Nm", r->torque)                                                          \
-    X("cost_of_transport", r->cost_of_transport)                                       \
-    X("torque_margin_Nm", r->torque_margin)                                            \
-    X("roll_moment_Nm", r->roll_moment)                                                \
-    X("roll_moment_mgR", r->roll_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter)) \
-    X("yaw_moment_Nm", r->yaw_moment)                                                  \
-    X("yaw_moment_mgR", r->yaw_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter))   \
-    X("stuck", (double)r->stuck)                                                       \
-    X("stick_margin_mg", r->stick_margin / (d->mass * 9.80665))                        \
-    X("converged", (double)r->converged)                                               \
-    X("iterations", (double)r->iterations)                                             \
-    X("evaluations", (double)r->evaluations)                                           \
-    X("residual_N", r->residual)                                                       \
-    X("slope_deg", d->slope * 180.0 / 3.14159265358979323846)                                            \
-    X("motor_rps", d->motor_rps)                                                       \
-    X("mass_g", d->mass * 1e3)
+/* The columns of eval --json and sweep --csv, in order: rows of the
+ * quantities table (model/quantities.h), which computes each value. */
+#define RESULT_COL(X, id) X(sw_quantity_name(SW_Q_##id), sw_quantity_value(SW_Q_##id, d, NULL, r))
+#define RESULT_COLUMNS(X)                                                                                   \
+    RESULT_COL(X, SPEED) RESULT_COL(X, HEADING) RESULT_COL(X, LATERAL_SPEED) RESULT_COL(X, AXIAL_SPEED)    \
+    RESULT_COL(X, BODY_LENGTHS_PER_CYCLE) RESULT_COL(X, RIDE_HEIGHT) RESULT_COL(X, SINKAGE)                \
+    RESULT_COL(X, FOOT_DEPTH) RESULT_COL(X, WAVE_BOUND) RESULT_COL(X, EXCEEDS_WAVE_BOUND) RESULT_COL(X, POWER) \
+    RESULT_COL(X, TORQUE) RESULT_COL(X, COST_OF_TRANSPORT) RESULT_COL(X, TORQUE_MARGIN)                    \
+    RESULT_COL(X, ROLL_MOMENT) RESULT_COL(X, ROLL_MOMENT_MGR) RESULT_COL(X, YAW_MOMENT)                    \
+    RESULT_COL(X, YAW_MOMENT_MGR) RESULT_COL(X, STUCK) RESULT_COL(X, STICK_MARGIN) RESULT_COL(X, CONVERGED) \
+    RESULT_COL(X, ITERATIONS) RESULT_COL(X, EVALUATIONS) RESULT_COL(X, RESIDUAL) RESULT_COL(X, SLOPE)      \
+    RESULT_COL(X, MOTOR_RPS) RESULT_COL(X, MASS)
 
-static const char *bool_keys[] = {"exceeds_wave_bound", "stuck", "converged"};
-
+/* true/false rather than a number */
 static int is_bool(const char *k)
 {
-    for (size_t i = 0; i < sizeof bool_keys / sizeof bool_keys[0]; i++)
-        if (!strcmp(k, bool_keys[i])) return 1;
-    return 0;
+    int q = sw_quantity_find(k);
+    return q >= 0 && sw_quantity_row((sw_qid)q)->format == SW_QF_BOOL;
 }
 
 static void print_json(FILE *f, const sw_design *d, const sw_terrain *t, const sw_steady_result *r,
@@ -189,7 +166,7 @@ int cmd_eval(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+        if (cli_is_help(o)) {
             fputs(eval_usage, stdout);
             return CLI_OK;
         }
@@ -250,13 +227,8 @@ int cmd_eval(int argc, char **argv)
 
 /* ---- sweep ------------------------------------------------------------- */
 
-typedef struct vary {
-    const char *key;
-    double start, stop, step;
-    size_t n;
-} vary;
-
-static int parse_vary(const char *s, vary *v)
+/* --vary KEY=START:STOP:STEP into an axis of the sweep (sidewind/sweep.h). */
+static int parse_vary(const char *s, sw_sweep_axis *v)
 {
     const char *eq = strchr(s, '=');
     if (!eq) return cli_fail(CLI_INPUT, "--vary needs KEY=START:STOP:STEP, got '%s'", s);
@@ -285,7 +257,6 @@ static int parse_vary(const char *s, vary *v)
     if (cnt > 1e6) return cli_fail(CLI_INPUT, "--vary %s: %.0f values is more than 1000000", k, cnt);
     v->key = k;
     v->start = x[0];
-    v->stop = x[1];
     v->step = x[2];
     v->n = (size_t)cnt;
     return 0;
@@ -294,156 +265,41 @@ static int parse_vary(const char *s, vary *v)
 /* SIGINT, SIGTERM, SIGHUP during a sweep: the cases not started are
  * skipped, nothing is written (a table with holes would look complete),
  * exit 130.  A second signal ends the program at once. */
-static volatile sig_atomic_t sweep_stop;
-enum { SWEEP_INTERRUPTED = 130 }; /* cli.h: 128 + SIGINT */
+static int sweep_stop(void *payload) { return (void)payload, cli_interrupted != 0; }
 
-static void sweep_on_signal(int sig)
+static void sweep_progress(size_t done, size_t total, void *payload)
 {
-    sweep_stop = 1;
-    signal(sig, SIG_DFL);
+    (void)payload;
+    cli_progress("sweep", done, total);
 }
 
-static const char sweep_usage[] =
-    "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--terrain T]\n"
-    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T] [--yaw free|fixed]\n"
-    "A table of steady states over one or two design keys (e.g. anchor.slope_deg=0:30:2.5,\n"
-    "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n";
-
-int cmd_sweep(int argc, char **argv)
+/* The table: varied keys, then the eval --json names, one row per case;
+ * returns the number of cases without a steady state. */
+static int print_sweep_csv(FILE *out, const sw_sweep *sw)
 {
-    eval_args a = {0};
-    a.opt = (sw_model_options)SW_MODEL_OPTIONS_INIT;
-    vary v[2];
-    int nv = 0;
-    long jobs = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
-            fputs(sweep_usage, stdout);
-            return CLI_OK;
-        }
-        int c = common_option(&a, argc, argv, &i);
-        if (c > 0) return c;
-        if (c == 0) continue;
-        if (!strcmp(o, "--vary")) {
-            if (!val) return cli_fail(CLI_INPUT, "--vary needs KEY=START:STOP:STEP");
-            if (nv == 2) return cli_fail(CLI_INPUT, "sweep: at most two --vary");
-            if (parse_vary(val, &v[nv])) return CLI_INPUT;
-            nv++;
-            i++;
-        } else if (!strcmp(o, "--csv")) {
-            if (!val) return cli_fail(CLI_INPUT, "--csv needs a file name");
-            a.csv = val;
-            i++;
-        } else if (!strcmp(o, "--jobs")) {
-            if (cli_parse_int(val, 1, 4096, &jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
-            i++;
-        } else if (o[0] == '-' && o[1]) {
-            return cli_fail(CLI_INPUT, "sweep: unknown option '%s' (see sidewind sweep --help)", o);
-        } else if (!a.design) {
-            a.design = o;
-        } else {
-            return cli_fail(CLI_INPUT, "sweep: more than one design given ('%s')", o);
-        }
-    }
-    if (nv == 0) return cli_fail(CLI_INPUT, "sweep: give at least one --vary KEY=START:STOP:STEP");
-    int vst = sw_model_options_validate(&a.opt);
-    if (vst) return cli_fail_status(vst);
-    if (nv == 2 && !strcmp(v[0].key, v[1].key)) return cli_fail(CLI_INPUT, "sweep: the same key twice");
-    if (cli_parse_only) return CLI_OK;
-    sw_design base;
-    sw_terrain t;
-    int rc = cli_load_design(&base, a.design);
-    if (rc) return rc;
-    rc = cli_load_terrain(&t, a.terrain);
-    if (rc) return rc;
-    size_t n1 = v[0].n, n2 = nv == 2 ? v[1].n : 1, total = n1 * n2;
-    if (total > 1000000) return cli_fail(CLI_INPUT, "sweep: %zu cases is more than 1000000", total);
-    /* check every case's design before spending time */
-    sw_design *ds = malloc(total * sizeof *ds);
-    sw_steady_result *rs = calloc(total, sizeof *rs);
-    int *sts = calloc(total, sizeof *sts);
-    char (*msgs)[200] = calloc(total, sizeof *msgs);
-    if (!ds || !rs || !sts || !msgs) {
-        free(ds); free(rs); free(sts); free(msgs);
-        return cli_fail(CLI_RUNTIME, "sweep: out of memory");
-    }
-    for (size_t c = 0; c < total; c++) {
-        ds[c] = base;
-        size_t i1 = c / n2, i2 = c % n2;
-        int st = sw_design_set(&ds[c], v[0].key, v[0].start + (double)i1 * v[0].step);
-        if (!st && nv == 2) st = sw_design_set(&ds[c], v[1].key, v[1].start + (double)i2 * v[1].step);
-        if (st) {
-            rc = cli_fail_status(st);
-            free(ds); free(rs); free(sts); free(msgs);
-            return rc;
-        }
-    }
-    FILE *out = stdout;
-    char tmp[4096] = "";
-    if (a.csv) {
-        /* fail before the computing if the table cannot be written; the
-         * temporary file itself is created only once the table is complete,
-         * so that even SIGKILL leaves nothing behind */
-        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", a.csv, (long)getpid());
-        out = fopen(tmp, "w");
-        if (!out) {
-            free(ds); free(rs); free(sts); free(msgs);
-            return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
-        }
-        fclose(out);
-        remove(tmp);
-    }
-    if (jobs > 0) omp_set_num_threads((int)jobs);
-    sweep_stop = 0;
-    signal(SIGINT, sweep_on_signal);
-    signal(SIGTERM, sweep_on_signal);
-    signal(SIGHUP, sweep_on_signal);
-    size_t done = 0;
-#pragma omp parallel for schedule(dynamic, 1)
-    for (size_t c = 0; c < total; c++) {
-        if (sweep_stop) continue;
-        sts[c] = sw_design_validate(&ds[c]);
-        if (!sts[c]) sts[c] = sw_steady_solve(&rs[c], &ds[c], &t, &a.opt);
-        if (sts[c]) snprintf(msgs[c], sizeof msgs[c], "%s", sw_errmsg());
-#pragma omp atomic
-        done++;
-        if (omp_get_thread_num() == 0) cli_progress("sweep", done, total);
-    }
-    if (sweep_stop) {
-        if (isatty(2)) fputc('\n', stderr); /* end the progress bar's line */
-        fprintf(stderr, "sidewind: interrupted after %zu of %zu cases; nothing written%s%s\n", done, total,
-                a.csv ? " to " : "", a.csv ? a.csv : "");
-        free(ds); free(rs); free(sts); free(msgs);
-        return SWEEP_INTERRUPTED;
-    }
-    cli_progress("sweep", total, total);
-    if (a.csv && !(out = fopen(tmp, "w"))) {
-        free(ds); free(rs); free(sts); free(msgs);
-        return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
-    }
-    /* header: varied keys, then the eval --json names */
-    fprintf(out, "%s", v[0].key);
-    if (nv == 2) fprintf(out, ",%s", v[1].key);
+    const int nv = sw_sweep_axes(sw);
+    const sw_terrain *t = sw_sweep_terrain(sw);
+    fprintf(out, "%s", sw_sweep_key(sw, 0));
+    if (nv == 2) fprintf(out, ",%s", sw_sweep_key(sw, 1));
 #define X(key, val) fprintf(out, ",%s", key);
     RESULT_COLUMNS(X)
 #undef X
     fprintf(out, ",slope_in_hole_set,terrain,dh_mode,status,message\n");
     int failures = 0;
-    for (size_t c = 0; c < total; c++) {
-        const sw_steady_result *r = &rs[c];
-        const sw_design *d = &ds[c];
+    for (size_t c = 0; c < sw_sweep_count(sw); c++) {
+        const sw_sweep_case *k = sw_sweep_case_at(sw, c);
+        const sw_steady_result *r = &k->result;
+        const sw_design *d = &k->design;
         double x;
-        sw_design_get(d, v[0].key, &x);
+        sw_design_get(d, sw_sweep_key(sw, 0), &x);
         fprintf(out, "%.10g", x);
         if (nv == 2) {
-            sw_design_get(d, v[1].key, &x);
+            sw_design_get(d, sw_sweep_key(sw, 1), &x);
             fprintf(out, ",%.10g", x);
         }
 #define X(key, val)                                                     \
     {                                                                   \
-        double y_ = sts[c] && sts[c] != SW_ERR_NO_STEADY ? NAN : (val); \
+        double y_ = k->status && k->status != SW_ERR_NO_STEADY ? NAN : (val); \
         if (isnan(y_)) fprintf(out, ",");                               \
         else if (is_bool(key)) fprintf(out, ",%s", y_ != 0 ? "true" : "false"); \
         else if (isfinite(y_)) fprintf(out, ",%.10g", y_);              \
@@ -453,13 +309,111 @@ int cmd_sweep(int argc, char **argv)
 #undef X
         sw_derived dvc;
         sw_design_derive(&dvc, d);
-        fprintf(out, ",%s,%s,%s", dvc.slope_in_hole_set ? "true" : "false", t.name, sw_dh_mode_str(t.dh_mode));
-        const char *status = sts[c] == 0 ? (r->stuck ? "stuck" : "ok") : sts[c] == SW_ERR_NO_STEADY ? "no_steady_state" : "invalid";
-        failures += sts[c] != 0;
+        fprintf(out, ",%s,%s,%s", dvc.slope_in_hole_set ? "true" : "false", t->name, sw_dh_mode_str(t->dh_mode));
+        const char *status = k->status == 0 ? (r->stuck ? "stuck" : "ok")
+                             : k->status == SW_ERR_NO_STEADY ? "no_steady_state" : "invalid";
+        failures += k->status != 0;
         fprintf(out, ",%s,\"", status);
-        for (const char *p = msgs[c]; *p; p++) fputc(*p == '"' ? '\'' : *p, out);
+        for (const char *p = k->message; *p; p++) fputc(*p == '"' ? '\'' : *p, out);
         fprintf(out, "\"\n");
     }
+    return failures;
+}
+
+static const char sweep_usage[] =
+    "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--terrain T]\n"
+    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T] [--yaw free|fixed]\n"
+    "A table of steady states over one or two design keys (e.g. anchor.slope_deg=0:30:2.5,\n"
+    "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n";
+
+/* Options of sweep into a, v[*nv], *jobs: CLI_OK, CLI_HELP after the usage,
+ * or an exit code after the message. */
+static int parse_sweep(eval_args *a, sw_sweep_axis v[2], int *nv, long *jobs, int argc, char **argv)
+{
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        const char *val = i + 1 < argc ? argv[i + 1] : NULL;
+        if (cli_is_help(o)) return fputs(sweep_usage, stdout), CLI_HELP;
+        int c = common_option(a, argc, argv, &i);
+        if (c > 0) return c;
+        if (c == 0) continue;
+        if (!strcmp(o, "--vary")) {
+            if (!val) return cli_fail(CLI_INPUT, "--vary needs KEY=START:STOP:STEP");
+            if (*nv == 2) return cli_fail(CLI_INPUT, "sweep: at most two --vary");
+            if (parse_vary(val, &v[*nv])) return CLI_INPUT;
+            (*nv)++;
+            i++;
+        } else if (!strcmp(o, "--csv")) {
+            if (!val) return cli_fail(CLI_INPUT, "--csv needs a file name");
+            a->csv = val;
+            i++;
+        } else if (!strcmp(o, "--jobs")) {
+            if (cli_opt_jobs(val, jobs)) return CLI_INPUT;
+            i++;
+        } else if (o[0] == '-' && o[1]) {
+            return cli_fail(CLI_INPUT, "sweep: unknown option '%s' (see sidewind sweep --help)", o);
+        } else if (!a->design) {
+            a->design = o;
+        } else {
+            return cli_fail(CLI_INPUT, "sweep: more than one design given ('%s')", o);
+        }
+    }
+    if (*nv == 0) return cli_fail(CLI_INPUT, "sweep: give at least one --vary KEY=START:STOP:STEP");
+    int vst = sw_model_options_validate(&a->opt);
+    if (vst) return cli_fail_status(vst);
+    if (*nv == 2 && !strcmp(v[0].key, v[1].key)) return cli_fail(CLI_INPUT, "sweep: the same key twice");
+    return CLI_OK;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    eval_args a = {0};
+    a.opt = (sw_model_options)SW_MODEL_OPTIONS_INIT;
+    sw_sweep_axis v[2];
+    int nv = 0;
+    long jobs = 0;
+    int rc = parse_sweep(&a, v, &nv, &jobs, argc, argv);
+    if (rc || cli_parse_only) return rc == CLI_HELP ? CLI_OK : rc;
+    sw_design base;
+    sw_terrain t;
+    if ((rc = cli_load_design(&base, a.design)) || (rc = cli_load_terrain(&t, a.terrain))) return rc;
+    sw_sweep *sw = NULL;
+    int st = sw_sweep_create(&sw, &base, &t, &a.opt, v, nv);
+    if (st) return cli_fail_status(st);
+    FILE *out = stdout;
+    char tmp[4096] = "";
+    if (a.csv) {
+        /* fail before the computing if the table cannot be written; the
+         * temporary file itself is created only once the table is complete,
+         * so that even SIGKILL leaves nothing behind */
+        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", a.csv, (long)getpid());
+        out = fopen(tmp, "w");
+        if (!out) {
+            sw_sweep_destroy(sw);
+            return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+        }
+        fclose(out);
+        remove(tmp);
+    }
+    cli_catch_signals(CLI_SIG_HUP | CLI_SIG_RESTART);
+    sw_sweep_options so = SW_SWEEP_OPTIONS_INIT;
+    so.jobs = (int)jobs;
+    so.progress = sweep_progress;
+    so.stop = sweep_stop;
+    sw_sweep_run(sw, &so);
+    size_t total = sw_sweep_count(sw);
+    if (cli_interrupted) {
+        if (isatty(2)) fputc('\n', stderr); /* end the progress bar's line */
+        fprintf(stderr, "sidewind: interrupted after %zu of %zu cases; nothing written%s%s\n", sw_sweep_done(sw), total,
+                a.csv ? " to " : "", a.csv ? a.csv : "");
+        sw_sweep_destroy(sw);
+        return CLI_INTERRUPTED;
+    }
+    if (a.csv && !(out = fopen(tmp, "w"))) {
+        sw_sweep_destroy(sw);
+        return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+    }
+    int failures = print_sweep_csv(out, sw);
     rc = CLI_OK;
     if (a.csv) {
         if (fclose(out) != 0 || rename(tmp, a.csv) != 0) {
@@ -469,6 +423,6 @@ int cmd_sweep(int argc, char **argv)
             fprintf(stderr, "sidewind: wrote %zu cases to %s (%d without a steady state)\n", total, a.csv, failures);
         }
     }
-    free(ds); free(rs); free(sts); free(msgs);
+    sw_sweep_destroy(sw);
     return rc;
 }

@@ -1,7 +1,6 @@
 /* sidewind export: the printable parts of a design (library: sidewind/parts.h). */
 #define _POSIX_C_SOURCE 200809L
 
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,14 +25,6 @@ static const char export_usage[] =
     "Exit 2 for a design the parts cannot be built from (with the reason), 1 when meshing or\n"
     "writing fails, 130 when interrupted (no partial file is left).\n";
 
-static volatile sig_atomic_t stop;
-
-static void on_signal(int sig)
-{
-    stop = 1;
-    signal(sig, SIG_DFL); /* a second one ends it at once */
-}
-
 static int parse_bed(const char *s, double bed[2])
 {
     if (!s) return -1;
@@ -57,7 +48,7 @@ int cmd_export(int argc, char **argv)
         if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind export --help)", a); \
         i++;                                                               \
     } while (0)
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+        if (cli_is_help(a)) {
             fputs(export_usage, stdout);
             return CLI_OK;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
@@ -98,16 +89,14 @@ int cmd_export(int argc, char **argv)
         snprintf(def, sizeof def, "export/%s", n);
         dir = def;
     }
-    o.cancel = &stop;
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
-    signal(SIGHUP, on_signal);
+    o.cancel = &cli_interrupted;
+    cli_catch_signals(CLI_SIG_HUP | CLI_SIG_RESTART); /* a second one ends it at once */
     sw_export_result *r = malloc(sizeof *r);
     if (!r) return cli_fail(CLI_RUNTIME, "out of memory");
     st = sw_parts_export(r, &d, dir, &o);
     if (st) {
-        int code = stop ? 130 : (st == SW_ERR_IO || !sw_status_is_input_error(st)) ? CLI_RUNTIME : CLI_INPUT;
-        if (stop && !strcmp(sw_errmsg(), "interrupted")) /* the library says what is complete, if anything */
+        int code = cli_interrupted ? CLI_INTERRUPTED : (st == SW_ERR_IO || !sw_status_is_input_error(st)) ? CLI_RUNTIME : CLI_INPUT;
+        if (cli_interrupted && !strcmp(sw_errmsg(), "interrupted")) /* the library says what is complete, if anything */
             cli_fail(code, "interrupted: nothing written in %s/", dir);
         else
             cli_fail(code, "%s", sw_errmsg());

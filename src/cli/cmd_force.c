@@ -55,7 +55,7 @@ int cmd_force(int argc, char **argv)
                 no_more_opts = 1;
                 continue;
             }
-            if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            if (cli_is_help(a)) {
                 fputs(force_usage, stdout);
                 return CLI_OK;
             }

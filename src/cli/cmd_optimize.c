@@ -152,7 +152,7 @@ int cmd_optimize(int argc, char **argv)
             if (i + 1 >= argc) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind optimize --help)", o);
             val = argv[++i];
         }
-        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+        if (cli_is_help(o)) {
             fputs(optimize_usage, stdout);
             return CLI_OK;
         } else if (!strcmp(o, "--quantities")) {
@@ -167,7 +167,7 @@ int cmd_optimize(int argc, char **argv)
         } else if (!strcmp(o, "--max-evaluations")) {
             if (cli_parse_int(val, 1, 100000000L, &maxev)) return cli_fail(CLI_INPUT, "--max-evaluations needs 1..1e8");
         } else if (!strcmp(o, "--jobs")) {
-            if (cli_parse_int(val, 1, 4096, &jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+            if (cli_opt_jobs(val, &jobs)) return CLI_INPUT;
         } else if (!strcmp(o, "--quiet")) {
             quiet = 1;
         } else if (o[0] == '-' && o[1]) {

@@ -94,7 +94,7 @@ int cmd_report(int argc, char **argv)
     } while (0)
         long v;
         double rg[3];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+        if (cli_is_help(a)) {
             fputs(report_usage, stdout);
             return CLI_OK;
         } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
@@ -117,17 +117,12 @@ int cmd_report(int argc, char **argv)
             TAKE();
             if (parse_range(val, rg)) return cli_fail(CLI_INPUT, "--rps needs FROM:TO:STEP in rev/s, e.g. 0.5:3:0.1");
             o.rps_from = rg[0], o.rps_to = rg[1], o.rps_step = rg[2];
-        } else if (!strcmp(a, "--n-phi") || !strcmp(a, "--n-psi")) {
+        } else if (!strcmp(a, "--n-phi") || !strcmp(a, "--n-psi") || !strcmp(a, "--tol")) {
             TAKE();
-            if (cli_parse_int(val, 1, 100000000, &v)) return cli_fail(CLI_INPUT, "%s needs a positive integer", a);
-            if (a[5] == 'h') o.model.n_phi = (int)v;
-            else o.model.n_psi = (int)v;
-        } else if (!strcmp(a, "--tol")) {
-            TAKE();
-            if (cli_parse_double(val, &o.model.tol) || !(o.model.tol > 0)) return cli_fail(CLI_INPUT, "--tol needs a positive number");
+            if (cli_model_option(&o.model, CLI_MODEL_RES | CLI_MODEL_TOL, a, val)) return CLI_INPUT;
         } else if (!strcmp(a, "--jobs")) {
             TAKE();
-            if (cli_parse_int(val, 1, 4096, &v)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+            if (cli_opt_jobs(val, &v)) return CLI_INPUT;
             o.threads = (int)v;
         } else if (!strcmp(a, "--title")) {
             TAKE();

@@ -7,7 +7,6 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
-#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -22,7 +21,6 @@
 #include <mpi.h>
 #endif
 
-enum { CLI_INTERRUPTED = 130 };
 
 static const char study_usage[] =
     "usage: sidewind study STUDY.yaml [--db FILE] [--resume] [--jobs N] [--shard K/N] [--quiet]\n"
@@ -60,27 +58,6 @@ static const char study_usage[] =
 
 /* ---- signals and progress ------------------------------------------------------ */
 
-static volatile sig_atomic_t interrupted = 0;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    interrupted = 1;
-}
-
-/* SIGINT/SIGTERM ask the run to stop; a second signal kills as usual
- * (SA_RESETHAND), for a user who does not want to wait for running cases. */
-static void catch_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-}
-
 typedef struct progress_state {
     int tty;
     double last;
@@ -110,7 +87,7 @@ static int show_progress(const sw_study_progress *p, void *payload)
             fflush(stderr);
         }
     }
-    return interrupted != 0;
+    return cli_interrupted != 0;
 }
 
 /* ---- summary ---------------------------------------------------------------------- */
@@ -187,7 +164,7 @@ static int cmd_export_db(int argc, char **argv)
             csv = argv[++i];
         } else if (!strcmp(argv[i], "--no-timing")) {
             timing = 0;
-        } else if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
+        } else if (cli_is_help(argv[i])) {
             fputs(study_usage, stdout);
             return CLI_OK;
         } else if (argv[i][0] == '-' && argv[i][1]) {
@@ -213,7 +190,7 @@ static int cmd_export_db(int argc, char **argv)
 
 static int cmd_merge(int argc, char **argv)
 {
-    if (argc >= 2 && (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help"))) {
+    if (argc >= 2 && cli_is_help(argv[1])) {
         fputs(study_usage, stdout);
         return CLI_OK;
     }
@@ -246,13 +223,13 @@ static int parse_run_args(run_args *a, int argc, char **argv)
         int takes = !strcmp(o, "--db") || !strcmp(o, "--jobs") || !strcmp(o, "--shard");
         if (takes && (i + 1 >= argc || !*argv[i + 1]))
             return cli_fail(CLI_INPUT, "%s needs a value (see sidewind study --help)", o);
-        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+        if (cli_is_help(o)) {
             fputs(study_usage, stdout);
             return -1;
         } else if (!strcmp(o, "--db")) {
             a->db = argv[++i];
         } else if (!strcmp(o, "--jobs")) {
-            if (cli_parse_int(argv[++i], 1, 4096, &a->jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+            if (cli_opt_jobs(argv[++i], &a->jobs)) return CLI_INPUT;
         } else if (!strcmp(o, "--shard")) {
             const char *v = argv[++i];
             char *slash = strchr(v, '/');
@@ -388,7 +365,9 @@ static int run_study(run_args *a, mpi_info *m)
     progress_state ps = {!a->quiet && isatty(2) && (!m->on || m->rank == 0), 0, 0};
     o.progress = show_progress;
     o.payload = &ps;
-    catch_signals();
+    /* SIGINT/SIGTERM ask the run to stop; a second signal kills as usual,
+     * for a user who does not want to wait for running cases */
+    cli_catch_signals(0);
     sw_study_run_info info;
     st = sw_study_run(&info, s, plan, db, &o);
     if (ps.shown) fputc('\n', stderr);

@@ -286,7 +286,7 @@ static void print_csv_points(FILE *f, const sw_validate_result *r, const sw_desi
             fputs(",,,,,,", f);
         }
         fputc(',', f);
-        cli_csv_text(f, p->r.message);
+        sw_csv_text(f, p->r.message);
         fputc('\n', f);
     }
 }
@@ -307,7 +307,7 @@ static void print_csv_sensitivity(FILE *f, const sw_validate_sens_result *s)
         for (int k = 0; k < SW_VALIDATE_FINDINGS; k++)
             fprintf(f, ",%s", w->status == SW_SENS_OK ? verdict(w->holds[k]) : "");
         fprintf(f, ",%d,%d,", s->model.n_phi, s->model.n_psi);
-        cli_csv_text(f, w->message);
+        sw_csv_text(f, w->message);
         fputc('\n', f);
     }
 }
@@ -322,8 +322,8 @@ int cmd_validate(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-        long n;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+        int c;
+        if (cli_is_help(a)) {
             fputs(validate_usage, stdout);
             return CLI_OK;
         } else if (!strcmp(a, "--json")) {
@@ -336,10 +336,8 @@ int cmd_validate(int argc, char **argv)
             if (!val) return cli_fail(CLI_INPUT, "--terrain needs a preset name or a file");
             terrain = val;
             i++;
-        } else if (!strcmp(a, "--n-phi") || !strcmp(a, "--n-psi")) {
-            if (cli_parse_int(val, 1, 100000000, &n)) return cli_fail(CLI_INPUT, "%s needs a positive integer", a);
-            if (a[5] == 'h') o.model.n_phi = (int)n;
-            else o.model.n_psi = (int)n;
+        } else if ((c = cli_model_option(&o.model, CLI_MODEL_RES, a, val)) >= 0) {
+            if (c) return c;
             i++;
         } else if (a[0] == '-' && a[1]) {
             return cli_fail(CLI_INPUT, "validate: unknown option '%s' (see sidewind validate --help)", a);

@@ -1,4 +1,5 @@
 /* Shared helpers of the CLI subcommands. */
+#define _POSIX_C_SOURCE 200809L /* sigaction, SIGHUP */
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -9,6 +10,50 @@
 #include "cli/cli.h"
 
 int cli_parse_only = 0;
+
+volatile sig_atomic_t cli_interrupted = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    cli_interrupted = 1;
+}
+
+void cli_catch_signals(int flags)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | ((flags & CLI_SIG_RESTART) ? SA_RESTART : 0);
+    cli_interrupted = 0;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    if (flags & CLI_SIG_HUP) sigaction(SIGHUP, &sa, NULL);
+}
+
+int cli_is_help(const char *arg) { return !strcmp(arg, "-h") || !strcmp(arg, "--help"); }
+
+int cli_opt_jobs(const char *val, long *jobs)
+{
+    if (cli_parse_int(val, 1, 4096, jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+    return 0;
+}
+
+int cli_model_option(sw_model_options *m, int which, const char *opt, const char *val)
+{
+    long n;
+    if ((which & CLI_MODEL_RES) && (!strcmp(opt, "--n-phi") || !strcmp(opt, "--n-psi"))) {
+        if (cli_parse_int(val, 1, 100000000, &n)) return cli_fail(CLI_INPUT, "%s needs a positive integer", opt);
+        if (opt[5] == 'h') m->n_phi = (int)n;
+        else m->n_psi = (int)n;
+    } else if ((which & CLI_MODEL_TOL) && !strcmp(opt, "--tol")) {
+        if (cli_parse_double(val, &m->tol) || !(m->tol > 0)) return cli_fail(CLI_INPUT, "--tol needs a positive number");
+    } else {
+        return -1;
+    }
+    return 0;
+}
 
 int cli_fail_status(int status)
 {
@@ -112,17 +157,6 @@ void cli_json_string(FILE *f, const char *s)
         else if (*p == '\t') fputs("\\t", f);
         else if (*p < 0x20 || *p == 0x7F) fprintf(f, "\\u%04x", *p);
         else fputc(*p, f);
-    }
-    fputc('"', f);
-}
-
-void cli_csv_text(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"') fputs("\"\"", f);
-        else if (*s == '\n' || *s == '\r') fputc(' ', f);
-        else fputc(*s, f);
     }
     fputc('"', f);
 }
