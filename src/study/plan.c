@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "base/rng.h"
 #include "sidewind/io.h"
 #include "study/internal.h"
 
@@ -110,18 +111,6 @@ int sw_study_cases_add_optimize(sw_study_cases *c)
 
 /* ---- expansion ------------------------------------------------------------------ */
 
-/* splitmix64: a small, well-mixed generator whose sequence is fixed by its
- * seed on every platform (the C library's rand() is not). */
-static uint64_t splitmix(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-static double unit_rand(uint64_t *x) { return (double)(splitmix(x) >> 11) * (1.0 / 9007199254740992.0); }
-
 typedef struct plan_buf {
     sw_study_case *cases;
     long n, cap;
@@ -187,23 +176,12 @@ static int expand_grid(plan_buf *b, const sw_study *s, const sw_case_generator *
 static int expand_lhs(plan_buf *b, const sw_study *s, const sw_case_generator *g, int gi)
 {
     long n = g->n;
-    long *perm = malloc((size_t)n * sizeof *perm);
     double *u = malloc((size_t)n * (size_t)(s->n_vars ? s->n_vars : 1) * sizeof *u);
-    if (!perm || !u) {
-        free(perm);
+    /* splitmix64 (base/rng.h), the sequence fixed by the seed on every platform */
+    uint64_t state = (uint64_t)g->seed * 0x2545f4914f6cdd1dULL + 0x5357ULL;
+    if (!u || sw__latin_hypercube(n, s->n_vars, &state, u)) {
         free(u);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for a Latin hypercube of %ld", n);
-    }
-    uint64_t state = (uint64_t)g->seed * 0x2545f4914f6cdd1dULL + 0x5357ULL;
-    for (int i = 0; i < s->n_vars; i++) {
-        for (long k = 0; k < n; k++) perm[k] = k;
-        for (long k = n - 1; k > 0; k--) {
-            long j = (long)(splitmix(&state) % (uint64_t)(k + 1));
-            long t = perm[k];
-            perm[k] = perm[j];
-            perm[j] = t;
-        }
-        for (long k = 0; k < n; k++) u[k * s->n_vars + i] = ((double)perm[k] + unit_rand(&state)) / (double)n;
     }
     int st = SW_OK;
     for (long k = 0; k < n && !st; k++) {
@@ -223,7 +201,6 @@ static int expand_lhs(plan_buf *b, const sw_study *s, const sw_case_generator *g
             }
         }
     }
-    free(perm);
     free(u);
     return st;
 }

@@ -1,0 +1,220 @@
+/* A discrete combination's history and budget: evaluating batches of
+ * points in parallel and appending them in a fixed order, the cache of
+ * recent points, the best record so far, the stop (budget, time, caller),
+ * the progress callback, and the record of each local run.  A file of its
+ * own because it is the bookkeeping every algorithm shares (nlopt.c,
+ * ipopt.c, search.c all evaluate through sw__opt_batch), apart from what an
+ * evaluation computes (evaluate.c). */
+#define _POSIX_C_SOURCE 200809L
+
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/internal.h"
+#include "optimize/internal.h"
+
+static int rank_of(sw_eval_status s)
+{
+    switch (s) {
+    case SW_EVAL_OK:
+    case SW_EVAL_STUCK: return 0;
+    case SW_EVAL_INFEASIBLE: return 1;
+    case SW_EVAL_NO_STEADY: return 2;
+    default: return 3;
+    }
+}
+
+int sw__opt_rec_better(const problem *p, const sw_opt_record *a, const sw_opt_record *b)
+{
+    int ra = rank_of(a->status), rb = rank_of(b->status);
+    if (ra != rb) return ra < rb;
+    if (ra == 0) {
+        if (a->objective != b->objective) return p->sense < 0 ? a->objective > b->objective : a->objective < b->objective;
+        return a->merit < b->merit;
+    }
+    if (ra == 1) return a->violation < b->violation;
+    return 0;
+}
+
+static void y_to_x(const combo_ctx *c, const double *y, double *x)
+{
+    const problem *p = c->p;
+    memcpy(x, c->xfix, sizeof c->xfix);
+    for (int i = 0; i < p->nc; i++) {
+        double yi = y[i] < 0 ? 0 : y[i] > 1 ? 1 : y[i];
+        double v = p->lo[i] + yi * (p->hi[i] - p->lo[i]);
+        if (v < p->lo[i]) v = p->lo[i];
+        if (v > p->hi[i]) v = p->hi[i];
+        x[p->cv[i]] = v;
+    }
+}
+
+int sw__opt_check_stop(combo_ctx *c)
+{
+    problem *p = c->p;
+    int cancel, tu;
+#pragma omp atomic read
+    cancel = p->cancel;
+    if (cancel) c->stop = 3;
+    if (!c->stop && p->s->max_time > 0 && sw__opt_now() - p->t0 > p->s->max_time) {
+#pragma omp atomic write
+        p->time_up = 1;
+    }
+#pragma omp atomic read
+    tu = p->time_up;
+    if (!c->stop && tu) c->stop = 2;
+    if (!c->stop && (long)c->nh >= c->budget) c->stop = 1;
+    return c->stop;
+}
+
+static void note_progress(problem *p, const sw_opt_record *rec)
+{
+    long n;
+#pragma omp atomic capture
+    n = ++p->evals;
+#pragma omp critical(sw_opt_progress)
+    {
+        if (is_feasible(rec->status) && isfinite(rec->objective) &&
+            (isnan(p->best_obj) || (p->sense < 0 ? rec->objective > p->best_obj : rec->objective < p->best_obj)))
+            p->best_obj = rec->objective;
+        if (p->progress) {
+            sw_opt_progress pr = {n, p->best_obj, sw__opt_now() - p->t0, p->combos_done, p->combos_total};
+            if (p->progress(&pr, p->payload)) {
+#pragma omp atomic write
+                p->cancel = 1;
+            }
+        }
+    }
+}
+
+static long find_cached(const combo_ctx *c, const double *y)
+{
+    int nc = c->p->nc;
+    /* recent points first: the algorithms ask again for the point they just had */
+    for (size_t k = c->nh; k-- > 0 && c->nh - k <= 64;)
+        if (!memcmp(c->ys + k * (size_t)(nc > 0 ? nc : 1), y, (size_t)nc * sizeof *y)) return (long)k;
+    return -1;
+}
+
+static int hist_grow(combo_ctx *c, size_t need)
+{
+    if (need <= c->cap) return 0;
+    size_t cap = c->cap ? c->cap : 64;
+    while (cap < need) cap *= 2;
+    int nc = c->p->nc > 0 ? c->p->nc : 1;
+    sw_opt_record *h = realloc(c->hist, cap * sizeof *h);
+    if (!h) return -1;
+    c->hist = h;
+    double *ys = realloc(c->ys, cap * (size_t)nc * sizeof *ys);
+    if (!ys) return -1;
+    c->ys = ys;
+    c->cap = cap;
+    return 0;
+}
+
+void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx)
+{
+    problem *p = c->p;
+    int nc = p->nc;
+    int *todo = malloc((size_t)(n > 0 ? n : 1) * sizeof *todo);
+    point *pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *pts);
+    if (!todo || !pts || hist_grow(c, c->nh + (size_t)n)) {
+        free(todo);
+        free(pts);
+        c->oom = 1;
+        c->stop = 3;
+        for (int j = 0; j < n; j++) idx[j] = -1;
+        return;
+    }
+    int ntodo = 0;
+    sw__opt_check_stop(c);
+    long room = c->budget - (long)c->nh;
+    for (int j = 0; j < n; j++) {
+        idx[j] = find_cached(c, ys + (size_t)j * nc);
+        /* the same point twice in one batch: evaluate it once */
+        for (int i = 0; idx[j] < 0 && i < j; i++)
+            if (idx[i] <= -2 && !memcmp(ys + (size_t)i * nc, ys + (size_t)j * nc, (size_t)nc * sizeof *ys)) idx[j] = idx[i];
+        if (idx[j] >= 0 || idx[j] <= -2) continue;
+        if (c->stop || ntodo >= room) {
+            if (!c->stop) c->stop = 1;
+            idx[j] = -1;
+            continue;
+        }
+        idx[j] = -2 - ntodo;
+        todo[ntodo++] = j;
+    }
+#pragma omp parallel for num_threads(p->nthreads) schedule(dynamic, 1) if (ntodo > 1 && !omp_in_parallel())
+    for (int t = 0; t < ntodo; t++) {
+        double x[SW_OPT_MAX_VARS];
+        y_to_x(c, ys + (size_t)todo[t] * nc, x);
+        sw__opt_eval_point(p, x, &pts[t], NULL, NULL);
+    }
+    long base = (long)c->nh;
+    for (int t = 0; t < ntodo; t++) {
+        sw_opt_record *r = &c->hist[c->nh];
+        *r = pts[t].rec;
+        r->merit = sw__opt_merit(p, &pts[t], c->penalty_mode);
+        r->stage = stage;
+        r->combination = c->combo;
+        r->index = (long)c->nh;
+        if (nc > 0) memcpy(c->ys + c->nh * (size_t)nc, ys + (size_t)todo[t] * nc, (size_t)nc * sizeof *ys);
+        if (c->best < 0 || sw__opt_rec_better(p, r, &c->hist[c->best])) c->best = (long)c->nh;
+        c->nh++;
+        note_progress(p, r);
+    }
+    for (int j = 0; j < n; j++)
+        if (idx[j] <= -2) idx[j] = base + (-2 - idx[j]);
+    free(todo);
+    free(pts);
+}
+
+long sw__opt_eval1(combo_ctx *c, const double *y, sw_opt_stage stage)
+{
+    long k;
+    sw__opt_batch(c, 1, y, stage, &k);
+    return k;
+}
+
+/* ---- the runs' records ------------------------------------------------------------ */
+
+void sw__opt_add_run(combo_ctx *c, int start, long evals, const char *reason)
+{
+    if (c->nruns == c->runs_cap) {
+        int cap2 = c->runs_cap ? 2 * c->runs_cap : 4;
+        sw_opt_run *r = realloc(c->runs, (size_t)cap2 * sizeof *r);
+        if (!r) {
+            c->oom = 1;
+            return;
+        }
+        c->runs = r;
+        c->runs_cap = cap2;
+    }
+    sw_opt_run *r = &c->runs[c->nruns++];
+    memset(r, 0, sizeof *r);
+    r->combination = c->combo;
+    r->start = start;
+    r->evaluations = evals;
+    r->best_objective = NAN;
+    snprintf(r->stop_reason, sizeof r->stop_reason, "%s", reason);
+}
+
+const char *sw__opt_stop_text(int stop)
+{
+    switch (stop) {
+    case 1: return "max_evaluations reached";
+    case 2: return "max_time_s reached";
+    case 3: return "stopped by the caller";
+    default: return NULL;
+    }
+}
+
+void sw__opt_combo_free(combo_ctx *c)
+{
+    free(c->hist);
+    free(c->ys);
+    free(c->runs);
+    memset(c, 0, sizeof *c);
+}

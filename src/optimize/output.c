@@ -1,0 +1,247 @@
+/* The optimizer's outputs, sw_opt_write: best.yaml (the best design as a
+ * design file), history.csv (every evaluation) and summary.json (what ran,
+ * the best design and its steady states, the constraints, the runs), each
+ * written to a temporary name and renamed.  A file of its own: it is the
+ * layout of the output folder, which optimize/read.c reads back.  The best
+ * design's results are the quantities table's (model/quantities.h). */
+#define _POSIX_C_SOURCE 200809L
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "base/internal.h"
+#include "model/quantities.h"
+#include "optimize/internal.h"
+#include "sidewind/io.h"
+
+/* dir/name, written atomically (src/fsutil.c) */
+static int afile_open(sw__atomic_file *a, const char *dir, const char *name)
+{
+    char path[4096];
+    int n = snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
+    return sw__atomic_open(a, path, "w");
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *q = (const unsigned char *)s; *q; q++) {
+        if (*q == '"' || *q == '\\') fprintf(f, "\\%c", *q);
+        else if (*q == '\n') fputs("\\n", f);
+        else if (*q < 0x20) fprintf(f, "\\u%04x", *q);
+        else fputc(*q, f);
+    }
+    fputc('"', f);
+}
+
+static void json_num(FILE *f, double v)
+{
+    if (isfinite(v)) fprintf(f, "%.10g", v);
+    else fputs("null", f);
+}
+
+static void csv_num(FILE *f, double v)
+{
+    if (isnan(v)) return;
+    if (isinf(v)) fputs(v > 0 ? "inf" : "-inf", f);
+    else fprintf(f, "%.10g", v);
+}
+
+static void csv_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const char *q = s; *q; q++) fputc(*q == '"' ? '\'' : *q == '\n' ? ' ' : *q, f);
+    fputc('"', f);
+}
+
+static int write_history(const sw_opt_result *r, const sw_study *s, FILE *f)
+{
+    const char *oq = sw_objective_quantity(s->objective);
+    fputs("index,combination,stage", f);
+    for (int i = 0; i < s->n_vars; i++) fprintf(f, ",%s", s->vars[i].key);
+    fprintf(f, ",%s,merit,violation", oq);
+    for (int j = 0; j < r->n_constraints; j++) {
+        /* a column name of its own when the quantity is also the objective or a variable */
+        const char *q = r->constraints[j].quantity;
+        int clash = !strcmp(q, oq);
+        for (int i = 0; i < s->n_vars; i++) clash |= !strcmp(q, s->vars[i].key);
+        fprintf(f, ",%s%s", q, clash ? "_constraint" : "");
+    }
+    for (int k = 0; k < s->n_terrains; k++)
+        fprintf(f, ",%s@%s,%s@%s", sw_quantity_name(SW_Q_SPEED), s->terrains[k].name, sw_quantity_name(SW_Q_STICK_MARGIN),
+                s->terrains[k].name);
+    fputs(",feasible,status,message\n", f);
+    for (size_t n = 0; n < r->n_history; n++) {
+        const sw_opt_record *h = &r->history[n];
+        fprintf(f, "%ld,%d,%s", h->index, h->combination, sw_opt_stage_str(h->stage));
+        for (int i = 0; i < s->n_vars; i++) {
+            fputc(',', f);
+            csv_num(f, h->x[i]);
+        }
+        fputc(',', f);
+        csv_num(f, h->objective);
+        fputc(',', f);
+        csv_num(f, h->merit);
+        fputc(',', f);
+        csv_num(f, h->violation);
+        for (int j = 0; j < r->n_constraints; j++) {
+            fputc(',', f);
+            csv_num(f, h->constraint[j]);
+        }
+        for (int k = 0; k < s->n_terrains; k++) {
+            fputc(',', f);
+            csv_num(f, h->speed[k]);
+            fputc(',', f);
+            csv_num(f, h->stick_margin[k]);
+        }
+        fprintf(f, ",%s,%s,", is_feasible(h->status) ? "true" : "false", sw_eval_status_str(h->status));
+        csv_str(f, h->message);
+        fputc('\n', f);
+    }
+    return SW_OK;
+}
+
+/* The best design's steady state on terrain k, as one JSON object. */
+static void write_best_result(const sw_opt_result *r, const sw_study *s, int k, FILE *f)
+{
+    static const sw_qid cols[] = {SW_Q_SPEED,       SW_Q_HEADING,       SW_Q_BODY_LENGTHS_PER_CYCLE,
+                                  SW_Q_SINKAGE,     SW_Q_POWER,         SW_Q_COST_OF_TRANSPORT,
+                                  SW_Q_TORQUE_MARGIN, SW_Q_ROLL_MOMENT, SW_Q_ROLL_MOMENT_MGR,
+                                  SW_Q_YAW_MOMENT,  SW_Q_YAW_MOMENT_MGR, SW_Q_WAVE_BOUND,
+                                  SW_Q_STUCK,       SW_Q_STICK_MARGIN};
+    const sw_steady_result *b = &r->best_steady[k];
+    fputs(k ? ",\n    {\"terrain\": " : "\n    {\"terrain\": ", f);
+    json_str(f, s->terrains[k].name);
+    for (size_t i = 0; i < sizeof cols / sizeof cols[0]; i++) {
+        const sw_quantity *q = sw_quantity_row(cols[i]);
+        double v = sw_quantity_value(cols[i], &r->best_design, NULL, b);
+        if (q->format == SW_QF_BOOL) {
+            fprintf(f, ", \"%s\": %s", q->name, v != 0 ? "true" : "false");
+        } else {
+            fprintf(f, ", \"%s\": ", q->name);
+            json_num(f, v);
+        }
+    }
+    fputs("}", f);
+}
+
+static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, int wrote_design)
+{
+    fputs("{\n  \"study\": ", f);
+    json_str(f, s->name);
+    fputs(",\n  \"objective\": ", f);
+    json_str(f, sw_objective_str(s->objective));
+    fputs(",\n  \"objective_quantity\": ", f);
+    json_str(f, sw_objective_quantity(s->objective));
+    fputs(",\n  \"algorithm\": ", f);
+    json_str(f, r->algorithm);
+    fputs(",\n  \"constraint_handling\": ", f);
+    json_str(f, r->constraint_handling);
+    fputs(",\n  \"discrete\": ", f);
+    json_str(f, r->discrete);
+    fputs(",\n  \"terrains\": [", f);
+    double ws = 0;
+    for (int k = 0; k < s->n_terrains; k++) ws += s->weights[k];
+    for (int k = 0; k < s->n_terrains; k++) {
+        fputs(k ? ", {\"name\": " : "{\"name\": ", f);
+        json_str(f, s->terrains[k].name);
+        fputs(", \"dh_mode\": ", f);
+        json_str(f, sw_dh_mode_str(s->terrains[k].dh_mode));
+        fputs(", \"weight\": ", f);
+        json_num(f, s->weights[k] / ws);
+        fputs("}", f);
+    }
+    fprintf(f, "],\n  \"found\": %s,\n  \"feasible\": %s,\n  \"best_objective\": ", r->found ? "true" : "false",
+            r->feasible ? "true" : "false");
+    json_num(f, r->found ? r->best.objective : NAN);
+    fputs(",\n  \"best\": {", f);
+    for (int i = 0; i < s->n_vars && r->found; i++) {
+        fputs(i ? ", " : "", f);
+        json_str(f, s->vars[i].key);
+        fputs(": ", f);
+        json_num(f, r->best.x[i]);
+    }
+    fputs("},\n  \"best_at_bound\": {", f);
+    for (int i = 0; i < s->n_vars && r->found; i++) {
+        fputs(i ? ", " : "", f);
+        json_str(f, s->vars[i].key);
+        fputs(": ", f);
+        json_str(f, sw_opt_bound_str(sw_opt_variable_at_bound(&s->vars[i], r->best.x[i])));
+    }
+    fputs("},\n  \"best_status\": ", f);
+    json_str(f, r->found ? sw_eval_status_str(r->best.status) : "none");
+    fputs(",\n  \"best_message\": ", f);
+    json_str(f, r->found ? r->best.message : "");
+    fprintf(f, ",\n  \"best_evaluation\": %ld,\n  \"best_design\": ", r->found ? r->best.index : -1L);
+    if (wrote_design) json_str(f, "best.yaml");
+    else fputs("null", f);
+    fputs(",\n  \"best_results\": [", f);
+    for (int k = 0; k < s->n_terrains && r->found && r->best.status != SW_EVAL_NO_STEADY; k++)
+        write_best_result(r, s, k, f);
+    fputs("],\n  \"constraints\": [", f);
+    for (int j = 0; j < r->n_constraints; j++) {
+        const sw_opt_constraint *c = &r->constraints[j];
+        double v = r->found ? r->best.constraint[j] : NAN;
+        int applies = !isnan(v);
+        int holds = !applies || ((!isfinite(c->lower) || v >= c->lower) && (!isfinite(c->upper) || v <= c->upper));
+        fputs(j ? ",\n    {\"quantity\": " : "\n    {\"quantity\": ", f);
+        json_str(f, c->quantity);
+        fputs(", \"min\": ", f);
+        json_num(f, c->lower);
+        fputs(", \"max\": ", f);
+        json_num(f, c->upper);
+        fputs(", \"value\": ", f);
+        json_num(f, v);
+        fprintf(f, ", \"applies\": %s, \"holds\": %s, \"implicit\": %s}", applies ? "true" : "false",
+                r->found && holds ? "true" : "false", c->implicit ? "true" : "false");
+    }
+    fprintf(f, "],\n  \"evaluations\": %ld,\n  \"failed\": %ld,\n  \"infeasible\": %ld,\n  \"stuck\": %ld,\n",
+            r->evaluations, r->failed, r->infeasible, r->stuck);
+    fprintf(f, "  \"combinations\": {\"total\": %d, \"run\": %d},\n  \"runs\": [", r->combinations_total,
+            r->combinations_run);
+    for (int k = 0; k < r->n_runs; k++) {
+        const sw_opt_run *ru = &r->runs[k];
+        fprintf(f, "%s{\"combination\": %d, \"start\": %d, \"evaluations\": %ld, \"best_objective\": ",
+                k ? ",\n    " : "\n    ", ru->combination, ru->start, ru->evaluations);
+        json_num(f, ru->best_objective);
+        fputs(", \"stop_reason\": ", f);
+        json_str(f, ru->stop_reason);
+        fputs("}", f);
+    }
+    fputs("],\n  \"wall_time_s\": ", f);
+    json_num(f, r->wall_time);
+    fputs(",\n  \"stop_reason\": ", f);
+    json_str(f, r->stop_reason);
+    fprintf(f, ",\n  \"seed\": %lu,\n  \"max_evaluations\": %ld,\n  \"stuck_guidance\": %s,\n", s->seed,
+            s->max_evaluations, s->stuck_guidance ? "true" : "false");
+    fprintf(f, "  \"model\": {\"n_phi\": %d, \"n_psi\": %d, \"tol\": ", s->model.n_phi, s->model.n_psi);
+    json_num(f, s->model.tol);
+    fputs("},\n  \"files\": {\"history\": \"history.csv\", \"summary\": \"summary.json\"}\n}\n", f);
+}
+
+int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
+{
+    if (!r || !s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_write: NULL argument");
+    int st = sw__mkdir_p(dir);
+    if (st) return st;
+    sw__atomic_file a;
+    int wrote_design = 0;
+    if (r->found) {
+        if ((st = afile_open(&a, dir, "best.yaml"))) return st;
+        fprintf(a.f, "# best design of study %s: %s, %s = %.10g (%s)\n", s->name, sw_objective_str(s->objective),
+                sw_objective_quantity(s->objective), r->best.objective, sw_eval_status_str(r->best.status));
+        fprintf(a.f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
+        int ok = sw_design_write_yaml(a.f, &r->best_design) == SW_OK;
+        if ((st = sw__atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
+        wrote_design = 1;
+    }
+    if ((st = afile_open(&a, dir, "history.csv"))) return st;
+    write_history(r, s, a.f);
+    if ((st = sw__atomic_commit(&a, 1))) return st;
+    if ((st = afile_open(&a, dir, "summary.json"))) return st;
+    write_summary(r, s, a.f, wrote_design);
+    if ((st = sw__atomic_commit(&a, 1))) return st;
+    return SW_OK;
+}
