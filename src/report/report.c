@@ -18,6 +18,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "model/quantities.h"
 #include "report/internal.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"
@@ -345,38 +346,13 @@ static const rrow rrows[] = {
 };
 #define N_RROWS (sizeof rrows / sizeof rrows[0])
 
-/* The value eval --json prints for `key` (the same expressions, so the
- * same bits). */
+/* The value eval --json prints for `key`: the quantities table's
+ * (model/quantities.h), so the same bits. */
 static double eval_value(const char *key, const sw_design *d, const sw_steady_result *r)
 {
-    if (!strcmp(key, "speed_mm_s")) return r->speed * 1e3;
-    if (!strcmp(key, "heading_deg")) return r->heading * 180.0 / 3.14159265358979323846;
-    if (!strcmp(key, "lateral_speed_mm_s")) return r->vy * 1e3;
-    if (!strcmp(key, "axial_speed_mm_s")) return r->vx * 1e3;
-    if (!strcmp(key, "body_lengths_per_cycle")) return r->body_lengths_per_cycle;
-    if (!strcmp(key, "ride_height_mm")) return r->ride_height * 1e3;
-    if (!strcmp(key, "sinkage_mm")) return r->sinkage * 1e3;
-    if (!strcmp(key, "foot_depth_mm")) return r->foot_depth * 1e3;
-    if (!strcmp(key, "wave_bound_mm_s")) return r->wave_bound * 1e3;
-    if (!strcmp(key, "exceeds_wave_bound")) return (double)r->exceeds_wave_bound;
-    if (!strcmp(key, "power_W")) return r->power;
-    if (!strcmp(key, "torque_Nm")) return r->torque;
-    if (!strcmp(key, "cost_of_transport")) return r->cost_of_transport;
-    if (!strcmp(key, "torque_margin_Nm")) return r->torque_margin;
-    if (!strcmp(key, "roll_moment_Nm")) return r->roll_moment;
-    if (!strcmp(key, "roll_moment_mgR")) return r->roll_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter);
-    if (!strcmp(key, "yaw_moment_Nm")) return r->yaw_moment;
-    if (!strcmp(key, "yaw_moment_mgR")) return r->yaw_moment / (d->mass * 9.80665 * 0.5 * d->shell_diameter);
-    if (!strcmp(key, "stuck")) return (double)r->stuck;
-    if (!strcmp(key, "stick_margin_mg")) return r->stick_margin / (d->mass * 9.80665);
-    if (!strcmp(key, "converged")) return (double)r->converged;
-    if (!strcmp(key, "iterations")) return (double)r->iterations;
-    if (!strcmp(key, "evaluations")) return (double)r->evaluations;
-    if (!strcmp(key, "residual_N")) return r->residual;
-    if (!strcmp(key, "slope_deg")) return d->slope * 180.0 / 3.14159265358979323846;
-    if (!strcmp(key, "motor_rps")) return d->motor_rps;
-    if (!strcmp(key, "mass_g")) return d->mass * 1e3;
-    return NAN;
+    int q = sw_quantity_find(key);
+    if (q < 0 || sw_quantity_row((sw_qid)q)->kind == SW_QK_DERIVED) return NAN; /* not eval's */
+    return sw_quantity_value((sw_qid)q, d, NULL, r);
 }
 
 static void write_header(rb_buf *b, const sw_report *r)

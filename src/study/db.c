@@ -22,17 +22,23 @@
 #include <sqlite3.h>
 
 #include "base/internal.h"
+#include "model/quantities.h"
 #include "sidewind/io.h"
 #include "sidewind/sidewind.h"
 #include "study/db.h"
 
 /* ---- result columns --------------------------------------------------------- */
 
-static const char *const columns[SW_STUDY_NCOL] = {
-    "speed_mm_s", "heading_deg", "axial_speed_mm_s", "lateral_speed_mm_s", "ride_height_mm",
-    "sinkage_mm", "foot_depth_mm", "body_lengths_per_cycle", "wave_bound_mm_s", "exceeds_wave_bound",
-    "power_W", "torque_Nm", "cost_of_transport", "torque_margin_Nm", "roll_moment_Nm", "roll_moment_mgR",
-    "yaw_moment_Nm", "yaw_moment_mgR", "stick_margin_mg", "residual_N", "iterations", "evaluations", "elapsed_s"};
+/* The result columns, in the database's order: rows of the quantities
+ * table (model/quantities.h, which computes each value), then elapsed_s. */
+#define DB_COLUMNS(C)                                                                                     \
+    C(SPEED) C(HEADING) C(AXIAL_SPEED) C(LATERAL_SPEED) C(RIDE_HEIGHT) C(SINKAGE) C(FOOT_DEPTH)            \
+    C(BODY_LENGTHS_PER_CYCLE) C(WAVE_BOUND) C(EXCEEDS_WAVE_BOUND) C(POWER) C(TORQUE) C(COST_OF_TRANSPORT) \
+    C(TORQUE_MARGIN) C(ROLL_MOMENT) C(ROLL_MOMENT_MGR) C(YAW_MOMENT) C(YAW_MOMENT_MGR) C(STICK_MARGIN)    \
+    C(RESIDUAL) C(ITERATIONS) C(EVALUATIONS)
+#define C(id) SW_QROW_##id(SW_Q_NAME_OF),
+static const char *const columns[SW_STUDY_NCOL] = {DB_COLUMNS(C) "elapsed_s"};
+#undef C
 
 /* The schema version that introduced each column: a database of an older
  * version has no such column, and reads as NULL (NaN) there. */
@@ -75,29 +81,13 @@ void sw__study_result_values(double *v, sw_case_status st, const sw_steady_resul
     for (int i = 0; i < SW_STUDY_NCOL; i++) v[i] = NAN;
     v[SW_STUDY_COL_ELAPSED] = elapsed;
     if (st != SW_CASE_OK && st != SW_CASE_STUCK) return;
-    double mg = d->mass * SW_G;
-    v[0] = r->speed * 1e3;
-    v[1] = r->heading / SW_DEG;
-    v[2] = r->vx * 1e3;
-    v[3] = r->vy * 1e3;
-    v[4] = r->ride_height * 1e3;
-    v[5] = r->sinkage * 1e3;
-    v[6] = r->foot_depth * 1e3;
-    v[7] = r->body_lengths_per_cycle;
-    v[8] = r->wave_bound * 1e3;
-    v[9] = r->exceeds_wave_bound;
-    v[10] = r->power;
-    v[11] = r->torque;
-    v[12] = r->cost_of_transport;
-    v[13] = r->torque_margin;
-    v[14] = r->roll_moment;
-    v[15] = r->roll_moment / (mg * 0.5 * d->shell_diameter); /* m g R, R the shell radius (as eval) */
-    v[16] = r->yaw_moment;
-    v[17] = r->yaw_moment / (mg * 0.5 * d->shell_diameter);
-    v[18] = r->stick_margin / mg;
-    v[19] = r->residual;
-    v[20] = r->iterations;
-    v[21] = r->evaluations;
+    static const sw_qid q[] = {
+#define C(id) SW_Q_##id,
+        DB_COLUMNS(C)
+#undef C
+    };
+    _Static_assert(sizeof q / sizeof q[0] == SW_STUDY_COL_ELAPSED, "every column but elapsed_s is a quantity");
+    for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) v[i] = sw_quantity_value(q[i], d, NULL, r);
 }
 
 void sw__study_num(char *buf, size_t cap, double v)
