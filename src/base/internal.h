@@ -35,12 +35,6 @@ typedef struct sw__atomic_file {
 int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode);
 int sw__atomic_commit(sw__atomic_file *a, int ok);
 
-/* The anchor ring's outer radius the parts module prints for design d, m
- * (src/parts.c), computed by the same formulas even for a design whose
- * other checks fail; 0 if the design itself is invalid.  Milliseconds. */
-struct sw_design;
-double sw__parts_anchor_radius(const struct sw_design *d);
-
 #define SW_PI 3.14159265358979323846
 #define SW_G 9.80665 /* standard gravity, m/s^2 */
 #define SW_DEG (SW_PI / 180.0)

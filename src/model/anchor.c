@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "model/anchor.h"
+#include "model/hood.h"
 #include "base/internal.h"
 
 #define MM 1e-3
@@ -35,7 +36,7 @@ static double printed_ring_radius(const sw_design *d, int *from_parts)
      * not replace the caller's last error */
     char saved[1024];
     snprintf(saved, sizeof saved, "%s", sw_errmsg());
-    double Ra = sw__parts_anchor_radius(d);
+    double Ra = sw__hood_anchor_radius(d);
     sw__seterr(SW_OK, "%s", saved);
     int fp = Ra > 0;
     if (!fp) Ra = 0.5 * d->shell_diameter + d->clearance + d->shell_wall;

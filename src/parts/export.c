@@ -1,0 +1,385 @@
+/* The parts' public entry points (sidewind/parts.h): the names of parts
+ * and formats, the options, sw_parts_export (all four parts built in
+ * parallel, written, the shells laid out on print plates, the manifest
+ * parts.json written last) and sw_parts_mass.  A file of its own: the
+ * whole-design jobs and the manifest, above the single parts of build.c
+ * and the files of meshfile.c. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "parts/internal.h"
+
+/* ------------------------------------------------------------------ */
+/* names                                                               */
+
+const char *const part_kind_names[SW_PART_KINDS] = {"rod", "shell", "head_anchor", "tail_anchor"};
+const char *const part_format_names[SW_FORMATS] = {"stlb", "stl", "3mf", "obj", "ply"};
+const char *const part_format_ids[SW_FORMATS] = {"stlb", "stl", "3mf", "objnomtl", "plyb"};
+const char *const part_format_exts[SW_FORMATS] = {".stl", ".stl", ".3mf", ".obj", ".ply"};
+
+const char *sw_part_kind_str(sw_part_kind k) { return (unsigned)k < SW_PART_KINDS ? part_kind_names[k] : NULL; }
+const char *sw_part_format_str(sw_part_format f) { return (unsigned)f < SW_FORMATS ? part_format_names[f] : NULL; }
+const char *sw_part_format_ext(sw_part_format f) { return (unsigned)f < SW_FORMATS ? part_format_exts[f] : NULL; }
+
+int sw_part_format_from_str(const char *s, sw_part_format *out)
+{
+    for (int i = 0; s && i < SW_FORMATS; i++)
+        if (!strcmp(s, part_format_names[i])) {
+            *out = (sw_part_format)i;
+            return SW_OK;
+        }
+    return sw__seterr(SW_ERR_INVALID, "unknown part format '%s' (stlb, stl, 3mf, obj or ply)", s ? s : "(null)");
+}
+
+int sw_parts_options_validate(const sw_parts_options *o)
+{
+    if (!o) return sw__seterr(SW_ERR_INVALID, "parts options are NULL");
+    if (!(o->tolerance_mm >= SW_PARTS_TOLERANCE_MIN_MM && o->tolerance_mm <= SW_PARTS_TOLERANCE_MAX_MM))
+        return sw__seterr(SW_ERR_RANGE, "chord tolerance %g mm is out of range [%g, %g] mm", o->tolerance_mm,
+                          SW_PARTS_TOLERANCE_MIN_MM, SW_PARTS_TOLERANCE_MAX_MM);
+    if (!(o->angle_deg >= SW_PARTS_ANGLE_MIN_DEG && o->angle_deg <= SW_PARTS_ANGLE_MAX_DEG))
+        return sw__seterr(SW_ERR_RANGE, "angular limit %g deg is out of range [%g, %g] deg", o->angle_deg,
+                          SW_PARTS_ANGLE_MIN_DEG, SW_PARTS_ANGLE_MAX_DEG);
+    if ((unsigned)o->format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)o->format);
+    for (int i = 0; i < 2; i++)
+        if (!isfinite(o->bed_mm[i]) || o->bed_mm[i] < 0 || o->bed_mm[i] > 1e4)
+            return sw__seterr(SW_ERR_RANGE, "bed size %g mm is out of range [0, 10000] mm", o->bed_mm[i]);
+    if ((o->bed_mm[0] > 0) != (o->bed_mm[1] > 0))
+        return sw__seterr(SW_ERR_RANGE, "give the bed's two sizes (x and y), or neither");
+    return SW_OK;
+}
+
+static int cancelled(const sw_parts_options *o) { return o && o->cancel && *o->cancel; }
+
+/* ------------------------------------------------------------------ */
+/* export of a whole design                                            */
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+
+typedef struct {
+    sw_part_kind kind;
+    sw_part_mesh mesh;
+    sw_mesh_checks chk;
+    int st;
+    int written; /* its file is complete under its final name */
+    char err[1024];
+    double sec;
+} job;
+
+/* The message of an interrupted export: what is complete on disk and what
+ * is not, so that the user knows what to keep (the manifest, written last,
+ * never is).  Just "interrupted" when nothing was written. */
+static int interrupted_msg(const job *jobs, int n, const char *dir, const char *ext)
+{
+    int any = 0;
+    for (int i = 0; i < n; i++) any |= jobs[i].written;
+    if (!any) return sw__seterr(SW_ERR_IO, "interrupted");
+    char done[256] = "", todo[256] = "";
+    for (int i = 0; i < n; i++) {
+        char *l = jobs[i].written ? done : todo;
+        size_t k = strlen(l);
+        snprintf(l + k, sizeof done - k, "%s%s%s", k ? ", " : "", part_kind_names[jobs[i].kind], ext);
+    }
+    return sw__seterr(SW_ERR_IO, "interrupted: complete: %s in %s/; not written: %s%sparts.json (the manifest)", done,
+                      dir, todo, todo[0] ? ", " : "");
+}
+
+static void fill_info(sw_part_info *pi, const char *name, const char *file, const sw_parts_options *o, int count,
+                      const sw_part_mesh *m, const sw_mesh_checks *c, const pgeo *p, double sec)
+{
+    memset(pi, 0, sizeof *pi);
+    snprintf(pi->name, sizeof pi->name, "%s", name);
+    snprintf(pi->file, sizeof pi->file, "%s", file);
+    pi->format = o->format;
+    pi->count = count;
+    pi->triangles = m->n_tri;
+    pi->vertices = m->n_vert;
+    pi->volume_mm3 = c->volume_mm3;
+    pi->mass_g = c->volume_mm3 * p->density_g_mm3;
+    sw_part_mesh_bbox(m, pi->bbox_min_mm, pi->bbox_max_mm);
+    pi->checks = *c;
+    pi->seconds = sec;
+}
+
+/* All N shells on plates of the bed: a grid of D + 5 mm cells. */
+static int make_plates(const pgeo *p, const sw_part_mesh *shell, const sw_parts_options *o, int count,
+                       sw_part_mesh *plates, int *n_plates, int max_plates)
+{
+    double D = 2 * p->h.R, gap = 5.0, cell = D + gap;
+    int cols = o->bed_mm[0] >= D ? (int)floor((o->bed_mm[0] - D) / cell) + 1 : 0;
+    int rows = o->bed_mm[1] >= D ? (int)floor((o->bed_mm[1] - D) / cell) + 1 : 0;
+    int per = cols * rows;
+    if (per == 0)
+        return sw__seterr(SW_ERR_RANGE, "the bed (%g x %g mm) is smaller than one shell (%.1f mm across)",
+                          o->bed_mm[0], o->bed_mm[1], D);
+    int np = (count + per - 1) / per;
+    if (np > max_plates)
+        return sw__seterr(SW_ERR_RANGE, "%d shells need %d plates of %g x %g mm; at most %d are written", count, np,
+                          o->bed_mm[0], o->bed_mm[1], max_plates);
+    for (int k = 0; k < np; k++) {
+        int here = count - k * per < per ? count - k * per : per;
+        sw_part_mesh *m = &plates[k];
+        m->n_vert = shell->n_vert * (size_t)here;
+        m->n_tri = shell->n_tri * (size_t)here;
+        m->xyz_mm = malloc(3 * m->n_vert * sizeof *m->xyz_mm);
+        m->tri = malloc(3 * m->n_tri * sizeof *m->tri);
+        if (!m->xyz_mm || !m->tri || m->n_vert > UINT32_MAX) {
+            for (int j = 0; j <= k; j++) sw_part_mesh_free(&plates[j]);
+            return sw__seterr(SW_ERR_NOMEM, "out of memory for the print plates");
+        }
+        int used_cols = here < cols ? here : cols, used_rows = (here + cols - 1) / cols;
+        for (int i = 0; i < here; i++) {
+            double x = (i % cols - 0.5 * (used_cols - 1)) * cell, y = (i / cols - 0.5 * (used_rows - 1)) * cell;
+            size_t vb = shell->n_vert * (size_t)i, tb = shell->n_tri * (size_t)i;
+            for (size_t v = 0; v < shell->n_vert; v++) {
+                m->xyz_mm[3 * (vb + v)] = file_value(shell->xyz_mm[3 * v] + x, o->format);
+                m->xyz_mm[3 * (vb + v) + 1] = file_value(shell->xyz_mm[3 * v + 1] + y, o->format);
+                m->xyz_mm[3 * (vb + v) + 2] = shell->xyz_mm[3 * v + 2];
+            }
+            for (size_t t = 0; t < 3 * shell->n_tri; t++) m->tri[3 * tb + t] = (uint32_t)vb + shell->tri[t];
+        }
+    }
+    *n_plates = np;
+    return SW_OK;
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\') fprintf(f, "\\%c", *s);
+        else if ((unsigned char)*s < 0x20) fprintf(f, "\\u%04x", (unsigned char)*s);
+        else fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+static void json_part(FILE *f, const sw_part_info *pi, int last)
+{
+    const sw_mesh_checks *c = &pi->checks;
+    fprintf(f, "    {\"name\": ");
+    json_str(f, pi->name);
+    fprintf(f, ", \"file\": ");
+    json_str(f, pi->file);
+    fprintf(f, ", \"format\": \"%s\", \"count\": %d, \"plate\": %s,\n", part_format_names[pi->format], pi->count,
+            pi->is_plate ? "true" : "false");
+    fprintf(f, "     \"triangles\": %zu, \"vertices\": %zu, \"volume_mm3\": %.10g, \"mass_g\": %.6g,\n", pi->triangles,
+            pi->vertices, pi->volume_mm3, pi->mass_g);
+    fprintf(f, "     \"bbox_mm\": {\"min\": [%.6g, %.6g, %.6g], \"max\": [%.6g, %.6g, %.6g], "
+               "\"size\": [%.6g, %.6g, %.6g]},\n",
+            pi->bbox_min_mm[0], pi->bbox_min_mm[1], pi->bbox_min_mm[2], pi->bbox_max_mm[0], pi->bbox_max_mm[1],
+            pi->bbox_max_mm[2], pi->bbox_max_mm[0] - pi->bbox_min_mm[0], pi->bbox_max_mm[1] - pi->bbox_min_mm[1],
+            pi->bbox_max_mm[2] - pi->bbox_min_mm[2]);
+    fprintf(f, "     \"checks\": {\"closed\": %s, \"manifold\": %s, \"outward\": %s, \"self_intersecting\": %s, "
+               "\"degenerate_faces\": %d, \"positive_volume\": %s, \"components\": %d},\n",
+            c->closed ? "true" : "false", c->manifold ? "true" : "false", c->outward ? "true" : "false",
+            c->self_intersecting ? "true" : "false", c->degenerate_faces, c->volume_mm3 > 0 ? "true" : "false",
+            c->components);
+    fprintf(f, "     \"checks_passed\": [");
+    int n = 0;
+    if (c->closed) fprintf(f, "%s\"closed\"", n++ ? ", " : "");
+    if (c->manifold) fprintf(f, "%s\"2-manifold\"", n++ ? ", " : "");
+    if (c->outward) fprintf(f, "%s\"outward-oriented\"", n++ ? ", " : "");
+    if (!c->self_intersecting) fprintf(f, "%s\"no self-intersections\"", n++ ? ", " : "");
+    if (!c->degenerate_faces) fprintf(f, "%s\"no degenerate faces\"", n++ ? ", " : "");
+    if (c->volume_mm3 > 0) fprintf(f, "%s\"positive volume\"", n++ ? ", " : "");
+    fprintf(f, "]}%s\n", last ? "" : ",");
+}
+
+static int write_manifest(const char *dir, const sw_design *d, const sw_parts_options *o, const pgeo *p,
+                          const sw_export_result *r)
+{
+    char path[4200], tmp[4300];
+    snprintf(path, sizeof path, "%s/parts.json", dir);
+    if (parts_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
+    FILE *f = fopen(tmp, "w");
+    if (!f) return sw__seterr(SW_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+    const sw_part_geometry *g = &r->geometry;
+    fprintf(f, "{\n  \"design\": ");
+    json_str(f, d->name);
+    fprintf(f, ",\n  \"generator\": \"sidewind %s\",\n  \"units\": {\"length\": \"mm\", \"mass\": \"g\"},\n",
+            sw_version());
+    fprintf(f, "  \"tolerance_mm\": %.6g,\n  \"angle_deg\": %.6g,\n  \"format\": \"%s\",\n", o->tolerance_mm,
+            o->angle_deg, part_format_names[o->format]);
+    fprintf(f, "  \"material_density_g_per_cm3\": %.6g,\n  \"shell_count\": %d,\n", d->density * 1e-3, g->shell_count);
+    fprintf(f, "  \"parts\": [\n");
+    for (int i = 0; i < r->n_parts; i++) json_part(f, &r->parts[i], i == r->n_parts - 1);
+    fprintf(f, "  ],\n");
+    fprintf(f, "  \"mass_g\": {\"printed\": %.6g, \"motor\": %.6g, \"total\": %.6g},\n", r->printed_mass_g,
+            r->motor_mass_g, r->total_mass_g);
+    fprintf(f, "  \"bend\": {\"needed_deg\": %.4f, \"allowed_deg\": %.4f, \"rings_touch_deg\": %.4f, "
+               "\"lug_layers_touch_deg\": %.4f, \"end_tilt_deg\": %.4f, \"end_allowed_deg\": %.4f, "
+               "\"max_curvature_per_mm\": %.6g},\n",
+            g->bend_needed_deg, g->bend_allowed_deg, g->bend_faces_deg, g->bend_layers_deg, g->end_tilt_deg,
+            g->end_bend_allowed_deg, g->max_curvature_per_mm);
+    fprintf(f, "  \"shell\": {\"pitch_mm\": %.6g, \"print_length_mm\": %.6g, \"outer_diameter_mm\": %.6g, "
+               "\"slot_mm\": [%.6g, %.6g], \"web_mm\": %.6g, \"ring_length_mm\": {\"at_pins\": %.6g, \"at_sides\": "
+               "%.6g}},\n",
+            g->pitch_mm, g->shell_print_length_mm, 2 * g->outer_radius_mm, g->slot_long_mm, g->slot_narrow_mm,
+            g->web_mm, g->ring_hinge_mm, g->ring_side_mm);
+    fprintf(f, "  \"anchor_holes\": [");
+    for (int i = 0; i < p->h.nholes; i++)
+        fprintf(f, "%s{\"slope_deg\": %.6g, \"row\": %d, \"pin_line_mm\": %.6g}", i ? ", " : "",
+                p->h.holes[i] * RAD2DEG, p->h.row[i], p->z_pl0 + p->h.row[i] * p->h.row_step);
+    fprintf(f, "],\n");
+    int N = g->shell_count;
+    fprintf(f, "  \"hardware\": {\"shell_pins\": {\"count\": %d, \"diameter_mm\": %.6g, \"length_mm\": %.6g}, "
+               "\"anchor_pins\": {\"count\": 4, \"diameter_mm\": %.6g, \"length_mm\": %.6g}, "
+               "\"motor_screws\": {\"count\": %d, \"diameter_mm\": %.6g}}\n}\n",
+            2 * (N - 1), d->pin_diameter * MMPM, p->h.R - p->h.Ri, d->pin_diameter * MMPM, p->h.R_a - p->h.Ri,
+            p->screws, d->screw_diameter * MMPM);
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    }
+    return SW_OK;
+}
+
+int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o)
+{
+    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_parts_export: out is NULL");
+    memset(out, 0, sizeof *out);
+    if (!d || !dir || !*dir) return sw__seterr(SW_ERR_INVALID, "sw_parts_export: NULL argument");
+    sw_parts_options def = SW_PARTS_OPTIONS_INIT;
+    if (!o) o = &def;
+    double t0 = now_s();
+    int st = sw_parts_options_validate(o);
+    if (st) return st;
+    pgeo p;
+    st = geo_derive(&p, d);
+    out->geometry = p.g;
+    if (st) return st;
+    if ((st = sw__mkdir_p(dir))) return st;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/parts.json", dir);
+    if (remove(path) != 0 && errno != ENOENT)
+        return sw__seterr(SW_ERR_IO, "cannot remove the old %s: %s", path, strerror(errno));
+    /* the rod first: it is the largest */
+    job jobs[4];
+    memset(jobs, 0, sizeof jobs);
+    jobs[0].kind = SW_PART_ROD;
+    jobs[1].kind = SW_PART_HEAD_ANCHOR;
+    jobs[2].kind = SW_PART_TAIL_ANCHOR;
+    jobs[3].kind = SW_PART_SHELL;
+    const char *ext = part_format_exts[o->format];
+    int nth = omp_get_max_threads() < 4 ? omp_get_max_threads() : 4;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
+    for (int i = 0; i < 4; i++) {
+        job *jb = &jobs[i];
+        double ts = now_s();
+        if (cancelled(o)) {
+            jb->st = sw__seterr(SW_ERR_IO, "interrupted");
+        } else {
+            jb->st = build_checked(&p, jb->kind, o, 1, &jb->mesh, &jb->chk);
+            if (!jb->st && cancelled(o)) jb->st = sw__seterr(SW_ERR_IO, "interrupted");
+            if (!jb->st) {
+                char fp[4200];
+                snprintf(fp, sizeof fp, "%s/%s%s", dir, part_kind_names[jb->kind], ext);
+                jb->st = sw_part_mesh_write(&jb->mesh, fp, o->format);
+                jb->written = !jb->st;
+            }
+        }
+        if (jb->st) snprintf(jb->err, sizeof jb->err, "%s", sw_errmsg());
+        jb->sec = now_s() - ts;
+    }
+    if (cancelled(o)) {
+        st = interrupted_msg(jobs, 4, dir, ext);
+        goto done;
+    }
+    for (int i = 0; i < 4; i++)
+        if (jobs[i].st) {
+            st = sw__seterr(jobs[i].st, "%s", jobs[i].err);
+            goto done;
+        }
+    static const int order[4] = {0, 3, 1, 2}; /* manifest order: rod, shell, head, tail */
+    int N = p.g.shell_count;
+    for (int k = 0; k < 4; k++) {
+        const job *jb = &jobs[order[k]];
+        char file[64];
+        snprintf(file, sizeof file, "%s%s", part_kind_names[jb->kind], ext);
+        fill_info(&out->parts[out->n_parts++], part_kind_names[jb->kind], file, o, jb->kind == SW_PART_SHELL ? N : 1,
+                  &jb->mesh, &jb->chk, &p, jb->sec);
+        out->printed_mass_g += out->parts[out->n_parts - 1].mass_g * out->parts[out->n_parts - 1].count;
+    }
+    if (o->bed_mm[0] > 0) {
+        sw_part_mesh plates[SW_PARTS_MAX];
+        int np = 0;
+        memset(plates, 0, sizeof plates);
+        if ((st = make_plates(&p, &jobs[3].mesh, o, N, plates, &np, SW_PARTS_MAX - 4))) goto done;
+        for (int k = 0; k < np && !st; k++) {
+            double ts = now_s();
+            sw_mesh_checks c;
+            if (cancelled(o)) st = sw__seterr(SW_ERR_IO, "interrupted");
+            if (!st) st = sw_part_mesh_check(&c, &plates[k]);
+            if (!st && !c.ok)
+                st = sw__seterr(SW_ERR_INTERNAL, "shell plate %d fails its check (%s)", k + 1, check_failure(&c));
+            char name[32], file[64], fp[4200];
+            snprintf(name, sizeof name, "shell_plate_%d", k + 1);
+            snprintf(file, sizeof file, "%s%s", name, ext);
+            snprintf(fp, sizeof fp, "%s/%s", dir, file);
+            if (!st) st = sw_part_mesh_write(&plates[k], fp, o->format);
+            if (!st) {
+                sw_part_info *pi = &out->parts[out->n_parts++];
+                fill_info(pi, name, file, o, 1, &plates[k], &c, &p, now_s() - ts);
+                pi->is_plate = 1;
+            }
+        }
+        for (int k = 0; k < np; k++) sw_part_mesh_free(&plates[k]);
+        if (st) goto done;
+    }
+    out->motor_mass_g = p.motor_mass_g;
+    out->total_mass_g = out->printed_mass_g + out->motor_mass_g;
+    if (cancelled(o)) {
+        st = interrupted_msg(jobs, 4, dir, ext);
+        goto done;
+    }
+    out->seconds = now_s() - t0;
+    st = write_manifest(dir, d, o, &p, out);
+done:
+    for (int i = 0; i < 4; i++) sw_part_mesh_free(&jobs[i].mesh);
+    out->seconds = now_s() - t0;
+    return st;
+}
+
+int sw_parts_mass(const sw_design *d, double *out_kg)
+{
+    if (!d || !out_kg) return sw__seterr(SW_ERR_INVALID, "sw_parts_mass: NULL argument");
+    *out_kg = NAN;
+    pgeo p;
+    int st = geo_derive(&p, d);
+    if (st) return st;
+    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
+    o.tolerance_mm = 0.02; /* volumes 0.1 % below the exact solids (inscribed facets), twice as fast */
+    double vol[4] = {0, 0, 0, 0};
+    int sts[4] = {0, 0, 0, 0};
+    char err[4][512];
+    int nth = omp_get_max_threads() < 4 ? omp_get_max_threads() : 4;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
+    for (int i = 0; i < 4; i++) {
+        sw_part_mesh m;
+        sts[i] = build_checked(&p, (sw_part_kind)i, &o, 0, &m, NULL);
+        if (sts[i]) snprintf(err[i], sizeof err[i], "%s", sw_errmsg());
+        else vol[i] = sw_part_mesh_volume(&m);
+        sw_part_mesh_free(&m);
+    }
+    for (int i = 0; i < 4; i++)
+        if (sts[i]) return sw__seterr(sts[i], "%s", err[i]);
+    double v = vol[SW_PART_ROD] + p.g.shell_count * vol[SW_PART_SHELL] + vol[SW_PART_HEAD_ANCHOR] +
+               vol[SW_PART_TAIL_ANCHOR];
+    *out_kg = v * p.density_g_mm3 * 1e-3 + d->motor_mass;
+    return SW_OK;
+}

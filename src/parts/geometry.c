@@ -1,0 +1,334 @@
+/* The derived part geometry of a design (sw_parts_geometry, the sizes the
+ * parts are built to) and the checks that refuse a design the parts cannot
+ * be printed from, each with its reason.  The shells' joint and the
+ * anchors' hood are the model's formulas (model/hood.h: the force model
+ * uses the same anchor ring); the checks between them, and the rod, the
+ * motor mount and the journal bearing, are here.  A file of its own: the
+ * numbers every part is built from, before any mesh (build.c). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "parts/internal.h"
+#include "sidewind/design.h"
+
+static int geo_err(const char *fmt, ...) SW_PRINTF(1, 2);
+
+static int geo_err(const char *fmt, ...)
+{
+    char buf[900];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    return sw__seterr(SW_ERR_RANGE, "%s", buf);
+}
+
+
+/* The shell: the lug layers and the ring around the joint of
+ * model/hood.h, and the web across the ring. */
+static int geo_shell(pgeo *p, const sw_design *d, const sw_derived *dv)
+{
+    sw_part_geometry *g = &p->g;
+    p->r_split = 0.5 * (p->h.R + p->h.Ri);
+    double wall = p->h.wall, layer = 0.5 * (wall - p->h.c);
+    g->shell_count = dv->shell_count;
+    g->pitch_mm = p->h.pitch;
+    g->outer_radius_mm = p->h.R;
+    g->inner_radius_mm = p->h.Ri;
+    g->layer_split_mm = p->r_split;
+    g->lug_layer_mm = layer;
+    g->lug_radius_mm = p->h.r_l;
+    g->pin_hole_mm = 2 * p->h.hole_r;
+    g->shell_print_length_mm = p->h.pitch + 2 * p->h.r_l;
+    if (!(p->h.c > 0))
+        return geo_err("shell.clearance_mm = 0: the pinned lugs of neighbouring shells need a clearance to turn");
+    if (layer < 0.6)
+        return geo_err("the lug layers are %.2f mm thick ((shell.wall_mm %.2f - shell.clearance_mm %.2f) / 2); "
+                       "they need 0.6 mm at least: thicken the wall",
+                       layer, wall, p->h.c);
+    double b_side = p->h.side;
+    double q_s = p->h.q_s;
+    if (q_s < p->h.q_h)
+        return geo_err("shell.side_length_mm = %.2f leaves no room for the pin lugs: with the %.2f mm pitch the ring "
+                       "may be at most %.2f mm long at its sides (lug radius %.2f mm + clearance %.2f mm each end)",
+                       b_side, p->h.pitch, p->h.pitch - 2 * p->h.q_h, p->h.r_l, p->h.c);
+    g->gap_hinge_mm = 2 * p->h.q_h;
+    g->gap_side_mm = 2 * q_s;
+    g->ring_hinge_mm = p->h.pitch - 2 * p->h.q_h;
+    g->ring_side_mm = b_side;
+    /* web: inside the ring band everywhere, with 0.1 mm to spare */
+    p->t_w = d->web_thickness * MMPM;
+    p->r_web = p->h.Ri + 0.25 * wall;
+    g->web_mm = p->t_w;
+    g->web_radius_mm = p->r_web;
+    double band_at_web = p->h.pitch - 2 * sw__hood_qf(&p->h, p->r_web);
+    if (p->t_w + 0.1 > band_at_web)
+        return geo_err("shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
+                       "(%.2f mm from the axis); lengthen shell.side_length_mm or thin the web",
+                       p->t_w, band_at_web, p->r_web);
+    return SW_OK;
+}
+
+/* The rod: the slot in the web it turns in, and the helix tube itself. */
+static int geo_rod(pgeo *p, const sw_design *d, const sw_derived *dv)
+{
+    sw_part_geometry *g = &p->g;
+    p->A = dv->amplitude * MMPM;
+    p->r = 0.5 * d->rod_diameter * MMPM;
+    p->alpha = d->helix_angle;
+    p->L = d->rod_length * MMPM;
+    p->coils = d->coils;
+    p->k = 2 * SW_PI * p->coils / p->L;
+    p->X = p->L * sin(p->alpha);
+    p->slot_long = 2 * p->A + 2 * p->r + p->h.c;
+    p->slot_narrow = 2 * p->r + p->h.c;
+    g->slot_long_mm = p->slot_long;
+    g->slot_narrow_mm = p->slot_narrow;
+    g->helix_radius_mm = p->A;
+    g->rod_radius_mm = p->r;
+    g->helix_axial_mm = p->X;
+    g->rod_sweep_radius_mm = p->A + p->r;
+    double web_edge = p->h.Ri - 0.5, corner = hypot(0.5 * p->slot_long, 0.5 * p->slot_narrow);
+    if (corner > web_edge)
+        return geo_err("the rod (%.2f mm) is thicker than the web allows: the slot %.2f x %.2f mm (helix diameter "
+                       "%.2f + rod + clearance by rod + clearance) reaches %.2f mm from the axis at its corners, the "
+                       "web only %.2f mm (shell inner radius %.2f mm less a 0.5 mm rim)",
+                       2 * p->r, p->slot_long, p->slot_narrow, 2 * p->A, corner, web_edge, p->h.Ri);
+    /* the helix tube itself: no folding, turns apart */
+    double kap = p->k * cos(p->alpha), turn = p->X / p->coils * cos(p->alpha);
+    if (p->r * kap > 0.8)
+        return geo_err("the rod (%.2f mm) is too thick for its helix: the helix bends with a %.2f mm radius",
+                       2 * p->r, 1 / kap);
+    if (turn < 2 * p->r + p->h.c)
+        return geo_err("the helix's turns are %.2f mm apart across the rod, less than the rod (%.2f mm) + clearance",
+                       turn, 2 * p->r);
+    return SW_OK;
+}
+
+/* Bending (SPEC §2): chords of the pitch along the backbone at its largest
+ * curvature turn by 2 asin(pitch kappa / 2); the rings' faces (SAT in the
+ * joint plane) and the lug layers limit it. */
+static int geo_bend(pgeo *p, const sw_derived *dv)
+{
+    sw_part_geometry *g = &p->g;
+    double kmax = dv->max_curvature / MMPM;
+    g->max_curvature_per_mm = kmax;
+    double need = 2 * asin(fmin(1.0, 0.5 * p->h.pitch * kmax));
+    sw__jpoly a, b;
+    sw__hood_ring_section(&p->h, 0, &a);
+    sw__hood_ring_section(&p->h, 1, &b);
+    double faces = sw__hood_bend_limit(&a, &b);
+    double rho2 = p->h.r_l * p->h.r_l + p->h.q_h * p->h.q_h;
+    double layers = asin(fmin(1.0, 2 * p->r_split * p->h.c / rho2));
+    double allowed = fmin(faces, layers);
+    g->bend_needed_deg = need * RAD2DEG;
+    g->bend_faces_deg = faces * RAD2DEG;
+    g->bend_layers_deg = layers * RAD2DEG;
+    g->bend_allowed_deg = allowed * RAD2DEG;
+    if (allowed < need)
+        return geo_err("the shells cannot bend as far as the wave needs: %.2f deg between neighbours at the "
+                       "backbone's tightest bend (radius %.1f mm over the %.1f mm pitch), the chain allows %.2f deg "
+                       "(rings touch at %.2f deg, lug layers at %.2f deg); shorten shell.length_mm or "
+                       "shell.side_length_mm, or raise shell.clearance_mm",
+                       g->bend_needed_deg, 1 / kmax, p->h.pitch, g->bend_allowed_deg, g->bend_faces_deg,
+                       g->bend_layers_deg);
+    /* the inner lug layer turns inwards as the chain bends: keep it off the rod */
+    double rin = sqrt(fmax(0.0, p->h.Ri * p->h.Ri - rho2 * sin(allowed)));
+    if (rin < p->A + p->r + 0.5 * p->h.c)
+        return geo_err("the inner pin lugs swing to %.2f mm from the axis as the chain bends, into the spinning "
+                       "helix (%.2f mm): thicken the shell wall or narrow the helix",
+                       rin, p->A + p->r);
+    return SW_OK;
+}
+
+/* The rod's ends: the spoke to the axis, the hub with the motor shaft's
+ * socket, the journal. */
+static int geo_rod_ends(pgeo *p, const sw_design *d)
+{
+    sw_part_geometry *g = &p->g;
+    p->r_sp = 0.8 * p->r;
+    g->spoke_diameter_mm = 2 * p->r_sp;
+    p->hub_r = 0.5 * d->hub_diameter * MMPM;
+    g->hub_diameter_mm = 2 * p->hub_r;
+    p->hex = d->coupling == 2.0;
+    if (d->coupling != 1.0 && d->coupling != 2.0)
+        return geo_err("motor.coupling = %g: give 1 (D-flat) or 2 (hex)", d->coupling);
+    double shaft = d->shaft_diameter * MMPM;
+    p->sock_r = 0.5 * (shaft + p->h.c);
+    double sock_outer = p->sock_r;
+    if (p->hex) {
+        p->sock_flat = 0;
+        sock_outer = p->sock_r / cos(SW_PI / 6);
+    } else {
+        double f = d->shaft_flat * MMPM;
+        if (!(f < shaft) || f < 0.5 * shaft)
+            return geo_err("motor.shaft_flat_mm = %.2f: a D-flat shaft of %.2f mm measures between %.2f and %.2f "
+                           "mm across its flat",
+                           f, shaft, 0.5 * shaft, shaft);
+        p->sock_flat = f - 0.5 * shaft + 0.5 * p->h.c;
+    }
+    g->socket_across_mm = 2 * p->sock_r;
+    g->socket_flat_mm = p->sock_flat;
+    if (p->hub_r < sock_outer + 1.0)
+        return geo_err("rod.hub_diameter_mm = %.2f leaves less than 1 mm around the %.2f mm shaft socket",
+                       2 * p->hub_r, 2 * sock_outer);
+    if (p->hub_r <= p->r_sp + 0.3)
+        return geo_err("rod.hub_diameter_mm = %.2f: the hub must be thicker than the rod's spoke (%.2f mm)",
+                       2 * p->hub_r, 2 * p->r_sp);
+    p->journal_len = d->journal_length * MMPM;
+    g->journal_length_mm = p->journal_len;
+    return SW_OK;
+}
+
+/* The anchors' ring over the pin hood (model/hood.h, with the checks
+ * between its steps), the bore the hub turns in, the feet below it. */
+static int geo_anchor(pgeo *p, const sw_design *d)
+{
+    sw_part_geometry *g = &p->g;
+    g->end_tilt_deg = p->h.tilt * RAD2DEG;
+    p->t_p = d->foot_thickness * MMPM;
+    p->has_foot = d->foot_width > 0;
+    p->foot_w = d->foot_width * MMPM;
+    p->foot_b = d->foot_below_axis * MMPM;
+    if (p->h.La < p->t_p + 1.0)
+        return geo_err("anchor.length_mm = %.2f: the anchor ring must be longer than its rear plate "
+                       "(anchor.foot_thickness_mm %.2f) by 1 mm at least",
+                       p->h.La, p->t_p);
+    /* the anchor's face stands back from the first row of pins as far as the
+     * end shells' tilt needs (SAT in the joint plane), 2 deg to spare */
+    sw__hood_face(&p->h);
+    double eb = p->h.face_bend;
+    if (eb < p->h.tilt + 2 * SW_DEG)
+        return geo_err("the end shells tilt up to %.1f deg against the anchors (90 deg - rod.helix_angle_deg), more "
+                       "than an anchor joint allows (%.1f deg): raise rod.helix_angle_deg",
+                       p->h.tilt * RAD2DEG, eb * RAD2DEG);
+    p->z_pl0 = p->h.La + p->h.q_a;
+    double span = p->h.span;
+    if (span + 2 * p->h.hood_margin > SW_PI - 2 * p->h.hood_margin)
+        return geo_err("anchor.slope_holes_deg spans %.1f deg: the upper and lower pin holes' lugs would overlap "
+                       "(at most %.1f deg)",
+                       span * RAD2DEG, (SW_PI - 4 * p->h.hood_margin) * RAD2DEG);
+    sw__hood_size(&p->h);
+    if (p->hub_r + p->h.c > p->h.Ri_a)
+        return geo_err("rod.hub_diameter_mm = %.2f does not turn inside the anchor's bore (%.2f mm)", 2 * p->hub_r,
+                       2 * p->h.Ri_a);
+    if (p->has_foot && p->h.R_a > p->foot_b - 0.2)
+        return geo_err("the anchors' ring (%.2f mm radius, over the pin hood) reaches below their feet "
+                       "(anchor.foot_below_axis_mm = %.2f): the feet must be the anchors' lowest part",
+                       p->h.R_a, p->foot_b);
+    g->anchor_radius_mm = p->h.R_a;
+    g->anchor_bore_mm = p->h.Ri_a;
+    g->hood_inner_mm = p->h.R_hin;
+    g->anchor_length_mm = p->h.La;
+    g->anchor_pin_line_mm = p->z_pl0;
+    g->anchor_face_gap_mm = p->h.q_a;
+    g->hole_row_step_mm = p->h.row_step;
+    g->hole_rows = p->h.rows;
+    for (int i = 0; i < p->h.nholes; i++) g->hole_row[i] = p->h.row[i];
+    g->end_bend_allowed_deg = sw__hood_end_bend(&p->h, p->h.q_a) * RAD2DEG;
+    g->anchor_pin_length_mm = p->h.R_a - p->h.Ri;
+    g->plate_mm = p->t_p;
+    return SW_OK;
+}
+
+/* The head anchor: the motor's recess, shaft hole and screws. */
+static int geo_head(pgeo *p, const sw_design *d)
+{
+    sw_part_geometry *g = &p->g;
+    double shaft = d->shaft_diameter * MMPM;
+    p->motor_r = 0.5 * (d->motor_diameter * MMPM + p->h.c);
+    p->recess = fmin(1.5, 0.3 * p->t_p);
+    g->motor_recess_mm = p->recess;
+    double boss = d->boss_diameter * MMPM;
+    p->shaft_hole_r = 0.5 * (fmax(boss, shaft) + 2 * p->h.c);
+    g->shaft_hole_mm = 2 * p->shaft_hole_r;
+    p->screws = (int)d->screw_count;
+    if (d->screw_count != floor(d->screw_count) || p->screws < 0)
+        return geo_err("motor.screw_count = %g: give a whole number", d->screw_count);
+    p->screw_r = 0.5 * (d->screw_diameter * MMPM + p->h.c);
+    p->screw_circle_r = 0.5 * d->screw_circle * MMPM;
+    if (p->motor_r + 1.0 > p->h.R_a)
+        return geo_err("motor.body_diameter_mm = %.2f does not fit the head anchor (%.2f mm across)",
+                       d->motor_diameter * MMPM, 2 * p->h.R_a);
+    if (p->shaft_hole_r + 0.5 > p->h.Ri_a)
+        return geo_err("the motor's shaft hole (%.2f mm) does not fit the anchor's bore", 2 * p->shaft_hole_r);
+    if (p->screws > 0) {
+        if (p->screw_circle_r - p->screw_r < p->shaft_hole_r + 0.8)
+            return geo_err("motor.screw_circle_mm = %.2f: the screw holes (%.2f mm) run into the shaft hole "
+                           "(%.2f mm)",
+                           2 * p->screw_circle_r, 2 * p->screw_r, 2 * p->shaft_hole_r);
+        if (p->screw_circle_r + p->screw_r + 0.8 > p->h.R_a)
+            return geo_err("motor.screw_circle_mm = %.2f: the screw holes leave the head anchor",
+                           2 * p->screw_circle_r);
+        if (p->screws > 1 && 2 * p->screw_circle_r * sin(SW_PI / p->screws) < 2 * p->screw_r + 0.8)
+            return geo_err("motor.screw_count = %d: the screw holes overlap on the %.2f mm circle", p->screws,
+                           2 * p->screw_circle_r);
+    }
+    return SW_OK;
+}
+
+/* The hub in the head anchor's chamber and the tail anchor's journal
+ * bearing, between the plates and the first row of pins. */
+static int geo_hub_journal(pgeo *p, const sw_design *d)
+{
+    sw_part_geometry *g = &p->g;
+    /* the hub fills the head anchor's chamber: from the plate (+ clearance)
+     * to the first row of pins, where the helix starts */
+    double hub0 = p->t_p + p->h.c;
+    p->hub_len = p->z_pl0 - hub0;
+    double engage = p->recess + d->shaft_length * MMPM - hub0;
+    if (engage < 3.0)
+        return geo_err("motor.shaft_length_mm = %.2f reaches only %.2f mm into the rod's hub (the hub starts %.2f mm "
+                       "beyond the motor face); it needs 3 mm",
+                       d->shaft_length * MMPM, engage, hub0 - p->recess);
+    p->sock_depth = engage + p->h.c;
+    if (p->sock_depth > p->hub_len - p->r_sp - 1.0)
+        return geo_err("motor.shaft_length_mm = %.2f: the shaft would run through the rod's hub (%.2f mm long)",
+                       d->shaft_length * MMPM, p->hub_len);
+    g->hub_length_mm = p->hub_len;
+    g->socket_depth_mm = p->sock_depth;
+    /* tail anchor: the journal slides in a bearing sleeve on the plate; it
+     * takes up the difference between the chain's length and the rod's */
+    p->bore_r = 0.5 * (2 * p->r + p->h.c);
+    p->sleeve_r = p->bore_r + 2.0;
+    g->journal_hole_mm = 2 * p->bore_r;
+    double slack = fmax(2.0, (p->h.rows - 1) * p->h.row_step);
+    p->sleeve_top = p->z_pl0 - p->r_sp - p->h.c - slack;
+    double in_sleeve = p->journal_len - (p->r_sp + p->h.c + slack);
+    if (p->sleeve_top < p->t_p + 1.0 || in_sleeve < 3.0)
+        return geo_err("rod.journal_length_mm = %.2f: the journal would reach only %.2f mm into the tail anchor's "
+                       "bearing; it needs 3 mm (lengthen the journal or anchor.length_mm)",
+                       p->journal_len, in_sleeve);
+    if (p->sleeve_r + 0.5 > p->h.Ri_a) return geo_err("the rod's journal bearing does not fit the tail anchor's bore");
+    return SW_OK;
+}
+
+/* The steps run in this order, each returning at its first failed check
+ * (sw_parts_geometry returns what the steps before it derived). */
+int geo_derive(pgeo *p, const sw_design *d)
+{
+    memset(p, 0, sizeof *p);
+    int st = sw_design_validate(d);
+    if (st) return st;
+    sw_derived dv;
+    sw_design_derive(&dv, d);
+    sw__hood_init(&p->h, d);
+    if ((st = geo_shell(p, d, &dv)) || (st = geo_rod(p, d, &dv)) || (st = geo_bend(p, &dv)) ||
+        (st = geo_rod_ends(p, d)) || (st = geo_anchor(p, d)) || (st = geo_head(p, d)) ||
+        (st = geo_hub_journal(p, d)))
+        return st;
+    p->density_g_mm3 = d->density * 1e-6; /* kg/m^3 -> g/mm^3 */
+    p->motor_mass_g = d->motor_mass * 1e3;
+    return SW_OK;
+}
+
+int sw_parts_geometry(sw_part_geometry *out, const sw_design *d)
+{
+    if (!out || !d) return sw__seterr(SW_ERR_INVALID, "sw_parts_geometry: NULL argument");
+    pgeo p;
+    int st = geo_derive(&p, d);
+    *out = p.g;
+    return st;
+}

@@ -1,0 +1,178 @@
+/* What the files of the parts module share (not installed).  The module:
+ *   tess.c      tessellation: the mesh builder, 2D outlines, primitives
+ *   geometry.c  the derived part geometry of a design (and its checks)
+ *   build.c     construction: the four parts, CGAL Booleans, round, check
+ *   meshfile.c  mesh files: reading back, STL/OBJ/PLY through assimp, 3MF
+ *   export.c    names, options and the public export of a whole design
+ *   read.c      reading a parts.json manifest back
+ *   cgal/       the CGAL Booleans and checks behind a C header
+ * docs/parts.md explains every part; the short version:
+ *
+ * Frames (mm).  Shell: axis z, pins on +-y (the wave-plane normal w, the
+ * hinge axis), x the lateral direction in the wave plane; the rear pins at
+ * z = r_l, the front pins at z = r_l + pitch, so the file spans z in
+ * [0, pitch + 2 r_l].  Anchors: axis z towards the shells, y up, the rear
+ * plate (the foot) on z = 0.  Rod: helix axis x, the hub's end at x = 0,
+ * lying on z = 0.
+ *
+ * Tessellation.  A circle of radius r gets n segments with sagitta
+ * r (1 - cos(pi/n)) <= tolerance and 2 pi / n <= the angular limit; straight
+ * directions are never subdivided.  The helix tube is curved both ways: 60 %
+ * of the tolerance goes to its circumference, 40 % to its length.  All
+ * polygons are inscribed: a part is smaller than nominal by at most the
+ * tolerance, never larger (the bounding box of a full circle is exact: its
+ * nodes include 0, 90, 180 and 270 degrees).
+ *
+ * Booleans.  The operands are built in general position: no two operands
+ * share a surface (where a part would have coincident faces, one operand
+ * stands back by 0.05 mm), the tessellation nodes of different circles are
+ * offset.  Every finished part is rounded to float (what the files hold)
+ * and checked with CGAL; if the check fails the part is rebuilt with other
+ * node offsets (3 tries), then it is an error.
+ *
+ * Files.  STL, OBJ and PLY through assimp's C API; 3MF by the module's own
+ * writer (assimp 5.2's prints 6 significant digits, which breaks meshes).
+ * Written to a hidden temporary name in the same folder, read back (assimp;
+ * STL through sw_mesh_load_stl), compared (triangles, volume, closedness),
+ * then renamed: an interrupted export never leaves a partial file under a
+ * final name; the manifest parts.json is written last. */
+#ifndef SIDEWIND_PARTS_INTERNAL_H
+#define SIDEWIND_PARTS_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "base/internal.h"
+#include "model/hood.h"
+#include "sidewind/parts.h"
+#include "sidewind/sidewind.h"
+
+#define MMPM 1e3 /* mm per m */
+#define RAD2DEG (180.0 / SW_PI)
+#define EPS_STEP 0.05 /* mm: how far an operand stands back from a surface it must not share */
+
+/* ---- names (export.c) ---- */
+
+extern const char *const part_kind_names[SW_PART_KINDS];  /* "rod", "shell", ... */
+extern const char *const part_format_names[SW_FORMATS];   /* "stlb", "stl", ... */
+extern const char *const part_format_ids[SW_FORMATS];     /* assimp's exporter ids */
+extern const char *const part_format_exts[SW_FORMATS];    /* ".stl", ... */
+
+/* ---- tessellation (tess.c) ---- */
+
+static inline void cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* A right-handed placement: p = o + u ex + v ey + w ez, ez = ex x ey. */
+typedef struct {
+    double o[3], ex[3], ey[3], ez[3];
+} frame;
+
+static inline frame fr(double ox, double oy, double oz, const double ex[3], const double ey[3])
+{
+    frame f = {{ox, oy, oz}, {ex[0], ex[1], ex[2]}, {ey[0], ey[1], ey[2]}, {0, 0, 0}};
+    cross3(f.ex, f.ey, f.ez);
+    return f;
+}
+
+static const double X_[3] = {1, 0, 0}, Y_[3] = {0, 1, 0}, Z_[3] = {0, 0, 1};
+static const double MX_[3] = {-1, 0, 0}, MY_[3] = {0, -1, 0};
+
+static inline double orient2(const double *a, const double *b, const double *c)
+{
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* A mesh being built: vertices (x, y, z) and triangles; oom once an
+ * allocation failed (then triangles are no longer added). */
+typedef struct {
+    double *v;
+    uint32_t *t;
+    size_t nv, nt, cv, ct;
+    int oom;
+} mb;
+
+void mb_free(mb *m);
+uint32_t mb_v(mb *m, const frame *f, double u, double v, double w); /* the vertex (u, v, w) in f */
+void mb_t(mb *m, uint32_t a, uint32_t b, uint32_t c);
+void mb_append(mb *dst, const mb *src); /* src as further (disjoint) components */
+
+typedef struct {
+    double tol;   /* mm */
+    double amax;  /* rad */
+    double phase; /* extra node offset (fraction of a segment) for retries */
+} tess;
+
+/* Segments for an arc of angle `arc` on radius r with `frac` of the tolerance. */
+int tess_segs(const tess *ts, double r, double arc, double frac);
+/* Segments of a full circle: at least 8, a multiple of 4. */
+int tess_circle_segs(const tess *ts, double r);
+
+/* A 2D polygon; oom once an allocation failed. */
+typedef struct {
+    double *p; /* x, y pairs */
+    int n, cap;
+    int oom;
+} poly;
+
+void pl_add(poly *q, double x, double y);
+void pl_free(poly *q);
+/* Arc of centre (cx, cy), radius r from angle a0 to a1 (either direction),
+ * both ends included unless skip_first / skip_last. */
+void pl_arc(poly *q, const tess *ts, double cx, double cy, double r, double a0, double a1, int skip_first,
+            int skip_last);
+
+/* Closed, outward primitives appended to m; `what` names the part in
+ * messages.  A prism of a simple polygon (in u, v) from w0 to w1 (q is
+ * cleaned and made counter-clockwise); a tube (ri > 0) or a solid cylinder
+ * (ri = 0) about the frame's w axis, n nodes starting at angle
+ * 2 pi phase / n. */
+int prim_prism(mb *m, poly *q, double w0, double w1, const frame *f, const char *what);
+int prim_tube(mb *m, double ri, double ro, double w0, double w1, int n, double phase, const frame *f,
+              const char *what);
+
+/* ---- the part geometry (geometry.c) ---- */
+
+typedef struct {
+    sw_part_geometry g;
+    sw__hood h; /* the shells' joint and the anchors' hood (model/hood.h) */
+    /* everything in mm and rad */
+    double r_split;
+    double t_w, r_web, slot_long, slot_narrow;
+    double A, r, alpha, k, L, X, coils, r_sp, hub_r, hub_len, sock_r, sock_flat, sock_depth, journal_len;
+    int hex;
+    double t_p, z_pl0; /* z_pl0: the anchor's first row of pins from its rear face */
+    double foot_w, foot_b, has_foot;
+    double motor_r, recess, shaft_hole_r, screw_r, screw_circle_r;
+    int screws;
+    double bore_r, sleeve_r, sleeve_top;
+    double density_g_mm3, motor_mass_g;
+} pgeo;
+
+/* The part geometry of design d, checked: SW_ERR_RANGE with the first
+ * check that fails (p->g then holds what was derived before it). */
+int geo_derive(pgeo *p, const sw_design *d);
+
+/* ---- construction (build.c) ---- */
+
+/* Build part `kind`, rounded as the files hold it, and with check = 1
+ * check it with CGAL (the checks in *chk if not NULL); a failed Boolean or
+ * check is retried with other node offsets, 3 tries. */
+int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, int check, sw_part_mesh *out,
+                  sw_mesh_checks *chk);
+/* What the files hold of a coordinate (a float). */
+double file_value(double x, sw_part_format f);
+/* The first check in c that fails, in words. */
+const char *check_failure(const sw_mesh_checks *c);
+
+/* ---- mesh files (meshfile.c) ---- */
+
+/* dir/.name.tmp-PID-N.ext for dir/name.ext (the extension kept: the file
+ * is read back by it); -1 if it does not fit in cap. */
+int parts_temp_name(char *buf, size_t cap, const char *path);
+
+#endif
