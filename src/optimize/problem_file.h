@@ -1,0 +1,131 @@
+/* What the two halves of the optimization-problem file loader share (not
+ * installed): problem_file.c reads the problem (sw_study_load) and
+ * cases_file.c the case-study generators of its "cases:" section
+ * (sw_study_load_cases).  The position context and the small readers over
+ * base/yaml.h, as static functions (both halves use every one), so each
+ * keeps them private; every message is "file:line:column: message". */
+#ifndef SIDEWIND_OPTIMIZE_PROBLEM_FILE_H
+#define SIDEWIND_OPTIMIZE_PROBLEM_FILE_H
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <libfyaml.h>
+
+#include "base/internal.h"
+#include "base/yaml.h"
+#include "sidewind/optimize.h"
+#include "sidewind/study.h"
+
+/* ---- positions and messages ------------------------------------------------- */
+
+typedef struct ctx {
+    const char *file;
+    const char *base_dir;
+    struct fy_node *at; /* the node of the last error, for the caller */
+} ctx;
+
+static int SW_PRINTF(4, 5) err_at(const ctx *c, struct fy_node *n, int status, const char *fmt, ...)
+{
+    char msg[900];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return sw__yaml_err(c->file, n, status, "%s", msg);
+}
+
+/* The current library message, placed at node n. */
+static int prefix_at(const ctx *c, struct fy_node *n, int status, const char *what)
+{
+    char msg[1000];
+    snprintf(msg, sizeof msg, "%s", sw_errmsg());
+    return err_at(c, n, sw_status_is_input_error(status) ? status : SW_ERR_PARSE, "%s%s%s", what ? what : "",
+                  what ? ": " : "", msg);
+}
+
+/* ---- scalars ------------------------------------------------------------------ */
+
+
+static int is_scalar(struct fy_node *n) { return n && fy_node_get_type(n) == FYNT_SCALAR && !fy_node_is_alias(n); }
+
+/* Numbers and strings as in every input file (base/yaml.h). */
+static int get_number(const ctx *c, struct fy_node *n, const char *key, double *out)
+{
+    return sw__yaml_number(c->file, n, key, out);
+}
+
+static int get_int(const ctx *c, struct fy_node *n, const char *key, double lo, double hi, long *out)
+{
+    double v;
+    int st = get_number(c, n, key, &v);
+    if (st) return st;
+    if (v != floor(v)) return err_at(c, n, SW_ERR_RANGE, "%s = %g: must be a whole number", key, v);
+    if (v < lo || v > hi) return err_at(c, n, SW_ERR_RANGE, "%s = %g is out of range [%g, %g]", key, v, lo, hi);
+    *out = (long)v;
+    return SW_OK;
+}
+
+static int get_string(const ctx *c, struct fy_node *n, const char *key, char *out, size_t cap)
+{
+    return sw__yaml_string(c->file, n, key, out, cap);
+}
+
+static int get_key(const ctx *c, struct fy_node *k, char *buf, size_t cap)
+{
+    if (!is_scalar(k)) return err_at(c, k, SW_ERR_PARSE, "keys must be plain names");
+    size_t len = 0;
+    const char *t = fy_node_get_scalar(k, &len);
+    if (!t) t = "";
+    if (len >= cap) return err_at(c, k, SW_ERR_PARSE, "key of %zu characters is too long", len);
+    memcpy(buf, t, len);
+    buf[len] = '\0';
+    if (strlen(buf) != len) return err_at(c, k, SW_ERR_PARSE, "key holds a NUL character");
+    return SW_OK;
+}
+
+static int want_mapping(const ctx *c, struct fy_node *v, struct fy_node *kn, const char *key)
+{
+    if (v && fy_node_get_type(v) == FYNT_MAPPING) return SW_OK;
+    char what[96];
+    sw__yaml_describe(v, what, sizeof what);
+    return err_at(c, v ? v : kn, SW_ERR_PARSE, "%s must be a mapping, got %s", key, what);
+}
+
+/* Keys of one mapping seen so far, to report duplicates with both places. */
+typedef sw__yaml_seen seen_keys;
+
+static int check_dup(const ctx *c, seen_keys *s, const char *key, struct fy_node *k)
+{
+    return sw__yaml_check_dup(c->file, s, key, k);
+}
+
+/* A path relative to the study file's folder (absolute paths stay). */
+static void resolve_path(const ctx *c, const char *p, char *out, size_t cap)
+{
+    if (p[0] == '/' || !c->base_dir || !c->base_dir[0]) snprintf(out, cap, "%s", p);
+    else snprintf(out, cap, "%s/%s", c->base_dir, p);
+}
+
+
+static int unknown_key(const ctx *c, struct fy_node *kn, const char *key, const char *where, const char *const *names,
+                       size_t n)
+{
+    const char *s = sw__suggest_among(key, names, n);
+    if (s) return err_at(c, kn, SW_ERR_PARSE, "unknown key '%s%s' (did you mean '%s'?)", where, key, s);
+    char list[600];
+    size_t u = 0;
+    list[0] = '\0';
+    for (size_t i = 0; i < n && u < sizeof list; i++) u += (size_t)snprintf(list + u, sizeof list - u, " %s", names[i]);
+    return err_at(c, kn, SW_ERR_PARSE, "unknown key '%s%s' (known keys:%s)", where, key, list);
+}
+
+/* algorithm / local_algorithm: the name checked here, so that a bad one
+ * points at its line (problem_file.c). */
+int sw__pf_parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, const char *key, char *out, size_t cap);
+/* The "cases:" section into out (cases_file.c). */
+int sw__pf_parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn);
+
+#endif
