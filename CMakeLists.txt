@@ -34,20 +34,40 @@ include(${CMAKE_SOURCE_DIR}/cmake/hardening.cmake OPTIONAL)
 
 # The library: one folder per subsystem under src/ (docs/architecture.md),
 # everything but the command line (src/cli/).  Internal headers are named by
-# their path from src/ ("model/anchor.h").
+# their path from src/ ("model/anchor.h").  The sources compile once, into
+# sidewind_objs, which makes two libraries:
+#   sidewind           the shared library users link: it exports the public
+#                      API only, the sw_ names of include/sidewind/ (the
+#                      version script src/sidewind.map; tests/exported_symbols.sh
+#                      compares the two lists);
+#   sidewind_internal  a static library of the same objects, for the tests
+#                      and benchmarks that check internal functions (sw__...).
+# Link dependencies go on sidewind_objs (PUBLIC), so both libraries get them.
 file(GLOB_RECURSE SW_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 list(FILTER SW_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
-add_library(sidewind SHARED ${SW_LIB_SOURCES})
+add_library(sidewind_objs OBJECT ${SW_LIB_SOURCES})
+set_target_properties(sidewind_objs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(sidewind_objs PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(sidewind_objs PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(sidewind_objs PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
+target_link_libraries(sidewind_objs PUBLIC PkgConfig::FYAML assimp::assimp OpenMP::OpenMP_C m)
+target_link_libraries(sidewind_objs PUBLIC NLopt::nlopt PkgConfig::IPOPT)
+target_link_libraries(sidewind_objs PUBLIC PkgConfig::PLPLOT ZLIB::ZLIB) # report: plots, PNG renders
+
+add_library(sidewind SHARED)
+target_link_libraries(sidewind PRIVATE sidewind_objs)
 target_include_directories(sidewind PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(sidewind PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_compile_options(sidewind PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
-target_link_libraries(sidewind PRIVATE PkgConfig::FYAML assimp::assimp OpenMP::OpenMP_C m)
 set_target_properties(sidewind PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0
-  C_VISIBILITY_PRESET default)
-target_link_libraries(sidewind PRIVATE NLopt::nlopt PkgConfig::IPOPT)
-target_link_libraries(sidewind PRIVATE PkgConfig::PLPLOT ZLIB::ZLIB) # report: plots, PNG renders
+  LINK_DEPENDS ${CMAKE_SOURCE_DIR}/src/sidewind.map)
+target_link_options(sidewind PRIVATE -Wl,--version-script=${CMAKE_SOURCE_DIR}/src/sidewind.map)
+
+add_library(sidewind_internal STATIC)
+target_link_libraries(sidewind_internal PUBLIC sidewind_objs)
+target_include_directories(sidewind_internal PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
 
 # CGAL (C++, header-only, ~45 s and 1.7 GiB per translation unit): all of it
 # in src/parts/cgal/*.cpp behind a C header, built as an object library so that its
@@ -61,7 +81,8 @@ if(SW_CGAL_SOURCES)
   target_compile_options(sidewind_cgal PRIVATE -O2 -Wall -Wno-unused-parameter)
   target_link_libraries(sidewind_cgal PRIVATE CGAL::CGAL)
   target_sources(sidewind PRIVATE $<TARGET_OBJECTS:sidewind_cgal>)
-  target_link_libraries(sidewind PRIVATE gmp mpfr Threads::Threads)
+  target_sources(sidewind_internal PRIVATE $<TARGET_OBJECTS:sidewind_cgal>)
+  target_link_libraries(sidewind_objs PUBLIC gmp mpfr Threads::Threads)
 endif()
 
 file(GLOB SW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)

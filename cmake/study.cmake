@@ -2,7 +2,7 @@
 # cluster runs (MPI) in the command-line tool only, so that the library and
 # plain runs never depend on MPI.  Included after the targets exist.
 find_package(SQLite3 REQUIRED)
-target_link_libraries(sidewind PRIVATE SQLite::SQLite3)
+target_link_libraries(sidewind_objs PUBLIC SQLite::SQLite3)
 
 # MPI is optional: without it `sidewind study` runs on one machine and
 # shards are run and merged by hand (--shard K/N, sidewind study merge).

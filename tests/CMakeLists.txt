@@ -2,12 +2,23 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
 # Unit tests: every tests/test_*.c is one cmocka program and one ctest.
 file(GLOB SW_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+# A test that includes an internal header (src/<subsystem>/...) checks
+# internal functions: it links sidewind_internal, the static library of the
+# same objects; the others link the shared library, its public API only.
+function(sw_library_for src out)
+  file(STRINGS ${src} internal REGEX "^#include \"(base|model|optimize|parts|report|study|mpm)/")
+  if(internal)
+    set(${out} sidewind_internal PARENT_SCOPE)
+  else()
+    set(${out} sidewind PARENT_SCOPE)
+  endif()
+endfunction()
 foreach(src ${SW_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  target_link_libraries(${name} PRIVATE sidewind PkgConfig::CMOCKA m)
+  sw_library_for(${src} lib)
+  target_link_libraries(${name} PRIVATE ${lib} PkgConfig::CMOCKA m)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES
     ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
@@ -15,9 +26,9 @@ endforeach()
 
 # Benchmarks: built here, run by hand (see README, Performance).
 add_executable(bench bench.c)
-target_include_directories(bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(bench PRIVATE -O3 -fno-math-errno $<$<BOOL:${SIDEWIND_NATIVE}>:-march=native>)
-target_link_libraries(bench PRIVATE sidewind m)
+sw_library_for(${CMAKE_CURRENT_SOURCE_DIR}/bench.c lib)
+target_link_libraries(bench PRIVATE ${lib} m)
 add_test(NAME bench_smoke COMMAND bench --quick)
 add_executable(convergence convergence.c)
 target_link_libraries(convergence PRIVATE sidewind m)
@@ -63,3 +74,8 @@ set_target_properties(headers_cxx PROPERTIES CXX_STANDARD 20 CXX_STANDARD_REQUIR
 target_compile_options(headers_cxx PRIVATE -Wall -Wextra -Werror -pedantic)
 target_link_libraries(headers_cxx PRIVATE sidewind)
 add_test(NAME headers_cxx COMMAND headers_cxx)
+
+# The shared library exports exactly the functions and data the public
+# headers declare (visibility: src/sidewind.map).
+add_test(NAME exported_symbols
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exported_symbols.sh $<TARGET_FILE:sidewind> ${CMAKE_SOURCE_DIR}/include)

@@ -60,9 +60,9 @@ typedef struct sw_design {
     double screw_circle;   /* diameter of the screw circle, m */
     double motor_mass;     /* kg */
     double density;        /* printing material, kg/m^3 */
-    /* mass_g: auto in a design file: mass is the printed parts' (at
-     * density, N shells) plus motor_mass, computed by the loader with
-     * sw_parts_mass(); written back as "auto" */
+    /* mass_g: auto in a design file: mass is to be the printed parts' (at
+     * density, N shells) plus motor_mass; the loader only sets this flag,
+     * sw_parts_resolve_mass() (parts.h) sets mass; written back as "auto" */
     int mass_auto;
 } sw_design;
 

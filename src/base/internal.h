@@ -17,7 +17,7 @@
 int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
 
 /* Closest of `names` to `key` by edit distance, or NULL if none is close. */
-const char *sw_suggest_among(const char *key, const char *const *names, size_t n);
+const char *sw__suggest_among(const char *key, const char *const *names, size_t n);
 
 /* The YAML / JSON reader, positions and the UTF-8 check: base/yaml.h. */
 

@@ -183,6 +183,7 @@ int cmd_optimize(int argc, char **argv)
     sw_study *s = malloc(sizeof *s);
     if (!s) return cli_fail(CLI_RUNTIME, "out of memory");
     int st = sw_study_load(s, study);
+    if (!st) st = sw_parts_resolve_mass(&s->base, study); /* the base design's mass_g: auto */
     if (st) {
         free(s);
         return cli_fail_status(st);

@@ -328,6 +328,7 @@ static int run_study(run_args *a, mpi_info *m)
         return cli_fail(CLI_RUNTIME, "out of memory");
     }
     int rc = CLI_OK, st = sw_study_load_cases(s, cases, a->study);
+    if (!st) st = sw_parts_resolve_mass(&s->base, a->study); /* the base design's mass_g: auto */
     if (!st) {
         if (a->jobs > 0) s->threads = (int)a->jobs; /* the optimize generator's threads too */
         st = sw_study_plan_make(&plan, s, cases);

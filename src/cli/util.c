@@ -122,6 +122,7 @@ int cli_load_design(sw_design *d, const char *path)
         return CLI_OK;
     }
     int st = sw_design_load(d, path);
+    if (!st) st = sw_parts_resolve_mass(d, path); /* mass_g: auto */
     return st ? cli_fail_status(st) : CLI_OK;
 }
 

@@ -21,7 +21,6 @@
 #include "base/internal.h"
 #include "base/yaml.h"
 #include "sidewind/io.h"
-#include "sidewind/parts.h"
 
 #define NCM3 1e6 /* N/cm^3 -> N/m^3 */
 #define MAX_SECTIONS 16
@@ -80,7 +79,7 @@ static const char *suggest_key(const char *key, const char *const *names, size_t
     size_t kl = strlen(key);
     for (size_t i = 0; i < n; i++)
         if (kl > 0 && !strncmp(names[i], key, kl) && names[i][kl] == '_') return names[i];
-    const char *s = sw_suggest_among(key, names, n);
+    const char *s = sw__suggest_among(key, names, n);
     /* a far shorter name is no suggestion ("rod" -> "C") */
     if (s && 2 * strlen(s) < kl) s = NULL;
     return s;
@@ -342,13 +341,9 @@ int sw_design_load_string(sw_design *out, const char *text, size_t len, const ch
     if (!name_given) stem_name(name, d.name, sizeof d.name);
     st = sw_design_validate(&d);
     if (st) return sw__yaml_prefix_err(file, NULL, st);
-    if (d.mass_auto) {
-        /* mass_g: auto: the printed parts (meshed) plus the motor */
-        double kg;
-        st = sw_parts_mass(&d, &kg);
-        if (st) return sw__seterr(st, "%s: mass_g: auto: %s", file, sw_errmsg());
-        d.mass = kg;
-    }
+    /* mass_g: auto stays d.mass_auto: the mass of the printed parts is the
+     * parts subsystem's to compute, by whoever evaluates the design
+     * (sw_parts_resolve_mass(), include/sidewind/parts.h). */
     *out = d;
     return SW_OK;
 }
@@ -432,7 +427,7 @@ static int terrain_coefs(const char *file, sw_terrain *t, const terrain_key *tk,
             const char *s = NULL;
             for (int i = 0; i < SW_NCOEF; i++)
                 if (!strcmp(alt, sw_coef_names[i])) s = sw_coef_names[i];
-            if (!s) s = sw_suggest_among(leaf, sw_coef_names, SW_NCOEF);
+            if (!s) s = sw__suggest_among(leaf, sw_coef_names, SW_NCOEF);
             if (s)
                 return sw__yaml_err(file, kn, SW_ERR_PARSE, "unknown key '%s' (did you mean 'coefficients.%s'?)",
                                 full, s);
@@ -518,7 +513,7 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
             sw_dh_mode m;
             if (sw_dh_mode_from_str(mode, &m)) {
                 static const char *const modes[] = {"rear", "front", "off"};
-                const char *s = sw_suggest_among(mode, modes, 3);
+                const char *s = sw__suggest_among(mode, modes, 3);
                 st = sw__yaml_err(file, v, SW_ERR_PARSE, "dh_mode '%s' is not one of rear, front, off%s%s%s", mode,
                               s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
                 break;

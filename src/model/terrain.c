@@ -63,7 +63,7 @@ int sw_terrain_preset(sw_terrain *out, const char *name)
         }
     const char *names[NPRESETS];
     for (size_t i = 0; i < NPRESETS; i++) names[i] = presets[i].name;
-    const char *s = name ? sw_suggest_among(name, names, NPRESETS) : NULL;
+    const char *s = name ? sw__suggest_among(name, names, NPRESETS) : NULL;
     return sw__seterr(SW_ERR_INVALID, "unknown terrain '%s'%s%s%s (presets: glass-beads-1mm, poppy-seeds-lp, poppy-seeds-cp)",
                       name ? name : "(null)", s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
 }

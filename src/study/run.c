@@ -18,6 +18,7 @@
 #include <time.h>
 
 #include "base/internal.h"
+#include "sidewind/parts.h"
 #include "study/db.h"
 
 static double now(void)
@@ -192,6 +193,7 @@ int sw_study_run_file(long *done_out, const char *study_path, const char *db_pat
     sw_study_plan *p = NULL;
     int st = s && c ? SW_OK : sw__seterr(SW_ERR_NOMEM, "out of memory");
     if (!st) st = sw_study_load_cases(s, c, study_path);
+    if (!st) st = sw_parts_resolve_mass(&s->base, study_path); /* the base design's mass_g: auto */
     if (!st) {
         if (jobs > 0) s->threads = jobs;
         st = sw_study_plan_make(&p, s, c);
