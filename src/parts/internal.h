@@ -5,6 +5,7 @@
  *   meshfile.c  mesh files: reading back, STL/OBJ/PLY through assimp, 3MF
  *   export.c    names, options and the public export of a whole design
  *   read.c      reading a parts.json manifest back
+ *   mass.c      mass_g: auto, resolved where a design is evaluated
  *   cgal/       the CGAL Booleans and checks behind a C header
  * docs/parts.md explains every part; the short version:
  *
