@@ -1,5 +1,6 @@
-/* Internal helpers of the study modules (study_plan.c, study_db.c,
- * study_run.c, study_file.c's cases section); not installed. */
+/* Internal helpers of the case-study modules (src/study/: plan.c, db.c,
+ * db_read.c, run.c; the cases section of the problem file,
+ * src/optimize/cases_file.c); not installed. */
 #ifndef SIDEWIND_STUDY_INTERNAL_H
 #define SIDEWIND_STUDY_INTERNAL_H
 
