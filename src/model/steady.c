@@ -518,6 +518,122 @@ static void fill_failed(const ctx *c, sw_steady_result *o)
     o->wave_bound = dv.wave_speed_bound;
 }
 
+/* Step 3 of sw_steady_solve, moving: along the ray of the strongest push
+ * (best_dir) to where the push vanishes (coarse, cc), then quasi-Newton in
+ * (V/Aw, h/R) at full resolution (c).  If that fails, the route of SPEC §4:
+ * solve the rate-independent model (lambda = 0, k = 0) and continue lambda
+ * and k to the full model.  0 with the state x (Cartesian) and e there;
+ * otherwise nonzero with the last x tried. */
+static int move_solve(ctx *c, ctx *cc, const sw_terrain *t, const sw_model_options *opt, double best_dir,
+                      double eps, double h, double x[3], int *iters, eval_out *e)
+{
+    const double tol = opt->tol;
+    double ux = cos(best_dir), uy = sin(best_dir);
+    x[0] = 0;
+    x[1] = 0;
+    x[2] = h / c->R;
+    int ok = -1;
+    int rate_dep = c->P0.lambda_rho > 0 || (t->dh_k > 0 && t->dh_mode != SW_DH_OFF);
+    /* coarse: ray, then quasi-Newton in polar unknowns; full: Newton
+     * from there, starting with the coarse Jacobian (Broyden updates
+     * correct it); then the same from a ray at full resolution; then
+     * Cartesian unknowns */
+    double J[3][3];
+    eval_out eco;
+    cc->polar = c->polar = 1;
+    if (ray_start(cc, ux, uy, eps, h, x) == 0) {
+        to_polar(x);
+        if (newton_j(cc, x, 1e-6, opt->max_iter, iters, &eco, J, 0) == 0)
+            ok = newton_j(c, x, tol, opt->max_iter, iters, e, J, 1);
+    }
+    if (ok && ray_start(c, ux, uy, eps, h, x) == 0) {
+        to_polar(x);
+        ok = newton(c, x, tol, opt->max_iter, iters, e);
+    }
+    if (ok == 0) to_cartesian(x);
+    cc->polar = c->polar = 0;
+    if (ok && ray_start(c, ux, uy, eps, h, x) == 0) ok = newton(c, x, tol, opt->max_iter, iters, e);
+    if (ok && nested_solve(cc, eps, h, x) == 0) {
+        /* polish the coarse nested root at full resolution */
+        cc->polar = c->polar = 1;
+        to_polar(x);
+        ok = newton(c, x, tol, opt->max_iter, iters, e);
+        if (ok) {
+            to_cartesian(x);
+            c->polar = 0;
+            ok = nested_solve(c, eps, h, x);
+            if (ok == 0) {
+                double rr[3];
+                residual(c, x, rr, e);
+                ok = norm3(rr) < 1e-6 ? 0 : -1; /* nested roots meet 1e-9 m g on two equations */
+            }
+        } else {
+            to_cartesian(x);
+        }
+        cc->polar = c->polar = 0;
+    }
+    if (ok && rate_dep) {
+        sw__cycle_set_tau(c, 0.0);
+        ok = ray_start(c, ux, uy, eps, h, x);
+        if (ok == 0) ok = newton(c, x, tol, opt->max_iter, iters, e);
+        /* continuation lambda, k: 0 -> 1 with step control */
+        double step = 0.5, tau = 0.0;
+        while (ok == 0 && tau < 1.0) {
+            double tn = tau + step > 1.0 ? 1.0 : tau + step;
+            double xs[3] = {x[0], x[1], x[2]};
+            sw__cycle_set_tau(c, tn);
+            if (newton(c, xs, tol, opt->max_iter, iters, e) == 0) {
+                memcpy(x, xs, sizeof xs);
+                tau = tn;
+                step *= 1.5;
+            } else if ((step *= 0.25) < 1.0 / 256) {
+                ok = -1;
+            }
+        }
+        sw__cycle_set_tau(c, 1.0);
+    }
+    return ok;
+}
+
+/* Step 2 of sw_steady_solve, the stick test (SPEC §4): screened at the
+ * coarse resolution cc, confirmed at the full one c in the screen's
+ * decisive direction (the whole test rerun there if the verdict differs).
+ * The sign test needs h only well enough that the push it finds is off by
+ * much less than the margins it resolves: |Fz - m g| <= 1e-4 m g moves the
+ * push by ~1e-4 m g (|dG/dh| < |dFz/dh| here), against margins of 1e-2 m g.
+ * The limit |Vb| -> 0 fixes the phase split at 0 and pi.  Returns 1 stuck,
+ * 0 moving, -1 no ride height near rest; *worst is the largest push, along
+ * *best_dir. */
+static int stick_verdict(ctx *c, ctx *cc, double h, double th0, int n_dir, double eps, double *worst,
+                         double *best_dir)
+{
+    cc->htol = c->htol = 1e-4;
+    cc->limit_split = c->limit_split = 1;
+    int stuck = stick_test(cc, h, th0, n_dir, eps, 1, worst, best_dir);
+    if (stuck >= 0) {
+        /* confirm exactly at full resolution in the screen's decisive
+         * direction; rerun the whole test there if the verdict differs */
+        c->htol = 1e-10;
+        pusher P = {c, eps, h, 0, 0, 0.0};
+        double fu;
+        if (push_at(&P, *best_dir, &fu)) {
+            stuck = -1;
+        } else if ((fu > 0) == (stuck == 0)) {
+            *worst = fu;
+        } else {
+            c->htol = 1e-4;
+            stuck = stick_test(c, h, th0, n_dir, eps, 0, worst, best_dir);
+            c->htol = 1e-10;
+            P.h = h;
+            if (stuck == 1 && push_at(&P, *best_dir, worst)) stuck = -1;
+        }
+    }
+    cc->limit_split = c->limit_split = 0;
+    cc->rc_valid = c->rc_valid = 0;
+    cc->htol = c->htol = 1e-10;
+    return stuck;
+}
+
 int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
                     const sw_model_options *opt)
 {
@@ -548,11 +664,10 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         return st;
     }
     double Aw = c.A * c.omega, R = c.R;
-    double tol = opt->tol;
     eval_out e;
 
     /* 1. ride height at rest (the feet carry no force at V = 0) */
-    double h = R, hc;
+    double h = R;
     eval_out ec;
     int sh = sw__cycle_solve_h(&cc, 0.0, 0.0, &h, 1e-6, &ec);
     if (!sh) sh = sw__cycle_solve_h(&c, 0.0, 0.0, &h, 1e-11, &e);
@@ -569,37 +684,9 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         fill_failed(&c, out);
         goto done;
     }
-    /* 2. stick test (SPEC §4).  The sign test needs h only well enough that
-     * the push it finds is off by much less than the margins it resolves:
-     * |Fz - m g| <= 1e-4 m g moves the push by ~1e-4 m g (|dG/dh| < |dFz/dh|
-     * here), against margins of 1e-2 m g.  The limit |Vb| -> 0 fixes the
-     * phase split at 0 and pi. */
+    /* 2. stick test (SPEC §4) */
     double eps = 1e-6 * Aw, worst, best_dir, th0 = atan2(e.F[1], e.F[0]);
-    cc.htol = c.htol = 1e-4;
-    cc.limit_split = c.limit_split = 1;
-    hc = h;
-    int stuck = stick_test(&cc, hc, th0, opt->n_dir, eps, 1, &worst, &best_dir);
-    if (stuck >= 0) {
-        /* confirm exactly at full resolution in the screen's decisive
-         * direction; rerun the whole test there if the verdict differs */
-        c.htol = 1e-10;
-        pusher P = {&c, eps, h, 0, 0, 0.0};
-        double fu;
-        if (push_at(&P, best_dir, &fu)) {
-            stuck = -1;
-        } else if ((fu > 0) == (stuck == 0)) {
-            worst = fu;
-        } else {
-            c.htol = 1e-4;
-            stuck = stick_test(&c, h, th0, opt->n_dir, eps, 0, &worst, &best_dir);
-            c.htol = 1e-10;
-            P.h = h;
-            if (stuck == 1 && push_at(&P, best_dir, &worst)) stuck = -1;
-        }
-    }
-    cc.limit_split = c.limit_split = 0;
-    cc.rc_valid = c.rc_valid = 0;
-    cc.htol = c.htol = 1e-10;
+    int stuck = stick_verdict(&c, &cc, h, th0, opt->n_dir, eps, &worst, &best_dir);
     if (stuck < 0) {
         snprintf(out->message, sizeof out->message, "the sand cannot carry the weight near rest");
         st = sw__seterr(SW_ERR_NO_STEADY, "%s", out->message);
@@ -613,74 +700,11 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
         fill_result(&c, out, 0.0, 0.0, h, &e);
         goto done;
     }
-    /* 3. moving: along the ray of the strongest push to where the push
-     * vanishes (coarse), then quasi-Newton in (V/Aw, h/R) at full
-     * resolution.  If that fails, the route of SPEC §4: solve the
-     * rate-independent model (lambda = 0, k = 0) and continue lambda and k
-     * to the full model. */
+    /* 3. moving (move_solve) */
     {
-        double ux = cos(best_dir), uy = sin(best_dir);
-        double x[3] = {0, 0, h / R};
-        int iters = 0, ok = -1;
-        int rate_dep = c.P0.lambda_rho > 0 || (t->dh_k > 0 && t->dh_mode != SW_DH_OFF);
-        /* coarse: ray, then quasi-Newton in polar unknowns; full: Newton
-         * from there, starting with the coarse Jacobian (Broyden updates
-         * correct it); then the same from a ray at full resolution; then
-         * Cartesian unknowns */
-        double J[3][3];
-        eval_out eco;
-        cc.polar = c.polar = 1;
-        if (ray_start(&cc, ux, uy, eps, h, x) == 0) {
-            to_polar(x);
-            if (newton_j(&cc, x, 1e-6, opt->max_iter, &iters, &eco, J, 0) == 0)
-                ok = newton_j(&c, x, tol, opt->max_iter, &iters, &e, J, 1);
-        }
-        if (ok && ray_start(&c, ux, uy, eps, h, x) == 0) {
-            to_polar(x);
-            ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
-        }
-        if (ok == 0) to_cartesian(x);
-        cc.polar = c.polar = 0;
-        if (ok && ray_start(&c, ux, uy, eps, h, x) == 0) ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
-        if (ok && nested_solve(&cc, eps, h, x) == 0) {
-            /* polish the coarse nested root at full resolution */
-            cc.polar = c.polar = 1;
-            to_polar(x);
-            ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
-            if (ok) {
-                to_cartesian(x);
-                c.polar = 0;
-                ok = nested_solve(&c, eps, h, x);
-                if (ok == 0) {
-                    double rr[3];
-                    residual(&c, x, rr, &e);
-                    ok = norm3(rr) < 1e-6 ? 0 : -1; /* nested roots meet 1e-9 m g on two equations */
-                }
-            } else {
-                to_cartesian(x);
-            }
-            cc.polar = c.polar = 0;
-        }
-        if (ok && rate_dep) {
-            sw__cycle_set_tau(&c, 0.0);
-            ok = ray_start(&c, ux, uy, eps, h, x);
-            if (ok == 0) ok = newton(&c, x, tol, opt->max_iter, &iters, &e);
-            /* continuation lambda, k: 0 -> 1 with step control */
-            double step = 0.5, tau = 0.0;
-            while (ok == 0 && tau < 1.0) {
-                double tn = tau + step > 1.0 ? 1.0 : tau + step;
-                double xs[3] = {x[0], x[1], x[2]};
-                sw__cycle_set_tau(&c, tn);
-                if (newton(&c, xs, tol, opt->max_iter, &iters, &e) == 0) {
-                    memcpy(x, xs, sizeof xs);
-                    tau = tn;
-                    step *= 1.5;
-                } else if ((step *= 0.25) < 1.0 / 256) {
-                    ok = -1;
-                }
-            }
-            sw__cycle_set_tau(&c, 1.0);
-        }
+        double x[3];
+        int iters = 0;
+        int ok = move_solve(&c, &cc, t, opt, best_dir, eps, h, x, &iters, &e);
         out->iterations = iters;
         if (ok) {
             snprintf(out->message, sizeof out->message,
