@@ -45,8 +45,9 @@
 
 #include "base/internal.h"
 #include "model/hood.h"
+#include "sidewind/design.h"
 #include "sidewind/parts.h"
-#include "sidewind/sidewind.h"
+#include "sidewind/version.h"
 
 #define MMPM 1e3 /* mm per m */
 #define RAD2DEG (180.0 / SW_PI)
