@@ -84,6 +84,110 @@ static int looks_ascii(const unsigned char *buf, size_t n)
  * them: "solid" takes the next token on its line as the name, "endsolid"
  * the rest of its line.  Counts the facets into *nfacet.  Messages are
  * "path:line: ...". */
+/* The scanner's state between tokens. */
+typedef struct stl_scan {
+    const char *path;
+    size_t nf;                  /* facets opened */
+    long line, tokline, facet_line, num_line;
+    int toolong, skip_line, skip_name, ended, in_facet, verts, coords_left;
+    /* assimp reads "facet normal nx ny nz" and "vertex x y z" each from one
+     * line and throws otherwise (leaking its half-built mesh; found by
+     * tests/fuzz/fuzz_stl): check that here, with a message of our own */
+    int want_normal, normal_left;
+} stl_scan;
+
+/* One number of a "facet normal" or "vertex" line. */
+static int scan_number(stl_scan *s, const char *tok)
+{
+    const char *path = s->path;
+    if (s->tokline != s->num_line)
+        return sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' needs its three numbers on its own line", path, s->num_line,
+                          s->normal_left > 0 ? "facet normal" : "vertex");
+    char *end;
+    if (s->normal_left > 0) {
+        if (s->toolong || (strtod(tok, &end), *end != '\0'))
+            return sw__seterr(SW_ERR_PARSE, "%s:%ld: facet normal component '%.32s%s' is not a number", path,
+                              s->tokline, tok, s->toolong ? "..." : "");
+        s->normal_left--;
+        return SW_OK;
+    }
+    double v = s->toolong ? NAN : strtod(tok, &end);
+    if (s->toolong || *end != '\0')
+        return sw__seterr(SW_ERR_PARSE, "%s:%ld: vertex coordinate '%.32s%s' is not a number", path, s->tokline,
+                          tok, s->toolong ? "..." : "");
+    if (!isfinite(v))
+        return sw__seterr(SW_ERR_PARSE, "%s:%ld: non-finite vertex coordinate '%s'", path, s->tokline, tok);
+    s->coords_left--;
+    return SW_OK;
+}
+
+/* A keyword: solid / endsolid, facet / endfacet, vertex (others pass). */
+static int scan_keyword(stl_scan *s, const char *tok)
+{
+    const char *path = s->path;
+    long tokline = s->tokline;
+    if (!strcmp(tok, "solid") || !strcmp(tok, "endsolid")) {
+        if (s->in_facet)
+            return sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' inside the facet of line %ld", path, tokline, tok,
+                              s->facet_line);
+        if (tok[0] == 's') {
+            s->skip_name = 1;
+            s->ended = 0;
+        } else {
+            s->skip_line = 1;
+            s->ended = 1;
+        }
+    } else if (!strcmp(tok, "facet") || !strcmp(tok, "endfacet")) {
+        int open = tok[0] == 'f';
+        if ((s->in_facet && open) || (!s->in_facet && !open) || (!open && s->verts != 3)) {
+            if (s->in_facet && s->verts != 3)
+                return sw__seterr(SW_ERR_PARSE, "%s:%ld: the facet of line %ld has %d vertices, not 3", path,
+                                  tokline, s->facet_line, s->verts);
+            return sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' without %s", path, tokline, tok,
+                              open ? "'endfacet' before it" : "a 'facet' before it");
+        }
+        s->in_facet = open;
+        s->ended = 0;
+        if (open) {
+            s->nf++;
+            s->verts = 0;
+            s->facet_line = tokline;
+            s->want_normal = 1;
+        }
+    } else if (!strcmp(tok, "vertex")) {
+        if (!s->in_facet || s->verts >= 3)
+            return s->in_facet ? sw__seterr(SW_ERR_PARSE, "%s:%ld: the facet of line %ld has more than 3 vertices",
+                                            path, tokline, s->facet_line)
+                               : sw__seterr(SW_ERR_PARSE, "%s:%ld: 'vertex' outside a facet", path, tokline);
+        s->verts++;
+        s->coords_left = 3;
+        s->num_line = tokline;
+        s->ended = 0;
+    }
+    return SW_OK;
+}
+
+/* One whole token. */
+static int scan_token(stl_scan *s, const char *tok)
+{
+    if (s->skip_line) return SW_OK; /* the rest of an endsolid line */
+    if (s->skip_name) {
+        s->skip_name = 0; /* the solid's name */
+        return SW_OK;
+    }
+    if (s->want_normal) {
+        s->want_normal = 0;
+        if (strcmp(tok, "normal") != 0 || s->tokline != s->facet_line)
+            return sw__seterr(SW_ERR_PARSE, "%s:%ld: 'facet' must be followed by 'normal nx ny nz' on its line",
+                              s->path, s->facet_line);
+        s->normal_left = 3;
+        s->num_line = s->tokline;
+        return SW_OK;
+    }
+    if (s->normal_left > 0 || s->coords_left > 0) return scan_number(s, tok);
+    return scan_keyword(s, tok);
+}
+
 static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
 {
     enum { TOKMAX = 64 };
@@ -91,14 +195,8 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
     unsigned char *buf = malloc(chunk);
     if (!buf) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", path);
     char tok[TOKMAX + 1];
-    size_t toklen = 0, nf = 0;
-    long line = 1, tokline = 1, facet_line = 0;
-    int toolong = 0, skip_line = 0, skip_name = 0, ended = 0, in_facet = 0, verts = 0, coords_left = 0;
-    /* assimp reads "facet normal nx ny nz" and "vertex x y z" each from one
-     * line and throws otherwise (leaking its half-built mesh; found by
-     * tests/fuzz/fuzz_stl): check that here, with a message of our own */
-    int want_normal = 0, normal_left = 0;
-    long num_line = 0;
+    size_t toklen = 0;
+    stl_scan s = {.path = path, .line = 1, .tokline = 1};
     int rc = SW_OK;
     if (fseeko(f, 0, SEEK_SET) != 0) {
         free(buf);
@@ -115,115 +213,33 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
             int c = (i < got) ? buf[i] : (eof ? ' ' : -1);
             if (c < 0) break;
             if (!is_space_char((unsigned char)c) && c != 0) {
-                if (toklen == 0) tokline = line;
+                if (toklen == 0) s.tokline = s.line;
                 if (toklen < TOKMAX) tok[toklen++] = (char)c;
-                else toolong = 1;
+                else s.toolong = 1;
                 continue;
             }
             if (toklen > 0) {
                 tok[toklen] = '\0';
-                if (skip_line) {
-                    /* the rest of an endsolid line */
-                } else if (skip_name) {
-                    skip_name = 0; /* the solid's name */
-                } else if (want_normal) {
-                    want_normal = 0;
-                    if (strcmp(tok, "normal") != 0 || tokline != facet_line) {
-                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: 'facet' must be followed by 'normal nx ny nz' on its line",
-                                        path, facet_line);
-                        goto out;
-                    }
-                    normal_left = 3;
-                    num_line = tokline;
-                } else if ((normal_left > 0 || coords_left > 0) && tokline != num_line) {
-                    rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' needs its three numbers on its own line", path,
-                                    num_line, normal_left > 0 ? "facet normal" : "vertex");
-                    goto out;
-                } else if (normal_left > 0) {
-                    char *end;
-                    if (toolong || (strtod(tok, &end), *end != '\0')) {
-                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: facet normal component '%.32s%s' is not a number",
-                                        path, tokline, tok, toolong ? "..." : "");
-                        goto out;
-                    }
-                    normal_left--;
-                } else if (coords_left > 0) {
-                    char *end;
-                    double v = toolong ? NAN : strtod(tok, &end);
-                    if (toolong || *end != '\0') {
-                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: vertex coordinate '%.32s%s' is not a number",
-                                        path, tokline, tok, toolong ? "..." : "");
-                        goto out;
-                    }
-                    if (!isfinite(v)) {
-                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: non-finite vertex coordinate '%s'", path,
-                                        tokline, tok);
-                        goto out;
-                    }
-                    coords_left--;
-                } else if (!strcmp(tok, "solid") || !strcmp(tok, "endsolid")) {
-                    if (in_facet) {
-                        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' inside the facet of line %ld", path,
-                                        tokline, tok, facet_line);
-                        goto out;
-                    }
-                    if (tok[0] == 's') {
-                        skip_name = 1;
-                        ended = 0;
-                    } else {
-                        skip_line = 1;
-                        ended = 1;
-                    }
-                } else if (!strcmp(tok, "facet") || !strcmp(tok, "endfacet")) {
-                    int open = tok[0] == 'f';
-                    if ((in_facet && open) || (!in_facet && !open) || (!open && verts != 3)) {
-                        if (in_facet && verts != 3)
-                            rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: the facet of line %ld has %d vertices, not 3",
-                                            path, tokline, facet_line, verts);
-                        else
-                            rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' without %s", path, tokline, tok,
-                                            open ? "'endfacet' before it" : "a 'facet' before it");
-                        goto out;
-                    }
-                    in_facet = open;
-                    ended = 0;
-                    if (open) {
-                        nf++;
-                        verts = 0;
-                        facet_line = tokline;
-                        want_normal = 1;
-                    }
-                } else if (!strcmp(tok, "vertex")) {
-                    if (!in_facet || verts >= 3) {
-                        rc = in_facet ? sw__seterr(SW_ERR_PARSE, "%s:%ld: the facet of line %ld has more than 3 vertices",
-                                                   path, tokline, facet_line)
-                                      : sw__seterr(SW_ERR_PARSE, "%s:%ld: 'vertex' outside a facet", path, tokline);
-                        goto out;
-                    }
-                    verts++;
-                    coords_left = 3;
-                    num_line = tokline;
-                    ended = 0;
-                }
+                if ((rc = scan_token(&s, tok))) goto out;
                 toklen = 0;
-                toolong = 0;
+                s.toolong = 0;
             }
             if (c == '\n') {
-                line++;
-                skip_line = 0;
-                skip_name = 0;
+                s.line++;
+                s.skip_line = 0;
+                s.skip_name = 0;
             }
         }
         if (eof) break;
     }
-    if (rc == SW_OK && (coords_left > 0 || in_facet))
-        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: the file ends inside the facet of line %ld (truncated?)", path, line,
-                        facet_line);
-    else if (rc == SW_OK && nf > 0 && !ended)
-        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: ASCII STL does not end with 'endsolid' (truncated?)", path, line);
+    if (rc == SW_OK && (s.coords_left > 0 || s.in_facet))
+        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: the file ends inside the facet of line %ld (truncated?)", path, s.line,
+                        s.facet_line);
+    else if (rc == SW_OK && s.nf > 0 && !s.ended)
+        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: ASCII STL does not end with 'endsolid' (truncated?)", path, s.line);
 out:
     free(buf);
-    *nfacet = nf;
+    *nfacet = s.nf;
     return rc;
 }
 
