@@ -10,7 +10,7 @@
 
 #include "report/internal.h"
 #include "sidewind/io.h"
-#include "sidewind/sidewind.h"
+#include "sidewind/version.h"
 
 void rw_studies(rb_buf *b, const sw_report *r, int secno)
 {
