@@ -573,6 +573,102 @@ static int clip_below(const double p[][3], int n, double zc, double q[][3])
     return m;
 }
 
+/* The element of triangle x (9 coordinates) in the rigid motion (V, W
+ * about O): its submerged part below the effective free surface (SPEC §3),
+ * as normal, velocity, mean depth, area and centre of pressure into
+ * e[B_NX..B_CZ].  0 when no part of it is submerged (or it has no area). */
+static int tri_element(const double *x, const double *V, const double *W, const double *O, double surface_z,
+                       sw_dh_mode mode, double kg, double vb2, double e[B_N])
+{
+    /* work relative to the first vertex: less cancellation far from 0 */
+    const double *A = x;
+    double p[3][3] = {{0, 0, 0},
+                      {x[3] - A[0], x[4] - A[1], x[5] - A[2]},
+                      {x[6] - A[0], x[7] - A[1], x[8] - A[2]}};
+    double nrm[3];
+    cross3(p[1], p[2], nrm);
+    double len = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+    double scale2 = p[1][0] * p[1][0] + p[1][1] * p[1][1] + p[1][2] * p[1][2] + p[2][0] * p[2][0] +
+                    p[2][1] * p[2][1] + p[2][2] * p[2][2];
+    if (!(len > 1e-14 * scale2)) return 0; /* degenerate: no area, no normal */
+    for (int k = 0; k < 3; k++) nrm[k] /= len;
+
+    /* effective free surface for this element (SPEC §3) */
+    double zeff = surface_z;
+    if (mode != SW_DH_OFF && kg > 0) {
+        double g[3], r[3], wr[3];
+        for (int k = 0; k < 3; k++) {
+            g[k] = A[k] + (p[1][k] + p[2][k]) / 3.0;
+            r[k] = g[k] - O[k];
+        }
+        cross3(W, r, wr);
+        double vx = V[0] + wr[0], vy = V[1] + wr[1];
+        double dh = kg * (vx * vx + vy * vy);
+        if (mode == SW_DH_FRONT)
+            zeff = surface_z + dh;
+        else if (vb2 > 0 && nrm[0] * V[0] + nrm[1] * V[1] + nrm[2] * V[2] < 0)
+            zeff = surface_z - dh;
+    }
+    double zc = zeff - A[2]; /* the surface in local coordinates */
+    if (!(fmin(fmin(p[0][2], p[1][2]), p[2][2]) < zc)) return 0; /* all above */
+
+    double q[4][3];
+    int nq = clip_below((const double(*)[3])p, 3, zc, q);
+    if (nq < 3) return 0;
+    /* area, centroid and centre of pressure of the convex submerged
+     * polygon (fan from q0).  Over a flat triangle the depth d is linear,
+     * so int d dA = A (d0 + d1 + d2) / 3 and
+     * int x d dA = A / 12 (sum d_i x_i + (sum d_i)(sum x_i)). */
+    double area = 0, c[3] = {0, 0, 0}, dint = 0, xd[3] = {0, 0, 0};
+    for (int j = 1; j + 1 < nq; j++) {
+        const double *v0 = q[0], *v1 = q[j], *v2 = q[j + 1];
+        double u[3], w[3], cr[3];
+        for (int k = 0; k < 3; k++) {
+            u[k] = v1[k] - v0[k];
+            w[k] = v2[k] - v0[k];
+        }
+        cross3(u, w, cr);
+        double aj = 0.5 * (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]);
+        double e0 = fmax(zc - v0[2], 0.0), e1 = fmax(zc - v1[2], 0.0), e2 = fmax(zc - v2[2], 0.0);
+        double es = e0 + e1 + e2;
+        area += aj;
+        dint += aj * es / 3.0;
+        for (int k = 0; k < 3; k++) {
+            double xs = v0[k] + v1[k] + v2[k];
+            c[k] += aj * xs / 3.0;
+            xd[k] += aj / 12.0 * (e0 * v0[k] + e1 * v1[k] + e2 * v2[k] + es * xs);
+        }
+    }
+    if (!(area > 0)) return 0;
+    for (int k = 0; k < 3; k++) c[k] /= area;
+    double depth = zc - c[2]; /* mean depth: exact, d is linear */
+    if (depth < 0) depth = 0;
+    /* the element's point: the centre of pressure of the quasi-static
+     * stress (depth-weighted centroid), where the moment of a flat facet
+     * is exact; the area centroid if the part has no depth */
+    double cp[3];
+    for (int k = 0; k < 3; k++) cp[k] = dint > 0 ? xd[k] / dint : c[k];
+    double cw[3], r[3], wr[3];
+    for (int k = 0; k < 3; k++) {
+        cw[k] = A[k] + cp[k];
+        r[k] = cw[k] - O[k];
+    }
+    cross3(W, r, wr);
+
+    e[B_NX] = nrm[0];
+    e[B_NY] = nrm[1];
+    e[B_NZ] = nrm[2];
+    e[B_VX] = V[0] + wr[0];
+    e[B_VY] = V[1] + wr[1];
+    e[B_VZ] = V[2] + wr[2];
+    e[B_DEPTH] = depth;
+    e[B_AREA] = area;
+    e[B_CX] = cw[0];
+    e[B_CY] = cw[1];
+    e[B_CZ] = cw[2];
+    return 1;
+}
+
 int sw_mesh_force(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion *motion,
                   const sw_terrain *t, double surface_z)
 {
@@ -619,93 +715,10 @@ int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion
             memset(out, 0, sizeof *out);
             return sw__seterr(SW_ERR_INVALID, "mesh triangle %zu has a non-finite vertex", i + 1);
         }
-        /* work relative to the first vertex: less cancellation far from 0 */
-        const double *A = x;
-        double p[3][3] = {{0, 0, 0},
-                          {x[3] - A[0], x[4] - A[1], x[5] - A[2]},
-                          {x[6] - A[0], x[7] - A[1], x[8] - A[2]}};
-        double nrm[3];
-        cross3(p[1], p[2], nrm);
-        double len = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
-        double scale2 = p[1][0] * p[1][0] + p[1][1] * p[1][1] + p[1][2] * p[1][2] + p[2][0] * p[2][0] +
-                        p[2][1] * p[2][1] + p[2][2] * p[2][2];
-        if (!(len > 1e-14 * scale2)) continue; /* degenerate: no area, no normal */
-        for (int k = 0; k < 3; k++) nrm[k] /= len;
-
-        /* effective free surface for this element (SPEC §3) */
-        double zeff = surface_z;
-        if (mode != SW_DH_OFF && kg > 0) {
-            double g[3], r[3], wr[3];
-            for (int k = 0; k < 3; k++) {
-                g[k] = A[k] + (p[1][k] + p[2][k]) / 3.0;
-                r[k] = g[k] - O[k];
-            }
-            cross3(W, r, wr);
-            double vx = V[0] + wr[0], vy = V[1] + wr[1];
-            double dh = kg * (vx * vx + vy * vy);
-            if (mode == SW_DH_FRONT)
-                zeff = surface_z + dh;
-            else if (vb2 > 0 && nrm[0] * V[0] + nrm[1] * V[1] + nrm[2] * V[2] < 0)
-                zeff = surface_z - dh;
-        }
-        double zc = zeff - A[2]; /* the surface in local coordinates */
-        if (!(fmin(fmin(p[0][2], p[1][2]), p[2][2]) < zc)) continue; /* all above */
-
-        double q[4][3];
-        int nq = clip_below((const double(*)[3])p, 3, zc, q);
-        if (nq < 3) continue;
-        /* area, centroid and centre of pressure of the convex submerged
-         * polygon (fan from q0).  Over a flat triangle the depth d is linear,
-         * so int d dA = A (d0 + d1 + d2) / 3 and
-         * int x d dA = A / 12 (sum d_i x_i + (sum d_i)(sum x_i)). */
-        double area = 0, c[3] = {0, 0, 0}, dint = 0, xd[3] = {0, 0, 0};
-        for (int j = 1; j + 1 < nq; j++) {
-            const double *v0 = q[0], *v1 = q[j], *v2 = q[j + 1];
-            double u[3], w[3], cr[3];
-            for (int k = 0; k < 3; k++) {
-                u[k] = v1[k] - v0[k];
-                w[k] = v2[k] - v0[k];
-            }
-            cross3(u, w, cr);
-            double aj = 0.5 * (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]);
-            double e0 = fmax(zc - v0[2], 0.0), e1 = fmax(zc - v1[2], 0.0), e2 = fmax(zc - v2[2], 0.0);
-            double es = e0 + e1 + e2;
-            area += aj;
-            dint += aj * es / 3.0;
-            for (int k = 0; k < 3; k++) {
-                double xs = v0[k] + v1[k] + v2[k];
-                c[k] += aj * xs / 3.0;
-                xd[k] += aj / 12.0 * (e0 * v0[k] + e1 * v1[k] + e2 * v2[k] + es * xs);
-            }
-        }
-        if (!(area > 0)) continue;
-        for (int k = 0; k < 3; k++) c[k] /= area;
-        double depth = zc - c[2]; /* mean depth: exact, d is linear */
-        if (depth < 0) depth = 0;
-        /* the element's point: the centre of pressure of the quasi-static
-         * stress (depth-weighted centroid), where the moment of a flat facet
-         * is exact; the area centroid if the part has no depth */
-        double cp[3];
-        for (int k = 0; k < 3; k++) cp[k] = dint > 0 ? xd[k] / dint : c[k];
-        double cw[3], r[3], wr[3];
-        for (int k = 0; k < 3; k++) {
-            cw[k] = A[k] + cp[k];
-            r[k] = cw[k] - O[k];
-        }
-        cross3(W, r, wr);
-
+        double e[B_N];
+        if (!tri_element(x, V, W, O, surface_z, mode, kg, vb2, e)) continue;
         size_t j = b.n++;
-        b.a[B_NX][j] = nrm[0];
-        b.a[B_NY][j] = nrm[1];
-        b.a[B_NZ][j] = nrm[2];
-        b.a[B_VX][j] = V[0] + wr[0];
-        b.a[B_VY][j] = V[1] + wr[1];
-        b.a[B_VZ][j] = V[2] + wr[2];
-        b.a[B_DEPTH][j] = depth;
-        b.a[B_AREA][j] = area;
-        b.a[B_CX][j] = cw[0];
-        b.a[B_CY][j] = cw[1];
-        b.a[B_CZ][j] = cw[2];
+        for (int k = B_NX; k <= B_CZ; k++) b.a[k][j] = e[k];
         if (b.n == BATCH) flush(&b, &prm, grazing, O, &s);
     }
     flush(&b, &prm, grazing, O, &s);
