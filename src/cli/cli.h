@@ -17,6 +17,8 @@ enum { CLI_HELP = -1 };
 
 /* "-h" or "--help" */
 int cli_is_help(const char *arg);
+/* "<opt> needs a value (see sidewind <cmd> --help)"; returns CLI_INPUT. */
+int cli_missing_value(const char *cmd, const char *opt);
 /* --jobs N (1..4096) into *jobs: 0, or CLI_INPUT after the message. */
 int cli_opt_jobs(const char *val, long *jobs);
 /* The model options a command takes (which: CLI_MODEL_RES for --n-phi N and

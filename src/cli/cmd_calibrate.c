@@ -197,9 +197,9 @@ static int value_option(cal_args *c, const char *a, const char *val)
     sw_cal_options *o = &c->o;
     double x;
     long n;
-#define NEED()                                                                                           \
-    do {                                                                                                 \
-        if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind terrain calibrate --help)", a); \
+#define NEED()                                                   \
+    do {                                                         \
+        if (!val) return cli_missing_value("terrain calibrate", a); \
     } while (0)
     if (!strcmp(a, "--diameter")) {
         NEED();

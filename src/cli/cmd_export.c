@@ -45,7 +45,7 @@ int cmd_export(int argc, char **argv)
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
 #define TAKE()                                                                 \
     do {                                                                       \
-        if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind export --help)", a); \
+        if (!val) return cli_missing_value("export", a);                      \
         i++;                                                               \
     } while (0)
         if (cli_is_help(a)) {

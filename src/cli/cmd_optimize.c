@@ -149,7 +149,7 @@ int cmd_optimize(int argc, char **argv)
         int takes = !strcmp(o, "-o") || !strcmp(o, "--output") || !strcmp(o, "--algorithm") || !strcmp(o, "--seed") ||
                     !strcmp(o, "--max-evaluations") || !strcmp(o, "--jobs");
         if (takes) {
-            if (i + 1 >= argc) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind optimize --help)", o);
+            if (i + 1 >= argc) return cli_missing_value("optimize", o);
             val = argv[++i];
         }
         if (cli_is_help(o)) {

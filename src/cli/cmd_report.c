@@ -84,7 +84,7 @@ int cmd_report(int argc, char **argv)
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
 #define TAKE()                                                                                   \
     do {                                                                                         \
-        if (!val) return cli_fail(CLI_INPUT, "%s needs a value (see sidewind report --help)", a); \
+        if (!val) return cli_missing_value("report", a);                                     \
         i++;                                                                                 \
     } while (0)
 #define PUSH(list, n, what)                                                                      \

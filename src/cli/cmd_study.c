@@ -222,7 +222,7 @@ static int parse_run_args(run_args *a, int argc, char **argv)
         const char *o = argv[i];
         int takes = !strcmp(o, "--db") || !strcmp(o, "--jobs") || !strcmp(o, "--shard");
         if (takes && (i + 1 >= argc || !*argv[i + 1]))
-            return cli_fail(CLI_INPUT, "%s needs a value (see sidewind study --help)", o);
+            return cli_missing_value("study", o);
         if (cli_is_help(o)) {
             fputs(study_usage, stdout);
             return -1;

@@ -34,6 +34,11 @@ void cli_catch_signals(int flags)
 
 int cli_is_help(const char *arg) { return !strcmp(arg, "-h") || !strcmp(arg, "--help"); }
 
+int cli_missing_value(const char *cmd, const char *opt)
+{
+    return cli_fail(CLI_INPUT, "%s needs a value (see sidewind %s --help)", opt, cmd);
+}
+
 int cli_opt_jobs(const char *val, long *jobs)
 {
     if (cli_parse_int(val, 1, 4096, jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");

@@ -24,7 +24,7 @@
 #include "base/internal.h"
 #include "model/quantities.h"
 #include "sidewind/io.h"
-#include "sidewind/sidewind.h"
+#include "sidewind/version.h"
 #include "study/db.h"
 
 /* ---- result columns --------------------------------------------------------- */

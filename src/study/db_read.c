@@ -14,7 +14,6 @@
 #include <sqlite3.h>
 
 #include "base/internal.h"
-#include "sidewind/sidewind.h"
 #include "study/db.h"
 
 /* ---- the reader -------------------------------------------------------------------------- */
