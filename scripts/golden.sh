@@ -21,7 +21,30 @@ cmake -S . -B build-golden -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build-golden -j "$(nproc)" >/dev/null
 SW=$ROOT/build-golden/sidewind
 VER=$("$SW" --version | awk '{print $NF}')
-norm() { sed -e "s|$VER|VERSION|g" -e 's/[0-9]\{4\}-[0-9][0-9]-[0-9][0-9][T ][0-9:]\{8\}Z\{0,1\}\( UTC\)\{0,1\}/TIME/g'; }
+# what differs between two runs of the same build: the version string, dates,
+# and wall-clock times ("in 0.22 s", "wall_time_s": ...)
+norm() {
+    sed -e "s|$VER|VERSION|g" \
+        -e 's/[0-9]\{4\}-[0-9][0-9]-[0-9][0-9][T ][0-9:]\{8\}Z\{0,1\}\( UTC\)\{0,1\}/TIME/g' \
+        -e 's/"wall_time_s": [0-9.e+-]*/"wall_time_s": WALL/g' \
+        -e 's/\([0-9]\)\.[0-9]\+ s\b/\1.T s/g' -e 's/\b[0-9]\+\.T s/N.T s/g'
+}
+# A mesh file as its set of triangles: the order CGAL writes the triangles of
+# the same solid in differs from run to run of one build (seen for the shell
+# and the tail anchor), so binary STL is compared as its sorted 50-byte
+# records after the 84-byte header.
+mesh_hash() {
+    python3 - "$1" <<'EOF_PY'
+import hashlib, struct, sys
+b = open(sys.argv[1], "rb").read()
+n = struct.unpack_from("<I", b, 80)[0] if len(b) >= 84 else -1
+if len(b) == 84 + 50 * n:
+    recs = sorted(b[84 + 50 * i: 134 + 50 * i] for i in range(n))
+    print("stl-triangle-set", n, hashlib.sha256(b"".join(recs)).hexdigest())
+else:
+    print("bytes", hashlib.sha256(b).hexdigest())
+EOF_PY
+}
 
 # the main job as scripts/main-job.sh runs it, in a scratch copy of the
 # tree (designs/, scripts/, build -> build-golden), so export/ stays untouched
@@ -34,7 +57,8 @@ bash "$work/scripts/main-job.sh" >"$OUT/main/stdout" 2>"$OUT/main/stderr" || ech
 (cd "$work/export" && find . -type f | sort | while read -r f; do
     mkdir -p "$OUT/main/export/$(dirname "$f")"
     case $f in
-        *.stl|*.3mf|*.png|*.gz) cmp_f=$(sha256sum <"$f"); echo "$cmp_f" >"$OUT/main/export/$f.sha256" ;;
+        *.stl) mesh_hash "$f" >"$OUT/main/export/$f.sha256" ;;
+        *.3mf|*.png|*.gz) sha256sum <"$f" >"$OUT/main/export/$f.sha256" ;;
         *) norm <"$f" >"$OUT/main/export/$f" ;;
     esac
 done)
