@@ -5,6 +5,7 @@
 
 #include "version.h"
 #include "status.h"
+#include "text.h"
 #include "design.h"
 #include "terrain.h"
 #include "drfm.h"

@@ -13,6 +13,7 @@
 #include "base/internal.h"
 #include "model/quantities.h"
 #include "optimize/internal.h"
+#include "sidewind/text.h"
 #include "sidewind/io.h"
 
 /* dir/name, written atomically (src/fsutil.c) */
@@ -22,18 +23,6 @@ static int afile_open(sw__atomic_file *a, const char *dir, const char *name)
     int n = snprintf(path, sizeof path, "%s/%s", dir, name);
     if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
     return sw__atomic_open(a, path, "w");
-}
-
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *q = (const unsigned char *)s; *q; q++) {
-        if (*q == '"' || *q == '\\') fprintf(f, "\\%c", *q);
-        else if (*q == '\n') fputs("\\n", f);
-        else if (*q < 0x20) fprintf(f, "\\u%04x", *q);
-        else fputc(*q, f);
-    }
-    fputc('"', f);
 }
 
 static void json_num(FILE *f, double v)
@@ -113,7 +102,7 @@ static void write_best_result(const sw_opt_result *r, const sw_study *s, int k, 
                                   SW_Q_STUCK,       SW_Q_STICK_MARGIN};
     const sw_steady_result *b = &r->best_steady[k];
     fputs(k ? ",\n    {\"terrain\": " : "\n    {\"terrain\": ", f);
-    json_str(f, s->terrains[k].name);
+    sw_json_string(f, s->terrains[k].name);
     for (size_t i = 0; i < sizeof cols / sizeof cols[0]; i++) {
         const sw_quantity *q = sw_quantity_row(cols[i]);
         double v = sw_quantity_value(cols[i], &r->best_design, NULL, b);
@@ -130,25 +119,25 @@ static void write_best_result(const sw_opt_result *r, const sw_study *s, int k, 
 static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, int wrote_design)
 {
     fputs("{\n  \"study\": ", f);
-    json_str(f, s->name);
+    sw_json_string(f, s->name);
     fputs(",\n  \"objective\": ", f);
-    json_str(f, sw_objective_str(s->objective));
+    sw_json_string(f, sw_objective_str(s->objective));
     fputs(",\n  \"objective_quantity\": ", f);
-    json_str(f, sw_objective_quantity(s->objective));
+    sw_json_string(f, sw_objective_quantity(s->objective));
     fputs(",\n  \"algorithm\": ", f);
-    json_str(f, r->algorithm);
+    sw_json_string(f, r->algorithm);
     fputs(",\n  \"constraint_handling\": ", f);
-    json_str(f, r->constraint_handling);
+    sw_json_string(f, r->constraint_handling);
     fputs(",\n  \"discrete\": ", f);
-    json_str(f, r->discrete);
+    sw_json_string(f, r->discrete);
     fputs(",\n  \"terrains\": [", f);
     double ws = 0;
     for (int k = 0; k < s->n_terrains; k++) ws += s->weights[k];
     for (int k = 0; k < s->n_terrains; k++) {
         fputs(k ? ", {\"name\": " : "{\"name\": ", f);
-        json_str(f, s->terrains[k].name);
+        sw_json_string(f, s->terrains[k].name);
         fputs(", \"dh_mode\": ", f);
-        json_str(f, sw_dh_mode_str(s->terrains[k].dh_mode));
+        sw_json_string(f, sw_dh_mode_str(s->terrains[k].dh_mode));
         fputs(", \"weight\": ", f);
         json_num(f, s->weights[k] / ws);
         fputs("}", f);
@@ -159,23 +148,23 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
     fputs(",\n  \"best\": {", f);
     for (int i = 0; i < s->n_vars && r->found; i++) {
         fputs(i ? ", " : "", f);
-        json_str(f, s->vars[i].key);
+        sw_json_string(f, s->vars[i].key);
         fputs(": ", f);
         json_num(f, r->best.x[i]);
     }
     fputs("},\n  \"best_at_bound\": {", f);
     for (int i = 0; i < s->n_vars && r->found; i++) {
         fputs(i ? ", " : "", f);
-        json_str(f, s->vars[i].key);
+        sw_json_string(f, s->vars[i].key);
         fputs(": ", f);
-        json_str(f, sw_opt_bound_str(sw_opt_variable_at_bound(&s->vars[i], r->best.x[i])));
+        sw_json_string(f, sw_opt_bound_str(sw_opt_variable_at_bound(&s->vars[i], r->best.x[i])));
     }
     fputs("},\n  \"best_status\": ", f);
-    json_str(f, r->found ? sw_eval_status_str(r->best.status) : "none");
+    sw_json_string(f, r->found ? sw_eval_status_str(r->best.status) : "none");
     fputs(",\n  \"best_message\": ", f);
-    json_str(f, r->found ? r->best.message : "");
+    sw_json_string(f, r->found ? r->best.message : "");
     fprintf(f, ",\n  \"best_evaluation\": %ld,\n  \"best_design\": ", r->found ? r->best.index : -1L);
-    if (wrote_design) json_str(f, "best.yaml");
+    if (wrote_design) sw_json_string(f, "best.yaml");
     else fputs("null", f);
     fputs(",\n  \"best_results\": [", f);
     for (int k = 0; k < s->n_terrains && r->found && r->best.status != SW_EVAL_NO_STEADY; k++)
@@ -187,7 +176,7 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
         int applies = !isnan(v);
         int holds = !applies || ((!isfinite(c->lower) || v >= c->lower) && (!isfinite(c->upper) || v <= c->upper));
         fputs(j ? ",\n    {\"quantity\": " : "\n    {\"quantity\": ", f);
-        json_str(f, c->quantity);
+        sw_json_string(f, c->quantity);
         fputs(", \"min\": ", f);
         json_num(f, c->lower);
         fputs(", \"max\": ", f);
@@ -207,13 +196,13 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
                 k ? ",\n    " : "\n    ", ru->combination, ru->start, ru->evaluations);
         json_num(f, ru->best_objective);
         fputs(", \"stop_reason\": ", f);
-        json_str(f, ru->stop_reason);
+        sw_json_string(f, ru->stop_reason);
         fputs("}", f);
     }
     fputs("],\n  \"wall_time_s\": ", f);
     json_num(f, r->wall_time);
     fputs(",\n  \"stop_reason\": ", f);
-    json_str(f, r->stop_reason);
+    sw_json_string(f, r->stop_reason);
     fprintf(f, ",\n  \"seed\": %lu,\n  \"max_evaluations\": %ld,\n  \"stuck_guidance\": %s,\n", s->seed,
             s->max_evaluations, s->stuck_guidance ? "true" : "false");
     fprintf(f, "  \"model\": {\"n_phi\": %d, \"n_psi\": %d, \"tol\": ", s->model.n_phi, s->model.n_psi);

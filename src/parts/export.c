@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "parts/internal.h"
+#include "sidewind/text.h"
 
 /* ------------------------------------------------------------------ */
 /* names                                                               */
@@ -156,24 +157,13 @@ static int make_plates(const pgeo *p, const sw_part_mesh *shell, const sw_parts_
     return SW_OK;
 }
 
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\') fprintf(f, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20) fprintf(f, "\\u%04x", (unsigned char)*s);
-        else fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
 static void json_part(FILE *f, const sw_part_info *pi, int last)
 {
     const sw_mesh_checks *c = &pi->checks;
     fprintf(f, "    {\"name\": ");
-    json_str(f, pi->name);
+    sw_json_string(f, pi->name);
     fprintf(f, ", \"file\": ");
-    json_str(f, pi->file);
+    sw_json_string(f, pi->file);
     fprintf(f, ", \"format\": \"%s\", \"count\": %d, \"plate\": %s,\n", part_format_names[pi->format], pi->count,
             pi->is_plate ? "true" : "false");
     fprintf(f, "     \"triangles\": %zu, \"vertices\": %zu, \"volume_mm3\": %.10g, \"mass_g\": %.6g,\n", pi->triangles,
@@ -209,7 +199,7 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
     if (!f) return sw__seterr(SW_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
     const sw_part_geometry *g = &r->geometry;
     fprintf(f, "{\n  \"design\": ");
-    json_str(f, d->name);
+    sw_json_string(f, d->name);
     fprintf(f, ",\n  \"generator\": \"sidewind %s\",\n  \"units\": {\"length\": \"mm\", \"mass\": \"g\"},\n",
             sw_version());
     fprintf(f, "  \"tolerance_mm\": %.6g,\n  \"angle_deg\": %.6g,\n  \"format\": \"%s\",\n", o->tolerance_mm,

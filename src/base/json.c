@@ -1,0 +1,18 @@
+/* The one JSON string writer of the library and the command line
+ * (include/sidewind/text.h); the JSON read-back is base/json_read.c. */
+#include <stdio.h>
+
+#include "sidewind/text.h"
+
+void sw_json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p == '\n') fputs("\\n", f);
+        else if (*p == '\t') fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7F) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
