@@ -630,6 +630,36 @@ static void test_anchor_at_buildability_edge(void **s)
     assert_true(fabs(v[1] - v[0]) < 1e-3 * v[0]);
 }
 
+/* Option structs carry the layout version they were compiled with (issue
+ * 13): one from its _INIT macro is accepted; a version the library does not
+ * have, as from a struct zeroed by hand, is SW_ERR_INVALID with a message
+ * naming the struct, and nothing is solved. */
+static void test_options_version(void **s)
+{
+    (void)s;
+    sw_model_options o = SW_MODEL_OPTIONS_INIT;
+    assert_int_equal(o.version, SW_MODEL_OPTIONS_VERSION);
+    assert_int_equal(sw_model_options_validate(&o), SW_OK);
+    o.version = 0;
+    assert_int_equal(sw_model_options_validate(&o), SW_ERR_INVALID);
+    assert_non_null(strstr(sw_errmsg(), "sw_model_options: version 0"));
+    sw_design d;
+    sw_design_default(&d);
+    sw_terrain t;
+    sw_terrain_default(&t);
+    sw_steady_result r;
+    assert_int_equal(sw_steady_solve(&r, &d, &t, &o), SW_ERR_INVALID);
+    o.version = SW_MODEL_OPTIONS_VERSION + 1;
+    assert_int_equal(sw_steady_solve(&r, &d, &t, &o), SW_ERR_INVALID);
+    sw_mesh_force_options fo = SW_MESH_FORCE_OPTIONS_INIT;
+    fo.version = 7;
+    sw_mesh m = {0};
+    sw_rigid_motion mo = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    sw_body_force f;
+    assert_int_equal(sw_mesh_force_ex(&f, &m, &mo, &t, 0.0, &fo), SW_ERR_INVALID);
+    assert_non_null(strstr(sw_errmsg(), "sw_mesh_force_options"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -641,7 +671,7 @@ int main(void)
         cmocka_unit_test(test_wave_bound_shipped), cmocka_unit_test(test_rear_artefacts_gone),
         cmocka_unit_test(test_continuity_at_rest),
         cmocka_unit_test(test_grazing_face),      cmocka_unit_test(test_yaw_free),
-        cmocka_unit_test(test_anchor_at_buildability_edge),
+        cmocka_unit_test(test_anchor_at_buildability_edge), cmocka_unit_test(test_options_version),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -49,6 +49,7 @@ const char *sw_part_format_ext(sw_part_format f);
 int sw_part_format_from_str(const char *s, sw_part_format *out);
 
 typedef struct sw_parts_options {
+    unsigned version;    /* SW_PARTS_OPTIONS_VERSION (start from SW_PARTS_OPTIONS_INIT) */
     double tolerance_mm; /* chord tolerance on curved surfaces, mm */
     double angle_deg;    /* angular limit: largest arc one facet spans, deg */
     sw_part_format format;
@@ -60,7 +61,10 @@ typedef struct sw_parts_options {
     const volatile sig_atomic_t *cancel;
 } sw_parts_options;
 
-#define SW_PARTS_OPTIONS_INIT {0.01, 10.0, SW_FORMAT_STLB, {0.0, 0.0}, 1, NULL}
+#define SW_PARTS_OPTIONS_VERSION 1
+#define SW_PARTS_OPTIONS_INIT                                                                       \
+    {.version = SW_PARTS_OPTIONS_VERSION, .tolerance_mm = 0.01, .angle_deg = 10.0, .format = SW_FORMAT_STLB, \
+     .bed_mm = {0.0, 0.0}, .rod_ends = 1, .cancel = NULL}
 
 /* Limits of the options (SW_ERR_RANGE with the numbers). */
 #define SW_PARTS_TOLERANCE_MIN_MM 0.001

@@ -10,8 +10,11 @@
 extern "C" {
 #endif
 
-/* Resolution and solver settings. */
+/* Resolution and solver settings.  Start from SW_MODEL_OPTIONS_INIT: a
+ * field added later then keeps its default in old code (libgit2 style),
+ * and `version` tells the library which layout the caller compiled. */
 typedef struct sw_model_options {
+    unsigned version;  /* SW_MODEL_OPTIONS_VERSION */
     int n_phi;         /* samples of the wave phase (cycle x body) */
     int n_psi;         /* elements around the submerged arc of each ring */
     int n_dir;         /* directions of the stick test */
@@ -23,7 +26,10 @@ typedef struct sw_model_options {
                         * (SPEC §4 --yaw free; docs/model.md); 0: no yaw */
 } sw_model_options;
 
-#define SW_MODEL_OPTIONS_INIT {96, 16, 24, 60, 1e-9, 0, 0}
+#define SW_MODEL_OPTIONS_VERSION 1
+#define SW_MODEL_OPTIONS_INIT                                                                         \
+    {.version = SW_MODEL_OPTIONS_VERSION, .n_phi = 96, .n_psi = 16, .n_dir = 24, .max_iter = 60, .tol = 1e-9, \
+     .body_only = 0, .yaw_free = 0}
 
 /* Largest resolution accepted (elements per force evaluation). */
 #define SW_MAX_ELEMENTS ((size_t)20000000)

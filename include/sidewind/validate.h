@@ -36,6 +36,7 @@ extern "C" {
 typedef int (*sw_validate_progress_fn)(double fraction, const char *what, void *payload);
 
 typedef struct sw_validate_options {
+    unsigned version;         /* SW_VALIDATE_OPTIONS_VERSION (start from SW_VALIDATE_OPTIONS_INIT) */
     sw_model_options model;   /* the base resolution and solver settings */
     int resolution_check;     /* 1: also run at twice n_phi and n_psi */
     int threads;              /* points solved in parallel; 0 = OpenMP's default */
@@ -43,7 +44,10 @@ typedef struct sw_validate_options {
     void *payload;
 } sw_validate_options;
 
-#define SW_VALIDATE_OPTIONS_INIT {SW_MODEL_OPTIONS_INIT, 1, 0, NULL, NULL}
+#define SW_VALIDATE_OPTIONS_VERSION 1
+#define SW_VALIDATE_OPTIONS_INIT                                                                  \
+    {.version = SW_VALIDATE_OPTIONS_VERSION, .model = SW_MODEL_OPTIONS_INIT, .resolution_check = 1, .threads = 0, \
+     .progress = NULL, .payload = NULL}
 
 /* One point of an experiment. */
 typedef struct sw_validate_point {

@@ -21,6 +21,11 @@ const char *sw__suggest_among(const char *key, const char *const *names, size_t 
 
 /* The YAML / JSON reader, positions and the UTF-8 check: base/yaml.h. */
 
+/* SW_ERR_INVALID unless an options struct's version field is `want`, the
+ * layout this library was built with (the caller started from the _INIT
+ * macro of other headers, or of none).  `type` names the struct. */
+int sw__check_version(unsigned got, unsigned want, const char *type);
+
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);
 

@@ -29,6 +29,13 @@ int sw_status_is_input_error(int status)
            status == SW_ERR_RANGE || status == SW_ERR_LIMIT;
 }
 
+int sw__check_version(unsigned got, unsigned want, const char *type)
+{
+    if (got == want) return SW_OK;
+    return sw__seterr(SW_ERR_INVALID, "%s: version %u, this library has version %u (initialize it from the _INIT macro)",
+                      type, got, want);
+}
+
 int sw__seterr(int status, const char *fmt, ...)
 {
     va_list ap;

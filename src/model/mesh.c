@@ -680,6 +680,10 @@ int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion
 {
     const int grazing = opt ? opt->wall_friction != 0 : 0;
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_mesh_force: out is NULL");
+    if (opt) {
+        int vst = sw__check_version(opt->version, SW_MESH_FORCE_OPTIONS_VERSION, "sw_mesh_force_options");
+        if (vst) return vst;
+    }
     memset(out, 0, sizeof *out);
     if (!m || !motion || !t) return sw__seterr(SW_ERR_INVALID, "sw_mesh_force: NULL argument");
     if (m->n_tri > 0 && !m->xyz) return sw__seterr(SW_ERR_INVALID, "sw_mesh_force: mesh has no vertex array");

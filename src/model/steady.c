@@ -488,6 +488,8 @@ static int yaw_balance(ctx *c, double x[3], sw_steady_result *out, const sw_mode
 int sw_model_options_validate(const sw_model_options *o)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "model options are NULL");
+    int st = sw__check_version(o->version, SW_MODEL_OPTIONS_VERSION, "sw_model_options");
+    if (st) return st;
     if (o->n_phi < 4 || o->n_phi % 2 || o->n_psi < 1 || o->n_psi > SW_PSI_MAX)
         return sw__seterr(SW_ERR_RANGE, "resolution n_phi = %d, n_psi = %d: need an even n_phi >= 4 and 1 <= n_psi <= %d",
                           o->n_phi, o->n_psi, SW_PSI_MAX);

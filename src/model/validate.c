@@ -353,6 +353,8 @@ int sw_validate(sw_validate_result *out, const sw_design *d, const sw_terrain *t
     sw_validate_options def = SW_VALIDATE_OPTIONS_INIT;
     if (!o) o = &def;
     if (!out || !d || !t) return sw__seterr(SW_ERR_INVALID, "validate: NULL argument");
+    int st = sw__check_version(o->version, SW_VALIDATE_OPTIONS_VERSION, "sw_validate_options");
+    if (st) return st;
     atomic_int cancel = 0;
     return validate_at(out, d, t, o, &cancel);
 }
@@ -453,6 +455,8 @@ int sw_validate_sensitivity(sw_validate_sens_result *out, const sw_design *d, co
     sw_validate_options def = SW_VALIDATE_OPTIONS_INIT;
     if (!o) o = &def;
     if (!out || !d || !t) return sw__seterr(SW_ERR_INVALID, "validate: NULL argument");
+    int vst = sw__check_version(o->version, SW_VALIDATE_OPTIONS_VERSION, "sw_validate_options");
+    if (vst) return vst;
     memset(out, 0, sizeof *out);
     out->model = o->model;
     sw_validate_result *res = malloc(sizeof *res);

@@ -42,6 +42,8 @@ int sw_part_format_from_str(const char *s, sw_part_format *out)
 int sw_parts_options_validate(const sw_parts_options *o)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "parts options are NULL");
+    int vst = sw__check_version(o->version, SW_PARTS_OPTIONS_VERSION, "sw_parts_options");
+    if (vst) return vst;
     if (!(o->tolerance_mm >= SW_PARTS_TOLERANCE_MIN_MM && o->tolerance_mm <= SW_PARTS_TOLERANCE_MAX_MM))
         return sw__seterr(SW_ERR_RANGE, "chord tolerance %g mm is out of range [%g, %g] mm", o->tolerance_mm,
                           SW_PARTS_TOLERANCE_MIN_MM, SW_PARTS_TOLERANCE_MAX_MM);
