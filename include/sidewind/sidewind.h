@@ -6,6 +6,7 @@
 #include "version.h"
 #include "status.h"
 #include "text.h"
+#include "file.h"
 #include "design.h"
 #include "terrain.h"
 #include "drfm.h"

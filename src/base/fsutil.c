@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "base/internal.h"
+#include "sidewind/file.h"
 
 int sw__mkdir_p(const char *dir)
 {
@@ -34,23 +35,32 @@ int sw__mkdir_p(const char *dir)
 
 static atomic_uint tmp_counter;
 
-int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode)
+/* The one place that names temporary files (include/sidewind/file.h). */
+int sw_temp_name(char *out, size_t cap, const char *path)
+{
+    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+    const char *dot = strrchr(base, '.');
+    if (dot == base) dot = NULL; /* ".name": no extension */
+    size_t dl = (size_t)(base - path), bl = dot ? (size_t)(dot - base) : strlen(base);
+    unsigned n = atomic_fetch_add(&tmp_counter, 1u);
+    int w = snprintf(out, cap, "%.*s.%.*s.tmp-%ld-%u%s", (int)dl, path, (int)bl, base, (long)getpid(), n,
+                     dot ? dot : "");
+    return w > 0 && (size_t)w < cap ? 0 : -1;
+}
+
+int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
 {
     a->f = NULL;
     size_t n = strlen(path);
     if (n == 0 || n >= sizeof a->path) return sw__seterr(SW_ERR_IO, "output file name is empty or too long");
     memcpy(a->path, path, n + 1);
-    const char *slash = strrchr(path, '/');
-    unsigned k = atomic_fetch_add(&tmp_counter, 1u);
-    if (slash)
-        snprintf(a->tmp, sizeof a->tmp, "%.*s/.%s.tmp-%ld-%u", (int)(slash - path), path, slash + 1, (long)getpid(), k);
-    else snprintf(a->tmp, sizeof a->tmp, ".%s.tmp-%ld-%u", path, (long)getpid(), k);
+    if (sw_temp_name(a->tmp, sizeof a->tmp, path)) return sw__seterr(SW_ERR_IO, "output file name is too long");
     a->f = fopen(a->tmp, mode);
     if (!a->f) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
     return SW_OK;
 }
 
-int sw__atomic_commit(sw__atomic_file *a, int ok)
+int sw_atomic_commit(sw_atomic_file *a, int ok)
 {
     if (!a->f) return SW_ERR_IO;
     int bad = ferror(a->f);

@@ -29,16 +29,8 @@ int sw__check_version(unsigned got, unsigned want, const char *type);
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);
 
-/* Atomic output (src/fsutil.c): open writes to a temp file next to path
- * (.NAME.tmp-PID-N, unique per process and call); commit renames it over
- * path, or removes it when writing failed or ok is 0 (then SW_ERR_IO, with a
- * message only for a write failure). */
-typedef struct sw__atomic_file {
-    FILE *f;
-    char path[4096], tmp[4200];
-} sw__atomic_file;
-int sw__atomic_open(sw__atomic_file *a, const char *path, const char *mode);
-int sw__atomic_commit(sw__atomic_file *a, int ok);
+/* Atomic output and temporary names: sidewind/file.h (base/fsutil.c). */
+#include "sidewind/file.h"
 
 #define SW_PI 3.14159265358979323846
 #define SW_G 9.80665 /* standard gravity, m/s^2 */

@@ -64,8 +64,6 @@ char **cli_split_eq(int *argc, char **argv);
 /* Progress bar on stderr when it is a terminal (no-op otherwise). */
 void cli_progress(const char *what, size_t done, size_t total);
 
-/* s as a JSON string, quotes included (control characters escaped). */
-void cli_json_string(FILE *f, const char *s);
 /* CSV text fields: sw_csv_text (sidewind/study.h). */
 
 /* Subcommands: argc/argv start at the subcommand's name. */

@@ -167,19 +167,11 @@ static int write_terrain(const sw_terrain *t, const char *path)
         return fflush(stdout) == 0 ? CLI_OK : cli_fail(CLI_RUNTIME, "cannot write the output");
     }
     /* temp file in the target's folder, then rename: no partial file */
-    char tmp[4200];
-    const char *slash = strrchr(path, '/');
-    if (slash) snprintf(tmp, sizeof tmp, "%.*s/.%s.tmp.%ld", (int)(slash - path), path, slash + 1, (long)getpid());
-    else snprintf(tmp, sizeof tmp, ".%s.tmp.%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f) return cli_fail(CLI_INPUT, "%s: cannot write", path);
-    int st = sw_terrain_write_yaml(f, t);
-    int bad = st || ferror(f);
-    if (fclose(f) != 0) bad = 1;
-    if (bad || cli_interrupted || rename(tmp, path) != 0) {
-        remove(tmp);
+    sw_atomic_file af;
+    if (sw_atomic_open(&af, path, "w")) return cli_fail(CLI_INPUT, "%s: cannot write", path);
+    int st = sw_terrain_write_yaml(af.f, t);
+    if (sw_atomic_commit(&af, !st && !cli_interrupted))
         return cli_interrupted ? CLI_INTERRUPTED : cli_fail(CLI_RUNTIME, "%s: cannot write", path);
-    }
     return CLI_OK;
 }
 

@@ -81,7 +81,7 @@ static void json_plain(FILE *f, double v)
 static void json_design_value(FILE *f, const sw_design *d, const sw_key_info *k)
 {
     if (k->type == SW_KEY_STRING) {
-        cli_json_string(f, !strcmp(k->key, "name") ? d->name : "");
+        sw_json_string(f, !strcmp(k->key, "name") ? d->name : "");
     } else if (k->type == SW_KEY_LIST) {
         fputc('[', f);
         for (int i = 0; i < d->n_slope_holes && i < SW_MAX_SLOPE_HOLES; i++) {
@@ -155,9 +155,9 @@ static void json_design(FILE *f, const sw_design *d)
 static void json_terrain(FILE *f, const sw_terrain *t)
 {
     fputs("{\n  \"name\": ", f);
-    cli_json_string(f, t->name);
+    sw_json_string(f, t->name);
     fputs(",\n  \"source\": ", f);
-    cli_json_string(f, t->source);
+    sw_json_string(f, t->source);
     if (t->has_coefficients) {
         fputs(",\n  \"coefficients\": {", f);
         for (int i = 0; i < SW_NCOEF; i++) {
@@ -180,7 +180,7 @@ static void json_terrain(FILE *f, const sw_terrain *t)
     fputs(",\n  \"dh_k\": ", f);
     json_scaled(f, t->dh_k, 1);
     fputs(",\n  \"dh_mode\": ", f);
-    cli_json_string(f, sw_dh_mode_str(t->dh_mode));
+    sw_json_string(f, sw_dh_mode_str(t->dh_mode));
     if (isfinite(t->dh_residual)) { /* only once fitted (sidewind terrain calibrate) */
         fputs(",\n  \"dh_k_residual_mm\": ", f);
         json_scaled(f, t->dh_residual, 1e-3);

@@ -84,13 +84,9 @@ static void print_json(FILE *f, const sw_design *d, const sw_terrain *t, const s
         json_num(f, "yaw_rate_deg_s", r->yaw_rate * 180.0 / 3.14159265358979323846, 1);
         json_num(f, "turning_radius_mm", r->turning_radius * 1e3, 1);
     }
-    fputs("  \"message\": \"", f);
-    for (const unsigned char *p = (const unsigned char *)r->message; *p; p++) {
-        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
-        else if (*p < 0x20) fprintf(f, "\\u%04x", *p);
-        else fputc(*p, f);
-    }
-    fputs("\"\n}\n", f);
+    fputs("  \"message\": ", f);
+    sw_json_string(f, r->message);
+    fputs("\n}\n", f);
 }
 
 /* "%.4g N m (%.3g m g R)", or "n/a" when the solver gave no moment */
@@ -381,19 +377,16 @@ int cmd_sweep(int argc, char **argv)
     int st = sw_sweep_create(&sw, &base, &t, &a.opt, v, nv);
     if (st) return cli_fail_status(st);
     FILE *out = stdout;
-    char tmp[4096] = "";
+    sw_atomic_file af;
     if (a.csv) {
         /* fail before the computing if the table cannot be written; the
          * temporary file itself is created only once the table is complete,
          * so that even SIGKILL leaves nothing behind */
-        snprintf(tmp, sizeof tmp, "%s.tmp.%ld", a.csv, (long)getpid());
-        out = fopen(tmp, "w");
-        if (!out) {
+        if (sw_atomic_open(&af, a.csv, "w")) {
             sw_sweep_destroy(sw);
             return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
         }
-        fclose(out);
-        remove(tmp);
+        sw_atomic_commit(&af, 0);
     }
     cli_catch_signals(CLI_SIG_HUP | CLI_SIG_RESTART);
     sw_sweep_options so = SW_SWEEP_OPTIONS_INIT;
@@ -409,15 +402,17 @@ int cmd_sweep(int argc, char **argv)
         sw_sweep_destroy(sw);
         return CLI_INTERRUPTED;
     }
-    if (a.csv && !(out = fopen(tmp, "w"))) {
-        sw_sweep_destroy(sw);
-        return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+    if (a.csv) {
+        if (sw_atomic_open(&af, a.csv, "w")) {
+            sw_sweep_destroy(sw);
+            return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+        }
+        out = af.f;
     }
     int failures = print_sweep_csv(out, sw);
     rc = CLI_OK;
     if (a.csv) {
-        if (fclose(out) != 0 || rename(tmp, a.csv) != 0) {
-            remove(tmp);
+        if (sw_atomic_commit(&af, 1)) {
             rc = cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
         } else {
             fprintf(stderr, "sidewind: wrote %zu cases to %s (%d without a steady state)\n", total, a.csv, failures);

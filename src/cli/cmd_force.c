@@ -137,9 +137,9 @@ int cmd_force(int argc, char **argv)
                "\"elements_active\":%zu,\"elements_total\":%zu,\"terrain\":",
                bf.force[0], bf.force[1], bf.force[2], bf.moment[0], bf.moment[1], bf.moment[2], bf.power,
                bf.elements_active, bf.elements_total);
-        cli_json_string(stdout, t.name);
+        sw_json_string(stdout, t.name);
         fputs(",\"units\":", stdout);
-        cli_json_string(stdout, units);
+        sw_json_string(stdout, units);
         printf(",\"wall_friction\":%s", fo.wall_friction ? "true" : "false");
         fputs("}\n", stdout);
     } else {

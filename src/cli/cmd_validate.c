@@ -161,7 +161,7 @@ static void json_points(FILE *f, const sw_validate_point *p, int n, const sw_des
         json_num(f, r->wave_bound * 1e3);
         fprintf(f, ", \"exceeds_wave_bound\": %s, \"status\": \"%s\", \"message\": ", jbool(r->exceeds_wave_bound),
                 status_of(&p[i]));
-        cli_json_string(f, r->message);
+        sw_json_string(f, r->message);
         fputc('}', f);
     }
     fputs("\n    ]", f);
@@ -179,17 +179,17 @@ static void json_curves(FILE *f, const sw_validate_curves *c, const sw_design *d
 static void json_finding(FILE *f, const sw_validate_finding *x)
 {
     fprintf(f, "{\"id\": %d, \"paper\": ", x->id);
-    cli_json_string(f, x->paper);
+    sw_json_string(f, x->paper);
     fputs(", \"rule\": ", f);
-    cli_json_string(f, x->rule);
+    sw_json_string(f, x->rule);
     fprintf(f, ", \"holds\": %s, \"holds_base\": %s, \"holds_twice_resolution\": ", jbool(x->holds),
             jbool(x->holds_base));
     if (x->holds_fine < 0) fputs("null", f);
     else fputs(jbool(x->holds_fine), f);
     fputs(", \"numbers\": ", f);
-    cli_json_string(f, x->numbers);
+    sw_json_string(f, x->numbers);
     fputs(", \"numbers_twice_resolution\": ", f);
-    cli_json_string(f, x->holds_fine < 0 ? "" : x->numbers_fine[0] ? x->numbers_fine : x->numbers);
+    sw_json_string(f, x->holds_fine < 0 ? "" : x->numbers_fine[0] ? x->numbers_fine : x->numbers);
     fputc('}', f);
 }
 
@@ -203,7 +203,7 @@ static void json_sensitivity(FILE *f, const sw_validate_sens_result *s)
     for (int i = 0; i < s->n_rows; i++) {
         const sw_validate_sens_row *w = &s->rows[i];
         fprintf(f, "%s\n      {\"parameter\": ", i ? "," : "");
-        cli_json_string(f, w->parameter);
+        sw_json_string(f, w->parameter);
         fprintf(f, ", \"change\": %g, \"base\": ", w->change);
         json_num(f, w->base);
         fputs(", \"varied\": ", f);
@@ -217,7 +217,7 @@ static void json_sensitivity(FILE *f, const sw_validate_sens_result *s)
             fputc(']', f);
         }
         fputs(", \"message\": ", f);
-        cli_json_string(f, w->message);
+        sw_json_string(f, w->message);
         fputc('}', f);
     }
     fputs("\n    ]\n  }", f);
@@ -227,9 +227,9 @@ static void print_json(FILE *f, const sw_validate_result *r, const sw_validate_s
                        const sw_terrain *t)
 {
     fputs("{\n  \"design\": ", f);
-    cli_json_string(f, d->name);
+    sw_json_string(f, d->name);
     fputs(",\n  \"terrain\": ", f);
-    cli_json_string(f, t->name);
+    sw_json_string(f, t->name);
     fprintf(f, ",\n  \"dh_mode\": \"%s\",\n  \"findings\": [", sw_dh_mode_str(t->dh_mode));
     for (int i = 0; i < SW_VALIDATE_FINDINGS; i++) {
         fputs(i ? ",\n    " : "\n    ", f);

@@ -154,19 +154,6 @@ void cli_progress(const char *what, size_t done, size_t total)
     fflush(stderr);
 }
 
-void cli_json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
-        else if (*p == '\n') fputs("\\n", f);
-        else if (*p == '\t') fputs("\\t", f);
-        else if (*p < 0x20 || *p == 0x7F) fprintf(f, "\\u%04x", *p);
-        else fputc(*p, f);
-    }
-    fputc('"', f);
-}
-
 char **cli_split_eq(int *argc, char **argv)
 {
     char **out = malloc((size_t)(2 * *argc + 1) * sizeof *out);

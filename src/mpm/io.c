@@ -1,4 +1,4 @@
-/* MPM snapshots (CSV, PNG); files are written atomically (sw__atomic_open,
+/* MPM snapshots (CSV, PNG); files are written atomically (sw_atomic_open,
  * src/fsutil.c). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -22,8 +22,8 @@ static double pressure_of(const sw_mpm *s, size_t i)
 int sw_mpm_write_csv(const sw_mpm *s, const char *path)
 {
     if (!s || !path) return sw__seterr(SW_ERR_INVALID, "mpm: NULL argument to write_csv");
-    sw__atomic_file a;
-    int st = sw__atomic_open(&a, path, "w");
+    sw_atomic_file a;
+    int st = sw_atomic_open(&a, path, "w");
     if (st) return st;
     fprintf(a.f, "x_m,y_m,vx_m_s,vy_m_s,pressure_Pa,q\n");
     for (size_t i = 0; i < s->n; i++) {
@@ -31,7 +31,7 @@ int sw_mpm_write_csv(const sw_mpm *s, const char *path)
         sw_mpm_particle(s, i, x, v, NULL, &q);
         fprintf(a.f, "%.6g,%.6g,%.5g,%.5g,%.5g,%.4g\n", x[0], x[1], v[0], v[1], pressure_of(s, i), q);
     }
-    return sw__atomic_commit(&a, 1);
+    return sw_atomic_commit(&a, 1);
 }
 
 /* Pressure colour map: light sand (free surface) to dark brown (deep). */
@@ -82,11 +82,11 @@ int sw_mpm_write_png(const sw_mpm *s, const char *path, int w)
     int st = sw__png_encode(&png, &n, rgb, w, h);
     free(rgb);
     if (st) return st;
-    sw__atomic_file a;
-    st = sw__atomic_open(&a, path, "wb");
+    sw_atomic_file a;
+    st = sw_atomic_open(&a, path, "wb");
     if (!st) {
         fwrite(png, 1, n, a.f);
-        st = sw__atomic_commit(&a, 1);
+        st = sw_atomic_commit(&a, 1);
     }
     free(png);
     return st;

@@ -17,12 +17,12 @@
 #include "sidewind/io.h"
 
 /* dir/name, written atomically (src/fsutil.c) */
-static int afile_open(sw__atomic_file *a, const char *dir, const char *name)
+static int afile_open(sw_atomic_file *a, const char *dir, const char *name)
 {
     char path[4096];
     int n = snprintf(path, sizeof path, "%s/%s", dir, name);
     if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
-    return sw__atomic_open(a, path, "w");
+    return sw_atomic_open(a, path, "w");
 }
 
 static void json_num(FILE *f, double v)
@@ -215,7 +215,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
     if (!r || !s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_write: NULL argument");
     int st = sw__mkdir_p(dir);
     if (st) return st;
-    sw__atomic_file a;
+    sw_atomic_file a;
     int wrote_design = 0;
     if (r->found) {
         if ((st = afile_open(&a, dir, "best.yaml"))) return st;
@@ -223,14 +223,14 @@ int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
                 sw_objective_quantity(s->objective), r->best.objective, sw_eval_status_str(r->best.status));
         fprintf(a.f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
         int ok = sw_design_write_yaml(a.f, &r->best_design) == SW_OK;
-        if ((st = sw__atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
+        if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
         wrote_design = 1;
     }
     if ((st = afile_open(&a, dir, "history.csv"))) return st;
     write_history(r, s, a.f);
-    if ((st = sw__atomic_commit(&a, 1))) return st;
+    if ((st = sw_atomic_commit(&a, 1))) return st;
     if ((st = afile_open(&a, dir, "summary.json"))) return st;
     write_summary(r, s, a.f, wrote_design);
-    if ((st = sw__atomic_commit(&a, 1))) return st;
+    if ((st = sw_atomic_commit(&a, 1))) return st;
     return SW_OK;
 }

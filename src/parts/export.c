@@ -196,7 +196,7 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
 {
     char path[4200], tmp[4300];
     snprintf(path, sizeof path, "%s/parts.json", dir);
-    if (parts_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
+    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
     FILE *f = fopen(tmp, "w");
     if (!f) return sw__seterr(SW_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
     const sw_part_geometry *g = &r->geometry;

@@ -173,8 +173,7 @@ const char *check_failure(const sw_mesh_checks *c);
 
 /* ---- mesh files (meshfile.c) ---- */
 
-/* dir/.name.tmp-PID-N.ext for dir/name.ext (the extension kept: the file
- * is read back by it); -1 if it does not fit in cap. */
-int parts_temp_name(char *buf, size_t cap, const char *path);
+/* Temporary names: sw_temp_name (sidewind/file.h), which keeps the
+ * extension, as the mesh files are read back by it. */
 
 #endif

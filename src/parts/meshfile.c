@@ -12,7 +12,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
-#include <stdatomic.h>
+
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -224,20 +224,6 @@ static int edges_closed(const sw_part_mesh *m)
     }
     free(e);
     return ok;
-}
-
-static atomic_uint tmp_counter;
-
-/* dir/.name.tmp-PID-N.ext for dir/name.ext */
-int parts_temp_name(char *buf, size_t cap, const char *path)
-{
-    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
-    const char *dot = strrchr(base, '.');
-    size_t dl = (size_t)(base - path), bl = dot ? (size_t)(dot - base) : strlen(base);
-    unsigned n = atomic_fetch_add(&tmp_counter, 1u);
-    int w = snprintf(buf, cap, "%.*s.%.*s.tmp-%ld-%u%s", (int)dl, path, (int)bl, base, (long)getpid(), n,
-                     dot ? dot : "");
-    return w > 0 && (size_t)w < cap ? 0 : -1;
 }
 
 /* A scene of one mesh on a child of the root, identity transforms, one
@@ -485,7 +471,7 @@ int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format f
     if ((unsigned)format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)format);
     if (!m->n_tri) return sw__seterr(SW_ERR_INVALID, "%s: empty mesh", path);
     char tmp[4200];
-    if (parts_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
+    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
     const char *base = strrchr(path, '/');
     base = base ? base + 1 : path;
     int st = write_file(m, tmp, format, base);

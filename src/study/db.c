@@ -308,13 +308,6 @@ static void remove_journals(const char *path)
     unlink(p);
 }
 
-static void temp_name(char *out, size_t cap, const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    int dl = slash ? (int)(slash - path + 1) : 0;
-    snprintf(out, cap, "%.*s.%s.tmp.%ld", dl, path, slash ? slash + 1 : path, (long)getpid());
-}
-
 /* Open a new database file at tmp (removing a leftover), in rollback-journal
  * mode so that it is one file when renamed. */
 static int open_new(sqlite3 **db, const char *tmp)
@@ -350,7 +343,7 @@ static int finish_new(sqlite3 *db, const char *tmp, const char *path, int st)
 int sw__study_db_create(const char *path, const sw_study *s, const sw_study_plan *p, int shard, int n_shards)
 {
     char tmp[4200];
-    temp_name(tmp, sizeof tmp, path);
+    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
     const char *slash = strrchr(path, '/');
     if (slash && slash != path) { /* the database's folder, as other outputs create theirs */
         char dir[4096];
@@ -633,7 +626,7 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
     free(seen);
     if (st) return st;
     char tmp[4200];
-    temp_name(tmp, sizeof tmp, out_path);
+    if (sw_temp_name(tmp, sizeof tmp, out_path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", out_path);
     sqlite3 *db;
     if ((st = open_new(&db, tmp))) return st;
     st = create_schema(db, tmp);

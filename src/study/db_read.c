@@ -360,8 +360,8 @@ int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
     snprintf(sql + u, sizeof sql - u, " FROM results r JOIN cases c ON c.id = r.case_id ORDER BY r.case_id, r.terrain");
     if (!st && sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
         st = sw__db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
-    sw__atomic_file a = {.f = NULL};
-    if (!st) st = sw__atomic_open(&a, path, "w");
+    sw_atomic_file a = {.f = NULL};
+    if (!st) st = sw_atomic_open(&a, path, "w");
     if (!st) {
         fputs("case,generator,kind,row", a.f);
         for (int i = 0; i < d->n_vars; i++) fprintf(a.f, ",%s", d->var[i]);
@@ -390,7 +390,7 @@ int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
             fputc('\n', a.f);
         }
         if (rc != SQLITE_DONE) st = sw__db_fail(d->db, SW_ERR_IO, d->path, "reading the results");
-        int cst = sw__atomic_commit(&a, !st);
+        int cst = sw_atomic_commit(&a, !st);
         if (!st) st = cst;
     }
     sqlite3_finalize(q);
