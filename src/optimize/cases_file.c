@@ -3,9 +3,8 @@
  * for sidewind study, and checked (then dropped) by sw_study_load.  A file
  * of its own because it is the case study's part of the problem file; the
  * readers it shares with problem_file.c are in optimize/problem_file.h.
- * The generators themselves (sw_study_cases_add_*) and the CSV reader are
- * the study's (src/study/plan.c), so this file calls up into src/study/:
- * the one arrow of src/optimize/ that does (see docs/architecture.md). */
+ * The case list itself (sw_study_cases_add_*) and the CSV reader are
+ * optimize/cases.c: the optimizer never calls up into src/study/. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
@@ -20,7 +19,7 @@
 #include "optimize/problem_file.h"
 #include "sidewind/optimize.h"
 #include "sidewind/study.h"
-#include "study/internal.h"
+#include "optimize/internal.h"
 
 static int var_index(const sw_study *s, const char *key)
 {
@@ -151,7 +150,7 @@ static int parse_csv(const ctx *c, const sw_study *s, sw_study_cases *out, struc
         return err_at(c, v, SW_ERR_LIMIT, "cases: at most %d generators", SW_STUDY_MAX_GENERATORS);
     double *rows;
     long n;
-    if ((st = sw__study_read_csv(&rows, &n, s, path))) return prefix_at(c, v, st, "csv");
+    if ((st = sw__cases_read_csv(&rows, &n, s, path))) return prefix_at(c, v, st, "csv");
     sw_case_generator *g = &out->gen[out->n++];
     memset(g, 0, sizeof *g);
     g->kind = SW_GEN_CSV;

@@ -195,4 +195,13 @@ int sw__opt_nlopt_native(const problem *p);
 void sw__opt_run_nlopt(combo_ctx *c, nlopt_algorithm alg, double *y, double step, int start, unsigned long seed);
 void sw__opt_run_ipopt(combo_ctx *c, double *y, int start);
 
+/* ---- the case list of a case study (cases.c) ---- */
+
+/* Read explicit cases from a CSV file: a header of variable keys (a subset
+ * of s's variables, any order), then one row of numbers per case (an empty
+ * field: the base design's value, NaN here).  *rows is malloc'ed,
+ * n_rows x SW_OPT_MAX_VARS.  Errors "file:line: message" (SW_ERR_PARSE,
+ * SW_ERR_IO, SW_ERR_LIMIT). */
+int sw__cases_read_csv(double **rows, long *n_rows, const sw_study *s, const char *path);
+
 #endif

@@ -1,6 +1,5 @@
 /* Internal helpers of the case-study modules (src/study/: plan.c, db.c,
- * db_read.c, run.c; the cases section of the problem file,
- * src/optimize/cases_file.c); not installed. */
+ * db_read.c, run.c); not installed. */
 #ifndef SIDEWIND_STUDY_INTERNAL_H
 #define SIDEWIND_STUDY_INTERNAL_H
 
@@ -19,12 +18,6 @@
 void sw__study_result_values(double *v, sw_case_status st, const sw_steady_result *r, const sw_design *d,
                              double elapsed);
 
-/* Read explicit cases from a CSV file: a header of variable keys (a subset
- * of s's variables, any order), then one row of numbers per case (an empty
- * field: the base design's value, NaN here).  *rows is malloc'ed,
- * n_rows x SW_OPT_MAX_VARS.  Errors "file:line: message" (SW_ERR_PARSE,
- * SW_ERR_IO, SW_ERR_LIMIT). */
-int sw__study_read_csv(double **rows, long *n_rows, const sw_study *s, const char *path);
 
 /* FNV-1a, 64 bit: the plan's hash (not for security; a change detector). */
 uint64_t sw__fnv1a(uint64_t h, const void *data, size_t n);
