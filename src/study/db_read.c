@@ -14,6 +14,7 @@
 #include <sqlite3.h>
 
 #include "base/internal.h"
+#include "optimize/objective.h"
 #include "study/db.h"
 
 /* ---- the reader -------------------------------------------------------------------------- */
@@ -182,37 +183,39 @@ int sw_study_db_value(double *out, char *status, size_t cap, sw_study_db *d, lon
  * no result. */
 typedef struct case_acc {
     int rows, failed, worst;
-    double speed, blpc, cot, minspeed;
+    /* per terrain, in the order the rows arrive (ORDER BY terrain) */
+    double w[SW_OPT_MAX_TERRAINS], speed[SW_OPT_MAX_TERRAINS], blpc[SW_OPT_MAX_TERRAINS], cot[SW_OPT_MAX_TERRAINS];
+    int stuck[SW_OPT_MAX_TERRAINS];
 } case_acc;
 
-static void acc_reset(case_acc *a)
-{
-    memset(a, 0, sizeof *a);
-    a->minspeed = INFINITY;
-}
+static void acc_reset(case_acc *a) { memset(a, 0, sizeof *a); }
 
 static void acc_add(case_acc *a, int status, double w, double speed, double blpc, double cot)
 {
-    a->rows++;
+    int k = a->rows++;
     if (status > a->worst) a->worst = status;
-    if (status != SW_CASE_OK && status != SW_CASE_STUCK) {
+    if ((status != SW_CASE_OK && status != SW_CASE_STUCK) || k >= SW_OPT_MAX_TERRAINS) {
         a->failed = 1;
         return;
     }
-    if (status == SW_CASE_STUCK) speed = blpc = 0, cot = INFINITY;
-    a->speed += w * speed;
-    a->blpc += w * blpc;
-    a->cot += w * cot;
-    if (speed < a->minspeed) a->minspeed = speed;
+    int stuck = status == SW_CASE_STUCK;
+    a->w[k] = w;
+    a->speed[k] = stuck ? 0 : speed;
+    a->blpc[k] = stuck ? 0 : blpc;
+    a->cot[k] = stuck ? INFINITY : cot;
+    a->stuck[k] = stuck;
 }
 
+/* The study's objective over the case's terrains, by the optimizer's one
+ * formula (optimize/objective.h). */
 static double acc_objective(const case_acc *a, int n_terrains, const char *objective)
 {
     if (a->failed || a->rows != n_terrains) return NAN;
-    if (!strcmp(objective, sw_objective_str(SW_OBJ_BODY_LENGTHS_PER_CYCLE))) return a->blpc;
-    if (!strcmp(objective, sw_objective_str(SW_OBJ_COST_OF_TRANSPORT))) return a->cot;
-    if (!strcmp(objective, sw_objective_str(SW_OBJ_WORST_CASE_SPEED))) return a->minspeed;
-    return a->speed;
+    sw_objective o = SW_OBJ_SPEED; /* as stored: sw_objective_str's text */
+    for (int i = SW_OBJ_SPEED; i <= SW_OBJ_WORST_CASE_SPEED; i++)
+        if (!strcmp(objective, sw_objective_str((sw_objective)i))) o = (sw_objective)i;
+    const double *value = o == SW_OBJ_BODY_LENGTHS_PER_CYCLE ? a->blpc : o == SW_OBJ_COST_OF_TRANSPORT ? a->cot : a->speed;
+    return sw__objective_combine(o, n_terrains, a->w, value, a->stuck);
 }
 
 static int minimizing(const char *objective) { return !strncmp(objective, "minimize", 8); }
