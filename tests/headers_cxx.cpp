@@ -1,7 +1,8 @@
 // The public headers compile as C++ (issue 13: extern "C" guards, no C-only
 // keywords such as restrict), with every option struct's _INIT macro, and a
 // C++ program links and calls the library: its answers equal the C ones
-// (the default design validates; the DRFM element force equals the SPEC §6
+// (the default design validates; every options struct from its _INIT
+// macro carries its layout version; the DRFM element force equals the SPEC §6
 // reference alpha_z(beta = 0, gamma = 90 deg) = 1.000 zeta, to 5e-4 as the
 // SPEC rounds it).  Compiled with -std=c++20 -Wall -Wextra -Werror -pedantic.
 #include <sidewind/sidewind.h>
@@ -33,11 +34,19 @@ int main()
     sw_mpm_options mp = SW_MPM_OPTIONS_INIT;
     sw_mpm_material mm = SW_MPM_MATERIAL_INIT;
     sw_cal_options co = SW_CAL_OPTIONS_INIT;
+    sw_sweep_options wo = SW_SWEEP_OPTIONS_INIT;
     if (mo.n_phi != 96 || fo.version != SW_MESH_FORCE_OPTIONS_VERSION || vo.model.n_phi != 96 ||
         ro.model.n_psi != mo.n_psi || !(po.tolerance_mm > 0) || so.n_shards != 1 || !(mp.dx > 0) || !(mm.density > 0) ||
         !(co.diameter > 0))
         bad |= 8;
     if (sw_model_options_validate(&mo) != SW_OK) bad |= 16;
+    // every options struct carries the version of its layout (libgit2 style)
+    if (mo.version != SW_MODEL_OPTIONS_VERSION || po.version != SW_PARTS_OPTIONS_VERSION ||
+        vo.version != SW_VALIDATE_OPTIONS_VERSION || vo.model.version != SW_MODEL_OPTIONS_VERSION ||
+        ro.model.version != SW_MODEL_OPTIONS_VERSION || so.version != SW_STUDY_RUN_OPTIONS_VERSION ||
+        mp.version != SW_MPM_OPTIONS_VERSION || co.version != SW_CAL_OPTIONS_VERSION ||
+        co.mpm.version != SW_MPM_OPTIONS_VERSION || wo.version != SW_SWEEP_OPTIONS_VERSION)
+        bad |= 32;
     std::printf("%s\n", bad ? "FAIL" : "1 passed, 0 failed");
     return bad;
 }

@@ -43,7 +43,10 @@ typedef struct sw_mpm_material {
 } sw_mpm_material;
 
 /* Glass beads: 1500 kg/m^3, 24 deg, E = 1 MPa (softened), nu = 0.3, no hardening. */
-#define SW_MPM_MATERIAL_INIT {1500.0, 24.0 * 3.14159265358979323846 / 180.0, 1e6, 0.3, 0, 9.0, 0.2, 10.0}
+/* (A value, not an options struct: no version field.) */
+#define SW_MPM_MATERIAL_INIT                                                                              \
+    {.density = 1500.0, .friction_angle = 24.0 * 3.14159265358979323846 / 180.0, .youngs_modulus = 1e6,     \
+     .poisson = 0.3, .hardening = 0, .h1_deg = 9.0, .h2 = 0.2, .h3_deg = 10.0}
 
 /* Material of a terrain (rho_c, friction angle, Poisson ratio) with the
  * solver's Young's modulus `youngs_modulus` (Pa; <= 0: the terrain's). */
@@ -54,6 +57,7 @@ void sw_mpm_material_from_terrain(sw_mpm_material *out, const sw_terrain *t, dou
 enum { SW_MPM_WALL_LEFT = 1, SW_MPM_WALL_RIGHT = 2, SW_MPM_WALL_BOTTOM = 4, SW_MPM_WALLS_ALL = 7 };
 
 typedef struct sw_mpm_options {
+    unsigned version;     /* SW_MPM_OPTIONS_VERSION (start from SW_MPM_OPTIONS_INIT) */
     double dx;            /* grid spacing, m (> 0) */
     int ppc;              /* particles per cell per direction (1..4; 2 = 4 a cell) */
     double cfl;           /* fraction of the stability bound the step uses, (0, 1] */
@@ -68,7 +72,11 @@ typedef struct sw_mpm_options {
     int sort_every;       /* steps between particle sorts by cell (0: never) */
 } sw_mpm_options;
 
-#define SW_MPM_OPTIONS_INIT {2.5e-3, 2, 0.5, 0.0, 1.0, 9.80665, SW_MPM_WALLS_ALL, 0.3, 0.3, 0.0, 0, 16}
+#define SW_MPM_OPTIONS_VERSION 1
+#define SW_MPM_OPTIONS_INIT                                                                                  \
+    {.version = SW_MPM_OPTIONS_VERSION, .dx = 2.5e-3, .ppc = 2, .cfl = 0.5, .dt = 0.0, .max_speed = 1.0,          \
+     .gravity = 9.80665, .walls = SW_MPM_WALLS_ALL, .wall_friction = 0.3, .body_friction = 0.3, .damping = 0.0, \
+     .threads = 0, .sort_every = 16}
 
 /* Stable time step: cfl * dx / (c_p + max_speed), with c_p the elastic
  * P-wave speed sqrt((lambda + 2 mu) / rho) of plane strain.  NaN for
@@ -161,6 +169,7 @@ typedef struct sw_cal_progress {
 typedef int (*sw_cal_progress_fn)(const sw_cal_progress *p, void *payload);
 
 typedef struct sw_cal_options {
+    unsigned version;        /* SW_CAL_OPTIONS_VERSION (start from SW_CAL_OPTIONS_INIT) */
     double diameter;         /* cylinder diameter, m (the shell's) */
     double depth;            /* depth of the cylinder's axis below the surface, m; < 0: = radius */
     int n_speeds;
@@ -181,9 +190,12 @@ typedef struct sw_cal_options {
     void *payload;
 } sw_cal_options;
 
-#define SW_CAL_OPTIONS_INIT                                                                 \
-    {0.040, -1.0, 5, {0.05, 0.10, 0.15, 0.20, 0.26}, 16, 2.5, 0.25, 1e6, SW_CAL_FIT_INTERCEPT, \
-     SW_MPM_OPTIONS_INIT, NULL, 0.02, 0, NULL, NULL}
+#define SW_CAL_OPTIONS_VERSION 1
+#define SW_CAL_OPTIONS_INIT                                                                                 \
+    {.version = SW_CAL_OPTIONS_VERSION, .diameter = 0.040, .depth = -1.0, .n_speeds = 5,                         \
+     .speeds = {0.05, 0.10, 0.15, 0.20, 0.26}, .cells_per_diameter = 16, .drag_diameters = 2.5,                 \
+     .settle_time = 0.25, .youngs_modulus = 1e6, .fit = SW_CAL_FIT_INTERCEPT, .mpm = SW_MPM_OPTIONS_INIT,        \
+     .snapshot_dir = NULL, .snapshot_every = 0.02, .snapshot_png = 0, .progress = NULL, .payload = NULL}
 
 typedef struct sw_calibration {
     int n;

@@ -145,6 +145,7 @@ typedef struct sw_study_progress {
 typedef int (*sw_study_progress_fn)(const sw_study_progress *p, void *payload);
 
 typedef struct sw_study_run_options {
+    unsigned version; /* SW_STUDY_RUN_OPTIONS_VERSION (start from SW_STUDY_RUN_OPTIONS_INIT) */
     int resume;       /* 1: continue an existing database of the same study; 0: it must not exist */
     int jobs;         /* threads; 0 = all cores (OpenMP's default) */
     int shard;        /* this run takes the cases with id % n_shards == shard */
@@ -153,7 +154,10 @@ typedef struct sw_study_run_options {
     void *payload;
 } sw_study_run_options;
 
-#define SW_STUDY_RUN_OPTIONS_INIT {0, 0, 0, 1, NULL, NULL}
+#define SW_STUDY_RUN_OPTIONS_VERSION 1
+#define SW_STUDY_RUN_OPTIONS_INIT                                                                       \
+    {.version = SW_STUDY_RUN_OPTIONS_VERSION, .resume = 0, .jobs = 0, .shard = 0, .n_shards = 1, .progress = NULL, \
+     .payload = NULL}
 
 typedef struct sw_study_run_info {
     long total;       /* cases of this shard */

@@ -70,6 +70,9 @@ typedef struct cal_job {
 static int check_options(const sw_cal_options *o)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "calibrate: options are NULL");
+    int vst = sw__check_version(o->version, SW_CAL_OPTIONS_VERSION, "sw_cal_options");
+    if (!vst) vst = sw__check_version(o->mpm.version, SW_MPM_OPTIONS_VERSION, "sw_mpm_options");
+    if (vst) return vst;
     if (!(o->diameter >= 5e-3 && o->diameter <= 0.5))
         return sw__seterr(SW_ERR_INVALID, "calibrate: diameter %g mm is not in [5, 500]", o->diameter * 1e3);
     if (o->n_speeds < 1 || o->n_speeds > SW_CAL_MAX_SPEEDS)

@@ -26,6 +26,8 @@
 static int options_check(const sw_mpm_material *m, const sw_mpm_options *o, double W, double H, double *dt)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "mpm: options are NULL");
+    int vst = sw__check_version(o->version, SW_MPM_OPTIONS_VERSION, "sw_mpm_options");
+    if (vst) return vst;
     if (!(o->dx > 0) || !isfinite(o->dx)) return sw__seterr(SW_ERR_INVALID, "mpm: grid spacing dx = %g m must be > 0", o->dx);
     if (!(W > 0) || !(H > 0) || !isfinite(W) || !isfinite(H))
         return sw__seterr(SW_ERR_INVALID, "mpm: container %g x %g m must have positive size", W, H);

@@ -62,6 +62,8 @@ void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *messa
 static int check_options(const sw_study *s, const sw_study_plan *p, const char *db, const sw_study_run_options *o)
 {
     if (!s || !p || !db || !*db) return sw__seterr(SW_ERR_INVALID, "sw_study_run: NULL argument");
+    int vst = sw__check_version(o->version, SW_STUDY_RUN_OPTIONS_VERSION, "sw_study_run_options");
+    if (vst) return vst;
     if (o->n_shards < 1 || o->shard < 0 || o->shard >= o->n_shards)
         return sw__seterr(SW_ERR_INVALID, "shard %d of %d: need 0 <= shard < n_shards", o->shard, o->n_shards);
     if (o->jobs < 0 || o->jobs > 4096) return sw__seterr(SW_ERR_INVALID, "jobs = %d: give 0 (all cores) to 4096", o->jobs);
