@@ -254,10 +254,6 @@ int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, do
  * comparing databases), to a temporary name then renamed. */
 int sw_study_db_export_csv(sw_study_db *db, const char *path, int with_timing);
 
-/* s as a CSV field, as the exports write text: in double quotes, a quote
- * doubled (RFC 4180), line breaks as blanks. */
-void sw_csv_text(FILE *f, const char *s);
-
 /* What a study's end prints: counts by status on each terrain and the best
  * cases per objective. */
 typedef struct sw_study_best {

@@ -64,7 +64,7 @@ char **cli_split_eq(int *argc, char **argv);
 /* Progress bar on stderr when it is a terminal (no-op otherwise). */
 void cli_progress(const char *what, size_t done, size_t total);
 
-/* CSV text fields: sw_csv_text (sidewind/study.h). */
+/* CSV text fields: sw_csv_text (sidewind/text.h). */
 
 /* Subcommands: argc/argv start at the subcommand's name. */
 int cmd_eval(int argc, char **argv);

@@ -15,6 +15,7 @@
 
 #include "base/internal.h"
 #include "optimize/objective.h"
+#include "sidewind/text.h"
 #include "study/db.h"
 
 /* ---- the reader -------------------------------------------------------------------------- */
@@ -321,17 +322,6 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
 }
 
 /* ---- export -------------------------------------------------------------------------------- */
-
-void sw_csv_text(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"') fputs("\"\"", f);
-        else if (*s == '\n' || *s == '\r') fputc(' ', f);
-        else fputc(*s, f);
-    }
-    fputc('"', f);
-}
 
 int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
 {

@@ -1,5 +1,6 @@
-/* The one JSON string writer of the library and the command line
- * (include/sidewind/text.h); the JSON read-back is base/json_read.c. */
+/* The text forms of the outputs (include/sidewind/text.h): the one JSON
+ * string writer and the one CSV text field writer of the library and the
+ * command line.  The JSON read-back is base/json_read.c. */
 #include <stdio.h>
 
 #include "sidewind/text.h"
@@ -13,6 +14,17 @@ void sw_json_string(FILE *f, const char *s)
         else if (*p == '\t') fputs("\\t", f);
         else if (*p < 0x20 || *p == 0x7F) fprintf(f, "\\u%04x", *p);
         else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+void sw_csv_text(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"') fputs("\"\"", f);
+        else if (*s == '\n' || *s == '\r') fputc(' ', f);
+        else fputc(*s, f);
     }
     fputc('"', f);
 }
