@@ -517,19 +517,6 @@ static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int 
 
 /* ---- entry points ------------------------------------------------------------- */
 
-static int blank(const char *t, size_t n)
-{
-    int comment = 0;
-    for (size_t i = 0; i < n; i++) {
-        char ch = t[i];
-        if (ch == '\n' || ch == '\r') comment = 0;
-        else if (comment) continue;
-        else if (ch == '#') comment = 1;
-        else if (ch != ' ' && ch != '\t') return 0;
-    }
-    return 1;
-}
-
 static int load_text(sw_study *out, sw_study_cases *cases, const char *text, size_t len, const char *name,
                      const char *base_dir)
 {
@@ -538,7 +525,7 @@ static int load_text(sw_study *out, sw_study_cases *cases, const char *text, siz
     if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", c.file);
     if (len > SW_MAX_INPUT_BYTES)
         return sw__seterr(SW_ERR_IO, "%s: study file is larger than the limit of %zu bytes", c.file, SW_MAX_INPUT_BYTES);
-    if (len == 0 || blank(text, len)) return sw__seterr(SW_ERR_PARSE, "%s: the study file is empty", c.file);
+    if (len == 0 || sw__yaml_blank(text, len)) return sw__seterr(SW_ERR_PARSE, "%s: the study file is empty", c.file);
     if (memchr(text, '\0', len)) return sw__seterr(SW_ERR_PARSE, "%s: the file holds a NUL byte (not text)", c.file);
     int u8 = sw__check_utf8(c.file, text, len); /* libfyaml can hang on invalid UTF-8 */
     if (u8) return u8;
