@@ -79,3 +79,7 @@ add_test(NAME headers_cxx COMMAND headers_cxx)
 # headers declare (visibility: src/sidewind.map).
 add_test(NAME exported_symbols
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exported_symbols.sh $<TARGET_FILE:sidewind> ${CMAKE_SOURCE_DIR}/include)
+
+# The subsystems depend on each other one way (docs/architecture.md): every
+# include under src/ points down or within its folder.
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${CMAKE_SOURCE_DIR}/src)

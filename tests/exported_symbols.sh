@@ -19,7 +19,11 @@ gcc -E -P -I"$inc" -x c "$inc/sidewind/sidewind.h" >"$tmp/pp"
 {
     grep -oE '\bsw_[A-Za-z0-9_]+[[:space:]]*[(\[]' "$tmp/pp" | sed -E 's/[[:space:]]*[(\[]$//'
     grep -E '^[[:space:]]*extern[^(]*\bsw_[A-Za-z0-9_]+[[:space:]]*;' "$tmp/pp" | grep -oE '\bsw_[A-Za-z0-9_]+[[:space:]]*;' | sed -E 's/[[:space:]]*;$//'  || true
-} | sort -u >"$tmp/declared"
+} | sort -u >"$tmp/all"
+# static inline functions of the headers (the quantities table) are the
+# caller's code, not the library's: not exported
+grep -oE 'static inline [^(]*\bsw_[A-Za-z0-9_]+[[:space:]]*\(' "$tmp/pp" | grep -oE 'sw_[A-Za-z0-9_]+' | sort -u >"$tmp/inline" || true
+comm -23 "$tmp/all" "$tmp/inline" >"$tmp/declared"
 n_exp=$(wc -l <"$tmp/exported")
 n_dec=$(wc -l <"$tmp/declared")
 extra=$(comm -23 "$tmp/exported" "$tmp/declared")

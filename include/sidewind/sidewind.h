@@ -12,6 +12,7 @@
 #include "drfm.h"
 #include "mesh.h"
 #include "steady.h"
+#include "quantities.h"
 #include "io.h"
 #include "optimize.h"
 #include "parts.h"

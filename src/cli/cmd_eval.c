@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
-#include "model/quantities.h"
+#include "sidewind/quantities.h"
 
 typedef struct eval_args {
     const char *design, *terrain, *csv;

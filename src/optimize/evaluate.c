@@ -16,7 +16,7 @@
 #include <string.h>
 
 #include "base/internal.h"
-#include "model/quantities.h"
+#include "sidewind/quantities.h"
 #include "optimize/internal.h"
 #include "optimize/objective.h"
 

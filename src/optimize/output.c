@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "base/internal.h"
-#include "model/quantities.h"
+#include "sidewind/quantities.h"
 #include "optimize/internal.h"
 #include "sidewind/text.h"
 #include "sidewind/io.h"

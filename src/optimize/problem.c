@@ -15,7 +15,7 @@
 #include <time.h>
 
 #include "base/internal.h"
-#include "model/quantities.h"
+#include "sidewind/quantities.h"
 #include "optimize/internal.h"
 #include "optimize/objective.h"
 

@@ -18,7 +18,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "model/quantities.h"
+#include "sidewind/quantities.h"
 #include "report/internal.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"

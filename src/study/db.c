@@ -22,7 +22,7 @@
 #include <sqlite3.h>
 
 #include "base/internal.h"
-#include "model/quantities.h"
+#include "sidewind/quantities.h"
 #include "sidewind/io.h"
 #include "sidewind/version.h"
 #include "study/db.h"

@@ -1,4 +1,4 @@
-/* The one table of reported quantities (not installed): every number a
+/* sidewind: the one table of reported quantities: every number a
  * command prints about a design or its steady state, by name, with its unit
  * in the name, a help line, and the expression that computes it from the
  * design d, its derived quantities v (sw_design_derive) and a steady state r.
@@ -9,7 +9,7 @@
  * quantities and best results (src/optimize/).  Each picks its own subset in
  * its own order (a list of ids); the value of a name is computed in one
  * place, so the same name has the same bits in every output.  Header-only
- * (static inline), so the command line needs no internal symbol.
+ * (static inline): a program reads the same table (the command line does).
  *
  * A row: X(ID, name, kind, format, bound, typical, value, applies, help)
  *   kind     SW_QK_DESIGN (from the design alone), SW_QK_DERIVED (needs v),
@@ -28,15 +28,24 @@
  * optimizer and the study database always computed it (eval printed
  * heading * 180.0 / pi, which differs from it in the last bit of some
  * values but not in eval's ten printed digits); slope_deg is eval's. */
-#ifndef SIDEWIND_MODEL_QUANTITIES_H
-#define SIDEWIND_MODEL_QUANTITIES_H
+#ifndef SIDEWIND_QUANTITIES_H
+#define SIDEWIND_QUANTITIES_H
 
 #include <math.h>
 #include <string.h>
 
-#include "base/internal.h" /* SW_PI, SW_G */
-#include "sidewind/design.h"
-#include "sidewind/steady.h"
+#include "design.h"
+#include "steady.h"
+
+/* The library's constants (the same values as its internal SW_PI, SW_G,
+ * SW_DEG, so that the same expression gives the same bits). */
+#define SW_Q_PI 3.14159265358979323846
+#define SW_Q_G 9.80665 /* standard gravity, m/s^2 */
+#define SW_Q_DEG (SW_Q_PI / 180.0)
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 enum { SW_QK_DESIGN = 0, SW_QK_DERIVED, SW_QK_RESULT };
 enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
@@ -81,7 +90,7 @@ enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
     "lateral speed v_y, mm/s")
 #define SW_QROW_AXIAL_SPEED(X) X(AXIAL_SPEED, "axial_speed_mm_s", SW_QK_RESULT, SW_QF_NUM, 1, 10, r->vx * 1e3, 1, \
     "axial speed v_x, mm/s")
-#define SW_QROW_HEADING(X) X(HEADING, "heading_deg", SW_QK_RESULT, SW_QF_NUM, 1, 90, r->heading / SW_DEG, 1, \
+#define SW_QROW_HEADING(X) X(HEADING, "heading_deg", SW_QK_RESULT, SW_QF_NUM, 1, 90, r->heading / SW_Q_DEG, 1, \
     "heading atan2(v_y, v_x), deg")
 #define SW_QROW_RIDE_HEIGHT(X) X(RIDE_HEIGHT, "ride_height_mm", SW_QK_RESULT, SW_QF_NUM, 1, 10, r->ride_height * 1e3, 1, \
     "ride height of the body axis, mm")
@@ -101,15 +110,15 @@ enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
 #define SW_QROW_ROLL_MOMENT(X) X(ROLL_MOMENT, "roll_moment_Nm", SW_QK_RESULT, SW_QF_NUM, 1, 0.01, r->roll_moment, \
     !isnan(x), "cycle-averaged roll moment of the sand about the body axis, N m")
 #define SW_QROW_ROLL_MOMENT_MGR(X) X(ROLL_MOMENT_MGR, "roll_moment_mgR", SW_QK_RESULT, SW_QF_NUM, 1, 0.1, \
-    r->roll_moment / (d->mass * SW_G * 0.5 * d->shell_diameter), !isnan(x), "roll moment in m g R (R: shell radius)")
+    r->roll_moment / (d->mass * SW_Q_G * 0.5 * d->shell_diameter), !isnan(x), "roll moment in m g R (R: shell radius)")
 #define SW_QROW_YAW_MOMENT(X) X(YAW_MOMENT, "yaw_moment_Nm", SW_QK_RESULT, SW_QF_NUM, 1, 0.01, r->yaw_moment, !isnan(x), \
     "cycle-averaged yaw moment about the vertical through the centre, N m")
 #define SW_QROW_YAW_MOMENT_MGR(X) X(YAW_MOMENT_MGR, "yaw_moment_mgR", SW_QK_RESULT, SW_QF_NUM, 1, 0.1, \
-    r->yaw_moment / (d->mass * SW_G * 0.5 * d->shell_diameter), !isnan(x), "yaw moment in m g R (R: shell radius)")
+    r->yaw_moment / (d->mass * SW_Q_G * 0.5 * d->shell_diameter), !isnan(x), "yaw moment in m g R (R: shell radius)")
 #define SW_QROW_WAVE_BOUND_MARGIN(X) X(WAVE_BOUND_MARGIN, "wave_bound_margin_mm_s", SW_QK_RESULT, SW_QF_NUM, 1, 10, \
     (r->wave_bound - r->speed) * 1e3, 1, "wave bound minus speed (>= 0: within the bound), mm/s")
 #define SW_QROW_STICK_MARGIN(X) X(STICK_MARGIN, "stick_margin_mg", SW_QK_RESULT, SW_QF_NUM, 1, 0.1, \
-    r->stick_margin / (d->mass * SW_G), 1, "net force resisting a start, m g (> 0: stuck)")
+    r->stick_margin / (d->mass * SW_Q_G), 1, "net force resisting a start, m g (> 0: stuck)")
 /* results the optimizer does not bound */
 #define SW_QROW_WAVE_BOUND(X) X(WAVE_BOUND, "wave_bound_mm_s", SW_QK_RESULT, SW_QF_NUM, 0, 10, r->wave_bound * 1e3, 1, \
     "wave bound A omega cos(theta) of the steady state, mm/s")
@@ -127,7 +136,7 @@ enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
     "force residual of the steady state, N")
 
 /* ---- the design's own values, as eval prints them ---- */
-#define SW_QROW_SLOPE(X) X(SLOPE, "slope_deg", SW_QK_DESIGN, SW_QF_NUM, 0, 1, d->slope * 180.0 / SW_PI, 1, \
+#define SW_QROW_SLOPE(X) X(SLOPE, "slope_deg", SW_QK_DESIGN, SW_QF_NUM, 0, 1, d->slope * 180.0 / SW_Q_PI, 1, \
     "slope theta of the hole in use, deg")
 #define SW_QROW_MOTOR_RPS(X) X(MOTOR_RPS, "motor_rps", SW_QK_DESIGN, SW_QF_NUM, 0, 1, d->motor_rps, 1, \
     "motor speed, rev/s")
@@ -213,4 +222,7 @@ static inline int sw_quantity_applies(sw_qid q, const sw_design *d, const sw_ste
     }
 }
 
+#ifdef __cplusplus
+}
+#endif
 #endif
