@@ -26,12 +26,12 @@ int main(int argc, char **argv)
         return 2;
     }
     /* the study: base design, terrain, objective and variables (optimize.h) */
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     sw_study_cases cases;
     if (!s) return 1;
-    sw_study_init(s); /* the embedded design on glass-beads-1mm, maximize speed */
+    sw_problem_init(s); /* the embedded design on glass-beads-1mm, maximize speed */
     snprintf(s->name, sizeof s->name, "api-example");
-    if (sw_study_add_range(s, "anchor.slope_deg", 20, 30) || sw_study_add_range(s, "motor.speed_rps", 1, 2))
+    if (sw_problem_add_range(s, "anchor.slope_deg", 20, 30) || sw_problem_add_range(s, "motor.speed_rps", 1, 2))
         return fail("variables");
     /* its cases: a 3 x 3 grid and a Latin hypercube of 4 (study.h) */
     sw_study_cases_init(&cases);
@@ -57,7 +57,7 @@ int main(int argc, char **argv)
             return fail("read");
         printf("%-4ld %-6s %10.6g %10.6g %-8s %12.10g\n", id, kind, x[0], x[1], status, speed);
     }
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     sw_study_plan_free(plan);
     sw_study_cases_clear(&cases);
     free(s);

@@ -22,7 +22,7 @@ lib.sw_version.restype = ctypes.c_char_p
 lib.sw_study_run_file.argtypes = [ctypes.POINTER(ctypes.c_long), ctypes.c_char_p, ctypes.c_char_p,
                                   ctypes.c_int, ctypes.c_int]
 lib.sw_study_db_open.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p]
-lib.sw_study_db_close.argtypes = [ctypes.c_void_p]
+lib.sw_study_db_free.argtypes = [ctypes.c_void_p]
 lib.sw_study_db_case_count.argtypes = [ctypes.c_void_p]
 lib.sw_study_db_case_count.restype = ctypes.c_long
 lib.sw_study_db_value.argtypes = [ctypes.POINTER(ctypes.c_double), ctypes.c_char_p, ctypes.c_size_t,
@@ -63,7 +63,7 @@ def main():
             speed, heading, cot = value(case, "speed_mm_s"), value(case, "heading_deg"), value(case, "cost_of_transport")
             fmt = lambda x: "nan" if math.isnan(x) else f"{x:.10g}"
             print(f"{rps:6.3f} {status.value.decode():<8} {fmt(speed):>14} {fmt(heading):>12} {fmt(cot):>18}")
-        lib.sw_study_db_close(handle)
+        lib.sw_study_db_free(handle)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,7 @@ static sw_mpm *scene(int cells, int threads)
     if (sw_mpm_create(&s, &m, &o, 6 * D, 3 * D) || sw_mpm_set_body(s, SW_MPM_BODY_CYLINDER, 1.5 * D, 1.5 * D, D / 2, 0) ||
         sw_mpm_add_box(s, 0, 0, 6 * D, 2 * D, 0, 0)) {
         fprintf(stderr, "bench_mpm: %s\n", sw_errmsg());
-        sw_mpm_destroy(s);
+        sw_mpm_free(s);
         return NULL;
     }
     sw_mpm_set_body_velocity(s, 0.2, 0);
@@ -54,11 +54,11 @@ static int run(int cells, int threads, long steps, double *rate, size_t *np)
     double t = now() - t0;
     *np = sw_mpm_particle_count(s);
     *rate = (double)*np * (double)steps / t;
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
     return 0;
 fail:
     fprintf(stderr, "bench_mpm: %s\n", sw_errmsg());
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
     return 1;
 }
 

@@ -23,9 +23,9 @@ static int cmp(const void *a, const void *b)
 }
 
 /* Median wall time of `repeat` runs; the last run's result in *last. */
-static int bench(const sw_study *s, const char *alg, int repeat, double *median, sw_opt_result **last)
+static int bench(const sw_problem *s, const char *alg, int repeat, double *median, sw_opt_result **last)
 {
-    sw_study t = *s;
+    sw_problem t = *s;
     if (alg) snprintf(t.algorithm, sizeof t.algorithm, "%s", alg);
     double *w = malloc((size_t)repeat * sizeof *w);
     if (!w) return -1;
@@ -48,7 +48,7 @@ static int bench(const sw_study *s, const char *alg, int repeat, double *median,
     return 0;
 }
 
-static void row(const char *study, const char *alg, double t, const sw_opt_result *r, const sw_study *s)
+static void row(const char *study, const char *alg, double t, const sw_opt_result *r, const sw_problem *s)
 {
     printf("| %s | %s | %.3f s | %ld (%ld failed) | %.4f |", study, alg, t, r->evaluations, r->failed,
            r->best.objective);
@@ -84,8 +84,8 @@ int main(int argc, char **argv)
     for (int k = 0; k < 2; k++) {
         char path[1400];
         snprintf(path, sizeof path, "%s/%s", dir, studies[k]);
-        sw_study s;
-        if (sw_study_load(&s, path)) {
+        sw_problem s;
+        if (sw_problem_load(&s, path)) {
             fprintf(stderr, "bench_optimize: %s\n", sw_errmsg());
             return 2;
         }

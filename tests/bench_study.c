@@ -46,7 +46,7 @@ static int fail(const char *what)
 }
 
 /* One run into a new database; returns the wall time or a negative value. */
-static double run_once(const sw_study *s, const sw_study_plan *p, const char *dir, int jobs, int rep)
+static double run_once(const sw_problem *s, const sw_study_plan *p, const char *dir, int jobs, int rep)
 {
     char db[512];
     snprintf(db, sizeof db, "%s/j%d-r%d.db", dir, jobs, rep);
@@ -65,11 +65,11 @@ int main(int argc, char **argv)
     int quick = argc > 1 && !strcmp(argv[1], "--quick");
     long n = quick ? 50 : 1000;
     int reps = quick ? 1 : 3;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     if (!s) return 1;
-    sw_study_init(s);
+    sw_problem_init(s);
     snprintf(s->name, sizeof s->name, "bench");
-    if (sw_study_add_range(s, "anchor.slope_deg", 0, 30) || sw_study_add_range(s, "motor.speed_rps", 0.5, 3))
+    if (sw_problem_add_range(s, "anchor.slope_deg", 0, 30) || sw_problem_add_range(s, "motor.speed_rps", 0.5, 3))
         return fail("variables");
     sw_study_cases cases;
     sw_study_cases_init(&cases);

@@ -101,7 +101,7 @@ static void test_input_bytes(void **state)
     const size_t N = SW_MAX_INPUT_BYTES;
     sw_design d;
     sw_terrain t;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     assert_non_null(s);
     char *txt = big_text(N + 1, "name: big\n");
     expect_msg(sw_design_load_string(&d, txt, N, "big.yaml"), SW_OK, NULL);
@@ -122,12 +122,12 @@ static void test_input_bytes(void **state)
 
     /* a study: the same bound (the study's keys, then the filler) */
     txt = big_text(N + 1, "objective: maximize speed\nvariables: {anchor.slope_deg: {min: 0, max: 30}}\n");
-    expect_msg(sw_study_load_string(s, txt, N, "big.yaml", NULL), SW_OK, NULL);
-    expect_msg(sw_study_load_string(s, txt, N + 1, "big.yaml", NULL), SW_ERR_IO, "larger than the limit");
+    expect_msg(sw_problem_load_string(s, txt, N, "big.yaml", NULL), SW_OK, NULL);
+    expect_msg(sw_problem_load_string(s, txt, N + 1, "big.yaml", NULL), SW_ERR_IO, "larger than the limit");
     write_file(path, txt, N);
-    expect_msg(sw_study_load(s, path), SW_OK, NULL);
+    expect_msg(sw_problem_load(s, path), SW_OK, NULL);
     write_file(path, txt, N + 1);
-    expect_msg(sw_study_load(s, path), SW_ERR_IO, "larger than the limit");
+    expect_msg(sw_problem_load(s, path), SW_ERR_IO, "larger than the limit");
     free(txt);
     unlink(path);
     free(s);
@@ -148,33 +148,33 @@ static const sw_key_info *number_key(int i)
 static void test_study_counts(void **state)
 {
     (void)state;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     assert_non_null(s);
-    sw_study_init(s);
+    sw_problem_init(s);
     /* variables: SW_OPT_MAX_VARS accepted, one more refused */
     for (int i = 0; i <= SW_OPT_MAX_VARS; i++) {
         const sw_key_info *ki = number_key(i);
         assert_non_null(ki); /* the design has more number keys than the limit */
         double x;
         assert_int_equal(sw_design_get(&s->base, ki->key, &x), SW_OK);
-        int st = sw_study_add_range(s, ki->key, x, x); /* bounds are checked by validate, not here */
+        int st = sw_problem_add_range(s, ki->key, x, x); /* bounds are checked by validate, not here */
         expect_msg(st, i < SW_OPT_MAX_VARS ? SW_OK : SW_ERR_LIMIT, i < SW_OPT_MAX_VARS ? NULL : "at most 16 variables");
     }
     assert_int_equal(s->n_vars, SW_OPT_MAX_VARS);
 
     /* discrete values: SW_OPT_MAX_VALUES accepted, one more refused */
-    sw_study_init(s);
+    sw_problem_init(s);
     double v[SW_OPT_MAX_VALUES + 1];
     for (int i = 0; i <= SW_OPT_MAX_VALUES; i++) v[i] = 0.25 * i; /* slopes 0 .. 16 deg */
-    expect_msg(sw_study_add_set(s, "anchor.slope_deg", SW_OPT_MAX_VALUES, v), SW_OK, NULL);
-    expect_msg(sw_study_add_set(s, "motor.speed_rps", SW_OPT_MAX_VALUES + 1, v + 1), SW_ERR_LIMIT, "give 1 to 64");
+    expect_msg(sw_problem_add_set(s, "anchor.slope_deg", SW_OPT_MAX_VALUES, v), SW_OK, NULL);
+    expect_msg(sw_problem_add_set(s, "motor.speed_rps", SW_OPT_MAX_VALUES + 1, v + 1), SW_ERR_LIMIT, "give 1 to 64");
 
     /* constraints: the study's own are SW_OPT_MAX_CONSTRAINTS - 4 (4 slots
      * are kept for the implicit ones) */
-    sw_study_init(s);
+    sw_problem_init(s);
     int own = SW_OPT_MAX_CONSTRAINTS - 4;
     for (int i = 0; i <= own; i++)
-        expect_msg(sw_study_add_constraint(s, "speed_mm_s", -1e9 + i, INFINITY), i < own ? SW_OK : SW_ERR_LIMIT,
+        expect_msg(sw_problem_add_constraint(s, "speed_mm_s", -1e9 + i, INFINITY), i < own ? SW_OK : SW_ERR_LIMIT,
                    i < own ? NULL : "at most 28 constraints");
     free(s);
 }
@@ -183,7 +183,7 @@ static void test_study_counts(void **state)
 static void test_study_file_counts(void **state)
 {
     (void)state;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     assert_non_null(s);
     char y[4096];
     /* terrains: each must be a different one, so files t0.yaml, t1.yaml, ... */
@@ -200,7 +200,7 @@ static void test_study_file_counts(void **state)
                                                  "variables: {anchor.slope_deg: {min: 0, max: 30}}\nterrains: [");
         for (int i = 0; i < n; i++) l += (size_t)snprintf(y + l, sizeof y - l, "%st%d.yaml", i ? ", " : "", i);
         snprintf(y + l, sizeof y - l, "]\n");
-        int st = sw_study_load_string(s, y, strlen(y), "t.yaml", dir);
+        int st = sw_problem_load_string(s, y, strlen(y), "t.yaml", dir);
         expect_msg(st, n <= SW_OPT_MAX_TERRAINS ? SW_OK : SW_ERR_LIMIT, n <= SW_OPT_MAX_TERRAINS ? NULL : "t.yaml:3:");
     }
     for (int i = 0; i <= SW_OPT_MAX_TERRAINS; i++) {
@@ -220,7 +220,7 @@ static void test_study_file_counts(void **state)
             assert_int_equal(sw_design_format_number(num, sizeof num, &d0, ki->key), SW_OK);
             l += (size_t)snprintf(y + l, sizeof y - l, "  %s: [%s]\n", ki->key, num);
         }
-        int st = sw_study_load_string(s, y, strlen(y), "v.yaml", NULL);
+        int st = sw_problem_load_string(s, y, strlen(y), "v.yaml", NULL);
         expect_msg(st, n <= SW_OPT_MAX_VARS ? SW_OK : SW_ERR_LIMIT, n <= SW_OPT_MAX_VARS ? NULL : "at most 16 variables");
     }
     /* a discrete set of SW_OPT_MAX_VALUES values, and one more */
@@ -228,7 +228,7 @@ static void test_study_file_counts(void **state)
         size_t l = (size_t)snprintf(y, sizeof y, "objective: maximize speed\nvariables:\n  anchor.slope_deg: [");
         for (int i = 0; i < n; i++) l += (size_t)snprintf(y + l, sizeof y - l, "%s%g", i ? ", " : "", 0.25 * i);
         snprintf(y + l, sizeof y - l, "]\n");
-        int st = sw_study_load_string(s, y, strlen(y), "s.yaml", NULL);
+        int st = sw_problem_load_string(s, y, strlen(y), "s.yaml", NULL);
         expect_msg(st, n <= SW_OPT_MAX_VALUES ? SW_OK : SW_ERR_LIMIT, n <= SW_OPT_MAX_VALUES ? NULL : "at most 64");
     }
     free(s);
@@ -237,14 +237,14 @@ static void test_study_file_counts(void **state)
 static void test_max_evaluations(void **state)
 {
     (void)state;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     assert_non_null(s);
-    sw_study_init(s);
-    assert_int_equal(sw_study_add_range(s, "anchor.slope_deg", 0, 30), SW_OK);
+    sw_problem_init(s);
+    assert_int_equal(sw_problem_add_range(s, "anchor.slope_deg", 0, 30), SW_OK);
     s->max_evaluations = 100000000L;
-    expect_msg(sw_study_validate(s), SW_OK, NULL);
+    expect_msg(sw_problem_validate(s), SW_OK, NULL);
     s->max_evaluations = 100000001L;
-    expect_msg(sw_study_validate(s), SW_ERR_RANGE, "give 1 to 1e8");
+    expect_msg(sw_problem_validate(s), SW_ERR_RANGE, "give 1 to 1e8");
     free(s);
 }
 

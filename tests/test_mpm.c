@@ -97,7 +97,7 @@ static void test_hydrostatic(void **state)
      * one cell and the residual motion of the settled bed. */
     assert_true(worst < 0.02 * bottom);
     free(y0);
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
 }
 
 /* Linear momentum is conserved to round-off without gravity and walls
@@ -134,7 +134,7 @@ static void test_momentum(void **state)
      * above double round-off and far below any real leak */
     assert_true(fabs(p1[0] - p0[0]) < 1e-12 * scale);
     assert_true(fabs(p1[1] - p0[1]) < 1e-12 * scale);
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
 }
 
 /* A column collapsing slowly (grid velocity damping 100/s, so that inertia
@@ -176,7 +176,7 @@ static double collapse(double dx, double phi, double *x_half, double *h_peak)
         if (hs[b] >= 0.2 * hmax) x20 = xs[b];
     }
     *h_peak = hmax;
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
     return atan(0.6 * hmax / (x20 - x80));
 }
 

@@ -57,24 +57,24 @@ static double speed_foot_at_20(double width)
 #define FOOT_LO 10.0
 #define FOOT_HI 50.0
 #define FOOT_STEP 0.08 /* dense sampling: 500 steps over the range */
-static void study_foot20(sw_study *s, const char *alg)
+static void study_foot20(sw_problem *s, const char *alg)
 {
-    sw_study_init(s);
+    sw_problem_init(s);
     snprintf(s->name, sizeof s->name, "foot20");
     assert_int_equal(sw_design_set(&s->base, "anchor.slope_deg", 20), SW_OK);
-    assert_int_equal(sw_study_add_range(s, "anchor.foot_width_mm", FOOT_LO, FOOT_HI), SW_OK);
+    assert_int_equal(sw_problem_add_range(s, "anchor.foot_width_mm", FOOT_LO, FOOT_HI), SW_OK);
     snprintf(s->algorithm, sizeof s->algorithm, "%s", alg);
 }
 
 /* A cheap 1-D study for the tests of the run's machinery (silence, progress,
  * time limit): motor speed at 20 deg (about 1 ms an evaluation, ten times
  * faster than the feet's width). */
-static void study_rps20(sw_study *s, const char *alg)
+static void study_rps20(sw_problem *s, const char *alg)
 {
-    sw_study_init(s);
+    sw_problem_init(s);
     snprintf(s->name, sizeof s->name, "rps20");
     assert_int_equal(sw_design_set(&s->base, "anchor.slope_deg", 20), SW_OK);
-    assert_int_equal(sw_study_add_range(s, "motor.speed_rps", 0.5, 1.75), SW_OK);
+    assert_int_equal(sw_problem_add_range(s, "motor.speed_rps", 0.5, 1.75), SW_OK);
     snprintf(s->algorithm, sizeof s->algorithm, "%s", alg);
 }
 
@@ -125,7 +125,7 @@ static void test_known_optimum(void **state)
     assert_true(ref_x > FOOT_LO + 5 && ref_x < FOOT_HI - 5); /* interior */
     static const char *const algs[] = {"nlopt:LN_BOBYQA", "nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt", "auto"};
     for (size_t k = 0; k < sizeof algs / sizeof algs[0]; k++) {
-        sw_study s;
+        sw_problem s;
         study_foot20(&s, algs[k]);
         sw_opt_result *r = NULL;
         assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
@@ -169,8 +169,8 @@ static void test_best_design_reevaluates(void **state)
     make_tmp();
     char path[512], dir[400];
     snprintf(path, sizeof path, "%s/designs/study-paper-robot.yaml", src_dir());
-    sw_study s;
-    assert_int_equal(sw_study_load(&s, path), SW_OK);
+    sw_problem s;
+    assert_int_equal(sw_problem_load(&s, path), SW_OK);
     sw_opt_result *r = NULL;
     assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
     assert_true(r->feasible);
@@ -207,14 +207,14 @@ static void test_constraints_hold(void **state)
      * margin constraint (implicit) is active */
     static const char *const algs[] = {"nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "ipopt", "auto"};
     for (size_t k = 0; k < sizeof algs / sizeof algs[0]; k++) {
-        sw_study s;
-        sw_study_init(&s);
+        sw_problem s;
+        sw_problem_init(&s);
         assert_int_equal(sw_design_set(&s.base, "anchor.slope_deg", 30), SW_OK);
         assert_int_equal(sw_design_set(&s.base, "motor.stall_torque_Nm", 0.025), SW_OK);
         assert_int_equal(sw_design_set(&s.base, "motor.no_load_rps", 3), SW_OK);
         assert_int_equal(sw_design_set(&s.base, "motor.speed_rps", 1.0), SW_OK);
-        assert_int_equal(sw_study_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
-        assert_int_equal(sw_study_add_constraint(&s, "sinkage_mm", -INFINITY, 9.6), SW_OK);
+        assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
+        assert_int_equal(sw_problem_add_constraint(&s, "sinkage_mm", -INFINITY, 9.6), SW_OK);
         snprintf(s.algorithm, sizeof s.algorithm, "%s", algs[k]);
         sw_opt_result *r = NULL;
         assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
@@ -266,13 +266,13 @@ static void test_constraints_hold(void **state)
 static void test_geometry_discrete(void **state)
 {
     (void)state;
-    sw_study s;
-    sw_study_init(&s);
+    sw_problem s;
+    sw_problem_init(&s);
     assert_int_equal(sw_design_set(&s.base, "anchor.slope_deg", 22.5), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "rod.helix_angle_deg", 40, 85), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "rod.helix_angle_deg", 40, 85), SW_OK);
     double coils[] = {1, 2, 3};
-    assert_int_equal(sw_study_add_set(&s, "rod.coils", 3, coils), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "rod.length_mm", 250, 450), SW_OK);
+    assert_int_equal(sw_problem_add_set(&s, "rod.coils", 3, coils), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "rod.length_mm", 250, 450), SW_OK);
     s.max_evaluations = 300;
     sw_opt_result *r = NULL;
     assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
@@ -302,10 +302,10 @@ static void test_geometry_discrete(void **state)
 static void test_pure_enumeration(void **state)
 {
     (void)state;
-    sw_study s;
-    sw_study_init(&s);
+    sw_problem s;
+    sw_problem_init(&s);
     double holes[] = {0, 7.5, 15, 22.5, 30};
-    assert_int_equal(sw_study_add_set(&s, "anchor.slope_deg", 5, holes), SW_OK);
+    assert_int_equal(sw_problem_add_set(&s, "anchor.slope_deg", 5, holes), SW_OK);
     sw_opt_result *r = NULL;
     assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
     assert_int_equal(r->evaluations, 5);
@@ -335,15 +335,15 @@ static void test_gradient_check(void **state)
         double slope, rps;
     } pts[] = {{25, 1.2}, {21.3, 0.9}, {30, 2.0}, {19.5, 0.5}};
     for (size_t k = 0; k < sizeof pts / sizeof pts[0]; k++) {
-        sw_study s;
-        sw_study_init(&s);
+        sw_problem s;
+        sw_problem_init(&s);
         assert_int_equal(sw_design_set(&s.base, "motor.stall_torque_Nm", 0.05), SW_OK);
         assert_int_equal(sw_design_set(&s.base, "motor.no_load_rps", 4), SW_OK);
-        assert_int_equal(sw_study_add_range(&s, "anchor.slope_deg", 19.5, 30), SW_OK);
-        assert_int_equal(sw_study_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
+        assert_int_equal(sw_problem_add_range(&s, "anchor.slope_deg", 19.5, 30), SW_OK);
+        assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
         double x[2] = {pts[k].slope, pts[k].rps}, g[2], jac[2 * SW_OPT_MAX_CONSTRAINTS];
         int m = 0;
-        assert_int_equal(sw_study_gradient(g, jac, &m, &s, x), SW_OK);
+        assert_int_equal(sw_problem_gradient(g, jac, &m, &s, x), SW_OK);
         /* reference: central differences of the evaluator at two steps */
         const char *keys[] = {"motor.stall_torque_Nm", "motor.no_load_rps", "anchor.slope_deg", "motor.speed_rps"};
         for (int i = 0; i < 2; i++) {
@@ -371,7 +371,7 @@ static void test_gradient_check(void **state)
         }
         /* the Jacobian row of the torque margin against the evaluator */
         sw_opt_record rec;
-        assert_int_equal(sw_study_evaluate(&rec, &s, x), SW_OK);
+        assert_int_equal(sw_problem_evaluate(&rec, &s, x), SW_OK);
         assert_int_equal(rec.status, SW_EVAL_OK);
         int tm = m - 1; /* implicit constraints: helix, bend, wave bound, torque margin */
         double h = 1e-3 * 2;
@@ -446,11 +446,11 @@ static void test_failures_recorded(void **state)
     /* above about 14 kg the sand cannot carry the robot: no steady state */
     static const char *const algs[] = {"auto", "nlopt:LN_COBYLA", "nlopt:GN_ISRES"};
     for (size_t k = 0; k < sizeof algs / sizeof algs[0]; k++) {
-        sw_study s;
-        sw_study_init(&s);
+        sw_problem s;
+        sw_problem_init(&s);
         assert_int_equal(sw_design_set(&s.base, "anchor.slope_deg", 22.5), SW_OK);
-        assert_int_equal(sw_study_add_range(&s, "mass_g", 100, 30000), SW_OK);
-        assert_int_equal(sw_study_add_range(&s, "motor.speed_rps", 0.5, 2), SW_OK);
+        assert_int_equal(sw_problem_add_range(&s, "mass_g", 100, 30000), SW_OK);
+        assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 0.5, 2), SW_OK);
         s.vars[0].start = 13000; /* near the edge: a step goes over it */
         s.max_evaluations = 300;
         snprintf(s.algorithm, sizeof s.algorithm, "%s", algs[k]);
@@ -479,13 +479,13 @@ static void test_failures_recorded(void **state)
      * derivative falls back to the one-sided difference) and Ipopt goes on;
      * its start point is itself rejected (helix 60 deg with one coil) and is
      * replaced by the best of a small Latin hypercube */
-    sw_study s;
-    sw_study_init(&s);
+    sw_problem s;
+    sw_problem_init(&s);
     assert_int_equal(sw_design_set(&s.base, "anchor.slope_deg", 22.5), SW_OK);
     assert_int_equal(sw_design_set(&s.base, "rod.coils", 1), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "rod.helix_angle_deg", 55, 85), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "rod.length_mm", 250, 500), SW_OK);
-    assert_int_equal(sw_study_add_constraint(&s, "axial_length_mm", -INFINITY, 450), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "rod.helix_angle_deg", 55, 85), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "rod.length_mm", 250, 500), SW_OK);
+    assert_int_equal(sw_problem_add_constraint(&s, "axial_length_mm", -INFINITY, 450), SW_OK);
     snprintf(s.algorithm, sizeof s.algorithm, "ipopt");
     sw_opt_result *r = NULL;
     assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);
@@ -509,13 +509,13 @@ static void test_failures_recorded(void **state)
 
 static void run_hist(const char *alg, unsigned long seed, int threads, sw_opt_result **out)
 {
-    sw_study s;
-    sw_study_init(&s);
+    sw_problem s;
+    sw_problem_init(&s);
     assert_int_equal(sw_design_set(&s.base, "anchor.slope_deg", 22.5), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "rod.helix_angle_deg", 45, 85), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "rod.helix_angle_deg", 45, 85), SW_OK);
     double coils[] = {1, 2};
-    assert_int_equal(sw_study_add_set(&s, "rod.coils", 2, coils), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
+    assert_int_equal(sw_problem_add_set(&s, "rod.coils", 2, coils), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
     s.max_evaluations = 150;
     s.seed = seed;
     s.threads = threads;
@@ -562,9 +562,9 @@ static void test_stuck_guidance(void **state)
 {
     (void)state;
     for (int guide = 0; guide <= 1; guide++) {
-        sw_study s;
-        sw_study_init(&s);
-        assert_int_equal(sw_study_add_range(&s, "anchor.slope_deg", 0, 30), SW_OK);
+        sw_problem s;
+        sw_problem_init(&s);
+        assert_int_equal(sw_problem_add_range(&s, "anchor.slope_deg", 0, 30), SW_OK);
         s.vars[0].start = 1; /* stuck there, and at the first step (6 deg: a fifth of the range) */
         s.stuck_guidance = guide;
         snprintf(s.algorithm, sizeof s.algorithm, "nlopt:LN_COBYLA");
@@ -584,8 +584,8 @@ static void test_stuck_guidance(void **state)
 
 static void expect_error(const char *text, int status, const char *where, const char *what)
 {
-    sw_study s;
-    int st = sw_study_load_string(&s, text, strlen(text), "s.yaml", src_dir());
+    sw_problem s;
+    int st = sw_problem_load_string(&s, text, strlen(text), "s.yaml", src_dir());
     const char *m = sw_errmsg();
     if (st != status || !strstr(m, where) || !strstr(m, what))
         print_error("status %d (want %d), message: %s\n(want '%s' and '%s')\n", st, status, m, where, what);
@@ -598,8 +598,8 @@ static void test_study_errors(void **state)
 {
     (void)state;
     const char *ok = "objective: maximize speed\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n";
-    sw_study s;
-    assert_int_equal(sw_study_load_string(&s, ok, strlen(ok), "s.yaml", NULL), SW_OK);
+    sw_problem s;
+    assert_int_equal(sw_problem_load_string(&s, ok, strlen(ok), "s.yaml", NULL), SW_OK);
     assert_string_equal(s.name, "s");
     expect_error("objective: maximize speed\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\nalgoritm: auto\n",
                  SW_ERR_PARSE, "s.yaml:4:1:", "did you mean 'algorithm'");
@@ -629,11 +629,11 @@ static void test_study_errors(void **state)
     /* a study naming files relative to itself */
     char path[512];
     snprintf(path, sizeof path, "%s/designs/study-robust.yaml", src_dir());
-    assert_int_equal(sw_study_load(&s, path), SW_OK);
+    assert_int_equal(sw_problem_load(&s, path), SW_OK);
     assert_int_equal(s.n_terrains, 3);
     assert_int_equal(s.objective, SW_OBJ_WORST_CASE_SPEED);
     snprintf(path, sizeof path, "%s/designs/study-geometry.yaml", src_dir());
-    assert_int_equal(sw_study_load(&s, path), SW_OK);
+    assert_int_equal(sw_problem_load(&s, path), SW_OK);
     assert_int_equal(s.vars[1].discrete, 1);
     assert_int_equal(s.vars[1].n_values, 3);
 }
@@ -662,7 +662,7 @@ static void test_ipopt_silent(void **state)
     int so = dup(1), se = dup(2);
     dup2(fd, 1);
     dup2(fd, 2);
-    sw_study s;
+    sw_problem s;
     study_rps20(&s, "ipopt");
     sw_opt_result *r = NULL;
     int st = sw_optimize(&r, &s, NULL, NULL);
@@ -695,7 +695,7 @@ static int stop_after(const sw_opt_progress *p, void *payload)
 static void test_progress_stop(void **state)
 {
     (void)state;
-    sw_study s;
+    sw_problem s;
     study_rps20(&s, "auto");
     long calls = 0;
     sw_opt_result *r = NULL;
@@ -710,7 +710,7 @@ static void test_progress_stop(void **state)
 static void test_max_time(void **state)
 {
     (void)state;
-    sw_study s;
+    sw_problem s;
     study_rps20(&s, "nlopt:GN_ISRES");
     s.max_evaluations = 100000000L;
     s.max_time = 0.3;

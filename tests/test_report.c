@@ -338,11 +338,11 @@ static void test_differences_highlighted(void **state)
 static void test_studies(void **state)
 {
     (void)state;
-    sw_study s;
-    sw_study_init(&s);
+    sw_problem s;
+    sw_problem_init(&s);
     snprintf(s.name, sizeof s.name, "mini");
-    assert_int_equal(sw_study_add_range(&s, "anchor.slope_deg", 15, 30), SW_OK);
-    assert_int_equal(sw_study_add_range(&s, "motor.speed_rps", 1, 2), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "anchor.slope_deg", 15, 30), SW_OK);
+    assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 1, 2), SW_OK);
     s.max_evaluations = 40;
     sw_opt_result *res;
     assert_int_equal(sw_optimize(&res, &s, NULL, NULL), SW_OK);

@@ -61,17 +61,17 @@ static const char *src_path(const char *rel)
 }
 
 /* A study of the paper's robot over slope 20-30 deg x motor 1-2 rev/s. */
-static sw_study *small_study(void)
+static sw_problem *small_study(void)
 {
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     assert_non_null(s);
-    sw_study_init(s);
-    assert_int_equal(sw_study_add_range(s, "anchor.slope_deg", 20, 30), SW_OK);
-    assert_int_equal(sw_study_add_range(s, "motor.speed_rps", 1, 2), SW_OK);
+    sw_problem_init(s);
+    assert_int_equal(sw_problem_add_range(s, "anchor.slope_deg", 20, 30), SW_OK);
+    assert_int_equal(sw_problem_add_range(s, "motor.speed_rps", 1, 2), SW_OK);
     return s;
 }
 
-static sw_study_plan *grid_plan(const sw_study *s, int a, int b)
+static sw_study_plan *grid_plan(const sw_problem *s, int a, int b)
 {
     sw_study_cases c;
     sw_study_cases_init(&c);
@@ -90,7 +90,7 @@ static sw_study_plan *grid_plan(const sw_study *s, int a, int b)
 static void test_plan_deterministic(void **state)
 {
     (void)state;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     sw_study_cases c;
     assert_non_null(s);
     int st = sw_study_load_cases(s, &c, src_path("designs/study-paper-grid.yaml"));
@@ -116,7 +116,7 @@ static void test_plan_deterministic(void **state)
     assert_int_equal((size_t)n_opt, r->n_history);
     assert_int_equal(p1->n_cases, 21 * 21 + 200 + 2 + n_opt);
     /* the hash follows what the results depend on */
-    sw_study s2 = *s;
+    sw_problem s2 = *s;
     s2.model.n_phi = 64;
     sw_study_plan *p3 = NULL;
     assert_int_equal(sw_study_plan_make(&p3, &s2, &c), SW_OK);
@@ -134,9 +134,9 @@ static void test_plan_deterministic(void **state)
 static void test_grid_points(void **state)
 {
     (void)state;
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     double coils[] = {1, 2, 3};
-    assert_int_equal(sw_study_add_set(s, "rod.coils", 3, coils), SW_OK);
+    assert_int_equal(sw_problem_add_set(s, "rod.coils", 3, coils), SW_OK);
     sw_study_cases c;
     sw_study_cases_init(&c);
     int pts[SW_OPT_MAX_VARS] = {5, 2, 0};
@@ -162,9 +162,9 @@ static void test_grid_points(void **state)
 static void test_lhs_strata(void **state)
 {
     (void)state;
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     double coils[] = {1, 2, 3};
-    assert_int_equal(sw_study_add_set(s, "rod.coils", 3, coils), SW_OK);
+    assert_int_equal(sw_problem_add_set(s, "rod.coils", 3, coils), SW_OK);
     sw_study_cases c;
     sw_study_cases_init(&c);
     const long n = 37;
@@ -198,7 +198,7 @@ static void test_lhs_strata(void **state)
 static void test_run_values(void **state)
 {
     (void)state;
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     s->n_terrains = 2;
     assert_int_equal(sw_terrain_preset(&s->terrains[1], "poppy-seeds-cp"), SW_OK);
     s->weights[0] = 1;
@@ -263,7 +263,7 @@ static void test_run_values(void **state)
     for (int k = 0; k < 2; k++)
         for (int j = 0; j < SW_CASE_NSTATUS; j++) total += sum.count[k][j];
     assert_int_equal(total, 18);
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     /* an existing database is never overwritten without resume */
     assert_int_equal(sw_study_run(&info, s, p, path, &o), SW_ERR_INVALID);
     sw_study_plan_free(p);
@@ -275,8 +275,8 @@ static void test_run_values(void **state)
 static void test_failed_cases(void **state)
 {
     (void)state;
-    sw_study *s = small_study();
-    assert_int_equal(sw_study_add_range(s, "rod.helix_angle_deg", 30, 85), SW_OK);
+    sw_problem *s = small_study();
+    assert_int_equal(sw_problem_add_range(s, "rod.helix_angle_deg", 30, 85), SW_OK);
     double rows[] = {95, 1.5, 60, /* slope out of range */
                      22.5, 1.5, 30, /* amplitude 350 cos30 / 4 pi = 24 mm: the helix does not fit 35 mm shells */
                      22.5, 1.5, 60}; /* fine */
@@ -310,7 +310,7 @@ static void test_failed_cases(void **state)
     assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, 2, 0, "speed_mm_s"), SW_OK);
     assert_string_equal(st, "ok");
     assert_true(v > 0);
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     sw_case_status cs[SW_OPT_MAX_TERRAINS];
     sw_steady_result r[SW_OPT_MAX_TERRAINS];
     char msg[512];
@@ -346,8 +346,8 @@ static void assert_same_content(const char *a, const char *b)
             assert_string_equal(sx, sy);
             assert_true((isnan(x) && isnan(y)) || x == y);
         }
-    sw_study_db_close(da);
-    sw_study_db_close(dbb);
+    sw_study_db_free(da);
+    sw_study_db_free(dbb);
 }
 
 /* Stopped by the progress callback, then resumed: the same content as a
@@ -355,7 +355,7 @@ static void assert_same_content(const char *a, const char *b)
 static void test_stop_resume(void **state)
 {
     (void)state;
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     sw_study_plan *p = grid_plan(s, 5, 4);
     sw_study_run_info info;
     sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
@@ -385,7 +385,7 @@ static void test_stop_resume(void **state)
 static void test_shards_merge(void **state)
 {
     (void)state;
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     sw_study_plan *p = grid_plan(s, 4, 4);
     sw_study_run_info info;
     sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
@@ -432,7 +432,7 @@ static void test_refused(void **state)
     assert_true(sw_status_is_input_error(SW_ERR_PARSE));
     assert_int_equal(sw_study_db_open(&db, tmp("missing.db")), SW_ERR_IO);
     /* a study database of another plan is not resumed */
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     sw_study_plan *p = grid_plan(s, 2, 2), *q = grid_plan(s, 3, 2);
     sw_study_run_info info;
     sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
@@ -496,7 +496,7 @@ static void test_schema1_readable(void **state)
     /* the export has every column of this version; the moments are empty */
     const char *csv = tmp("schema1.csv");
     assert_int_equal(sw_study_db_export_csv(db, csv, 0), SW_OK);
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     FILE *f = fopen(csv, "r");
     assert_non_null(f);
     char head[4096], row[4096];
@@ -516,7 +516,7 @@ static void test_schema1_readable(void **state)
     const char *start = "1,0,grid,1,22.5,glass-beads-1mm,ok,\"\",7.244957756740543,";
     assert_true(!strncmp(row, start, strlen(start)));
     /* resume and merge refuse it, saying why */
-    sw_study *s = small_study();
+    sw_problem *s = small_study();
     sw_study_plan *plan = grid_plan(s, 2, 2);
     sw_study_run_info info;
     sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
@@ -531,19 +531,19 @@ static void test_schema1_readable(void **state)
     /* untouched: still version 1 and readable */
     assert_int_equal(sw_study_db_open(&db, path), SW_OK);
     assert_int_equal(sw_study_db_schema_version(db), 1);
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     /* a new database is of the current version */
     assert_int_equal(sw_study_run(&info, s, plan, tmp("schema2.db"), NULL), SW_OK);
     assert_int_equal(sw_study_db_open(&db, tmp("schema2.db")), SW_OK);
     assert_int_equal(sw_study_db_schema_version(db), SW_STUDY_SCHEMA_VERSION);
     assert_int_equal(SW_STUDY_SCHEMA_VERSION, 2);
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     sw_study_plan_free(plan);
     free(s);
 }
 
 /* The loader: a cases section with a key that is not a variable is an
- * error at its line and column; sw_study_load() reads the file as an
+ * error at its line and column; sw_problem_load() reads the file as an
  * optimize study. */
 static void test_loader(void **state)
 {
@@ -559,18 +559,18 @@ static void test_loader(void **state)
     assert_non_null(f);
     fputs(bad, f);
     fclose(f);
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     sw_study_cases c;
     assert_non_null(s);
     assert_int_equal(sw_study_load_cases(s, &c, path), SW_ERR_PARSE);
     assert_non_null(strstr(sw_errmsg(), "bad.yaml:6:10: list: 'rod.coils' is not one of the study's variables"));
-    assert_int_equal(sw_study_load(s, path), SW_ERR_PARSE); /* the cases are checked there too */
+    assert_int_equal(sw_problem_load(s, path), SW_ERR_PARSE); /* the cases are checked there too */
     f = fopen(path, "w");
     assert_non_null(f);
     fputs("objective: maximize speed\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n"
           "cases:\n  - grid: 4\n  - lhs: {n: 3}\n  - optimize: {max_evaluations: 5}\n", f);
     fclose(f);
-    assert_int_equal(sw_study_load(s, path), SW_OK);
+    assert_int_equal(sw_problem_load(s, path), SW_OK);
     assert_int_equal(sw_study_load_cases(s, &c, path), SW_OK);
     assert_int_equal(c.n, 3);
     assert_int_equal(c.gen[1].seed, s->seed); /* lhs without a seed: the study's */

@@ -89,9 +89,9 @@ typedef struct sw_mpm sw_mpm;
 
 /* A container of inner size width x height (m; the height includes the air
  * above the bed).  Checks material and options (SW_ERR_INVALID with the
- * reason, e.g. a dt above the stability bound).  Free with sw_mpm_destroy. */
+ * reason, e.g. a dt above the stability bound).  Free with sw_mpm_free. */
 int sw_mpm_create(sw_mpm **out, const sw_mpm_material *m, const sw_mpm_options *o, double width, double height);
-void sw_mpm_destroy(sw_mpm *s);
+void sw_mpm_free(sw_mpm *s);
 /* A deep copy (state, particles, body), to restart runs from one bed. */
 int sw_mpm_clone(sw_mpm **out, const sw_mpm *s);
 

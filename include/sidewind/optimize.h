@@ -103,7 +103,7 @@ typedef struct sw_opt_constraint {
     int implicit;                  /* 1: added by the library (helix fits, ...) */
 } sw_opt_constraint;
 
-typedef struct sw_study {
+typedef struct sw_problem {
     char name[SW_NAME_MAX];  /* used for the output folder */
     sw_design base;          /* variables are set on top of it */
     int n_terrains;
@@ -129,32 +129,32 @@ typedef struct sw_study {
     int stuck_guidance;      /* 1: stuck points see -(stick margin) (docs/optimize.md); 0: flat 0 */
     int threads;             /* 0: OpenMP's default */
     sw_model_options model;  /* resolution of every evaluation */
-} sw_study;
+} sw_problem;
 
 /* Defaults: the embedded design, glass-beads-1mm with weight 1, maximize
  * speed, no variables, algorithm "auto" with local "nlopt:LN_COBYLA",
  * 500 evaluations, xtol 1e-4, ftol_rel 1e-9, seed 1, 64 combinations,
  * stuck guidance on, the default resolution. */
-void sw_study_init(sw_study *out);
+void sw_problem_init(sw_problem *out);
 
 /* Helpers that append a variable or a constraint (SW_ERR_RANGE / LIMIT /
  * INVALID with a message when the key, bounds or count are bad). */
-int sw_study_add_range(sw_study *s, const char *key, double lower, double upper);
-int sw_study_add_set(sw_study *s, const char *key, int n, const double *values);
-int sw_study_add_constraint(sw_study *s, const char *quantity, double lower, double upper);
+int sw_problem_add_range(sw_problem *s, const char *key, double lower, double upper);
+int sw_problem_add_set(sw_problem *s, const char *key, int n, const double *values);
+int sw_problem_add_constraint(sw_problem *s, const char *quantity, double lower, double upper);
 
 /* Every check a run needs (keys, bounds inside the keys' ranges, terrains,
  * weights, algorithm names known to NLopt and built, stopping criteria).
  * SW_ERR_RANGE / SW_ERR_INVALID / SW_ERR_LIMIT with a message. */
-int sw_study_validate(const sw_study *s);
+int sw_problem_validate(const sw_problem *s);
 
 /* Load a study file (YAML 1.2 or JSON; docs/optimize.md).  Paths in it
  * (design, terrain files) are relative to the file's folder.  Errors are
  * "file:line:column: message" with SW_ERR_PARSE / SW_ERR_RANGE / SW_ERR_IO. */
-int sw_study_load(sw_study *out, const char *path);
+int sw_problem_load(sw_problem *out, const char *path);
 /* The same from a string; `name` is used in messages, `base_dir` resolves
  * relative paths (NULL: the current folder). */
-int sw_study_load_string(sw_study *out, const char *text, size_t len, const char *name,
+int sw_problem_load_string(sw_problem *out, const char *text, size_t len, const char *name,
                          const char *base_dir);
 
 /* ---- evaluations ---------------------------------------------------------- */
@@ -175,7 +175,7 @@ typedef enum {
     SW_STAGE_GLOBAL,    /* auto's Latin hypercube, extra starts */
     SW_STAGE_LOCAL,     /* the algorithm's own evaluations */
     SW_STAGE_GRADIENT,  /* finite-difference stencil points */
-    SW_STAGE_CHECK      /* sw_study_evaluate() and pure enumeration */
+    SW_STAGE_CHECK      /* sw_problem_evaluate() and pure enumeration */
 } sw_opt_stage;
 
 const char *sw_opt_stage_str(sw_opt_stage s);
@@ -245,14 +245,14 @@ typedef int (*sw_opt_progress_fn)(const sw_opt_progress *p, void *payload);
  * recorded.  Returns SW_OK when the run finished, also without a feasible
  * design (then (*out)->feasible is 0); an error status (and *out NULL) only
  * when the study is invalid or memory runs out. */
-int sw_optimize(sw_opt_result **out, const sw_study *s, sw_opt_progress_fn progress, void *payload);
+int sw_optimize(sw_opt_result **out, const sw_problem *s, sw_opt_progress_fn progress, void *payload);
 void sw_opt_result_free(sw_opt_result *r);
 
 /* Write into folder `dir` (created with its parents): best.yaml (the best
  * design, a design file as sw_design_load() reads it), history.csv (every
  * evaluation) and summary.json.  Each file is written to a temporary name and
  * renamed.  SW_ERR_IO with a message on failure. */
-int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir);
+int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir);
 
 /* What an output folder of sw_opt_write() says, read back (the report
  * shows it; src/optimize/read.c): the summary.json's fields and the
@@ -303,7 +303,7 @@ void sw_opt_output_free(sw_opt_output *o);
 
 /* One evaluation at x (every variable, file units, in study order), as a run
  * makes it (stage SW_STAGE_CHECK, combination 0). */
-int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x);
+int sw_problem_evaluate(sw_opt_record *out, const sw_problem *s, const double *x);
 
 /* The finite-difference derivatives the gradient-based algorithms use, at x
  * (file units): grad[i] = d objective / d x_i (objective unit per file unit;
@@ -313,7 +313,7 @@ int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x);
  * the continuous variables i in study order (nc of them).  Discrete
  * variables keep their value in x.  *n_constraints_out (if not NULL) gets
  * the number of constraint rows.  SW_ERR_NO_STEADY if a stencil point fails. */
-int sw_study_gradient(double *grad, double *jac, int *n_constraints_out, const sw_study *s,
+int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const sw_problem *s,
                       const double *x);
 
 /* Step of the central differences, as a fraction of each variable's range. */

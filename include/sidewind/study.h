@@ -82,15 +82,15 @@ void sw_study_cases_clear(sw_study_cases *c);
  * lhs: n cases with a seed; rows: n_rows explicit cases, each
  * s->n_vars values in variable order (NaN: the base design's value), copied.
  * SW_ERR_LIMIT / SW_ERR_RANGE / SW_ERR_NOMEM with a message. */
-int sw_study_cases_add_grid(sw_study_cases *c, const sw_study *s, const int *points);
+int sw_study_cases_add_grid(sw_study_cases *c, const sw_problem *s, const int *points);
 int sw_study_cases_add_lhs(sw_study_cases *c, long n, unsigned long seed);
-int sw_study_cases_add_rows(sw_study_cases *c, const sw_study *s, long n_rows, const double *rows);
+int sw_study_cases_add_rows(sw_study_cases *c, const sw_problem *s, long n_rows, const double *rows);
 int sw_study_cases_add_optimize(sw_study_cases *c);
 
-/* Load a study file with its `cases:` section (docs/study.md); sw_study_load()
+/* Load a study file with its `cases:` section (docs/study.md); sw_problem_load()
  * reads the same files and ignores the cases.  *cases is initialised here
- * and owned by the caller (sw_study_cases_clear).  Errors as sw_study_load(). */
-int sw_study_load_cases(sw_study *out, sw_study_cases *cases, const char *path);
+ * and owned by the caller (sw_study_cases_clear).  Errors as sw_problem_load(). */
+int sw_study_load_cases(sw_problem *out, sw_study_cases *cases, const char *path);
 
 /* ---- the plan --------------------------------------------------------------- */
 
@@ -113,7 +113,7 @@ typedef struct sw_study_plan {
  * optimizer; their budget must not depend on time).  *out is owned by the
  * caller (sw_study_plan_free).  SW_ERR_LIMIT beyond SW_STUDY_MAX_CASES,
  * SW_ERR_INVALID without generators. */
-int sw_study_plan_make(sw_study_plan **out, const sw_study *s, const sw_study_cases *c);
+int sw_study_plan_make(sw_study_plan **out, const sw_problem *s, const sw_study_cases *c);
 void sw_study_plan_free(sw_study_plan *p);
 
 /* ---- running ------------------------------------------------------------------ */
@@ -176,7 +176,7 @@ typedef struct sw_study_run_info {
  * the run finished or was stopped (*out says which); SW_ERR_INVALID (bad
  * options, database exists without resume), SW_ERR_PARSE (foreign, corrupt
  * or other study's database), SW_ERR_IO (cannot write). */
-int sw_study_run(sw_study_run_info *out, const sw_study *s, const sw_study_plan *plan, const char *db_path,
+int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_plan *plan, const char *db_path,
                  const sw_study_run_options *opt);
 
 /* Everything `sidewind study FILE --db DB` does, in one call that needs no
@@ -190,7 +190,7 @@ int sw_study_run_file(long *done_out, const char *study_path, const char *db_pat
 /* Evaluate one case on every terrain of s: status[k] and, for ok and stuck,
  * r[k] (arrays of s->n_terrains).  message (cap bytes) gets the first
  * failure's reason, or "".  This is what sw_study_run() stores. */
-void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_study *s,
+void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
                         const double *x);
 
 /* Merge shard databases of one plan into a new database out_path (written
@@ -204,12 +204,12 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
 typedef struct sw_study_db sw_study_db; /* opaque, read-only */
 
 /* Open and check a database (application id, schema version, meta table,
- * an integrity check).  *out is owned by the caller (sw_study_db_close).
+ * an integrity check).  *out is owned by the caller (sw_study_db_free).
  * A database of schema version 1 (an older sidewind, without the roll and
  * yaw moment columns) opens too and reads NaN in those columns; resuming
  * or merging it is refused (SW_ERR_PARSE). */
 int sw_study_db_open(sw_study_db **out, const char *path);
-void sw_study_db_close(sw_study_db *db);
+void sw_study_db_free(sw_study_db *db);
 
 /* The database's schema version (1 .. SW_STUDY_SCHEMA_VERSION; 0 for NULL). */
 int sw_study_db_schema_version(const sw_study_db *db);

@@ -2,7 +2,7 @@
  * numeric design keys (`sidewind sweep`), computed in parallel.
  *
  * Unlike a case study (sidewind/study.h) a sweep keeps no database: the
- * cases and their results live in memory until sw_sweep_destroy().  Case c
+ * cases and their results live in memory until sw_sweep_free().  Case c
  * of a two-key sweep has values (c / n2, c % n2) of the two axes; the
  * results do not depend on the number of threads.  A failing case is data
  * (its status and message are kept) and the sweep goes on.  The library
@@ -59,7 +59,7 @@ typedef struct sw_sweep_options {
  * set (not yet validated) and nothing solved.  SW_ERR_INVALID (bad axes,
  * the same key twice), SW_ERR_LIMIT (more than SW_SWEEP_MAX_CASES cases),
  * SW_ERR_NOMEM, or sw_design_set()'s status for a value a key refuses.
- * Destroy *out with sw_sweep_destroy(). */
+ * Destroy *out with sw_sweep_free(). */
 int sw_sweep_create(sw_sweep **out, const sw_design *base, const sw_terrain *t, const sw_model_options *opt,
                     const sw_sweep_axis *axes, int n_axes);
 
@@ -75,7 +75,7 @@ const sw_sweep_case *sw_sweep_case_at(const sw_sweep *s, size_t c);
 const sw_terrain *sw_sweep_terrain(const sw_sweep *s);
 
 /* NULL-safe. */
-void sw_sweep_destroy(sw_sweep *s);
+void sw_sweep_free(sw_sweep *s);
 
 #ifdef __cplusplus
 }

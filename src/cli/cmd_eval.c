@@ -383,7 +383,7 @@ int cmd_sweep(int argc, char **argv)
          * temporary file itself is created only once the table is complete,
          * so that even SIGKILL leaves nothing behind */
         if (sw_atomic_open(&af, a.csv, "w")) {
-            sw_sweep_destroy(sw);
+            sw_sweep_free(sw);
             return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
         }
         sw_atomic_commit(&af, 0);
@@ -399,12 +399,12 @@ int cmd_sweep(int argc, char **argv)
         if (isatty(2)) fputc('\n', stderr); /* end the progress bar's line */
         fprintf(stderr, "sidewind: interrupted after %zu of %zu cases; nothing written%s%s\n", sw_sweep_done(sw), total,
                 a.csv ? " to " : "", a.csv ? a.csv : "");
-        sw_sweep_destroy(sw);
+        sw_sweep_free(sw);
         return CLI_INTERRUPTED;
     }
     if (a.csv) {
         if (sw_atomic_open(&af, a.csv, "w")) {
-            sw_sweep_destroy(sw);
+            sw_sweep_free(sw);
             return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
         }
         out = af.f;
@@ -418,6 +418,6 @@ int cmd_sweep(int argc, char **argv)
             fprintf(stderr, "sidewind: wrote %zu cases to %s (%d without a steady state)\n", total, a.csv, failures);
         }
     }
-    sw_sweep_destroy(sw);
+    sw_sweep_free(sw);
     return rc;
 }

@@ -89,7 +89,7 @@ static const char *unit_of(sw_objective o)
     }
 }
 
-static void report(const sw_study *s, const sw_opt_result *r, const char *dir)
+static void report(const sw_problem *s, const sw_opt_result *r, const char *dir)
 {
     printf("study %s: %s on", s->name, sw_objective_str(s->objective));
     for (int k = 0; k < s->n_terrains; k++) printf("%s %s", k ? "," : "", s->terrains[k].name);
@@ -180,9 +180,9 @@ int cmd_optimize(int argc, char **argv)
     }
     if (!study) return cli_fail(CLI_INPUT, "optimize: give a study file (see sidewind optimize --help)");
     if (cli_parse_only) return CLI_OK;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     if (!s) return cli_fail(CLI_RUNTIME, "out of memory");
-    int st = sw_study_load(s, study);
+    int st = sw_problem_load(s, study);
     if (!st) st = sw_parts_resolve_mass(&s->base, study); /* the base design's mass_g: auto */
     if (st) {
         free(s);
@@ -198,7 +198,7 @@ int cmd_optimize(int argc, char **argv)
     if (seed >= 0) s->seed = (unsigned long)seed;
     if (maxev > 0) s->max_evaluations = maxev;
     if (jobs > 0) s->threads = (int)jobs;
-    if ((st = sw_study_validate(s))) {
+    if ((st = sw_problem_validate(s))) {
         free(s);
         return cli_fail_status(st);
     }

@@ -123,7 +123,7 @@ static int print_summary(const char *path)
     if (st) return cli_fail_status(st);
     sw_study_summary s;
     if ((st = sw_study_db_summary(&s, db))) {
-        sw_study_db_close(db);
+        sw_study_db_free(db);
         return cli_fail_status(st);
     }
     int nt = s.n_terrains;
@@ -148,7 +148,7 @@ static int print_summary(const char *path)
         print_case(db, s.objective.id);
         printf("\n");
     }
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     return CLI_OK;
 }
 
@@ -182,7 +182,7 @@ static int cmd_export_db(int argc, char **argv)
     if (st) return cli_fail_status(st);
     st = sw_study_db_export_csv(d, csv, timing);
     long rows = sw_study_db_result_count(d);
-    sw_study_db_close(d);
+    sw_study_db_free(d);
     if (st) return cli_fail_status(st);
     printf("wrote %s (%ld results)\n", csv, rows);
     return CLI_OK;
@@ -319,7 +319,7 @@ static int report_run(const run_args *a, const sw_study_run_info *info, const ch
 
 static int run_study(run_args *a, mpi_info *m)
 {
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     sw_study_cases *cases = malloc(sizeof *cases);
     sw_study_plan *plan = NULL;
     if (!s || !cases) {

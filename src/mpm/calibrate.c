@@ -197,7 +197,7 @@ static int drag(cal_run *r, const sw_mpm *bed, int idx, double h0, int reporter,
         sdh += last, sdh2 += last * last, sf += hf, sb += hb, fx += f[0], fy += f[1];
         cnt++;
     }
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
     if (st) return st;
     if (cnt < 1) return sw__seterr(SW_ERR_INTERNAL, "calibrate: no surface sample at %g m/s", v);
     double m = sdh / cnt;
@@ -319,7 +319,7 @@ int sw_terrain_calibrate(sw_calibration *out, const sw_terrain *t, const sw_cal_
     out->particles = sw_mpm_particle_count(bed);
     out->steps = atomic_load(&r.done_steps);
 done:
-    sw_mpm_destroy(bed);
+    sw_mpm_free(bed);
     out->wall_time = now() - t_start;
     return st;
 }
@@ -394,7 +394,7 @@ int sw_terrain_calibrate_zeta(sw_zeta_calibration *out, const sw_terrain *t, con
     out->dx = dx;
     out->particles = sw_mpm_particle_count(s);
 done:
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
     out->wall_time = now() - t_start;
     return st;
 }

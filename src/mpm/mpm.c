@@ -95,11 +95,11 @@ int sw_mpm_create(sw_mpm **out, const sw_mpm_material *m, const sw_mpm_options *
     s->tgrid[0] = s->grid;
     return *out = s, SW_OK;
 oom:
-    sw_mpm_destroy(s);
+    sw_mpm_free(s);
     return sw__seterr(SW_ERR_NOMEM, "mpm: out of memory for the grid");
 }
 
-void sw_mpm_destroy(sw_mpm *s)
+void sw_mpm_free(sw_mpm *s)
 {
     if (!s) return;
     for (int i = 0; i < NARR; i++) free(s->p[i]);
@@ -136,7 +136,7 @@ int sw_mpm_clone(sw_mpm **out, const sw_mpm *s)
     if (st) return st;
     sw_mpm *c = *out;
     if ((st = reserve(c, s->n))) {
-        sw_mpm_destroy(c);
+        sw_mpm_free(c);
         *out = NULL;
         return st;
     }

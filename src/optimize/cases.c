@@ -57,7 +57,7 @@ static sw_case_generator *next_gen(sw_study_cases *c, sw_gen_kind kind)
     return g;
 }
 
-int sw_study_cases_add_grid(sw_study_cases *c, const sw_study *s, const int *points)
+int sw_study_cases_add_grid(sw_study_cases *c, const sw_problem *s, const int *points)
 {
     if (!s || !points) return sw__seterr(SW_ERR_INVALID, "grid: NULL argument");
     sw_case_generator *g = next_gen(c, SW_GEN_GRID);
@@ -84,7 +84,7 @@ int sw_study_cases_add_lhs(sw_study_cases *c, long n, unsigned long seed)
     return SW_OK;
 }
 
-int sw_study_cases_add_rows(sw_study_cases *c, const sw_study *s, long n_rows, const double *rows)
+int sw_study_cases_add_rows(sw_study_cases *c, const sw_problem *s, long n_rows, const double *rows)
 {
     if (!s || (n_rows > 0 && !rows)) return sw__seterr(SW_ERR_INVALID, "list: NULL argument");
     if (n_rows < 1 || n_rows > SW_STUDY_MAX_CASES)
@@ -136,7 +136,7 @@ static int split(char *line, char **f, int maxf)
     return n;
 }
 
-int sw__cases_read_csv(double **rows, long *n_rows, const sw_study *s, const char *path)
+int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const char *path)
 {
     *rows = NULL;
     *n_rows = 0;

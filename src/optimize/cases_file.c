@@ -1,6 +1,6 @@
 /* The "cases:" section of a case-study file (issue 6; docs/study.md): the
  * generators grid, lhs, list, csv and optimize, read into sw_study_cases
- * for sidewind study, and checked (then dropped) by sw_study_load.  A file
+ * for sidewind study, and checked (then dropped) by sw_problem_load.  A file
  * of its own because it is the case study's part of the problem file; the
  * readers it shares with problem_file.c are in optimize/problem_file.h.
  * The case list itself (sw_study_cases_add_*) and the CSV reader are
@@ -21,14 +21,14 @@
 #include "sidewind/study.h"
 #include "optimize/internal.h"
 
-static int var_index(const sw_study *s, const char *key)
+static int var_index(const sw_problem *s, const char *key)
 {
     for (int i = 0; i < s->n_vars; i++)
         if (!strcmp(s->vars[i].key, key)) return i;
     return -1;
 }
 
-static int not_a_variable(const ctx *c, const sw_study *s, struct fy_node *k, const char *where, const char *key)
+static int not_a_variable(const ctx *c, const sw_problem *s, struct fy_node *k, const char *where, const char *key)
 {
     char list[SW_OPT_MAX_VARS * (SW_OPT_KEY_MAX + 1) + 1];
     size_t u = 0;
@@ -38,7 +38,7 @@ static int not_a_variable(const ctx *c, const sw_study *s, struct fy_node *k, co
 }
 
 /* grid: N (points of every continuous variable) or {key: N, ...}. */
-static int parse_grid(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+static int parse_grid(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v)
 {
     int points[SW_OPT_MAX_VARS] = {0}, st;
     long n;
@@ -74,7 +74,7 @@ static int parse_grid(const ctx *c, const sw_study *s, sw_study_cases *out, stru
 }
 
 /* lhs: {n: N, seed: S} (seed: the study's when left out). */
-static int parse_lhs(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
+static int parse_lhs(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
 {
     int st = want_mapping(c, v, kn, "lhs");
     if (st) return st;
@@ -101,7 +101,7 @@ static int parse_lhs(const ctx *c, const sw_study *s, sw_study_cases *out, struc
 /* list: [{key: value, ...}, ...]; a variable left out takes the base
  * design's value.  Values are not range-checked here: a case that cannot
  * be built is a failed case, recorded as data. */
-static int parse_list(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+static int parse_list(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v)
 {
     if (!v || fy_node_get_type(v) != FYNT_SEQUENCE || fy_node_sequence_item_count(v) < 1) {
         char what[96];
@@ -140,7 +140,7 @@ static int parse_list(const ctx *c, const sw_study *s, sw_study_cases *out, stru
 }
 
 /* csv: FILE (relative to the study file): a header of variable keys. */
-static int parse_csv(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v)
+static int parse_csv(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v)
 {
     char rel[1024], path[2048];
     int st = get_string(c, v, "csv", rel, sizeof rel);
@@ -162,7 +162,7 @@ static int parse_csv(const ctx *c, const sw_study *s, sw_study_cases *out, struc
 
 /* optimize: {} or {algorithm: A, seed: S, max_evaluations: N}: the
  * study's optimization, each of its evaluations a case. */
-static int parse_optimize(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v,
+static int parse_optimize(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v,
                           struct fy_node *kn)
 {
     int st;
@@ -199,7 +199,7 @@ static int parse_optimize(const ctx *c, const sw_study *s, sw_study_cases *out, 
     return SW_OK;
 }
 
-int sw__pf_parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
+int sw__pf_parse_cases(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
 {
     if (v && fy_node_get_type(v) == FYNT_SEQUENCE && fy_node_sequence_item_count(v) < 1)
         return err_at(c, v, SW_ERR_PARSE, "cases: give at least one generator (grid, lhs, list, csv, optimize)");

@@ -54,7 +54,7 @@ static void eval_clear(const problem *p, const double *x, point *pt)
  * terrain's speed, stuck flag and margin, or why a terrain failed. */
 static void eval_solve(const problem *p, const sw_design *d, point *pt, sw_steady_result *rs)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
     int nt = s->n_terrains;
     int sts[SW_OPT_MAX_TERRAINS];
@@ -103,7 +103,7 @@ static void eval_results(const problem *p, const sw_design *d, const sw_derived 
 /* The objective, what the optimizer sees (guided) and the stuck status. */
 static void eval_objective(const problem *p, const sw_steady_result *rs, point *pt)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
     int nt = s->n_terrains, any_stuck = 0, stuck[SW_OPT_MAX_TERRAINS];
     double val[SW_OPT_MAX_TERRAINS], guide[SW_OPT_MAX_TERRAINS];
@@ -157,7 +157,7 @@ static void eval_violation(const problem *p, point *pt)
 
 void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
     eval_clear(p, x, pt);
     sw_design d = s->base;
@@ -194,7 +194,7 @@ void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design 
 
 double sw__opt_merit(const problem *p, const point *pt, int penalty)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     double pen = penalty ? s->penalty * pt->rec.violation : 0.0;
     int cot = s->objective == SW_OBJ_COST_OF_TRANSPORT;
     if (pt->failed) return (cot ? FAIL_MERIT_COT : FAIL_MERIT_SPEED) + pen;
@@ -328,9 +328,9 @@ done:
 
 /* ---- single evaluations and derivatives ------------------------------------------------ */
 
-int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x)
+int sw_problem_evaluate(sw_opt_record *out, const sw_problem *s, const double *x)
 {
-    if (!out || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_study_evaluate: NULL argument");
+    if (!out || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_problem_evaluate: NULL argument");
     problem *p = NULL;
     int st = sw__opt_prob_new(&p, s);
     if (st) return st;
@@ -343,9 +343,9 @@ int sw_study_evaluate(sw_opt_record *out, const sw_study *s, const double *x)
     return SW_OK;
 }
 
-int sw_study_gradient(double *grad, double *jac, int *n_constraints_out, const sw_study *s, const double *x)
+int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const sw_problem *s, const double *x)
 {
-    if (!grad || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_study_gradient: NULL argument");
+    if (!grad || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_problem_gradient: NULL argument");
     problem *p = NULL;
     int st = sw__opt_prob_new(&p, s);
     if (st) return st;

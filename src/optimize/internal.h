@@ -2,12 +2,12 @@
  * problem of a study, one evaluation (a point), a discrete combination's
  * runs and history (combo_ctx), and the functions each file gives the
  * others.  The files:
- *   problem.c   sw_study: defaults, variables, constraints, validation, and
+ *   problem.c   sw_problem: defaults, variables, constraints, validation, and
  *               the run-time problem (scales, implicit constraints);
  *   quantity.c  the named quantities constraints bound (model/quantities.h);
  *   evaluate.c  one evaluation, its objective and merit, the values handed
- *               to the algorithms, finite differences, sw_study_evaluate
- *               and sw_study_gradient;
+ *               to the algorithms, finite differences, sw_problem_evaluate
+ *               and sw_problem_gradient;
  *   batch.c     a combination's history: parallel batches, the cache, the
  *               budget and stop, progress, the runs' records;
  *   nlopt.c     everything NLopt: algorithm names, the local run;
@@ -17,7 +17,7 @@
  *               neighbourhood search, the merged result;
  *   output.c    sw_opt_write: best.yaml, history.csv, summary.json;
  *   read.c      sw_opt_output_load: that folder read back (for the report);
- *   problem_file.c, cases_file.c  the problem file (sw_study_load) and its
+ *   problem_file.c, cases_file.c  the problem file (sw_problem_load) and its
  *               case-study "cases:" section (optimize/problem_file.h).
  * How a study runs (the reasons are in docs/optimize.md):
  * - The optimizers see the continuous variables scaled to [0, 1] (y), so
@@ -82,7 +82,7 @@ typedef struct cons_rt {
 typedef enum { ALG_NLOPT, ALG_IPOPT } alg_kind;
 
 typedef struct problem {
-    const sw_study *s;
+    const sw_problem *s;
     int nc, nd;
     int cv[SW_OPT_MAX_VARS], dv[SW_OPT_MAX_VARS]; /* indices into s->vars */
     double lo[SW_OPT_MAX_VARS], hi[SW_OPT_MAX_VARS]; /* of the continuous ones, by position */
@@ -112,7 +112,7 @@ typedef struct problem {
 /* Monotonic seconds. */
 double sw__opt_now(void);
 /* A problem for study s on the heap (validated; freed with free()). */
-int sw__opt_prob_new(problem **out, const sw_study *s);
+int sw__opt_prob_new(problem **out, const sw_problem *s);
 
 /* ---- named quantities (quantity.c) ---- */
 
@@ -202,6 +202,6 @@ void sw__opt_run_ipopt(combo_ctx *c, double *y, int start);
  * field: the base design's value, NaN here).  *rows is malloc'ed,
  * n_rows x SW_OPT_MAX_VARS.  Errors "file:line: message" (SW_ERR_PARSE,
  * SW_ERR_IO, SW_ERR_LIMIT). */
-int sw__cases_read_csv(double **rows, long *n_rows, const sw_study *s, const char *path);
+int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const char *path);
 
 #endif

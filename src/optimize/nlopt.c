@@ -126,7 +126,7 @@ int sw__opt_nlopt_native(const problem *p)
 void sw__opt_run_nlopt(combo_ctx *c, nlopt_algorithm alg, double *y, double step, int start, unsigned long seed)
 {
     problem *p = c->p;
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     int nc = p->nc;
     long before = (long)c->nh;
     char reason[SW_OPT_MSG_MAX];

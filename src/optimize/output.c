@@ -45,7 +45,7 @@ static void csv_str(FILE *f, const char *s)
     fputc('"', f);
 }
 
-static int write_history(const sw_opt_result *r, const sw_study *s, FILE *f)
+static int write_history(const sw_opt_result *r, const sw_problem *s, FILE *f)
 {
     const char *oq = sw_objective_quantity(s->objective);
     fputs("index,combination,stage", f);
@@ -93,7 +93,7 @@ static int write_history(const sw_opt_result *r, const sw_study *s, FILE *f)
 }
 
 /* The best design's steady state on terrain k, as one JSON object. */
-static void write_best_result(const sw_opt_result *r, const sw_study *s, int k, FILE *f)
+static void write_best_result(const sw_opt_result *r, const sw_problem *s, int k, FILE *f)
 {
     static const sw_qid cols[] = {SW_Q_SPEED,       SW_Q_HEADING,       SW_Q_BODY_LENGTHS_PER_CYCLE,
                                   SW_Q_SINKAGE,     SW_Q_POWER,         SW_Q_COST_OF_TRANSPORT,
@@ -116,7 +116,7 @@ static void write_best_result(const sw_opt_result *r, const sw_study *s, int k, 
     fputs("}", f);
 }
 
-static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, int wrote_design)
+static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, int wrote_design)
 {
     fputs("{\n  \"study\": ", f);
     sw_json_string(f, s->name);
@@ -210,7 +210,7 @@ static void write_summary(const sw_opt_result *r, const sw_study *s, FILE *f, in
     fputs("},\n  \"files\": {\"history\": \"history.csv\", \"summary\": \"summary.json\"}\n}\n", f);
 }
 
-int sw_opt_write(const sw_opt_result *r, const sw_study *s, const char *dir)
+int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
 {
     if (!r || !s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_write: NULL argument");
     int st = sw__mkdir_p(dir);

@@ -1,4 +1,4 @@
-/* The optimization problem, sw_study: the objectives' names, the defaults,
+/* The optimization problem, sw_problem: the objectives' names, the defaults,
  * the helpers that add variables and constraints, the validation of a
  * whole study, and the run-time problem a run builds from it (the
  * continuous and discrete variables, the normalised weights, the objective
@@ -84,7 +84,7 @@ const char *sw_opt_stage_str(sw_opt_stage s) { return (unsigned)s < 5 ? stage_te
 
 /* ---- the study: defaults, helpers, validation ------------------------------------ */
 
-void sw_study_init(sw_study *out)
+void sw_problem_init(sw_problem *out)
 {
     memset(out, 0, sizeof *out);
     snprintf(out->name, sizeof out->name, "study");
@@ -128,9 +128,9 @@ static int check_value(const sw_design *base, const char *key, double v)
     return sw_design_set(&d, key, v);
 }
 
-int sw_study_add_range(sw_study *s, const char *key, double lower, double upper)
+int sw_problem_add_range(sw_problem *s, const char *key, double lower, double upper)
 {
-    if (!s || !key) return sw__seterr(SW_ERR_INVALID, "sw_study_add_range: NULL argument");
+    if (!s || !key) return sw__seterr(SW_ERR_INVALID, "sw_problem_add_range: NULL argument");
     if (s->n_vars >= SW_OPT_MAX_VARS) return sw__seterr(SW_ERR_LIMIT, "at most %d variables", SW_OPT_MAX_VARS);
     int st = check_key(key);
     if (st) return st;
@@ -145,9 +145,9 @@ int sw_study_add_range(sw_study *s, const char *key, double lower, double upper)
     return SW_OK;
 }
 
-int sw_study_add_set(sw_study *s, const char *key, int n, const double *values)
+int sw_problem_add_set(sw_problem *s, const char *key, int n, const double *values)
 {
-    if (!s || !key || (n > 0 && !values)) return sw__seterr(SW_ERR_INVALID, "sw_study_add_set: NULL argument");
+    if (!s || !key || (n > 0 && !values)) return sw__seterr(SW_ERR_INVALID, "sw_problem_add_set: NULL argument");
     if (s->n_vars >= SW_OPT_MAX_VARS) return sw__seterr(SW_ERR_LIMIT, "at most %d variables", SW_OPT_MAX_VARS);
     if (n < 1 || n > SW_OPT_MAX_VALUES)
         return sw__seterr(SW_ERR_LIMIT, "%s: %d values; give 1 to %d", key, n, SW_OPT_MAX_VALUES);
@@ -165,9 +165,9 @@ int sw_study_add_set(sw_study *s, const char *key, int n, const double *values)
     return SW_OK;
 }
 
-int sw_study_add_constraint(sw_study *s, const char *quantity, double lower, double upper)
+int sw_problem_add_constraint(sw_problem *s, const char *quantity, double lower, double upper)
 {
-    if (!s || !quantity) return sw__seterr(SW_ERR_INVALID, "sw_study_add_constraint: NULL argument");
+    if (!s || !quantity) return sw__seterr(SW_ERR_INVALID, "sw_problem_add_constraint: NULL argument");
     if (s->n_constraints >= SW_OPT_MAX_CONSTRAINTS - 4)
         return sw__seterr(SW_ERR_LIMIT, "at most %d constraints", SW_OPT_MAX_CONSTRAINTS - 4);
     if (!sw_opt_quantity_find(quantity)) {
@@ -195,7 +195,7 @@ static int name_ok(const char *s)
     return 1;
 }
 
-int sw_study_validate(const sw_study *s)
+int sw_problem_validate(const sw_problem *s)
 {
     if (!s) return sw__seterr(SW_ERR_INVALID, "study is NULL");
     if (!name_ok(s->name))
@@ -324,10 +324,10 @@ static void add_implicit(problem *p, const char *q, double lower)
     c->implicit = 1;
 }
 
-static int prob_init(problem *p, const sw_study *s)
+static int prob_init(problem *p, const sw_problem *s)
 {
     memset(p, 0, sizeof *p);
-    int st = sw_study_validate(s);
+    int st = sw_problem_validate(s);
     if (st) return st;
     p->s = s;
     for (int i = 0; i < s->n_vars; i++) {
@@ -403,7 +403,7 @@ static int prob_init(problem *p, const sw_study *s)
     return SW_OK;
 }
 
-int sw__opt_prob_new(problem **out, const sw_study *s)
+int sw__opt_prob_new(problem **out, const sw_problem *s)
 {
     problem *p = malloc(sizeof *p);
     if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");

@@ -42,7 +42,7 @@ static int design_key_at(const ctx *c, struct fy_node *kn, const char *key)
                   s ? "'?)" : "");
 }
 
-static int parse_set(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+static int parse_set(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
 {
     int st = want_mapping(c, v, kn, "set");
     if (st) return st;
@@ -61,7 +61,7 @@ static int parse_set(const ctx *c, sw_study *s, struct fy_node *v, struct fy_nod
     return SW_OK;
 }
 
-static int parse_terrain_item(const ctx *c, sw_study *s, struct fy_node *item)
+static int parse_terrain_item(const ctx *c, sw_problem *s, struct fy_node *item)
 {
     if (s->n_terrains >= SW_OPT_MAX_TERRAINS)
         return err_at(c, item, SW_ERR_LIMIT, "terrains: at most %d", SW_OPT_MAX_TERRAINS);
@@ -112,7 +112,7 @@ static int parse_terrain_item(const ctx *c, sw_study *s, struct fy_node *item)
     return SW_OK;
 }
 
-static int parse_terrains(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn, int single)
+static int parse_terrains(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn, int single)
 {
     s->n_terrains = 0;
     if (single) return parse_terrain_item(c, s, v);
@@ -157,7 +157,7 @@ static int parse_values(const ctx *c, sw_opt_variable *var, const sw_design *bas
     return SW_OK;
 }
 
-static int parse_variable(const ctx *c, sw_study *s, struct fy_node *kn, const char *key, struct fy_node *v)
+static int parse_variable(const ctx *c, sw_problem *s, struct fy_node *kn, const char *key, struct fy_node *v)
 {
     if (s->n_vars >= SW_OPT_MAX_VARS) return err_at(c, kn, SW_ERR_LIMIT, "at most %d variables", SW_OPT_MAX_VARS);
     int st = design_key_at(c, kn, key);
@@ -232,7 +232,7 @@ static int parse_variable(const ctx *c, sw_study *s, struct fy_node *kn, const c
     return SW_OK;
 }
 
-static int parse_variables(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+static int parse_variables(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
 {
     int st = want_mapping(c, v, kn, "variables");
     if (st) return st;
@@ -250,7 +250,7 @@ static int parse_variables(const ctx *c, sw_study *s, struct fy_node *v, struct 
     return SW_OK;
 }
 
-static int parse_constraints(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+static int parse_constraints(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
 {
     int st = want_mapping(c, v, kn, "constraints");
     if (st) return st;
@@ -304,14 +304,14 @@ static int parse_constraints(const ctx *c, sw_study *s, struct fy_node *v, struc
     return SW_OK;
 }
 
-int sw__pf_parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, const char *key, char *out, size_t cap)
+int sw__pf_parse_algorithm(const ctx *c, const sw_problem *s, struct fy_node *v, const char *key, char *out, size_t cap)
 {
     char buf[SW_OPT_ALGO_MAX];
     int st = get_string(c, v, key, buf, sizeof buf);
     if (st) return st;
     snprintf(out, cap, "%s", buf);
     /* check it here, so that a bad name points at its line */
-    sw_study t = *s;
+    sw_problem t = *s;
     snprintf(t.algorithm, sizeof t.algorithm, "%s", !strcmp(key, "algorithm") ? buf : "auto");
     snprintf(t.local_algorithm, sizeof t.local_algorithm, "%s", !strcmp(key, "algorithm") ? "nlopt:LN_COBYLA" : buf);
     if (!strcmp(key, "local_algorithm") && !strcmp(buf, "ipopt")) return SW_OK;
@@ -319,7 +319,7 @@ int sw__pf_parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, c
     if (strncmp(buf, "nlopt:", 6))
         return err_at(c, v, SW_ERR_PARSE, "%s '%s': give %snlopt:NAME (e.g. nlopt:LN_COBYLA)", key, buf,
                       !strcmp(key, "algorithm") ? "auto, ipopt or " : "ipopt or ");
-    /* sw_study_validate names the NLopt problem; the rest of t is only a carrier */
+    /* sw_problem_validate names the NLopt problem; the rest of t is only a carrier */
     t.n_vars = 1;
     memset(&t.vars[0], 0, sizeof t.vars[0]);
     snprintf(t.vars[0].key, sizeof t.vars[0].key, "motor.speed_rps");
@@ -328,11 +328,11 @@ int sw__pf_parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, c
     t.vars[0].start = NAN;
     t.n_constraints = 0;
     snprintf(t.name, sizeof t.name, "check");
-    if ((st = sw_study_validate(&t))) return prefix_at(c, v, st, NULL);
+    if ((st = sw_problem_validate(&t))) return prefix_at(c, v, st, NULL);
     return SW_OK;
 }
 
-static int parse_stop(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+static int parse_stop(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
 {
     int st = want_mapping(c, v, kn, "stop");
     if (st) return st;
@@ -367,7 +367,7 @@ static int parse_stop(const ctx *c, sw_study *s, struct fy_node *v, struct fy_no
     return SW_OK;
 }
 
-static int parse_model(const ctx *c, sw_study *s, struct fy_node *v, struct fy_node *kn)
+static int parse_model(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
 {
     int st = want_mapping(c, v, kn, "model");
     if (st) return st;
@@ -397,7 +397,7 @@ static int parse_model(const ctx *c, sw_study *s, struct fy_node *v, struct fy_n
     return SW_OK;
 }
 
-static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int *name_given, sw_study_cases *cases)
+static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, int *name_given, sw_study_cases *cases)
 {
     /* the design first: variables and their ranges are checked against it */
     struct fy_node *nodes[NTOP] = {0}, *keys[NTOP] = {0};
@@ -504,7 +504,7 @@ static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int 
     }
     if (keys[i_model] && (st = parse_model(c, s, nodes[i_model], keys[i_model]))) return st;
     /* the case generators of a study run (issue 6) come last: they use the
-     * variables and the seed; sw_study_load() checks and drops them */
+     * variables and the seed; sw_problem_load() checks and drops them */
     if (keys[i_cases]) {
         sw_study_cases tmp;
         sw_study_cases_init(&tmp);
@@ -517,10 +517,10 @@ static int study_from_root(const ctx *c, sw_study *s, struct fy_node *root, int 
 
 /* ---- entry points ------------------------------------------------------------- */
 
-static int load_text(sw_study *out, sw_study_cases *cases, const char *text, size_t len, const char *name,
+static int load_text(sw_problem *out, sw_study_cases *cases, const char *text, size_t len, const char *name,
                      const char *base_dir)
 {
-    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load_string: out is NULL");
+    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_problem_load_string: out is NULL");
     ctx c = {name ? name : "<string>", base_dir, NULL};
     if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", c.file);
     if (len > SW_MAX_INPUT_BYTES)
@@ -529,9 +529,9 @@ static int load_text(sw_study *out, sw_study_cases *cases, const char *text, siz
     if (memchr(text, '\0', len)) return sw__seterr(SW_ERR_PARSE, "%s: the file holds a NUL byte (not text)", c.file);
     int u8 = sw__check_utf8(c.file, text, len); /* libfyaml can hang on invalid UTF-8 */
     if (u8) return u8;
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
-    sw_study_init(s);
+    sw_problem_init(s);
     sw__yaml_doc y;
     struct fy_node *root;
     int st = sw__yaml_open(&y, text, len, c.file, "study", &root);
@@ -549,7 +549,7 @@ static int load_text(sw_study *out, sw_study_cases *cases, const char *text, siz
             s->name[n] = '\0';
         }
     }
-    if ((st = sw_study_validate(s))) {
+    if ((st = sw_problem_validate(s))) {
         char msg[1000];
         snprintf(msg, sizeof msg, "%s", sw_errmsg());
         st = sw__seterr(st, "%s: %s", c.file, msg);
@@ -562,14 +562,14 @@ cleanup:
     return st;
 }
 
-int sw_study_load_string(sw_study *out, const char *text, size_t len, const char *name, const char *base_dir)
+int sw_problem_load_string(sw_problem *out, const char *text, size_t len, const char *name, const char *base_dir)
 {
     return load_text(out, NULL, text, len, name, base_dir);
 }
 
-static int load_file(sw_study *out, sw_study_cases *cases, const char *path)
+static int load_file(sw_problem *out, sw_study_cases *cases, const char *path)
 {
-    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_study_load: out is NULL");
+    if (!out) return sw__seterr(SW_ERR_INVALID, "sw_problem_load: out is NULL");
     if (!path || !*path) return sw__seterr(SW_ERR_INVALID, "no study file given");
     char *buf;
     size_t n;
@@ -585,9 +585,9 @@ static int load_file(sw_study *out, sw_study_cases *cases, const char *path)
     return st;
 }
 
-int sw_study_load(sw_study *out, const char *path) { return load_file(out, NULL, path); }
+int sw_problem_load(sw_problem *out, const char *path) { return load_file(out, NULL, path); }
 
-int sw_study_load_cases(sw_study *out, sw_study_cases *cases, const char *path)
+int sw_study_load_cases(sw_problem *out, sw_study_cases *cases, const char *path)
 {
     if (!cases) return sw__seterr(SW_ERR_INVALID, "sw_study_load_cases: cases is NULL");
     sw_study_cases_init(cases);

@@ -1,5 +1,5 @@
 /* What the two halves of the optimization-problem file loader share (not
- * installed): problem_file.c reads the problem (sw_study_load) and
+ * installed): problem_file.c reads the problem (sw_problem_load) and
  * cases_file.c the case-study generators of its "cases:" section
  * (sw_study_load_cases).  The position context and the small readers over
  * base/yaml.h, as static functions (both halves use every one), so each
@@ -124,8 +124,8 @@ static int unknown_key(const ctx *c, struct fy_node *kn, const char *key, const 
 
 /* algorithm / local_algorithm: the name checked here, so that a bad one
  * points at its line (problem_file.c). */
-int sw__pf_parse_algorithm(const ctx *c, const sw_study *s, struct fy_node *v, const char *key, char *out, size_t cap);
+int sw__pf_parse_algorithm(const ctx *c, const sw_problem *s, struct fy_node *v, const char *key, char *out, size_t cap);
 /* The "cases:" section into out (cases_file.c). */
-int sw__pf_parse_cases(const ctx *c, const sw_study *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn);
+int sw__pf_parse_cases(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn);
 
 #endif

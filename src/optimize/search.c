@@ -32,7 +32,7 @@ static void lhs(int n, int nc, uint64_t seed, double *out)
 
 static void start_point(const problem *p, double *y)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     for (int i = 0; i < p->nc; i++) {
         const sw_opt_variable *v = &s->vars[p->cv[i]];
         double x = v->start;
@@ -62,7 +62,7 @@ static void local_run(combo_ctx *c, double *y, double step, int start)
 static void stage_auto(combo_ctx *c, const double *y0)
 {
     problem *p = c->p;
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     int nc = p->nc;
     int n = p->n_samples;
     if (n > c->budget / 2) n = (int)(c->budget / 2);
@@ -118,7 +118,7 @@ static void stage_auto(combo_ctx *c, const double *y0)
 static void stage_own(combo_ctx *c, const double *y0)
 {
     problem *p = c->p;
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     int nc = p->nc;
     long k0 = sw__opt_eval1(c, y0, SW_STAGE_START);
     double y[SW_OPT_MAX_VARS];
@@ -161,7 +161,7 @@ static void stage_own(combo_ctx *c, const double *y0)
 static void run_combo_inner(combo_ctx *c)
 {
     problem *p = c->p;
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     c->best = -1;
     c->budget = s->max_evaluations;
     double y0[SW_OPT_MAX_VARS] = {0};
@@ -190,7 +190,7 @@ static void run_combo(combo_ctx *c)
 
 static void combo_values(const problem *p, const int *sel, double *xfix)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     for (int i = 0; i < s->n_vars; i++) xfix[i] = NAN;
     for (int k = 0; k < p->nd; k++) xfix[p->dv[k]] = s->vars[p->dv[k]].values[sel[k]];
 }
@@ -224,7 +224,7 @@ static void combo_summary(const problem *p, const combo_ctx *c, char *buf, size_
     }
 }
 
-static long combos_product(const sw_study *s)
+static long combos_product(const sw_problem *s)
 {
     long n = 1;
     for (int i = 0; i < s->n_vars; i++)
@@ -246,7 +246,7 @@ typedef struct combos {
  * fastest).  0, or -1 out of memory. */
 static int enumerate(problem *p, sw_opt_result *r, long total, combos *k)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     int nd = k->nd;
     k->cs = calloc((size_t)total, sizeof *k->cs);
     k->sel = calloc((size_t)total * nd, sizeof *k->sel);
@@ -270,7 +270,7 @@ static int enumerate(problem *p, sw_opt_result *r, long total, combos *k)
  * each); returns how many. */
 static int neighbours(const problem *p, const combos *k, const int *cur, int *cand)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     int nd = k->nd, nn = 0;
     for (int j = 0; j < p->nd; j++)
         for (int dlt = -1; dlt <= 1; dlt += 2) {
@@ -295,7 +295,7 @@ static int neighbours(const problem *p, const combos *k, const int *cur, int *ca
  * of memory. */
 static int neighbourhood(problem *p, sw_opt_result *r, long total, combos *k)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     int cap = s->max_combinations, nd = k->nd;
     k->cs = calloc((size_t)cap, sizeof *k->cs);
     k->sel = calloc((size_t)cap * nd, sizeof *k->sel);
@@ -406,7 +406,7 @@ static int merge(const problem *p, sw_opt_result *r, const combos *k, int *bc, l
 /* What ran: the algorithm's text, the constraint handling, the constraints. */
 static void describe(const problem *p, sw_opt_result *r)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     r->n_constraints = p->ncons;
     memcpy(r->constraints, p->cons, sizeof p->cons);
     if (p->is_auto)
@@ -424,7 +424,7 @@ static void describe(const problem *p, sw_opt_result *r)
  * steady states re-evaluated, and the stop reason. */
 static void best_of(const problem *p, sw_opt_result *r, const combos *k, int bc, long bk)
 {
-    const sw_study *s = p->s;
+    const sw_problem *s = p->s;
     if (bc < 0) {
         snprintf(r->stop_reason, sizeof r->stop_reason, "no evaluation was made (%s)",
                  p->cancel ? "stopped by the caller" : p->time_up ? "max_time_s reached" : "budget");
@@ -453,7 +453,7 @@ static void best_of(const problem *p, sw_opt_result *r, const combos *k, int bc,
                  reason);
 }
 
-int sw_optimize(sw_opt_result **out, const sw_study *s, sw_opt_progress_fn progress, void *payload)
+int sw_optimize(sw_opt_result **out, const sw_problem *s, sw_opt_progress_fn progress, void *payload)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_optimize: out is NULL");
     *out = NULL;

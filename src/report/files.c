@@ -75,7 +75,7 @@ static int load_study_db(sw_opt_output *s, const char *path)
     }
     s->evaluations = (long)s->n;
     snprintf(s->stop_reason, sizeof s->stop_reason, "%zu of %zu cases done", s->n, n);
-    sw_study_db_close(db);
+    sw_study_db_free(db);
     if (st) sw_opt_output_free(s);
     return st;
 }

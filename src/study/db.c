@@ -210,7 +210,7 @@ static int text_of(char **buf, const sw_design *d, const sw_terrain *t)
     return st;
 }
 
-static int write_meta(sqlite3 *db, const char *path, const sw_study *s, const sw_study_plan *p, int shard,
+static int write_meta(sqlite3 *db, const char *path, const sw_problem *s, const sw_study_plan *p, int shard,
                       int n_shards)
 {
     sqlite3_stmt *q = NULL;
@@ -239,7 +239,7 @@ static int write_meta(sqlite3 *db, const char *path, const sw_study *s, const sw
     return st;
 }
 
-static int write_plan(sqlite3 *db, const char *path, const sw_study *s, const sw_study_plan *p)
+static int write_plan(sqlite3 *db, const char *path, const sw_problem *s, const sw_study_plan *p)
 {
     sqlite3_stmt *qv = NULL, *qt = NULL, *qc = NULL, *qi = NULL;
     int st = SW_OK;
@@ -340,7 +340,7 @@ static int finish_new(sqlite3 *db, const char *tmp, const char *path, int st)
     return st;
 }
 
-int sw__study_db_create(const char *path, const sw_study *s, const sw_study_plan *p, int shard, int n_shards)
+int sw__study_db_create(const char *path, const sw_problem *s, const sw_study_plan *p, int shard, int n_shards)
 {
     char tmp[4200];
     if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);

@@ -9,7 +9,7 @@
 #include "study/internal.h"
 
 /* Create a database with the plan at path (temporary name, renamed). */
-int sw__study_db_create(const char *path, const sw_study *s, const sw_study_plan *p, int shard, int n_shards);
+int sw__study_db_create(const char *path, const sw_problem *s, const sw_study_plan *p, int shard, int n_shards);
 /* Open one for writing: checks it is ours, of this plan and shard; WAL. */
 int sw__study_db_open_rw(sqlite3 **out, const char *path, uint64_t hash, int shard, int n_shards);
 /* done[id] = 1 for every case with a result. */

@@ -94,14 +94,14 @@ int sw_study_db_open(sw_study_db **out, const char *path)
     if (!st && sscanf(res, "%d %d", &d->n_phi, &d->n_psi) != 2)
         st = sw__seterr(SW_ERR_PARSE, "%s: meta resolution '%s' is not two numbers", path, res);
     if (st) {
-        sw_study_db_close(d);
+        sw_study_db_free(d);
         return st;
     }
     *out = d;
     return SW_OK;
 }
 
-void sw_study_db_close(sw_study_db *d)
+void sw_study_db_free(sw_study_db *d)
 {
     if (!d) return;
     sqlite3_close(d->db);

@@ -50,7 +50,7 @@ static sw_study_case *plan_push(plan_buf *b, int gen, sw_gen_kind kind, long row
 }
 
 /* Full factorial, the last variable varying fastest (as one reads a table). */
-static int expand_grid(plan_buf *b, const sw_study *s, const sw_case_generator *g, int gi)
+static int expand_grid(plan_buf *b, const sw_problem *s, const sw_case_generator *g, int gi)
 {
     int n = s->n_vars, count[SW_OPT_MAX_VARS], idx[SW_OPT_MAX_VARS] = {0};
     double total = 1;
@@ -81,7 +81,7 @@ static int expand_grid(plan_buf *b, const sw_study *s, const sw_case_generator *
 /* Latin hypercube: each variable's range cut into n strata, one case per
  * stratum, strata paired by independent shuffles, a uniform point inside
  * each; discrete variables take the value whose share of [0, 1) holds it. */
-static int expand_lhs(plan_buf *b, const sw_study *s, const sw_case_generator *g, int gi)
+static int expand_lhs(plan_buf *b, const sw_problem *s, const sw_case_generator *g, int gi)
 {
     long n = g->n;
     double *u = malloc((size_t)n * (size_t)(s->n_vars ? s->n_vars : 1) * sizeof *u);
@@ -113,7 +113,7 @@ static int expand_lhs(plan_buf *b, const sw_study *s, const sw_case_generator *g
     return st;
 }
 
-static int expand_rows(plan_buf *b, const sw_study *s, const sw_case_generator *g, int gi)
+static int expand_rows(plan_buf *b, const sw_problem *s, const sw_case_generator *g, int gi)
 {
     for (long r = 0; r < g->n_rows; r++) {
         sw_study_case *c = plan_push(b, gi, g->kind, r);
@@ -134,19 +134,19 @@ static int expand_rows(plan_buf *b, const sw_study *s, const sw_case_generator *
 }
 
 /* The optimizer's every evaluation, in its history's reproducible order. */
-static int expand_optimize(plan_buf *b, const sw_study *s, const sw_case_generator *g, int gi)
+static int expand_optimize(plan_buf *b, const sw_problem *s, const sw_case_generator *g, int gi)
 {
     if (s->max_time > 0)
         return sw__seterr(SW_ERR_INVALID, "cases: an optimize generator needs a budget that does not depend on "
                                           "time (stop.max_time_s must be 0: the plan must be reproducible)");
-    sw_study *o = malloc(sizeof *o);
+    sw_problem *o = malloc(sizeof *o);
     if (!o) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     *o = *s;
     if (g->algorithm[0]) snprintf(o->algorithm, sizeof o->algorithm, "%s", g->algorithm);
     if (g->has_seed) o->seed = g->seed;
     if (g->max_evaluations > 0) o->max_evaluations = g->max_evaluations;
     sw_opt_result *r = NULL;
-    int st = sw_study_validate(o);
+    int st = sw_problem_validate(o);
     if (!st) st = sw_optimize(&r, o, NULL, NULL);
     if (!st) {
         for (size_t k = 0; k < r->n_history; k++) {
@@ -195,7 +195,7 @@ static uint64_t hash_double(uint64_t h, double v)
     return hash_text(h, b);
 }
 
-static int plan_hash(uint64_t *out, const sw_study *s, const plan_buf *b)
+static int plan_hash(uint64_t *out, const sw_problem *s, const plan_buf *b)
 {
     uint64_t h = hash_text(SW_FNV_OFFSET, "sidewind study plan 1");
     char *text = NULL;
@@ -233,7 +233,7 @@ static int plan_hash(uint64_t *out, const sw_study *s, const plan_buf *b)
     return SW_OK;
 }
 
-int sw_study_plan_make(sw_study_plan **out, const sw_study *s, const sw_study_cases *c)
+int sw_study_plan_make(sw_study_plan **out, const sw_problem *s, const sw_study_cases *c)
 {
     if (!out || !s || !c) return sw__seterr(SW_ERR_INVALID, "sw_study_plan_make: NULL argument");
     *out = NULL;

@@ -36,7 +36,7 @@ static sw_case_status status_of(int st)
     return SW_CASE_ERROR;
 }
 
-void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_study *s,
+void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
                         const double *x)
 {
     if (message && cap) message[0] = '\0';
@@ -59,7 +59,7 @@ void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *messa
     }
 }
 
-static int check_options(const sw_study *s, const sw_study_plan *p, const char *db, const sw_study_run_options *o)
+static int check_options(const sw_problem *s, const sw_study_plan *p, const char *db, const sw_study_run_options *o)
 {
     if (!s || !p || !db || !*db) return sw__seterr(SW_ERR_INVALID, "sw_study_run: NULL argument");
     int vst = sw__check_version(o->version, SW_STUDY_RUN_OPTIONS_VERSION, "sw_study_run_options");
@@ -68,7 +68,7 @@ static int check_options(const sw_study *s, const sw_study_plan *p, const char *
         return sw__seterr(SW_ERR_INVALID, "shard %d of %d: need 0 <= shard < n_shards", o->shard, o->n_shards);
     if (o->jobs < 0 || o->jobs > 4096) return sw__seterr(SW_ERR_INVALID, "jobs = %d: give 0 (all cores) to 4096", o->jobs);
     if (p->n_vars != s->n_vars) return sw__seterr(SW_ERR_INVALID, "the plan was made for another study");
-    return sw_study_validate(s);
+    return sw_problem_validate(s);
 }
 
 typedef struct writer {
@@ -105,7 +105,7 @@ static void store(writer *w, long id, int nt, const sw_case_status *status, cons
     if (w->o->progress && w->o->progress(&w->prog, w->o->payload)) w->stop = 1;
 }
 
-static void run_pending(writer *w, const sw_study *s, const sw_study_plan *p, const long *todo, long ntodo)
+static void run_pending(writer *w, const sw_problem *s, const sw_study_plan *p, const long *todo, long ntodo)
 {
     int nt = s->n_terrains, threads = w->o->jobs > 0 ? w->o->jobs : omp_get_max_threads();
 #pragma omp parallel num_threads(threads) if (ntodo > 1)
@@ -134,7 +134,7 @@ static void run_pending(writer *w, const sw_study *s, const sw_study_plan *p, co
     }
 }
 
-int sw_study_run(sw_study_run_info *out, const sw_study *s, const sw_study_plan *p, const char *db_path,
+int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_plan *p, const char *db_path,
                  const sw_study_run_options *opt)
 {
     sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
@@ -190,7 +190,7 @@ int sw_study_run_file(long *done_out, const char *study_path, const char *db_pat
 {
     if (done_out) *done_out = 0;
     if (!study_path || !db_path) return sw__seterr(SW_ERR_INVALID, "sw_study_run_file: NULL argument");
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     sw_study_cases *c = malloc(sizeof *c);
     sw_study_plan *p = NULL;
     int st = s && c ? SW_OK : sw__seterr(SW_ERR_NOMEM, "out of memory");

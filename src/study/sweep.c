@@ -39,7 +39,7 @@ int sw_sweep_create(sw_sweep **out, const sw_design *base, const sw_terrain *t, 
     sw_sweep *s = calloc(1, sizeof *s);
     if (s) s->cases = calloc(total, sizeof *s->cases);
     if (!s || !s->cases) {
-        sw_sweep_destroy(s);
+        sw_sweep_free(s);
         return sw__seterr(SW_ERR_NOMEM, "sweep: out of memory");
     }
     s->n_axes = n_axes;
@@ -55,7 +55,7 @@ int sw_sweep_create(sw_sweep **out, const sw_design *base, const sw_terrain *t, 
         int st = sw_design_set(d, axes[0].key, axes[0].start + (double)i1 * axes[0].step);
         if (!st && n_axes == 2) st = sw_design_set(d, axes[1].key, axes[1].start + (double)i2 * axes[1].step);
         if (st) {
-            sw_sweep_destroy(s);
+            sw_sweep_free(s);
             return st;
         }
     }
@@ -98,7 +98,7 @@ const char *sw_sweep_key(const sw_sweep *s, int axis)
 const sw_sweep_case *sw_sweep_case_at(const sw_sweep *s, size_t c) { return s && c < s->total ? &s->cases[c] : NULL; }
 const sw_terrain *sw_sweep_terrain(const sw_sweep *s) { return s ? &s->terrain : NULL; }
 
-void sw_sweep_destroy(sw_sweep *s)
+void sw_sweep_free(sw_sweep *s)
 {
     if (!s) return;
     free(s->cases);

@@ -13,12 +13,12 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    /* sw_study holds whole designs and terrains: too big for the stack
+    /* sw_problem holds whole designs and terrains: too big for the stack
      * under ASan's redzones */
-    sw_study *s = malloc(sizeof *s);
+    sw_problem *s = malloc(sizeof *s);
     if (!s) return 0;
-    if (sw_study_load_string(s, (const char *)data, size, "fuzz.yaml", SW_FUZZ_BASE_DIR) == SW_OK)
-        (void)sw_study_validate(s);
+    if (sw_problem_load_string(s, (const char *)data, size, "fuzz.yaml", SW_FUZZ_BASE_DIR) == SW_OK)
+        (void)sw_problem_validate(s);
     free(s);
     return 0;
 }

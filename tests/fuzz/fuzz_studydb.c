@@ -56,7 +56,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sw_study_db *db = NULL;
     if (sw_study_db_open(&db, path) == SW_OK) {
         read_all(db);
-        sw_study_db_close(db);
+        sw_study_db_free(db);
     }
     unlink(path);
     return 0;
