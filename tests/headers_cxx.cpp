@@ -43,7 +43,7 @@ int main()
     // every options struct carries the version of its layout (libgit2 style)
     if (mo.version != SW_MODEL_OPTIONS_VERSION || po.version != SW_PARTS_OPTIONS_VERSION ||
         vo.version != SW_VALIDATE_OPTIONS_VERSION || vo.model.version != SW_MODEL_OPTIONS_VERSION ||
-        ro.model.version != SW_MODEL_OPTIONS_VERSION || so.version != SW_STUDY_RUN_OPTIONS_VERSION ||
+        ro.version != SW_REPORT_OPTIONS_VERSION || ro.model.version != SW_MODEL_OPTIONS_VERSION || so.version != SW_STUDY_RUN_OPTIONS_VERSION ||
         mp.version != SW_MPM_OPTIONS_VERSION || co.version != SW_CAL_OPTIONS_VERSION ||
         co.mpm.version != SW_MPM_OPTIONS_VERSION || wo.version != SW_SWEEP_OPTIONS_VERSION)
         bad |= 32;

@@ -38,6 +38,7 @@ extern "C" {
 #define SW_REPORT_MAX_SWEEP 1001 /* points of one sweep */
 
 typedef struct sw_report_options {
+    unsigned version;        /* SW_REPORT_OPTIONS_VERSION (start from SW_REPORT_OPTIONS_INIT) */
     sw_model_options model;  /* resolution of every solve */
     /* speed vs slope (at each candidate's motor speed), deg */
     double slope_from_deg, slope_to_deg, slope_step_deg;
@@ -53,7 +54,11 @@ typedef struct sw_report_options {
     const char *command;     /* the command line that made the report (shown), or NULL */
 } sw_report_options;
 
-#define SW_REPORT_OPTIONS_INIT {SW_MODEL_OPTIONS_INIT, 0.0, 40.0, 0.5, 0.25, 3.5, 0.05, 0, 1, 1, -1, NULL, NULL}
+#define SW_REPORT_OPTIONS_VERSION 1
+#define SW_REPORT_OPTIONS_INIT                                                                            \
+    {.version = SW_REPORT_OPTIONS_VERSION, .model = SW_MODEL_OPTIONS_INIT, .slope_from_deg = 0.0,             \
+     .slope_to_deg = 40.0, .slope_step_deg = 0.5, .rps_from = 0.25, .rps_to = 3.5, .rps_step = 0.05, .threads = 0, \
+     .renders = 1, .validation = 1, .date = -1, .title = NULL, .command = NULL}
 
 /* Range checks (SW_ERR_RANGE / SW_ERR_LIMIT with the numbers). */
 int sw_report_options_validate(const sw_report_options *o);

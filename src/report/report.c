@@ -28,7 +28,9 @@
 int sw_report_options_validate(const sw_report_options *o)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "report: no options");
-    int st = sw_model_options_validate(&o->model);
+    int st = sw__check_version(o->version, SW_REPORT_OPTIONS_VERSION, "sw_report_options");
+    if (st) return st;
+    st = sw_model_options_validate(&o->model);
     if (st) return st;
     if (!(o->slope_from_deg >= 0) || !(o->slope_to_deg < 90) || !(o->slope_to_deg > o->slope_from_deg) ||
         !(o->slope_step_deg > 0))
