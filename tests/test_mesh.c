@@ -1,4 +1,4 @@
-/* Tests of the STL reader and the rigid-body DRFM force (src/mesh.c).
+/* Tests of the STL reader and the rigid-body DRFM force (src/model/mesh.c).
  *
  * Every mesh is built here, written to a temporary STL file and read back
  * through sw_mesh_load_stl, so the reader is exercised too.  Reference values

@@ -1,4 +1,4 @@
-/* Tests of the printable parts (src/parts.c, src/cgal/parts_cgal.cpp).
+/* Tests of the printable parts (src/parts/, src/parts/cgal/parts_cgal.cpp).
  *
  * Reference values come from routes independent of the meshing: the
  * backbone's curvature sampled from SPEC §2's formula, pi r^2 L for the swept

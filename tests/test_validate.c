@@ -1,7 +1,7 @@
 /* sidewind validate (SPEC §8): the curves are the steady solver's own
  * numbers, and each reported verdict is exactly what the §8 rule gives on
  * the reported curves (recomputed here, written out independently of
- * src/validate.c).  Only finding 1 (stuck at 0 deg) is asserted to hold:
+ * src/model/validate.c).  Only finding 1 (stuck at 0 deg) is asserted to hold:
  * the others are what the model says, not what we wish it said. */
 #include <math.h>
 #include <setjmp.h>

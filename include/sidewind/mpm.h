@@ -149,7 +149,7 @@ double sw_mpm_surface_height(const sw_mpm *s, double x0, double x1);
 int sw_mpm_write_csv(const sw_mpm *s, const char *path);
 int sw_mpm_write_png(const sw_mpm *s, const char *path, int w);
 
-/* ---- terrain calibration (src/calibrate.c) ----------------------------------- */
+/* ---- terrain calibration (src/mpm/calibrate.c) ----------------------------------- */
 
 #define SW_CAL_MAX_SPEEDS 16
 
