@@ -240,7 +240,11 @@ void rh_num_cell(rb_buf *b, double v, int sig);
 /* A design (is_design) or a terrain as YAML in a <pre>. */
 void rh_yaml_block(rb_buf *b, int is_design, const void *obj);
 
-/* ---- the page's closing sections (sections.c) -------------------------------- */
+/* ---- the page (page.c, sections.c) ------------------------------------------- */
+
+/* The whole page into b (after sw_report_compute); SW_ERR_INVALID before,
+ * SW_ERR_NOMEM when b ran out of memory. */
+int rw_page(rb_buf *b, const sw_report *r);
 
 void rw_studies(rb_buf *b, const sw_report *r, int secno);
 void rw_parts(rb_buf *b, const sw_report *r, int secno);
