@@ -686,6 +686,24 @@ int sw__cycle_solve_h(ctx *c, double vx, double vy, double *h, double tol, eval_
     return 0;
 }
 
+int sw_model_options_validate(const sw_model_options *o)
+{
+    if (!o) return sw__seterr(SW_ERR_INVALID, "model options are NULL");
+    int st = sw__check_version(o->version, SW_MODEL_OPTIONS_VERSION, "sw_model_options");
+    if (st) return st;
+    if (o->n_phi < 4 || o->n_phi % 2 || o->n_psi < 1 || o->n_psi > SW_PSI_MAX)
+        return sw__seterr(SW_ERR_RANGE, "resolution n_phi = %d, n_psi = %d: need an even n_phi >= 4 and 1 <= n_psi <= %d",
+                          o->n_phi, o->n_psi, SW_PSI_MAX);
+    double need = 4.0 * o->n_phi * o->n_psi + 16;
+    if (need > (double)SW_MAX_ELEMENTS)
+        return sw__seterr(SW_ERR_LIMIT,
+                          "resolution n_phi = %d x n_psi = %d needs up to %.3g elements (%.3g GiB); the limit is %zu",
+                          o->n_phi, o->n_psi, need, need * 11 * 8 / 1073741824.0, SW_MAX_ELEMENTS);
+    if (o->n_dir < 4 || o->n_dir > 100000 || o->max_iter < 1 || o->max_iter > 100000 || !(o->tol > 0) || !(o->tol < 1))
+        return sw__seterr(SW_ERR_RANGE, "solver options: need n_dir in [4, 100000], max_iter in [1, 100000], tol in (0, 1)");
+    return SW_OK;
+}
+
 int sw_cycle_force_eval(sw_cycle_force *out, const sw_design *d, const sw_terrain *t,
                         const sw_model_options *opt, double vx, double vy, double h)
 {

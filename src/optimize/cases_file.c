@@ -16,7 +16,7 @@
 
 #include "base/internal.h"
 #include "base/yaml.h"
-#include "optimize/problem_file.h"
+#include "optimize/reader.h"
 #include "sidewind/optimize.h"
 #include "sidewind/study.h"
 #include "optimize/internal.h"

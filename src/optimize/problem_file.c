@@ -19,7 +19,7 @@
 
 #include "base/internal.h"
 #include "base/yaml.h"
-#include "optimize/problem_file.h"
+#include "optimize/reader.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"
 #include "sidewind/study.h"

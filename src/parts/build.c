@@ -422,41 +422,6 @@ done:
 /* ------------------------------------------------------------------ */
 /* build, round, check                                                 */
 
-void sw_part_mesh_free(sw_part_mesh *m)
-{
-    if (!m) return;
-    free(m->xyz_mm);
-    free(m->tri);
-    memset(m, 0, sizeof *m);
-}
-
-void sw_part_mesh_bbox(const sw_part_mesh *m, double lo[3], double hi[3])
-{
-    for (int k = 0; k < 3; k++) {
-        lo[k] = m && m->n_vert ? DBL_MAX : 0;
-        hi[k] = m && m->n_vert ? -DBL_MAX : 0;
-    }
-    for (size_t i = 0; m && i < m->n_vert; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = m->xyz_mm[3 * i + k];
-            if (x < lo[k]) lo[k] = x;
-            if (x > hi[k]) hi[k] = x;
-        }
-}
-
-double sw_part_mesh_volume(const sw_part_mesh *m)
-{
-    double v = 0;
-    for (size_t t = 0; m && t < m->n_tri; t++) {
-        const double *a = m->xyz_mm + 3 * m->tri[3 * t], *b = m->xyz_mm + 3 * m->tri[3 * t + 1],
-                     *c = m->xyz_mm + 3 * m->tri[3 * t + 2];
-        double bc[3];
-        cross3(b, c, bc);
-        v += a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
-    }
-    return v / 6.0;
-}
-
 int sw_part_mesh_check(sw_mesh_checks *out, const sw_part_mesh *m)
 {
     if (!out || !m) return sw__seterr(SW_ERR_INVALID, "sw_part_mesh_check: NULL argument");

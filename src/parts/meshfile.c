@@ -2,14 +2,16 @@
  * back (STL through sw_mesh_load_stl, the rest through assimp, welded),
  * writing one (STL, OBJ and PLY through assimp's C API, 3MF by the zip
  * writer here), always to a hidden temporary name that is read back and
- * compared before it is renamed.  A file of its own: it knows the file
- * formats and the libraries behind them, not the parts. */
+ * compared before it is renamed; and the mesh object itself (free, bounding
+ * box, volume), which build.c and export.c use.  A file of its own: it
+ * knows the file formats and the libraries behind them, not the parts. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <assimp/cexport.h>
 #include <assimp/cimport.h>
 #include <assimp/scene.h>
 #include <errno.h>
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 
@@ -481,3 +483,39 @@ int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format f
     return st;
 }
 
+/* ---- the mesh object ---- */
+
+void sw_part_mesh_free(sw_part_mesh *m)
+{
+    if (!m) return;
+    free(m->xyz_mm);
+    free(m->tri);
+    memset(m, 0, sizeof *m);
+}
+
+void sw_part_mesh_bbox(const sw_part_mesh *m, double lo[3], double hi[3])
+{
+    for (int k = 0; k < 3; k++) {
+        lo[k] = m && m->n_vert ? DBL_MAX : 0;
+        hi[k] = m && m->n_vert ? -DBL_MAX : 0;
+    }
+    for (size_t i = 0; m && i < m->n_vert; i++)
+        for (int k = 0; k < 3; k++) {
+            double x = m->xyz_mm[3 * i + k];
+            if (x < lo[k]) lo[k] = x;
+            if (x > hi[k]) hi[k] = x;
+        }
+}
+
+double sw_part_mesh_volume(const sw_part_mesh *m)
+{
+    double v = 0;
+    for (size_t t = 0; m && t < m->n_tri; t++) {
+        const double *a = m->xyz_mm + 3 * m->tri[3 * t], *b = m->xyz_mm + 3 * m->tri[3 * t + 1],
+                     *c = m->xyz_mm + 3 * m->tri[3 * t + 2];
+        double bc[3];
+        cross3(b, c, bc);
+        v += a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
+    }
+    return v / 6.0;
+}
