@@ -2,7 +2,7 @@
  * generators grid, lhs, list, csv and optimize, read into sw_study_cases
  * for sidewind study, and checked (then dropped) by sw_problem_load.  A file
  * of its own because it is the case study's part of the problem file; the
- * readers it shares with problem_file.c are in optimize/problem_file.h.
+ * readers it shares with problem_file.c are in optimize/reader.h.
  * The case list itself (sw_study_cases_add_*) and the CSV reader are
  * optimize/cases.c: the optimizer never calls up into src/study/. */
 #define _POSIX_C_SOURCE 200809L

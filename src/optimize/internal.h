@@ -18,7 +18,7 @@
  *   output.c    sw_opt_write: best.yaml, history.csv, summary.json;
  *   read.c      sw_opt_output_load: that folder read back (for the report);
  *   problem_file.c, cases_file.c  the problem file (sw_problem_load) and its
- *               case-study "cases:" section (optimize/problem_file.h).
+ *               case-study "cases:" section (optimize/reader.h).
  * How a study runs (the reasons are in docs/optimize.md):
  * - The optimizers see the continuous variables scaled to [0, 1] (y), so
  *   that steps, tolerances and finite differences are fractions of each

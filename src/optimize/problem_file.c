@@ -4,7 +4,7 @@
  * terrain files a study names load through the public io.h functions,
  * relative to the study file's folder.  docs/optimize.md lists the keys.
  * The "cases:" section of a case study is read by cases_file.c (the
- * readers both use are in optimize/problem_file.h). */
+ * readers both use are in optimize/reader.h). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>

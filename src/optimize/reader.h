@@ -4,8 +4,8 @@
  * (sw_study_load_cases).  The position context and the small readers over
  * base/yaml.h, as static functions (both halves use every one), so each
  * keeps them private; every message is "file:line:column: message". */
-#ifndef SIDEWIND_OPTIMIZE_PROBLEM_FILE_H
-#define SIDEWIND_OPTIMIZE_PROBLEM_FILE_H
+#ifndef SIDEWIND_OPTIMIZE_READER_H
+#define SIDEWIND_OPTIMIZE_READER_H
 
 #include <math.h>
 #include <stdarg.h>
