@@ -1,6 +1,7 @@
 /* File-system helpers shared by the modules that write outputs. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <stdlib.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <string.h>
@@ -73,4 +74,53 @@ int sw_atomic_commit(sw_atomic_file *a, int ok)
         return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(bad ? EIO : e));
     }
     return SW_OK;
+}
+
+int sw__read_whole(const char *path, size_t limit, char **out, size_t *len, int *err)
+{
+    *out = NULL;
+    *len = 0;
+    *err = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        *err = errno;
+        return SW__READ_OPEN;
+    }
+    size_t cap = 0, n = 0;
+    char *buf = NULL;
+    int why = 0;
+    for (;;) {
+        if (n + 1 >= cap) { /* room for one byte past the limit and the NUL */
+            size_t ncap = cap ? 2 * cap : 65536;
+            if (ncap > limit + 2) ncap = limit + 2;
+            if (ncap <= cap) {
+                why = SW__READ_LIMIT;
+                break;
+            }
+            char *nb = realloc(buf, ncap);
+            if (!nb) {
+                why = SW__READ_NOMEM;
+                break;
+            }
+            buf = nb;
+            cap = ncap;
+        }
+        size_t got = fread(buf + n, 1, cap - n - 1, f);
+        n += got;
+        if (got == 0) break;
+    }
+    if (!why && ferror(f)) {
+        why = SW__READ_ERROR;
+        *err = errno;
+    }
+    fclose(f);
+    if (!why && n > limit) why = SW__READ_LIMIT;
+    if (why) {
+        free(buf);
+        return why;
+    }
+    buf[n] = '\0';
+    *out = buf;
+    *len = n;
+    return 0;
 }

@@ -26,6 +26,13 @@ const char *sw__suggest_among(const char *key, const char *const *names, size_t 
  * macro of other headers, or of none).  `type` names the struct. */
 int sw__check_version(unsigned got, unsigned want, const char *type);
 
+/* The whole file at path into *out (malloc'd, NUL-terminated, the caller
+ * frees) if it holds at most `limit` bytes.  0, or why not: SW__READ_OPEN,
+ * _LIMIT, _NOMEM, _ERROR (with errno in *err); no message (the callers
+ * word it for their kind of file: base/yaml.c, base/json_read.c). */
+enum { SW__READ_OPEN = 1, SW__READ_LIMIT, SW__READ_NOMEM, SW__READ_ERROR };
+int sw__read_whole(const char *path, size_t limit, char **out, size_t *len, int *err);
+
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);
 

@@ -19,46 +19,14 @@
 
 int sw__output_read(const char *path, char **out, size_t *len)
 {
-    *out = NULL;
-    *len = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot read: %s", path, strerror(errno));
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    if (!buf) {
-        fclose(f);
-        return sw__seterr(SW_ERR_NOMEM, "out of memory reading %s", path);
+    int err;
+    switch (sw__read_whole(path, MAX_FILE_BYTES, out, len, &err)) {
+    case 0: return SW_OK;
+    case SW__READ_OPEN: return sw__seterr(SW_ERR_IO, "%s: cannot read: %s", path, strerror(err));
+    case SW__READ_LIMIT: return sw__seterr(SW_ERR_LIMIT, "%s: larger than %zu bytes", path, MAX_FILE_BYTES);
+    case SW__READ_NOMEM: return sw__seterr(SW_ERR_NOMEM, "out of memory reading %s", path);
+    default: return sw__seterr(SW_ERR_IO, "%s: read error", path);
     }
-    for (;;) {
-        if (n + 1 >= cap) {
-            if (cap >= MAX_FILE_BYTES) {
-                free(buf);
-                fclose(f);
-                return sw__seterr(SW_ERR_LIMIT, "%s: larger than %zu bytes", path, MAX_FILE_BYTES);
-            }
-            char *nb = realloc(buf, cap * 2);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return sw__seterr(SW_ERR_NOMEM, "out of memory reading %s", path);
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t k = fread(buf + n, 1, cap - n - 1, f);
-        n += k;
-        if (k == 0) break;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return sw__seterr(SW_ERR_IO, "%s: read error", path);
-    }
-    buf[n] = '\0';
-    *out = buf;
-    *len = n;
-    return SW_OK;
 }
 
 void sw__json_close(sw__json *j)

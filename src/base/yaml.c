@@ -98,48 +98,16 @@ int sw__read_text_file(const char *path, const char *what, char **text, size_t *
     *text = NULL;
     *len = 0;
     if (!path || !*path) return sw__seterr(SW_ERR_INVALID, "no %s file name given", what);
-    FILE *f = fopen(path, "rb");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot open %s file: %s", path, what, strerror(errno));
-    size_t cap = 0, n = 0;
-    char *buf = NULL;
-    for (;;) {
-        if (n == cap) {
-            size_t ncap = cap ? 2 * cap : 65536;
-            if (ncap > SW_MAX_INPUT_BYTES + 1) ncap = SW_MAX_INPUT_BYTES + 1;
-            if (ncap == cap) { /* read one byte past the limit: too large */
-                free(buf);
-                fclose(f);
-                return sw__seterr(SW_ERR_IO, "%s: %s file is larger than the limit of %zu bytes", path,
-                                  what, SW_MAX_INPUT_BYTES);
-            }
-            char *nb = realloc(buf, ncap);
-            if (!nb) {
-                free(buf);
-                fclose(f);
-                return sw__seterr(SW_ERR_NOMEM, "%s: out of memory reading the %s file", path, what);
-            }
-            buf = nb;
-            cap = ncap;
-        }
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) break;
-    }
-    int bad = ferror(f);
-    int err = errno;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return sw__seterr(SW_ERR_IO, "%s: cannot read %s file: %s", path, what, strerror(err));
-    }
-    if (n > SW_MAX_INPUT_BYTES) {
-        free(buf);
+    int err;
+    switch (sw__read_whole(path, SW_MAX_INPUT_BYTES, text, len, &err)) {
+    case 0: return SW_OK;
+    case SW__READ_OPEN: return sw__seterr(SW_ERR_IO, "%s: cannot open %s file: %s", path, what, strerror(err));
+    case SW__READ_LIMIT:
         return sw__seterr(SW_ERR_IO, "%s: %s file is larger than the limit of %zu bytes", path, what,
                           SW_MAX_INPUT_BYTES);
+    case SW__READ_NOMEM: return sw__seterr(SW_ERR_NOMEM, "%s: out of memory reading the %s file", path, what);
+    default: return sw__seterr(SW_ERR_IO, "%s: cannot read %s file: %s", path, what, strerror(err));
     }
-    *text = buf;
-    *len = n;
-    return SW_OK;
 }
 
 /* The first byte that is not valid UTF-8 (line/col 1-based), or 0.  Every

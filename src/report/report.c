@@ -312,14 +312,6 @@ int sw_report_write_html(const sw_report *r, FILE *f)
 }
 
 /* "dir/.name.tmp.PID" for path "dir/name". */
-static int temp_path(char *out, size_t cap, const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    int n = slash ? snprintf(out, cap, "%.*s/.%s.tmp.%ld", (int)(slash - path), path, slash + 1, (long)getpid())
-                  : snprintf(out, cap, ".%s.tmp.%ld", path, (long)getpid());
-    return n < 0 || (size_t)n >= cap ? -1 : 0;
-}
-
 int sw_report_check_output(const char *path)
 {
     if (!path || !*path) return sw__seterr(SW_ERR_IO, "report: no output file name");
@@ -328,7 +320,7 @@ int sw_report_check_output(const char *path)
     struct stat sb;
     if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)) return sw__seterr(SW_ERR_IO, "%s: is a folder", path);
     char tmp[4200];
-    if (temp_path(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
+    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
     FILE *f = fopen(tmp, "wx");
     if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot write there: %s", path, strerror(errno));
     fclose(f);
@@ -347,7 +339,7 @@ int sw_report_save(const sw_report *r, const char *path)
         return st;
     }
     char tmp[4200];
-    temp_path(tmp, sizeof tmp, path);
+    sw_temp_name(tmp, sizeof tmp, path); /* fits: checked above */
     FILE *f = fopen(tmp, "w");
     if (!f) {
         rb_free(&b);
