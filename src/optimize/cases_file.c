@@ -21,6 +21,38 @@
 #include "sidewind/study.h"
 #include "optimize/internal.h"
 
+/* An algorithm name for `key` ("algorithm", "local_algorithm") into out,
+ * checked where it is given (a bad name points at its line).  Here, below
+ * problem_file.c, because the problem's own keys and the cases' optimize
+ * generator both use it. */
+int sw__pf_parse_algorithm(const ctx *c, const sw_problem *s, struct fy_node *v, const char *key, char *out, size_t cap)
+{
+    char buf[SW_OPT_ALGO_MAX];
+    int st = get_string(c, v, key, buf, sizeof buf);
+    if (st) return st;
+    snprintf(out, cap, "%s", buf);
+    /* check it here, so that a bad name points at its line */
+    sw_problem t = *s;
+    snprintf(t.algorithm, sizeof t.algorithm, "%s", !strcmp(key, "algorithm") ? buf : "auto");
+    snprintf(t.local_algorithm, sizeof t.local_algorithm, "%s", !strcmp(key, "algorithm") ? "nlopt:LN_COBYLA" : buf);
+    if (!strcmp(key, "local_algorithm") && !strcmp(buf, "ipopt")) return SW_OK;
+    if (!strcmp(key, "algorithm") && (!strcmp(buf, "auto") || !strcmp(buf, "ipopt"))) return SW_OK;
+    if (strncmp(buf, "nlopt:", 6))
+        return err_at(c, v, SW_ERR_PARSE, "%s '%s': give %snlopt:NAME (e.g. nlopt:LN_COBYLA)", key, buf,
+                      !strcmp(key, "algorithm") ? "auto, ipopt or " : "ipopt or ");
+    /* sw_problem_validate names the NLopt problem; the rest of t is only a carrier */
+    t.n_vars = 1;
+    memset(&t.vars[0], 0, sizeof t.vars[0]);
+    snprintf(t.vars[0].key, sizeof t.vars[0].key, "motor.speed_rps");
+    t.vars[0].lower = 1;
+    t.vars[0].upper = 2;
+    t.vars[0].start = NAN;
+    t.n_constraints = 0;
+    snprintf(t.name, sizeof t.name, "check");
+    if ((st = sw_problem_validate(&t))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
 static int var_index(const sw_problem *s, const char *key)
 {
     for (int i = 0; i < s->n_vars; i++)

@@ -14,6 +14,71 @@
 #include "report/internal.h"
 #include "sidewind/report.h"
 
+int sw_report_options_validate(const sw_report_options *o)
+{
+    if (!o) return sw__seterr(SW_ERR_INVALID, "report: no options");
+    int st = sw__check_version(o->version, SW_REPORT_OPTIONS_VERSION, "sw_report_options");
+    if (st) return st;
+    st = sw_model_options_validate(&o->model);
+    if (st) return st;
+    if (!(o->slope_from_deg >= 0) || !(o->slope_to_deg < 90) || !(o->slope_to_deg > o->slope_from_deg) ||
+        !(o->slope_step_deg > 0))
+        return sw__seterr(SW_ERR_RANGE,
+                          "report: slope sweep %g:%g:%g deg: need 0 <= FROM < TO < 90 and STEP > 0",
+                          o->slope_from_deg, o->slope_to_deg, o->slope_step_deg);
+    if (!(o->rps_from > 0) || !(o->rps_to <= 1000) || !(o->rps_to > o->rps_from) || !(o->rps_step > 0))
+        return sw__seterr(SW_ERR_RANGE,
+                          "report: motor-speed sweep %g:%g:%g rev/s: need 0 < FROM < TO <= 1000 and STEP > 0",
+                          o->rps_from, o->rps_to, o->rps_step);
+    double ns = floor((o->slope_to_deg - o->slope_from_deg) / o->slope_step_deg + 1e-9) + 1;
+    double nr = floor((o->rps_to - o->rps_from) / o->rps_step + 1e-9) + 1;
+    if (ns > SW_REPORT_MAX_SWEEP || nr > SW_REPORT_MAX_SWEEP)
+        return sw__seterr(SW_ERR_LIMIT, "report: %.0f slope and %.0f motor-speed points; at most %d per sweep", ns,
+                          nr, SW_REPORT_MAX_SWEEP);
+    if (o->threads < 0 || o->threads > 4096) return sw__seterr(SW_ERR_RANGE, "report: threads %d is not in 0..4096", o->threads);
+    return SW_OK;
+}
+
+void rep_free_computed(sw_report *r)
+{
+    if (r->res) {
+        for (int i = 0; i < r->nd * r->nt; i++) {
+            free(r->res[i].slope);
+            free(r->res[i].rps);
+        }
+        free(r->res);
+        r->res = NULL;
+    }
+    free(r->slopes);
+    free(r->rpss);
+    r->slopes = r->rpss = NULL;
+    for (int k = 0; k < SW_REPORT_MAX_TERRAINS; k++) {
+        rb_free(&r->fig_slope[k]);
+        rb_free(&r->fig_rps[k]);
+        rb_free(&r->fig_cot[k]);
+    }
+    for (int s = 0; s < SW_REPORT_MAX_STUDIES; s++) {
+        rb_free(&r->fig_conv[s]);
+        for (int j = 0; j < 3; j++) rb_free(&r->fig_pts[s][j]);
+        r->n_pts[s] = 0;
+    }
+    for (int i = 0; i < r->nd; i++) {
+        cand *c = &r->c[i];
+        if (c->renders && c->parts) {
+            for (int p = 0; p < c->parts->n_parts; p++)
+                for (int v = 0; v < 2; v++) rb_free(&c->renders[p].png[v]);
+        }
+        free(c->renders);
+        c->renders = NULL;
+    }
+    rv_free(&r->val);
+    if (r->default_terrain) {
+        r->nt = 0;
+        r->default_terrain = 0;
+    }
+    r->computed = 0;
+}
+
 /* ---- computing ----------------------------------------------------------------- */
 
 enum { T_POINT, T_SLOPE, T_RPS, T_HOLE };
