@@ -39,6 +39,14 @@ int sw__mkdir_p(const char *dir);
 /* Atomic output and temporary names: sidewind/file.h (base/fsutil.c). */
 #include "sidewind/file.h"
 
+/* a x b into o (o may not alias a or b) */
+static inline void sw__cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 #define SW_PI 3.14159265358979323846
 #define SW_G 9.80665 /* standard gravity, m/s^2 */
 #define SW_DEG (SW_PI / 180.0)

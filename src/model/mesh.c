@@ -509,13 +509,6 @@ typedef struct {
     size_t active;
 } sums;
 
-static void cross3(const double a[3], const double b[3], double out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static void flush(batch *b, const sw_drfm_params *p, int grazing, const double origin[3], sums *s)
 {
     if (b->n == 0) return;
@@ -531,7 +524,7 @@ static void flush(batch *b, const sw_drfm_params *p, int grazing, const double o
         s->active++;
         double r[3] = {a[B_CX][i] - origin[0], a[B_CY][i] - origin[1], a[B_CZ][i] - origin[2]};
         double df[3] = {fx, fy, fz}, rf[3];
-        cross3(r, df, rf);
+        sw__cross3(r, df, rf);
         for (int k = 0; k < 3; k++) {
             f[k] += df[k];
             m[k] += rf[k];
@@ -586,7 +579,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
                       {x[3] - A[0], x[4] - A[1], x[5] - A[2]},
                       {x[6] - A[0], x[7] - A[1], x[8] - A[2]}};
     double nrm[3];
-    cross3(p[1], p[2], nrm);
+    sw__cross3(p[1], p[2], nrm);
     double len = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
     double scale2 = p[1][0] * p[1][0] + p[1][1] * p[1][1] + p[1][2] * p[1][2] + p[2][0] * p[2][0] +
                     p[2][1] * p[2][1] + p[2][2] * p[2][2];
@@ -601,7 +594,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
             g[k] = A[k] + (p[1][k] + p[2][k]) / 3.0;
             r[k] = g[k] - O[k];
         }
-        cross3(W, r, wr);
+        sw__cross3(W, r, wr);
         double vx = V[0] + wr[0], vy = V[1] + wr[1];
         double dh = kg * (vx * vx + vy * vy);
         if (mode == SW_DH_FRONT)
@@ -627,7 +620,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
             u[k] = v1[k] - v0[k];
             w[k] = v2[k] - v0[k];
         }
-        cross3(u, w, cr);
+        sw__cross3(u, w, cr);
         double aj = 0.5 * (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]);
         double e0 = fmax(zc - v0[2], 0.0), e1 = fmax(zc - v1[2], 0.0), e2 = fmax(zc - v2[2], 0.0);
         double es = e0 + e1 + e2;
@@ -653,7 +646,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
         cw[k] = A[k] + cp[k];
         r[k] = cw[k] - O[k];
     }
-    cross3(W, r, wr);
+    sw__cross3(W, r, wr);
 
     e[B_NX] = nrm[0];
     e[B_NY] = nrm[1];

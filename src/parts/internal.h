@@ -62,13 +62,6 @@ extern const char *const part_format_exts[SW_FORMATS];    /* ".stl", ... */
 
 /* ---- tessellation (tess.c) ---- */
 
-static inline void cross3(const double a[3], const double b[3], double o[3])
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* A right-handed placement: p = o + u ex + v ey + w ez, ez = ex x ey. */
 typedef struct {
     double o[3], ex[3], ey[3], ez[3];
@@ -77,7 +70,7 @@ typedef struct {
 static inline frame fr(double ox, double oy, double oz, const double ex[3], const double ey[3])
 {
     frame f = {{ox, oy, oz}, {ex[0], ex[1], ex[2]}, {ey[0], ey[1], ey[2]}, {0, 0, 0}};
-    cross3(f.ex, f.ey, f.ez);
+    sw__cross3(f.ex, f.ey, f.ez);
     return f;
 }
 

@@ -514,7 +514,7 @@ double sw_part_mesh_volume(const sw_part_mesh *m)
         const double *a = m->xyz_mm + 3 * m->tri[3 * t], *b = m->xyz_mm + 3 * m->tri[3 * t + 1],
                      *c = m->xyz_mm + 3 * m->tri[3 * t + 2];
         double bc[3];
-        cross3(b, c, bc);
+        sw__cross3(b, c, bc);
         v += a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2];
     }
     return v / 6.0;
