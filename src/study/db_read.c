@@ -184,18 +184,19 @@ int sw_study_db_value(double *out, char *status, size_t cap, sw_study_db *d, lon
  * no result. */
 typedef struct case_acc {
     int rows, failed, worst;
-    /* per terrain, in the order the rows arrive (ORDER BY terrain) */
+    /* per terrain, indexed by the row's terrain */
     double w[SW_OPT_MAX_TERRAINS], speed[SW_OPT_MAX_TERRAINS], blpc[SW_OPT_MAX_TERRAINS], cot[SW_OPT_MAX_TERRAINS];
     int stuck[SW_OPT_MAX_TERRAINS];
 } case_acc;
 
 static void acc_reset(case_acc *a) { memset(a, 0, sizeof *a); }
 
-static void acc_add(case_acc *a, int status, double w, double speed, double blpc, double cot)
+/* The result on terrain k (a row of the results table). */
+static void acc_add(case_acc *a, int k, int status, double w, double speed, double blpc, double cot)
 {
-    int k = a->rows++;
+    a->rows++;
     if (status > a->worst) a->worst = status;
-    if ((status != SW_CASE_OK && status != SW_CASE_STUCK) || k >= SW_OPT_MAX_TERRAINS) {
+    if (status != SW_CASE_OK && status != SW_CASE_STUCK) {
         a->failed = 1;
         return;
     }
@@ -221,6 +222,17 @@ static double acc_objective(const case_acc *a, int n_terrains, const char *objec
 
 static int minimizing(const char *objective) { return !strncmp(objective, "minimize", 8); }
 
+/* Terrain k and status s of a results row, checked against the database. */
+static int result_row(sqlite3_stmt *q, const sw_study_db *d, long id, int *k, int *s)
+{
+    *k = sqlite3_column_int(q, 1);
+    const unsigned char *t = sqlite3_column_text(q, 2);
+    *s = t ? sw__study_status_from_str((const char *)t) : -1;
+    if (*k < 0 || *k >= d->n_terrains || *s < 0)
+        return sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
+    return SW_OK;
+}
+
 #define RESULT_SQL "SELECT case_id, terrain, status, speed_mm_s, body_lengths_per_cycle, cost_of_transport FROM results"
 
 int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, double *x, sw_study_db *d, long id)
@@ -237,14 +249,9 @@ int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, do
     case_acc a;
     acc_reset(&a);
     while (!st && (rc = sqlite3_step(q)) == SQLITE_ROW) {
-        int k = sqlite3_column_int(q, 1);
-        const unsigned char *t = sqlite3_column_text(q, 2);
-        int s = t ? sw__study_status_from_str((const char *)t) : -1;
-        if (k < 0 || k >= d->n_terrains || s < 0) {
-            st = sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
-            break;
-        }
-        acc_add(&a, s, d->weight[k], sw__db_col_real(q, 3), sw__db_col_real(q, 4), sw__db_col_real(q, 5));
+        int k, s;
+        if ((st = result_row(q, d, id, &k, &s))) break;
+        acc_add(&a, k, s, d->weight[k], sw__db_col_real(q, 3), sw__db_col_real(q, 4), sw__db_col_real(q, 5));
     }
     if (!st && rc != SQLITE_DONE) st = sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
     sqlite3_finalize(q);
@@ -294,20 +301,15 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
     acc_reset(&a);
     while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
         long id = (long)sqlite3_column_int64(q, 0);
-        int k = sqlite3_column_int(q, 1);
-        const unsigned char *t = sqlite3_column_text(q, 2);
-        int s = t ? sw__study_status_from_str((const char *)t) : -1;
-        if (k < 0 || k >= d->n_terrains || s < 0) {
-            st = sw__seterr(SW_ERR_PARSE, "%s: case %ld has a malformed result", d->path, id);
-            break;
-        }
+        int k, s;
+        if ((st = result_row(q, d, id, &k, &s))) break;
         if (id != cur) {
             if (cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
             acc_reset(&a);
             cur = id;
         }
         double sp = sw__db_col_real(q, 3), bl = sw__db_col_real(q, 4), cot = sw__db_col_real(q, 5);
-        acc_add(&a, s, d->weight[k], sp, bl, cot);
+        acc_add(&a, k, s, d->weight[k], sp, bl, cot);
         out->count[k][s]++;
         best_update(&out->fastest[k], id, sp, 0);
         if (s == SW_CASE_OK) {
