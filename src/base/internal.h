@@ -36,6 +36,11 @@ int sw__read_whole(const char *path, size_t limit, char **out, size_t *len, int 
 /* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
 int sw__mkdir_p(const char *dir);
 
+/* SHA-256 (FIPS 180-4) of n bytes: the 32-byte digest, or 64 lower-case
+ * hex digits and a NUL (base/sha256.c). */
+void sw__sha256(const void *data, size_t n, unsigned char out[32]);
+void sw__sha256_hex(const void *data, size_t n, char out[65]);
+
 /* Atomic output and temporary names: sidewind/file.h (base/fsutil.c). */
 #include "sidewind/file.h"
 
