@@ -10,14 +10,20 @@ add_test(NAME bench_study_smoke COMMAND bench_study --quick)
 add_executable(example_study_api ${CMAKE_SOURCE_DIR}/examples/study_api.c)
 target_compile_options(example_study_api PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(example_study_api PRIVATE sidewind)
+# Issue 14: the generator of designs/experiments-synthetic.csv, a C program
+# on the public API too (its test is check_examples.sh synth).
+add_executable(example_experiments_synth ${CMAKE_SOURCE_DIR}/examples/experiments_synth.c)
+target_compile_options(example_experiments_synth PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(example_experiments_synth PRIVATE sidewind m)
 
 # Each example runs and one of its numbers is checked against sidewind eval.
 set(SW_EXAMPLE_ENV
   "SW=${SW_STAGE}/bin/sidewind"
   "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
   "EXAMPLE_C=$<TARGET_FILE:example_study_api>"
+  "EXAMPLE_SYNTH=$<TARGET_FILE:example_experiments_synth>"
   "SIDEWIND_LIB=$<TARGET_FILE:sidewind>")
-foreach(which c python shell)
+foreach(which c python shell synth)
   add_test(NAME example_${which}
     COMMAND bash ${CMAKE_SOURCE_DIR}/examples/check_examples.sh ${which})
   set_tests_properties(example_${which} PROPERTIES FIXTURES_REQUIRED staged
