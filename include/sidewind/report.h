@@ -87,6 +87,16 @@ int sw_report_add_study(sw_report *r, const char *dir);
  * manifest names (SW_ERR_INVALID if it names none of the candidates added
  * so far; SW_ERR_IO / SW_ERR_PARSE if it cannot be read). */
 int sw_report_add_parts(sw_report *r, const char *dir);
+/* Add the rows of an experiments file (sidewind/experiments.h; read now:
+ * sw_experiments_load's status and its file:line:column message).  The
+ * page then has the section "Against measurements": every row solved on
+ * every terrain at the report's model options (sw_experiments_evaluate),
+ * against its measured mean, with chi^2 and the stuck/moving verdicts; and
+ * the rows that belong to a candidate (its design in every numeric key but
+ * the plot's variable) are drawn with +- sd error bars on that terrain's
+ * speed-vs-slope and speed-vs-motor-speed plots.  A second call replaces
+ * the first file. */
+int sw_report_add_experiments(sw_report *r, const char *path);
 
 /* Solve, sweep, plot and render.  SW_ERR_INTERNAL / SW_ERR_NOMEM when a
  * plot or render cannot be made; a candidate without a steady state is not

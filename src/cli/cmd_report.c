@@ -13,7 +13,7 @@ static const char report_usage[] =
     "usage: sidewind report [DESIGN...] [--terrain T ...] [--study DIR ...] [--parts DIR ...]\n"
     "                       [-o FILE] [--slopes FROM:TO:STEP] [--rps FROM:TO:STEP]\n"
     "                       [--n-phi N] [--n-psi N] [--tol T] [--jobs N] [--title TEXT]\n"
-    "                       [--no-renders] [--no-validation] [--quiet]\n"
+    "                       [--experiments FILE] [--no-renders] [--no-validation] [--quiet]\n"
     "One self-contained HTML page (inline SVG plots and styles, nothing loaded from\n"
     "elsewhere) comparing candidate designs (default: the embedded huang2023): every\n"
     "design key and derived quantity, the steady state on each terrain (default\n"
@@ -27,6 +27,10 @@ static const char report_usage[] =
     "  --study DIR|DB        a folder written by sidewind optimize (summary.json, history.csv)\n"
     "                        or a database written by sidewind study\n"
     "  --parts DIR           a folder written by sidewind export, for the design its manifest names\n"
+    "  --experiments FILE    measured speeds (CSV or YAML, docs/experiments.md): a table of model vs\n"
+    "                        measured on every terrain (residual, chi^2/dof, stuck/moving verdicts),\n"
+    "                        and the rows of each candidate's design drawn with +-sd error bars on\n"
+    "                        its speed-vs-slope and speed-vs-motor-speed plots\n"
     "  --slopes FROM:TO:STEP slope sweep in deg (default 0:40:0.5)\n"
     "  --rps FROM:TO:STEP    motor-speed sweep in rev/s (default 0.25:3.5:0.05)\n"
     "  --n-phi N, --n-psi N, --tol T   resolution of every solve (defaults 96, 16, 1e-9)\n"
@@ -35,7 +39,8 @@ static const char report_usage[] =
     "  --no-renders          list exported parts without rendering them\n"
     "  --no-validation       leave out the section \"Against the paper\"\n"
     "  --quiet               print nothing on success\n"
-    "Exit 2 for a bad option, a missing or invalid design, terrain or study, or an output\n"
+    "Exit 2 for a bad option, a missing or invalid design, terrain, study or experiments file\n"
+    "(with its file:line), or an output\n"
     "that cannot be written (nothing is written then); 1 when the page cannot be made.\n";
 
 static int parse_range(const char *s, double out[3])
@@ -77,7 +82,7 @@ int cmd_report(int argc, char **argv)
 {
     const char *designs[MAXLIST], *terrains[MAXLIST], *studies[MAXLIST], *parts[MAXLIST];
     int nd = 0, nt = 0, ns = 0, np = 0, quiet = 0;
-    const char *out = "report.html";
+    const char *out = "report.html", *experiments = NULL;
     sw_report_options o = SW_REPORT_OPTIONS_INIT;
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
@@ -109,6 +114,9 @@ int cmd_report(int argc, char **argv)
         } else if (!strcmp(a, "--parts")) {
             TAKE();
             PUSH(parts, np, "parts folders");
+        } else if (!strcmp(a, "--experiments")) {
+            TAKE();
+            experiments = val;
         } else if (!strcmp(a, "--slopes")) {
             TAKE();
             if (parse_range(val, rg)) return cli_fail(CLI_INPUT, "--slopes needs FROM:TO:STEP in deg, e.g. 0:30:1");
@@ -169,6 +177,7 @@ int cmd_report(int argc, char **argv)
         if ((st = sw_report_add_study(r, studies[s]))) rc = cli_fail_status(st);
     for (int p = 0; p < np && !rc; p++)
         if ((st = sw_report_add_parts(r, parts[p]))) rc = cli_fail_status(st);
+    if (!rc && experiments && (st = sw_report_add_experiments(r, experiments))) rc = cli_fail_status(st);
     if (!rc && (st = sw_report_check_output(out))) rc = cli_fail(CLI_INPUT, "%s", sw_errmsg());
     char cmd[4096];
     command_line(cmd, sizeof cmd, argc, argv);

@@ -6,10 +6,11 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "sidewind/experiments.h"
 
 static const char validate_usage[] =
     "usage: sidewind validate [DESIGN] [--terrain NAME|FILE] [--json|--csv] [--sensitivity]\n"
-    "                         [--n-phi N] [--n-psi N]\n"
+    "                         [--experiments FILE] [--n-phi N] [--n-psi N]\n"
     "The paper's experiments on a design (default: the embedded huang2023) and terrain\n"
     "(default: glass-beads-1mm): speed against slope (0-30 deg, 1.5 rev/s) and against\n"
     "motor speed (0.5-3 rev/s, 15 deg), and the paper's four findings (SPEC §8) judged on\n"
@@ -18,8 +19,13 @@ static const char validate_usage[] =
     "  --json           one JSON object (findings, curves, resolution check)\n"
     "  --csv            the curve points as CSV (with --sensitivity: the sensitivity table)\n"
     "  --sensitivity    also each assumed parameter -20 %% and +20 %%: which findings hold\n"
+    "  --experiments FILE  also measured speeds (CSV or YAML, docs/experiments.md): every row\n"
+    "                   (its own design, slope, motor speed) on the terrain at the base resolution,\n"
+    "                   measured against model, residual (model - measured)/sigma, chi^2/dof and\n"
+    "                   how many stuck/moving verdicts agree (in --json: \"experiments\"; not with --csv)\n"
     "  --n-phi N, --n-psi N   base resolution, as for eval (96, 16); checked at twice it\n"
-    "Exit 0 when it ran, whatever the verdicts; 1 runtime failure; 2 bad input.\n";
+    "Exit 0 when it ran, whatever the verdicts; 1 runtime failure; 2 bad input (a bad\n"
+    "experiments file: its file:line:column).\n";
 
 #define MG(d) ((d)->mass * 9.80665)
 
@@ -223,8 +229,129 @@ static void json_sensitivity(FILE *f, const sw_validate_sens_result *s)
     fputs("\n    ]\n  }", f);
 }
 
+/* ---- measurements (--experiments) ----------------------------------------- */
+
+typedef struct meas {
+    sw_experiments e;
+    sw_experiment_eval *ev;
+    int st;               /* sw_experiments_evaluate's status (a row without a steady state: not fatal) */
+    char msg[600];
+    double chi2;
+    size_t n_res;
+    int ok, stuck_ok, stuck_total;
+} meas;
+
+static int meas_run(meas *m, const sw_terrain *t, const sw_model_options *o)
+{
+    m->ev = calloc(m->e.n ? m->e.n : 1, sizeof *m->ev);
+    if (!m->ev) return cli_fail(CLI_RUNTIME, "validate: out of memory");
+    m->st = sw_experiments_evaluate(&m->e, t, o, 0, m->ev);
+    if (m->st == SW_ERR_NOMEM) return cli_fail_status(m->st);
+    snprintf(m->msg, sizeof m->msg, "%s", m->st ? sw_errmsg() : "");
+    m->chi2 = sw_experiments_chi2(&m->e, m->ev);
+    m->n_res = sw_experiments_residual_count(&m->e);
+    for (size_t j = 0; j < m->e.n; j++) {
+        m->ok += m->ev[j].verdict_ok != 0;
+        if (m->e.row[j].stuck) m->stuck_total++, m->stuck_ok += m->ev[j].verdict_ok != 0;
+    }
+    return CLI_OK;
+}
+
+/* "name" or "name [key=value, ...]" of a row's design */
+static void row_design(char *out, size_t cap, const sw_experiment *w)
+{
+    size_t l = (size_t)snprintf(out, cap, "%s", w->design.name[0] ? w->design.name : "design");
+    for (int o = 0; o < w->n_overrides && l < cap; o++) {
+        double v = NAN;
+        sw_design_get(&w->design, w->override_key[o], &v);
+        l += (size_t)snprintf(out + l, cap - l, "%s%s=%g", o ? ", " : " [", w->override_key[o], v);
+    }
+    if (w->n_overrides && l + 1 < cap) snprintf(out + l, cap - l, "]");
+}
+
+static const char *row_state(const sw_experiment_eval *v)
+{
+    return v->status ? "none" : v->model.stuck ? "stuck" : "moving";
+}
+
+static const char *row_verdict(const sw_experiment *w, const sw_experiment_eval *v)
+{
+    return v->verdict_ok ? "agree" : v->status ? "no model state" : w->stuck ? "disagree: model moves"
+                                                                              : "disagree: model stuck";
+}
+
+static void print_meas(FILE *f, const meas *m, const sw_terrain *t, const sw_model_options *o)
+{
+    fprintf(f, "\nagainst measurements: %s (%zu rows, sha256 %.16s...) on %s at n_phi x n_psi = %d x %d\n",
+            m->e.path, m->e.n, m->e.sha256, t->name, o->n_phi, o->n_psi);
+    int wd = (int)strlen("design");
+    char d[256];
+    for (size_t j = 0; j < m->e.n; j++) {
+        row_design(d, sizeof d, &m->e.row[j]);
+        if ((int)strlen(d) > wd) wd = (int)strlen(d);
+    }
+    fprintf(f, "  %5s  %-*s  %9s  %9s  %11s  %9s  %4s  %11s  %-6s  %9s  %s\n", "line", wd, "design", "slope deg",
+            "motor rps", "meas. mm/s", "sd mm/s", "n", "model mm/s", "state", "residual", "stuck/moving");
+    for (size_t j = 0; j < m->e.n; j++) {
+        const sw_experiment *w = &m->e.row[j];
+        const sw_experiment_eval *v = &m->ev[j];
+        char s1[32], s2[32];
+        row_design(d, sizeof d, w);
+        fprintf(f, "  %5d  %-*s  %9.4g  %9.4g  %11.4f  %9.4f  %4d  %11s  %-6s  %9s  %s\n", w->line, wd, d,
+                deg(w->design.slope), w->design.motor_rps, w->speed * 1e3, w->speed_sd * 1e3, w->trials,
+                fixed(s1, v->status ? NAN : v->model.speed * 1e3, 4), row_state(v), fixed(s2, v->residual, 3),
+                row_verdict(w, v));
+    }
+    fprintf(f, "chi^2/dof = %.4g (chi^2 = %.6g over %zu residuals; nothing fitted); %d of %zu rows agree on stuck or "
+               "moving (%d of %d measured stuck)\n",
+            m->n_res ? m->chi2 / (double)m->n_res : NAN, m->chi2, m->n_res, m->ok, m->e.n, m->stuck_ok, m->stuck_total);
+    if (m->st) fprintf(f, "not every row solved: %s\n", m->msg);
+}
+
+static void json_meas(FILE *f, const meas *m)
+{
+    fputs(",\n  \"experiments\": {\n    \"file\": ", f);
+    sw_json_string(f, m->e.path);
+    fprintf(f, ", \"sha256\": \"%s\", \"rows\": %zu, \"residuals\": %zu, \"chi2\": ", m->e.sha256, m->e.n, m->n_res);
+    json_num(f, m->chi2);
+    fputs(", \"chi2_per_dof\": ", f);
+    json_num(f, m->n_res ? m->chi2 / (double)m->n_res : NAN);
+    fprintf(f, ",\n    \"verdicts_ok\": %d, \"verdicts_total\": %zu, \"stuck_ok\": %d, \"stuck_total\": %d, \"message\": ",
+            m->ok, m->e.n, m->stuck_ok, m->stuck_total);
+    sw_json_string(f, m->msg);
+    fputs(",\n    \"row\": [", f);
+    for (size_t j = 0; j < m->e.n; j++) {
+        const sw_experiment *w = &m->e.row[j];
+        const sw_experiment_eval *v = &m->ev[j];
+        fprintf(f, "%s\n      {\"line\": %d, \"design\": ", j ? "," : "", w->line);
+        sw_json_string(f, w->design_path);
+        fputs(", \"design_name\": ", f);
+        sw_json_string(f, w->design.name);
+        fputs(", \"slope_deg\": ", f);
+        json_num(f, deg(w->design.slope));
+        fputs(", \"motor_rps\": ", f);
+        json_num(f, w->design.motor_rps);
+        fputs(", \"measured_speed_mm_s\": ", f);
+        json_num(f, w->speed * 1e3);
+        fputs(", \"sd_mm_s\": ", f);
+        json_num(f, w->speed_sd * 1e3);
+        fprintf(f, ", \"trials\": %d, \"measured_stuck\": %s, \"speed_mm_s\": ", w->trials, jbool(w->stuck));
+        json_num(f, v->status ? NAN : v->model.speed * 1e3);
+        fputs(", \"stuck\": ", f);
+        fputs(v->status ? "null" : jbool(v->model.stuck), f);
+        fprintf(f, ", \"status\": \"%s\", \"sigma_mm_s\": ", v->status ? sw_status_str(v->status) : "ok");
+        json_num(f, v->sigma * 1e3);
+        fputs(", \"residual\": ", f);
+        json_num(f, v->residual);
+        fputs(", \"heading_residual\": ", f);
+        json_num(f, v->heading_residual);
+        fprintf(f, ", \"verdict_ok\": %s}", jbool(v->verdict_ok));
+    }
+    fputs("\n    ]\n  }", f);
+}
+
 static void print_json(FILE *f, const sw_validate_result *r, const sw_validate_sens_result *s, const sw_design *d,
-                       const sw_terrain *t)
+                       const sw_terrain *t, const meas *m)
 {
     fputs("{\n  \"design\": ", f);
     sw_json_string(f, d->name);
@@ -248,6 +375,7 @@ static void print_json(FILE *f, const sw_validate_result *r, const sw_validate_s
         fputs(",\n  \"sensitivity\": ", f);
         json_sensitivity(f, s);
     }
+    if (m) json_meas(f, m);
     fputs("\n}\n", f);
 }
 
@@ -316,7 +444,7 @@ static void print_csv_sensitivity(FILE *f, const sw_validate_sens_result *s)
 
 int cmd_validate(int argc, char **argv)
 {
-    const char *design = NULL, *terrain = NULL;
+    const char *design = NULL, *terrain = NULL, *experiments = NULL;
     int json = 0, csv = 0, sens = 0;
     sw_validate_options o = SW_VALIDATE_OPTIONS_INIT;
     for (int i = 1; i < argc; i++) {
@@ -336,6 +464,10 @@ int cmd_validate(int argc, char **argv)
             if (!val) return cli_fail(CLI_INPUT, "--terrain needs a preset name or a file");
             terrain = val;
             i++;
+        } else if (!strcmp(a, "--experiments")) {
+            if (!val) return cli_fail(CLI_INPUT, "--experiments needs a file");
+            experiments = val;
+            i++;
         } else if ((c = cli_model_option(&o.model, CLI_MODEL_RES, a, val)) >= 0) {
             if (c) return c;
             i++;
@@ -348,6 +480,7 @@ int cmd_validate(int argc, char **argv)
         }
     }
     if (json && csv) return cli_fail(CLI_INPUT, "validate: --json and --csv exclude each other");
+    if (csv && experiments) return cli_fail(CLI_INPUT, "validate: --csv and --experiments exclude each other (use --json)");
     int st = sw_model_options_validate(&o.model);
     if (st) return cli_fail_status(st);
     if (cli_parse_only) return CLI_OK;
@@ -357,11 +490,19 @@ int cmd_validate(int argc, char **argv)
     if (rc) return rc;
     if ((rc = cli_load_terrain(&t, terrain))) return rc;
     if ((st = sw_design_validate(&d))) return cli_fail_status(st);
+    meas *m = experiments ? calloc(1, sizeof *m) : NULL;
+    if (experiments && !m) return cli_fail(CLI_RUNTIME, "validate: out of memory");
+    if (m && (st = sw_experiments_load(&m->e, experiments))) { /* before the long run: file:line:column */
+        free(m);
+        return cli_fail_status(st);
+    }
     sw_validate_result *r = malloc(sizeof *r);
     sw_validate_sens_result *s = sens ? malloc(sizeof *s) : NULL;
     if (!r || (sens && !s)) {
         free(r);
         free(s);
+        if (m) sw_experiments_free(&m->e);
+        free(m);
         return cli_fail(CLI_RUNTIME, "validate: out of memory");
     }
     o.progress = on_progress;
@@ -371,11 +512,14 @@ int cmd_validate(int argc, char **argv)
         o.payload = (void *)"sensitivity";
         st = sw_validate_sensitivity(s, &d, &t, &o);
     }
-    if (st) {
+    if (!st && m) rc = meas_run(m, &t, &o.model);
+    if (rc) {
+        /* meas_run said why */
+    } else if (st) {
         if (isatty(2)) fputc('\n', stderr); /* end the progress bar's line */
         rc = cli_fail_status(st);
     } else if (json) {
-        print_json(stdout, r, s, &d, &t);
+        print_json(stdout, r, s, &d, &t, m);
     } else if (csv && sens) {
         print_csv_sensitivity(stdout, s);
     } else if (csv) {
@@ -391,6 +535,12 @@ int cmd_validate(int argc, char **argv)
         putchar('\n');
         print_findings(stdout, r);
         if (sens) print_sensitivity(stdout, s);
+        if (m) print_meas(stdout, m, &t, &o.model);
+    }
+    if (m) {
+        free(m->ev);
+        sw_experiments_free(&m->e);
+        free(m);
     }
     free(r);
     free(s);

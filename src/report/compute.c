@@ -1,6 +1,7 @@
 /* The report's computations (sw_report_compute): every steady state the
  * page shows (each candidate's design point on every terrain, the slope
- * holes, the slope and motor-speed sweeps) solved in parallel, then the
+ * holes, the slope and motor-speed sweeps) solved in parallel, the rows of
+ * an experiments file on every terrain (experiments.c), then the
  * figures (figures.c), the section "Against the paper" (validate.c) and
  * the renders of the exported parts (render.c).  A file of its own: it is
  * the one place the report runs the model; the page only formats. */
@@ -72,6 +73,7 @@ void rep_free_computed(sw_report *r)
         c->renders = NULL;
     }
     rv_free(&r->val);
+    rx_free_computed(r);
     if (r->default_terrain) {
         r->nt = 0;
         r->default_terrain = 0;
@@ -305,6 +307,7 @@ int sw_report_compute(sw_report *r, const sw_report_options *o)
     for (size_t j = 0; j < m; j++) solve_task(r, &tasks[j]);
     free(tasks);
     r->stats.solves = (long)m;
+    if ((st = rx_compute(r, nth))) goto fail; /* the measured rows on every terrain (adds to solves) */
     double t1 = now_s();
     r->stats.solve_s = t1 - t0;
     for (int k = 0; k < r->nt; k++)

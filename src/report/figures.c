@@ -19,6 +19,8 @@ static const char *const hole_glyph[] = {"\xe2\x97\x8f", "\xe2\x96\xa0", "\xe2\x
 #define DOT "\xe2\x97\x8f"    /* ● */
 #define TRI "\xe2\x96\xb2"    /* ▲ */
 #define THETA "\xce\xb8"      /* θ */
+#define DIAMOND "\xe2\x97\x87"  /* ◇ */
+#define HSQUARE "\xe2\x96\xa1"  /* □ */
 
 /* Scratch arrays of one terrain's three figures (the series point into them
  * until the figure is drawn). */
@@ -30,7 +32,56 @@ typedef struct tfig {
     char labels[SW_REPORT_MAX_DESIGNS][160];
     double dp_x[SW_REPORT_MAX_DESIGNS], dp_y[SW_REPORT_MAX_DESIGNS], dp_c[SW_REPORT_MAX_DESIGNS];
     char title[300], pre[32];
+    /* the measured points of each candidate (experiments.c): nd * nx each */
+    size_t nx;
+    double *mx, *my, *mz, *me;  /* x, the moving rows' means (NaN for stuck), the stuck rows' 0 (NaN else), sd */
+    int *mtag, *mstk;
 } tfig;
+
+/* Candidate i's measured points on the slope (motor 0) or motor plot as two
+ * series (the moving rows with error bars, the stuck rows at 0); the number
+ * of points drawn, into *n_moving and *n_stuck. */
+static void measured_series(sw_report *r, rp_plot *p, tfig *f, int i, int motor, int *n_moving, int *n_stuck)
+{
+    if (!r->exp || !f->nx || p->n_series + 2 > RP_MAX_SERIES) return;
+    size_t o = (size_t)i * f->nx;
+    double *x = f->mx + o, *y = f->my + o, *s = f->mz + o, *e = f->me + o;
+    int *tag = f->mtag + o, *stk = f->mstk + o;
+    int n = rx_plot_points(r, i, motor, x, y, e, tag, stk);
+    double lo = p->xmin, hi = p->xmax;
+    for (int j = 0; j < n; j++) {
+        int in = x[j] >= lo && x[j] <= hi;
+        s[j] = stk[j] ? 0.0 : NAN;
+        if (stk[j]) y[j] = NAN;
+        *n_moving += in && !stk[j];
+        *n_stuck += in && stk[j];
+    }
+    p->yerr[p->n_series] = e;
+    p->tag[p->n_series] = tag;
+    p->s[p->n_series++] = (rp_series){NULL, n, x, y, rep_cand_colour(i), 0, 0, DIAMOND, NULL, 1.0, NULL};
+    p->s[p->n_series++] = (rp_series){NULL, n, x, s, rep_cand_colour(i), 0, 0, HSQUARE, NULL, 1.6, NULL};
+}
+
+/* The legend entries of the measured points, and room below 0 for the stuck ones. */
+static void measured_legend(rp_plot *p, int n_moving, int n_stuck, double ymax)
+{
+    if (n_moving && p->n_series < RP_MAX_SERIES)
+        p->s[p->n_series++] = (rp_series){"measured, mean \xc2\xb1 sd", 0, NULL, NULL, RP_BLACK, 0, 0, DIAMOND, NULL, 1.0, NULL};
+    if (n_stuck && p->n_series < RP_MAX_SERIES)
+        p->s[p->n_series++] = (rp_series){"measured stuck (at 0)", 0, NULL, NULL, RP_BLACK, 0, 0, HSQUARE, NULL, 1.3, NULL};
+    if (n_stuck && isfinite(ymax) && ymax > 0) {
+        p->ymin_zero = 0;
+        p->ymin = -0.035 * ymax; /* the stuck markers clear of the axis */
+    }
+}
+
+/* The largest finite value of n values (NaN if none). */
+static double max_of(const double *v, size_t n, double m)
+{
+    for (size_t j = 0; j < n; j++)
+        if (isfinite(v[j]) && !(v[j] <= m)) m = v[j];
+    return m;
+}
 
 /* Speed vs slope (cf. paper Fig. 10): the sweep, the slope holes and the
  * design point of every candidate. */
@@ -45,11 +96,14 @@ static int fig_slope(sw_report *r, int k, tfig *f)
     p.title = f->title;
     p.xlabel = "slope " THETA " of the wave plane (deg)";
     p.ylabel = "steady speed (mm/s)";
-    for (int i = 0; i < r->nd && p.n_series + 3 + 2 <= RP_MAX_SERIES; i++) {
+    int n_moving = 0, n_stuck = 0;
+    double ymax = NAN;
+    for (int i = 0; i < r->nd && p.n_series + 3 + 2 + 2 + 2 <= RP_MAX_SERIES; i++) {
         const cand *c = &r->c[i];
         tres *q = rep_res(r, i, k);
         double *y = f->sy + (size_t)i * f->ms;
         for (int j = 0; j < r->nslope; j++) y[j] = q->slope[j].speed;
+        ymax = max_of(y, (size_t)r->nslope, ymax);
         snprintf(f->labels[i], sizeof f->labels[i], "%s, %.4g rev/s", c->label, c->d.motor_rps);
         rp_series *s = &p.s[p.n_series++];
         *s = (rp_series){f->labels[i], r->nslope, r->slopes, y, rep_cand_colour(i), rep_cand_style(i), 2.2, NULL, NULL, 0, NULL};
@@ -66,9 +120,12 @@ static int fig_slope(sw_report *r, int k, tfig *f)
         f->dp_y[i] = q->st ? NAN : q->r.speed * 1e3;
         s = &p.s[p.n_series++];
         *s = (rp_series){NULL, 1, &f->dp_x[i], &f->dp_y[i], rep_cand_colour(i), 0, 0, RING, NULL, 1.7, NULL};
+        measured_series(r, &p, f, i, 0, &n_moving, &n_stuck);
     }
     p.s[p.n_series++] = (rp_series){"slope holes", 0, NULL, NULL, RP_BLACK, 0, 0, NULL, DOT, 0.85, NULL};
     p.s[p.n_series++] = (rp_series){"design point", 0, NULL, NULL, RP_BLACK, 0, 0, RING, NULL, 1.4, NULL};
+    if (r->exp) ymax = max_of(f->my, (size_t)r->nd * f->nx, ymax);
+    measured_legend(&p, n_moving, n_stuck, ymax);
     snprintf(f->pre, sizeof f->pre, "t%d-slope", k);
     return rp_plot_svg(&r->fig_slope[k], &p, f->pre);
 }
@@ -85,18 +142,24 @@ static int fig_rps(sw_report *r, int k, tfig *f)
     p.title = f->title;
     p.xlabel = "motor speed (rev/s)";
     p.ylabel = "steady speed (mm/s)";
-    for (int i = 0; i < r->nd && p.n_series + 2 + 1 <= RP_MAX_SERIES; i++) {
+    int n_moving = 0, n_stuck = 0;
+    double ymax = NAN;
+    for (int i = 0; i < r->nd && p.n_series + 2 + 1 + 2 + 2 <= RP_MAX_SERIES; i++) {
         const cand *c = &r->c[i];
         tres *q = rep_res(r, i, k);
         double *y = f->sy + (size_t)i * f->ms;
         for (int j = 0; j < r->nrps; j++) y[j] = q->rps[j].speed;
+        ymax = max_of(y, (size_t)r->nrps, ymax);
         snprintf(f->labels[i], sizeof f->labels[i], "%s, " THETA " = %.4g\xc2\xb0", c->label, rep_deg(c->d.slope));
         p.s[p.n_series++] = (rp_series){f->labels[i], r->nrps, r->rpss, y, rep_cand_colour(i), rep_cand_style(i), 2.2, NULL, NULL, 0, NULL};
         f->dp_x[i] = c->d.motor_rps;
         f->dp_y[i] = q->st ? NAN : q->r.speed * 1e3;
         p.s[p.n_series++] = (rp_series){NULL, 1, &f->dp_x[i], &f->dp_y[i], rep_cand_colour(i), 0, 0, RING, NULL, 1.7, NULL};
+        measured_series(r, &p, f, i, 1, &n_moving, &n_stuck);
     }
     p.s[p.n_series++] = (rp_series){"design point", 0, NULL, NULL, RP_BLACK, 0, 0, RING, NULL, 1.4, NULL};
+    if (r->exp) ymax = max_of(f->my, (size_t)r->nd * f->nx, ymax);
+    measured_legend(&p, n_moving, n_stuck, ymax);
     snprintf(f->pre, sizeof f->pre, "t%d-rps", k);
     return rp_plot_svg(&r->fig_rps[k], &p, f->pre);
 }
@@ -161,7 +224,15 @@ int rg_plot_terrain(sw_report *r, int k)
     f->cx = calloc((size_t)r->nd * (size_t)r->nrps, sizeof *f->cx);
     f->cy = calloc((size_t)r->nd * (size_t)r->nrps, sizeof *f->cy);
     f->ms = (size_t)(r->nslope > r->nrps ? r->nslope : r->nrps);
-    if (!f->hx || !f->hy || !f->sy || !f->cx || !f->cy) {
+    f->nx = r->exp ? r->exp->n : 0;
+    size_t nm = (size_t)r->nd * (f->nx ? f->nx : 1);
+    f->mx = calloc(nm, sizeof *f->mx);
+    f->my = calloc(nm, sizeof *f->my);
+    f->mz = calloc(nm, sizeof *f->mz);
+    f->me = calloc(nm, sizeof *f->me);
+    f->mtag = calloc(nm, sizeof *f->mtag);
+    f->mstk = calloc(nm, sizeof *f->mstk);
+    if (!f->hx || !f->hy || !f->sy || !f->cx || !f->cy || !f->mx || !f->my || !f->mz || !f->me || !f->mtag || !f->mstk) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for the plots");
         goto out;
     }
@@ -177,6 +248,12 @@ out:
     free(f->sy);
     free(f->cx);
     free(f->cy);
+    free(f->mx);
+    free(f->my);
+    free(f->mz);
+    free(f->me);
+    free(f->mtag);
+    free(f->mstk);
     free(f);
     return st;
 }

@@ -91,6 +91,7 @@ static const char *const css[] = {
     "td.diff{background:var(--diff)!important;font-weight:700;box-shadow:inset 3px 0 0 var(--diffbar)}\n",
     "td.best{background:var(--best)!important;font-weight:700}\n",
     "td.na{color:#8a919c}\n",
+    "table.experiments tr.disagree td{background:#fdf0f0}\n",
     ".key{font-family:'DejaVu Sans Mono',ui-monospace,Menlo,Consolas,monospace;font-size:12.5px}\n",
     "td.help{color:var(--muted);font-size:12.5px;max-width:420px;min-width:180px}\n",
     ".tscroll{overflow-x:auto;max-width:100%}\n",

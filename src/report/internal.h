@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #include "base/internal.h"
+#include "sidewind/experiments.h"
 #include "sidewind/mesh.h"
 #include "sidewind/optimize.h"
 #include "sidewind/parts.h"
@@ -55,7 +56,7 @@ typedef struct rp_series {
     const double *value;   /* optional per-point values for the colour map (NULL: `colour`) */
 } rp_series;
 
-#define RP_MAX_SERIES 64
+#define RP_MAX_SERIES 96
 #define RP_MAX_NOTES 96
 
 typedef struct rp_note {
@@ -77,6 +78,12 @@ typedef struct rp_plot {
     const char *vlabel;
     int n_notes;           /* small text next to data points */
     rp_note notes[RP_MAX_NOTES];
+    /* optional error bars of series k: a vertical bar y +- yerr[k][i] with caps at
+     * every point of the series (NaN or <= 0: none), drawn as <path class="errbar">
+     * over the plot; tag[k] (may be NULL): each bar's data-tag attribute (the
+     * report: the experiments file's line) */
+    const double *yerr[RP_MAX_SERIES];
+    const int *tag[RP_MAX_SERIES];
     double width, height;  /* SVG size (px) */
 } rp_plot;
 
@@ -133,6 +140,28 @@ void rv_write_summary(rb_buf *b, const rv_section *v);
 void rv_write(rb_buf *b, const rv_section *v, int secno);
 void rv_free(rv_section *v);
 
+/* ---- the section "Against measurements" (experiments.c) --------------------
+ *
+ * An experiments file (sidewind/experiments.h) read by
+ * sw_report_add_experiments(): its rows evaluated on every terrain at the
+ * report's model options, drawn as measured points with error bars on the
+ * terrain's speed-vs-slope and speed-vs-motor-speed plots (for the rows
+ * that belong to a candidate), and tabled against the model. */
+
+typedef struct rx_terrain {
+    sw_experiment_eval *ev; /* n rows (NULL until computed) */
+    int st;                 /* sw_experiments_evaluate's status */
+    char msg[600];          /* its message when st != SW_OK */
+    double chi2;
+    size_t n_res;           /* residuals (rows plus fitted headings) */
+    int verdicts_ok, stuck_ok, stuck_total;
+} rx_terrain;
+
+/* Whether row e of the experiments belongs to design d on the plot over
+ * `except` ("anchor.slope_deg" or "motor.speed_rps"): equal in every other
+ * numeric design key (the name ignored). */
+int rx_row_belongs(const sw_experiment *e, const sw_design *d, const char *except);
+
 /* ---- the report's state (shared by report.c, compute.c, figures.c, page.c, sections.c) */
 
 #define PI_EVAL 3.14159265358979323846 /* as src/cli/cmd_eval.c writes it */
@@ -187,6 +216,8 @@ struct sw_report {
     int n_pts[SW_REPORT_MAX_STUDIES];
     char pts_axes[SW_REPORT_MAX_STUDIES][3][160];
     rv_section val; /* "Against the paper" (validate.c) */
+    sw_experiments *exp;                    /* sw_report_add_experiments (NULL: none) */
+    rx_terrain exp_t[SW_REPORT_MAX_TERRAINS]; /* its rows on each terrain (experiments.c) */
     sw_report_stats stats;
 };
 
@@ -219,6 +250,22 @@ int rc_same_parts(const sw_report *r, int i);
  * plots (fig_conv, fig_pts); SW_ERR_NOMEM / SW_ERR_INTERNAL. */
 int rg_plot_terrain(sw_report *r, int k);
 int rg_plot_study(sw_report *r, int si);
+
+/* ---- measurements (experiments.c) ------------------------------------------ */
+
+/* Evaluate the rows on every terrain (a row without a steady state is not
+ * an error: the table says so); SW_ERR_NOMEM. */
+int rx_compute(sw_report *r, int threads);
+void rx_free_computed(sw_report *r);
+/* The measured points of candidate i on terrain k's slope plot (motor 0)
+ * or motor-speed plot (motor 1): x (deg or rev/s), y = mean speed (mm/s)
+ * and its sd for the moving rows, y = 0 and err NaN for the stuck ones, the
+ * row's line in tag; at most e->n points; returns their count (0 without
+ * experiments). */
+int rx_plot_points(const sw_report *r, int i, int motor, double *x, double *y, double *err, int *tag, int *stuck);
+void rx_write_nav(rb_buf *b, const sw_report *r);
+void rx_write_summary(rb_buf *b, const sw_report *r);
+void rx_write(rb_buf *b, const sw_report *r, int secno);
 
 /* ---- HTML helpers (html.c) ------------------------------------------------- */
 

@@ -96,6 +96,7 @@ static void write_header(rb_buf *b, const sw_report *r)
         rb_html(b, r->t[k].name);
         rb_puts(b, "</a>");
     }
+    rx_write_nav(b, r);
     rv_write_nav(b, &r->val);
     if (r->ns) rb_puts(b, "<a href=\"#studies\">Studies</a>");
     rb_puts(b, "<a href=\"#parts\">Parts</a><a href=\"#settings\">Settings &amp; reproduction</a></div></nav>\n");
@@ -208,6 +209,7 @@ static void write_summary(rb_buf *b, const sw_report *r)
         }
         rb_printf(b, ", %ld evaluations.</li>\n", st->evaluations);
     }
+    rx_write_summary(b, r);
     rv_write_summary(b, &r->val);
     rb_puts(b, "</ul>\n<p class=\"note\">Speeds are steady states of the DRFM model (docs/model.md) at each "
                "candidate's own slope hole and motor speed. A stuck robot is a genuine steady state with speed 0; "
@@ -446,17 +448,22 @@ static void write_terrain(rb_buf *b, const sw_report *r, int k, int secno)
     }
     rb_puts(b, r->nd > 5 ? "</tbody></table></div>\n" : "</tbody></table>\n");
     if (r->nd > 1) rb_puts(b, "<p class=\"note\">Green: the best moving candidate (fastest; lowest cost of transport).</p>\n");
+    /* with an experiments file: what its points are (experiments.c decides which rows are drawn) */
+    const char *measured = r->exp ? " &#9671; with a bar: a row of the experiments file (measured mean &plusmn; sd) "
+                                    "whose design is the candidate's but for the plot's variable; &#9633;: measured "
+                                    "stuck (<a href=\"#measurements\">Against measurements</a>)."
+                                  : "";
     rb_puts(b, "<div class=\"figs\">\n<figure>");
     rb_write(b, r->fig_slope[k].s ? r->fig_slope[k].s : "", r->fig_slope[k].n);
     rb_printf(b, "<figcaption>Speed over the slope &theta; of the wave plane, %g&ndash;%g&deg; in steps of %g&deg;, at "
                  "each candidate's motor speed. Markers: the anchor's slope holes; &#9675;: the candidate's design "
-                 "point. Speed 0: stuck (a steady state); gaps: no steady state.</figcaption></figure>\n",
-              r->o.slope_from_deg, r->o.slope_to_deg, r->o.slope_step_deg);
+                 "point. Speed 0: stuck (a steady state); gaps: no steady state.%s</figcaption></figure>\n",
+              r->o.slope_from_deg, r->o.slope_to_deg, r->o.slope_step_deg, measured);
     rb_puts(b, "<figure>");
     rb_write(b, r->fig_rps[k].s ? r->fig_rps[k].s : "", r->fig_rps[k].n);
     rb_printf(b, "<figcaption>Speed over the motor speed, %g&ndash;%g rev/s in steps of %g, at each candidate's slope "
-                 "hole. &#9675;: the design point.</figcaption></figure>\n",
-              r->o.rps_from, r->o.rps_to, r->o.rps_step);
+                 "hole. &#9675;: the design point.%s</figcaption></figure>\n",
+              r->o.rps_from, r->o.rps_to, r->o.rps_step, measured);
     rb_puts(b, "<figure>");
     rb_write(b, r->fig_cot[k].s ? r->fig_cot[k].s : "", r->fig_cot[k].n);
     rb_printf(b, "<figcaption>Cost of transport P/(m g v) against speed along the motor-speed sweep (%g&ndash;%g "
@@ -475,6 +482,7 @@ int rw_page(rb_buf *b, const sw_report *r)
     write_candidates(b, r);
     int sec = 3;
     for (int k = 0; k < r->nt; k++) write_terrain(b, r, k, sec++);
+    if (r->exp) rx_write(b, r, sec++);
     if (r->val.run) rv_write(b, &r->val, sec++);
     if (r->ns) rw_studies(b, r, sec++);
     rw_parts(b, r, sec++);

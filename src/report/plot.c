@@ -80,8 +80,15 @@ static void data_range(const rp_plot *p, double *x0, double *x1, double *y0, dou
             if (!finite2(s->x[i], y)) continue;
             if (s->x[i] < xa) xa = s->x[i];
             if (s->x[i] > xb) xb = s->x[i];
-            if (y < ya) ya = y;
-            if (y > yb) yb = y;
+            double lo = y, hi = y;
+            const double *err = p->yerr[k];
+            if (err && isfinite(err[i]) && err[i] > 0 && isfinite(yval(p, s->y[i] + err[i]))) {
+                hi = yval(p, s->y[i] + err[i]);
+                double l = yval(p, s->y[i] - err[i]);
+                if (isfinite(l)) lo = l;
+            }
+            if (lo < ya) ya = lo;
+            if (hi > yb) yb = hi;
         }
     }
     if (!(xa <= xb)) xa = 0, xb = 1;
@@ -175,7 +182,19 @@ static int legend_entries(const rp_plot *p)
     return n;
 }
 
-static int legend_cols(int n) { return n <= 1 ? 1 : n <= 4 ? 2 : 3; }
+/* Three columns hold labels of 15 characters (a column is a third of the
+ * plot's width at the legend's text size), two hold 28. */
+static int legend_cols(const rp_plot *p, int n)
+{
+    size_t longest = 0;
+    for (int k = 0; k < p->n_series; k++) {
+        if (!p->s[k].label) continue;
+        size_t l = 0;
+        for (const char *c = p->s[k].label; *c; c++) l += ((unsigned char)*c & 0xc0) != 0x80; /* UTF-8 characters */
+        if (l > longest) longest = l;
+    }
+    return n <= 1 ? 1 : n <= 4 || longest > 15 ? 2 : 3;
+}
 
 #define LEGEND_ROW 0.055 /* height of a legend row, fraction of the page */
 
@@ -183,7 +202,7 @@ static void draw_legend(const rp_plot *p, double vx0, double vx1, double top)
 {
     int n = legend_entries(p);
     if (n == 0) return;
-    int cols = legend_cols(n), rows = (n + cols - 1) / cols;
+    int cols = legend_cols(p, n), rows = (n + cols - 1) / cols;
     plvpor(vx0, vx1, top - rows * LEGEND_ROW, top);
     plwind(0, cols, 0, rows);
     double unit = (vx1 - vx0) / cols; /* one column in page fractions */
@@ -242,6 +261,49 @@ static void draw_colour_bar(const rp_plot *p, double x0, double y0, double y1)
         plschr(0, 1.1);
         plmtex("r", 4.2, 0.5, 0.5, t);
     }
+}
+
+/* The error bars of every series as SVG paths (PLplot draws no element
+ * that could be told apart): in the coordinates of PLplot's svg device,
+ * its page of W x H with y up (the same flip as its own drawing group),
+ * from the plot box's viewport and window as PLplot reports them, so that
+ * a bar is where PLplot would put a line through the same points.  Caps
+ * are 5 units wide each side; bars outside the x range are left out and
+ * clipped to the y range. */
+#define BAR_CAP 5.0
+static void collect_bars(rb_buf *out, const rp_plot *p, double W, double H)
+{
+    PLFLT dx0, dx1, dy0, dy1, wx0, wx1, wy0, wy1;
+    plgvpd(&dx0, &dx1, &dy0, &dy1);
+    plgvpw(&wx0, &wx1, &wy0, &wy1);
+    int any = 0;
+    for (int k = 0; k < p->n_series; k++) {
+        const rp_series *s = &p->s[k];
+        const double *err = p->yerr[k];
+        const int *tag = p->tag[k];
+        if (!err) continue;
+        char hex[8];
+        rp_colour_hex(s->colour, hex);
+        for (int i = 0; i < s->n; i++) {
+            double e = err[i], x = s->x[i];
+            if (!finite2(x, s->y[i]) || !isfinite(e) || !(e > 0) || x < wx0 || x > wx1) continue;
+            double lo = yval(p, s->y[i] - e), hi = yval(p, s->y[i] + e);
+            if (!isfinite(hi)) continue;
+            if (!isfinite(lo) || lo < wy0) lo = wy0;
+            if (hi > wy1) hi = wy1;
+            if (!(hi > lo)) continue;
+            double px = W * (dx0 + (x - wx0) / (wx1 - wx0) * (dx1 - dx0));
+            double plo = H * (dy0 + (lo - wy0) / (wy1 - wy0) * (dy1 - dy0));
+            double phi = H * (dy0 + (hi - wy0) / (wy1 - wy0) * (dy1 - dy0));
+            if (!any) rb_printf(out, "<g class=\"errbars\" transform=\"matrix(1 0 0 -1 0 %g)\" fill=\"none\">", H);
+            any = 1;
+            rb_printf(out, "<path class=\"errbar\"");
+            if (tag) rb_printf(out, " data-tag=\"%d\"", tag[i]);
+            rb_printf(out, " stroke=\"%s\" stroke-width=\"1.8\" d=\"M%.2f %.2fV%.2fM%.2f %.2fH%.2fM%.2f %.2fH%.2f\"/>",
+                      hex, px, plo, phi, px - BAR_CAP, plo, px + BAR_CAP, px - BAR_CAP, phi, px + BAR_CAP);
+        }
+    }
+    if (any) rb_puts(out, "</g>");
 }
 
 static void compact_svg(rb_buf *out, const char *svg, size_t len, const char *prefix, const char *title)
@@ -340,7 +402,7 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
     double x0, x1, y0, y1;
     data_range(p, &x0, &x1, &y0, &y1);
     int nleg = legend_entries(p);
-    int rows = nleg ? (nleg + legend_cols(nleg) - 1) / legend_cols(nleg) : 0;
+    int rows = nleg ? (nleg + legend_cols(p, nleg) - 1) / legend_cols(p, nleg) : 0;
     int bar = p->colour_bar && p->vmax > p->vmin;
     double leg_top = 0.04 + rows * LEGEND_ROW;
     double vx0 = 0.10, vx1 = bar ? 0.80 : 0.975, vy0 = leg_top + 0.115, vy1 = p->title ? 0.915 : 0.965;
@@ -370,6 +432,8 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
     pllsty(1);
     plschr(0, 1.2);
     plbox("bcnst", 0, 0, p->logy ? "bcnstvl" : "bcnstv", 0, 0);
+    rb_buf bars = {0};
+    collect_bars(&bars, p, W, H);
     char t[512];
     plschr(0, 1.3);
     if (p->xlabel) {
@@ -395,9 +459,23 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
         st = sw__seterr(SW_ERR_INTERNAL, "PLplot's svg device wrote no complete SVG");
     pthread_mutex_unlock(&pl_lock);
     if (!st) {
+        size_t start = out->n;
         compact_svg(out, buf, len, id_prefix ? id_prefix : "p", p->title);
-        if (out->oom) st = sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");
+        if (bars.n && !out->oom) {
+            /* the bars go last, inside the root element */
+            size_t e = out->n;
+            while (e > start + 6 && strncmp(out->s + e - 6, "</svg>", 6)) e--;
+            if (e > start + 6) {
+                char tail[64];
+                snprintf(tail, sizeof tail, "%s", out->s + e - 6);
+                out->n = e - 6;
+                rb_write(out, bars.s, bars.n);
+                rb_puts(out, tail);
+            }
+        }
+        if (out->oom || bars.oom) st = sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");
     }
+    rb_free(&bars);
     free(buf);
     return st;
 }

@@ -33,6 +33,8 @@ void sw_report_free(sw_report *r)
     rep_free_computed(r);
     for (int i = 0; i < r->nd; i++) free(r->c[i].parts);
     for (int s = 0; s < r->ns; s++) sw_opt_output_free(&r->s[s]);
+    if (r->exp) sw_experiments_free(r->exp);
+    free(r->exp);
     free(r);
 }
 
