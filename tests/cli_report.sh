@@ -6,7 +6,9 @@
 # Chromium requests nothing), it renders (a screenshot that is not blank and
 # shows the plots), its numbers equal `sidewind eval --json` and `sidewind
 # design show --json`; a design without a steady state; a tolerant parts
-# manifest; bad inputs exit 2 and leave no file.
+# manifest; bad inputs exit 2 and leave no file; with an experiments file (issue 14), the error
+# bars where the rows are (against PLplot's axes) and drawn where Chromium lays them out, the
+# table of rows against sidewind eval, and bad experiments files exit 2 with their file:line.
 set -euo pipefail
 
 source "$(dirname "$0")/lib_cli.sh"
@@ -482,5 +484,329 @@ if grep -q 'id="paper"\|#paper' "$TMP/noval.html"; then bad "report --no-validat
 else ok "report --no-validation: no section \"Against the paper\", no link to it"; fi
 run report --help
 expect_out "report --help lists --no-validation" "--no-validation"
+
+# ---- measurements (issue 14): report --experiments -----------------------------------------------
+# Two candidates: the paper's robot and the same robot at 300 g.  The rows: the robot over slope
+# at 1.5 rev/s (stuck at 0 deg) and over motor speed at 15 deg; the 300 g robot by its file and as
+# an override of the paper's (both belong to it); a row of the embedded default (the paper's robot:
+# belongs to it); rows that belong to no candidate (200 g; another slope and motor speed at once).
+# The measured means are 0.75 of `sidewind eval`'s speed and the sd 0.12 of it, so that every bar
+# (0.63-0.87 of the model) lies clear of the model's curve at its x.
+EXP=$TMP/designs
+sed -e 's/^name: huang2023$/name: huang2023-300g/' -e 's/^mass_g: .*$/mass_g: 300/' \
+    "$DESIGNS/huang2023.yaml" >"$EXP/huang2023-300g.yaml"
+sed -e 's/^name: huang2023$/name: huang2023-200g/' -e 's/^mass_g: .*$/mass_g: 200/' \
+    "$DESIGNS/huang2023.yaml" >"$EXP/huang2023-200g.yaml"
+if grep -q '^mass_g: 300$' "$EXP/huang2023-300g.yaml" && grep -q '^mass_g: 200$' "$EXP/huang2023-200g.yaml"
+then ok "huang2023-300g.yaml, huang2023-200g.yaml: the paper's robot at 300 g and 200 g"
+else bad "the mass sed did not apply"; fi
+pycheck "experiments file: rows made from sidewind eval (measured 0.75 of the model, sd 0.12 of it)" \
+    "$TMP/rcheck.py" "$SW" "$EXP" <<'EOF'
+import json, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+rcheck.SW = sys.argv[2]
+d = sys.argv[3]
+# (design column, mass_g override or '', the file eval solves, slope, motor, trials)
+rows = [('huang2023.yaml', '', 'huang2023.yaml', 0, 1.5, 3),
+        ('huang2023.yaml', '', 'huang2023.yaml', 12.5, 1.5, 4),
+        ('huang2023.yaml', '', 'huang2023.yaml', 20, 1.5, 5),
+        ('huang2023.yaml', '', 'huang2023.yaml', 30, 1.5, 5),
+        ('huang2023.yaml', '', 'huang2023.yaml', 15, 1.5, 5),             # the design point: on both plots
+        ('huang2023.yaml', '', 'huang2023.yaml', 15, 0.75, 5),
+        ('huang2023.yaml', '', 'huang2023.yaml', 15, 2.0, 6),
+        ('huang2023.yaml', '', 'huang2023.yaml', 15, 3.0, 5),
+        ('', '', None, 25, 1.5, 5),                                    # the embedded default
+        ('huang2023-300g.yaml', '', 'huang2023-300g.yaml', 17.5, 1.5, 5),  # (not at the other's slopes:
+        ('huang2023.yaml', '300', 'huang2023-300g.yaml', 27.5, 1.5, 5),    # no bar over another)
+        ('huang2023.yaml', '200', 'huang2023-200g.yaml', 15, 1.5, 5),  # no candidate's
+        ('huang2023.yaml', '', 'huang2023.yaml', 20, 2.5, 5)]          # neither plot's
+out = ['# measured speeds for the report test: 0.75 of the model, sd 0.12 of it',
+       'design,slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials,stuck,mass_g']
+key = []
+for des, mass, f, s, m, n in rows:
+    args = ['eval'] + ([d + '/' + f] if f else []) + ['--slope', str(s), '--rps', str(m), '--json']
+    rc, o, err = rcheck.sw(*args)
+    assert rc == 0, (args, err)
+    e = json.loads(o)
+    if e['stuck']:
+        out.append('%s,%g,%g,0,0,%d,true,%s' % (des, s, m, n, mass))
+    else:
+        v = e['speed_mm_s']
+        out.append('%s,%g,%g,%.6f,%.6f,%d,false,%s' % (des, s, m, 0.75 * v, 0.12 * v, n, mass))
+    key.append({'line': len(out), 'eval_file': (d + '/' + f) if f else None, 'slope': s, 'motor': m})
+assert out[2].endswith(',true,'), out[2]   # the paper's robot is stuck at 0 deg (SPEC 8, finding 1)
+assert sum(o.count(',true,') for o in out) == 1, out
+open(d + '/exp.csv', 'w').write('\n'.join(out) + '\n')
+json.dump(key, open(d + '/exp-key.json', 'w'))
+EOF
+mkdir -p "$TMP/xpage"
+XOUT=$TMP/xpage/experiments.html
+run report "$DESIGNS/huang2023.yaml" "$EXP/huang2023-300g.yaml" --terrain glass-beads-1mm --terrain poppy-seeds-lp \
+    --experiments "$EXP/exp.csv" --no-validation --no-renders --slopes 0:35:2.5 --rps 0.5:3.5:0.25 -o "$XOUT"
+expect_rc "report --experiments (two candidates, two terrains, 12 rows)" 0
+expect_quiet "report --experiments"
+
+# the bars against PLplot's own axes: the y tick labels (text at the tick's height) give the map
+# from mm/s to the SVG's y, the x tick labels the map from deg or rev/s to x; a bar's ends must be
+# mean +- sd on that map within one SVG unit (the page draws an 820-unit plot in ~600 px: a unit
+# is under a pixel), its x the row's slope or motor speed, its colour its candidate's
+cat >"$TMP/xcheck.py" <<'EOF'
+import csv, html, json, re, sys
+
+COLOUR = {0: '#0072b2', 1: '#d55e00'}   # the report's palette: candidates 1 and 2
+
+def rows_of(path):
+    lines = open(path).read().splitlines()
+    out, n = {}, 0
+    for i, l in enumerate(lines, 1):
+        if l.startswith('#'): continue
+        n += 1
+        if n == 1: head = l.split(','); continue
+        out[i] = dict(zip(head, l.split(',')))
+    return out
+
+def belongs(row, cand, var):
+    """The row's design (design column, mass override) is the candidate's but for `var`."""
+    if row['design'] == '': des = 'huang2023.yaml'           # the embedded default is the paper's robot
+    else: des = row['design']
+    mass = {'huang2023.yaml': 245, 'huang2023-300g.yaml': 300}[des]
+    if row['mass_g']: mass = float(row['mass_g'])
+    if mass != cand['mass']: return False
+    other = 'motor_rps' if var == 'slope_deg' else 'slope_deg'
+    return float(row[other]) == cand[other]
+
+CANDS = [{'mass': 245, 'slope_deg': 15, 'motor_rps': 1.5}, {'mass': 300, 'slope_deg': 15, 'motor_rps': 1.5}]
+
+def svgs(text):
+    """The report's plots by their id prefix (t0-slope, t0-rps, t0-cot, ...)."""
+    out = {}
+    for svg in re.findall(r'<svg class="plot".*?</svg>', text, re.S):
+        m = re.search(r'id="(t\d-(?:slope|rps|cot))-', svg)
+        if m: out[m.group(1)] = svg
+    return out
+
+def texts(svg):
+    """(x, y, text) of every text element, in PLplot's flipped coordinates."""
+    out = []
+    for m in re.finditer(r'<text[^>]*transform="matrix\(([^)]*)\)"[^>]*>(.*?)</text>', svg, re.S):
+        a = [float(v) for v in m.group(1).split()]
+        out.append((a[4], a[5], html.unescape(re.sub(r'<[^>]+>', '', m.group(2))), a))
+    return out
+
+def axis_maps(svg):
+    num = [(x, y, float(t)) for x, y, t, a in texts(svg) if re.fullmatch(r'-?\d+(\.\d+)?', t) and a[0] == 1.0]
+    def fit(pts):
+        n = len(pts); sx = sum(p for p, _ in pts); sy = sum(q for _, q in pts)
+        sxx = sum(p * p for p, _ in pts); sxy = sum(p * q for p, q in pts)
+        b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n
+        assert max(abs(a + b * p - q) for p, q in pts) < 0.05, pts   # the ticks are evenly placed
+        return lambda v: a + b * v
+    byx, byy = {}, {}
+    for x, y, v in num:
+        byx.setdefault(round(x, 1), []).append((v, y)); byy.setdefault(round(y, 1), []).append((v, x))
+    ylab = max(byx.values(), key=len); xlab = max(byy.values(), key=len)
+    assert len(ylab) >= 3 and len(xlab) >= 3, (ylab, xlab)
+    return fit(xlab), fit(ylab)
+
+def bars(svg):
+    out = []
+    for m in re.finditer(r'<path class="errbar" data-tag="(\d+)" stroke="(#[0-9a-f]{6})"[^>]* d="M([\d.]+) ([\d.]+)V([\d.]+)M', svg):
+        out.append((int(m.group(1)), m.group(2), float(m.group(3)), float(m.group(4)), float(m.group(5))))
+    return out
+EOF
+pycheck "error bars: on each terrain's slope and motor plots exactly the candidates' moving rows, ends at mean +- sd within 1 unit" \
+    "$TMP/xcheck.py" "$XOUT" "$EXP/exp.csv" <<'EOF'
+import sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); from xcheck import *
+text = open(sys.argv[2], encoding='utf-8').read()
+rows = rows_of(sys.argv[3])
+plots = svgs(text)
+assert set(plots) >= {'t0-slope', 't0-rps', 't1-slope', 't1-rps'}, sorted(plots)
+total = 0
+for k in (0, 1):
+    for var, name, lo, hi in (('slope_deg', 't%d-slope' % k, 0, 35), ('motor_rps', 't%d-rps' % k, 0.5, 3.5)):
+        svg = plots[name]
+        xmap, ymap = axis_maps(svg)
+        want = sorted((line, i) for line, r in rows.items() for i, c in enumerate(CANDS)
+                      if belongs(r, c, var) and r['stuck'] == 'false' and lo <= float(r[var]) <= hi)
+        got = bars(svg)
+        assert len(got) == len(want), (name, len(got), want)
+        used = set()
+        for tag, colour, x, ylo, yhi in got:
+            r = rows[tag]
+            i = [i for line, i in want if line == tag and (line, i) not in used and COLOUR[i] == colour]
+            assert i, (name, tag, colour)
+            used.add((tag, i[0]))
+            mean, sd = float(r['speed_mm_s']), float(r['sd_mm_s'])
+            assert abs(x - xmap(float(r[var]))) <= 1, (name, tag, x, xmap(float(r[var])))
+            assert abs(ylo - ymap(mean - sd)) <= 1 and abs(yhi - ymap(mean + sd)) <= 1, (name, tag, ylo, yhi, ymap(mean - sd), ymap(mean + sd))
+        total += len(got)
+        # the measured means: a diamond (PLplot's glyph) at the bar's centre
+        dia = [(x, y) for x, y, t, a in texts(svg) if t == '\u25c7']
+        for tag, colour, x, ylo, yhi in got:
+            assert any(abs(dx - x) <= 1 and abs(dy - (ylo + yhi) / 2) <= 1 for dx, dy in dia), (name, tag)
+        # the measured stuck rows: a square at 0 (the legend's one is below the plot)
+        stuck = [(line, i) for line, r in rows.items() for i, c in enumerate(CANDS)
+                 if belongs(r, c, var) and r['stuck'] == 'true' and lo <= float(r[var]) <= hi]
+        sq = [(x, y) for x, y, t, a in texts(svg) if t == '\u25a1' and y > ymap(0) - 10]
+        assert len(sq) == len(stuck), (name, sq, stuck)
+        for (x, y), (line, i) in zip(sorted(sq), sorted(stuck, key=lambda s: float(rows[s[0]][var]))):
+            assert abs(x - xmap(float(rows[line][var]))) <= 1 and abs(y - ymap(0)) <= 1, (name, line, x, y)
+assert total == 2 * (7 + 4), total   # slope: 4 of the robot + the default + 300 g file and override; motor: 4
+assert 'errbar' not in ''.join(v for k, v in plots.items() if 'cot' in k)
+EOF
+
+pycheck "against measurements: per terrain, every row; model speed = sidewind eval --json (1e-9), residual, chi^2, verdicts" \
+    "$TMP/rcheck.py" "$XOUT" "$SW" "$EXP/exp.csv" "$EXP/exp-key.json" <<'EOF'
+import json, math, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+rcheck.SW = sys.argv[3]
+text = open(sys.argv[2], encoding='utf-8').read()
+sec = text[text.index('<section id="measurements">'):]
+sec = sec[:sec.index('</section>')]
+assert '<a href="#measurements">Against measurements</a>' in text
+assert text.index('id="terrain-2"') < text.index('id="measurements"') < text.index('id="parts"')
+lines = open(sys.argv[4]).read().splitlines()
+head = lines[1].split(',')
+csvrows = {i: dict(zip(head, l.split(','))) for i, l in enumerate(lines, 1) if i > 2}
+key = json.load(open(sys.argv[5]))
+p = rcheck.page(sys.argv[2])
+for k, t in enumerate(['glass-beads-1mm', 'poppy-seeds-lp']):
+    cells = [c for c in p.cells if c['_table'].get('class') == 'experiments' and c['_table'].get('data-terrain') == str(k)
+             and 'data-key' in c]
+    assert cells and cells[0]['_table']['data-terrain-name'] == t
+    byline = {}
+    for c in cells:
+        byline.setdefault(int([d for d in cells if d is c][0]['_line']) if '_line' in c else None, None)
+    # the cells in row order: each row starts with its line
+    rows, cur = [], None
+    for c in cells:
+        if c['data-key'] == 'line': cur = {}; rows.append(cur)
+        cur[c['data-key']] = c
+    assert [int(r['line']['data-value']) for r in rows] == sorted(csvrows), [r['line']['data-value'] for r in rows]
+    chi2, ok, stuck_ok = 0.0, 0, 0
+    for r, kk in zip(rows, key):
+        line = int(r['line']['data-value'])
+        assert line == kk['line']
+        w = csvrows[line]
+        args = ['eval'] + ([kk['eval_file']] if kk['eval_file'] else []) + ['--slope', str(kk['slope']), '--rps',
+                str(kk['motor']), '--terrain', t, '--json']
+        rc, out, err = rcheck.sw(*args)
+        assert rc == 0, (args, err)
+        e = json.loads(out)
+        model = float(r['speed_mm_s']['data-value'])
+        assert abs(model - e['speed_mm_s']) <= 1e-9 * max(abs(e['speed_mm_s']), 1e-300) or model == e['speed_mm_s'] == 0, (t, line, model, e['speed_mm_s'])
+        assert rcheck.shown_matches(r['speed_mm_s']['_text'].replace(' (stuck)', ''), e['speed_mm_s']), (t, line, r['speed_mm_s']['_text'])
+        assert r['stuck']['data-value'] == json.dumps(e['stuck']), (t, line)
+        assert float(r['slope_deg']['data-value']) == e['slope_deg'] and float(r['motor_rps']['data-value']) == e['motor_rps']
+        assert float(r['measured_speed_mm_s']['data-value']) == float(w['speed_mm_s'])
+        assert float(r['sd_mm_s']['data-value']) == float(w['sd_mm_s']) and int(r['trials']['data-value']) == int(w['trials'])
+        res = float(r['residual']['data-value'])
+        mstuck = w['stuck'] == 'true'
+        if not mstuck and not e['stuck']:   # (model - measured) / (sd / sqrt(n)), by hand
+            want = (e['speed_mm_s'] - float(w['speed_mm_s'])) / (float(w['sd_mm_s']) / math.sqrt(int(w['trials'])))
+            assert abs(res - want) <= 1e-6 * abs(want), (t, line, res, want)
+        if mstuck and e['stuck']: assert res == 0, (t, line, res)
+        agree = mstuck == e['stuck']
+        assert r['verdict_ok']['data-value'] == json.dumps(agree), (t, line)
+        assert ('agree' == r['verdict_ok']['_text']) == agree, (t, line, r['verdict_ok']['_text'])
+        chi2 += res * res; ok += agree; stuck_ok += agree and mstuck
+    import re
+    m = re.search(r'<p data-terrain="%d" data-chi2="([^"]+)" data-residuals="(\d+)" data-verdicts-ok="(\d+)" '
+                  r'data-rows="(\d+)" data-stuck-ok="(\d+)" data-stuck-total="(\d+)">' % k, sec)
+    assert m, t
+    assert abs(float(m.group(1)) - chi2) <= 1e-6 * chi2, (t, m.group(1), chi2)   # the cells' residuals, 10 digits each
+    assert (int(m.group(2)), int(m.group(3)), int(m.group(4)), int(m.group(5)), int(m.group(6))) == \
+        (len(rows), ok, len(rows), stuck_ok, 1), (t, m.groups())
+# the summary line names the file and a chi^2 per terrain
+summ = text[text.index('id="summary"'):text.index('id="candidates"')]
+assert 'Against measurements' in summ and 'exp.csv' in summ and summ.count('/dof') == 2
+EOF
+
+# ---- the bars in headless Chromium: where the page lays them out, they are drawn --------------------
+# A copy of the page with a script that writes each bar's rectangle into an attribute (read with
+# --dump-dom) and two screenshots of that copy at the same window size, one with the bars hidden by
+# a style: at every bar's place the shot shows the candidate's colour and differs from the hidden one.
+python3 - "$XOUT" "$TMP/xpage" <<'EOF'
+import sys
+t = open(sys.argv[1], encoding='utf-8').read()
+js = ('<script>document.documentElement.setAttribute("data-bars", JSON.stringify(Array.from('
+      'document.querySelectorAll("path.errbar")).map(function(e){var r=e.getBoundingClientRect();'
+      'return [e.getAttribute("data-tag"), e.getAttribute("stroke"), r.left, r.top + window.scrollY, r.width, r.height];})));</script>')
+open(sys.argv[2] + '/rects.html', 'w', encoding='utf-8').write(t.replace('</body>', js + '</body>'))
+open(sys.argv[2] + '/shown.html', 'w', encoding='utf-8').write(t)
+open(sys.argv[2] + '/hidden.html', 'w', encoding='utf-8').write(t.replace('</style>', 'path.errbar{visibility:hidden}</style>', 1))
+EOF
+rc=0
+chromium_run --hide-scrollbars --window-size=1366,6000 --dump-dom "file://$TMP/xpage/rects.html" >"$TMP/xpage/rects.dom" 2>>"$TMP/chromium.err" || rc=$?
+expect_rc "chromium --dump-dom (the bars' rectangles)" 0
+for v in shown hidden; do
+    rc=0
+    chromium_run --hide-scrollbars --window-size=1366,6000 --screenshot="$TMP/xpage/$v.png" "file://$TMP/xpage/$v.html" \
+        >/dev/null 2>>"$TMP/chromium.err" || rc=$?
+    expect_rc "chromium --screenshot ($v bars)" 0
+done
+pycheck "chromium: every error bar laid out (22) and drawn in its candidate's colour where it is laid out" \
+    "$TMP/rcheck.py" "$TMP/xpage" <<'EOF'
+import html, json, re, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+d = sys.argv[2]
+dom = open(d + '/rects.dom', encoding='utf-8').read()
+bars = json.loads(html.unescape(re.search(r'data-bars="([^"]*)"', dom).group(1)))
+assert len(bars) == 22, len(bars)
+def decode_until(path, ymax):
+    """rcheck.png_decode, only as far as row ymax (the PNG's rows depend on the ones above)."""
+    import struct, zlib
+    data = open(path, 'rb').read(); pos, idat = 8, b''
+    while pos < len(data):
+        n, = struct.unpack('>I', data[pos:pos + 4]); t = data[pos + 4:pos + 8]; body = data[pos + 8:pos + 8 + n]; pos += 12 + n
+        if t == b'IHDR': w, h, bd, ct, _, _, il = struct.unpack('>IIBBBBB', body)
+        elif t == b'IDAT': idat += body
+    bpp = 3 if ct == 2 else 4
+    raw = zlib.decompressobj().decompress(idat, (ymax + 2) * (w * bpp + 1))
+    cut = len(raw) - len(raw) % (w * bpp + 1)
+    fake = b'\x89PNG\r\n\x1a\n' + struct.pack('>I', 13) + b'IHDR' + struct.pack('>IIBBBBB', w, cut // (w * bpp + 1), 8, ct, 0, 0, 0) + b'\0' * 4
+    z = zlib.compress(raw[:cut], 1)
+    fake += struct.pack('>I', len(z)) + b'IDAT' + z + b'\0' * 4 + struct.pack('>I', 0) + b'IEND' + b'\0' * 4
+    return rcheck.png_decode(fake)
+ymax = int(max(b[3] + b[5] for b in bars)) + 4
+assert ymax < 6000, ymax   # all within the window of the screenshots
+shots = {v: decode_until(d + '/%s.png' % v, ymax) for v in ('shown', 'hidden')}
+for tag, stroke, x, y, bw, bh in bars:
+    assert 4 < bh and 6 < bw < 20, (tag, bw, bh)   # a bar with its caps (10 SVG units wide)
+    want = tuple(int(stroke[i:i + 2], 16) for i in (1, 3, 5))
+    # a quarter of the way down from the top cap: on the bar, clear of the mean's diamond.  The bar
+    # is 1.8 SVG units, ~1.3 px: anti-aliased, one pixel across it is at least half covered, i.e. a
+    # blend a*colour + (1 - a)*white with a >= 0.5 (fitted per pixel; the misfit shows another colour)
+    cx, cy = x + bw / 2, y + bh * 0.25
+    best, differs = (0, 999), False
+    for v in ('shown', 'hidden'):
+        w, h, bpp, rows = shots[v]
+        for yy in range(int(cy) - 1, int(cy) + 2):
+            for xx in range(int(cx) - 2, int(cx) + 3):
+                px = tuple(rows[yy][xx * bpp:xx * bpp + 3])
+                if v == 'shown':
+                    den = sum((255 - c) ** 2 for c in want)
+                    a = sum((255 - p) * (255 - c) for p, c in zip(px, want)) / den
+                    misfit = max(abs(255 - a * (255 - c) - p) for p, c in zip(px, want))
+                    if a > best[0] and misfit <= 25: best = (a, misfit)
+                else:
+                    differs |= px != tuple(shots['shown'][3][yy][xx * bpp:xx * bpp + 3])
+    assert best[0] >= 0.5, (tag, stroke, best)
+    assert differs, tag
+EOF
+
+# ---- a bad experiments file: exit 2 with its file:line, no page --------------------------------------
+printf 'design,slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials\n,10,1.5,5,1,3\n# a comment\n,20,1.5,8,-1,3\n' >"$EXP/bad-sd.csv"
+printf 'design,slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials\n,10,1.5,5,1,3\nnope.yaml,20,1.5,8,1,3\n' >"$EXP/bad-design.csv"
+printf 'design,slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials,rod.colour\n,10,1.5,5,1,3,2\n' >"$EXP/bad-key.csv"
+for f in bad-sd:4 bad-design:3 bad-key:1; do
+    expect_rejected "report --experiments ${f%%:*}.csv" "wrote" report "$DESIGNS/huang2023.yaml" --experiments "$EXP/${f%%:*}.csv" \
+        --no-validation --no-renders -o "$TMP/bad/x.html"
+    expect_err "report --experiments ${f%%:*}.csv: the file and line" "${f%%:*}.csv:${f##*:}:"
+done
+if [ ! -e "$TMP/bad/x.html" ]; then ok "bad experiments files: no page written"; else bad "a page was written for a bad experiments file"; fi
+run report --help
+expect_out "report --help lists --experiments" "--experiments FILE"
 
 finish

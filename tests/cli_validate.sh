@@ -3,7 +3,8 @@
 # binary ($SW, set by ctest): the outputs parse, the curves are what eval
 # computes at the same points, and every verdict is the §8 rule applied to
 # the reported curves (recomputed here in Python).  Only finding 1 (stuck
-# at 0 deg) is asserted to hold.
+# at 0 deg) is asserted to hold.  With --experiments (issue 14): every row
+# against sidewind eval, the residuals recomputed, bad files exit 2 with file:line.
 set -euo pipefail
 
 # shellcheck source=tests/lib_cli.sh
@@ -170,6 +171,96 @@ for f in d["findings"]:
     assert f["holds"] is False and "no steady state" in f["numbers"], f
 assert all(p["status"] == "no_steady_state" and p["speed_mm_s"] is None for p in d["curves"]["slope"])
 EOF
+
+# ---- measurements (issue 14): validate --experiments ------------------------------------------
+# Rows of the embedded default over slope (stuck at 0 deg) and motor speed, and the paper's robot
+# by its file with three coils (an override); measured 0.8 of the model, sd 0.1 of it plus 0.2 mm/s.
+mkdir -p "$TMP/exp"
+cp "$SRC/designs/huang2023.yaml" "$TMP/exp/"
+sed 's/^  coils: 2 .*$/  coils: 3/' "$SRC/designs/huang2023.yaml" >"$TMP/exp/coils3.yaml"
+if grep -q '^  coils: 3$' "$TMP/exp/coils3.yaml"; then ok "coils3.yaml: the paper's robot with three coils"
+else bad "coils3.yaml: the sed did not apply"; fi
+pycheck "experiments file for validate (from sidewind eval)" "$SW" "$TMP/exp" <<'EOF'
+import json, subprocess, sys
+sw, d = sys.argv[1], sys.argv[2]
+rows = [('', '', None, 0, 1.5, 3), ('', '', None, 10, 1.5, 4), ('', '', None, 20, 1.5, 5), ('', '', None, 30, 1.5, 5),
+        ('', '', None, 15, 0.75, 5), ('', '', None, 15, 2.5, 5), ('huang2023.yaml', '3', 'coils3.yaml', 15, 1.5, 6)]
+out = ['design,slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials,stuck,rod.coils', '# a comment line']
+key = []
+for des, coils, f, s, m, n in rows:
+    args = [sw, 'eval'] + ([d + '/' + f] if f else []) + ['--slope', str(s), '--rps', str(m), '--json']
+    e = json.loads(subprocess.run(args, capture_output=True, text=True, check=True).stdout)
+    v = e['speed_mm_s']
+    out.append('%s,%g,%g,%s,%s,%d,%s,%s' % (des, s, m, '0' if e['stuck'] else '%.6f' % (0.8 * v),
+                                             '0' if e['stuck'] else '%.6f' % (0.1 * v + 0.2), n,
+                                             'true' if e['stuck'] else 'false', coils))
+    key.append({'line': len(out), 'eval': args, 'stuck': e['stuck']})
+assert key[0]['stuck'] and not any(k['stuck'] for k in key[1:]), key   # SPEC 8, finding 1
+open(d + '/exp.csv', 'w').write('\n'.join(out) + '\n')
+json.dump(key, open(d + '/key.json', 'w'))
+EOF
+run validate --experiments "$TMP/exp/exp.csv"
+expect_rc "validate --experiments" 0
+expect_quiet "validate --experiments"
+expect_out "validate --experiments: the section" "against measurements: $TMP/exp/exp.csv (7 rows"
+expect_out "validate --experiments: chi^2/dof" "chi^2/dof = "
+expect_out "validate --experiments: the paper's findings too" "finding | the paper"
+cp "$TMP/out" "$TMP/exp/text.out"
+run validate --experiments "$TMP/exp/exp.csv" --json
+expect_rc "validate --experiments --json" 0
+pycheck "validate --experiments --json: every row; speed = sidewind eval --json (1e-9), residual by hand, chi^2, verdicts; the text the same" \
+    "$TMP/out" "$TMP/exp/key.json" "$TMP/exp/exp.csv" "$TMP/exp/text.out" <<'EOF'
+import json, math, re, subprocess, sys
+v = json.load(open(sys.argv[1]))
+key = json.load(open(sys.argv[2]))
+lines = open(sys.argv[3]).read().splitlines()
+head = lines[0].split(',')
+x = v['experiments']
+assert x['rows'] == len(key) == len(x['row']) and x['residuals'] == len(key), x
+assert x['file'].endswith('/exp.csv') and re.fullmatch('[0-9a-f]{64}', x['sha256'])
+import hashlib
+assert x['sha256'] == hashlib.sha256(open(sys.argv[3], 'rb').read()).hexdigest()
+chi2, ok = 0.0, 0
+text = open(sys.argv[4]).read()
+for r, k in zip(x['row'], key):
+    assert r['line'] == k['line'], (r, k)
+    w = dict(zip(head, lines[k['line'] - 1].split(',')))
+    e = json.loads(subprocess.run(k['eval'], capture_output=True, text=True, check=True).stdout)
+    assert abs(r['speed_mm_s'] - e['speed_mm_s']) <= 1e-9 * abs(e['speed_mm_s']) or r['speed_mm_s'] == e['speed_mm_s'] == 0, (r, e['speed_mm_s'])
+    assert r['stuck'] == e['stuck'] and r['slope_deg'] == e['slope_deg'] and r['motor_rps'] == e['motor_rps'], r
+    assert r['measured_speed_mm_s'] == float(w['speed_mm_s']) and r['sd_mm_s'] == float(w['sd_mm_s']) and r['trials'] == int(w['trials'])
+    assert r['measured_stuck'] == (w['stuck'] == 'true')
+    if not r['measured_stuck']:
+        want = (e['speed_mm_s'] - float(w['speed_mm_s'])) / (float(w['sd_mm_s']) / math.sqrt(int(w['trials'])))
+        assert abs(r['residual'] - want) <= 1e-9 * abs(want), (r, want)
+        assert abs(r['sigma_mm_s'] - float(w['sd_mm_s']) / math.sqrt(int(w['trials']))) <= 1e-9 * r['sigma_mm_s'], r  # %.10g
+    else:
+        assert r['residual'] == 0 and e['stuck'], r   # stuck measured, stuck model
+    assert r['verdict_ok'] == (r['measured_stuck'] == e['stuck']), r
+    chi2 += r['residual'] ** 2; ok += r['verdict_ok']
+    # the text row: line, measured and model speeds as printed (%.4f), the verdict
+    m = re.search(r'^ +%d +(.*)$' % k['line'], text, re.M)
+    assert m, k['line']
+    cols = m.group(1).split()
+    assert '%.4f' % e['speed_mm_s'] in cols and '%.4f' % float(w['speed_mm_s']) in cols, (cols, e['speed_mm_s'])
+    assert cols[-1] == 'agree', cols
+assert abs(x['chi2'] - chi2) <= 1e-9 * chi2 and abs(x['chi2_per_dof'] - chi2 / len(key)) <= 1e-9 * chi2, (x['chi2'], chi2)
+assert x['verdicts_ok'] == ok == len(key) and x['stuck_ok'] == x['stuck_total'] == 1, x
+assert 'rod.coils=3' in text
+m = re.search(r'chi\^2/dof = (\S+) \(chi\^2 = (\S+) over 7 residuals; nothing fitted\); 7 of 7 rows agree', text)
+assert m and abs(float(m.group(2)) - chi2) <= 1e-5 * chi2, m
+EOF
+printf 'design,slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials\n,10,1.5,5,1,3\n,20,1.5,8,1,3\n# comment\n,25,1.5,8,-2,3\n' >"$TMP/exp/bad-sd.csv"
+printf 'design,slope_deg,motor_rps,speed_mm_s,trials\n,10,1.5,5,3\n' >"$TMP/exp/no-sd.csv"
+expect_rejected "validate --experiments bad-sd.csv" 'finding|speed|[{]' validate --experiments "$TMP/exp/bad-sd.csv"
+expect_err "validate --experiments bad-sd.csv: file and line" "bad-sd.csv:5:"
+expect_rejected "validate --experiments no-sd.csv" 'finding|speed|[{]' validate --experiments "$TMP/exp/no-sd.csv" --json
+expect_err "validate --experiments no-sd.csv: the header's file:line" "no-sd.csv:1:"
+expect_rejected "validate --experiments missing file" 'finding|speed|[{]' validate --experiments "$TMP/exp/nope.csv"
+expect_rejected "validate --experiments --csv" 'finding|speed|[{]' validate --experiments "$TMP/exp/exp.csv" --csv
+expect_rejected "validate --experiments without a file" 'finding|speed|[{]' validate --experiments
+run validate --help
+expect_out "validate --help lists --experiments" "--experiments FILE"
 
 # ---- bad input: exit 2, nothing on stdout ---------------------------------------
 expect_rejected "validate --bogus" 'finding|speed|[{]' validate --bogus
