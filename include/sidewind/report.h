@@ -122,7 +122,7 @@ size_t sw_report_terrain_count(const sw_report *r);
 int sw_report_result(const sw_report *r, size_t i, size_t k, sw_steady_result *out, int *status);
 
 typedef struct sw_report_stats {
-    long solves;             /* steady states solved (points and sweeps) */
+    long solves;             /* steady states solved (points, sweeps, the experiments' rows) */
     int threads;
     int studies;             /* given and found (a candidate that is a study's best design) */
     int plots, renders;

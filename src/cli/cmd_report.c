@@ -76,6 +76,24 @@ static void command_line(char *out, size_t cap, int argc, char **argv)
     if (l >= cap) out[cap - 1] = '\0';
 }
 
+/* The line printed on success. */
+static void print_done(const sw_report *r, const char *out)
+{
+    sw_report_stats s;
+    sw_report_get_stats(r, &s);
+    char studies_txt[32] = "";
+    if (s.studies) snprintf(studies_txt, sizeof studies_txt, ", %d stud%s", s.studies, s.studies == 1 ? "y" : "ies");
+    char val_txt[96] = "";
+    if (s.validation_solves)
+        snprintf(val_txt, sizeof val_txt, ", against the paper %ld in %.2f s", s.validation_solves, s.validation_s);
+    printf("report: %zu candidate%s on %zu terrain%s%s; %ld steady states in %.2f s (%d thread%s)%s, "
+           "%d plots, %d renders; %.2f s in all\nwrote %s\n",
+           sw_report_design_count(r), sw_report_design_count(r) == 1 ? "" : "s", sw_report_terrain_count(r),
+           sw_report_terrain_count(r) == 1 ? "" : "s", studies_txt, s.solves, s.solve_s, s.threads,
+           s.threads == 1 ? "" : "s", val_txt, s.plots,
+           s.renders, s.total_s, out);
+}
+
 #define MAXLIST 64
 
 int cmd_report(int argc, char **argv)
@@ -184,21 +202,7 @@ int cmd_report(int argc, char **argv)
     o.command = cmd;
     if (!rc && (st = sw_report_compute(r, &o))) rc = cli_fail(sw_status_is_input_error(st) && st != SW_ERR_IO ? CLI_INPUT : CLI_RUNTIME, "%s", sw_errmsg());
     if (!rc && (st = sw_report_save(r, out))) rc = cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
-    if (!rc && !quiet) {
-        sw_report_stats s;
-        sw_report_get_stats(r, &s);
-        char studies_txt[32] = "";
-        if (s.studies) snprintf(studies_txt, sizeof studies_txt, ", %d stud%s", s.studies, s.studies == 1 ? "y" : "ies");
-        char val_txt[96] = "";
-        if (s.validation_solves)
-            snprintf(val_txt, sizeof val_txt, ", against the paper %ld in %.2f s", s.validation_solves, s.validation_s);
-        printf("report: %zu candidate%s on %zu terrain%s%s; %ld steady states in %.2f s (%d thread%s)%s, "
-               "%d plots, %d renders; %.2f s in all\nwrote %s\n",
-               sw_report_design_count(r), sw_report_design_count(r) == 1 ? "" : "s", sw_report_terrain_count(r),
-               sw_report_terrain_count(r) == 1 ? "" : "s", studies_txt, s.solves, s.solve_s, s.threads,
-               s.threads == 1 ? "" : "s", val_txt, s.plots,
-               s.renders, s.total_s, out);
-    }
+    if (!rc && !quiet) print_done(r, out);
     sw_report_free(r);
     return rc;
 }

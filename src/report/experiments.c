@@ -77,11 +77,11 @@ static const char *plot_key(int motor) { return motor ? "motor.speed_rps" : "anc
 int rx_plot_points(const sw_report *r, int i, int motor, double *x, double *y, double *err, int *tag, int *stuck)
 {
     const sw_experiments *e = r->exp;
-    if (!e) return 0;
+    if (!e || !r->exp_member) return 0;
     int n = 0;
     for (size_t j = 0; j < e->n; j++) {
         const sw_experiment *w = &e->row[j];
-        if (!rx_row_belongs(w, &r->c[i].d, plot_key(motor))) continue;
+        if (!(r->exp_member[j * (size_t)r->nd + (size_t)i] & (motor ? 2 : 1))) continue;
         double v;
         if (sw_design_get(&w->design, plot_key(motor), &v)) {
             sw_errclear();
@@ -101,6 +101,8 @@ int rx_plot_points(const sw_report *r, int i, int motor, double *x, double *y, d
 
 void rx_free_computed(sw_report *r)
 {
+    free(r->exp_member);
+    r->exp_member = NULL;
     for (int k = 0; k < SW_REPORT_MAX_TERRAINS; k++) {
         free(r->exp_t[k].ev);
         memset(&r->exp_t[k], 0, sizeof r->exp_t[k]);
@@ -112,6 +114,14 @@ int rx_compute(sw_report *r, int threads)
     rx_free_computed(r);
     const sw_experiments *e = r->exp;
     if (!e) return SW_OK;
+    /* which rows each candidate's plots show (the rule of rx_row_belongs), once */
+    r->exp_member = calloc(e->n * (size_t)r->nd + 1, 1);
+    if (!r->exp_member) return sw__seterr(SW_ERR_NOMEM, "out of memory for the experiments");
+    for (size_t j = 0; j < e->n; j++)
+        for (int i = 0; i < r->nd; i++)
+            r->exp_member[j * (size_t)r->nd + (size_t)i] =
+                (unsigned char)(rx_row_belongs(&e->row[j], &r->c[i].d, plot_key(0)) |
+                                2 * rx_row_belongs(&e->row[j], &r->c[i].d, plot_key(1)));
     for (int k = 0; k < r->nt; k++) {
         rx_terrain *x = &r->exp_t[k];
         x->ev = calloc(e->n ? e->n : 1, sizeof *x->ev);
@@ -348,12 +358,9 @@ void rx_write(rb_buf *b, const sw_report *r, int secno)
               e->sha256);
     int ns = 0, nm = 0;
     for (size_t j = 0; j < e->n; j++) {
-        int s = 0, m = 0;
-        for (int i = 0; i < r->nd; i++) {
-            s |= rx_row_belongs(&e->row[j], &r->c[i].d, "anchor.slope_deg");
-            m |= rx_row_belongs(&e->row[j], &r->c[i].d, "motor.speed_rps");
-        }
-        ns += s, nm += m;
+        int s = 0;
+        for (int i = 0; i < r->nd; i++) s |= r->exp_member[j * (size_t)r->nd + (size_t)i];
+        ns += s & 1, nm += (s & 2) != 0;
     }
     rb_printf(b, "<p class=\"note\">On the plots of each terrain: %d row%s on speed vs slope, %d on speed vs motor "
                  "speed, the rows whose design is a candidate's in every numeric design key but the plot's "

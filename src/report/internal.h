@@ -217,6 +217,7 @@ struct sw_report {
     char pts_axes[SW_REPORT_MAX_STUDIES][3][160];
     rv_section val; /* "Against the paper" (validate.c) */
     sw_experiments *exp;                    /* sw_report_add_experiments (NULL: none) */
+    unsigned char *exp_member;              /* rows x candidates: 1 on the slope plot, 2 on the motor plot */
     rx_terrain exp_t[SW_REPORT_MAX_TERRAINS]; /* its rows on each terrain (experiments.c) */
     sw_report_stats stats;
 };

@@ -294,6 +294,13 @@ void rw_settings(rb_buf *b, const sw_report *r, int secno)
         rb_html(b, r->s[s].dir);
         rb_puts(b, "</code> (summary.json, history.csv)</li>\n");
     }
+    if (r->exp) {
+        rb_puts(b, "<li>experiments file <code>");
+        rb_html(b, r->exp->path);
+        rb_printf(b, "</code> (%zu rows, sha256 <code>%s</code>); each row's model speed: <code>sidewind eval "
+                     "DESIGN --slope S --rps M --terrain TERRAIN --json</code> at the resolution above</li>\n",
+                  r->exp->n, r->exp->sha256);
+    }
     rb_puts(b, "</ul>\n<h3>Reproduce</h3>\n<p>");
     if (r->command[0]) {
         rb_puts(b, "This page: <code>");
