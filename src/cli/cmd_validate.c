@@ -290,17 +290,27 @@ static void print_meas(FILE *f, const meas *m, const sw_terrain *t, const sw_mod
         row_design(d, sizeof d, &m->e.row[j]);
         if ((int)strlen(d) > wd) wd = (int)strlen(d);
     }
-    fprintf(f, "  %5s  %-*s  %9s  %9s  %11s  %9s  %4s  %11s  %-6s  %9s  %s\n", "line", wd, "design", "slope deg",
-            "motor rps", "meas. mm/s", "sd mm/s", "n", "model mm/s", "state", "residual", "stuck/moving");
+    int headings = 0; /* the heading columns only when a row has a measured heading */
+    for (size_t j = 0; j < m->e.n; j++) headings |= isfinite(m->e.row[j].heading);
+    fprintf(f, "  %5s  %-*s  %9s  %9s  %11s  %9s  %4s  %11s  %-6s  %9s  ", "line", wd, "design", "slope deg",
+            "motor rps", "meas. mm/s", "sd mm/s", "n", "model mm/s", "state", "residual");
+    if (headings) fprintf(f, "%12s  %12s  %9s  ", "meas. hd deg", "model hd deg", "hd resid.");
+    fputs("stuck/moving\n", f);
     for (size_t j = 0; j < m->e.n; j++) {
         const sw_experiment *w = &m->e.row[j];
         const sw_experiment_eval *v = &m->ev[j];
         char s1[32], s2[32];
         row_design(d, sizeof d, w);
-        fprintf(f, "  %5d  %-*s  %9.4g  %9.4g  %11.4f  %9.4f  %4d  %11s  %-6s  %9s  %s\n", w->line, wd, d,
+        fprintf(f, "  %5d  %-*s  %9.4g  %9.4g  %11.4f  %9.4f  %4d  %11s  %-6s  %9s  ", w->line, wd, d,
                 deg(w->design.slope), w->design.motor_rps, w->speed * 1e3, w->speed_sd * 1e3, w->trials,
-                fixed(s1, v->status ? NAN : v->model.speed * 1e3, 4), row_state(v), fixed(s2, v->residual, 3),
-                row_verdict(w, v));
+                fixed(s1, v->status ? NAN : v->model.speed * 1e3, 4), row_state(v), fixed(s2, v->residual, 3));
+        if (headings) {
+            char h1[32], h2[32], h3[32];
+            fprintf(f, "%12s  %12s  %9s  ", fixed(h1, deg(w->heading), 2),
+                    fixed(h2, v->status || v->model.stuck ? NAN : deg(v->model.heading), 2),
+                    fixed(h3, v->heading_residual, 3));
+        }
+        fprintf(f, "%s\n", row_verdict(w, v));
     }
     fprintf(f, "chi^2/dof = %.4g (chi^2 = %.6g over %zu residuals; nothing fitted); %d of %zu rows agree on stuck or "
                "moving (%d of %d measured stuck)\n",
