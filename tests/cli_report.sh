@@ -533,7 +533,7 @@ for des, mass, f, s, m, n in rows:
     else:
         v = e['speed_mm_s']
         out.append('%s,%g,%g,%.6f,%.6f,%d,false,%s' % (des, s, m, 0.75 * v, 0.12 * v, n, mass))
-    key.append({'line': len(out), 'eval_file': (d + '/' + f) if f else None, 'slope': s, 'motor': m})
+    key.append({'line': len(out), 'eval_file': (d + '/' + f) if f else None, 'slope': s, 'motor': m, 'eval': e})
 assert out[2].endswith(',true,'), out[2]   # the paper's robot is stuck at 0 deg (SPEC 8, finding 1)
 assert sum(o.count(',true,') for o in out) == 1, out
 open(d + '/exp.csv', 'w').write('\n'.join(out) + '\n')
@@ -675,9 +675,6 @@ for k, t in enumerate(['glass-beads-1mm', 'poppy-seeds-lp']):
     cells = [c for c in p.cells if c['_table'].get('class') == 'experiments' and c['_table'].get('data-terrain') == str(k)
              and 'data-key' in c]
     assert cells and cells[0]['_table']['data-terrain-name'] == t
-    byline = {}
-    for c in cells:
-        byline.setdefault(int([d for d in cells if d is c][0]['_line']) if '_line' in c else None, None)
     # the cells in row order: each row starts with its line
     rows, cur = [], None
     for c in cells:
@@ -689,11 +686,14 @@ for k, t in enumerate(['glass-beads-1mm', 'poppy-seeds-lp']):
         line = int(r['line']['data-value'])
         assert line == kk['line']
         w = csvrows[line]
-        args = ['eval'] + ([kk['eval_file']] if kk['eval_file'] else []) + ['--slope', str(kk['slope']), '--rps',
-                str(kk['motor']), '--terrain', t, '--json']
-        rc, out, err = rcheck.sw(*args)
-        assert rc == 0, (args, err)
-        e = json.loads(out)
+        if t == 'glass-beads-1mm':   # eval's default terrain: the run that made the file
+            e = kk['eval']
+        else:
+            args = ['eval'] + ([kk['eval_file']] if kk['eval_file'] else []) + ['--slope', str(kk['slope']), '--rps',
+                    str(kk['motor']), '--terrain', t, '--json']
+            rc, out, err = rcheck.sw(*args)
+            assert rc == 0, (args, err)
+            e = json.loads(out)
         model = float(r['speed_mm_s']['data-value'])
         assert abs(model - e['speed_mm_s']) <= 1e-9 * max(abs(e['speed_mm_s']), 1e-300) or model == e['speed_mm_s'] == 0, (t, line, model, e['speed_mm_s'])
         assert rcheck.shown_matches(r['speed_mm_s']['_text'].replace(' (stuck)', ''), e['speed_mm_s']), (t, line, r['speed_mm_s']['_text'])
