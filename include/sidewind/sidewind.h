@@ -21,4 +21,5 @@
 #include "study.h"
 #include "sweep.h"
 #include "validate.h"
+#include "experiments.h"
 #endif

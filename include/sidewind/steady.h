@@ -86,7 +86,9 @@ typedef struct sw_steady_result {
 /* Solve the steady state.  Returns SW_OK when converged or stuck,
  * SW_ERR_NO_STEADY (with the reason in sw_errmsg() and out->message) when the
  * sand cannot carry the weight or the solver fails; then every quantity of
- * the state is NaN (never made up), wave_bound and residual stay. */
+ * the state is NaN (never made up), wave_bound and residual stay, and so
+ * does stick_margin (< 0) when the robot can start but no steady motion
+ * exists (stick-slip). */
 int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
                     const sw_model_options *opt);
 

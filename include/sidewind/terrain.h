@@ -32,7 +32,7 @@ typedef struct sw_terrain {
     double rho_c;           /* critical bulk density, kg/m^3 */
     double dh_k;            /* dimensionless k of dh = k v^2 / g */
     sw_dh_mode dh_mode;
-    char source[160];       /* where the values come from */
+    char source[384];       /* where the values come from */
     /* Material of the bed, for the MPM calibration (docs/mpm.md); its
      * density is rho_c.  Files that leave them out get glass beads'. */
     double friction_angle;  /* Drucker-Prager friction angle, rad */

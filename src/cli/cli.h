@@ -56,6 +56,9 @@ extern int cli_parse_only;
  * return a CLI exit code and report errors. */
 int cli_load_design(sw_design *d, const char *path);
 int cli_load_terrain(sw_terrain *t, const char *name_or_path);
+/* Load an experiments file and resolve each row's mass_g: auto (the mass of
+ * its design with the row's overrides); a CLI exit code, errors reported. */
+int cli_load_experiments(sw_experiments *e, const char *path);
 
 /* A copy of argv (the caller frees the array) with each "--opt=value"
  * split into "--opt" "value" (at the first '='); NULL when out of memory. */
@@ -74,6 +77,8 @@ int cmd_design(int argc, char **argv);
 int cmd_terrain(int argc, char **argv);
 /* terrain calibrate (src/cli/cmd_calibrate.c); argv starts at "calibrate" */
 int cmd_terrain_calibrate(int argc, char **argv);
+/* terrain fit (src/cli/cmd_fit.c); argv starts at "fit" */
+int cmd_terrain_fit(int argc, char **argv);
 int cmd_optimize(int argc, char **argv);
 int cmd_export(int argc, char **argv);
 int cmd_report(int argc, char **argv);

@@ -22,6 +22,7 @@ static const char terrain_usage[] =
     "usage: sidewind terrain list\n"
     "       sidewind terrain show NAME|FILE [--json]\n"
     "       sidewind terrain calibrate NAME|FILE [options]   (fit dh_k with MPM; see its --help)\n"
+    "       sidewind terrain fit EXPERIMENTS --fit KEYS [options] (fit to measured speeds; see its --help)\n"
     "\n"
     "list: the built-in terrain presets, one a line: name, zeta (N/cm^3) or\n"
     "      \"own coefficients\", dh_mode, source.\n"
@@ -267,6 +268,7 @@ int cmd_terrain(int argc, char **argv)
         return finish_output();
     }
     if (!strcmp(argv[1], "calibrate")) return cmd_terrain_calibrate(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "fit")) return cmd_terrain_fit(argc - 1, argv + 1);
     if (strcmp(argv[1], "show") != 0)
         return cli_fail(CLI_INPUT, "terrain: unknown subcommand '%s' (try 'sidewind terrain --help')", argv[1]);
     const char *name;

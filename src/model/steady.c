@@ -700,6 +700,7 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
             residual(&c, x, rr, &e);
             fill_failed(&c, out);
             out->residual = norm3(rr) * c.mg;
+            out->stick_margin = -worst; /* < 0: it can start (stick-slip), what tells this case apart */
             goto done;
         }
         double rr[3];

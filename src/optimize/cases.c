@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/csv.h"
 #include "base/internal.h"
 #include "optimize/internal.h"
 #include "sidewind/study.h"
@@ -109,64 +110,31 @@ int sw_study_cases_add_optimize(sw_study_cases *c)
     return SW_OK;
 }
 
-/* ---- CSV cases --------------------------------------------------------------------- */
-
-static char *trim(char *t)
-{
-    while (*t == ' ' || *t == '\t') t++;
-    size_t n = strlen(t);
-    while (n && (t[n - 1] == ' ' || t[n - 1] == '\t' || t[n - 1] == '\r')) t[--n] = '\0';
-    return t;
-}
-
-/* Split a line at commas in place (no quoting: the fields are numbers and
- * plain key names). */
-static int split(char *line, char **f, int maxf)
-{
-    int n = 0;
-    for (char *p = line;;) {
-        if (n == maxf) return -1;
-        f[n++] = p;
-        char *comma = strchr(p, ',');
-        if (!comma) break;
-        *comma = '\0';
-        p = comma + 1;
-    }
-    for (int i = 0; i < n; i++) f[i] = trim(f[i]);
-    return n;
-}
+/* ---- CSV cases (the reader: base/csv.c) ------------------------------------------- */
 
 int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const char *path)
 {
     *rows = NULL;
     *n_rows = 0;
-    FILE *f = fopen(path, "r");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot read the cases file: %s", path, strerror(errno));
-    char *line = NULL;
-    size_t cap = 0;
-    ssize_t got;
-    int lineno = 0, ncol = -1, col_var[SW_OPT_MAX_VARS], st = SW_OK;
+    char *text;
+    size_t len;
+    int err;
+    switch (sw__read_whole(path, SW_MAX_INPUT_BYTES, &text, &len, &err)) {
+    case 0: break;
+    case SW__READ_LIMIT:
+        return sw__seterr(SW_ERR_LIMIT, "%s: the cases file is larger than %zu bytes", path, SW_MAX_INPUT_BYTES);
+    case SW__READ_NOMEM: return sw__seterr(SW_ERR_NOMEM, "out of memory reading %s", path);
+    default: return sw__seterr(SW_ERR_IO, "%s: cannot read the cases file: %s", path, strerror(err));
+    }
+    sw__csv csv;
+    sw__csv_init(&csv, path, text, len);
+    int ncol = -1, col_var[SW_OPT_MAX_VARS], st = SW_OK, k, fcol[SW_OPT_MAX_VARS];
     long n = 0, rcap = 0;
     double *out = NULL;
-    char *field[SW_OPT_MAX_VARS + 1];
-    while ((got = getline(&line, &cap, f)) >= 0) {
-        lineno++;
-        if (got > 65536) {
-            st = sw__seterr(SW_ERR_LIMIT, "%s:%d: line longer than 65536 bytes", path, lineno);
-            break;
-        }
-        if (strlen(line) != (size_t)got) {
-            st = sw__seterr(SW_ERR_PARSE, "%s:%d: the line holds a NUL byte", path, lineno);
-            break;
-        }
-        if (got && line[got - 1] == '\n') line[got - 1] = '\0';
-        char *t = trim(line);
-        if (!*t || *t == '#') continue;
-        int k = split(t, field, SW_OPT_MAX_VARS + 1);
-        if (k < 0) {
-            st = sw__seterr(SW_ERR_PARSE, "%s:%d: more than %d columns", path, lineno, SW_OPT_MAX_VARS);
-            break;
-        }
+    char *field[SW_OPT_MAX_VARS];
+    while ((st = sw__csv_next(&csv, field, fcol, SW_OPT_MAX_VARS, &k)) == 1) {
+        st = SW_OK;
+        int lineno = csv.line;
         if (ncol < 0) { /* the header: variable keys */
             ncol = k;
             for (int j = 0; j < k && !st; j++) {
@@ -180,6 +148,7 @@ int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const c
                     if (col_var[i] == col_var[j])
                         st = sw__seterr(SW_ERR_PARSE, "%s:%d: column '%s' is given twice", path, lineno, field[j]);
             }
+            if (st) break;
             continue;
         }
         if (k != ncol) {
@@ -215,11 +184,10 @@ int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const c
         if (st) break;
         n++;
     }
-    if (!st && ferror(f)) st = sw__seterr(SW_ERR_IO, "%s: read error", path);
     if (!st && ncol < 0) st = sw__seterr(SW_ERR_PARSE, "%s: empty (no header of variable keys)", path);
     if (!st && n == 0) st = sw__seterr(SW_ERR_PARSE, "%s: no cases after the header", path);
-    free(line);
-    fclose(f);
+    sw__csv_free(&csv);
+    free(text);
     if (st) {
         free(out);
         return st;
