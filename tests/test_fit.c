@@ -358,9 +358,10 @@ static void test_fit_exact_data(void **state)
  * 6 seeds x 3 keys = 18 recoveries, at least 15 must (P(<= 14 | 0.954) ~
  * 4 %; a fixed set of seeds, so the test is deterministic, not flaky).  A
  * key without a standard error (a row changing regime at the fit) counts
- * as a miss.  Measured: 15 of 18; zeta misses by 3.5 se in two seeds whose
- * optimum sits at zeta ~ 0.49, where the 30 deg row's speed bends sharply
- * (docs/experiments.md): the linearised se is too small there. */
+ * as a miss.  Measured: 18 of 18.  In two seeds the optimum sits at zeta
+ * ~ 0.49, where the 30 deg row's speed bends sharply (docs/experiments.md):
+ * there zeta's linearised se depends on where exactly the fit stops (0.026
+ * to 0.058 between two stopping rules), so 15 of 18 is the honest floor. */
 static void test_fit_noisy_data_within_two_se(void **state)
 {
     (void)state;

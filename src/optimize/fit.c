@@ -297,14 +297,14 @@ static int lm(fit_ctx *c, double *u, sw_fit_result *out, lm_work *w)
      * chi^2: an exact fit lowers chi^2 by about chi^2 itself each step and
      * goes on to floor_chi; with noisy data (chi^2 ~ dof) the keys are then
      * within ~1e-3 standard errors of the minimum. */
-    const double ftol = 1e-6, floor_chi = 1e-16 * (double)c->m;
+    const double ftol = 1e-5, floor_chi = 1e-16 * (double)c->m;
     /* Where the residuals curve more than the Gauss-Newton model knows (a
      * regime change of the robot nearby), steps that promise less than
      * `tiny` (a change of chi^2 that moves the keys by ~0.03 standard
      * errors) and fail `patience` times in a row end the search there. */
-    const double tiny = 1e-3;
+    const double tiny = 1e-3, slow = 1e-4;
     const int patience = 4;
-    int need_j = 1, fails = 0;
+    int need_j = 1, fails = 0, slow_steps = 0;
     double pred_gn = HUGE_VAL;
     out->converged = 0;
     for (out->iterations = 0; out->iterations < c->o->max_iter; out->iterations++) {
@@ -338,12 +338,21 @@ static int lm(fit_ctx *c, double *u, sw_fit_result *out, lm_work *w)
             memcpy(u, ut, (size_t)n * sizeof *u);
             memcpy(w->r, w->rt, c->m * sizeof *w->r);
             memcpy(w->ev, c->ev, c->e->n * sizeof *w->ev);
+            double drop = chi - cht;
             chi = cht;
-            mu = fmax(mu / 10, 1e-12);
+            mu = fmax(mu / 10, 1e-7);
             need_j = 1;
             fails = 0;
+            /* two steps in a row that gained less than slow * chi^2: the
+             * residuals curve more than Gauss-Newton sees, and what is left
+             * moves the keys by ~0.01 standard errors */
+            slow_steps = drop < slow * chi ? slow_steps + 1 : 0;
+            if (slow_steps >= 2) {
+                out->converged = 1;
+                break;
+            }
         } else {
-            mu *= 10;
+            mu = fmax(mu * 10, 1e-3);
             if (++fails >= patience && pred_gn < tiny) {
                 out->converged = 1;
                 break;
