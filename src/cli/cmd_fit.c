@@ -163,7 +163,8 @@ static void print_rows_text(FILE *f, const sw_experiments *e, const sw_fit_resul
         char meas[48], model[32];
         if (x->stuck) snprintf(meas, sizeof meas, "stuck (%d)", x->trials);
         else snprintf(meas, sizeof meas, "%.3f +- %.3f (%d)", x->speed * 1e3, x->speed_sd * 1e3, x->trials);
-        if (v->status) snprintf(model, sizeof model, "no state");
+        if (v->stick_slip) snprintf(model, sizeof model, "stick-slip");
+        else if (v->status) snprintf(model, sizeof model, "no state");
         else if (v->model.stuck) snprintf(model, sizeof model, "stuck");
         else snprintf(model, sizeof model, "%.3f", v->model.speed * 1e3);
         fprintf(f, "  %5d %8.4g %7.4g %22s %12s %9.3f  %s\n", x->line, x->design.slope / SW_Q_DEG,
@@ -266,7 +267,8 @@ static void print_json(FILE *f, const fit_args *a, const sw_experiments *e, cons
         json_num(f, x->speed_sd * 1e3);
         fprintf(f, ", \"trials\": %d, \"stuck\": %s, \"model_speed_mm_s\": ", x->trials, x->stuck ? "true" : "false");
         json_num(f, v->model.speed * 1e3);
-        fprintf(f, ", \"model_stuck\": %s, \"residual\": ", v->model.stuck ? "true" : "false");
+        fprintf(f, ", \"model_stuck\": %s, \"model_stick_slip\": %s, \"residual\": ", v->model.stuck ? "true" : "false",
+                v->stick_slip ? "true" : "false");
         json_num(f, v->residual);
         fprintf(f, ", \"verdict_ok\": %s}", v->verdict_ok ? "true" : "false");
     }

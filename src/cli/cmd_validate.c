@@ -271,12 +271,12 @@ static void row_design(char *out, size_t cap, const sw_experiment *w)
 
 static const char *row_state(const sw_experiment_eval *v)
 {
-    return v->status ? "none" : v->model.stuck ? "stuck" : "moving";
+    return v->stick_slip ? "stick-slip" : v->status ? "none" : v->model.stuck ? "stuck" : "moving";
 }
 
 static const char *row_verdict(const sw_experiment *w, const sw_experiment_eval *v)
 {
-    return v->verdict_ok ? "agree" : v->status ? "no model state" : w->stuck ? "disagree: model moves"
+    return v->verdict_ok ? "agree" : v->stick_slip ? "disagree: model starts (stick-slip)" : v->status ? "no model state" : w->stuck ? "disagree: model moves"
                                                                               : "disagree: model stuck";
 }
 

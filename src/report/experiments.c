@@ -273,12 +273,13 @@ static void write_row(rb_buf *b, const sw_experiment *w, const sw_experiment_eva
     rb_printf(b, "<td class=\"num\" data-key=\"trials\" data-value=\"%d\">%d</td>", w->trials, w->trials);
     /* the model: as eval --json prints it (null without a steady state) */
     double sp = solved || v->status == SW_ERR_NO_STEADY ? eval_key("speed_mm_s", &w->design, m) : NAN;
-    if (!solved || !isfinite(sp)) snprintf(s, sizeof s, DASH " (%s)", v->status == SW_ERR_NO_STEADY ? "no steady state" : "failed");
+    if (!solved || !isfinite(sp))
+        snprintf(s, sizeof s, DASH " (%s)", v->stick_slip ? "stick-slip" : v->status == SW_ERR_NO_STEADY ? "no steady state" : "failed");
     else if (m->stuck) snprintf(s, sizeof s, "0 (stuck)");
     else rh_fmt_sig(s, sizeof s, sp, 4);
     num_td(b, "speed_mm_s", solved ? sp : NAN, s, solved ? "num" : "num na");
     rb_printf(b, "<td data-key=\"stuck\" data-value=\"%s\">%s</td>", !solved ? "null" : m->stuck ? "true" : "false",
-              !solved ? DASH : m->stuck ? "stuck" : "moving");
+              v->stick_slip ? "stick-slip" : !solved ? DASH : m->stuck ? "stuck" : "moving");
     rh_fmt_sig(s, sizeof s, v->residual, 3);
     num_td(b, "residual", v->residual, isfinite(v->residual) ? s : DASH, isfinite(v->residual) ? "num" : "num na");
     if (headings) {
@@ -293,6 +294,7 @@ static void write_row(rb_buf *b, const sw_experiment *w, const sw_experiment_eva
                isfinite(v->heading_residual) ? "num" : "num na");
     }
     const char *why = v->verdict_ok ? "agree"
+                      : v->stick_slip ? "disagree: the model starts (stick-slip)"
                       : !solved     ? "no model state"
                       : w->stuck    ? "disagree: the model moves"
                                     : "disagree: the model is stuck";
