@@ -186,11 +186,11 @@ static void print_text(FILE *f, const fit_args *a, const sw_experiments *e, cons
                 r->key[j].lo, r->key[j].hi, r->at_bound[j] ? (r->at_bound[j] < 0 ? " at lower bound" : " at upper bound") : "");
     if (r->n_keys > 1) {
         fprintf(f, "  correlation\n  %-20s", "");
-        for (int b = 0; b < r->n_keys; b++) fprintf(f, " %9.9s", r->key[b].key);
+        for (int b = 0; b < r->n_keys; b++) fprintf(f, " %14.14s", r->key[b].key);
         fputc('\n', f);
         for (int a2 = 0; a2 < r->n_keys; a2++) {
             fprintf(f, "  %-20s", r->key[a2].key);
-            for (int b = 0; b < r->n_keys; b++) fprintf(f, " %9.3f", r->corr[a2][b]);
+            for (int b = 0; b < r->n_keys; b++) fprintf(f, " %14.3f", r->corr[a2][b]);
             fputc('\n', f);
         }
     }
