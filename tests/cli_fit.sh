@@ -72,12 +72,13 @@ import json, math, sys
 f = json.load(open(sys.argv[1]))
 chi2 = 0
 for r in f["rows"]:
+    if r["measured_stuck"]:
+        assert r["stuck"] and r["residual"] == 0, r  # stuck in the model too: satisfied
+        continue
     sig = r["sd_mm_s"] / math.sqrt(r["trials"])
-    if r["stuck"]:
-        want = 0.0 if r["model_stuck"] else r["model_speed_mm_s"] / sig  # (not reached: sd 0 rows are stuck in the model too)
-    else:
-        assert not r["model_stuck"], r
-        want = (r["model_speed_mm_s"] - r["speed_mm_s"]) / sig
+    assert abs(r["sigma_mm_s"] - sig) <= 1e-9 * sig
+    assert r["stuck"] is False and r["stick_slip"] is False, r
+    want = (r["speed_mm_s"] - r["measured_speed_mm_s"]) / sig
     assert abs(r["residual"] - want) <= 1e-6 * max(1, abs(want)), (r, want)
     chi2 += r["residual"] ** 2
 assert abs(chi2 - f["chi2"]) <= 1e-6 * f["chi2"], (chi2, f["chi2"])
@@ -91,7 +92,7 @@ pycheck "the row's model speed is sidewind eval's on the fitted terrain" "$TMP/o
 import json, sys
 e = json.load(open(sys.argv[1])); f = json.load(open(sys.argv[2]))
 row = [r for r in f["rows"] if r["slope_deg"] == 15 and r["motor_rps"] == 1.5][0]
-assert abs(e["speed_mm_s"] - row["model_speed_mm_s"]) <= 1e-9 * e["speed_mm_s"], (e["speed_mm_s"], row)
+assert abs(e["speed_mm_s"] - row["speed_mm_s"]) <= 1e-9 * e["speed_mm_s"], (e["speed_mm_s"], row)
 PY
 
 # the text form: the table and the verdicts

@@ -59,6 +59,13 @@ int cli_load_terrain(sw_terrain *t, const char *name_or_path);
 /* Load an experiments file and resolve each row's mass_g: auto (the mass of
  * its design with the row's overrides); a CLI exit code, errors reported. */
 int cli_load_experiments(sw_experiments *e, const char *path);
+/* The rows of e against the model ev (src/cli/experiments.c): a text table
+ * (line, design, slope, motor speed, measured, sd, trials, model, state,
+ * residual, headings when measured, verdict), and JSON objects, one per
+ * row, each line starting with `indent` (validate --experiments and
+ * terrain fit print the same). */
+void cli_experiments_text(FILE *f, const sw_experiments *e, const sw_experiment_eval *ev);
+void cli_experiments_json_rows(FILE *f, const sw_experiments *e, const sw_experiment_eval *ev, const char *indent);
 
 /* A copy of argv (the caller frees the array) with each "--opt=value"
  * split into "--opt" "value" (at the first '='); NULL when out of memory. */

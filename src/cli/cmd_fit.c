@@ -152,26 +152,6 @@ static void json_num(FILE *f, double v)
     else fputs("null", f);
 }
 
-static void print_rows_text(FILE *f, const sw_experiments *e, const sw_fit_result *r)
-{
-    fprintf(f, "  rows (residual = (model - measured) / (sd / sqrt(trials)))\n");
-    fprintf(f, "  %5s %8s %7s %22s %12s %9s  %s\n", "line", "slope", "motor", "measured mm/s (n)", "model mm/s",
-            "residual", "verdict");
-    for (size_t i = 0; i < e->n; i++) {
-        const sw_experiment *x = &e->row[i];
-        const sw_experiment_eval *v = &r->eval[i];
-        char meas[48], model[32];
-        if (x->stuck) snprintf(meas, sizeof meas, "stuck (%d)", x->trials);
-        else snprintf(meas, sizeof meas, "%.3f +- %.3f (%d)", x->speed * 1e3, x->speed_sd * 1e3, x->trials);
-        if (v->stick_slip) snprintf(model, sizeof model, "stick-slip");
-        else if (v->status) snprintf(model, sizeof model, "no state");
-        else if (v->model.stuck) snprintf(model, sizeof model, "stuck");
-        else snprintf(model, sizeof model, "%.3f", v->model.speed * 1e3);
-        fprintf(f, "  %5d %8.4g %7.4g %22s %12s %9.3f  %s\n", x->line, x->design.slope / SW_Q_DEG,
-                x->design.motor_rps, meas, model, v->residual, v->verdict_ok ? "agrees" : "DISAGREES");
-    }
-}
-
 static void print_text(FILE *f, const fit_args *a, const sw_experiments *e, const sw_terrain *start,
                        const sw_fit_result *r, double secs)
 {
@@ -203,7 +183,8 @@ static void print_text(FILE *f, const fit_args *a, const sw_experiments *e, cons
     fprintf(f, "  verdicts: %d of %d rows reproduced (measured stuck: %d of %d)\n", r->verdicts_ok, r->verdicts_total,
             r->stuck_ok, r->stuck_total);
     if (r->note[0]) fprintf(f, "  note: %s\n", r->note);
-    print_rows_text(f, e, r);
+    fputs("  rows (residual = (model - measured) / (sd / sqrt(trials)))\n", f);
+    cli_experiments_text(f, e, r->eval);
 }
 
 static void print_json(FILE *f, const fit_args *a, const sw_experiments *e, const sw_terrain *start,
@@ -252,26 +233,7 @@ static void print_json(FILE *f, const fit_args *a, const sw_experiments *e, cons
     if (a->out) sw_json_string(f, a->out);
     else fputs("null", f);
     fputs(",\n  \"rows\": [", f);
-    for (size_t i = 0; i < e->n; i++) {
-        const sw_experiment *x = &e->row[i];
-        const sw_experiment_eval *v = &r->eval[i];
-        fprintf(f, "%s\n    {\"line\": %d, \"design\": ", i ? "," : "", x->line);
-        sw_json_string(f, x->design_path);
-        fputs(", \"slope_deg\": ", f);
-        json_num(f, x->design.slope / SW_Q_DEG);
-        fputs(", \"motor_rps\": ", f);
-        json_num(f, x->design.motor_rps);
-        fputs(", \"speed_mm_s\": ", f);
-        json_num(f, x->speed * 1e3);
-        fputs(", \"sd_mm_s\": ", f);
-        json_num(f, x->speed_sd * 1e3);
-        fprintf(f, ", \"trials\": %d, \"stuck\": %s, \"model_speed_mm_s\": ", x->trials, x->stuck ? "true" : "false");
-        json_num(f, v->model.speed * 1e3);
-        fprintf(f, ", \"model_stuck\": %s, \"model_stick_slip\": %s, \"residual\": ", v->model.stuck ? "true" : "false",
-                v->stick_slip ? "true" : "false");
-        json_num(f, v->residual);
-        fprintf(f, ", \"verdict_ok\": %s}", v->verdict_ok ? "true" : "false");
-    }
+    cli_experiments_json_rows(f, e, r->eval, "    ");
     fputs("\n  ]\n}\n", f);
 }
 

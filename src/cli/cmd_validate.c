@@ -257,61 +257,11 @@ static int meas_run(meas *m, const sw_terrain *t, const sw_model_options *o)
     return CLI_OK;
 }
 
-/* "name" or "name [key=value, ...]" of a row's design */
-static void row_design(char *out, size_t cap, const sw_experiment *w)
-{
-    size_t l = (size_t)snprintf(out, cap, "%s", w->design.name[0] ? w->design.name : "design");
-    for (int o = 0; o < w->n_overrides && l < cap; o++) {
-        double v = NAN;
-        sw_design_get(&w->design, w->override_key[o], &v);
-        l += (size_t)snprintf(out + l, cap - l, "%s%s=%g", o ? ", " : " [", w->override_key[o], v);
-    }
-    if (w->n_overrides && l + 1 < cap) snprintf(out + l, cap - l, "]");
-}
-
-static const char *row_state(const sw_experiment_eval *v)
-{
-    return v->stick_slip ? "stick-slip" : v->status ? "none" : v->model.stuck ? "stuck" : "moving";
-}
-
-static const char *row_verdict(const sw_experiment *w, const sw_experiment_eval *v)
-{
-    return v->verdict_ok ? "agree" : v->stick_slip ? "disagree: model starts (stick-slip)" : v->status ? "no model state" : w->stuck ? "disagree: model moves"
-                                                                              : "disagree: model stuck";
-}
-
 static void print_meas(FILE *f, const meas *m, const sw_terrain *t, const sw_model_options *o)
 {
     fprintf(f, "\nagainst measurements: %s (%zu rows, sha256 %.16s...) on %s at n_phi x n_psi = %d x %d\n",
             m->e.path, m->e.n, m->e.sha256, t->name, o->n_phi, o->n_psi);
-    int wd = (int)strlen("design");
-    char d[256];
-    for (size_t j = 0; j < m->e.n; j++) {
-        row_design(d, sizeof d, &m->e.row[j]);
-        if ((int)strlen(d) > wd) wd = (int)strlen(d);
-    }
-    int headings = 0; /* the heading columns only when a row has a measured heading */
-    for (size_t j = 0; j < m->e.n; j++) headings |= isfinite(m->e.row[j].heading);
-    fprintf(f, "  %5s  %-*s  %9s  %9s  %11s  %9s  %4s  %11s  %-6s  %9s  ", "line", wd, "design", "slope deg",
-            "motor rps", "meas. mm/s", "sd mm/s", "n", "model mm/s", "state", "residual");
-    if (headings) fprintf(f, "%12s  %12s  %9s  ", "meas. hd deg", "model hd deg", "hd resid.");
-    fputs("stuck/moving\n", f);
-    for (size_t j = 0; j < m->e.n; j++) {
-        const sw_experiment *w = &m->e.row[j];
-        const sw_experiment_eval *v = &m->ev[j];
-        char s1[32], s2[32];
-        row_design(d, sizeof d, w);
-        fprintf(f, "  %5d  %-*s  %9.4g  %9.4g  %11.4f  %9.4f  %4d  %11s  %-6s  %9s  ", w->line, wd, d,
-                deg(w->design.slope), w->design.motor_rps, w->speed * 1e3, w->speed_sd * 1e3, w->trials,
-                fixed(s1, v->status ? NAN : v->model.speed * 1e3, 4), row_state(v), fixed(s2, v->residual, 3));
-        if (headings) {
-            char h1[32], h2[32], h3[32];
-            fprintf(f, "%12s  %12s  %9s  ", fixed(h1, deg(w->heading), 2),
-                    fixed(h2, v->status || v->model.stuck ? NAN : deg(v->model.heading), 2),
-                    fixed(h3, v->heading_residual, 3));
-        }
-        fprintf(f, "%s\n", row_verdict(w, v));
-    }
+    cli_experiments_text(f, &m->e, m->ev);
     fprintf(f, "chi^2/dof = %.4g (chi^2 = %.6g over %zu residuals; nothing fitted); %d of %zu rows agree on stuck or "
                "moving (%d of %d measured stuck)\n",
             m->n_res ? m->chi2 / (double)m->n_res : NAN, m->chi2, m->n_res, m->ok, m->e.n, m->stuck_ok, m->stuck_total);
@@ -330,33 +280,7 @@ static void json_meas(FILE *f, const meas *m)
             m->ok, m->e.n, m->stuck_ok, m->stuck_total);
     sw_json_string(f, m->msg);
     fputs(",\n    \"row\": [", f);
-    for (size_t j = 0; j < m->e.n; j++) {
-        const sw_experiment *w = &m->e.row[j];
-        const sw_experiment_eval *v = &m->ev[j];
-        fprintf(f, "%s\n      {\"line\": %d, \"design\": ", j ? "," : "", w->line);
-        sw_json_string(f, w->design_path);
-        fputs(", \"design_name\": ", f);
-        sw_json_string(f, w->design.name);
-        fputs(", \"slope_deg\": ", f);
-        json_num(f, deg(w->design.slope));
-        fputs(", \"motor_rps\": ", f);
-        json_num(f, w->design.motor_rps);
-        fputs(", \"measured_speed_mm_s\": ", f);
-        json_num(f, w->speed * 1e3);
-        fputs(", \"sd_mm_s\": ", f);
-        json_num(f, w->speed_sd * 1e3);
-        fprintf(f, ", \"trials\": %d, \"measured_stuck\": %s, \"speed_mm_s\": ", w->trials, jbool(w->stuck));
-        json_num(f, v->status ? NAN : v->model.speed * 1e3);
-        fputs(", \"stuck\": ", f);
-        fputs(v->status ? "null" : jbool(v->model.stuck), f);
-        fprintf(f, ", \"status\": \"%s\", \"sigma_mm_s\": ", v->status ? sw_status_str(v->status) : "ok");
-        json_num(f, v->sigma * 1e3);
-        fputs(", \"residual\": ", f);
-        json_num(f, v->residual);
-        fputs(", \"heading_residual\": ", f);
-        json_num(f, v->heading_residual);
-        fprintf(f, ", \"verdict_ok\": %s}", jbool(v->verdict_ok));
-    }
+    cli_experiments_json_rows(f, &m->e, m->ev, "      ");
     fputs("\n    ]\n  }", f);
 }
 

@@ -131,23 +131,6 @@ int cli_load_design(sw_design *d, const char *path)
     return st ? cli_fail_status(st) : CLI_OK;
 }
 
-int cli_load_experiments(sw_experiments *e, const char *path)
-{
-    int st = sw_experiments_load(e, path);
-    for (size_t i = 0; !st && i < e->n; i++) { /* mass_g: auto, of each row's design with its overrides */
-        sw_experiment *x = &e->row[i];
-        if (!x->design.mass_auto) continue;
-        char where[2200];
-        snprintf(where, sizeof where, "%s:%d: design %s", e->path, x->line, x->design_path[0] ? x->design_path : "default");
-        st = sw_parts_resolve_mass(&x->design, where);
-    }
-    if (st) {
-        sw_experiments_free(e);
-        return cli_fail_status(st);
-    }
-    return CLI_OK;
-}
-
 int cli_load_terrain(sw_terrain *t, const char *name_or_path)
 {
     if (!name_or_path) {
