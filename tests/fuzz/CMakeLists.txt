@@ -13,6 +13,9 @@ set(SW_FUZZ_HARNESSES design terrain study stl cli)
 if(EXISTS ${CMAKE_SOURCE_DIR}/include/sidewind/study.h)
   list(APPEND SW_FUZZ_HARNESSES studydb) # the study database reader (issue 6)
 endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/include/sidewind/experiments.h)
+  list(APPEND SW_FUZZ_HARNESSES experiments) # the experiments-file reader (issue 14)
+endif()
 set(SW_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 # fuzz_cli runs the real command line: the CLI sources with main() renamed,

@@ -14,7 +14,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 BUILD=${1:?usage: run.sh BUILD_DIR [SECONDS] [HARNESS...]}
 SECS=${2:-600}
 shift $(($# >= 2 ? 2 : $#))
-HARNESSES=${*:-design terrain study stl cli studydb}
+HARNESSES=${*:-design terrain study stl cli studydb experiments}
 WORK=${SW_FUZZ_WORK:-/tmp/sidewind-fuzz}
 mkdir -p "$WORK"
 export LSAN_OPTIONS="suppressions=$HERE/../lsan.supp:print_suppressions=0"
