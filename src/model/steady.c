@@ -508,6 +508,10 @@ static void fill_failed(const ctx *c, sw_steady_result *o)
  * solve the rate-independent model (lambda = 0, k = 0) and continue lambda
  * and k to the full model.  0 with the state x (Cartesian) and e there;
  * otherwise nonzero with the last x tried. */
+/* The residual (fraction of m g) at which a point that Newton or the
+ * nested solve could not bring to the tolerance is still taken. */
+#define STALL_ACCEPT 1e-6
+
 static int move_solve(ctx *c, ctx *cc, const sw_terrain *t, const sw_model_options *opt, double best_dir,
                       double eps, double h, double x[3], int *iters, eval_out *e)
 {
@@ -527,8 +531,23 @@ static int move_solve(ctx *c, ctx *cc, const sw_terrain *t, const sw_model_optio
     cc->polar = c->polar = 1;
     if (ray_start(cc, ux, uy, eps, h, x) == 0) {
         to_polar(x);
-        if (newton_j(cc, x, 1e-6, opt->max_iter, iters, &eco, J, 0) == 0)
+        if (newton_j(cc, x, 1e-6, opt->max_iter, iters, &eco, J, 0) == 0) {
             ok = newton_j(c, x, tol, opt->max_iter, iters, e, J, 1);
+            /* Newton stalled short of tol where the force is not smooth to
+             * that level (at some states it is rough at ~5e-8 m g): a point
+             * within the nested solve's own acceptance (below) is taken
+             * here, instead of after the routes below (~5000 force
+             * evaluations that end at the same residual) */
+            if (ok) {
+                double rr[3];
+                eval_out es;
+                residual(c, x, rr, &es);
+                if (norm3(rr) < STALL_ACCEPT) {
+                    ok = 0;
+                    *e = es;
+                }
+            }
+        }
     }
     if (ok && ray_start(c, ux, uy, eps, h, x) == 0) {
         to_polar(x);
@@ -549,7 +568,7 @@ static int move_solve(ctx *c, ctx *cc, const sw_terrain *t, const sw_model_optio
             if (ok == 0) {
                 double rr[3];
                 residual(c, x, rr, e);
-                ok = norm3(rr) < 1e-6 ? 0 : -1; /* nested roots meet 1e-9 m g on two equations */
+                ok = norm3(rr) < STALL_ACCEPT ? 0 : -1; /* nested roots meet 1e-9 m g on two equations */
             }
         } else {
             to_cartesian(x);
