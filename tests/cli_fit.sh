@@ -46,7 +46,9 @@ expect_err "bounds outside the key's range" "gamma0_deg: the bounds [95, 99] are
 expect_rejected "zeta of a terrain with its own set" "chi2" terrain fit "$csv" --fit zeta_N_per_cm3 --terrain poppy-seeds-lp
 expect_err "zeta of a terrain with its own set" "fit 'coefficients'"
 expect_rejected "missing file" "chi2" terrain fit nothere.csv --fit dh_k
-expect_rejected "unwritable output" "chi2" terrain fit "$csv" --fit dh_k -o nodir/fit.yaml
+run terrain fit "$csv" --fit dh_k -o nodir/fit.yaml
+expect_rc "an output that cannot be written: a runtime failure, before the fit" 1
+expect_err "an output that cannot be written" "nodir"
 expect_rejected "unknown option" "chi2" terrain fit "$csv" --fit dh_k --bogus
 
 # ---- a fit: the terrain file, its provenance, the rows ----------------------
@@ -65,6 +67,7 @@ assert f["sha256"] == s, (f["sha256"], s)
 assert "sha256 " + s in src and "dh_k" in src and "2026-12-17" in src and "experiments-synthetic.csv" in src, src
 assert "chi2/dof %.4g" % f["chi2_per_dof"] in src, src
 assert t["name"] == "fitted"
+assert t["wall_friction_deg"] == 16 and "K0" not in t  # not fitted: the preset's (2/3 phi), K0 from Jaky
 assert abs(t["dh_k"] - f["keys"][0]["value"]) <= 1e-9 * f["keys"][0]["value"]
 PY
 pycheck "residuals and chi2 from the rows by hand; dof = rows - keys" fit.json <<'PY'

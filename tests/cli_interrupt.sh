@@ -77,6 +77,17 @@ for n in names:                                              # and each file is 
 PY
 done
 
+# ---- a long terrain fit: nothing written ------------------------------------------
+# a global search of 100000 evaluations: hours, interrupted after $delay s
+for sig in INT TERM; do
+    out="$TMP/fit_$sig.yaml"
+    interrupt "$sig" terrain fit "$SRC/designs/experiments-synthetic.csv" --fit C,dh_k --global-evals 100000 -o "$out" --quiet
+    expect_rc "terrain fit SIG$sig" 130
+    expect_err "terrain fit SIG$sig" "interrupted; nothing written"
+    if [ ! -e "$out" ] && ! ls -a "$TMP" | grep -q "fit_$sig.tmp"; then ok "terrain fit SIG$sig: no file, no temporary file"
+    else bad "terrain fit SIG$sig: something was written"; ls -a "$TMP" | sed 's/^/    /'; fi
+done
+
 # ---- an output that cannot be written: exit 1 (runtime), not 2 -----------------
 mkdir -p "$TMP/ro"
 touch "$TMP/file"

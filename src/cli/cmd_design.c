@@ -192,6 +192,12 @@ static void json_terrain(FILE *f, const sw_terrain *t)
     json_scaled(f, t->youngs_modulus, 1e6);
     fputs(",\n  \"poisson_ratio\": ", f);
     json_scaled(f, t->poisson, 1);
+    fputs(",\n  \"wall_friction_deg\": ", f); /* grazing faces (SPEC §3) */
+    json_scaled(f, t->wall_friction, DEG);
+    if (isfinite(t->K0)) { /* only when given; else 1 - sin(friction angle) */
+        fputs(",\n  \"K0\": ", f);
+        json_scaled(f, t->K0, 1);
+    }
     if (!t->has_coefficients) {
         fputs(",\n  \"derived\": {\"coefficients_N_per_cm3\": {", f);
         for (int i = 0; i < SW_NCOEF; i++) {

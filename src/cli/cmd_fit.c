@@ -269,7 +269,7 @@ static int write_fitted(sw_fit_result *r, const sw_experiments *e, const fit_arg
     const char *sde = getenv("SOURCE_DATE_EPOCH"); /* reproducible outputs */
     if (sde && *sde) date = atoll(sde);
     sw_atomic_file af;
-    if (sw_atomic_open(&af, a->out, "w")) return cli_fail_status(SW_ERR_IO);
+    if (sw_atomic_open(&af, a->out, "w")) return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
     int st = sw_fit_write_terrain(af.f, r, e, start_name, date);
     if (sw_atomic_commit(&af, !st && !cli_interrupted))
         return cli_interrupted ? CLI_INTERRUPTED : cli_fail(CLI_RUNTIME, "%s: cannot write", a->out);
@@ -287,7 +287,8 @@ int cmd_terrain_fit(int argc, char **argv)
     sw_fit_key_spec ks[SW_FIT_MAX_KEYS];
     int nk = 0;
     if ((rc = parse_keys(a.keys, ks, &nk))) return rc;
-    if (a.out && sw_report_check_output(a.out)) return cli_fail_status(SW_ERR_IO);
+    if (a.out && sw_report_check_output(a.out)) /* an output that cannot be written: a runtime failure */
+        return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
     sw_terrain start;
     if ((rc = cli_load_terrain(&start, a.terrain)) != CLI_OK) return rc;
     sw_experiments e;
