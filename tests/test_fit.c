@@ -89,9 +89,22 @@ static void test_csv_and_yaml_same_rows(void **state)
                                   "    rod.coils: 2\n"
                                   "    speed_mm_s: 15.0\n"
                                   "    sd_mm_s: 1.5\n");
-    sw_experiments a, b;
+    const char *json = write_file("e.json",
+                                  "{\"rows\": [{\"design\": \"wide.yaml\", \"slope_deg\": 20, \"motor_rps\": 1.5, \"rod.coils\": 3,\n"
+                                  "  \"speed_mm_s\": 12.5, \"sd_mm_s\": 1.1, \"trials\": 4, \"heading_deg\": 88, \"heading_sd_deg\": 2},\n"
+                                  " {\"slope_deg\": 0, \"motor_rps\": 1.5, \"speed_mm_s\": 0, \"sd_mm_s\": 0, \"trials\": 5, \"stuck\": true},\n"
+                                  " {\"design\": \"wide.yaml\", \"slope_deg\": 22.5, \"motor_rps\": 2.0, \"rod.coils\": 2, \"speed_mm_s\": 15.0,\n"
+                                  "  \"sd_mm_s\": 1.5}]}\n");
+    sw_experiments a, b, c;
     assert_int_equal(sw_experiments_load(&a, csv), SW_OK);
     assert_int_equal(sw_experiments_load(&b, yaml), SW_OK);
+    assert_int_equal(sw_experiments_load(&c, json), SW_OK); /* JSON is YAML */
+    assert_int_equal(c.n, 3);
+    for (size_t i = 0; i < 3; i++) {
+        assert_memory_equal(&a.row[i].design, &c.row[i].design, sizeof a.row[i].design);
+        assert_true(a.row[i].speed == c.row[i].speed && a.row[i].stuck == c.row[i].stuck);
+    }
+    sw_experiments_free(&c);
     assert_int_equal(a.n, 3);
     assert_int_equal(b.n, 3);
     assert_int_equal(a.row[0].line, 3);
@@ -401,6 +414,46 @@ static void test_fit_noisy_data_within_two_se(void **state)
     sw_experiments_free(&e);
 }
 
+/* Headings are fitted too: exact speeds and headings from the truth, one
+ * key (the wall friction, which turns the heading), recovered to 1e-6;
+ * chi^2 counts the heading residuals. */
+static void test_fit_with_headings(void **state)
+{
+    (void)state;
+    sw_experiments e;
+    assert_int_equal(sw_experiments_load(&e, write_file("head.csv", "slope_deg,motor_rps,speed_mm_s,sd_mm_s,trials,heading_deg,heading_sd_deg\n"
+                                                                    "15,1.5,1,1,5,90,2\n22.5,1.5,1,1,5,90,2\n30,1.5,1,1,5,90,2\n"
+                                                                    "15,2.5,1,1,5,90,2\n")),
+                     SW_OK);
+    assert_int_equal(sw_experiments_residual_count(&e), 8);
+    sw_fit_options o = coarse_options();
+    sw_terrain truth, start;
+    truth_terrain(&truth);
+    sw_experiment_eval ev[4];
+    assert_int_equal(sw_experiments_evaluate(&e, &truth, &o.model, 1, ev), SW_OK);
+    for (int i = 0; i < 4; i++) {
+        assert_false(ev[i].model.stuck);
+        e.row[i].speed = ev[i].model.speed;
+        e.row[i].heading = ev[i].model.heading;
+    }
+    start = truth;
+    start.wall_friction = 16 * SW_Q_DEG;
+    assert_int_equal(sw_experiments_evaluate(&e, &start, &o.model, 1, ev), SW_OK);
+    double hsum = 0;
+    for (int i = 0; i < 4; i++) hsum += ev[i].heading_residual * ev[i].heading_residual;
+    assert_true(hsum > 0); /* the wall friction turns the heading */
+    sw_fit_key_spec ks[1];
+    key_specs(ks, (const char *const[]){"wall_friction_deg"}, 1);
+    sw_fit_result r;
+    assert_int_equal(sw_terrain_fit(&r, &e, &start, ks, 1, &o), SW_OK);
+    print_message("headings: wall friction %.10g (truth 20), chi2 %.3g from %.3g (headings %.3g of it)\n", r.value[0],
+                  r.chi2, r.chi2_start, hsum);
+    assert_true(fabs(r.value[0] - 20) <= 1e-6 * 20);
+    assert_int_equal(r.dof, 7);
+    sw_fit_result_free(&r);
+    sw_experiments_free(&e);
+}
+
 /* Rows that all measure one condition cannot separate two keys: J has rank
  * one, the correlation is +-1, and the note says so. */
 static void test_fit_degenerate_data(void **state)
@@ -530,6 +583,7 @@ int main(void)
         cmocka_unit_test(test_residual_continuous_at_start),
         cmocka_unit_test(test_fit_exact_data),
         cmocka_unit_test(test_fit_noisy_data_within_two_se),
+        cmocka_unit_test(test_fit_with_headings),
         cmocka_unit_test(test_fit_degenerate_data),
         cmocka_unit_test(test_fit_lm_and_bobyqa_agree),
         cmocka_unit_test(test_fit_writes_a_terrain),
