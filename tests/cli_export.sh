@@ -50,7 +50,19 @@ assert abs(sh[0] - 40) < 1e-3 and abs(sh[1] - 40) < 1e-3, sh
 assert m["bend"]["allowed_deg"] >= m["bend"]["needed_deg"] > 19, m["bend"]
 t = m["mass_g"]
 assert abs(t["total"] - t["printed"] - 95) < 1e-6 and 100 < t["printed"] < 200, t
+# the hole in use: the design's 15 deg, the only one
+assert [h["slope_deg"] for h in m["anchor_holes"] if h["in_use"]] == [15], m["anchor_holes"]
+# the buildability margins (issue 15): every rule holds, and three by hand from the design's numbers
+g = m["margins"]
+assert len(g) >= 25 and all(v is None or v >= 0 for v in g.values()), g
+assert abs(g["shell.lug_layer"] - ((2.5 - 0.3) / 2 - 0.6)) < 1e-9, g["shell.lug_layer"]  # (wall - clearance)/2 - 0.6 mm
+sl, sn = m["shell"]["slot_mm"]
+ri = (40 - 2 * 2.5) / 2
+assert abs(g["rod.web_slot"] - ((ri - 0.5) - (sl * sl / 4 + sn * sn / 4) ** 0.5)) < 1e-5, g["rod.web_slot"]  # web rim - slot corner
+assert abs(g["shell.bend"] - (m["bend"]["allowed_deg"] - m["bend"]["needed_deg"])) < 1e-3, g["shell.bend"]
 EOF
+expect_out "export default" "anchors        the end shells pinned in the 15 deg hole"
+expect_out "export default" 'rules hold (parts.json "margins")'
 
 run export --json -o "$TMP/j"
 expect_rc "export --json" 0
@@ -110,6 +122,7 @@ design thick.yaml "rod:
 expect_input_error "rod thicker than the web" export "$TMP/thick.yaml" -o "$TMP/x"
 expect_err "rod thicker than the web" "thicker than the web allows"
 expect_err_re "rod thicker than the web" "slot [0-9.]+ x [0-9.]+ mm"
+expect_err_re "rod thicker than the web names its margin" "\[margin rod.web_slot = -[0-9.]+ mm\]"
 design negc.yaml "shell:
   clearance_mm: -0.2"
 expect_input_error "negative clearance" export "$TMP/negc.yaml" -o "$TMP/x"

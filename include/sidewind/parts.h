@@ -131,6 +131,27 @@ typedef struct sw_part_geometry {
  * wave needs (then *out holds what was computed). */
 int sw_parts_geometry(sw_part_geometry *out, const sw_design *d);
 
+/* Every rule the parts are built to (the helix in the web slot, the
+ * clearances, the lug layers, the bend between shells and at the anchors,
+ * the hub, socket, screws and bearing, ...) as a named margin in mm or deg:
+ * >= 0 holds (> 0 for a strict rule), NaN could not be computed.  The
+ * rules sw_parts_geometry and every export enforce, in the order they
+ * check them; a refused design's message names the first failing one as
+ * "[margin NAME = VALUE UNIT]".  docs/parts.md lists them. */
+#define SW_PARTS_MAX_MARGINS 40
+typedef struct sw_parts_margin {
+    const char *name;  /* "shell.lug_layer", static */
+    const char *unit;  /* "mm", "deg", or "" for a rule that holds (1) or not (-1) */
+    double value;      /* +INFINITY: the rule does not apply (no feet, no screws) */
+    int strict;        /* 1: holds only when value > 0 */
+} sw_parts_margin;
+
+/* Every margin of design d into out[0..min(*n, cap)) (*n: how many there
+ * are), all of them, past a failing one; *failed (may be NULL) gets the
+ * index of the first that fails, or -1.  SW_OK also when margins fail;
+ * SW_ERR_RANGE when the design itself is invalid (sw_design_validate). */
+int sw_parts_margins(const sw_design *d, sw_parts_margin *out, size_t cap, size_t *n, int *failed);
+
 /* An indexed triangle mesh in mm; triangles counter-clockwise seen from
  * outside.  Owned by the caller: sw_part_mesh_free(). */
 typedef struct sw_part_mesh {

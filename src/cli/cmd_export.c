@@ -1,6 +1,7 @@
 /* sidewind export: the printable parts of a design (library: sidewind/parts.h). */
 #define _POSIX_C_SOURCE 200809L
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,6 +34,37 @@ static int parse_bed(const char *s, double bed[2])
     for (char *p = buf; *p; p++)
         if (*p == 'x' || *p == 'X') *p = ',';
     return cli_parse_vec(buf, bed, 2) || !(bed[0] > 0) || !(bed[1] > 0) ? -1 : 0;
+}
+
+/* Which slope hole the end shells are pinned in, and the buildability
+ * margins nearest their limits (sw_parts_margins). */
+static void print_holes_and_margins(const sw_design *d, const sw_part_geometry *g)
+{
+    int use = -1;
+    char holes[160] = "";
+    size_t used = 0;
+    for (int i = 0; i < d->n_slope_holes && used < sizeof holes; i++) {
+        used += (size_t)snprintf(holes + used, sizeof holes - used, "%s%g", i ? ", " : "", d->slope_holes[i] / SW_Q_DEG);
+        if (fabs(d->slope_holes[i] - d->slope) <= 1e-9) use = i;
+    }
+    if (use >= 0)
+        printf("  anchors        the end shells pinned in the %g deg hole (row %d; holes %s deg)\n",
+               d->slope_holes[use] / SW_Q_DEG, g->hole_row[use], holes);
+    else
+        printf("  anchors        the design's slope %g deg is none of the holes (%s deg)\n", d->slope / SW_Q_DEG, holes);
+    sw_parts_margin m[SW_PARTS_MAX_MARGINS];
+    size_t n;
+    if (sw_parts_margins(d, m, SW_PARTS_MAX_MARGINS, &n, NULL) != SW_OK || n == 0) return;
+    int a = -1, b = -1; /* the two least finite margins with a unit */
+    for (int i = 0; i < (int)n; i++) {
+        if (!isfinite(m[i].value) || !*m[i].unit) continue;
+        if (a < 0 || m[i].value < m[a].value) b = a, a = i;
+        else if (b < 0 || m[i].value < m[b].value) b = i;
+    }
+    printf("  margins        %zu rules hold (parts.json \"margins\")", n);
+    if (a >= 0) printf("; the least: %s %.3g %s", m[a].name, m[a].value, m[a].unit);
+    if (b >= 0) printf(", %s %.3g %s", m[b].name, m[b].value, m[b].unit);
+    putchar('\n');
 }
 
 int cmd_export(int argc, char **argv)
@@ -135,6 +167,7 @@ int cmd_export(int argc, char **argv)
            "                 end shells tilt %.2f deg, the anchor joints allow %.2f\n",
            g->bend_needed_deg, g->bend_allowed_deg, g->bend_faces_deg, g->bend_layers_deg, g->end_tilt_deg,
            g->end_bend_allowed_deg);
+    print_holes_and_margins(&d, g);
     printf("  mass           printed %.1f g + motor %.1f g = %.1f g (sidewind eval --mass auto)\n", r->printed_mass_g,
            r->motor_mass_g, r->total_mass_g);
     printf("  hardware       %d pins %.3g mm x %.3g mm for the shells, 4 pins %.3g mm x %.3g mm for the anchors\n",

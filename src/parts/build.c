@@ -554,7 +554,7 @@ int sw_part_build(sw_part_mesh *out, const sw_design *d, sw_part_kind kind, cons
     if (st) return st;
     if ((unsigned)kind >= SW_PART_KINDS) return sw__seterr(SW_ERR_INVALID, "unknown part %d", (int)kind);
     pgeo p;
-    if ((st = geo_derive(&p, d))) return st;
+    if ((st = geo_derive(&p, d, 0))) return st;
     return build_checked(&p, kind, o, 1, out, NULL);
 }
 

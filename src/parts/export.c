@@ -181,10 +181,19 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
             g->pitch_mm, g->shell_print_length_mm, 2 * g->outer_radius_mm, g->slot_long_mm, g->slot_narrow_mm,
             g->web_mm, g->ring_hinge_mm, g->ring_side_mm);
     fprintf(f, "  \"anchor_holes\": [");
-    for (int i = 0; i < p->h.nholes; i++)
-        fprintf(f, "%s{\"slope_deg\": %.6g, \"row\": %d, \"pin_line_mm\": %.6g}", i ? ", " : "",
-                p->h.holes[i] * RAD2DEG, p->h.row[i], p->z_pl0 + p->h.row[i] * p->h.row_step);
+    for (int i = 0; i < p->h.nholes; i++) /* in_use: the hole of the design's slope (to 1e-9 rad, as sw_derived) */
+        fprintf(f, "%s{\"slope_deg\": %.6g, \"row\": %d, \"pin_line_mm\": %.6g, \"in_use\": %s}", i ? ", " : "",
+                p->h.holes[i] * RAD2DEG, p->h.row[i], p->z_pl0 + p->h.row[i] * p->h.row_step,
+                fabs(p->h.holes[i] - d->slope) <= 1e-9 ? "true" : "false");
     fprintf(f, "],\n");
+    /* the buildability margins (sw_parts_margins), every one held; null: the rule does not apply */
+    fprintf(f, "  \"margins\": {");
+    for (int i = 0; i < p->nmg; i++) {
+        fprintf(f, "%s\"%s\": ", i ? ", " : "", p->mg[i].name);
+        if (isfinite(p->mg[i].value)) fprintf(f, "%.6g", p->mg[i].value);
+        else fputs("null", f);
+    }
+    fprintf(f, "},\n");
     int N = g->shell_count;
     fprintf(f, "  \"hardware\": {\"shell_pins\": {\"count\": %d, \"diameter_mm\": %.6g, \"length_mm\": %.6g}, "
                "\"anchor_pins\": {\"count\": 4, \"diameter_mm\": %.6g, \"length_mm\": %.6g}, "
@@ -210,7 +219,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     int st = sw_parts_options_validate(o);
     if (st) return st;
     pgeo p;
-    st = geo_derive(&p, d);
+    st = geo_derive(&p, d, 0);
     out->geometry = p.g;
     if (st) return st;
     if ((st = sw__mkdir_p(dir))) return st;
@@ -310,7 +319,7 @@ int sw_parts_mass(const sw_design *d, double *out_kg)
     if (!d || !out_kg) return sw__seterr(SW_ERR_INVALID, "sw_parts_mass: NULL argument");
     *out_kg = NAN;
     pgeo p;
-    int st = geo_derive(&p, d);
+    int st = geo_derive(&p, d, 0);
     if (st) return st;
     sw_parts_options o = SW_PARTS_OPTIONS_INIT;
     o.tolerance_mm = 0.02; /* volumes 0.1 % below the exact solids (inscribed facets), twice as fast */

@@ -8,23 +8,40 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "parts/internal.h"
 #include "sidewind/design.h"
 
-static int geo_err(const char *fmt, ...) SW_PRINTF(1, 2);
+/* One buildability rule (sw_parts_margins): its margin is recorded; when
+ * it fails (value < 0, or <= 0 for a strict rule; NaN fails), the first
+ * failure's message is set, with the margin's name, and returned unless
+ * the derivation keeps going to record every margin (p->keep_going). */
+static int rule(pgeo *p, const char *name, const char *unit, double value, int strict, const char *fmt, ...)
+    SW_PRINTF(6, 7);
 
-static int geo_err(const char *fmt, ...)
+static int rule(pgeo *p, const char *name, const char *unit, double value, int strict, const char *fmt, ...)
 {
-    char buf[900];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    return sw__seterr(SW_ERR_RANGE, "%s", buf);
+    if (p->nmg < SW_PARTS_MAX_MARGINS) {
+        sw_parts_margin *m = &p->mg[p->nmg++];
+        m->name = name;
+        m->unit = unit;
+        m->value = value;
+        m->strict = strict;
+    }
+    int holds = strict ? value > 0 : value >= 0;
+    if (holds) return SW_OK;
+    if (!p->fail_st) {
+        char buf[900];
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(buf, sizeof buf, fmt, ap);
+        va_end(ap);
+        p->fail_st = sw__seterr(SW_ERR_RANGE, "%s [margin %s = %.4g %s]", buf, name, value, unit);
+    }
+    return p->keep_going ? SW_OK : SW_ERR_RANGE;
 }
-
 
 /* The shell: the lug layers and the ring around the joint of
  * model/hood.h, and the web across the ring. */
@@ -42,18 +59,22 @@ static int geo_shell(pgeo *p, const sw_design *d, const sw_derived *dv)
     g->lug_radius_mm = p->h.r_l;
     g->pin_hole_mm = 2 * p->h.hole_r;
     g->shell_print_length_mm = p->h.pitch + 2 * p->h.r_l;
-    if (!(p->h.c > 0))
-        return geo_err("shell.clearance_mm = 0: the pinned lugs of neighbouring shells need a clearance to turn");
-    if (layer < 0.6)
-        return geo_err("the lug layers are %.2f mm thick ((shell.wall_mm %.2f - shell.clearance_mm %.2f) / 2); "
-                       "they need 0.6 mm at least: thicken the wall",
-                       layer, wall, p->h.c);
+    int st;
+    if ((st = rule(p, "shell.clearance", "mm", p->h.c, 1,
+                   "shell.clearance_mm = 0: the pinned lugs of neighbouring shells need a clearance to turn")))
+        return st;
+    if ((st = rule(p, "shell.lug_layer", "mm", layer - 0.6, 0,
+                   "the lug layers are %.2f mm thick ((shell.wall_mm %.2f - shell.clearance_mm %.2f) / 2); "
+                   "they need 0.6 mm at least: thicken the wall",
+                   layer, wall, p->h.c)))
+        return st;
     double b_side = p->h.side;
     double q_s = p->h.q_s;
-    if (q_s < p->h.q_h)
-        return geo_err("shell.side_length_mm = %.2f leaves no room for the pin lugs: with the %.2f mm pitch the ring "
-                       "may be at most %.2f mm long at its sides (lug radius %.2f mm + clearance %.2f mm each end)",
-                       b_side, p->h.pitch, p->h.pitch - 2 * p->h.q_h, p->h.r_l, p->h.c);
+    if ((st = rule(p, "shell.lug_room", "mm", q_s - p->h.q_h, 0,
+                   "shell.side_length_mm = %.2f leaves no room for the pin lugs: with the %.2f mm pitch the ring "
+                   "may be at most %.2f mm long at its sides (lug radius %.2f mm + clearance %.2f mm each end)",
+                   b_side, p->h.pitch, p->h.pitch - 2 * p->h.q_h, p->h.r_l, p->h.c)))
+        return st;
     g->gap_hinge_mm = 2 * p->h.q_h;
     g->gap_side_mm = 2 * q_s;
     g->ring_hinge_mm = p->h.pitch - 2 * p->h.q_h;
@@ -64,11 +85,10 @@ static int geo_shell(pgeo *p, const sw_design *d, const sw_derived *dv)
     g->web_mm = p->t_w;
     g->web_radius_mm = p->r_web;
     double band_at_web = p->h.pitch - 2 * sw__hood_qf(&p->h, p->r_web);
-    if (p->t_w + 0.1 > band_at_web)
-        return geo_err("shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
-                       "(%.2f mm from the axis); lengthen shell.side_length_mm or thin the web",
-                       p->t_w, band_at_web, p->r_web);
-    return SW_OK;
+    return rule(p, "shell.web_fit", "mm", band_at_web - (p->t_w + 0.1), 0,
+                "shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
+                "(%.2f mm from the axis); lengthen shell.side_length_mm or thin the web",
+                p->t_w, band_at_web, p->r_web);
 }
 
 /* The rod: the slot in the web it turns in, and the helix tube itself. */
@@ -91,20 +111,23 @@ static int geo_rod(pgeo *p, const sw_design *d, const sw_derived *dv)
     g->helix_axial_mm = p->X;
     g->rod_sweep_radius_mm = p->A + p->r;
     double web_edge = p->h.Ri - 0.5, corner = hypot(0.5 * p->slot_long, 0.5 * p->slot_narrow);
-    if (corner > web_edge)
-        return geo_err("the rod (%.2f mm) is thicker than the web allows: the slot %.2f x %.2f mm (helix diameter "
-                       "%.2f + rod + clearance by rod + clearance) reaches %.2f mm from the axis at its corners, the "
-                       "web only %.2f mm (shell inner radius %.2f mm less a 0.5 mm rim)",
-                       2 * p->r, p->slot_long, p->slot_narrow, 2 * p->A, corner, web_edge, p->h.Ri);
+    int st;
+    if ((st = rule(p, "rod.web_slot", "mm", web_edge - corner, 0,
+                   "the rod (%.2f mm) is thicker than the web allows: the slot %.2f x %.2f mm (helix diameter "
+                   "%.2f + rod + clearance by rod + clearance) reaches %.2f mm from the axis at its corners, the "
+                   "web only %.2f mm (shell inner radius %.2f mm less a 0.5 mm rim)",
+                   2 * p->r, p->slot_long, p->slot_narrow, 2 * p->A, corner, web_edge, p->h.Ri)))
+        return st;
     /* the helix tube itself: no folding, turns apart */
     double kap = p->k * cos(p->alpha), turn = p->X / p->coils * cos(p->alpha);
-    if (p->r * kap > 0.8)
-        return geo_err("the rod (%.2f mm) is too thick for its helix: the helix bends with a %.2f mm radius",
-                       2 * p->r, 1 / kap);
-    if (turn < 2 * p->r + p->h.c)
-        return geo_err("the helix's turns are %.2f mm apart across the rod, less than the rod (%.2f mm) + clearance",
-                       turn, 2 * p->r);
-    return SW_OK;
+    /* r kap <= 0.8 as a length: the helix's bend radius less r / 0.8 */
+    if ((st = rule(p, "rod.helix_bend", "mm", 1 / kap - p->r / 0.8, 0,
+                   "the rod (%.2f mm) is too thick for its helix: the helix bends with a %.2f mm radius", 2 * p->r,
+                   1 / kap)))
+        return st;
+    return rule(p, "rod.turn_gap", "mm", turn - (2 * p->r + p->h.c), 0,
+                "the helix's turns are %.2f mm apart across the rod, less than the rod (%.2f mm) + clearance", turn,
+                2 * p->r);
 }
 
 /* Bending (SPEC §2): chords of the pitch along the backbone at its largest
@@ -127,20 +150,21 @@ static int geo_bend(pgeo *p, const sw_derived *dv)
     g->bend_faces_deg = faces * RAD2DEG;
     g->bend_layers_deg = layers * RAD2DEG;
     g->bend_allowed_deg = allowed * RAD2DEG;
-    if (allowed < need)
-        return geo_err("the shells cannot bend as far as the wave needs: %.2f deg between neighbours at the "
-                       "backbone's tightest bend (radius %.1f mm over the %.1f mm pitch), the chain allows %.2f deg "
-                       "(rings touch at %.2f deg, lug layers at %.2f deg); shorten shell.length_mm or "
-                       "shell.side_length_mm, or raise shell.clearance_mm",
-                       g->bend_needed_deg, 1 / kmax, p->h.pitch, g->bend_allowed_deg, g->bend_faces_deg,
-                       g->bend_layers_deg);
+    int st;
+    if ((st = rule(p, "shell.bend", "deg", g->bend_allowed_deg - g->bend_needed_deg, 0,
+                   "the shells cannot bend as far as the wave needs: %.2f deg between neighbours at the "
+                   "backbone's tightest bend (radius %.1f mm over the %.1f mm pitch), the chain allows %.2f deg "
+                   "(rings touch at %.2f deg, lug layers at %.2f deg); shorten shell.length_mm or "
+                   "shell.side_length_mm, or raise shell.clearance_mm",
+                   g->bend_needed_deg, 1 / kmax, p->h.pitch, g->bend_allowed_deg, g->bend_faces_deg,
+                   g->bend_layers_deg)))
+        return st;
     /* the inner lug layer turns inwards as the chain bends: keep it off the rod */
     double rin = sqrt(fmax(0.0, p->h.Ri * p->h.Ri - rho2 * sin(allowed)));
-    if (rin < p->A + p->r + 0.5 * p->h.c)
-        return geo_err("the inner pin lugs swing to %.2f mm from the axis as the chain bends, into the spinning "
-                       "helix (%.2f mm): thicken the shell wall or narrow the helix",
-                       rin, p->A + p->r);
-    return SW_OK;
+    return rule(p, "shell.lug_swing", "mm", rin - (p->A + p->r + 0.5 * p->h.c), 0,
+                "the inner pin lugs swing to %.2f mm from the axis as the chain bends, into the spinning "
+                "helix (%.2f mm): thicken the shell wall or narrow the helix",
+                rin, p->A + p->r);
 }
 
 /* The rod's ends: the spoke to the axis, the hub with the motor shaft's
@@ -153,8 +177,10 @@ static int geo_rod_ends(pgeo *p, const sw_design *d)
     p->hub_r = 0.5 * d->hub_diameter * MMPM;
     g->hub_diameter_mm = 2 * p->hub_r;
     p->hex = d->coupling == 2.0;
-    if (d->coupling != 1.0 && d->coupling != 2.0)
-        return geo_err("motor.coupling = %g: give 1 (D-flat) or 2 (hex)", d->coupling);
+    int st;
+    if ((st = rule(p, "motor.coupling", "", d->coupling == 1.0 || d->coupling == 2.0 ? 1.0 : -1.0, 0,
+                   "motor.coupling = %g: give 1 (D-flat) or 2 (hex)", d->coupling)))
+        return st;
     double shaft = d->shaft_diameter * MMPM;
     p->sock_r = 0.5 * (shaft + p->h.c);
     double sock_outer = p->sock_r;
@@ -163,20 +189,25 @@ static int geo_rod_ends(pgeo *p, const sw_design *d)
         sock_outer = p->sock_r / cos(SW_PI / 6);
     } else {
         double f = d->shaft_flat * MMPM;
-        if (!(f < shaft) || f < 0.5 * shaft)
-            return geo_err("motor.shaft_flat_mm = %.2f: a D-flat shaft of %.2f mm measures between %.2f and %.2f "
-                           "mm across its flat",
-                           f, shaft, 0.5 * shaft, shaft);
+        /* 0.5 shaft <= f < shaft: the distance to the nearer end (the upper one strict) */
+        double lo = f - 0.5 * shaft, hi = shaft - f;
+        if ((st = rule(p, "motor.shaft_flat", "mm", hi <= 0 ? hi : fmin(lo, hi), hi <= 0 || lo >= hi,
+                       "motor.shaft_flat_mm = %.2f: a D-flat shaft of %.2f mm measures between %.2f and %.2f "
+                       "mm across its flat",
+                       f, shaft, 0.5 * shaft, shaft)))
+            return st;
         p->sock_flat = f - 0.5 * shaft + 0.5 * p->h.c;
     }
     g->socket_across_mm = 2 * p->sock_r;
     g->socket_flat_mm = p->sock_flat;
-    if (p->hub_r < sock_outer + 1.0)
-        return geo_err("rod.hub_diameter_mm = %.2f leaves less than 1 mm around the %.2f mm shaft socket",
-                       2 * p->hub_r, 2 * sock_outer);
-    if (p->hub_r <= p->r_sp + 0.3)
-        return geo_err("rod.hub_diameter_mm = %.2f: the hub must be thicker than the rod's spoke (%.2f mm)",
-                       2 * p->hub_r, 2 * p->r_sp);
+    if ((st = rule(p, "rod.hub_socket", "mm", p->hub_r - (sock_outer + 1.0), 0,
+                   "rod.hub_diameter_mm = %.2f leaves less than 1 mm around the %.2f mm shaft socket", 2 * p->hub_r,
+                   2 * sock_outer)))
+        return st;
+    if ((st = rule(p, "rod.hub_spoke", "mm", p->hub_r - (p->r_sp + 0.3), 1,
+                   "rod.hub_diameter_mm = %.2f: the hub must be thicker than the rod's spoke (%.2f mm)", 2 * p->hub_r,
+                   2 * p->r_sp)))
+        return st;
     p->journal_len = d->journal_length * MMPM;
     g->journal_length_mm = p->journal_len;
     return SW_OK;
@@ -192,32 +223,38 @@ static int geo_anchor(pgeo *p, const sw_design *d)
     p->has_foot = d->foot_width > 0;
     p->foot_w = d->foot_width * MMPM;
     p->foot_b = d->foot_below_axis * MMPM;
-    if (p->h.La < p->t_p + 1.0)
-        return geo_err("anchor.length_mm = %.2f: the anchor ring must be longer than its rear plate "
-                       "(anchor.foot_thickness_mm %.2f) by 1 mm at least",
-                       p->h.La, p->t_p);
+    int st;
+    if ((st = rule(p, "anchor.plate", "mm", p->h.La - (p->t_p + 1.0), 0,
+                   "anchor.length_mm = %.2f: the anchor ring must be longer than its rear plate "
+                   "(anchor.foot_thickness_mm %.2f) by 1 mm at least",
+                   p->h.La, p->t_p)))
+        return st;
     /* the anchor's face stands back from the first row of pins as far as the
      * end shells' tilt needs (SAT in the joint plane), 2 deg to spare */
     sw__hood_face(&p->h);
     double eb = p->h.face_bend;
-    if (eb < p->h.tilt + 2 * SW_DEG)
-        return geo_err("the end shells tilt up to %.1f deg against the anchors (90 deg - rod.helix_angle_deg), more "
-                       "than an anchor joint allows (%.1f deg): raise rod.helix_angle_deg",
-                       p->h.tilt * RAD2DEG, eb * RAD2DEG);
+    if ((st = rule(p, "anchor.end_tilt", "deg", (eb - (p->h.tilt + 2 * SW_DEG)) * RAD2DEG, 0,
+                   "the end shells tilt up to %.1f deg against the anchors (90 deg - rod.helix_angle_deg), more "
+                   "than an anchor joint allows (%.1f deg): raise rod.helix_angle_deg",
+                   p->h.tilt * RAD2DEG, eb * RAD2DEG)))
+        return st;
     p->z_pl0 = p->h.La + p->h.q_a;
     double span = p->h.span;
-    if (span + 2 * p->h.hood_margin > SW_PI - 2 * p->h.hood_margin)
-        return geo_err("anchor.slope_holes_deg spans %.1f deg: the upper and lower pin holes' lugs would overlap "
-                       "(at most %.1f deg)",
-                       span * RAD2DEG, (SW_PI - 4 * p->h.hood_margin) * RAD2DEG);
+    if ((st = rule(p, "anchor.hole_span", "deg", (SW_PI - 4 * p->h.hood_margin - span) * RAD2DEG, 0,
+                   "anchor.slope_holes_deg spans %.1f deg: the upper and lower pin holes' lugs would overlap "
+                   "(at most %.1f deg)",
+                   span * RAD2DEG, (SW_PI - 4 * p->h.hood_margin) * RAD2DEG)))
+        return st;
     sw__hood_size(&p->h);
-    if (p->hub_r + p->h.c > p->h.Ri_a)
-        return geo_err("rod.hub_diameter_mm = %.2f does not turn inside the anchor's bore (%.2f mm)", 2 * p->hub_r,
-                       2 * p->h.Ri_a);
-    if (p->has_foot && p->h.R_a > p->foot_b - 0.2)
-        return geo_err("the anchors' ring (%.2f mm radius, over the pin hood) reaches below their feet "
-                       "(anchor.foot_below_axis_mm = %.2f): the feet must be the anchors' lowest part",
-                       p->h.R_a, p->foot_b);
+    if ((st = rule(p, "anchor.hub_bore", "mm", p->h.Ri_a - (p->hub_r + p->h.c), 0,
+                   "rod.hub_diameter_mm = %.2f does not turn inside the anchor's bore (%.2f mm)", 2 * p->hub_r,
+                   2 * p->h.Ri_a)))
+        return st;
+    if ((st = rule(p, "anchor.feet_lowest", "mm", p->has_foot ? (p->foot_b - 0.2) - p->h.R_a : INFINITY, 0,
+                   "the anchors' ring (%.2f mm radius, over the pin hood) reaches below their feet "
+                   "(anchor.foot_below_axis_mm = %.2f): the feet must be the anchors' lowest part",
+                   p->h.R_a, p->foot_b)))
+        return st;
     g->anchor_radius_mm = p->h.R_a;
     g->anchor_bore_mm = p->h.Ri_a;
     g->hood_inner_mm = p->h.R_hin;
@@ -245,28 +282,33 @@ static int geo_head(pgeo *p, const sw_design *d)
     p->shaft_hole_r = 0.5 * (fmax(boss, shaft) + 2 * p->h.c);
     g->shaft_hole_mm = 2 * p->shaft_hole_r;
     p->screws = (int)d->screw_count;
-    if (d->screw_count != floor(d->screw_count) || p->screws < 0)
-        return geo_err("motor.screw_count = %g: give a whole number", d->screw_count);
+    int st;
+    if ((st = rule(p, "motor.screw_count", "", d->screw_count == floor(d->screw_count) && p->screws >= 0 ? 1.0 : -1.0,
+                   0, "motor.screw_count = %g: give a whole number", d->screw_count)))
+        return st;
     p->screw_r = 0.5 * (d->screw_diameter * MMPM + p->h.c);
     p->screw_circle_r = 0.5 * d->screw_circle * MMPM;
-    if (p->motor_r + 1.0 > p->h.R_a)
-        return geo_err("motor.body_diameter_mm = %.2f does not fit the head anchor (%.2f mm across)",
-                       d->motor_diameter * MMPM, 2 * p->h.R_a);
-    if (p->shaft_hole_r + 0.5 > p->h.Ri_a)
-        return geo_err("the motor's shaft hole (%.2f mm) does not fit the anchor's bore", 2 * p->shaft_hole_r);
-    if (p->screws > 0) {
-        if (p->screw_circle_r - p->screw_r < p->shaft_hole_r + 0.8)
-            return geo_err("motor.screw_circle_mm = %.2f: the screw holes (%.2f mm) run into the shaft hole "
-                           "(%.2f mm)",
-                           2 * p->screw_circle_r, 2 * p->screw_r, 2 * p->shaft_hole_r);
-        if (p->screw_circle_r + p->screw_r + 0.8 > p->h.R_a)
-            return geo_err("motor.screw_circle_mm = %.2f: the screw holes leave the head anchor",
-                           2 * p->screw_circle_r);
-        if (p->screws > 1 && 2 * p->screw_circle_r * sin(SW_PI / p->screws) < 2 * p->screw_r + 0.8)
-            return geo_err("motor.screw_count = %d: the screw holes overlap on the %.2f mm circle", p->screws,
-                           2 * p->screw_circle_r);
-    }
-    return SW_OK;
+    if ((st = rule(p, "head.motor_fit", "mm", p->h.R_a - (p->motor_r + 1.0), 0,
+                   "motor.body_diameter_mm = %.2f does not fit the head anchor (%.2f mm across)",
+                   d->motor_diameter * MMPM, 2 * p->h.R_a)))
+        return st;
+    if ((st = rule(p, "head.shaft_hole", "mm", p->h.Ri_a - (p->shaft_hole_r + 0.5), 0,
+                   "the motor's shaft hole (%.2f mm) does not fit the anchor's bore", 2 * p->shaft_hole_r)))
+        return st;
+    int sc = p->screws > 0; /* without screws their rules hold */
+    if ((st = rule(p, "head.screw_shaft", "mm",
+                   sc ? (p->screw_circle_r - p->screw_r) - (p->shaft_hole_r + 0.8) : INFINITY, 0,
+                   "motor.screw_circle_mm = %.2f: the screw holes (%.2f mm) run into the shaft hole (%.2f mm)",
+                   2 * p->screw_circle_r, 2 * p->screw_r, 2 * p->shaft_hole_r)))
+        return st;
+    if ((st = rule(p, "head.screw_edge", "mm", sc ? p->h.R_a - (p->screw_circle_r + p->screw_r + 0.8) : INFINITY, 0,
+                   "motor.screw_circle_mm = %.2f: the screw holes leave the head anchor", 2 * p->screw_circle_r)))
+        return st;
+    return rule(p, "head.screw_spacing", "mm",
+                sc && p->screws > 1 ? 2 * p->screw_circle_r * sin(SW_PI / p->screws) - (2 * p->screw_r + 0.8)
+                                    : INFINITY,
+                0, "motor.screw_count = %d: the screw holes overlap on the %.2f mm circle", p->screws,
+                2 * p->screw_circle_r);
 }
 
 /* The hub in the head anchor's chamber and the tail anchor's journal
@@ -279,14 +321,17 @@ static int geo_hub_journal(pgeo *p, const sw_design *d)
     double hub0 = p->t_p + p->h.c;
     p->hub_len = p->z_pl0 - hub0;
     double engage = p->recess + d->shaft_length * MMPM - hub0;
-    if (engage < 3.0)
-        return geo_err("motor.shaft_length_mm = %.2f reaches only %.2f mm into the rod's hub (the hub starts %.2f mm "
-                       "beyond the motor face); it needs 3 mm",
-                       d->shaft_length * MMPM, engage, hub0 - p->recess);
+    int st;
+    if ((st = rule(p, "rod.shaft_engage", "mm", engage - 3.0, 0,
+                   "motor.shaft_length_mm = %.2f reaches only %.2f mm into the rod's hub (the hub starts %.2f mm "
+                   "beyond the motor face); it needs 3 mm",
+                   d->shaft_length * MMPM, engage, hub0 - p->recess)))
+        return st;
     p->sock_depth = engage + p->h.c;
-    if (p->sock_depth > p->hub_len - p->r_sp - 1.0)
-        return geo_err("motor.shaft_length_mm = %.2f: the shaft would run through the rod's hub (%.2f mm long)",
-                       d->shaft_length * MMPM, p->hub_len);
+    if ((st = rule(p, "rod.shaft_through", "mm", (p->hub_len - p->r_sp - 1.0) - p->sock_depth, 0,
+                   "motor.shaft_length_mm = %.2f: the shaft would run through the rod's hub (%.2f mm long)",
+                   d->shaft_length * MMPM, p->hub_len)))
+        return st;
     g->hub_length_mm = p->hub_len;
     g->socket_depth_mm = p->sock_depth;
     /* tail anchor: the journal slides in a bearing sleeve on the plate; it
@@ -297,19 +342,26 @@ static int geo_hub_journal(pgeo *p, const sw_design *d)
     double slack = fmax(2.0, (p->h.rows - 1) * p->h.row_step);
     p->sleeve_top = p->z_pl0 - p->r_sp - p->h.c - slack;
     double in_sleeve = p->journal_len - (p->r_sp + p->h.c + slack);
-    if (p->sleeve_top < p->t_p + 1.0 || in_sleeve < 3.0)
-        return geo_err("rod.journal_length_mm = %.2f: the journal would reach only %.2f mm into the tail anchor's "
-                       "bearing; it needs 3 mm (lengthen the journal or anchor.length_mm)",
-                       p->journal_len, in_sleeve);
-    if (p->sleeve_r + 0.5 > p->h.Ri_a) return geo_err("the rod's journal bearing does not fit the tail anchor's bore");
-    return SW_OK;
+    if ((st = rule(p, "tail.sleeve_room", "mm", p->sleeve_top - (p->t_p + 1.0), 0,
+                   "rod.journal_length_mm = %.2f: the journal would reach only %.2f mm into the tail anchor's "
+                   "bearing; it needs 3 mm (lengthen the journal or anchor.length_mm)",
+                   p->journal_len, in_sleeve)))
+        return st;
+    if ((st = rule(p, "tail.journal_engage", "mm", in_sleeve - 3.0, 0,
+                   "rod.journal_length_mm = %.2f: the journal would reach only %.2f mm into the tail anchor's "
+                   "bearing; it needs 3 mm (lengthen the journal or anchor.length_mm)",
+                   p->journal_len, in_sleeve)))
+        return st;
+    return rule(p, "tail.bearing_fit", "mm", p->h.Ri_a - (p->sleeve_r + 0.5), 0,
+                "the rod's journal bearing does not fit the tail anchor's bore");
 }
 
 /* The steps run in this order, each returning at its first failed check
  * (sw_parts_geometry returns what the steps before it derived). */
-int geo_derive(pgeo *p, const sw_design *d)
+int geo_derive(pgeo *p, const sw_design *d, int keep_going)
 {
     memset(p, 0, sizeof *p);
+    p->keep_going = keep_going;
     int st = sw_design_validate(d);
     if (st) return st;
     sw_derived dv;
@@ -321,14 +373,37 @@ int geo_derive(pgeo *p, const sw_design *d)
         return st;
     p->density_g_mm3 = d->density * 1e-6; /* kg/m^3 -> g/mm^3 */
     p->motor_mass_g = d->motor_mass * 1e3;
-    return SW_OK;
+    return p->fail_st;
 }
 
 int sw_parts_geometry(sw_part_geometry *out, const sw_design *d)
 {
     if (!out || !d) return sw__seterr(SW_ERR_INVALID, "sw_parts_geometry: NULL argument");
     pgeo p;
-    int st = geo_derive(&p, d);
+    int st = geo_derive(&p, d, 0);
     *out = p.g;
     return st;
+}
+
+int sw_parts_margins(const sw_design *d, sw_parts_margin *out, size_t cap, size_t *n, int *failed)
+{
+    if (!d || !n || (cap && !out)) return sw__seterr(SW_ERR_INVALID, "sw_parts_margins: NULL argument");
+    *n = 0;
+    if (failed) *failed = -1;
+    pgeo *p = malloc(sizeof *p);
+    if (!p) return sw__seterr(SW_ERR_NOMEM, "sw_parts_margins: out of memory");
+    int st = geo_derive(p, d, 1);
+    if (st == SW_ERR_RANGE && p->nmg == 0) { /* the design itself is invalid: no rule was reached */
+        free(p);
+        return st;
+    }
+    for (int i = 0; i < p->nmg; i++) {
+        const sw_parts_margin *m = &p->mg[i];
+        int holds = m->strict ? m->value > 0 : m->value >= 0;
+        if (!holds && failed && *failed < 0) *failed = i;
+        if ((size_t)i < cap) out[i] = *m;
+    }
+    *n = (size_t)p->nmg;
+    free(p);
+    return SW_OK;
 }

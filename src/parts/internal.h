@@ -146,11 +146,18 @@ typedef struct {
     int screws;
     double bore_r, sleeve_r, sleeve_top;
     double density_g_mm3, motor_mass_g;
+    /* the buildability rules met on the way, as margins (sw_parts_margins) */
+    sw_parts_margin mg[SW_PARTS_MAX_MARGINS];
+    int nmg;
+    int keep_going; /* 1: past a failed rule, to record every margin */
+    int fail_st;    /* the first failed rule's status (its message is set) */
 } pgeo;
 
 /* The part geometry of design d, checked: SW_ERR_RANGE with the first
- * check that fails (p->g then holds what was derived before it). */
-int geo_derive(pgeo *p, const sw_design *d);
+ * rule that fails (p->g then holds what was derived before it), its
+ * margin's name in the message.  With keep_going every rule is evaluated
+ * (p->mg) and the first failure still returned. */
+int geo_derive(pgeo *p, const sw_design *d, int keep_going);
 
 /* ---- construction (build.c) ---- */
 
