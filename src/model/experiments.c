@@ -151,6 +151,7 @@ static int finish_row(reader *rd, const raw_row *r, sw_experiment *x)
         return sw__seterr(SW_ERR_PARSE, "%s:%d: no speed_mm_s (the measured mean speed; 0 or stuck=true for a robot "
                           "that did not move)", f, line);
     double v = r->given[C_SPEED] ? r->num[C_SPEED] : 0.0;
+    if (v == 0) v = 0.0; /* "-0" too: a stuck row's speed is +0 (printed "0", not "-0") */
     if (v < 0)
         return sw__seterr(SW_ERR_RANGE, "%s:%d:%d: speed_mm_s = %g is negative (a speed is a magnitude; its "
                           "direction is heading_deg)", f, line, r->col[C_SPEED], v);
@@ -163,6 +164,7 @@ static int finish_row(reader *rd, const raw_row *r, sw_experiment *x)
     if (!r->given[C_SD] && !x->stuck)
         return sw__seterr(SW_ERR_PARSE, "%s:%d: no sd_mm_s (the standard deviation of the trials)", f, line);
     double sd = r->given[C_SD] ? r->num[C_SD] : 0.0;
+    if (sd == 0) sd = 0.0; /* -0 as above */
     if (sd < 0) return sw__seterr(SW_ERR_RANGE, "%s:%d:%d: sd_mm_s = %g is negative", f, line, r->col[C_SD], sd);
     if (!x->stuck && !(sd > 0))
         return sw__seterr(SW_ERR_RANGE, "%s:%d:%d: sd_mm_s must be > 0 for a robot that moved (the residuals "
@@ -220,8 +222,12 @@ static int put_value(reader *rd, raw_row *r, int kind, const sw_key_info *key, c
     char *end;
     errno = 0;
     double v = strtod(t, &end);
-    if (*end || errno == ERANGE || !isfinite(v) || end == t)
+    if (*end || end == t || (!isfinite(v) && errno != ERANGE)) /* "nan", "inf" */
         return sw__seterr(SW_ERR_PARSE, "%s:%d:%d: %s: expected a number, got '%s'", rd->file, r->line, col, name, t);
+    /* a subnormal (CSV "0x1p-1074", exact, so strtod gives no ERANGE) turns 0 in m/s or in sd/sqrt(trials) */
+    if (errno == ERANGE || fpclassify(v) == FP_SUBNORMAL)
+        return sw__seterr(SW_ERR_RANGE, "%s:%d:%d: %s = '%s' is outside the range of a double (magnitude "
+                          "2.2e-308 to 1.8e308, or 0)", rd->file, r->line, col, name, t);
     if (kind == C_KEY) {
         if (r->n_over >= SW_EXPERIMENT_MAX_OVERRIDES)
             return sw__seterr(SW_ERR_LIMIT, "%s:%d:%d: more than %d design keys on one row", rd->file, r->line, col,

@@ -78,12 +78,13 @@ static void check(const sw_experiments *e, const uint8_t *data, size_t size)
         if (x->line < 1 || x->line > lines) fail(e, i, "line outside the text");
         /* non-decreasing, not increasing: a YAML flow sequence holds several rows on one line */
         if (i > 0 && x->line < e->row[i - 1].line) fail(e, i, "line before the previous row's");
-        if (!(x->speed >= 0) || !isfinite(x->speed)) fail(e, i, "speed not finite and >= 0");
-        if (!(x->speed_sd >= 0) || !isfinite(x->speed_sd)) fail(e, i, "sd not finite and >= 0");
+        /* signbit: -0 passes ">= 0" but prints as "-0" */
+        if (!(x->speed >= 0) || signbit(x->speed) || !isfinite(x->speed)) fail(e, i, "speed not finite and >= +0");
+        if (!(x->speed_sd >= 0) || signbit(x->speed_sd) || !isfinite(x->speed_sd)) fail(e, i, "sd not finite and >= +0");
         if (x->trials < 1 || x->trials > 1000000) fail(e, i, "trials not 1..1e6");
         if (x->stuck != 0 && x->stuck != 1) fail(e, i, "stuck not 0/1");
         if (x->stuck && x->speed != 0) fail(e, i, "stuck row with a speed");
-        if (!x->stuck && !(x->speed_sd > 0)) fail(e, i, "moving row with sd 0");
+        if (!x->stuck && !(x->speed_sd / sqrt((double)x->trials) > 0)) fail(e, i, "moving row with sd (or sigma) 0");
         if (!x->stuck && !(x->speed > 0)) fail(e, i, "moving row with speed 0");
         if (x->stuck && !isnan(x->heading)) fail(e, i, "stuck row with a heading");
         if (!isnan(x->heading_sd) && (isnan(x->heading) || !(x->heading_sd > 0))) fail(e, i, "bad heading sd");
