@@ -122,7 +122,51 @@ double sw__hood_end_bend(const sw__hood *h, double q_a)
 
 /* The anchor's face stands back from the first row of pins as far as the
  * end shells' tilt needs (SAT in the joint plane), 2 deg to spare. */
+/* sw__hood_face and sw__hood_size search (the second for milliseconds) and
+ * depend on *h alone: each keeps the last input and output per thread, so
+ * that the force model's ring radius, the parts geometry and the
+ * buildability margins of one design search once. */
+typedef struct hood_cache {
+    int valid;
+    sw__hood in, out;
+} hood_cache;
+
+static int hood_cached(hood_cache *c, sw__hood *h)
+{
+    if (!c->valid || memcmp(&c->in, h, sizeof *h) != 0) return 0;
+    *h = c->out;
+    return 1;
+}
+
+static void hood_keep(hood_cache *c, const sw__hood *in, const sw__hood *out)
+{
+    c->in = *in;
+    c->out = *out;
+    c->valid = 1;
+}
+
+static void hood_face(sw__hood *h);
+static void hood_size(sw__hood *h);
+
 void sw__hood_face(sw__hood *h)
+{
+    static _Thread_local hood_cache c;
+    sw__hood in = *h;
+    if (hood_cached(&c, h)) return;
+    hood_face(h);
+    hood_keep(&c, &in, h);
+}
+
+void sw__hood_size(sw__hood *h)
+{
+    static _Thread_local hood_cache c;
+    sw__hood in = *h;
+    if (hood_cached(&c, h)) return;
+    hood_size(h);
+    hood_keep(&c, &in, h);
+}
+
+static void hood_face(sw__hood *h)
 {
     h->R_hin = h->R + h->c;
     h->R_a = h->R_hin + h->wall;
@@ -181,7 +225,7 @@ static void hole_rows(sw__hood *h)
     }
 }
 
-void sw__hood_size(sw__hood *h)
+static void hood_size(sw__hood *h)
 {
     for (int it = 0; it < 3; it++) {
         hole_rows(h);
