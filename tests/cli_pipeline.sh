@@ -41,4 +41,26 @@ if [ -s "$TMP/report.html" ] && grep -q "paper-robot" "$TMP/report.html" &&
     ! grep -oiE "(src|href)=[\"'][^\"']*" "$TMP/report.html" | grep -viE "=[\"'](data:|#)" | grep -q .; then
     ok "report written, self-contained"
 else bad "report missing or loads external resources"; fi
+
+# ---- a geometry study's best design exports, with or without the hand-derived
+# clearance the web needs (issue 15): the parts' buildability margins are an
+# implicit constraint (buildability_margin >= 0) ---------------------------------
+sed -e 's|^design: huang2023.yaml|design: '"$SRC"'/designs/huang2023.yaml|' \
+    -e 's|helix_clearance_mm: {min: 1.6}|helix_clearance_mm: {min: 0}|' "$SRC/designs/study-geometry.yaml" >"$TMP/geo-free.yaml"
+grep -q "helix_clearance_mm: {min: 0}" "$TMP/geo-free.yaml" && ok "study without the hand-derived clearance" ||
+    bad "the study-geometry.yaml edit did not apply"
+for study in "$SRC/designs/study-geometry.yaml" "$TMP/geo-free.yaml"; do
+    name=$(basename "$study" .yaml)
+    run optimize "$study" -o "$TMP/$name" --quiet
+    expect_rc "optimize $name" 0
+    pycheck "$name: buildability_margin >= 0 holds, implicit" "$TMP/$name/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+c = [c for c in s["constraints"] if c["quantity"] == "buildability_margin"]
+assert len(c) == 1 and c[0]["implicit"] and c[0]["holds"], c
+PY
+    run export "$TMP/$name/best.yaml" -o "$TMP/$name/parts"
+    expect_rc "export the best design of $name" 0
+    expect_out "export the best design of $name" "checks         every mesh closed"
+done
 finish

@@ -284,7 +284,10 @@ static void test_geometry_discrete(void **state)
     for (int k = 0; k < r->n_runs; k++)
         if (r->runs[k].best_objective > best) best = r->runs[k].best_objective;
     assert_true(best == r->best.objective);
-    /* the helix fits the shells in the best design, and the design is valid */
+    /* the helix fits the shells in the best design, the design is valid,
+     * and its parts can be built (the implicit buildability_margin >= 0) */
+    sw_part_geometry geo;
+    assert_int_equal(sw_parts_geometry(&geo, &r->best_design), SW_OK);
     sw_derived dv;
     sw_design_derive(&dv, &r->best_design);
     assert_true(dv.helix_envelope <= dv.inner_diameter);
@@ -486,6 +489,10 @@ static void test_failures_recorded(void **state)
     assert_int_equal(sw_problem_add_range(&s, "rod.helix_angle_deg", 55, 85), SW_OK);
     assert_int_equal(sw_problem_add_range(&s, "rod.length_mm", 250, 500), SW_OK);
     assert_int_equal(sw_problem_add_constraint(&s, "axial_length_mm", -INFINITY, 450), SW_OK);
+    /* the parts' margins would bind before the helix fit (the web's slot
+     * needs 1.6 mm of it): bounded by the study itself, far below, the
+     * implicit buildability_margin >= 0 is off and the helix fit binds */
+    assert_int_equal(sw_problem_add_constraint(&s, "buildability_margin", -1000, INFINITY), SW_OK);
     snprintf(s.algorithm, sizeof s.algorithm, "ipopt");
     sw_opt_result *r = NULL;
     assert_int_equal(sw_optimize(&r, &s, NULL, NULL), SW_OK);

@@ -35,6 +35,7 @@
 #include <string.h>
 
 #include "design.h"
+#include "parts.h"
 #include "steady.h"
 
 /* The library's constants (the same values as its internal SW_PI, SW_G,
@@ -46,6 +47,19 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* The least of the parts' buildability margins (sw_parts_margins, mm or
+ * deg: >= 0 when every rule holds), NaN for an invalid design. */
+static inline double sw_q_buildability_margin(const sw_design *d)
+{
+    sw_parts_margin m[SW_PARTS_MAX_MARGINS];
+    size_t n = 0;
+    if (sw_parts_margins(d, m, SW_PARTS_MAX_MARGINS, &n, NULL) != 0) return NAN;
+    double least = INFINITY;
+    for (size_t i = 0; i < n && i < SW_PARTS_MAX_MARGINS; i++)
+        if (!(m[i].value >= least)) least = m[i].value; /* NaN wins: a rule that cannot be computed fails */
+    return least;
+}
 
 enum { SW_QK_DESIGN = 0, SW_QK_DERIVED, SW_QK_RESULT };
 enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
@@ -81,6 +95,9 @@ enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
     "shells strung along the backbone")
 #define SW_QROW_SLOPE_IN_HOLE_SET(X) X(SLOPE_IN_HOLE_SET, "slope_in_hole_set", SW_QK_DERIVED, SW_QF_BOOL, 1, 1, \
     (double)v->slope_in_hole_set, 1, "1 if the slope is one of the anchor's holes, else 0")
+#define SW_QROW_BUILDABILITY_MARGIN(X) X(BUILDABILITY_MARGIN, "buildability_margin", SW_QK_DERIVED, SW_QF_NUM, 1, 1, \
+    sw_q_buildability_margin(d), 1, \
+    "the least buildability margin of the parts (>= 0: they can be built; sw_parts_margins), mm or deg")
 
 /* ---- steady-state results, on one terrain ---- */
 #define SW_QROW_SPEED(X) X(SPEED, "speed_mm_s", SW_QK_RESULT, SW_QF_NUM, 1, 10, r->speed * 1e3, 1, "steady speed, mm/s")
@@ -147,7 +164,7 @@ enum { SW_QF_NUM = 0, SW_QF_BOOL, SW_QF_INT };
     SW_QROW_AMPLITUDE(X) SW_QROW_AXIAL_LENGTH(X) SW_QROW_WAVELENGTH(X) SW_QROW_WAVE_SPEED_BOUND(X)             \
     SW_QROW_BACKBONE_LENGTH(X) SW_QROW_HELIX_DIAMETER(X) SW_QROW_INNER_DIAMETER(X) SW_QROW_HELIX_ENVELOPE(X)   \
     SW_QROW_HELIX_CLEARANCE(X) SW_QROW_MIN_BEND_RADIUS(X) SW_QROW_BEND_RADIUS_MARGIN(X)                        \
-    SW_QROW_MAX_CURVATURE(X) SW_QROW_SHELL_COUNT(X) SW_QROW_SLOPE_IN_HOLE_SET(X)                               \
+    SW_QROW_MAX_CURVATURE(X) SW_QROW_SHELL_COUNT(X) SW_QROW_SLOPE_IN_HOLE_SET(X) SW_QROW_BUILDABILITY_MARGIN(X) \
     SW_QROW_SPEED(X) SW_QROW_BODY_LENGTHS_PER_CYCLE(X) SW_QROW_LATERAL_SPEED(X) SW_QROW_AXIAL_SPEED(X)         \
     SW_QROW_HEADING(X) SW_QROW_RIDE_HEIGHT(X) SW_QROW_SINKAGE(X) SW_QROW_FOOT_DEPTH(X) SW_QROW_POWER(X)        \
     SW_QROW_TORQUE(X) SW_QROW_COST_OF_TRANSPORT(X) SW_QROW_TORQUE_MARGIN(X) SW_QROW_ROLL_MOMENT(X)             \

@@ -358,6 +358,7 @@ static int prob_init(problem *p, const sw_problem *s)
     add_implicit(p, "helix_clearance_mm", 0.0);
     add_implicit(p, "bend_radius_margin_mm", 0.0);
     add_implicit(p, "wave_bound_margin_mm_s", 0.0);
+    add_implicit(p, "buildability_margin", 0.0); /* the best design always exports (issue 15) */
     int motor = s->base.stall_torque > 0 && s->base.no_load_rps > 0;
     for (int i = 0; i < s->n_vars; i++)
         if (!strcmp(s->vars[i].key, "motor.stall_torque_Nm") || !strcmp(s->vars[i].key, "motor.no_load_rps")) motor = 1;
