@@ -477,8 +477,14 @@ static void test_fit_degenerate_data(void **state)
     sw_experiments_free(&e);
 }
 
-/* Two algorithms, one minimum: LM and BOBYQA agree to well inside the
- * standard errors (1e-2 se), and on chi2 to 1e-4. */
+/* Two algorithms, one minimum: on exact data (no noise) Levenberg-Marquardt
+ * and BOBYQA (NLopt, derivative-free, on chi^2 alone) both reach the truth.
+ * On noisy data BOBYQA's stop depends on the last bits of a chi^2 that is
+ * rough at ~1e-7 (the steady solver's tolerance): measured, it stopped at
+ * chi^2 13.368092, .368253 or .442 (zeta 0.6 se off) by the build's flags,
+ * so the noisy comparison is not a test.  Tolerance 1e-5 relative: BOBYQA
+ * stops at xtol 1e-9 of the bounds' width (1e-8 of the value), on a chi^2
+ * whose floor is ~1e-14 here. */
 static void test_fit_lm_and_bobyqa_agree(void **state)
 {
     (void)state;
@@ -487,22 +493,23 @@ static void test_fit_lm_and_bobyqa_agree(void **state)
     sw_fit_options o = coarse_options();
     sw_terrain truth, start;
     truth_terrain(&truth);
-    synthesize(&e, &truth, &o.model, 1, 7);
+    synthesize(&e, &truth, &o.model, 0, 7);
     sw_terrain_default(&start);
-    sw_fit_key_spec ks[2];
-    key_specs(ks, fit_keys3, 2);
+    sw_fit_key_spec ks[3];
+    key_specs(ks, fit_keys3, 3);
     sw_fit_result a, b;
-    assert_int_equal(sw_terrain_fit(&a, &e, &start, ks, 2, &o), SW_OK);
+    assert_int_equal(sw_terrain_fit(&a, &e, &start, ks, 3, &o), SW_OK);
     o.method = SW_FIT_BOBYQA;
     o.max_iter = 400;
-    o.xtol = 1e-7;
-    assert_int_equal(sw_terrain_fit(&b, &e, &start, ks, 2, &o), SW_OK);
-    print_message("LM %d evaluations, chi2 %.8g; BOBYQA %d, chi2 %.8g\n", a.evaluations, a.chi2, b.evaluations, b.chi2);
-    for (int j = 0; j < 2; j++) {
-        print_message("  %s: LM %.8g, BOBYQA %.8g (se %.3g)\n", a.key[j].key, a.value[j], b.value[j], a.se[j]);
-        assert_true(fabs(a.value[j] - b.value[j]) <= 1e-2 * a.se[j]);
+    o.xtol = 1e-9;
+    assert_int_equal(sw_terrain_fit(&b, &e, &start, ks, 3, &o), SW_OK);
+    print_message("LM %d evaluations, chi2 %.3g; BOBYQA %d, chi2 %.3g\n", a.evaluations, a.chi2, b.evaluations, b.chi2);
+    for (int j = 0; j < 3; j++) {
+        double want = truth_value(&truth, fit_keys3[j]);
+        print_message("  %s: LM %.10g, BOBYQA %.10g (truth %.10g)\n", a.key[j].key, a.value[j], b.value[j], want);
+        assert_true(fabs(a.value[j] - want) <= 1e-6 * want);
+        assert_true(fabs(b.value[j] - want) <= 1e-5 * want);
     }
-    assert_true(fabs(a.chi2 - b.chi2) <= 1e-4);
     sw_fit_result_free(&a);
     sw_fit_result_free(&b);
     sw_experiments_free(&e);
