@@ -71,7 +71,7 @@ expect_out "export --json" '"shell_count": 23'
 
 # default folder: export/<design name>/
 mkdir -p "$TMP/cwd"
-(cd "$TMP/cwd" && timeout 60 "$SW" export >/dev/null 2>&1) && [ -s "$TMP/cwd/export/huang2023/parts.json" ] &&
+(cd "$TMP/cwd" && timeout $((60 * SW_TIME_SCALE)) "$SW" export >/dev/null 2>&1) && [ -s "$TMP/cwd/export/huang2023/parts.json" ] &&
     ok "default folder export/huang2023/" || bad "default folder export/huang2023/ not written"
 
 # ---- every format ---------------------------------------------------------------

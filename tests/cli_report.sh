@@ -126,7 +126,7 @@ run optimize "$DESIGNS/study-paper-robot.yaml" -o "$TMP/study"
 expect_rc "optimize the paper robot (the second candidate)" 0
 BEST=$TMP/study/best.yaml
 parts=0
-if timeout 120 "$SW" export "$BEST" -o "$TMP/study" >"$TMP/export.out" 2>"$TMP/export.err" &&
+if timeout $((120 * SW_TIME_SCALE)) "$SW" export "$BEST" -o "$TMP/study" >"$TMP/export.out" 2>"$TMP/export.err" &&
     [ -f "$TMP/study/parts.json" ]; then
     parts=1
     ok "export the best design's parts beside it (parts.json)"
@@ -427,7 +427,7 @@ else bad "bad inputs: the folder holds $(ls -A "$TMP/bad" | tr '\n' ' ')"; fi
 mkdir -p "$TMP/cwd"
 rc=0
 t0=$(date +%s.%N)
-(cd "$TMP/cwd" && timeout 60 "$SW" report "$DESIGNS/huang2023.yaml" "$BEST") >"$TMP/out" 2>"$TMP/err" || rc=$?
+(cd "$TMP/cwd" && timeout $((60 * SW_TIME_SCALE)) "$SW" report "$DESIGNS/huang2023.yaml" "$BEST") >"$TMP/out" 2>"$TMP/err" || rc=$?
 t1=$(date +%s.%N)
 expect_rc "report DESIGN DESIGN (default output report.html)" 0
 if [ -s "$TMP/cwd/report.html" ]; then ok "default output: report.html in the current folder"; else bad "no report.html"; fi
