@@ -64,6 +64,11 @@ typedef struct sw_design {
      * density, N shells) plus motor_mass; the loader only sets this flag,
      * sw_parts_resolve_mass() (parts.h) sets mass; written back as "auto" */
     int mass_auto;
+    /* the user's printer (printer.*; docs/parts.md): every part is checked
+     * against its bed, a rod longer than the bed is split (sw_parts_export) */
+    double bed_x, bed_y, bed_z; /* build volume, m */
+    double nozzle;         /* nozzle diameter, m */
+    double layer_height;   /* layer height, m */
 } sw_design;
 
 /* Quantities derived from a design, computed once by sw_design_derive(). */

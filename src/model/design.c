@@ -38,6 +38,10 @@ void sw_design_default(sw_design *out)
         {"motor.coupling", 1.0},           {"motor.screw_diameter_mm", 3.0},
         {"motor.screw_count", 2.0},        {"motor.screw_circle_mm", 17.0},
         {"motor.mass_g", 95.0},            {"material.density_g_per_cm3", 1.24}, /* PLA */
+        /* a Prusa MK3S-class printer: 250 x 210 x 210 mm, 0.4 mm nozzle, 0.2 mm layers */
+        {"printer.bed_x_mm", 250.0},       {"printer.bed_y_mm", 210.0},
+        {"printer.bed_z_mm", 210.0},       {"printer.nozzle_mm", 0.4},
+        {"printer.layer_mm", 0.2},
     };
     memset(out, 0, sizeof *out);
     strcpy(out->name, "huang2023");
@@ -91,6 +95,11 @@ static const key_entry keys[] = {
     {{"motor.screw_circle_mm", SW_KEY_NUMBER, MM, 0, 1e3, 0, 0, "diameter of the motor's screw circle, mm"}, F(screw_circle)},
     {{"motor.mass_g", SW_KEY_NUMBER, 1e-3, 0, 1e7, 0, 0, "motor mass (for mass: auto), g"}, F(motor_mass)},
     {{"material.density_g_per_cm3", SW_KEY_NUMBER, 1e3, 0, 100, 1, 0, "density of the printing material, g/cm^3"}, F(density)},
+    {{"printer.bed_x_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "printer's bed along x, mm"}, F(bed_x)},
+    {{"printer.bed_y_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "printer's bed along y, mm"}, F(bed_y)},
+    {{"printer.bed_z_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "printer's build height, mm"}, F(bed_z)},
+    {{"printer.nozzle_mm", SW_KEY_NUMBER, MM, 0, 5, 1, 0, "printer's nozzle diameter, mm"}, F(nozzle)},
+    {{"printer.layer_mm", SW_KEY_NUMBER, MM, 0, 5, 1, 0, "layer height (at most the nozzle), mm"}, F(layer_height)},
     {{"mass_g", SW_KEY_NUMBER, 1e-3, 0, 1e7, 1, 0, "mass of the whole robot, g"}, F(mass)},
 };
 #define NKEYS (sizeof keys / sizeof keys[0])
@@ -236,6 +245,9 @@ int sw_design_validate(const sw_design *d)
                           "(raise rod.helix_angle_deg or rod.length_mm, or lower rod.coils)",
                           dv.min_bend_radius / MM, R / MM);
     if (d->foot_width > 0 && d->foot_below_axis <= 0)
+    if (d->layer_height > d->nozzle)
+        return sw__seterr(SW_ERR_RANGE, "printer.layer_mm = %g is thicker than the nozzle (printer.nozzle_mm = %g)",
+                          d->layer_height / MM, d->nozzle / MM);
         return sw__seterr(SW_ERR_RANGE, "anchor.foot_below_axis_mm must be > 0 when the anchors have feet");
     return SW_OK;
 }
