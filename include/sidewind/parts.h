@@ -53,7 +53,9 @@ typedef struct sw_parts_options {
     double tolerance_mm; /* chord tolerance on curved surfaces, mm */
     double angle_deg;    /* angular limit: largest arc one facet spans, deg */
     sw_part_format format;
-    double bed_mm[2];    /* lay all shells out on print plates of this bed (x, y), mm; 0 = no plate */
+    /* the print bed x, y and height z, mm, overriding the design's printer.bed_*_mm (0: the
+     * design's); x and y given also lay all shells out on print plates of that bed */
+    double bed_mm[3];
     int rod_ends;        /* 1: coupling hub and tail journal; 0: the bare helix with flat ends */
     /* If non-NULL and set non-zero (by a signal handler, say), an export
      * stops at its next step, removes its temporary files and returns
@@ -61,10 +63,10 @@ typedef struct sw_parts_options {
     const volatile sig_atomic_t *cancel;
 } sw_parts_options;
 
-#define SW_PARTS_OPTIONS_VERSION 1
+#define SW_PARTS_OPTIONS_VERSION 2
 #define SW_PARTS_OPTIONS_INIT                                                                       \
     {.version = SW_PARTS_OPTIONS_VERSION, .tolerance_mm = 0.01, .angle_deg = 10.0, .format = SW_FORMAT_STLB, \
-     .bed_mm = {0.0, 0.0}, .rod_ends = 1, .cancel = NULL}
+     .bed_mm = {0.0, 0.0, 0.0}, .rod_ends = 1, .cancel = NULL}
 
 /* Limits of the options (SW_ERR_RANGE with the numbers). */
 #define SW_PARTS_TOLERANCE_MIN_MM 0.001
@@ -199,6 +201,27 @@ int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format f
 
 /* ---- export of a whole design --------------------------------------- */
 
+/* A rod longer than the printer's bed is printed in segments joined by
+ * half-lap joints, each held by two pins through the lap (docs/parts.md:
+ * the joint, its torque check, how to join the segments). */
+#define SW_ROD_MAX_SEGMENTS 8
+#define SW_ROD_JOINT_TORQUE_NM 0.02    /* the torque assumed without a motor torque line, N m */
+#define SW_ROD_JOINT_STRESS_MPA 25.0   /* allowed stress in PLA: 50 MPa tensile strength / 2 */
+#define SW_ROD_JOINT_PIN_MM 1.75       /* the pins: pieces of 1.75 mm filament */
+
+typedef struct sw_rod_split {
+    int segments;               /* rod_1 ... rod_N; 1: not split (rod) */
+    double joint_s_mm[SW_ROD_MAX_SEGMENTS]; /* joint i (0..N-2): its middle, arc length along the helix */
+    double lap_length_mm;       /* the half-lap along the rod */
+    double pin_diameter_mm;     /* two pins per joint */
+    double pin_hole_mm;         /* pin + clearance */
+    double pin_length_mm;       /* through the rod: its diameter, trimmed flush */
+    double torque_Nm;           /* the torque the joints are checked for */
+    int torque_assumed;         /* 1: no motor torque line, SW_ROD_JOINT_TORQUE_NM */
+    double joint_capacity_Nm;   /* torque at which the joint's weakest section reaches the allowed stress */
+    double rod_capacity_Nm;     /* ... and the whole rod's */
+} sw_rod_split;
+
 #define SW_PARTS_MAX 40
 
 typedef struct sw_part_info {
@@ -213,6 +236,15 @@ typedef struct sw_part_info {
     double bbox_min_mm[3], bbox_max_mm[3];
     sw_mesh_checks checks;  /* of the mesh as written (coordinates rounded to float) */
     double seconds;         /* meshing, checks and writing */
+    int segment;            /* rod segment 1..N of a split rod, else 0 */
+    double bed_room_mm;     /* room left on the bed (the least of x, y, z; >= 0: fits), NaN for plates */
+    double bed_turn_deg;    /* turned about z by this to fit (written so) */
+    /* the print pose it is written in (docs/parts.md, "Print orientation"),
+     * measured as a slicer slices it: at printer.layer_mm */
+    double first_layer_mm2; /* the cross-section half a layer above the bed: the first layer */
+    double overhang_mm2;    /* facets facing down more than 45 deg from vertical, above the first layer */
+    int supports_needed;    /* overhang_mm2 > 10 mm^2 */
+    char pose[64];          /* which way of the part's frame is down: "-z down (a flat face)", ... */
 } sw_part_info;
 
 typedef struct sw_export_result {
@@ -222,6 +254,8 @@ typedef struct sw_export_result {
     double printed_mass_g;  /* every printed part times its count */
     double motor_mass_g;
     double total_mass_g;    /* printed + motor: what `mass: auto` means */
+    double bed_mm[3];       /* the bed the parts were checked against (x, y, z) */
+    sw_rod_split rod_split;
     double seconds;         /* wall time of the whole export */
 } sw_export_result;
 

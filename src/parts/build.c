@@ -419,6 +419,110 @@ done:
     return st;
 }
 
+/* The helix's centre line, tangent and normal at arc length s (SPEC §2 at
+ * t = 0, as helix_tube draws it). */
+static void helix_at(const pgeo *p, double s, double C[3], double T[3], double N[3])
+{
+    double ca = cos(p->alpha), sa = sin(p->alpha), c = cos(p->k * s), sn = sin(p->k * s);
+    C[0] = s * sa, C[1] = p->A * c, C[2] = p->A * sn;
+    T[0] = sa, T[1] = -ca * sn, T[2] = ca * c;
+    N[0] = 0, N[1] = -c, N[2] = -sn;
+}
+
+/* Segment seg (1..nseg) of the split rod: the whole rod less, at each of
+ * its joints, the other segment's side.  At joint i (frame u along the
+ * tangent, v along the normal, w the binormal, at the joint's middle) the
+ * segment before it keeps {u < -lap/2} and the lap's half v < 0, the
+ * segment after it the rest: the two are complements, so that together
+ * they are the rod less the two pin holes through the lap (at u = +-lap/4,
+ * along v).  Far from the joint the cut is the plane x = x_c +- cut_e. */
+static int build_rod_segment(const pgeo *p, const tess *ts, int seg, mb *out)
+{
+    const char *what = "rod segment";
+    mb R = {0}, X = {0};
+    sw__cgm *cg = NULL;
+    int st = build_rod(p, ts, 1, &R);
+    if (st) return st;
+    if ((st = cg_new(&cg, &R, what))) goto done;
+    double big = 2 * (p->A + p->r + p->hub_r) + 20, xlo = -p->hub_len - 20, xhi = p->X + p->journal_len + 20;
+    for (int j = seg - 1; j <= seg; j++) {
+        if (j < 1 || j >= p->nseg) continue;
+        int after = j == seg - 1; /* this segment lies after joint j */
+        double C[3], T[3], N[3], sa = sin(p->alpha);
+        helix_at(p, p->cut_s[j], C, T, N);
+        double xc = C[0], l2 = 0.5 * p->lap, U = p->box_u, M = p->box_m;
+        /* the far side: the half-space beyond x_c +- cut_e, a box */
+        {
+            poly q = {0};
+            double xa = after ? xlo : xc + p->cut_e, xb = after ? xc - p->cut_e : xhi;
+            pl_add(&q, xa, -big);
+            pl_add(&q, xb, -big);
+            pl_add(&q, xb, big);
+            pl_add(&q, xa, big);
+            frame fz = fr(0, 0, 0, X_, Y_);
+            st = prim_prism(&X, &q, -big, big, &fz, what);
+            pl_free(&q);
+            if (st) goto done;
+            if ((st = cg_op(cg, &X, SW__CGM_DIFFERENCE, "rod segment: far side"))) goto done;
+        }
+        /* the near side: an L in (u, v) across w in [-M, M] */
+        {
+            poly q = {0};
+            double g = after ? -1 : 1; /* the segment after: the L turned by 180 deg */
+            pl_add(&q, g * -l2, 0);
+            pl_add(&q, g * l2, 0);
+            pl_add(&q, g * l2, g * -M);
+            pl_add(&q, g * U, g * -M);
+            pl_add(&q, g * U, g * M);
+            pl_add(&q, g * -l2, g * M);
+            frame fl = fr(C[0], C[1], C[2], T, N);
+            st = prim_prism(&X, &q, -M, M, &fl, what);
+            pl_free(&q);
+            if (st) goto done;
+            if ((st = cg_op(cg, &X, SW__CGM_DIFFERENCE, "rod segment: lap"))) goto done;
+        }
+        /* the two pin holes along v */
+        for (int k = -1; k <= 1 && !st; k += 2) {
+            double B[3];
+            sw__cross3(T, N, B);
+            frame fp = fr(C[0] + k * 0.25 * p->lap * T[0], C[1] + k * 0.25 * p->lap * T[1],
+                          C[2] + k * 0.25 * p->lap * T[2], T, B); /* axis T x B = -N */
+            st = cylinder(&X, ts, p->pin_r, -M, M, 0.3, &fp, what);
+        }
+        if (st) goto done;
+        if ((st = cg_op(cg, &X, SW__CGM_DIFFERENCE, "rod segment: pin holes"))) goto done;
+        (void)sa;
+    }
+    st = cg_out(cg, out);
+done:
+    mb_free(&R);
+    mb_free(&X);
+    sw__cgm_free(cg);
+    return st;
+}
+
+double bed_room_points(const double *xy, size_t n, size_t stride, double bx, double by, double *turn_deg)
+{
+    double best = -INFINITY, best_a = 0, room0 = -INFINITY, room90 = -INFINITY;
+    for (int i = 0; i <= 360; i++) {
+        double a = i * (0.25 * SW_DEG), c = cos(a), sn = sin(a);
+        double lo[2] = {DBL_MAX, DBL_MAX}, hi[2] = {-DBL_MAX, -DBL_MAX};
+        for (size_t j = 0; j < n; j++) {
+            double x = xy[j * stride], y = xy[j * stride + 1];
+            double u = c * x - sn * y, v = sn * x + c * y;
+            lo[0] = fmin(lo[0], u), hi[0] = fmax(hi[0], u);
+            lo[1] = fmin(lo[1], v), hi[1] = fmax(hi[1], v);
+        }
+        double room = fmin(bx - (hi[0] - lo[0]), by - (hi[1] - lo[1]));
+        if (room > best + 1e-9) best = room, best_a = i * 0.25;
+        if (i == 0) room0 = room;
+        if (i == 360) room90 = room;
+    }
+    /* turned only when it must be: unturned, or by 90 deg, if it fits so */
+    if (turn_deg) *turn_deg = room0 >= 0 ? 0 : room90 >= 0 ? 90 : best_a;
+    return best;
+}
+
 /* ------------------------------------------------------------------ */
 /* build, round, check                                                 */
 
@@ -471,12 +575,22 @@ const char *check_failure(const sw_mesh_checks *c)
     return "no positive volume";
 }
 
-static int build_once(const pgeo *p, sw_part_kind kind, const tess *ts, int rod_ends, sw_part_format f,
+static int build_once(const pgeo *p, sw_part_kind kind, int seg, const tess *ts, int rod_ends, sw_part_format f,
                       sw_part_mesh *out)
 {
     mb m = {0};
     int st;
     double t[3] = {0, 0, 0};
+    if (seg > 0) { /* a rod segment: from x = 0, on z = 0 */
+        st = build_rod_segment(p, ts, seg, &m);
+        for (size_t i = 0; !st && i < m.nv; i++) {
+            t[0] = i ? fmax(t[0], -m.v[3 * i]) : -m.v[0];
+            t[2] = i ? fmax(t[2], -m.v[3 * i + 2]) : -m.v[2];
+        }
+        if (!st) st = finish(&m, t, f, out);
+        mb_free(&m);
+        return st;
+    }
     switch (kind) {
     case SW_PART_ROD:
         st = build_rod(p, ts, rod_ends, &m);
@@ -506,9 +620,9 @@ static int build_once(const pgeo *p, sw_part_kind kind, const tess *ts, int rod_
 }
 
 /* Build, round and (check = 1) check with CGAL; on a failed check rebuild
- * with other node offsets. */
-int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, int check, sw_part_mesh *out,
-                  sw_mesh_checks *chk)
+ * with other node offsets.  seg > 0: that segment of the split rod. */
+static int build_retry(const pgeo *p, sw_part_kind kind, int seg, const sw_parts_options *o, int check,
+                       sw_part_mesh *out, sw_mesh_checks *chk)
 {
     memset(out, 0, sizeof *out);
     sw_mesh_checks c = {0};
@@ -516,7 +630,7 @@ int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, i
     for (int attempt = 0; attempt < 3; attempt++) {
         tess ts = {o->tolerance_mm, o->angle_deg * SW_DEG, 0.2371 * attempt};
         sw_part_mesh m;
-        st = build_once(p, kind, &ts, o->rod_ends, o->format, &m);
+        st = build_once(p, kind, seg, &ts, o->rod_ends, o->format, &m);
         if (st == SW_ERR_INTERNAL && attempt < 2) continue; /* a Boolean failed: try other offsets */
         if (st) return st;
         if (!check) {
@@ -537,10 +651,23 @@ int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, i
     }
     if (st) return st;
     return sw__seterr(SW_ERR_INTERNAL,
-                      "%s: the mesh fails its check (%s: manifold %d, closed %d, self-intersecting %d, %d degenerate "
+                      "%s%s: the mesh fails its check (%s: manifold %d, closed %d, self-intersecting %d, %d degenerate "
                       "faces, outward %d, volume %.6g mm^3)",
-                      part_kind_names[kind], check_failure(&c), c.manifold, c.closed, c.self_intersecting,
-                      c.degenerate_faces, c.outward, c.volume_mm3);
+                      part_kind_names[kind], seg > 0 ? " segment" : "", check_failure(&c), c.manifold, c.closed,
+                      c.self_intersecting, c.degenerate_faces, c.outward, c.volume_mm3);
+}
+
+int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, int check, sw_part_mesh *out,
+                  sw_mesh_checks *chk)
+{
+    return build_retry(p, kind, 0, o, check, out, chk);
+}
+
+int build_checked_segment(const pgeo *p, int seg, const sw_parts_options *o, int check, sw_part_mesh *out,
+                          sw_mesh_checks *chk)
+{
+    if (seg < 1 || seg > p->nseg) return sw__seterr(SW_ERR_INVALID, "rod segment %d of %d", seg, p->nseg);
+    return build_retry(p, SW_PART_ROD, seg, o, check, out, chk);
 }
 
 int sw_part_build(sw_part_mesh *out, const sw_design *d, sw_part_kind kind, const sw_parts_options *o)

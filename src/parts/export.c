@@ -32,6 +32,9 @@ static double now_s(void)
 
 typedef struct {
     sw_part_kind kind;
+    int seg;       /* rod segment 1..N, 0: the whole part */
+    char name[32]; /* "rod", "rod_1", "shell", ... */
+    double room, turn; /* bed room (mm) and the turn about z it fits at (deg) */
     sw_part_mesh mesh;
     sw_mesh_checks chk;
     int st;
@@ -48,11 +51,11 @@ static int interrupted_msg(const job *jobs, int n, const char *dir, const char *
     int any = 0;
     for (int i = 0; i < n; i++) any |= jobs[i].written;
     if (!any) return sw__seterr(SW_ERR_IO, "interrupted");
-    char done[256] = "", todo[256] = "";
+    char done[512] = "", todo[512] = "";
     for (int i = 0; i < n; i++) {
         char *l = jobs[i].written ? done : todo;
         size_t k = strlen(l);
-        snprintf(l + k, sizeof done - k, "%s%s%s", k ? ", " : "", part_kind_names[jobs[i].kind], ext);
+        snprintf(l + k, sizeof done - k, "%s%s%s", k ? ", " : "", jobs[i].name, ext);
     }
     return sw__seterr(SW_ERR_IO, "interrupted: complete: %s in %s/; not written: %s%sparts.json (the manifest)", done,
                       dir, todo, todo[0] ? ", " : "");
@@ -73,6 +76,35 @@ static void fill_info(sw_part_info *pi, const char *name, const char *file, cons
     sw_part_mesh_bbox(m, pi->bbox_min_mm, pi->bbox_max_mm);
     pi->checks = *c;
     pi->seconds = sec;
+    pi->bed_room_mm = NAN;
+}
+
+/* The part on the bed: the room it leaves (x, y turned about z as it fits
+ * best, z), and, when it fits only turned, the mesh turned so (rounded as
+ * the files hold it and checked again). */
+static int fit_bed(job *jb, const pgeo *p, sw_part_format f)
+{
+    sw_part_mesh *m = &jb->mesh;
+    double lo[3], hi[3];
+    sw_part_mesh_bbox(m, lo, hi);
+    jb->room = fmin(bed_room_points(m->xyz_mm, m->n_vert, 3, p->bed[0], p->bed[1], &jb->turn), p->bed[2] - (hi[2] - lo[2]));
+    if (jb->room < 0)
+        return sw__seterr(SW_ERR_RANGE,
+                          "the %s (%.1f x %.1f x %.1f mm) does not fit the printer's bed (%g x %g x %g mm), not even "
+                          "turned: use a larger printer (printer.bed_*_mm, or export's bed)",
+                          jb->name, hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], p->bed[0], p->bed[1], p->bed[2]);
+    if (jb->turn == 0) return SW_OK;
+    double a = jb->turn * SW_DEG, c = cos(a), s = sin(a), cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+    for (size_t i = 0; i < m->n_vert; i++) {
+        double x = m->xyz_mm[3 * i] - cx, y = m->xyz_mm[3 * i + 1] - cy;
+        m->xyz_mm[3 * i] = file_value(cx + c * x - s * y, f);
+        m->xyz_mm[3 * i + 1] = file_value(cy + s * x + c * y, f);
+    }
+    int st = sw_part_mesh_check(&jb->chk, m);
+    if (!st && !jb->chk.ok)
+        st = sw__seterr(SW_ERR_INTERNAL, "the %s turned by %g deg to fit the bed fails its check (%s)", jb->name,
+                        jb->turn, check_failure(&jb->chk));
+    return st;
 }
 
 /* All N shells on plates of the bed: a grid of D + 5 mm cells. */
@@ -138,6 +170,9 @@ static void json_part(FILE *f, const sw_part_info *pi, int last)
             c->closed ? "true" : "false", c->manifold ? "true" : "false", c->outward ? "true" : "false",
             c->self_intersecting ? "true" : "false", c->degenerate_faces, c->volume_mm3 > 0 ? "true" : "false",
             c->components);
+    if (pi->segment) fprintf(f, "     \"segment\": %d,\n", pi->segment);
+    if (isfinite(pi->bed_room_mm))
+        fprintf(f, "     \"bed\": {\"room_mm\": %.6g, \"turn_deg\": %.6g},\n", pi->bed_room_mm, pi->bed_turn_deg);
     fprintf(f, "     \"checks_passed\": [");
     int n = 0;
     if (c->closed) fprintf(f, "%s\"closed\"", n++ ? ", " : "");
@@ -180,6 +215,25 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
                "%.6g}},\n",
             g->pitch_mm, g->shell_print_length_mm, 2 * g->outer_radius_mm, g->slot_long_mm, g->slot_narrow_mm,
             g->web_mm, g->ring_hinge_mm, g->ring_side_mm);
+    fprintf(f, "  \"printer\": {\"bed_mm\": [%.6g, %.6g, %.6g], \"nozzle_mm\": %.6g, \"layer_mm\": %.6g},\n",
+            p->bed[0], p->bed[1], p->bed[2], p->nozzle, d->layer_height * MMPM);
+    const sw_rod_split *sp = &r->rod_split;
+    fprintf(f, "  \"rod_split\": {\"segments\": %d", sp->segments);
+    if (sp->segments > 1) {
+        fprintf(f, ", \"joint\": \"half-lap, two pins through the lap\", \"joints_s_mm\": [");
+        for (int i = 0; i < sp->segments - 1; i++) fprintf(f, "%s%.6g", i ? ", " : "", sp->joint_s_mm[i]);
+        fprintf(f, "],\n    \"lap_length_mm\": %.6g, \"pins\": {\"count\": %d, \"diameter_mm\": %.6g, \"hole_mm\": %.6g, "
+                   "\"length_mm\": %.6g, \"what\": \"1.75 mm filament, pushed through and trimmed flush\"},\n",
+                sp->lap_length_mm, 2 * (sp->segments - 1), sp->pin_diameter_mm, sp->pin_hole_mm, sp->pin_length_mm);
+        fprintf(f, "    \"torque_Nm\": %.6g, \"torque_assumed\": %s, \"joint_capacity_Nm\": %.6g, "
+                   "\"rod_capacity_Nm\": %.6g, \"allowed_stress_MPa\": %.6g,\n",
+                sp->torque_Nm, sp->torque_assumed ? "true" : "false", sp->joint_capacity_Nm, sp->rod_capacity_Nm,
+                SW_ROD_JOINT_STRESS_MPA);
+        fprintf(f, "    \"how_to_join\": \"lay rod_i's lap on rod_(i+1)'s (the flat faces together), push a pin "
+                   "through both holes, trim it flush; join all segments before threading the rod through the "
+                   "shells: the joint is no thicker than the rod\"");
+    }
+    fprintf(f, "},\n");
     fprintf(f, "  \"anchor_holes\": [");
     for (int i = 0; i < p->h.nholes; i++) /* in_use: the hole of the design's slope (to 1e-9 rad, as sw_derived) */
         fprintf(f, "%s{\"slope_deg\": %.6g, \"row\": %d, \"pin_line_mm\": %.6g, \"in_use\": %s}", i ? ", " : "",
@@ -218,36 +272,52 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     double t0 = now_s();
     int st = sw_parts_options_validate(o);
     if (st) return st;
+    /* the bed given in the options overrides the design's printer */
+    sw_design db = *d;
+    if (o->bed_mm[0] > 0) db.bed_x = o->bed_mm[0] / MMPM, db.bed_y = o->bed_mm[1] / MMPM;
+    if (o->bed_mm[2] > 0) db.bed_z = o->bed_mm[2] / MMPM;
+    d = &db;
     pgeo p;
     st = geo_derive(&p, d, 0);
     out->geometry = p.g;
     if (st) return st;
+    for (int k = 0; k < 3; k++) out->bed_mm[k] = p.bed[k];
+    out->rod_split = p.split;
     if ((st = sw__mkdir_p(dir))) return st;
     char path[4200];
     snprintf(path, sizeof path, "%s/parts.json", dir);
     if (remove(path) != 0 && errno != ENOENT)
         return sw__seterr(SW_ERR_IO, "cannot remove the old %s: %s", path, strerror(errno));
-    /* the rod first: it is the largest */
-    job jobs[4];
+    /* the rod (or its segments) first: it is the largest */
+    job jobs[SW_ROD_MAX_SEGMENTS + 3];
     memset(jobs, 0, sizeof jobs);
-    jobs[0].kind = SW_PART_ROD;
-    jobs[1].kind = SW_PART_HEAD_ANCHOR;
-    jobs[2].kind = SW_PART_TAIL_ANCHOR;
-    jobs[3].kind = SW_PART_SHELL;
+    int nseg = p.nseg, njobs = nseg + 3;
+    for (int i = 0; i < nseg; i++) {
+        jobs[i].kind = SW_PART_ROD;
+        jobs[i].seg = nseg > 1 ? i + 1 : 0;
+    }
+    jobs[nseg].kind = SW_PART_HEAD_ANCHOR;
+    jobs[nseg + 1].kind = SW_PART_TAIL_ANCHOR;
+    jobs[nseg + 2].kind = SW_PART_SHELL;
+    for (int i = 0; i < njobs; i++)
+        if (jobs[i].seg) snprintf(jobs[i].name, sizeof jobs[i].name, "rod_%d", jobs[i].seg);
+        else snprintf(jobs[i].name, sizeof jobs[i].name, "%s", part_kind_names[jobs[i].kind]);
     const char *ext = part_format_exts[o->format];
     int nth = omp_get_max_threads() < 4 ? omp_get_max_threads() : 4;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
-    for (int i = 0; i < 4; i++) {
+    for (int i = 0; i < njobs; i++) {
         job *jb = &jobs[i];
         double ts = now_s();
         if (cancelled(o)) {
             jb->st = sw__seterr(SW_ERR_IO, "interrupted");
         } else {
-            jb->st = build_checked(&p, jb->kind, o, 1, &jb->mesh, &jb->chk);
+            jb->st = jb->seg ? build_checked_segment(&p, jb->seg, o, 1, &jb->mesh, &jb->chk)
+                             : build_checked(&p, jb->kind, o, 1, &jb->mesh, &jb->chk);
+            if (!jb->st) jb->st = fit_bed(jb, &p, o->format);
             if (!jb->st && cancelled(o)) jb->st = sw__seterr(SW_ERR_IO, "interrupted");
             if (!jb->st) {
                 char fp[4200];
-                snprintf(fp, sizeof fp, "%s/%s%s", dir, part_kind_names[jb->kind], ext);
+                snprintf(fp, sizeof fp, "%s/%s%s", dir, jb->name, ext);
                 jb->st = sw_part_mesh_write(&jb->mesh, fp, o->format);
                 jb->written = !jb->st;
             }
@@ -256,29 +326,31 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         jb->sec = now_s() - ts;
     }
     if (cancelled(o)) {
-        st = interrupted_msg(jobs, 4, dir, ext);
+        st = interrupted_msg(jobs, njobs, dir, ext);
         goto done;
     }
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < njobs; i++)
         if (jobs[i].st) {
             st = sw__seterr(jobs[i].st, "%s", jobs[i].err);
             goto done;
         }
-    static const int order[4] = {0, 3, 1, 2}; /* manifest order: rod, shell, head, tail */
     int N = p.g.shell_count;
-    for (int k = 0; k < 4; k++) {
-        const job *jb = &jobs[order[k]];
+    for (int k = 0; k < njobs; k++) { /* manifest order: rod (segments), shell, head, tail */
+        const job *jb = &jobs[k < nseg ? k : k == nseg ? nseg + 2 : k - 1];
         char file[64];
-        snprintf(file, sizeof file, "%s%s", part_kind_names[jb->kind], ext);
-        fill_info(&out->parts[out->n_parts++], part_kind_names[jb->kind], file, o, jb->kind == SW_PART_SHELL ? N : 1,
-                  &jb->mesh, &jb->chk, &p, jb->sec);
-        out->printed_mass_g += out->parts[out->n_parts - 1].mass_g * out->parts[out->n_parts - 1].count;
+        snprintf(file, sizeof file, "%s%s", jb->name, ext);
+        sw_part_info *pi = &out->parts[out->n_parts++];
+        fill_info(pi, jb->name, file, o, jb->kind == SW_PART_SHELL ? N : 1, &jb->mesh, &jb->chk, &p, jb->sec);
+        pi->segment = jb->seg;
+        pi->bed_room_mm = jb->room;
+        pi->bed_turn_deg = jb->turn;
+        out->printed_mass_g += pi->mass_g * pi->count;
     }
     if (o->bed_mm[0] > 0) {
         sw_part_mesh plates[SW_PARTS_MAX];
         int np = 0;
         memset(plates, 0, sizeof plates);
-        if ((st = make_plates(&p, &jobs[3].mesh, o, N, plates, &np, SW_PARTS_MAX - 4))) goto done;
+        if ((st = make_plates(&p, &jobs[nseg + 2].mesh, o, N, plates, &np, SW_PARTS_MAX - njobs))) goto done;
         for (int k = 0; k < np && !st; k++) {
             double ts = now_s();
             sw_mesh_checks c;
@@ -303,13 +375,13 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     out->motor_mass_g = p.motor_mass_g;
     out->total_mass_g = out->printed_mass_g + out->motor_mass_g;
     if (cancelled(o)) {
-        st = interrupted_msg(jobs, 4, dir, ext);
+        st = interrupted_msg(jobs, njobs, dir, ext);
         goto done;
     }
     out->seconds = now_s() - t0;
     st = write_manifest(dir, d, o, &p, out);
 done:
-    for (int i = 0; i < 4; i++) sw_part_mesh_free(&jobs[i].mesh);
+    for (int i = 0; i < njobs; i++) sw_part_mesh_free(&jobs[i].mesh);
     out->seconds = now_s() - t0;
     return st;
 }

@@ -360,6 +360,128 @@ static int geo_hub_journal(pgeo *p, const sw_design *d)
  * (sw_parts_geometry returns what the steps before it derived). */
 int geo_derive(pgeo *p, const sw_design *d, int keep_going)
 {
+/* The room (mm) a w x h rectangle leaves on a bx x by bed, turned about z
+ * by the best of 0.25 deg steps: min of the two directions' bed - extent. */
+static double rect_room(double w, double h, double bx, double by)
+{
+    double best = -INFINITY;
+    for (int i = 0; i <= 360; i++) {
+        double a = i * (0.25 * SW_DEG), c = cos(a), sn = sin(a);
+        double room = fmin(bx - (w * c + h * sn), by - (w * sn + h * c));
+        if (room > best) best = room;
+    }
+    return best;
+}
+
+/* The half-lap's weakest section, the half disc at a lap's shoulder, at
+ * torque T (N mm) about the rod's axis: von Mises of the bending T cos(alpha)
+ * on the half disc's weak-axis section modulus 0.1908 r^3 and the torsion
+ * T sin(alpha) on its inscribed circle's pi r^3 / 16 (docs/parts.md), MPa. */
+static double joint_stress(double T, double r, double alpha)
+{
+    double sb = T * cos(alpha) / (0.1908 * r * r * r), tt = T * sin(alpha) / (SW_PI * r * r * r / 16);
+    return sqrt(sb * sb + 3 * tt * tt);
+}
+
+/* The same for the whole rod (a full disc: pi r^3 / 4 and pi r^3 / 2). */
+static double rod_stress(double T, double r, double alpha)
+{
+    double sb = T * cos(alpha) / (SW_PI * r * r * r / 4), tt = T * sin(alpha) / (SW_PI * r * r * r / 2);
+    return sqrt(sb * sb + 3 * tt * tt);
+}
+
+/* The printer: every part against its bed (the shell standing on its
+ * axis, the anchors on their plate, the rod lying), and a rod longer than
+ * the bed split into the fewest segments that fit, joined by pinned
+ * half-laps (docs/parts.md); the joints' margins. */
+static int geo_printer(pgeo *p, const sw_design *d)
+{
+    p->bed[0] = d->bed_x * MMPM;
+    p->bed[1] = d->bed_y * MMPM;
+    p->bed[2] = d->bed_z * MMPM;
+    p->nozzle = d->nozzle * MMPM;
+    const double *b = p->bed;
+    int st;
+    double D = 2 * p->h.R, sh_h = p->h.pitch + 2 * p->h.r_l;
+    if ((st = rule(p, "printer.shell_fit", "mm", fmin(fmin(b[0], b[1]) - D, b[2] - sh_h), 0,
+                   "the shell (%.1f mm across, %.1f mm high) does not fit the printer's bed (%g x %g x %g mm)", D,
+                   sh_h, b[0], b[1], b[2])))
+        return st;
+    double ax = fmax(p->h.R_a, p->has_foot ? 0.5 * p->foot_w : 0);
+    double ay = p->h.R_a + fmax(p->h.R_a, p->has_foot ? p->foot_b : 0);
+    double az = fmax(p->h.La, p->z_pl0 + p->h.hood_end);
+    if ((st = rule(p, "printer.anchor_fit", "mm", fmin(rect_room(2 * ax, ay, b[0], b[1]), b[2] - az), 0,
+                   "the anchors (%.1f x %.1f mm on their plate, %.1f mm high) do not fit the printer's bed "
+                   "(%g x %g x %g mm)",
+                   2 * ax, ay, az, b[0], b[1], b[2])))
+        return st;
+    /* the rod, lying: x from the hub's end to the journal's, 2 (A + r) across and high */
+    double sa = sin(p->alpha), ca = cos(p->alpha);
+    double x0 = -fmax(p->hub_len, p->r * (sa + ca)), x1 = p->X + fmax(p->journal_len, p->r * (sa + ca));
+    double Lx = x1 - x0, w = 2 * fmax(p->A + p->r, p->hub_r);
+    p->pin_r = 0.5 * (SW_ROD_JOINT_PIN_MM + p->h.c);
+    p->lap = fmax(6 * p->r, 8 * p->pin_r);
+    /* a cut reaches U along the rod each way and M across it (the helix bends
+     * kappa U^2 / 2 off its tangent); a segment reaches cut_e past its joint
+     * along x: the half-space cut stands 0.5 mm beyond the lap's end */
+    double kap = p->k * ca;
+    p->box_u = 0.5 * p->lap + 1.5 + 2 * p->r * ca / sa;
+    p->box_m = p->r + 0.5 * kap * p->box_u * p->box_u + 0.3;
+    p->cut_e = (0.5 * p->lap + 0.5) * sa + p->r * ca;
+    int n = 1;
+    double room = -INFINITY;
+    for (n = 1; n <= SW_ROD_MAX_SEGMENTS; n++) {
+        double len = Lx / n + (n > 1 ? 2 * p->cut_e : 0);
+        room = fmin(rect_room(len, w, b[0], b[1]), b[2] - w);
+        if (room >= 0) break;
+    }
+    if (n > SW_ROD_MAX_SEGMENTS) n = SW_ROD_MAX_SEGMENTS;
+    p->nseg = n;
+    sw_rod_split *sp = &p->split;
+    memset(sp, 0, sizeof *sp);
+    sp->segments = n;
+    if ((st = rule(p, "printer.rod_fit", "mm", room, 0,
+                   "the rod (%.1f mm long, %.1f mm across) does not fit the printer's bed (%g x %g x %g mm) even "
+                   "in %d segments",
+                   Lx, w, b[0], b[1], b[2], n)))
+        return st;
+    double jroom = INFINITY;
+    for (int i = 1; i < n; i++) {
+        p->cut_s[i] = (x0 + i * Lx / n) / sa;
+        sp->joint_s_mm[i - 1] = p->cut_s[i];
+        /* clear of the helix's ends (spokes) and of the next joint */
+        jroom = fmin(jroom, fmin(p->cut_s[i], p->L - p->cut_s[i]) - (p->box_u + p->r_sp + p->r));
+        if (i > 1) jroom = fmin(jroom, p->cut_s[i] - p->cut_s[i - 1] - 2 * p->box_u);
+    }
+    double turn = p->X / p->coils * ca;
+    if (n > 1) jroom = fmin(jroom, turn - p->r - sqrt(2.0) * p->box_m); /* the cut's box off the next turn */
+    sp->lap_length_mm = p->lap;
+    sp->pin_diameter_mm = SW_ROD_JOINT_PIN_MM;
+    sp->pin_hole_mm = 2 * p->pin_r;
+    sp->pin_length_mm = 2 * p->r;
+    sp->torque_assumed = !(d->stall_torque > 0);
+    sp->torque_Nm = sp->torque_assumed ? SW_ROD_JOINT_TORQUE_NM : d->stall_torque;
+    double T = sp->torque_Nm * 1e3; /* N mm */
+    sp->joint_capacity_Nm = SW_ROD_JOINT_STRESS_MPA / joint_stress(1.0, p->r, p->alpha) * 1e-3;
+    sp->rod_capacity_Nm = SW_ROD_JOINT_STRESS_MPA / rod_stress(1.0, p->r, p->alpha) * 1e-3;
+    /* stress ~ 1 / r^3: the rod diameter the joint needs for T */
+    double d_need = 2 * p->r * cbrt(joint_stress(T, p->r, p->alpha) / SW_ROD_JOINT_STRESS_MPA);
+    if ((st = rule(p, "rod.joint_room", "mm", jroom, 0,
+                   "the rod's %d segments leave no room for their joints (%.1f mm along the rod each) between the "
+                   "helix's ends and the next turn",
+                   n, 2 * p->box_u)))
+        return st;
+    if ((st = rule(p, "rod.joint_pin_wall", "mm", n > 1 ? p->r - p->pin_r - 2 * p->nozzle : INFINITY, 0,
+                   "the rod (%.2f mm) is too thin for its joints' %.2f mm pin holes: less than two lines of the "
+                   "%.2f mm nozzle beside them",
+                   2 * p->r, 2 * p->pin_r, p->nozzle)))
+        return st;
+    return rule(p, "rod.joint_torque", "mm", n > 1 ? 2 * p->r - d_need : INFINITY, 0,
+                "the rod's joints do not carry %.3g N m (%s): they hold %.3g N m at %g MPa; a %.2f mm rod would",
+                sp->torque_Nm, sp->torque_assumed ? "assumed: the motor has no torque line" : "motor.stall_torque_Nm",
+                sp->joint_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, d_need);
+}
+
     memset(p, 0, sizeof *p);
     p->keep_going = keep_going;
     int st = sw_design_validate(d);
@@ -369,7 +491,7 @@ int geo_derive(pgeo *p, const sw_design *d, int keep_going)
     sw__hood_init(&p->h, d);
     if ((st = geo_shell(p, d, &dv)) || (st = geo_rod(p, d, &dv)) || (st = geo_bend(p, &dv)) ||
         (st = geo_rod_ends(p, d)) || (st = geo_anchor(p, d)) || (st = geo_head(p, d)) ||
-        (st = geo_hub_journal(p, d)))
+        (st = geo_hub_journal(p, d)) || (st = geo_printer(p, d)))
         return st;
     p->density_g_mm3 = d->density * 1e-6; /* kg/m^3 -> g/mm^3 */
     p->motor_mass_g = d->motor_mass * 1e3;

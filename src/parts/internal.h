@@ -148,6 +148,13 @@ typedef struct {
     double density_g_mm3, motor_mass_g;
     /* the buildability rules met on the way, as margins (sw_parts_margins) */
     sw_parts_margin mg[SW_PARTS_MAX_MARGINS];
+    /* the printer (printer.*, or export's bed) and the rod's split (geometry.c, geo_printer) */
+    double bed[3], nozzle;
+    int nseg;                          /* rod segments, 1 = not split */
+    double cut_s[SW_ROD_MAX_SEGMENTS]; /* joint i (1..nseg-1): arc length of its middle along the helix */
+    double lap, pin_r, box_u, box_m;   /* lap length, pin hole radius, the cut boxes' half-extents */
+    double cut_e;                      /* how far a segment reaches past its joint's middle, along x */
+    sw_rod_split split;
     int nmg;
     int keep_going; /* 1: past a failed rule, to record every margin */
     int fail_st;    /* the first failed rule's status (its message is set) */
@@ -168,6 +175,14 @@ int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, i
                   sw_mesh_checks *chk);
 /* What the files hold of a coordinate (a float). */
 double file_value(double x, sw_part_format f);
+/* The same for segment seg (1..p->nseg) of a split rod (build.c). */
+int build_checked_segment(const pgeo *p, int seg, const sw_parts_options *o, int check, sw_part_mesh *out,
+                          sw_mesh_checks *chk);
+/* The largest room (mm) a footprint with these 2D points leaves on a bed
+ * bx x by turned about z in 0.25 deg steps: min over the two directions of
+ * bed - extent; negative: no fit.  *turn_deg (may be NULL): the turn to
+ * print it at: 0 or 90 deg when it fits so, else the best. */
+double bed_room_points(const double *xy, size_t n, size_t stride, double bx, double by, double *turn_deg);
 /* The first check in c that fails, in words. */
 const char *check_failure(const sw_mesh_checks *c);
 

@@ -38,7 +38,7 @@ int sw_parts_options_validate(const sw_parts_options *o)
         return sw__seterr(SW_ERR_RANGE, "angular limit %g deg is out of range [%g, %g] deg", o->angle_deg,
                           SW_PARTS_ANGLE_MIN_DEG, SW_PARTS_ANGLE_MAX_DEG);
     if ((unsigned)o->format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)o->format);
-    for (int i = 0; i < 2; i++)
+    for (int i = 0; i < 3; i++)
         if (!isfinite(o->bed_mm[i]) || o->bed_mm[i] < 0 || o->bed_mm[i] > 1e4)
             return sw__seterr(SW_ERR_RANGE, "bed size %g mm is out of range [0, 10000] mm", o->bed_mm[i]);
     if ((o->bed_mm[0] > 0) != (o->bed_mm[1] > 0))
