@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The subsystems depend on each other one way (docs/architecture.md):
-#   base <- model <- {optimize, parts, mpm} <- {study, report} <- cli
+#   base <- model <- {parts, mpm}; parts <- optimize <- {study, report} <- cli
 #   tests/layering.sh SRC_DIR
 # Every #include "folder/..." of a file under SRC_DIR/<folder>/ must name its
 # own folder or one it may depend on; the CLI includes only public headers
@@ -10,7 +10,7 @@ src=${1:?usage: layering.sh SRC_DIR}
 declare -A may=(
     [base]="base"
     [model]="base model"
-    [optimize]="base model optimize"
+    [optimize]="base model parts optimize"
     [parts]="base model parts"
     [mpm]="base model mpm"
     [study]="base model optimize parts mpm study"

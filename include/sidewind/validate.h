@@ -42,12 +42,19 @@ typedef struct sw_validate_options {
     int threads;              /* points solved in parallel; 0 = OpenMP's default */
     sw_validate_progress_fn progress; /* NULL: none */
     void *payload;
+    /* If not NULL, called on each design the sensitivity derives (after
+     * its change, before it is validated), with prepare_payload: a caller
+     * with mass_g: auto passes a wrapper of sw_parts_resolve_mass (parts.h)
+     * so that the mass follows the feet and the shell.  Nonzero: the row
+     * is invalid, with the library's message. */
+    int (*prepare)(sw_design *d, void *payload);
+    void *prepare_payload;
 } sw_validate_options;
 
 #define SW_VALIDATE_OPTIONS_VERSION 1
 #define SW_VALIDATE_OPTIONS_INIT                                                                  \
     {.version = SW_VALIDATE_OPTIONS_VERSION, .model = SW_MODEL_OPTIONS_INIT, .resolution_check = 1, .threads = 0, \
-     .progress = NULL, .payload = NULL}
+     .progress = NULL, .payload = NULL, .prepare = NULL, .prepare_payload = NULL}
 
 /* One point of an experiment. */
 typedef struct sw_validate_point {

@@ -108,6 +108,9 @@ static void report(const sw_problem *s, const sw_opt_result *r, const char *dir)
                                                  : (b < 0 ? "lower bound of its range" : "upper bound of its range"));
         }
         if (r->best.message[0]) printf("    note: %s\n", r->best.message);
+        if (s->base.mass_auto)
+            printf("    mass_g: auto %.5g g (this design's printed parts and motor; each candidate weighed its own)\n",
+                   r->best_design.mass * 1e3);
         for (int k = 0; k < s->n_terrains && r->best.status != SW_EVAL_NO_STEADY; k++) {
             const sw_steady_result *b = &r->best_steady[k];
             if (b->stuck)

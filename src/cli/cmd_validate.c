@@ -376,11 +376,20 @@ static void print_csv_sensitivity(FILE *f, const sw_validate_sens_result *s)
 
 /* ---- the command --------------------------------------------------------- */
 
+/* A sensitivity row's design weighed again when it says mass_g: auto: the
+ * feet and the shell it varies are printed parts. */
+static int weigh(sw_design *d, void *payload)
+{
+    (void)payload;
+    return sw_parts_resolve_mass(d, NULL);
+}
+
 int cmd_validate(int argc, char **argv)
 {
     const char *design = NULL, *terrain = NULL, *experiments = NULL;
     int json = 0, csv = 0, sens = 0;
     sw_validate_options o = SW_VALIDATE_OPTIONS_INIT;
+    o.prepare = weigh;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;

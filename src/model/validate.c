@@ -394,7 +394,8 @@ static double *terrain_field(sw_terrain *t, const param *p) { return (double *)(
 
 /* The varied design and terrain of one row; SW_OK, or the row's status and
  * message when it is skipped or invalid. */
-static sw_sens_status vary(sw_validate_sens_row *row, const param *p, sw_design *d, sw_terrain *t)
+static sw_sens_status vary(sw_validate_sens_row *row, const param *p, sw_design *d, sw_terrain *t,
+                           const sw_validate_options *o)
 {
     double f = 1.0 + row->change;
     int st = SW_OK;
@@ -423,6 +424,7 @@ static sw_sens_status vary(sw_validate_sens_row *row, const param *p, sw_design 
     switch (p->kind) {
     case P_DESIGN:
         st = sw_design_set(d, p->key, row->varied);
+        if (!st && o->prepare) st = o->prepare(d, o->prepare_payload) ? SW_ERR_INVALID : SW_OK;
         if (!st) st = sw_design_validate(d);
         break;
     case P_ZETA:
@@ -479,7 +481,7 @@ int sw_validate_sensitivity(sw_validate_sens_result *out, const sw_design *d, co
             row->change = r % 2 ? 0.2 : -0.2;
             for (int k = 0; k < SW_VALIDATE_FINDINGS; k++) row->holds[k] = -1;
             out->n_rows++;
-            row->status = vary(row, p, &dv, &tv);
+            row->status = vary(row, p, &dv, &tv, o);
             if (row->status != SW_SENS_OK) continue;
             snprintf(what, sizeof what, "sensitivity: %s %+.0f %%", row->parameter, 100 * row->change);
         }

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "sidewind/parts.h"
 #include "sidewind/quantities.h"
 #include "optimize/internal.h"
 #include "optimize/objective.h"
@@ -153,20 +154,33 @@ static void eval_violation(const problem *p, point *pt)
     }
 }
 
+int sw_problem_design(sw_design *out, const sw_problem *s, const double *x)
+{
+    if (!out || !s || !x) return sw__seterr(SW_ERR_INVALID, "sw_problem_design: NULL argument");
+    *out = s->base;
+    for (int i = 0; i < s->n_vars; i++) {
+        if (isnan(x[i])) return sw__seterr(SW_ERR_INVALID, "%s has no value", s->vars[i].key);
+        int st = sw_design_set(out, s->vars[i].key, x[i]);
+        if (st) return st;
+    }
+    /* mass_g: auto follows the geometry: the parts this design would print
+     * (sw_parts_mass's volume model, ~10 us; docs/parts.md) */
+    return sw_parts_resolve_mass(out, NULL);
+}
+
 void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out)
 {
     const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
     eval_clear(p, x, pt);
-    sw_design d = s->base;
-    for (int i = 0; i < s->n_vars; i++)
-        if (sw_design_set(&d, s->vars[i].key, x[i]) != SW_OK) {
-            rec->status = SW_EVAL_INVALID;
-            snprintf(rec->message, sizeof rec->message, "%s", sw_errmsg());
-            pt->failed = 1;
-            if (dout) *dout = d;
-            return;
-        }
+    sw_design d;
+    if (sw_problem_design(&d, s, x) != SW_OK) {
+        rec->status = SW_EVAL_INVALID;
+        snprintf(rec->message, sizeof rec->message, "%s", sw_errmsg());
+        pt->failed = 1;
+        if (dout) *dout = d;
+        return;
+    }
     if (dout) *dout = d;
     sw_derived dv;
     sw_design_derive(&dv, &d);

@@ -166,6 +166,14 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
     fprintf(f, ",\n  \"best_evaluation\": %ld,\n  \"best_design\": ", r->found ? r->best.index : -1L);
     if (wrote_design) sw_json_string(f, "best.yaml");
     else fputs("null", f);
+    /* which mass the evaluations used: the design's, or (mass_g: auto) each
+     * candidate's own parts weighed (sw_problem_design) */
+    fputs(",\n  \"mass\": {\"source\": ", f);
+    sw_json_string(f, s->base.mass_auto ? "auto: the printed parts of each evaluated design, plus the motor"
+                                        : "the design's mass_g");
+    fputs(", \"best_mass_g\": ", f);
+    json_num(f, r->found ? r->best_design.mass * 1e3 : NAN);
+    fputs("}", f);
     fputs(",\n  \"best_results\": [", f);
     for (int k = 0; k < s->n_terrains && r->found && r->best.status != SW_EVAL_NO_STEADY; k++)
         write_best_result(r, s, k, f);
@@ -222,6 +230,8 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
         fprintf(a.f, "# best design of study %s: %s, %s = %.10g (%s)\n", s->name, sw_objective_str(s->objective),
                 sw_objective_quantity(s->objective), r->best.objective, sw_eval_status_str(r->best.status));
         fprintf(a.f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
+        if (r->best_design.mass_auto)
+            fprintf(a.f, "# mass_g: auto weighed %.6g g for this design's parts and motor\n", r->best_design.mass * 1e3);
         int ok = sw_design_write_yaml(a.f, &r->best_design) == SW_OK;
         if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
         wrote_design = 1;

@@ -368,8 +368,9 @@ static int prob_init(problem *p, const sw_problem *s)
         sw_opt_constraint *c = &p->cons[i];
         cons_rt *r = &p->crt[i];
         r->q = sw__opt_qty_find(c->quantity);
-        r->kind = r->q < 0 ? SW_QTY_DESIGN
-                  : sw_quantity_row((sw_qid)r->q)->kind == SW_QK_RESULT ? SW_QTY_RESULT : SW_QTY_DERIVED;
+        r->kind = r->q == -1 ? SW_QTY_DESIGN
+                  : r->q < 0 || sw_quantity_row((sw_qid)r->q)->kind != SW_QK_RESULT ? SW_QTY_DERIVED
+                             : SW_QTY_RESULT; /* q <= -2: a buildability margin */
         double sc = c->scale;
         if (!(sc > 0)) {
             sc = 0;
@@ -377,6 +378,7 @@ static int prob_init(problem *p, const sw_problem *s)
             if (isfinite(c->upper) && fabs(c->upper) > sc) sc = fabs(c->upper);
             if (!(sc > 0)) {
                 if (r->q >= 0) sc = sw_quantity_row((sw_qid)r->q)->typical;
+                else if (r->q <= -2) sc = 1.0; /* a margin: mm or deg */
                 else if (sw_design_get(&s->base, c->quantity, &sc) != SW_OK || !(fabs(sc) > 0)) sc = 1.0;
                 sc = fabs(sc);
             }

@@ -40,12 +40,8 @@ void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *messa
                         const double *x)
 {
     if (message && cap) message[0] = '\0';
-    sw_design d = s->base;
-    int st = SW_OK;
-    for (int i = 0; i < s->n_vars && !st; i++) {
-        if (isnan(x[i])) st = sw__seterr(SW_ERR_INVALID, "%s has no value", s->vars[i].key);
-        else st = sw_design_set(&d, s->vars[i].key, x[i]);
-    }
+    sw_design d;
+    int st = sw_problem_design(&d, s, x); /* mass_g: auto weighed for this case's parts */
     if (!st) st = sw_design_validate(&d);
     for (int k = 0; k < s->n_terrains; k++) {
         int sk = st;
@@ -124,9 +120,8 @@ static void run_pending(writer *w, const sw_problem *s, const sw_study_plan *p, 
             double t0 = now();
             sw_study_case_eval(status, r, msg, sizeof msg, s, c->x);
             double dt = (now() - t0) / nt;
-            sw_design d = s->base; /* for the weight in the stick margin */
-            for (int i = 0; i < s->n_vars; i++)
-                if (sw_design_set(&d, s->vars[i].key, c->x[i]) != SW_OK) break;
+            sw_design d; /* for the weight in the stick margin: the case's own mass */
+            if (sw_problem_design(&d, s, c->x) != SW_OK) d.mass = s->base.mass;
             for (int k = 0; k < nt; k++) sw__study_result_values(values + k * SW_STUDY_NCOL, status[k], &r[k], &d, dt);
 #pragma omp critical(sw_study_writer)
             store(w, c->id, nt, status, values, msg);

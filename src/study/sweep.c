@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "sidewind/parts.h"
 #include "sidewind/sweep.h"
 
 struct sw_sweep {
@@ -76,7 +77,10 @@ int sw_sweep_run(sw_sweep *s, const sw_sweep_options *o)
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
     for (size_t c = 0; c < total; c++) {
         if (o->stop && o->stop(o->payload)) continue;
-        cs[c].status = sw_design_validate(&cs[c].design);
+        /* mass_g: auto: the parts this case's design would print (an axis
+         * over a geometry key changes them) */
+        cs[c].status = sw_parts_resolve_mass(&cs[c].design, NULL);
+        if (!cs[c].status) cs[c].status = sw_design_validate(&cs[c].design);
         if (!cs[c].status) cs[c].status = sw_steady_solve(&cs[c].result, &cs[c].design, &s->terrain, &s->opt);
         if (cs[c].status) snprintf(cs[c].message, sizeof cs[c].message, "%s", sw_errmsg());
 #pragma omp atomic
