@@ -11,29 +11,55 @@
 
 static const char export_usage[] =
     "usage: sidewind export [DESIGN] [-o DIR] [--format stlb|stl|3mf|obj|ply] [--tolerance MM]\n"
-    "                       [--angle DEG] [--bed XxY] [--json]\n"
+    "                       [--angle DEG] [--bed XxY[xZ]] [--json]\n"
     "Mesh the printable parts of a design (default: the embedded huang2023): the helix rod,\n"
     "the body shell (printed N times), the head anchor (motor mount) and the tail anchor\n"
     "(journal bearing).  Every mesh is checked (closed 2-manifold, outward, no\n"
-    "self-intersections, positive volume) and written atomically into DIR (default\n"
-    "export/<design name>/) with the manifest parts.json, written last.\n"
+    "self-intersections, positive volume), checked against the printer's bed (the design's\n"
+    "printer: section) and written atomically into DIR (default export/<design name>/) with\n"
+    "the manifest parts.json, written last.  A rod longer than the bed is written in\n"
+    "segments (rod_1, rod_2, ...) joined by pinned half-laps; a part that fits no bed is an error.\n"
     "  -o DIR            output folder\n"
     "  --format F        stlb (binary STL, default), stl (ASCII), 3mf, obj, ply (binary)\n"
     "  --tolerance MM    chord tolerance on curved surfaces (default 0.01)\n"
     "  --angle DEG       angular limit: largest arc one facet spans (default 10)\n"
-    "  --bed XxY         also lay all shells out on print plates of this bed, mm (e.g. 220x220)\n"
+    "  --bed XxY[xZ]     the printer's bed (and height), mm, instead of the design's printer;\n"
+    "                    also lays all shells out on print plates of it (e.g. 250x210x210)\n"
     "  --json            print the manifest instead of the summary\n"
     "Exit 2 for a design the parts cannot be built from (with the reason), 1 when meshing or\n"
     "writing fails, 130 when interrupted (no partial file is left).\n";
 
-static int parse_bed(const char *s, double bed[2])
+/* XxY or XxYxZ, mm, each > 0 (Z 0 when not given: the design's) */
+static int parse_bed(const char *s, double bed[3])
 {
     if (!s) return -1;
     char buf[64];
     snprintf(buf, sizeof buf, "%s", s);
+    int n = 1;
     for (char *p = buf; *p; p++)
-        if (*p == 'x' || *p == 'X') *p = ',';
-    return cli_parse_vec(buf, bed, 2) || !(bed[0] > 0) || !(bed[1] > 0) ? -1 : 0;
+        if (*p == 'x' || *p == 'X') *p = ',', n++;
+    bed[2] = 0;
+    if (n < 2 || n > 3 || cli_parse_vec(buf, bed, n)) return -1;
+    for (int i = 0; i < n; i++)
+        if (!(bed[i] > 0)) return -1;
+    return 0;
+}
+
+/* The printer and, for a split rod, its joints and how to join them. */
+static void print_printer_and_split(const sw_design *d, const sw_export_result *r)
+{
+    printf("  printer        bed %g x %g x %g mm, %g mm nozzle, %g mm layers; every part fits\n", r->bed_mm[0],
+           r->bed_mm[1], r->bed_mm[2], d->nozzle * 1e3, d->layer_height * 1e3);
+    const sw_rod_split *sp = &r->rod_split;
+    if (sp->segments < 2) return;
+    printf("  rod joints     %d segments, %d half-lap joint%s (%.3g mm laps), each held by 2 pins of %.3g mm filament\n"
+           "                 (holes %.3g mm, trimmed flush at %.3g mm): lay each lap on the next, push the pins through,\n"
+           "                 then thread the joined rod through the shells as one\n",
+           sp->segments, sp->segments - 1, sp->segments > 2 ? "s" : "", sp->lap_length_mm, sp->pin_diameter_mm,
+           sp->pin_hole_mm, sp->pin_length_mm);
+    printf("  rod torque     the joints hold %.3g N m (the whole rod %.3g N m) at %g MPa in PLA; checked for %.3g N m%s\n",
+           sp->joint_capacity_Nm, sp->rod_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, sp->torque_Nm,
+           sp->torque_assumed ? " (assumed: the motor has no torque line)" : " (motor.stall_torque_Nm)");
 }
 
 /* Which slope hole the end shells are pinned in, and the buildability
@@ -97,7 +123,8 @@ int cmd_export(int argc, char **argv)
             if (cli_parse_double(val, &o.angle_deg)) return cli_fail(CLI_INPUT, "--angle needs a number (deg)");
         } else if (!strcmp(a, "--bed")) {
             TAKE();
-            if (parse_bed(val, o.bed_mm)) return cli_fail(CLI_INPUT, "--bed needs the bed's size as XxY in mm, e.g. 220x220");
+            if (parse_bed(val, o.bed_mm))
+                return cli_fail(CLI_INPUT, "--bed needs the bed's size as XxY or XxYxZ in mm, e.g. 250x210 or 250x210x210");
         } else if (!strcmp(a, "--json")) {
             json = 1;
         } else if (a[0] == '-' && a[1]) {
@@ -168,6 +195,7 @@ int cmd_export(int argc, char **argv)
            g->bend_needed_deg, g->bend_allowed_deg, g->bend_faces_deg, g->bend_layers_deg, g->end_tilt_deg,
            g->end_bend_allowed_deg);
     print_holes_and_margins(&d, g);
+    print_printer_and_split(&d, r);
     printf("  mass           printed %.1f g + motor %.1f g = %.1f g (sidewind eval --mass auto)\n", r->printed_mass_g,
            r->motor_mass_g, r->total_mass_g);
     printf("  hardware       %d pins %.3g mm x %.3g mm for the shells, 4 pins %.3g mm x %.3g mm for the anchors\n",
