@@ -256,6 +256,7 @@ typedef struct sw_export_result {
     double total_mass_g;    /* printed + motor: what `mass: auto` means */
     double bed_mm[3];       /* the bed the parts were checked against (x, y, z) */
     sw_rod_split rod_split;
+    char design_sha256[65]; /* of the design's canonical text (sw_design_write_yaml), as given */
     double seconds;         /* wall time of the whole export */
 } sw_export_result;
 

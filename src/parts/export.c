@@ -35,6 +35,7 @@ typedef struct {
     int seg;       /* rod segment 1..N, 0: the whole part */
     char name[32]; /* "rod", "rod_1", "shell", ... */
     double room, turn; /* bed room (mm) and the turn about z it fits at (deg) */
+    print_pose pose;   /* the print pose it is written in (orient.c) */
     sw_part_mesh mesh;
     sw_mesh_checks chk;
     int st;
@@ -107,17 +108,21 @@ static int fit_bed(job *jb, const pgeo *p, sw_part_format f)
     return st;
 }
 
-/* All N shells on plates of the bed: a grid of D + 5 mm cells. */
+/* All N shells on plates of the bed: a grid of cells 5 mm larger than the shell's footprint as printed. */
 static int make_plates(const pgeo *p, const sw_part_mesh *shell, const sw_parts_options *o, int count,
                        sw_part_mesh *plates, int *n_plates, int max_plates)
 {
-    double D = 2 * p->h.R, gap = 5.0, cell = D + gap;
-    int cols = o->bed_mm[0] >= D ? (int)floor((o->bed_mm[0] - D) / cell) + 1 : 0;
-    int rows = o->bed_mm[1] >= D ? (int)floor((o->bed_mm[1] - D) / cell) + 1 : 0;
+    (void)p;
+    double lo[3], hi[3]; /* the shell's footprint in its print pose */
+    sw_part_mesh_bbox(shell, lo, hi);
+    double Dx = hi[0] - lo[0], Dy = hi[1] - lo[1], cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+    double gap = 5.0, cellx = Dx + gap, celly = Dy + gap;
+    int cols = o->bed_mm[0] >= Dx ? (int)floor((o->bed_mm[0] - Dx) / cellx) + 1 : 0;
+    int rows = o->bed_mm[1] >= Dy ? (int)floor((o->bed_mm[1] - Dy) / celly) + 1 : 0;
     int per = cols * rows;
     if (per == 0)
-        return sw__seterr(SW_ERR_RANGE, "the bed (%g x %g mm) is smaller than one shell (%.1f mm across)",
-                          o->bed_mm[0], o->bed_mm[1], D);
+        return sw__seterr(SW_ERR_RANGE, "the bed (%g x %g mm) is smaller than one shell (%.1f x %.1f mm as printed)",
+                          o->bed_mm[0], o->bed_mm[1], Dx, Dy);
     int np = (count + per - 1) / per;
     if (np > max_plates)
         return sw__seterr(SW_ERR_RANGE, "%d shells need %d plates of %g x %g mm; at most %d are written", count, np,
@@ -135,7 +140,7 @@ static int make_plates(const pgeo *p, const sw_part_mesh *shell, const sw_parts_
         }
         int used_cols = here < cols ? here : cols, used_rows = (here + cols - 1) / cols;
         for (int i = 0; i < here; i++) {
-            double x = (i % cols - 0.5 * (used_cols - 1)) * cell, y = (i / cols - 0.5 * (used_rows - 1)) * cell;
+            double x = (i % cols - 0.5 * (used_cols - 1)) * cellx - cx, y = (i / cols - 0.5 * (used_rows - 1)) * celly - cy;
             size_t vb = shell->n_vert * (size_t)i, tb = shell->n_tri * (size_t)i;
             for (size_t v = 0; v < shell->n_vert; v++) {
                 m->xyz_mm[3 * (vb + v)] = file_value(shell->xyz_mm[3 * v] + x, o->format);
@@ -171,6 +176,10 @@ static void json_part(FILE *f, const sw_part_info *pi, int last)
             c->self_intersecting ? "true" : "false", c->degenerate_faces, c->volume_mm3 > 0 ? "true" : "false",
             c->components);
     if (pi->segment) fprintf(f, "     \"segment\": %d,\n", pi->segment);
+    if (!pi->is_plate) /* the print pose (orient.c) */
+        fprintf(f, "     \"print\": {\"first_layer_mm2\": %.6g, \"overhang_mm2\": %.6g, \"supports_needed\": %s, "
+                   "\"pose\": \"%s\"},\n",
+                pi->first_layer_mm2, pi->overhang_mm2, pi->supports_needed ? "true" : "false", pi->pose);
     if (isfinite(pi->bed_room_mm))
         fprintf(f, "     \"bed\": {\"room_mm\": %.6g, \"turn_deg\": %.6g},\n", pi->bed_room_mm, pi->bed_turn_deg);
     fprintf(f, "     \"checks_passed\": [");
@@ -195,6 +204,7 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
     const sw_part_geometry *g = &r->geometry;
     fprintf(f, "{\n  \"design\": ");
     sw_json_string(f, d->name);
+    fprintf(f, ",\n  \"design_sha256\": \"%s\"", r->design_sha256); /* provenance.c: what is hashed */
     fprintf(f, ",\n  \"generator\": \"sidewind %s\",\n  \"units\": {\"length\": \"mm\", \"mass\": \"g\"},\n",
             sw_version());
     fprintf(f, "  \"tolerance_mm\": %.6g,\n  \"angle_deg\": %.6g,\n  \"format\": \"%s\",\n", o->tolerance_mm,
@@ -272,6 +282,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     double t0 = now_s();
     int st = sw_parts_options_validate(o);
     if (st) return st;
+    if ((st = parts_design_sha256(d, out->design_sha256))) return st; /* the design as given, before the bed */
     /* the bed given in the options overrides the design's printer */
     sw_design db = *d;
     if (o->bed_mm[0] > 0) db.bed_x = o->bed_mm[0] / MMPM, db.bed_y = o->bed_mm[1] / MMPM;
@@ -303,6 +314,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         if (jobs[i].seg) snprintf(jobs[i].name, sizeof jobs[i].name, "rod_%d", jobs[i].seg);
         else snprintf(jobs[i].name, sizeof jobs[i].name, "%s", part_kind_names[jobs[i].kind]);
     const char *ext = part_format_exts[o->format];
+    double layer_mm = d->layer_height > 0 ? d->layer_height * MMPM : 0.2; /* printer.layer_mm */
     int nth = omp_get_max_threads() < 4 ? omp_get_max_threads() : 4;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
     for (int i = 0; i < njobs; i++) {
@@ -313,12 +325,16 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         } else {
             jb->st = jb->seg ? build_checked_segment(&p, jb->seg, o, 1, &jb->mesh, &jb->chk)
                              : build_checked(&p, jb->kind, o, 1, &jb->mesh, &jb->chk);
+            if (!jb->st) /* turned to its print pose first: the bed sees that footprint */
+                jb->st = orient_part(&jb->pose, &jb->mesh, &jb->chk, layer_mm, p.bed[2]);
             if (!jb->st) jb->st = fit_bed(jb, &p, o->format);
             if (!jb->st && cancelled(o)) jb->st = sw__seterr(SW_ERR_IO, "interrupted");
             if (!jb->st) {
                 char fp[4200];
                 snprintf(fp, sizeof fp, "%s/%s%s", dir, jb->name, ext);
-                jb->st = sw_part_mesh_write(&jb->mesh, fp, o->format);
+                char label[96];
+                parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
+                jb->st = mesh_write_labelled(&jb->mesh, fp, o->format, label);
                 jb->written = !jb->st;
             }
         }
@@ -344,6 +360,10 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         pi->segment = jb->seg;
         pi->bed_room_mm = jb->room;
         pi->bed_turn_deg = jb->turn;
+        pi->first_layer_mm2 = jb->pose.s.first_layer_mm2;
+        pi->overhang_mm2 = jb->pose.s.overhang_mm2;
+        pi->supports_needed = jb->pose.s.supports_needed;
+        orient_describe(pi->pose, sizeof pi->pose, &jb->pose);
         out->printed_mass_g += pi->mass_g * pi->count;
     }
     if (o->bed_mm[0] > 0) {
@@ -362,7 +382,9 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
             snprintf(name, sizeof name, "shell_plate_%d", k + 1);
             snprintf(file, sizeof file, "%s%s", name, ext);
             snprintf(fp, sizeof fp, "%s/%s", dir, file);
-            if (!st) st = sw_part_mesh_write(&plates[k], fp, o->format);
+            char label[96];
+            parts_file_label(label, sizeof label, d->name, name, out->design_sha256);
+            if (!st) st = mesh_write_labelled(&plates[k], fp, o->format, label);
             if (!st) {
                 sw_part_info *pi = &out->parts[out->n_parts++];
                 fill_info(pi, name, file, o, 1, &plates[k], &c, &p, now_s() - ts);
@@ -384,33 +406,4 @@ done:
     for (int i = 0; i < njobs; i++) sw_part_mesh_free(&jobs[i].mesh);
     out->seconds = now_s() - t0;
     return st;
-}
-
-int sw_parts_mass(const sw_design *d, double *out_kg)
-{
-    if (!d || !out_kg) return sw__seterr(SW_ERR_INVALID, "sw_parts_mass: NULL argument");
-    *out_kg = NAN;
-    pgeo p;
-    int st = geo_derive(&p, d, 0);
-    if (st) return st;
-    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
-    o.tolerance_mm = 0.02; /* volumes 0.1 % below the exact solids (inscribed facets), twice as fast */
-    double vol[4] = {0, 0, 0, 0};
-    int sts[4] = {0, 0, 0, 0};
-    char err[4][512];
-    int nth = omp_get_max_threads() < 4 ? omp_get_max_threads() : 4;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
-    for (int i = 0; i < 4; i++) {
-        sw_part_mesh m;
-        sts[i] = build_checked(&p, (sw_part_kind)i, &o, 0, &m, NULL);
-        if (sts[i]) snprintf(err[i], sizeof err[i], "%s", sw_errmsg());
-        else vol[i] = sw_part_mesh_volume(&m);
-        sw_part_mesh_free(&m);
-    }
-    for (int i = 0; i < 4; i++)
-        if (sts[i]) return sw__seterr(sts[i], "%s", err[i]);
-    double v = vol[SW_PART_ROD] + p.g.shell_count * vol[SW_PART_SHELL] + vol[SW_PART_HEAD_ANCHOR] +
-               vol[SW_PART_TAIL_ANCHOR];
-    *out_kg = v * p.density_g_mm3 * 1e-3 + d->motor_mass;
-    return SW_OK;
 }

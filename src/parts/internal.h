@@ -5,7 +5,12 @@
  *   meshfile.c  mesh files: reading back, STL/OBJ/PLY through assimp, 3MF
  *   export.c    names, options and the public export of a whole design
  *   read.c      reading a parts.json manifest back
- *   mass.c      mass_g: auto, resolved where a design is evaluated
+ *   orient.c    the print pose: a mesh measured as a slicer sees it, turned
+ *               onto its best face
+ *   provenance.c  the design's hash and the label in every mesh file
+ *   volume.c    the parts' volumes as designed, closed form (no mesh)
+ *   mass.c      the robot's mass from them; mass_g: auto, resolved where a
+ *               design is evaluated
  *   cgal/       the CGAL Booleans and checks behind a C header
  * docs/parts.md explains every part; the short version:
  *
@@ -146,8 +151,6 @@ typedef struct {
     int screws;
     double bore_r, sleeve_r, sleeve_top;
     double density_g_mm3, motor_mass_g;
-    /* the buildability rules met on the way, as margins (sw_parts_margins) */
-    sw_parts_margin mg[SW_PARTS_MAX_MARGINS];
     /* the printer (printer.*, or export's bed) and the rod's split (geometry.c, geo_printer) */
     double bed[3], nozzle;
     int nseg;                          /* rod segments, 1 = not split */
@@ -155,6 +158,8 @@ typedef struct {
     double lap, pin_r, box_u, box_m;   /* lap length, pin hole radius, the cut boxes' half-extents */
     double cut_e;                      /* how far a segment reaches past its joint's middle, along x */
     sw_rod_split split;
+    /* the buildability rules met on the way, as margins (sw_parts_margins) */
+    sw_parts_margin mg[SW_PARTS_MAX_MARGINS];
     int nmg;
     int keep_going; /* 1: past a failed rule, to record every margin */
     int fail_st;    /* the first failed rule's status (its message is set) */
@@ -173,8 +178,6 @@ int geo_derive(pgeo *p, const sw_design *d, int keep_going);
  * check is retried with other node offsets, 3 tries. */
 int build_checked(const pgeo *p, sw_part_kind kind, const sw_parts_options *o, int check, sw_part_mesh *out,
                   sw_mesh_checks *chk);
-/* What the files hold of a coordinate (a float). */
-double file_value(double x, sw_part_format f);
 /* The same for segment seg (1..p->nseg) of a split rod (build.c). */
 int build_checked_segment(const pgeo *p, int seg, const sw_parts_options *o, int check, sw_part_mesh *out,
                           sw_mesh_checks *chk);
@@ -183,12 +186,90 @@ int build_checked_segment(const pgeo *p, int seg, const sw_parts_options *o, int
  * bed - extent; negative: no fit.  *turn_deg (may be NULL): the turn to
  * print it at: 0 or 90 deg when it fits so, else the best. */
 double bed_room_points(const double *xy, size_t n, size_t stride, double bx, double by, double *turn_deg);
+/* What the files hold of a coordinate (a float). */
+double file_value(double x, sw_part_format f);
 /* The first check in c that fails, in words. */
 const char *check_failure(const sw_mesh_checks *c);
+
+/* ---- volumes as designed (volume.c, mass.c) ---- */
+
+/* The volume of each part (mm^3, indexed by sw_part_kind; the rod with its
+ * ends) of the exact solids build.c approximates, in closed form or by
+ * quadrature (microseconds).  SW_ERR_RANGE, naming it, where a design leaves
+ * an assumption of the model (then mesh instead). */
+int geo_volumes(const pgeo *p, double vol_mm3[SW_PART_KINDS]);
+/* sw_parts_mass from CGAL meshes at tolerance tol_mm (no checks): the
+ * slow reference (tests/test_volume.c) and the fallback of the model. */
+int sw__parts_mass_meshed(const sw_design *d, double tol_mm, double *out_kg);
 
 /* ---- mesh files (meshfile.c) ---- */
 
 /* Temporary names: sw_temp_name (sidewind/file.h), which keeps the
  * extension, as the mesh files are read back by it. */
+
+/* sw_part_mesh_write with a label (parts_file_label): the 80-byte header of
+ * a binary STL, the Description metadata of a 3MF; other formats ignore it.
+ * sw_part_mesh_write labels its files "sidewind VERSION". */
+int mesh_write_labelled(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label);
+
+/* ---- provenance (provenance.c) ---- */
+
+#define PARTS_LABEL_MAX 79 /* characters of a file label: a binary STL header holds 80 bytes */
+/* SHA-256 (hex) of the design's canonical text, sw_design_write_yaml's. */
+int parts_design_sha256(const sw_design *d, char out[65]);
+/* "sidewind VERSION design NAME part PART sha256 FIRST-12-HEX", at most
+ * PARTS_LABEL_MAX characters (NAME shortened). */
+void parts_file_label(char *buf, size_t cap, const char *design, const char *part, const char *sha256);
+
+/* ---- print pose (orient.c; docs/parts.md, "Print orientation") ---- */
+
+#define ORIENT_OVERHANG_DEG 45.0 /* a facet facing down more than this from vertical needs support */
+#define ORIENT_SUPPORT_MM2 10.0  /* supports needed above this much overhang (see orient_measure) */
+#define ORIENT_NORMAL_Q 2000.0   /* facet normals grouped to 1/2000 (0.03 deg) */
+#define ORIENT_PLANE_MM 0.01     /* a facet within this of the mesh's end plane lies on it */
+#define ORIENT_FACE_MM2 1.0      /* smallest flat face tried as a base */
+#define ORIENT_SAME_DEG 1.0      /* candidate directions closer than this are one */
+#define ORIENT_SLENDER 3.0       /* a pose taller than this times its footprint's narrow side is slender */
+#define ORIENT_MAX_FACES 24
+#define ORIENT_MAX_CANDIDATES (6 + ORIENT_MAX_FACES)
+
+/* A mesh as a slicer sees it, z up, printed with layers of layer_mm. */
+typedef struct {
+    double first_layer_mm2; /* the cross-section at z = zmin + layer / 2, where PrusaSlicer slices layer 1 */
+    double overhang_mm2;    /* facets facing down more than 45 deg from vertical, above that plane */
+    double height_mm;
+    double footprint_mm;    /* the narrower side of the part's bounding box on the bed */
+    int supports_needed;    /* overhang_mm2 > ORIENT_SUPPORT_MM2 */
+} print_stats;
+
+/* The area (mm^2) of the cross-section of a closed outward mesh at height z. */
+double orient_section_mm2(const sw_part_mesh *m, double z);
+void orient_measure(print_stats *out, const sw_part_mesh *m, double layer_mm);
+
+/* A print pose: print = R part + t. */
+typedef struct {
+    double R[3][3], t[3];
+    double down[3];   /* the part frame's direction that points down */
+    int face;         /* 1: a flat face of the part lies on the bed there */
+    int admissible;   /* orient_choose's bookkeeping */
+    print_stats s;    /* of the part so placed */
+} print_pose;
+
+/* Candidate poses of m into out[0..cap) (cap >= 6), measured: the six
+ * axis directions of its frame (-z first), then its flat supporting faces
+ * (facets of one normal on the plane where the mesh ends that way),
+ * largest first; the count, or a negative status. */
+int orient_candidates(print_pose *out, int cap, const sw_part_mesh *m, double layer_mm);
+/* The pose the rule of orient.c picks among the candidates; max_height_mm
+ * > 0: the printer's height. */
+int orient_choose(print_pose *best, const sw_part_mesh *m, double layer_mm, double max_height_mm);
+/* m := R m + t, rounded to float (what the files hold). */
+void orient_apply(sw_part_mesh *m, const print_pose *p);
+int orient_is_identity(const print_pose *p);
+/* "-z down (a flat face)", "(0.1, 0, -0.99) down (a flat face)", ... */
+void orient_describe(char *buf, size_t cap, const print_pose *p);
+/* A built, checked part turned to the pose orient_choose picks: checked
+ * again (*chk) when it moved; as built if the turned mesh fails. */
+int orient_part(print_pose *out, sw_part_mesh *m, sw_mesh_checks *chk, double layer_mm, double max_height_mm);
 
 #endif

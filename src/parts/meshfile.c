@@ -341,7 +341,14 @@ static int zip_stored(const char *path, const zentry *e, int n)
     return fclose(f) != 0 || bad ? -1 : 0;
 }
 
-static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name)
+static void put_xml_text(FILE *f, const char *s)
+{
+    for (const char *c = s; *c; c++) /* names and labels: no markup characters expected, but escape anyway */
+        if (*c == '<' || *c == '>' || *c == '&' || *c == '"') fputc('_', f);
+        else fputc(*c, f);
+}
+
+static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name, const char *label)
 {
     static const char types[] =
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -360,12 +367,11 @@ static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name)
     if (!f) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", name);
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<model unit=\"millimeter\" xml:lang=\"en-US\" "
                "xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\">\n"
-               "<metadata name=\"Application\">sidewind %s</metadata>\n<resources>\n"
-               "<object id=\"1\" type=\"model\" name=\"",
+               "<metadata name=\"Application\">sidewind %s</metadata>\n<metadata name=\"Description\">",
             sw_version());
-    for (const char *c = name; *c; c++) /* a file name: no markup characters expected, but escape anyway */
-        if (*c == '<' || *c == '>' || *c == '&' || *c == '"') fputc('_', f);
-        else fputc(*c, f);
+    put_xml_text(f, label);
+    fputs("</metadata>\n<resources>\n<object id=\"1\" type=\"model\" name=\"", f);
+    put_xml_text(f, name);
     fputs("\">\n<mesh>\n<vertices>\n", f);
     for (size_t i = 0; i < m->n_vert; i++)
         fprintf(f, "<vertex x=\"%.9g\" y=\"%.9g\" z=\"%.9g\"/>\n", (double)(float)m->xyz_mm[3 * i],
@@ -388,9 +394,25 @@ static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name)
     return rc ? sw__seterr(SW_ERR_IO, "%s: cannot write %s: %s", name, tmp, strerror(errno)) : SW_OK;
 }
 
-static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, const char *name)
+/* The 80-byte header of the binary STL at tmp: the label, NUL-padded.
+ * assimp's exporter writes "AssimpScene" there and takes no header, so
+ * the bytes are replaced after it wrote the file (before it is read back). */
+static int stl_header(const char *tmp, const char *label, const char *name)
 {
-    if (f == SW_FORMAT_3MF) return write_3mf(m, tmp, name);
+    char h[80];
+    memset(h, 0, sizeof h);
+    size_t n = strlen(label);
+    memcpy(h, label, n < sizeof h ? n : sizeof h);
+    FILE *f = fopen(tmp, "r+b");
+    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot open %s: %s", name, tmp, strerror(errno));
+    int bad = fwrite(h, 1, sizeof h, f) != sizeof h;
+    if (fclose(f) != 0 || bad) return sw__seterr(SW_ERR_IO, "%s: cannot write %s: %s", name, tmp, strerror(errno));
+    return SW_OK;
+}
+
+static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, const char *name, const char *label)
+{
+    if (f == SW_FORMAT_3MF) return write_3mf(m, tmp, name, label);
     if (m->n_vert > UINT_MAX || m->n_tri > UINT_MAX) return sw__seterr(SW_ERR_LIMIT, "%s: mesh too large", name);
     scene_store *s = calloc(1, sizeof *s);
     struct aiVector3D *v = malloc(m->n_vert * sizeof *v);
@@ -441,6 +463,7 @@ static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, 
         const char *e = aiGetErrorString();
         st = sw__seterr(SW_ERR_IO, "%s: assimp could not write %s (%s)", name, tmp, e && *e ? e : "no reason given");
     }
+    if (!st && f == SW_FORMAT_STLB) st = stl_header(tmp, label, name);
 done:
     free(s);
     free(v);
@@ -469,6 +492,13 @@ static int verify_file(const sw_part_mesh *m, const char *tmp, const char *name)
 
 int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format format)
 {
+    char label[64];
+    snprintf(label, sizeof label, "sidewind %s", sw_version());
+    return mesh_write_labelled(m, path, format, label);
+}
+
+int mesh_write_labelled(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label)
+{
     if (!m || !path || !*path) return sw__seterr(SW_ERR_INVALID, "sw_part_mesh_write: NULL argument");
     if ((unsigned)format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)format);
     if (!m->n_tri) return sw__seterr(SW_ERR_INVALID, "%s: empty mesh", path);
@@ -476,7 +506,7 @@ int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format f
     if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
     const char *base = strrchr(path, '/');
     base = base ? base + 1 : path;
-    int st = write_file(m, tmp, format, base);
+    int st = write_file(m, tmp, format, base, label ? label : "");
     if (!st) st = verify_file(m, tmp, base);
     if (!st && rename(tmp, path) != 0) st = sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
     if (st) remove(tmp);
