@@ -301,6 +301,63 @@ if cmp -s v1.db "$SRC/tests/data/study/schema1.db"; then ok "the schema-1 databa
 run report --study v1.db -o v1.html --no-renders
 expect_rc "report --study of a schema-1 database" 0
 
+# ---- schema version 2 (before each case's mass and buildability margin) -----------------
+# tests/data/study/schema2.db: the same study tiny, written by sidewind 0.1.0 at version 2
+cp "$SRC/tests/data/study/schema2.db" v2.db
+run study info v2.db
+expect_rc "study info of a schema-2 database" 0
+expect_out "study info says it is schema 2" "schema     version 2"
+run study export v2.db --csv v2.csv --no-timing
+expect_rc "study export of a schema-2 database" 0
+pycheck "schema-2 export: the moments as stored, mass_g and buildability_margin empty" "$TMP/v2.csv" "$TMP/v2.db" <<'EOF'
+import csv, sqlite3, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+db = sqlite3.connect("file:" + sys.argv[2] + "?mode=ro", uri=True)
+cols = [c[1] for c in db.execute("pragma table_info(results)")]
+assert "roll_moment_Nm" in cols and "mass_g" not in cols, cols
+assert len(rows) == 8
+moved = [r for r in rows if r["status"] == "ok"]
+assert moved and all(r["roll_moment_Nm"] != "" for r in moved)
+assert all(r["mass_g"] == "" and r["buildability_margin"] == "" for r in rows), rows[0]
+EOF
+run study v1study.yaml --db v2.db --resume
+expect_rc "resume of a schema-2 database" 2
+expect_err "resume of a schema-2 database: why" "each case's mass and buildability margin"
+if cmp -s v2.db "$SRC/tests/data/study/schema2.db"; then ok "the schema-2 database is untouched"; else bad "the schema-2 database changed"; fi
+
+# ---- each case's own mass: mass_g: auto weighs the parts of the case's design ------------
+cat >massauto.yaml <<EOF
+design: $SRC/designs/huang2023.yaml
+set:
+  mass_g: auto
+objective: maximize speed
+variables:
+  rod.length_mm: {min: 300, max: 340}
+cases:
+  - grid: 3
+EOF
+run study massauto.yaml --db massauto.db --quiet
+expect_rc "a study of mass_g: auto over the rod length" 0
+dump massauto.db massauto.csv
+for L in 300 320 340; do
+    printf 'name: m%s\nrod:\n  length_mm: %s\nmass_g: auto\n' "$L" "$L" >"m$L.yaml"
+    run eval "m$L.yaml" --json
+    expect_rc "eval of the rod length $L with mass_g: auto" 0
+    cp "$TMP/out" "m$L.json"
+done
+pycheck "each case's mass_g is eval's mass: auto of that design, and grows with the rod" "$TMP/massauto.csv" "$TMP/m300.json" "$TMP/m320.json" "$TMP/m340.json" <<'EOF'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ev = [json.load(open(f)) for f in sys.argv[2:]]
+m = [float(r["mass_g"]) for r in rows]
+assert [float(r["rod.length_mm"]) for r in rows] == [300, 320, 340], rows
+# the same number as eval's (its 10 printed digits)
+for r, e in zip(rows, ev):
+    assert abs(float(r["mass_g"]) - e["mass_g"]) <= 1e-9 * e["mass_g"], (r["mass_g"], e["mass_g"])
+    assert float(r["buildability_margin"]) >= 0
+assert m[0] < m[1] < m[2], m
+EOF
+
 # ---- study files: generators and their errors ------------------------------------------
 cat >cases.csv <<'EOF'
 motor.speed_rps, anchor.slope_deg

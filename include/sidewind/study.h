@@ -38,7 +38,8 @@ extern "C" {
 
 #define SW_STUDY_MAX_GENERATORS 16
 #define SW_STUDY_MAX_CASES 2000000L /* cases of one plan */
-#define SW_STUDY_SCHEMA_VERSION 2   /* of the database; PRAGMA user_version (2: the roll and yaw moments) */
+#define SW_STUDY_SCHEMA_VERSION 3   /* of the database; PRAGMA user_version (2: the roll and yaw moments;
+                                     * 3: each case's mass and buildability margin) */
 #define SW_STUDY_APPLICATION_ID 0x53574e44 /* 'SWND': PRAGMA application_id */
 
 /* ---- case generators ------------------------------------------------------ */

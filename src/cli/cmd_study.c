@@ -131,8 +131,10 @@ static int print_summary(const char *path)
     for (int k = 0; k < nt; k++) printf("%s %s", k ? "," : "", sw_study_db_terrain_name(db, k));
     printf("\n  database   %s: %ld of %ld cases done, %ld results\n", path, s.done, s.cases, s.results);
     if (sw_study_db_schema_version(db) < SW_STUDY_SCHEMA_VERSION)
-        printf("  schema     version %d, of an older sidewind: no roll and yaw moments (empty); read only\n",
-               sw_study_db_schema_version(db));
+        printf("  schema     version %d, of an older sidewind: no %s (empty); read only\n",
+               sw_study_db_schema_version(db),
+               sw_study_db_schema_version(db) < 2 ? "roll and yaw moments, per-case mass or buildability margin"
+                                                  : "per-case mass or buildability margin");
     for (int k = 0; k < nt; k++) {
         printf("  %-10s %s:", k ? "" : "status", sw_study_db_terrain_name(db, k));
         for (int j = 0; j < SW_CASE_NSTATUS; j++) printf(" %s %ld", sw_case_status_str((sw_case_status)j), s.count[k][j]);

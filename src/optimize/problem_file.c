@@ -54,6 +54,12 @@ static int parse_set(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_n
         char key[SW_OPT_KEY_MAX];
         if ((st = get_key(c, k, key, sizeof key)) || (st = design_key_at(c, k, key)) || (st = check_dup(c, &seen, key, k)))
             return st;
+        size_t len = 0;
+        const char *txt = is_scalar(val) ? fy_node_get_scalar(val, &len) : NULL;
+        if (!strcmp(key, "mass_g") && txt && len == 4 && !memcmp(txt, "auto", 4)) {
+            s->base.mass_auto = 1; /* each evaluated design weighed (sw_problem_design) */
+            continue;
+        }
         double x;
         if ((st = get_number(c, val, key, &x))) return st;
         if ((st = sw_design_set(&s->base, key, x))) return prefix_at(c, val, st, "set");

@@ -35,7 +35,7 @@
     C(SPEED) C(HEADING) C(AXIAL_SPEED) C(LATERAL_SPEED) C(RIDE_HEIGHT) C(SINKAGE) C(FOOT_DEPTH)            \
     C(BODY_LENGTHS_PER_CYCLE) C(WAVE_BOUND) C(EXCEEDS_WAVE_BOUND) C(POWER) C(TORQUE) C(COST_OF_TRANSPORT) \
     C(TORQUE_MARGIN) C(ROLL_MOMENT) C(ROLL_MOMENT_MGR) C(YAW_MOMENT) C(YAW_MOMENT_MGR) C(STICK_MARGIN)    \
-    C(RESIDUAL) C(ITERATIONS) C(EVALUATIONS)
+    C(RESIDUAL) C(ITERATIONS) C(EVALUATIONS) C(MASS) C(BUILDABILITY_MARGIN)
 #define C(id) SW_QROW_##id(SW_Q_NAME_OF),
 static const char *const columns[SW_STUDY_NCOL] = {DB_COLUMNS(C) "elapsed_s"};
 #undef C
@@ -44,6 +44,7 @@ static const char *const columns[SW_STUDY_NCOL] = {DB_COLUMNS(C) "elapsed_s"};
  * version has no such column, and reads as NULL (NaN) there. */
 static int column_since(int i)
 {
+    if (!strcmp(columns[i], "mass_g") || !strcmp(columns[i], "buildability_margin")) return 3;
     return !strncmp(columns[i], "roll_moment_", 12) || !strncmp(columns[i], "yaw_moment_", 11) ? 2 : 1;
 }
 
@@ -421,9 +422,10 @@ static int check_current(const char *path, int version, const char *what)
 {
     if (version == SW_STUDY_SCHEMA_VERSION) return SW_OK;
     return sw__seterr(SW_ERR_PARSE, "%s: a study database of schema version %d, made by an older sidewind (without "
-                                    "the roll and yaw moment columns): this sidewind reads it (study info, study "
-                                    "export, report --study) but does not %s it; run the study into a new database "
-                                    "(--db)", path, version, what);
+                                    "the newer columns: %s): this sidewind reads it but does not %s it; run the study "
+                                    "into a new database", path, version,
+                      version == 1 ? "the roll and yaw moments, each case's mass and buildability margin"
+                                   : "each case's mass and buildability margin", what);
 }
 
 int sw__db_open_existing(sqlite3 **db, const char *path, int flags)

@@ -10,7 +10,7 @@
 
 /* Result columns stored per (case, terrain), in file units; the last one
  * (elapsed_s) is timing, not content. */
-#define SW_STUDY_NCOL 23
+#define SW_STUDY_NCOL 25
 #define SW_STUDY_COL_ELAPSED (SW_STUDY_NCOL - 1)
 
 /* Values of the result columns of a steady state (NaN where nothing
