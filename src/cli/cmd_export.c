@@ -180,13 +180,17 @@ int cmd_export(int argc, char **argv)
     const sw_part_geometry *g = &r->geometry;
     printf("design %s: %d files in %s/ (%s, tolerance %g mm, %g deg), manifest parts.json\n", d.name, r->n_parts,
            dir, sw_part_format_str(o.format), o.tolerance_mm, o.angle_deg);
-    printf("  %-14s %-20s %5s %9s %12s %8s  %s\n", "part", "file", "count", "triangles", "volume mm^3", "mass g",
-           "size mm");
+    /* layer 1 / overhang: the print pose's first-layer and >45 deg overhang areas, mm^2 (parts.json "print") */
+    printf("  %-14s %-20s %5s %9s %12s %8s %9s %9s %8s  %s\n", "part", "file", "count", "triangles", "volume mm^3",
+           "mass g", "layer 1", "overhang", "supports", "size mm");
     int all_ok = 1;
     for (int i = 0; i < r->n_parts; i++) {
         const sw_part_info *p = &r->parts[i];
-        printf("  %-14s %-20s %5d %9zu %12.1f %8.2f  %.1f x %.1f x %.1f\n", p->name, p->file, p->count, p->triangles,
-               p->volume_mm3, p->mass_g, p->bbox_max_mm[0] - p->bbox_min_mm[0], p->bbox_max_mm[1] - p->bbox_min_mm[1],
+        char l1[16] = "-", ov[16] = "-";
+        if (!p->is_plate) snprintf(l1, sizeof l1, "%.1f", p->first_layer_mm2), snprintf(ov, sizeof ov, "%.1f", p->overhang_mm2);
+        printf("  %-14s %-20s %5d %9zu %12.1f %8.2f %9s %9s %8s  %.1f x %.1f x %.1f\n", p->name, p->file, p->count,
+               p->triangles, p->volume_mm3, p->mass_g, l1, ov, p->is_plate ? "-" : p->supports_needed ? "yes" : "no",
+               p->bbox_max_mm[0] - p->bbox_min_mm[0], p->bbox_max_mm[1] - p->bbox_min_mm[1],
                p->bbox_max_mm[2] - p->bbox_min_mm[2]);
         all_ok &= p->checks.ok;
     }
