@@ -27,7 +27,8 @@ run export -o "$TMP/e"
 expect_rc "export default" 0
 expect_quiet "export default"
 expect_out "export default" "checks         every mesh closed, 2-manifold, outward, no self-intersections"
-for f in rod shell head_anchor tail_anchor; do
+# the design's printer (250 x 210 x 210 mm) takes the paper's 331 mm rod in two segments
+for f in rod_1 rod_2 shell head_anchor tail_anchor; do
     if [ -s "$TMP/e/$f.stl" ]; then ok "export default: $f.stl written"; else bad "export default: $f.stl missing"; fi
 done
 pycheck "manifest matches the files" "$TMP/e" <<'EOF'
@@ -36,7 +37,7 @@ d = sys.argv[1]
 m = json.load(open(os.path.join(d, "parts.json")))
 assert m["design"] == "huang2023" and m["shell_count"] == 23, m["shell_count"]
 names = [p["name"] for p in m["parts"]]
-assert names == ["rod", "shell", "head_anchor", "tail_anchor"], names
+assert names == ["rod_1", "rod_2", "shell", "head_anchor", "tail_anchor"], names
 for p in m["parts"]:
     size = os.path.getsize(os.path.join(d, p["file"]))
     assert size == 84 + 50 * p["triangles"], (p["file"], size, p["triangles"])   # binary STL
@@ -45,8 +46,8 @@ for p in m["parts"]:
     assert "no self-intersections" in p["checks_passed"]
     assert abs(p["mass_g"] - p["volume_mm3"] * 1.24e-3) < 1e-4 * p["mass_g"]
     assert p["count"] == (23 if p["name"] == "shell" else 1)
-sh = m["parts"][1]["bbox_mm"]["size"]
-assert abs(sh[0] - 40) < 1e-3 and abs(sh[1] - 40) < 1e-3, sh
+sh = sorted([p for p in m["parts"] if p["name"] == "shell"][0]["bbox_mm"]["size"])   # in its print pose
+assert abs(sh[1] - 40) < 1e-3 and abs(sh[2] - 40) < 1e-3 and abs(sh[0] - 20.3) < 1e-3, sh
 assert m["bend"]["allowed_deg"] >= m["bend"]["needed_deg"] > 19, m["bend"]
 t = m["mass_g"]
 assert abs(t["total"] - t["printed"] - 95) < 1e-6 and 100 < t["printed"] < 200, t
@@ -114,7 +115,56 @@ s = pl[0]["bbox_mm"]["size"]
 assert s[0] <= 220 and s[1] <= 220, s
 EOF
 expect_input_error "bed smaller than a shell" export -o "$TMP/x" --bed 30x30
-expect_err "bed smaller than a shell" "smaller than one shell"
+expect_err "bed smaller than a shell" "the shell (40.0 mm across, "
+expect_err "bed smaller than a shell" "[margin printer.shell_fit = -10 mm"
+expect_input_error "bed lower than the anchors" export -o "$TMP/x" --bed 250x210x25
+expect_err "bed lower than the anchors" "[margin printer.anchor_fit = "
+for bad_bed in 250 250x 0x210 250x210x0 1x2x3x4 250x-1; do
+    expect_input_error "--bed $bad_bed" export -o "$TMP/x" --bed "$bad_bed"
+    expect_err "--bed $bad_bed" "XxY or XxYxZ"
+done
+
+# ---- the user's printer: the rod split to fit the bed (issue 15) ---------------------
+run export "$SRC/designs/huang2023.yaml" -o "$TMP/b250" --bed 250x210
+expect_rc "export --bed 250x210" 0
+expect_out "export --bed 250x210" "rod joints     2 segments, 1 half-lap joint (12 mm laps)"
+expect_out "export --bed 250x210" "checked for 0.02 N m (assumed: the motor has no torque line)"
+pycheck "--bed 250x210: rod segments that fit the bed" "$TMP/b250" <<'EOF'
+import json, math, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "parts.json")))
+assert m["printer"]["bed_mm"] == [250, 210, 210], m["printer"]   # z: the design's printer
+sp = m["rod_split"]
+assert sp["segments"] == 2 and len(sp["joints_s_mm"]) == 1, sp
+assert sp["pins"]["count"] == 2 and sp["pins"]["diameter_mm"] == 1.75 and "how_to_join" in sp, sp
+assert sp["joint_capacity_Nm"] >= sp["torque_Nm"] == 0.02 and sp["torque_assumed"], sp
+segs = [p for p in m["parts"] if p.get("segment")]
+assert [p["name"] for p in segs] == ["rod_1", "rod_2"] and [p["segment"] for p in segs] == [1, 2], segs
+def room(w, h, bx, by):   # the most room a w x h box leaves on the bed at any turn (0.01 deg steps)
+    return max(min(bx - (w * math.cos(a) + h * math.sin(a)), by - (w * math.sin(a) + h * math.cos(a)))
+               for a in (i * 0.01 * math.pi / 180 for i in range(9001)))
+for p in segs:
+    sx, sy, sz = p["bbox_mm"]["size"]
+    # as written: within 250 x 210 (or turned 90 deg), or the box fits turned; 210 mm high at most
+    assert (sx <= 250 and sy <= 210) or (sx <= 210 and sy <= 250) or room(sx, sy, 250, 210) >= 0, p["bbox_mm"]
+    assert sz <= 210 and p["bed"]["room_mm"] >= 0, p
+    assert p["checks"]["closed"] and p["checks"]["manifold"] and not p["checks"]["self_intersecting"], p
+    assert p["checks"]["components"] == 1 and p["count"] == 1
+# one piece would not fit: the two segments together are longer than the bed's diagonal
+assert sum(max(p["bbox_mm"]["size"]) for p in segs) > math.hypot(250, 210), segs
+g = m["margins"]
+assert g["rod.joint_pin_wall"] > 0 and g["rod.joint_torque"] > 0 and g["printer.rod_fit"] >= 0, g
+assert abs(g["rod.joint_pin_wall"] - (2.0 - (1.75 + 0.3) / 2 - 2 * 0.4)) < 1e-9, g   # rod r - hole r - 2 nozzles
+EOF
+run export -o "$TMP/b400" --bed 400x400x250
+expect_rc "export --bed 400x400x250" 0
+pycheck "--bed 400x400x250: the rod in one piece" "$TMP/b400" <<'EOF'
+import json, os, sys
+m = json.load(open(os.path.join(sys.argv[1], "parts.json")))
+assert m["printer"]["bed_mm"] == [400, 400, 250] and m["rod_split"] == {"segments": 1}, (m["printer"], m["rod_split"])
+assert [p["name"] for p in m["parts"] if not p["plate"]] == ["rod", "shell", "head_anchor", "tail_anchor"]
+assert m["margins"]["rod.joint_torque"] is None   # the joints' rules do not apply
+EOF
 
 # ---- bad designs and options: exit 2 with the reason ---------------------------------
 design thick.yaml "rod:
@@ -207,23 +257,94 @@ if grep -qE "mass \(auto\) +2[0-9]{2}\.[0-9] g" "$TMP/out"; then ok "eval --mass
 else bad "eval --mass auto: $(grep mass "$TMP/out")"; fi
 expect_input_error "eval --mass 12" eval --mass 12
 
+# ---- provenance (issue 15): STL headers and the design's hash -------------------------------
+# the hash is of the design's canonical text, what `design show` prints
+"$SW" design show >"$TMP/design.txt"
+"$SW" design show "$SRC/designs/huang2023.yaml" >"$TMP/design_file.txt"
+pycheck "STL headers name tool, design, part and hash; parts.json has the design's SHA-256" "$TMP/e" "$TMP/design.txt" \
+    "$TMP/b250" "$TMP/design_file.txt" "$TMP/f_3mf" <<'EOF'
+import hashlib, json, os, sys, zipfile
+for d, text in ((sys.argv[1], sys.argv[2]), (sys.argv[3], sys.argv[4])):
+    m = json.load(open(os.path.join(d, "parts.json")))
+    h = hashlib.sha256(open(text, "rb").read()).hexdigest()   # Python's SHA-256, not the library's
+    assert m["design_sha256"] == h, (d, m["design_sha256"], h)
+    for p in m["parts"]:
+        head = open(os.path.join(d, p["file"]), "rb").read(80)
+        want = "%s design %s part %s sha256 %s" % (m["generator"], m["design"], p["name"], h[:12])
+        assert head.rstrip(b"\0").decode() == want and not head.startswith(b"solid"), (p["file"], head, want)
+z = zipfile.ZipFile(os.path.join(sys.argv[5], "shell.3mf")).read("3D/3dmodel.model").decode()
+assert '<metadata name="Description">sidewind ' in z and " part shell sha256 " in z, z[:400]
+EOF
+
 # ---- a slicer, as a user would -------------------------------------------------------------
 if command -v prusa-slicer >/dev/null; then
     export HOME="$TMP/home"
     mkdir -p "$HOME"
-    for f in rod shell head_anchor tail_anchor; do
-        info=$(timeout 120 prusa-slicer --info "$TMP/e/$f.stl" 2>/dev/null || true)
+    for f in rod_1 rod_2 shell head_anchor tail_anchor b250/rod_1 b250/rod_2; do
+        case $f in b250/*) stl="$TMP/$f.stl" ;; *) stl="$TMP/e/$f.stl" ;; esac
+        info=$(timeout 120 prusa-slicer --info "$stl" 2>/dev/null || true)
         # manifold, and none of the fields PrusaSlicer prints when it had to
         # repair the mesh (open edges, fixed/removed/added/reversed facets)
         if echo "$info" | grep -q "^manifold = yes" &&
             ! echo "$info" | grep -qE "^(open_edges|needed_repair|degenerate_facets|edges_fixed|facets_removed|facets_added|facets_reversed|backwards_edges) = ([1-9]|yes)"; then
             ok "prusa-slicer --info $f.stl: manifold, no repair"
         else bad "prusa-slicer --info $f.stl: $(echo "$info" | grep -v '\[trace\]' | tr '\n' ' ')"; fi
-        bed=()
-        [ "$f" = rod ] && bed=(--bed-shape 0x0,400x0,400x400,0x400) # the rod is 331 mm long
-        if timeout 300 prusa-slicer --export-gcode "${bed[@]}" "$TMP/e/$f.stl" --output "$TMP/$f.gcode" >"$TMP/slice.log" 2>&1 &&
-            grep -q "^G1" "$TMP/$f.gcode"; then ok "prusa-slicer slices $f.stl"
+        # on the printer's bed, 250 x 210 mm: the rod's segments fit it
+        out="$TMP/$(echo "$f" | tr / _).gcode"
+        if timeout 300 prusa-slicer --export-gcode --bed-shape 0x0,250x0,250x210,0x210 --max-print-height 210 "$stl" \
+            --output "$out" >"$TMP/slice.log" 2>&1 && grep -q "^G1" "$out"; then ok "prusa-slicer slices $f.stl on a 250 x 210 bed"
         else bad "prusa-slicer could not slice $f.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
+    done
+    # the control: the whole rod (331 mm) is refused on that bed ("Objects could not fit on the bed")
+    if timeout 300 prusa-slicer --export-gcode --bed-shape 0x0,250x0,250x210,0x210 "$TMP/b400/rod.stl" \
+        --output "$TMP/whole.gcode" >"$TMP/slice.log" 2>&1; then bad "prusa-slicer sliced the whole rod on a 250 x 210 bed"
+    elif grep -q "could not fit on the bed" "$TMP/slice.log"; then ok "prusa-slicer: the whole rod does not fit a 250 x 210 bed"
+    else bad "prusa-slicer failed on the whole rod otherwise: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
+    # the print pose (issue 15): each part's first layer as PrusaSlicer extrudes it, against
+    # parts.json's; supports where PrusaSlicer generates them at the same 45 deg threshold
+    for f in rod_1 rod_2 shell head_anchor tail_anchor; do
+        if timeout 300 prusa-slicer --export-gcode --first-layer-height 0.2 --layer-height 0.2 --skirts 0 \
+            --support-material --support-material-threshold 45 "$TMP/e/$f.stl" --output "$TMP/p_$f.gcode" \
+            >"$TMP/slice.log" 2>&1; then
+            pycheck "$f.stl: first layer and supports as PrusaSlicer slices it" "$TMP/e" "$f" "$TMP/p_$f.gcode" <<'EOF'
+import json, math, os, re, sys
+d, name, gcode = sys.argv[1:4]
+p = [q for q in json.load(open(os.path.join(d, "parts.json")))["parts"] if q["name"] == name][0]["print"]
+# layer 1: every extruding move but the support's, each line's length times its spacing
+# (width - height (1 - pi/4), PrusaSlicer's flow model: the strip a line covers beside
+# the next) from the ;WIDTH/;HEIGHT/;TYPE annotations; the same from the filament pushed
+# (E, 1.75 mm) over the layer's 0.2 mm: the two must agree
+x = y = e = 0.0; w = h = None; layer = 0; typ = ""; area = vol = 0.0; support = False
+for line in open(gcode):
+    if line.startswith(";LAYER_CHANGE"): layer += 1; continue
+    if line.startswith(";WIDTH:"): w = float(line[7:]); continue
+    if line.startswith(";HEIGHT:"): h = float(line[8:]); continue
+    if line.startswith(";TYPE:"):
+        typ = line[6:].strip(); support |= typ.startswith("Support material"); continue
+    if line.startswith("G92"):
+        g = re.search(r"E([-\d.]+)", line); e = float(g.group(1)) if g else e; continue
+    if not line.startswith("G1 "): continue
+    nx, ny, ne = x, y, e
+    for t in line.split(";")[0].split()[1:]:
+        if t[0] == "X": nx = float(t[1:])
+        elif t[0] == "Y": ny = float(t[1:])
+        elif t[0] == "E": ne = float(t[1:])
+    L = math.hypot(nx - x, ny - y)
+    if layer == 1 and ne > e and L > 0 and not typ.startswith("Support material"):
+        area += L * (w - h * (1 - math.pi / 4)); vol += (ne - e) * math.pi * 1.75 ** 2 / 4
+    x, y, e = nx, ny, ne
+assert abs(vol / 0.2 - area) < 1e-3 * area + 0.05, (area, vol / 0.2)
+# the slicer's lines follow the outline within a fraction of their width (0.4 mm nozzle,
+# 0.8 mm first-layer lines): on the anchors' and the shell's sections (50..2300 mm^2)
+# within 3 % (measured 0.6..1.6 %); the rod lies on thin strips (under 1 mm wide, the
+# lines' own width), which it fills to within 0.05 mm a side over their 15..25 mm: 1.5 mm^2
+ref = p["first_layer_mm2"]
+assert abs(area - ref) <= 0.03 * ref + 1.5, (name, "PrusaSlicer", area, "parts.json", ref)
+assert p["supports_needed"] == support, (name, p, "PrusaSlicer generates support:", support)
+print("%s: first layer %.2f mm^2 (PrusaSlicer %.2f), overhang %.1f mm^2, supports %s (PrusaSlicer %s)"
+      % (name, ref, area, p["overhang_mm2"], p["supports_needed"], support), file=sys.stderr)
+EOF
+        else bad "prusa-slicer could not slice $f.stl with supports: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     done
     if timeout 300 prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
         ok "prusa-slicer slices shell.3mf"

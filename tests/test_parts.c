@@ -404,9 +404,12 @@ static void test_export_manifest(void **state)
     const char *dir = tpath("export/huang2023");
     static sw_export_result r;
     if (sw_parts_export(&r, &d, dir, &o)) fail_msg("%s", sw_errmsg());
-    assert_int_equal(r.n_parts, 5); /* rod, shell, head, tail, one plate of 25 places */
+    /* the rod in two segments (331 mm fits no turn of a 220 mm bed), shell, head, tail, one plate of 25 places */
+    assert_int_equal(r.n_parts, 6);
+    assert_int_equal(r.rod_split.segments, 2);
+    assert_string_equal(r.parts[2].name, "shell");
     int temps;
-    assert_int_equal(count_files(dir, &temps), 6);
+    assert_int_equal(count_files(dir, &temps), 7);
     assert_int_equal(temps, 0);
     char *js = slurp(tpath("export/huang2023/parts.json"));
     assert_non_null(js);
@@ -432,7 +435,7 @@ static void test_export_manifest(void **state)
         CHECK_CLOSE(c.volume_mm3, p->volume_mm3, 1e-9 * p->volume_mm3, p->name);
         CHECK_CLOSE(p->mass_g, p->volume_mm3 * 1.24e-3, 1e-9, "mass at 1.24 g/cm^3");
         if (!p->is_plate) printed += p->mass_g * p->count;
-        else CHECK_CLOSE(p->volume_mm3, 23 * r.parts[1].volume_mm3, 1e-6 * p->volume_mm3, "plate = 23 shells");
+        else CHECK_CLOSE(p->volume_mm3, 23 * r.parts[2].volume_mm3, 1e-6 * p->volume_mm3, "plate = 23 shells");
         sw_part_mesh_free(&back);
     }
     CHECK_CLOSE(r.printed_mass_g, printed, 1e-9, "printed mass");
@@ -444,7 +447,7 @@ static void test_export_manifest(void **state)
     /* a second export replaces the files, no temporary left */
     o.bed_mm[0] = o.bed_mm[1] = 0;
     assert_int_equal(sw_parts_export(&r, &d, dir, &o), SW_OK);
-    assert_int_equal(count_files(dir, &temps), 6); /* the old plate stays, the manifest lists 4 */
+    assert_int_equal(count_files(dir, &temps), 7); /* the old plate stays, the manifest lists 5 */
     assert_int_equal(temps, 0);
 }
 
@@ -482,7 +485,8 @@ static void test_export_interrupted(void **state)
     assert_int_equal(sw_parts_export(&r, &d, dir2, &o), SW_ERR_IO);
     struct stat sb;
     assert_int_not_equal(stat(tpath("again/parts.json"), &sb), 0);
-    assert_int_equal(count_files(dir2, &temps), 4); /* the four complete part files of the first run */
+    /* the five complete part files of the first run (the rod in two on the design's 250 x 210 bed) */
+    assert_int_equal(count_files(dir2, &temps), 5);
     assert_int_equal(temps, 0);
 }
 
