@@ -280,12 +280,19 @@ p = rcheck.page(sys.argv[2])
 if sys.argv[4] == '1':
     m = json.load(open(sys.argv[3] + '/parts.json'))
     rows = [c for c in p.cells if c['_table'].get('class') == 'manifest' and c['_tag'] == 'td']
-    names = [c['_text'] for c in rows[::9]]
+    names = [c['_text'] for c in rows[::10]]
     assert names == [q['name'] for q in m['parts']], (names, [q['name'] for q in m['parts']])
-    for q, r in zip(m['parts'], [rows[9 * k:9 * k + 9] for k in range(len(m['parts']))]):
+    for q, r in zip(m['parts'], [rows[10 * k:10 * k + 10] for k in range(len(m['parts']))]):
         assert int(r[3]['_text']) == q['count'] and int(r[4]['_text']) == q['triangles'], (q['name'], r[3]['_text'])
         assert abs(float(r[6]['_text']) - q['mass_g']) <= 0.01 * q['mass_g'], (q['name'], r[6]['_text'])
-        assert 'printable' in r[8]['_text']
+        # as printed: the manifest's pose and first layer, to the mm^2 shown
+        pr = q['print']
+        assert pr['pose'] in r[8]['_text'] and ('first layer %.0f mm' % pr['first_layer_mm2']) in r[8]['_text'], r[8]
+        assert r[9]['_text'].startswith('printable'), r[9]
+        assert ('with supports' in r[9]['_text']) == pr['supports_needed'], (q['name'], r[9]['_text'])
+    parts_sec = open(sys.argv[2], encoding='utf-8').read().split('id="parts"', 1)[1]
+    assert 'every buildability margin holds and every part fits the %g &times; %g &times; %g mm bed' % tuple(
+        m['printer']['bed_mm']) in parts_sec
     imgs = [a['src'] for t, a in p.tags if t == 'img']
     assert len(imgs) == 2 * len([q for q in m['parts'] if not q['plate']]), len(imgs)
     for src in imgs:
@@ -387,10 +394,11 @@ import base64, sys
 sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
 p = rcheck.page(sys.argv[2])
 rows = [c for c in p.cells if c['_table'].get('class') == 'manifest' and c['_tag'] == 'td']
-assert [c['_text'] for c in rows[::9]] == ['cube', 'ghost', 'plate'], [c['_text'] for c in rows[::9]]
-cube, ghost = rows[0:9], rows[9:18]
-assert cube[3]['_text'] == '3' and cube[4]['_text'] == '12' and 'self-intersecting' in cube[8]['_text']
-assert cube[6]['_text'] == '\u2014' and ghost[4]['_text'] == '\u2014' and ghost[8]['_text'] == 'not given'
+assert [c['_text'] for c in rows[::10]] == ['cube', 'ghost', 'plate'], [c['_text'] for c in rows[::10]]
+cube, ghost = rows[0:10], rows[10:20]
+assert cube[3]['_text'] == '3' and cube[4]['_text'] == '12' and 'self-intersecting' in cube[9]['_text']
+assert cube[6]['_text'] == '\u2014' and ghost[4]['_text'] == '\u2014' and ghost[9]['_text'] == 'not given'
+assert cube[8]['_text'] == '\u2014'  # no "print" in this manifest
 text = open(sys.argv[2], encoding='utf-8').read()
 assert 'not rendered' in text and 'ghost.stl' in text.split('not rendered', 1)[1][:200]
 imgs = [a['src'] for t, a in p.tags if t == 'img']
@@ -400,6 +408,39 @@ for src in imgs:
     colours = {row[i:i + 3] for row in px for i in range(0, len(row), 3)}
     assert len(colours) >= 4, len(colours)   # background, three lit faces, edges
 EOF
+
+# ---- honest badges (issue 15): printable only when every margin holds and every part fits
+# the design's printer, else what fails in export's words; parts of another version of a
+# design are not called printable ----------------------------------------------------------
+mkdir -p "$TMP/small"
+printf 'name: small\nprinter:\n  bed_x_mm: 35\n  bed_y_mm: 35\n' >"$TMP/small/small.yaml"
+run export "$TMP/small/small.yaml" -o "$TMP/small/refused"
+expect_rc "export refuses a design whose shell does not fit its printer" 2
+expect_err "export: which margin fails" "[margin printer.shell_fit = -5 mm"
+cp "$TMP/err" "$TMP/small/export.err"
+run export "$TMP/small/small.yaml" -o "$TMP/small" --bed 300x300x300
+expect_rc "export of the same design for a larger bed" 0
+run report "$TMP/small/small.yaml" --parts "$TMP/small" -o "$TMP/small.html" --no-renders --slopes 10:30:10 --rps 1:2:1
+expect_rc "report of parts the design's own printer cannot print" 0
+pycheck "the report says not printable, in export's words, and no part is badged printable" \
+    "$TMP/rcheck.py" "$TMP/small.html" "$TMP/small/export.err" <<'EOF'
+import html, sys
+sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
+p = rcheck.page(sys.argv[2])
+text = html.unescape(open(sys.argv[2], encoding='utf-8').read().split('id="parts"', 1)[1])
+words = open(sys.argv[3]).read().strip().split('sidewind: ', 1)[1]
+assert 'not printable' in text and words in text, words
+rows = [c for c in p.cells if c['_table'].get('class') == 'manifest' and c['_tag'] == 'td']
+badges = [c['_text'] for c in rows[9::10]]
+assert badges and not any(b.startswith('printable') for b in badges), badges
+assert 'fails printer.shell_fit' in badges, badges
+EOF
+sed -e 's/^  bed_x_mm: 35/  bed_x_mm: 300/' -e 's/^  bed_y_mm: 35/  bed_y_mm: 300\nshell:\n  clearance_mm: 0.35/' \
+    "$TMP/small/small.yaml" >"$TMP/small/changed.yaml"
+run report "$TMP/small/changed.yaml" --parts "$TMP/small" -o "$TMP/changed.html" --no-renders --slopes 10:30:10 --rps 1:2:1
+expect_rc "report of a changed design beside the old parts" 0
+expect_file_has() { if grep -qF -- "$3" "$2"; then ok "$1"; else bad "$1: '$3' not in $2"; fi; }
+expect_file_has "the old parts are not this design's" "$TMP/changed.html" "exported from another version of the design"
 
 # ---- bad inputs: exit 2, no file, an existing page untouched --------------------------------------
 mkdir -p "$TMP/bad"

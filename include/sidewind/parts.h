@@ -290,6 +290,11 @@ typedef struct sw_parts_manifest_part {
     int has_bbox;
     int checks_known, checks_ok; /* closed, manifold, outward, no self-intersection, no degenerate face, volume > 0 */
     char checks[256];            /* what failed, or "" */
+    int segment;                 /* rod segment 1, 2, ...; 0: not a segment */
+    double first_layer_mm2, overhang_mm2; /* "print": as the slicer sees it (NaN: not given) */
+    int supports_needed;         /* 1 yes, 0 no, -1 not given */
+    char pose[96];               /* what face is down, "" not given */
+    double bed_room_mm;          /* room left on the bed (< 0: does not fit), NaN not given */
 } sw_parts_manifest_part;
 
 typedef struct sw_parts_manifest {
@@ -300,6 +305,12 @@ typedef struct sw_parts_manifest {
     double tolerance_mm, angle_deg, density;
     double printed_g, motor_g, total_g;
     double bend_needed_deg, bend_allowed_deg;
+    char design_sha256[65];      /* of the design exported, "" not given */
+    double bed_mm[3];            /* the printer's bed the parts were checked for, NaN not given */
+    int rod_segments;            /* 0: not given; 1: one piece */
+    char how_to_join[640];       /* the rod's joints, "" when not given */
+    int n_margins, margins_failing; /* "margins": how many, and how many fail (value < 0) */
+    char first_failing_margin[64];  /* its name, "" when none fails */
     int n_parts;                 /* the first SW_PARTS_MAX */
     sw_parts_manifest_part parts[SW_PARTS_MAX];
 } sw_parts_manifest;

@@ -56,6 +56,47 @@ static void load_bbox_checks(sw_parts_manifest_part *q, struct fy_node *n)
     }
 }
 
+/* The print pose, the bed room and the segment of one part (issue 15). */
+static void load_print(sw_parts_manifest_part *q, struct fy_node *n)
+{
+    q->segment = (int)sw__json_long(n, "segment", 0);
+    struct fy_node *pr = sw__json_get(n, "print");
+    q->first_layer_mm2 = sw__json_num(pr, "first_layer_mm2");
+    q->overhang_mm2 = sw__json_num(pr, "overhang_mm2");
+    q->supports_needed = sw__json_bool(pr, "supports_needed");
+    sw__json_str(pr, "pose", q->pose, sizeof q->pose);
+    q->bed_room_mm = sw__json_num(sw__json_get(n, "bed"), "room_mm");
+}
+
+/* The printer, the rod's split and the margins of the whole export. */
+static void load_printer_margins(sw_parts_manifest *p, struct fy_node *r)
+{
+    sw__json_str(r, "design_sha256", p->design_sha256, sizeof p->design_sha256);
+    struct fy_node *bed = sw__json_get(sw__json_get(r, "printer"), "bed_mm");
+    for (int k = 0; k < 3; k++) p->bed_mm[k] = NAN;
+    if (bed && fy_node_get_type(bed) == FYNT_SEQUENCE && fy_node_sequence_item_count(bed) == 3)
+        for (int k = 0; k < 3; k++) p->bed_mm[k] = sw__json_num_node(fy_node_sequence_get_by_index(bed, k));
+    struct fy_node *split = sw__json_get(r, "rod_split");
+    p->rod_segments = (int)sw__json_long(split, "segments", 0);
+    sw__json_str(split, "how_to_join", p->how_to_join, sizeof p->how_to_join);
+    struct fy_node *mg = sw__json_get(r, "margins");
+    if (!mg || fy_node_get_type(mg) != FYNT_MAPPING) return;
+    void *it = NULL;
+    struct fy_node_pair *pair;
+    while ((pair = fy_node_mapping_iterate(mg, &it))) {
+        char name[64];
+        if (!sw__json_scalar(fy_node_pair_key(pair), name, sizeof name)) continue;
+        char txt[40];
+        const char *vs = sw__json_scalar(fy_node_pair_value(pair), txt, sizeof txt);
+        if (!vs || !strcmp(vs, "null")) continue; /* a rule that does not apply (+inf) */
+        double v = sw__json_num_node(fy_node_pair_value(pair));
+        p->n_margins++;
+        if (v < 0 || isnan(v)) {
+            if (!p->margins_failing++) snprintf(p->first_failing_margin, sizeof p->first_failing_margin, "%s", name);
+        }
+    }
+}
+
 int sw_parts_manifest_load(sw_parts_manifest *p, const char *path)
 {
     if (!p || !path) return sw__seterr(SW_ERR_INVALID, "sw_parts_manifest_load: NULL argument");
@@ -84,6 +125,7 @@ int sw_parts_manifest_load(sw_parts_manifest *p, const char *path)
     p->motor_g = sw__json_num(mass, "motor");
     p->total_g = sw__json_num(mass, "total");
     if (mass && fy_node_get_type(mass) == FYNT_SCALAR) p->total_g = sw__json_num_node(mass);
+    load_printer_margins(p, r);
     struct fy_node *bend = sw__json_get(r, "bend");
     p->bend_needed_deg = sw__json_num(bend, "needed_deg");
     p->bend_allowed_deg = sw__json_num(bend, "allowed_deg");
@@ -107,6 +149,7 @@ int sw_parts_manifest_load(sw_parts_manifest *p, const char *path)
         q->volume_mm3 = sw__json_num(n, "volume_mm3");
         q->mass_g = sw__json_num(n, "mass_g");
         load_bbox_checks(q, n);
+        load_print(q, n);
     }
     sw__json_close(&j);
     return SW_OK;

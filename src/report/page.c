@@ -313,6 +313,9 @@ static void write_candidates(rb_buf *b, const sw_report *r)
     for (size_t qi = 0; qi < sw_opt_quantity_count(); qi++) {
         const sw_opt_quantity_info *q = sw_opt_quantity_at(qi);
         if (q->kind != SW_QTY_DERIVED) continue;
+        /* each buildability margin by itself: the parts section's verdict
+         * says which fails; the table keeps the least (buildability_margin) */
+        if (!strncmp(q->name, "margin.", 7)) continue;
         char js[SW_REPORT_MAX_DESIGNS][48], disp[SW_REPORT_MAX_DESIGNS][48];
         int diff = 0;
         for (int i = 0; i < r->nd; i++) {

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parts/internal.h"
 #include "report/internal.h"
 #include "sidewind/io.h"
 #include "sidewind/version.h"
@@ -99,6 +100,79 @@ void rw_studies(rb_buf *b, const sw_report *r, int secno)
     rb_puts(b, "</section>\n");
 }
 
+/* Whether candidate c's design can be printed as its parts were exported:
+ * every buildability margin of its design holds (the printer's bed among
+ * them), in export's words when one fails (sw_parts_geometry's message);
+ * and whether the parts on disk are of this design (the manifest's design
+ * hash).  Returns 1 printable, 0 not (why says so). */
+static int design_printable(const cand *c, char *why, size_t cap)
+{
+    why[0] = '\0';
+    sw_parts_margin m[SW_PARTS_MAX_MARGINS];
+    size_t n = 0;
+    int failed = -1;
+    if (sw_parts_margins(&c->d, m, SW_PARTS_MAX_MARGINS, &n, &failed) != SW_OK) {
+        snprintf(why, cap, "%s", sw_errmsg());
+        sw_errclear();
+        return 0;
+    }
+    if (failed >= 0) {
+        sw_part_geometry g;
+        if (sw_parts_geometry(&g, &c->d) != SW_OK) snprintf(why, cap, "%s", sw_errmsg());
+        else snprintf(why, cap, "margin %s = %.4g %s fails", m[failed].name, m[failed].value, m[failed].unit);
+        sw_errclear();
+        return 0;
+    }
+    char h[65];
+    if (c->parts->design_sha256[0] && parts_design_sha256(&c->d, h) == SW_OK &&
+        strcmp(h, c->parts->design_sha256)) {
+        snprintf(why, cap, "these files were exported from another version of the design (design_sha256 %.12s, "
+                           "this design's %.12s): export it again", c->parts->design_sha256, h);
+        return 0;
+    }
+    return 1;
+}
+
+/* The badge of one part: what its checks, the design's margins and the bed say. */
+static void part_badge(rb_buf *b, const sw_parts_manifest_part *q, int printable, const char *fail_name)
+{
+    if (!q->checks_known) {
+        rb_puts(b, "<td class=\"na\">not given</td>");
+        return;
+    }
+    const char *bad = !q->checks_ok ? q->checks : NULL;
+    char fit[96];
+    if (!bad && isfinite(q->bed_room_mm) && q->bed_room_mm < 0) {
+        snprintf(fit, sizeof fit, "does not fit the bed (%.1f mm short)", -q->bed_room_mm);
+        bad = fit;
+    }
+    if (!bad && !printable) bad = fail_name;
+    if (bad) {
+        rb_puts(b, "<td><span class=\"badge b-fail\">");
+        rb_html(b, bad);
+        rb_puts(b, "</span></td>");
+        return;
+    }
+    rb_puts(b, "<td><span class=\"badge b-ok\">printable</span>");
+    if (q->supports_needed == 1) rb_puts(b, " <span class=\"small\">with supports</span>");
+    rb_puts(b, "</td>");
+}
+
+/* How the part prints: the face down, its first layer and the overhang. */
+static void part_print_cell(rb_buf *b, const sw_parts_manifest_part *q)
+{
+    if (!isfinite(q->first_layer_mm2)) {
+        rh_td_text(b, "na", "\xe2\x80\x94");
+        return;
+    }
+    rb_puts(b, "<td class=\"small\">");
+    if (q->pose[0]) rb_html(b, q->pose);
+    rb_printf(b, "; first layer %.0f mm&sup2;", q->first_layer_mm2);
+    if (isfinite(q->overhang_mm2)) rb_printf(b, ", overhang %.0f mm&sup2;", q->overhang_mm2);
+    if (q->supports_needed >= 0) rb_printf(b, "; supports %s", q->supports_needed ? "needed" : "none");
+    rb_puts(b, "</td>");
+}
+
 void rw_parts(rb_buf *b, const sw_report *r, int secno)
 {
     rb_printf(b, "<section id=\"parts\"><h2>%d. Printable parts</h2>\n", secno);
@@ -124,11 +198,35 @@ void rw_parts(rb_buf *b, const sw_report *r, int secno)
         if (isfinite(p->bend_needed_deg) && isfinite(p->bend_allowed_deg))
             rb_printf(b, ". Bend between shells: %.2f&deg; needed, %.2f&deg; allowed", p->bend_needed_deg,
                       p->bend_allowed_deg);
-        rb_puts(b, ".</p>\n<table class=\"manifest\"><thead><tr><th>part</th><th>file</th><th>format</th>"
+        rb_puts(b, ".</p>\n");
+        /* the verdict: printable only when every margin holds and every part
+         * fits the printer, else what fails in export's words */
+        char why[1200];
+        int printable = design_printable(c, why, sizeof why);
+        char fail_name[96] = "not printable";
+        if (!printable) {
+            const char *mg = strstr(why, "[margin ");
+            if (mg) snprintf(fail_name, sizeof fail_name, "fails %.*s", (int)strcspn(mg + 8, " ="), mg + 8);
+            rb_puts(b, "<p><span class=\"badge b-fail\">not printable</span> ");
+            rb_html(b, why);
+            rb_puts(b, "</p>\n");
+        } else {
+            rb_printf(b, "<p><span class=\"badge b-ok\">printable</span> every buildability margin holds");
+            if (isfinite(p->bed_mm[0]))
+                rb_printf(b, " and every part fits the %g &times; %g &times; %g mm bed", p->bed_mm[0], p->bed_mm[1],
+                          p->bed_mm[2]);
+            rb_puts(b, ".</p>\n");
+        }
+        if (p->rod_segments > 1) {
+            rb_printf(b, "<p class=\"note\">The rod prints in %d segments: ", p->rod_segments);
+            rb_html(b, p->how_to_join[0] ? p->how_to_join : "see parts.json's rod_split");
+            rb_puts(b, ".</p>\n");
+        }
+        rb_puts(b, "<table class=\"manifest\"><thead><tr><th>part</th><th>file</th><th>format</th>"
                    "<th class=\"num\">count</th><th class=\"num\">triangles</th><th class=\"num\">volume<br>"
                    "<span class=\"unit\">mm&sup3;</span></th><th class=\"num\">mass each<br><span class=\"unit\">g</span>"
-                   "</th><th class=\"num\">bounding box<br><span class=\"unit\">mm</span></th><th>checks</th></tr></thead>"
-                   "<tbody>\n");
+                   "</th><th class=\"num\">bounding box<br><span class=\"unit\">mm</span></th><th>as printed</th>"
+                   "<th>checks</th></tr></thead><tbody>\n");
         for (int j = 0; j < p->n_parts; j++) {
             const sw_parts_manifest_part *q = &p->parts[j];
             rb_puts(b, "<tr>");
@@ -144,13 +242,8 @@ void rw_parts(rb_buf *b, const sw_report *r, int secno)
                 rb_printf(b, "<td class=\"num\">%.1f &times; %.1f &times; %.1f</td>", q->bbox_max[0] - q->bbox_min[0],
                           q->bbox_max[1] - q->bbox_min[1], q->bbox_max[2] - q->bbox_min[2]);
             else rh_td_text(b, "num na", "\xe2\x80\x94");
-            if (!q->checks_known) rb_puts(b, "<td class=\"na\">not given</td>");
-            else if (q->checks_ok) rb_puts(b, "<td><span class=\"badge b-ok\">printable</span></td>");
-            else {
-                rb_puts(b, "<td><span class=\"badge b-fail\">");
-                rb_html(b, q->checks);
-                rb_puts(b, "</span></td>");
-            }
+            part_print_cell(b, q);
+            part_badge(b, q, printable, fail_name);
             rb_puts(b, "</tr>\n");
         }
         rb_puts(b, "</tbody></table>\n");
