@@ -154,6 +154,7 @@ int sw_design_set(sw_design *d, const char *key, double value)
     int st = check_range(&e->info, value);
     if (st) return st;
     *(double *)((char *)d + e->offset) = value * e->info.scale;
+    if (e->offset == offsetof(sw_design, mass)) d->mass_auto = 0; /* a mass given is no longer weighed */
     return SW_OK;
 }
 
@@ -244,10 +245,10 @@ int sw_design_validate(const sw_design *d)
                           "the body bends too tightly: backbone bend radius %.2f mm <= shell radius %.2f mm "
                           "(raise rod.helix_angle_deg or rod.length_mm, or lower rod.coils)",
                           dv.min_bend_radius / MM, R / MM);
-    if (d->foot_width > 0 && d->foot_below_axis <= 0)
     if (d->layer_height > d->nozzle)
         return sw__seterr(SW_ERR_RANGE, "printer.layer_mm = %g is thicker than the nozzle (printer.nozzle_mm = %g)",
                           d->layer_height / MM, d->nozzle / MM);
+    if (d->foot_width > 0 && d->foot_below_axis <= 0)
         return sw__seterr(SW_ERR_RANGE, "anchor.foot_below_axis_mm must be > 0 when the anchors have feet");
     return SW_OK;
 }

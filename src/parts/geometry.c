@@ -38,7 +38,11 @@ static int rule(pgeo *p, const char *name, const char *unit, double value, int s
         va_start(ap, fmt);
         vsnprintf(buf, sizeof buf, fmt, ap);
         va_end(ap);
-        p->fail_st = sw__seterr(SW_ERR_RANGE, "%s [margin %s = %.4g %s]", buf, name, value, unit);
+        /* the margin, and the study constraint that holds it (the quantity
+         * of src/optimize/quantity.c; optimize enforces it implicitly) */
+        p->fail_st = sw__seterr(SW_ERR_RANGE, "%s [margin %s = %.4g %s; a study holds it with the constraint "
+                                "margin.%s%s%s: {min: %s}]", buf, name, value, unit, name, unit[0] ? "_" : "", unit,
+                                strict ? "1e-9" : "0");
     }
     return p->keep_going ? SW_OK : SW_ERR_RANGE;
 }
@@ -356,10 +360,6 @@ static int geo_hub_journal(pgeo *p, const sw_design *d)
                 "the rod's journal bearing does not fit the tail anchor's bore");
 }
 
-/* The steps run in this order, each returning at its first failed check
- * (sw_parts_geometry returns what the steps before it derived). */
-int geo_derive(pgeo *p, const sw_design *d, int keep_going)
-{
 /* The room (mm) a w x h rectangle leaves on a bx x by bed, turned about z
  * by the best of 0.25 deg steps: min of the two directions' bed - extent. */
 static double rect_room(double w, double h, double bx, double by)
@@ -482,6 +482,10 @@ static int geo_printer(pgeo *p, const sw_design *d)
                 sp->joint_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, d_need);
 }
 
+/* The steps run in this order, each returning at its first failed check
+ * (sw_parts_geometry returns what the steps before it derived). */
+int geo_derive(pgeo *p, const sw_design *d, int keep_going)
+{
     memset(p, 0, sizeof *p);
     p->keep_going = keep_going;
     int st = sw_design_validate(d);
