@@ -23,6 +23,11 @@ foreach(src ${SW_UNIT_TESTS})
   set_tests_properties(${name} PROPERTIES
     ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
 endforeach()
+# test_volume meshes the 4 parts of 200 random designs with CGAL (like
+# test_margins, a parts test): the sanitizer build checks 40 of them.
+if(SIDEWIND_SANITIZE)
+  set_property(TEST test_volume APPEND PROPERTY ENVIRONMENT "SW_VOLUME_RANDOM=40")
+endif()
 
 # Benchmarks: built here, run by hand (see README, Performance).
 add_executable(bench bench.c)
