@@ -407,32 +407,3 @@ done:
     out->seconds = now_s() - t0;
     return st;
 }
-
-int sw_parts_mass(const sw_design *d, double *out_kg)
-{
-    if (!d || !out_kg) return sw__seterr(SW_ERR_INVALID, "sw_parts_mass: NULL argument");
-    *out_kg = NAN;
-    pgeo p;
-    int st = geo_derive(&p, d, 0);
-    if (st) return st;
-    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
-    o.tolerance_mm = 0.02; /* volumes 0.1 % below the exact solids (inscribed facets), twice as fast */
-    double vol[4] = {0, 0, 0, 0};
-    int sts[4] = {0, 0, 0, 0};
-    char err[4][512];
-    int nth = omp_get_max_threads() < 4 ? omp_get_max_threads() : 4;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
-    for (int i = 0; i < 4; i++) {
-        sw_part_mesh m;
-        sts[i] = build_checked(&p, (sw_part_kind)i, &o, 0, &m, NULL);
-        if (sts[i]) snprintf(err[i], sizeof err[i], "%s", sw_errmsg());
-        else vol[i] = sw_part_mesh_volume(&m);
-        sw_part_mesh_free(&m);
-    }
-    for (int i = 0; i < 4; i++)
-        if (sts[i]) return sw__seterr(sts[i], "%s", err[i]);
-    double v = vol[SW_PART_ROD] + p.g.shell_count * vol[SW_PART_SHELL] + vol[SW_PART_HEAD_ANCHOR] +
-               vol[SW_PART_TAIL_ANCHOR];
-    *out_kg = v * p.density_g_mm3 * 1e-3 + d->motor_mass;
-    return SW_OK;
-}
