@@ -48,6 +48,9 @@ set_tests_properties(bench_fit_smoke PROPERTIES ENVIRONMENT "SW_SOURCE_DIR=${CMA
 add_executable(bench_export bench_export.c)
 target_link_libraries(bench_export PRIVATE sidewind m)
 add_test(NAME bench_export_smoke COMMAND bench_export --quick)
+add_executable(bench_mass bench_mass.c)
+target_link_libraries(bench_mass PRIVATE sidewind m)
+add_test(NAME bench_mass_smoke COMMAND bench_mass --quick)
 
 # The library's own steady state, for the CLI tests to compare eval and
 # sweep with (SW_STEADY_CHECK).

@@ -36,8 +36,11 @@
  * shipped design and 200 random ones): model - mesh at most +0.195 % (rod),
  * +0.033 % (shell), +0.024 % and +0.029 % (head and tail anchor), every
  * one positive and about the meshes' own inscribed deficit (the rod's
- * tube 0.14-0.19 % at that tolerance): the model's own error is below
- * what the meshes resolve, 0.05 %.
+ * tube 0.14-0.19 % at that tolerance).  Against the meshes extrapolated
+ * to zero tolerance (Richardson, 2 V(0.002 mm) - V(0.004 mm)) the default
+ * design's parts agree within 0.012 % (rod) and 0.001 % (the others), a
+ * small helix whose hub and journal reach the tube (3 coils, 80 deg: the
+ * ray quadrature) within 0.006 %.
  * Where an assumption of the model does not hold (the hub or the journal
  * reaching the helix tube, a pin hole leaving its hood, two anchor holes
  * meeting inside it, a lug wider than the ring's bore), geo_volumes returns
