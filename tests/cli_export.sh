@@ -47,7 +47,9 @@ for p in m["parts"]:
     assert abs(p["mass_g"] - p["volume_mm3"] * 1.24e-3) < 1e-4 * p["mass_g"]
     assert p["count"] == (23 if p["name"] == "shell" else 1)
 sh = sorted([p for p in m["parts"] if p["name"] == "shell"][0]["bbox_mm"]["size"])   # in its print pose
-assert abs(sh[1] - 40) < 1e-3 and abs(sh[2] - 40) < 1e-3 and abs(sh[0] - 20.3) < 1e-3, sh
+# 40 across (nodes at 0, 90, 180, 270 deg); the print length less at most the tolerance at each lug end
+assert abs(sh[1] - 40) < 1e-3 and abs(sh[2] - 40) < 1e-3, sh
+assert 0 <= m["shell"]["print_length_mm"] - sh[0] <= 2 * m["tolerance_mm"] + 1e-4, (sh, m["shell"])
 assert m["bend"]["allowed_deg"] >= m["bend"]["needed_deg"] > 19, m["bend"]
 t = m["mass_g"]
 assert abs(t["total"] - t["printed"] - 95) < 1e-6 and 100 < t["printed"] < 200, t
@@ -260,9 +262,14 @@ expect_input_error "eval --mass 12" eval --mass 12
 # ---- provenance (issue 15): STL headers and the design's hash -------------------------------
 # the hash is of the design's canonical text, what `design show` prints
 "$SW" design show >"$TMP/design.txt"
-"$SW" design show "$SRC/designs/huang2023.yaml" >"$TMP/design_file.txt"
+design paper.yaml "name: paper
+rod:
+  length_mm: 300"
+"$SW" design show "$TMP/paper.yaml" >"$TMP/design_file.txt"
+run export "$TMP/paper.yaml" -o "$TMP/prov"
+expect_rc "export paper.yaml" 0
 pycheck "STL headers name tool, design, part and hash; parts.json has the design's SHA-256" "$TMP/e" "$TMP/design.txt" \
-    "$TMP/b250" "$TMP/design_file.txt" "$TMP/f_3mf" <<'EOF'
+    "$TMP/prov" "$TMP/design_file.txt" "$TMP/f_3mf" <<'EOF'
 import hashlib, json, os, sys, zipfile
 for d, text in ((sys.argv[1], sys.argv[2]), (sys.argv[3], sys.argv[4])):
     m = json.load(open(os.path.join(d, "parts.json")))

@@ -288,11 +288,13 @@ static void test_pose_of_an_l_shape(void **state)
 static void test_pose_of_a_wedge(void **state)
 {
     (void)state;
-    /* a right triangle with legs a = 30 (x) and b = 10 (z), 20 wide (y):
-     * its largest face, the hypotenuse (c x 20), is down; the section a
+    /* a right triangle with legs a = 30 (x) and b = 20 (z), 20 wide (y):
+     * its largest face, the hypotenuse (c x 20, 20 % more than the bottom
+     * leg's face: more than the 10 % the rule wants of a turned face), is
+     * down; the section a
      * distance d inside it is c (1 - d / h_c) long, h_c = a b / c the
      * altitude onto the hypotenuse (similar triangles) */
-    const double a = 30, bz = 10, w = 20, c = hypot(a, bz), hc = a * bz / c;
+    const double a = 30, bz = 20, w = 20, c = hypot(a, bz), hc = a * bz / c;
     mb b = {0};
     poly q = {0};
     pl_add(&q, 0, 0);

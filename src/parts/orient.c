@@ -291,8 +291,11 @@ int orient_choose(print_pose *best, const sw_part_mesh *m, double layer_mm, doub
      * times the narrower side of the part's footprint: a tall thin part
      * sways under the nozzle) -- all, if none is; of those, the ones with
      * at least half the largest first layer; of those, the least overhang
-     * (within 1 mm^2 + 1 %), then the largest first layer, then the
-     * candidates' order (the part frame's -z first) */
+     * (within 1 mm^2 + 1 %), then the largest first layer by more than
+     * 1 mm^2 + 10 %, then the candidates' order (the part frame's -z
+     * first, the axis directions before the turned faces: a face a few
+     * degrees off an axis -- a facet of a tessellated cylinder -- that
+     * gains a little first layer is not worth a turned, re-rounded file) */
     int fits = 0;
     for (int i = 0; i < n; i++) {
         c[i].admissible = (!(max_height_mm > 0) || c[i].s.height_mm <= max_height_mm) &&
@@ -312,7 +315,7 @@ int orient_choose(print_pose *best, const sw_part_mesh *m, double layer_mm, doub
     int b = -1;
     for (int i = 0; i < n; i++) {
         if (!c[i].admissible || c[i].s.overhang_mm2 > omin + 1.0 + 0.01 * omin) continue;
-        if (b < 0 || c[i].s.first_layer_mm2 > c[b].s.first_layer_mm2 * (1 + 1e-9) + 1e-9) b = i;
+        if (b < 0 || c[i].s.first_layer_mm2 > c[b].s.first_layer_mm2 * 1.1 + 1.0) b = i;
     }
     *best = c[b];
     free(c);
