@@ -202,9 +202,34 @@ static void test_random_designs(void **state)
     free(o);
 }
 
+/* The public sw_parts_mass (the model) against the meshed mass it
+ * replaced (sw__parts_mass_meshed, at TOL_MM): the default design and a
+ * small helix whose hub and journal reach into the tube (the model's ray
+ * quadrature), within 0.5 % (the parts' bound holds for their sum; the
+ * motor's 95 g, the same in both, only makes it easier). */
+static void test_public_mass(void **state)
+{
+    (void)state;
+    for (int c = 0; c < 2; c++) {
+        sw_design d;
+        sw_design_default(&d);
+        if (c) {
+            sw_design_set(&d, "rod.coils", 3);
+            sw_design_set(&d, "rod.helix_angle_deg", 80);
+        }
+        double kg, ref;
+        assert_int_equal(sw_parts_mass(&d, &kg), SW_OK);
+        assert_int_equal(sw__parts_mass_meshed(&d, TOL_MM, &ref), SW_OK);
+        print_message("%s: sw_parts_mass %.3f g, meshed %.3f g (%+.4f %%)\n", c ? "3 coils, 80 deg" : "default",
+                      kg * 1e3, ref * 1e3, 100 * (kg - ref) / ref);
+        assert_true(fabs(kg - ref) <= BOUND * ref);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_public_mass),
         cmocka_unit_test(test_shipped_designs),
         cmocka_unit_test(test_random_designs),
     };
