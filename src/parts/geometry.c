@@ -364,11 +364,13 @@ static int geo_hub_journal(pgeo *p, const sw_design *d)
  * by the best of 0.25 deg steps: min of the two directions' bed - extent. */
 static double rect_room(double w, double h, double bx, double by)
 {
-    double best = -INFINITY;
+    double best = -INFINITY, c = 1, sn = 0;
+    const double cd = cos(0.25 * SW_DEG), sd = sin(0.25 * SW_DEG); /* turned by recurrence: no trig in the loop */
     for (int i = 0; i <= 360; i++) {
-        double a = i * (0.25 * SW_DEG), c = cos(a), sn = sin(a);
         double room = fmin(bx - (w * c + h * sn), by - (w * sn + h * c));
         if (room > best) best = room;
+        double c1 = c * cd - sn * sd;
+        sn = sn * cd + c * sd, c = c1;
     }
     return best;
 }
