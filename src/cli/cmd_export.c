@@ -57,7 +57,8 @@ static void print_printer_and_split(const sw_design *d, const sw_export_result *
            "                 then thread the joined rod through the shells as one\n",
            sp->segments, sp->segments - 1, sp->segments > 2 ? "s" : "", sp->lap_length_mm, sp->pin_diameter_mm,
            sp->pin_hole_mm, sp->pin_length_mm);
-    printf("  rod torque     the joints hold %.3g N m (the whole rod %.3g N m) at %g MPa in PLA; checked for %.3g N m%s\n",
+    printf("  rod torque     the joints hold %.3g N m (the whole rod %.3g N m) at %g MPa in PLA;\n"
+           "                 checked for %.3g N m%s\n",
            sp->joint_capacity_Nm, sp->rod_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, sp->torque_Nm,
            sp->torque_assumed ? " (assumed: the motor has no torque line)" : " (motor.stall_torque_Nm)");
 }
