@@ -158,6 +158,12 @@ g = m["margins"]
 assert g["rod.joint_pin_wall"] > 0 and g["rod.joint_torque"] > 0 and g["printer.rod_fit"] >= 0, g
 assert abs(g["rod.joint_pin_wall"] - (2.0 - (1.75 + 0.3) / 2 - 2 * 0.4)) < 1e-9, g   # rod r - hole r - 2 nozzles
 EOF
+design strong.yaml "motor:
+  stall_torque_Nm: 0.4
+  no_load_rps: 3"
+expect_input_error "joints weaker than the motor" export "$TMP/strong.yaml" -o "$TMP/x" --bed 250x210
+expect_err "joints weaker than the motor" "the rod's joints do not carry 0.4 N m (motor.stall_torque_Nm)"
+expect_err "joints weaker than the motor" "[margin rod.joint_torque = -"
 run export -o "$TMP/b400" --bed 400x400x250
 expect_rc "export --bed 400x400x250" 0
 pycheck "--bed 400x400x250: the rod in one piece" "$TMP/b400" <<'EOF'

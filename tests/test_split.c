@@ -302,6 +302,14 @@ static void test_joint_margins(void **state)
         CHECK_CLOSE(m, 4.0 * (1 - cbrt(T / cap)), 1e-9, "rod.joint_torque at the stall torque");
         assert_true(side < 0 ? m > 0 && !f : m < 0 && f);
     }
+    /* a motor whose stall torque the joints cannot carry: the export is refused, naming the margin */
+    static sw_export_result r;
+    char dir[600];
+    snprintf(dir, sizeof dir, "%s/strong_motor", tmpdir);
+    assert_int_equal(sw_design_set(&d, "motor.stall_torque_Nm", 0.4), SW_OK);
+    assert_int_equal(sw_parts_export(&r, &d, dir, NULL), SW_ERR_RANGE);
+    assert_non_null(strstr(sw_errmsg(), "[margin rod.joint_torque = -"));
+    assert_non_null(strstr(sw_errmsg(), "motor.stall_torque_Nm"));
 }
 
 int main(void)
