@@ -180,7 +180,8 @@ design thick.yaml "rod:
 expect_input_error "rod thicker than the web" export "$TMP/thick.yaml" -o "$TMP/x"
 expect_err "rod thicker than the web" "thicker than the web allows"
 expect_err_re "rod thicker than the web" "slot [0-9.]+ x [0-9.]+ mm"
-expect_err_re "rod thicker than the web names its margin" "\[margin rod.web_slot = -[0-9.]+ mm\]"
+expect_err_re "rod thicker than the web names its margin" "\[margin rod.web_slot = -[0-9.]+ mm; "
+expect_err "rod thicker than the web: the study constraint that holds it" "a study holds it with the constraint margin.rod.web_slot_mm: {min: 0}]"
 design negc.yaml "shell:
   clearance_mm: -0.2"
 expect_input_error "negative clearance" export "$TMP/negc.yaml" -o "$TMP/x"

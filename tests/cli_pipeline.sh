@@ -27,7 +27,11 @@ if python3 - "$TMP/parts/parts.json" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
 names = sorted(p["name"] for p in m["parts"])
-ok = names == ["head_anchor", "rod", "shell", "tail_anchor"]
+# the rod whole, or split into the segments the printer's bed takes (rod_1, rod_2, ...)
+rods = [n for n in names if n == "rod" or n.startswith("rod_")]
+n_seg = m.get("rod_split", {}).get("segments", 1)
+ok = [n for n in names if n not in rods] == ["head_anchor", "shell", "tail_anchor"]
+ok = ok and (rods == ["rod"] if n_seg == 1 else rods == ["rod_%d" % (i + 1) for i in range(n_seg)])
 ok = ok and all(p["checks"]["closed"] and p["checks"]["manifold"] and p["volume_mm3"] > 0 for p in m["parts"])
 sys.exit(0 if ok else 1)
 PY

@@ -188,12 +188,98 @@ static void test_margins_past_a_failing_rule(void **state)
     assert_int_equal(sw_parts_margins(&d, m, SW_PARTS_MAX_MARGINS, &n, &failed), SW_ERR_RANGE);
 }
 
+/* Each margin is a quantity a study may bound, "margin.NAME_UNIT", whose
+ * value is the margin's own (the same bits), NaN where the rule does not
+ * apply; and a constraint on it decides feasibility as the margin says. */
+static void test_each_margin_is_a_quantity(void **state)
+{
+    (void)state;
+    sw_design d;
+    sw_design_default(&d);
+    sw_parts_margin m[SW_PARTS_MAX_MARGINS];
+    size_t n;
+    assert_int_equal(sw_parts_margins(&d, m, SW_PARTS_MAX_MARGINS, &n, NULL), SW_OK);
+    for (size_t i = 0; i < n; i++) {
+        char q[96];
+        snprintf(q, sizeof q, "margin.%s%s%s", m[i].name, m[i].unit[0] ? "_" : "", m[i].unit);
+        const sw_opt_quantity_info *info = sw_opt_quantity_find(q);
+        assert_non_null(info);
+        assert_int_equal(info->kind, SW_QTY_DERIVED);
+        double v;
+        assert_int_equal(sw_opt_quantity_eval(&v, q, &d, NULL), SW_OK);
+        if (isinf(m[i].value)) assert_true(isnan(v));
+        else assert_true(v == m[i].value);
+    }
+    /* a refused design's message names the constraint that would hold it */
+    sw_design t = d;
+    assert_int_equal(sw_design_set(&t, "rod.diameter_mm", 6), SW_OK);
+    sw_part_geometry g;
+    assert_int_equal(sw_parts_geometry(&g, &t), SW_ERR_RANGE);
+    assert_non_null(strstr(sw_errmsg(), "the constraint margin.rod.web_slot_mm: {min: 0}"));
+    /* a study bounding it: rod diameter 3..6 mm, margin.rod.web_slot_mm >= 0.5 */
+    sw_problem s;
+    sw_problem_init(&s);
+    s.base = d;
+    assert_int_equal(sw_problem_add_range(&s, "rod.diameter_mm", 3, 6), SW_OK);
+    assert_int_equal(sw_problem_add_constraint(&s, "margin.rod.web_slot_mm", 0.5, INFINITY), SW_OK);
+    for (double x = 3; x <= 6; x += 0.5) {
+        sw_design dx = d;
+        assert_int_equal(sw_design_set(&dx, "rod.diameter_mm", x), SW_OK);
+        double want;
+        assert_int_equal(sw_opt_quantity_eval(&want, "margin.rod.web_slot_mm", &dx, NULL), SW_OK);
+        sw_opt_record rec;
+        assert_int_equal(sw_problem_evaluate(&rec, &s, &x), SW_OK);
+        assert_true(rec.constraint[0] == want);
+        int infeasible = rec.status == SW_EVAL_INFEASIBLE;
+        /* 0.5 mm: far from the constraint tolerance, either side */
+        if (want < 0.5 - 1e-3) assert_true(infeasible);
+        if (want > 0.5 + 1e-3) assert_false(infeasible && strstr(rec.message, "margin.rod.web_slot_mm"));
+        if (infeasible && want < 0) assert_non_null(strstr(rec.message, "margin."));
+    }
+}
+
+/* mass_g: auto follows each design of a study: sw_problem_design weighs the
+ * design at x as sw_parts_mass weighs that design loaded on its own; a
+ * mass given as a variable is not weighed over. */
+static void test_problem_design_weighs_each_candidate(void **state)
+{
+    (void)state;
+    sw_problem s;
+    sw_problem_init(&s);
+    sw_design_default(&s.base);
+    s.base.mass_auto = 1;
+    /* 300..340 mm: the default helix fits the shells there (at 400 mm it does not) */
+    assert_int_equal(sw_problem_add_range(&s, "rod.length_mm", 300, 340), SW_OK);
+    double prev = 0;
+    for (double x = 300; x <= 340; x += 20) {
+        sw_design d, e;
+        assert_int_equal(sw_problem_design(&d, &s, &x), SW_OK);
+        e = s.base;
+        assert_int_equal(sw_design_set(&e, "rod.length_mm", x), SW_OK);
+        double kg;
+        assert_int_equal(sw_parts_mass(&e, &kg), SW_OK);
+        assert_true(d.mass == kg);
+        assert_true(d.mass > prev); /* a longer rod and more shells weigh more */
+        prev = d.mass;
+    }
+    sw_problem_init(&s);
+    sw_design_default(&s.base);
+    s.base.mass_auto = 1;
+    assert_int_equal(sw_problem_add_range(&s, "mass_g", 100, 400), SW_OK);
+    double x = 321;
+    sw_design d;
+    assert_int_equal(sw_problem_design(&d, &s, &x), SW_OK);
+    assert_true(d.mass == 0.321 && !d.mass_auto);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_meets_every_rule),
         cmocka_unit_test(test_each_rule_at_both_sides_of_its_limit),
         cmocka_unit_test(test_margins_past_a_failing_rule),
+        cmocka_unit_test(test_each_margin_is_a_quantity),
+        cmocka_unit_test(test_problem_design_weighs_each_candidate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -268,14 +268,16 @@ typedef struct sw_export_result {
 int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o);
 
 /* Mass of the robot from its parts: the printed parts at the material
- * density (rod, N shells, both anchors) plus motor.mass_g, in kg.  No
- * mesh: the parts' volumes come from a model of the solids as designed
- * (closed forms and quadrature), within 0.2 % of CGAL meshes of the parts
- * (tests/test_volume.c: the shipped design and 200 random ones).  About
- * 0.05 ms a call (the parts geometry most of it, the model 3-40 us), 5 %
- * of a steady solve of the default design (tests/bench_mass.c); a design
- * outside the model's assumptions is meshed instead (0.01 mm, a second).
- * Refuses a design the parts cannot be built from, as export does. */
+ * density (rod whole, N shells, both anchors) plus motor.mass_g, in kg.
+ * No mesh: the parts' volumes come from a model of the solids as designed
+ * (closed forms and quadrature, src/parts/volume.c), within 0.2 % of CGAL
+ * meshes of the parts (tests/test_volume.c: the shipped design and 200
+ * random ones).  About 15 us a call for the default design (1.4 % of a
+ * steady solve; tests/bench_mass).  A design outside the model's
+ * assumptions is meshed instead (0.01 mm, a second).  A design that fails
+ * a buildability margin is still weighed (the solids as designed: an
+ * optimizer needs the mass on both sides of the rule); SW_ERR_RANGE for an
+ * invalid design or one whose dimensions cannot be derived. */
 int sw_parts_mass(const sw_design *d, double *out_kg);
 /* A design that says mass_g: auto (d->mass_auto) gets d->mass from
  * sw_parts_mass(); others are left alone.  Call it after loading a design

@@ -74,7 +74,46 @@ static int cp_overlap(const sw__jpoly *a, const sw__jpoly *b)
     return 1;
 }
 
+static double bend_limit(const sw__jpoly *fixed, const sw__jpoly *moving);
+
+/* The search depends on the two polygons alone (tens of microseconds): the
+ * last few inputs and results are kept per thread, so that the parts
+ * geometry, the margins and the mass of one design search once.  The
+ * polygons are compared in full (every vertex, unused ones zeroed). */
+#define BEND_CACHE 4
+typedef struct {
+    int valid;
+    sw__jpoly f, m;
+    double out;
+} bend_entry;
+
+static void jpoly_canon(sw__jpoly *o, const sw__jpoly *a)
+{
+    memset(o, 0, sizeof *o);
+    o->n = a->n;
+    for (int i = 0; i < a->n && i < 8; i++) o->x[i] = a->x[i], o->z[i] = a->z[i];
+}
+
 double sw__hood_bend_limit(const sw__jpoly *fixed, const sw__jpoly *moving)
+{
+    static _Thread_local bend_entry c[BEND_CACHE];
+    static _Thread_local int next;
+    sw__jpoly f, m;
+    jpoly_canon(&f, fixed);
+    jpoly_canon(&m, moving);
+    for (int i = 0; i < BEND_CACHE; i++)
+        if (c[i].valid && !memcmp(&c[i].f, &f, sizeof f) && !memcmp(&c[i].m, &m, sizeof m)) return c[i].out;
+    double out = bend_limit(&f, &m);
+    bend_entry *e = &c[next];
+    next = (next + 1) % BEND_CACHE;
+    e->f = f;
+    e->m = m;
+    e->out = out;
+    e->valid = 1;
+    return out;
+}
+
+static double bend_limit(const sw__jpoly *fixed, const sw__jpoly *moving)
 {
     double best = SW_PI / 2;
     for (int sg = -1; sg <= 1; sg += 2) {

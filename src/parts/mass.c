@@ -59,13 +59,22 @@ int sw_parts_mass(const sw_design *d, double *out_kg)
     if (!d || !out_kg) return sw__seterr(SW_ERR_INVALID, "sw_parts_mass: NULL argument");
     *out_kg = NAN;
     pgeo p;
-    int st = geo_derive(&p, d, 0);
-    if (st) return st;
+    /* past a failing buildability rule: the solids as designed still have a
+     * volume, and an optimizer needs the mass on both sides of the rule's
+     * boundary (the margin is its constraint, docs/optimize.md) */
+    int st = geo_derive(&p, d, 1);
+    if (st && !p.fail_st) return st; /* an invalid design, not a margin */
+    char why[900];
+    if (st) snprintf(why, sizeof why, "%s", sw_errmsg());
     double vol[SW_PART_KINDS];
-    if (geo_volumes(&p, vol) == SW_OK) {
-        *out_kg = robot_kg(&p, vol, d);
+    int vst = geo_volumes(&p, vol);
+    double kg = vst == SW_OK ? robot_kg(&p, vol, d) : NAN;
+    if (isfinite(kg) && kg > 0) {
+        *out_kg = kg;
         return SW_OK;
     }
+    /* a failing rule the model cannot weigh past: that rule is the reason */
+    if (st) return sw__seterr(st, "%s", why);
     /* outside the model's assumptions (rare: a hub as wide as the helix, a
      * pin hole leaving its hood): mesh, at the export's tolerance */
     return meshed(&p, d, 0.01, out_kg);
