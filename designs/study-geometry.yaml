@@ -3,12 +3,14 @@
 # the shells (an implicit constraint: helix_clearance_mm >= 0), which ties
 # the amplitude L cos(alpha) / (2 pi n) to the shell; the coils are a
 # discrete set, each optimized on its own.  Anchors in the 22.5 deg hole
-# (the paper robot moves at 16.4 mm/s there), motor at 1.5 rev/s.
+# (the paper robot moves at 16.4 mm/s there), motor at 1.5 rev/s.  The
+# mass is the parts' own: each candidate is weighed as it would print.
 #   sidewind optimize designs/study-geometry.yaml
 name: geometry
 design: huang2023.yaml
 set:
   anchor.slope_deg: 22.5
+  mass_g: auto   # each candidate weighs what its parts would print (a longer rod, more shells)
 terrains: [glass-beads-1mm]
 objective: maximize speed
 variables:

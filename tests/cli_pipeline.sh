@@ -66,5 +66,18 @@ PY
     run export "$TMP/$name/best.yaml" -o "$TMP/$name/parts"
     expect_rc "export the best design of $name" 0
     expect_out "export the best design of $name" "checks         every mesh closed"
+    # its mass is its own (the study says mass_g: auto): what the optimizer
+    # weighed is what its meshed parts weigh, within the volume model's 0.5 %
+    # (tests/test_volume), and not the base design's
+    pycheck "$name: the best design's mass is its own parts' mass" "$TMP/$name/summary.json" \
+        "$TMP/$name/parts/parts.json" "$TMP/$name/best.yaml" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); m = json.load(open(sys.argv[2]))
+assert s["mass"]["source"].startswith("auto"), s["mass"]
+w, built = s["mass"]["best_mass_g"], m["mass_g"]["total"]
+assert abs(w - built) <= 0.005 * built, (w, built)
+assert abs(w - 245.0) > 5, w   # the paper robot's 245 g would be the base design's, not this one's
+assert "mass_g: auto" in open(sys.argv[3]).read()
+PY
 done
 finish

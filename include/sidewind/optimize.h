@@ -304,7 +304,8 @@ void sw_opt_output_free(sw_opt_output *o);
 /* The design at x (every variable, file units, in study order): the base
  * design with each variable set, and a base design that says mass_g: auto
  * weighed as this design would print (sw_parts_mass: the parts follow the
- * geometry).  Not validated: a run records an invalid design as such.
+ * geometry; an invalid design keeps the base mass, unweighed).  Not
+ * validated: a run records an invalid design as such.
  * SW_ERR_RANGE / SW_ERR_INVALID for a value outside its key's range. */
 int sw_problem_design(sw_design *out, const sw_problem *s, const double *x);
 

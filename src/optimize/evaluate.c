@@ -164,7 +164,13 @@ int sw_problem_design(sw_design *out, const sw_problem *s, const double *x)
         if (st) return st;
     }
     /* mass_g: auto follows the geometry: the parts this design would print
-     * (sw_parts_mass's volume model, ~10 us; docs/parts.md) */
+     * (sw_parts_mass's volume model, ~15 us; docs/parts.md).  An invalid
+     * design has no parts: its validation, not its weight, is the reason
+     * the caller reports */
+    if (out->mass_auto && sw_design_validate(out) != SW_OK) {
+        sw_errclear();
+        return SW_OK;
+    }
     return sw_parts_resolve_mass(out, NULL);
 }
 
