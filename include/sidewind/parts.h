@@ -245,6 +245,10 @@ typedef struct sw_part_info {
     double overhang_mm2;    /* facets facing down more than 45 deg from vertical, above the first layer */
     int supports_needed;    /* overhang_mm2 > 10 mm^2 */
     char pose[64];          /* which way of the part's frame is down: "-z down (a flat face)", ... */
+    /* the slicer settings written beside it (docs/parts.md, "Slicer settings") */
+    char print_settings[64]; /* its PrusaSlicer config file in the output folder ("shell.ini"), "" none */
+    double brim_mm;          /* the brim those settings ask for, 0: none */
+    double brim_estimate_mm2; /* the brim's first-layer area, estimated from the outline */
 } sw_part_info;
 
 typedef struct sw_export_result {

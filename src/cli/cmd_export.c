@@ -195,6 +195,16 @@ int cmd_export(int argc, char **argv)
                p->bbox_max_mm[2] - p->bbox_min_mm[2]);
         all_ok &= p->checks.ok;
     }
+    /* the PrusaSlicer settings written beside each part (parts.json "print_settings") */
+    printf("  slicer        ");
+    for (int i = 0, n = 0; i < r->n_parts; i++) {
+        const sw_part_info *p = &r->parts[i];
+        if (p->is_plate || !p->print_settings[0]) continue;
+        char brim[24] = "no brim";
+        if (p->brim_mm > 0) snprintf(brim, sizeof brim, "brim %g mm", p->brim_mm);
+        printf("%s %s: %s%s", n++ ? ";" : "", p->print_settings, brim, p->supports_needed ? ", supports" : "");
+    }
+    putchar('\n');
     printf("  bend           %.2f deg needed between shells, %.2f allowed (rings touch at %.2f, lug layers at %.2f);\n"
            "                 end shells tilt %.2f deg, the anchor joints allow %.2f\n",
            g->bend_needed_deg, g->bend_allowed_deg, g->bend_faces_deg, g->bend_layers_deg, g->end_tilt_deg,

@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "parts/internal.h"
+#include "parts/slicer.h"
 #include "sidewind/text.h"
 
 static int cancelled(const sw_parts_options *o) { return o && o->cancel && *o->cancel; }
@@ -180,6 +181,9 @@ static void json_part(FILE *f, const sw_part_info *pi, int last)
         fprintf(f, "     \"print\": {\"first_layer_mm2\": %.6g, \"overhang_mm2\": %.6g, \"supports_needed\": %s, "
                    "\"pose\": \"%s\"},\n",
                 pi->first_layer_mm2, pi->overhang_mm2, pi->supports_needed ? "true" : "false", pi->pose);
+    if (pi->print_settings[0]) /* slicer.c: the PrusaSlicer config written beside it */
+        fprintf(f, "     \"print_settings\": \"%s\", \"brim_mm\": %.6g, \"brim_estimate_mm2\": %.6g,\n",
+                pi->print_settings, pi->brim_mm, pi->brim_estimate_mm2);
     if (isfinite(pi->bed_room_mm))
         fprintf(f, "     \"bed\": {\"room_mm\": %.6g, \"turn_deg\": %.6g},\n", pi->bed_room_mm, pi->bed_turn_deg);
     fprintf(f, "     \"checks_passed\": [");
@@ -365,6 +369,16 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         pi->supports_needed = jb->pose.s.supports_needed;
         orient_describe(pi->pose, sizeof pi->pose, &jb->pose);
         out->printed_mass_g += pi->mass_g * pi->count;
+        /* its slicer settings beside it (slicer.c), from the printer and its print stats */
+        slicer_settings ss;
+        char label[96];
+        parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
+        if ((st = slicer_settings_for(&ss, &jb->mesh, &jb->pose.s, &p, layer_mm)) ||
+            (st = slicer_write_ini(&ss, dir, jb->name, label)))
+            goto done;
+        snprintf(pi->print_settings, sizeof pi->print_settings, "%s.ini", jb->name);
+        pi->brim_mm = ss.brim_mm;
+        pi->brim_estimate_mm2 = ss.brim_estimate_mm2;
     }
     if (o->bed_mm[0] > 0) {
         sw_part_mesh plates[SW_PARTS_MAX];
@@ -389,6 +403,9 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
                 sw_part_info *pi = &out->parts[out->n_parts++];
                 fill_info(pi, name, file, o, 1, &plates[k], &c, &p, now_s() - ts);
                 pi->is_plate = 1;
+                const sw_part_info *sh = &out->parts[nseg]; /* a plate of shells prints with the shell's settings */
+                memcpy(pi->print_settings, sh->print_settings, sizeof pi->print_settings);
+                pi->brim_mm = sh->brim_mm;
             }
         }
         for (int k = 0; k < np; k++) sw_part_mesh_free(&plates[k]);
