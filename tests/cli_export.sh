@@ -290,6 +290,42 @@ z = zipfile.ZipFile(os.path.join(sys.argv[5], "shell.3mf")).read("3D/3dmodel.mod
 assert '<metadata name="Description">sidewind ' in z and " part shell sha256 " in z, z[:400]
 EOF
 
+# ---- slicer settings beside the parts (issue 15, slicer.c) ---------------------------------
+# a PrusaSlicer config per part from the design's printer (here not the default one) and its print stats
+design p6.yaml "name: p6
+printer:
+  nozzle_mm: 0.6
+  layer_mm: 0.3
+  bed_x_mm: 300
+  bed_y_mm: 280
+  bed_z_mm: 250"
+run export "$TMP/p6.yaml" -o "$TMP/p6"
+expect_rc "export p6.yaml" 0
+if grep -qE "^  slicer +rod.ini: brim [0-9]+ mm, supports; shell.ini: brim [0-9]+ mm" "$TMP/out"; then
+    ok "export p6.yaml: the slicer line"
+else bad "export p6.yaml: no slicer line: $(grep slicer "$TMP/out")"; fi
+pycheck "slicer settings: the design's printer, supports as parts.json says, a brim only under 100 mm^2" \
+    "$TMP/p6" 0.6 0.3 "0x0,300x0,300x280,0x280" 250 "$TMP/e" 0.4 0.2 "0x0,250x0,250x210,0x210" 210 <<'EOF'
+import json, os, sys
+a = sys.argv[1:]
+for d, nozzle, layer, bed, height in (a[0:5], a[5:10]):
+    m = json.load(open(os.path.join(d, "parts.json")))
+    for p in m["parts"]:
+        if p["plate"]: continue
+        ini = dict(l.strip().split(" = ", 1) for l in open(os.path.join(d, p["print_settings"])) if " = " in l and l[0] != "#")
+        want = {"nozzle_diameter": nozzle, "layer_height": layer, "first_layer_height": layer,
+                "bed_shape": bed, "max_print_height": height}
+        assert all(ini[k] == v for k, v in want.items()), (d, p["name"], ini, want)
+        sup = p["print"]["supports_needed"]
+        assert ini["support_material"] == ("1" if sup else "0"), (p["name"], ini)
+        assert (ini.get("support_material_threshold"), ini.get("support_material_auto")) == (("45", "1") if sup else (None, None))
+        big = p["print"]["first_layer_mm2"] >= 100
+        assert (float(ini["brim_width"]) == 0) == big and p["brim_mm"] == float(ini["brim_width"]), (p["name"], ini, p)
+        assert big or 3 <= p["brim_mm"] <= 10 and ini["brim_type"] == "outer_only", (p["name"], ini)
+    # the anchors stand on their base (over 1800 mm^2): no brim
+    assert all(p["brim_mm"] == 0 for p in m["parts"] if p["name"].endswith("anchor")), m["parts"]
+EOF
+
 # ---- a slicer, as a user would -------------------------------------------------------------
 if command -v prusa-slicer >/dev/null; then
     export HOME="$TMP/home"
@@ -359,6 +395,50 @@ print("%s: first layer %.2f mm^2 (PrusaSlicer %.2f), overhang %.1f mm^2, support
       % (name, ref, area, p["overhang_mm2"], p["supports_needed"], support), file=sys.stderr)
 EOF
         else bad "prusa-slicer could not slice $f.stl with supports: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
+    done
+    # each part sliced with its own settings file (issue 15): PrusaSlicer reads every key (its G-code
+    # echoes the config), layer 1's part + brim (not the support) reaches 100 mm^2, supports and brim as asked
+    for f in rod_1 rod_2 shell head_anchor tail_anchor; do
+        if timeout 300 prusa-slicer --load "$TMP/e/$f.ini" --skirts 0 --export-gcode "$TMP/e/$f.stl" \
+            --output "$TMP/l_$f.gcode" >"$TMP/slice.log" 2>&1; then
+            pycheck "$f.stl with $f.ini: first layer >= 100 mm^2, the settings as written" "$TMP/e" "$f" "$TMP/l_$f.gcode" <<'EOF'
+import json, math, os, re, sys
+d, name, gcode = sys.argv[1:4]
+p = [q for q in json.load(open(os.path.join(d, "parts.json")))["parts"] if q["name"] == name][0]
+ini = dict(l.strip().split(" = ", 1) for l in open(os.path.join(d, p["print_settings"])) if " = " in l and l[0] != "#")
+echo = dict(l[2:].rstrip("\n").split(" = ", 1) for l in open(gcode) if l.startswith("; ") and " = " in l)
+assert all(echo.get(k) == v for k, v in ini.items()), [(k, v, echo.get(k)) for k, v in ini.items() if echo.get(k) != v]
+# layer 1's extruded area as the pose block measures it (line length x spacing), by type
+x = y = e = 0.0; w = h = None; layer = 0; typ = ""; area = {}; support = False
+for line in open(gcode):
+    if line.startswith(";LAYER_CHANGE"): layer += 1; continue
+    if line.startswith(";WIDTH:"): w = float(line[7:]); continue
+    if line.startswith(";HEIGHT:"): h = float(line[8:]); continue
+    if line.startswith(";TYPE:"):
+        typ = line[6:].strip(); support |= typ.startswith("Support material"); continue
+    if line.startswith("G92"):
+        g = re.search(r"E([-\d.]+)", line); e = float(g.group(1)) if g else e; continue
+    if not line.startswith("G1 "): continue
+    nx, ny, ne = x, y, e
+    for t in line.split(";")[0].split()[1:]:
+        if t[0] == "X": nx = float(t[1:])
+        elif t[0] == "Y": ny = float(t[1:])
+        elif t[0] == "E": ne = float(t[1:])
+    L = math.hypot(nx - x, ny - y)
+    if layer == 1 and ne > e and L > 0:
+        area[typ] = area.get(typ, 0) + L * (w - h * (1 - math.pi / 4))
+    x, y, e = nx, ny, ne
+brim = area.get("Skirt/Brim", 0.0)   # all brim: --skirts 0
+part = sum(v for k, v in area.items() if k != "Skirt/Brim" and not k.startswith("Support material"))
+# the issue's done-when: the part and its brim hold >= 100 mm^2 of the bed (the support's own
+# first layer, 480 mm^2 under the shell, is not counted: it breaks away)
+assert part + brim >= 100, (name, "part", part, "brim", brim, p["brim_mm"])
+assert (brim > 0) == (p["brim_mm"] > 0), (name, brim, p["brim_mm"])
+assert support == p["print"]["supports_needed"], (name, support)
+print("%s: layer 1 part %.1f + brim %.1f mm^2 (%g mm brim, estimated %.1f), supports %s"
+      % (name, part, brim, p["brim_mm"], p["brim_estimate_mm2"], support), file=sys.stderr)
+EOF
+        else bad "prusa-slicer --load $f.ini could not slice $f.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     done
     if timeout 300 prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
         ok "prusa-slicer slices shell.3mf"
