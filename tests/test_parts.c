@@ -409,7 +409,7 @@ static void test_export_manifest(void **state)
     assert_int_equal(r.rod_split.segments, 2);
     assert_string_equal(r.parts[2].name, "shell");
     int temps;
-    assert_int_equal(count_files(dir, &temps), 7);
+    assert_int_equal(count_files(dir, &temps), 12); /* 5 parts, their 5 slicer settings (NAME.ini), the plate, parts.json */
     assert_int_equal(temps, 0);
     char *js = slurp(tpath("export/huang2023/parts.json"));
     assert_non_null(js);
@@ -447,7 +447,7 @@ static void test_export_manifest(void **state)
     /* a second export replaces the files, no temporary left */
     o.bed_mm[0] = o.bed_mm[1] = 0;
     assert_int_equal(sw_parts_export(&r, &d, dir, &o), SW_OK);
-    assert_int_equal(count_files(dir, &temps), 7); /* the old plate stays, the manifest lists 5 */
+    assert_int_equal(count_files(dir, &temps), 12); /* the old plate stays, the manifest lists 5 */
     assert_int_equal(temps, 0);
 }
 
@@ -485,8 +485,9 @@ static void test_export_interrupted(void **state)
     assert_int_equal(sw_parts_export(&r, &d, dir2, &o), SW_ERR_IO);
     struct stat sb;
     assert_int_not_equal(stat(tpath("again/parts.json"), &sb), 0);
-    /* the five complete part files of the first run (the rod in two on the design's 250 x 210 bed) */
-    assert_int_equal(count_files(dir2, &temps), 5);
+    /* the five complete part files of the first run (the rod in two on the design's 250 x 210 bed) and their
+     * slicer settings */
+    assert_int_equal(count_files(dir2, &temps), 10);
     assert_int_equal(temps, 0);
 }
 

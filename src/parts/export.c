@@ -276,6 +276,32 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
     return SW_OK;
 }
 
+/* The slicer settings beside each part (slicer.c), from the printer and its
+ * print stats, NAME.ini; a plate of shells prints with the shell's. */
+static int write_settings(sw_export_result *out, const job *jobs, int nseg, const char *dir, const sw_design *d,
+                          const pgeo *p, double layer_mm)
+{
+    for (int k = 0; k < out->n_parts; k++) {
+        sw_part_info *pi = &out->parts[k];
+        if (pi->is_plate) { /* after the parts: the shell's settings are known */
+            memcpy(pi->print_settings, out->parts[nseg].print_settings, sizeof pi->print_settings);
+            pi->brim_mm = out->parts[nseg].brim_mm;
+            continue;
+        }
+        const job *jb = &jobs[k < nseg ? k : k == nseg ? nseg + 2 : k - 1]; /* the manifest's order */
+        slicer_settings ss;
+        char label[96];
+        parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
+        int st = slicer_settings_for(&ss, &jb->mesh, &jb->pose.s, p, layer_mm);
+        if (!st) st = slicer_write_ini(&ss, dir, jb->name, label);
+        if (st) return st;
+        snprintf(pi->print_settings, sizeof pi->print_settings, "%s.ini", jb->name);
+        pi->brim_mm = ss.brim_mm;
+        pi->brim_estimate_mm2 = ss.brim_estimate_mm2;
+    }
+    return SW_OK;
+}
+
 int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_parts_export: out is NULL");
@@ -369,16 +395,6 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         pi->supports_needed = jb->pose.s.supports_needed;
         orient_describe(pi->pose, sizeof pi->pose, &jb->pose);
         out->printed_mass_g += pi->mass_g * pi->count;
-        /* its slicer settings beside it (slicer.c), from the printer and its print stats */
-        slicer_settings ss;
-        char label[96];
-        parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
-        if ((st = slicer_settings_for(&ss, &jb->mesh, &jb->pose.s, &p, layer_mm)) ||
-            (st = slicer_write_ini(&ss, dir, jb->name, label)))
-            goto done;
-        snprintf(pi->print_settings, sizeof pi->print_settings, "%s.ini", jb->name);
-        pi->brim_mm = ss.brim_mm;
-        pi->brim_estimate_mm2 = ss.brim_estimate_mm2;
     }
     if (o->bed_mm[0] > 0) {
         sw_part_mesh plates[SW_PARTS_MAX];
@@ -403,9 +419,6 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
                 sw_part_info *pi = &out->parts[out->n_parts++];
                 fill_info(pi, name, file, o, 1, &plates[k], &c, &p, now_s() - ts);
                 pi->is_plate = 1;
-                const sw_part_info *sh = &out->parts[nseg]; /* a plate of shells prints with the shell's settings */
-                memcpy(pi->print_settings, sh->print_settings, sizeof pi->print_settings);
-                pi->brim_mm = sh->brim_mm;
             }
         }
         for (int k = 0; k < np; k++) sw_part_mesh_free(&plates[k]);
@@ -417,6 +430,8 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         st = interrupted_msg(jobs, njobs, dir, ext);
         goto done;
     }
+    /* after the last check for an interruption: an interrupted export leaves part files only */
+    if ((st = write_settings(out, jobs, nseg, dir, d, &p, layer_mm))) goto done;
     out->seconds = now_s() - t0;
     st = write_manifest(dir, d, o, &p, out);
 done:
