@@ -212,6 +212,26 @@ static int star_union(const poly *A, const poly *B, poly *out)
     return out->oom ? -1 : 0;
 }
 
+/* The hole labels (label.c) as prisms from outside the rear face (z = -1)
+ * to their depth, into the holes' operand: they stand clear of every hole
+ * (anchor.label_room), so its components stay disjoint. */
+static int anchor_labels(const pgeo *p, int tail, mb *H, const char *what)
+{
+    label_stroke *ls = malloc(LABEL_MAX_STROKES * sizeof *ls);
+    if (!ls) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", what);
+    int n = label_strokes(p, tail, ls, LABEL_MAX_STROKES), st = SW_OK;
+    if (n > LABEL_MAX_STROKES) st = sw__seterr(SW_ERR_INTERNAL, "%s: %d label strokes", what, n);
+    frame id = fr(0, 0, 0, X_, Y_);
+    for (int i = 0; i < n && !st; i++) {
+        poly q = {0};
+        for (int j = 0; j < ls[i].n; j++) pl_add(&q, ls[i].x[j], ls[i].y[j]);
+        st = prim_prism(H, &q, -1, label_depth(p), &id, what);
+        pl_free(&q);
+    }
+    free(ls);
+    return st;
+}
+
 /* Head (tail = 0) or tail anchor, in its frame: axis z towards the shells,
  * y up, plate on z = 0.  The slope hole theta sits at the polar angle
  * 90 deg + theta (head) or 90 deg - theta (tail) about z: the world's
@@ -291,6 +311,7 @@ static int build_anchor(const pgeo *p, const tess *ts, int tail, mb *out)
             st = cylinder(&H, ts, p->h.hole_r, p->h.R_hin - 0.5, p->h.R_a + 0.6, 0.25, &fp, what);
         }
     if (st) goto done;
+    if (p->labels && (st = anchor_labels(p, tail, &H, what))) goto done;
     if ((st = cg_op(cg, &H, SW__CGM_DIFFERENCE, tail ? "tail anchor: holes" : "head anchor: holes"))) goto done;
     st = cg_out(cg, out);
 done:

@@ -484,6 +484,23 @@ static int geo_printer(pgeo *p, const sw_design *d)
                 sp->joint_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, d_need);
 }
 
+/* The anchors' hole labels (label.c): each hole's angle engraved into the
+ * plate's rear face, in strokes of two nozzle widths, 3 layers deep.  A
+ * rule like the others, so that a design export accepts has its labels:
+ * without them the holes cannot be told apart on the part. */
+static int geo_labels(pgeo *p, const sw_design *d)
+{
+    p->layer = d->layer_height * MMPM;
+    p->labels = 1;
+    double head = label_room(p, 0), tail = label_room(p, 1);
+    return rule(p, "anchor.label_room", "mm", fmin(head, tail), 0,
+                "the %s anchor has no room for its hole labels (%.2f mm short: one row of the %d angles along "
+                "the plate's lower edge, %.2f mm strokes, and a tick under each hole clear of the %s): widen "
+                "or lower anchor.foot_*, or give fewer anchor.slope_holes_deg",
+                head <= tail ? "head" : "tail", -fmin(head, tail), p->h.nholes, 2 * p->nozzle,
+                head <= tail ? "motor recess and screws" : "bore");
+}
+
 /* The steps run in this order, each returning at its first failed check
  * (sw_parts_geometry returns what the steps before it derived). */
 int geo_derive(pgeo *p, const sw_design *d, int keep_going)
@@ -497,7 +514,8 @@ int geo_derive(pgeo *p, const sw_design *d, int keep_going)
     sw__hood_init(&p->h, d);
     if ((st = geo_shell(p, d, &dv)) || (st = geo_rod(p, d, &dv)) || (st = geo_bend(p, &dv)) ||
         (st = geo_rod_ends(p, d)) || (st = geo_anchor(p, d)) || (st = geo_head(p, d)) ||
-        (st = geo_hub_journal(p, d)) || (st = geo_printer(p, d)))
+        (st = geo_hub_journal(p, d)) || (st = geo_printer(p, d)) ||
+        (st = geo_labels(p, d)))
         return st;
     p->density_g_mm3 = d->density * 1e-6; /* kg/m^3 -> g/mm^3 */
     p->motor_mass_g = d->motor_mass * 1e3;

@@ -11,6 +11,7 @@
  *   volume.c    the parts' volumes as designed, closed form (no mesh)
  *   mass.c      the robot's mass from them; mass_g: auto, resolved where a
  *               design is evaluated
+ *   label.c     the anchors' hole labels: a stroke font and its layout
  *   cgal/       the CGAL Booleans and checks behind a C header
  * docs/parts.md explains every part; the short version:
  *
@@ -153,6 +154,8 @@ typedef struct {
     double density_g_mm3, motor_mass_g;
     /* the printer (printer.*, or export's bed) and the rod's split (geometry.c, geo_printer) */
     double bed[3], nozzle;
+    double layer; /* printer.layer_mm (the hole labels' depth, label.c) */
+    int labels;   /* 1: the anchors' holes labelled (geo_derive; a test may clear it) */
     int nseg;                          /* rod segments, 1 = not split */
     double cut_s[SW_ROD_MAX_SEGMENTS]; /* joint i (1..nseg-1): arc length of its middle along the helix */
     double lap, pin_r, box_u, box_m;   /* lap length, pin hole radius, the cut boxes' half-extents */
@@ -190,6 +193,25 @@ double bed_room_points(const double *xy, size_t n, size_t stride, double bx, dou
 double file_value(double x, sw_part_format f);
 /* The first check in c that fails, in words. */
 const char *check_failure(const sw_mesh_checks *c);
+
+/* ---- the anchors' hole labels (label.c; docs/parts.md, "Hole labels") ---- */
+
+/* One stroke: a convex polygon, counter-clockwise in the anchor frame
+ * (x, y), engraved from the plate's rear face z = 0 to label_depth. */
+typedef struct {
+    double x[6], y[6];
+    int n;
+} label_stroke;
+
+#define LABEL_MAX_STROKES (SW_MAX_SLOPE_HOLES * 32) /* 3 digits, point, degree sign and tick: 25 at most */
+/* anchor.label_room of the head (tail = 0) or tail anchor, mm (>= 0: the
+ * labels fit: the row, the ticks clear of the recess, screws or bore and
+ * of each other, the plate under them). */
+double label_room(const pgeo *p, int tail);
+/* Depth of the engraving: 3 layers, mm. */
+double label_depth(const pgeo *p);
+/* The strokes into out[0..cap); the count (more than cap: the rest left out). */
+int label_strokes(const pgeo *p, int tail, label_stroke *out, int cap);
 
 /* ---- volumes as designed (volume.c, mass.c) ---- */
 
