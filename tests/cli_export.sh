@@ -398,10 +398,13 @@ EOF
     done
     # each part sliced with its own settings file (issue 15): PrusaSlicer reads every key (its G-code
     # echoes the config), layer 1's part + brim (not the support) reaches 100 mm^2, supports and brim as asked
-    for f in rod_1 rod_2 shell head_anchor tail_anchor; do
-        if timeout 300 prusa-slicer --load "$TMP/e/$f.ini" --skirts 0 --export-gcode "$TMP/e/$f.stl" \
-            --output "$TMP/l_$f.gcode" >"$TMP/slice.log" 2>&1; then
-            pycheck "$f.stl with $f.ini: first layer >= 100 mm^2, the settings as written" "$TMP/e" "$f" "$TMP/l_$f.gcode" <<'EOF'
+    # (b250: the issue's `export designs/huang2023.yaml --bed 250x210`)
+    for df in e/rod_1 e/rod_2 e/shell e/head_anchor e/tail_anchor b250/shell; do
+        f=${df#*/}
+        if timeout 300 prusa-slicer --load "$TMP/$df.ini" --skirts 0 --export-gcode "$TMP/$df.stl" \
+            --output "$TMP/l_${df/\//_}.gcode" >"$TMP/slice.log" 2>&1; then
+            pycheck "$df.stl with $f.ini: first layer >= 100 mm^2, the settings as written" "$TMP/${df%/*}" "$f" \
+                "$TMP/l_${df/\//_}.gcode" <<'EOF'
 import json, math, os, re, sys
 d, name, gcode = sys.argv[1:4]
 p = [q for q in json.load(open(os.path.join(d, "parts.json")))["parts"] if q["name"] == name][0]
@@ -438,7 +441,7 @@ assert support == p["print"]["supports_needed"], (name, support)
 print("%s: layer 1 part %.1f + brim %.1f mm^2 (%g mm brim, estimated %.1f), supports %s"
       % (name, part, brim, p["brim_mm"], p["brim_estimate_mm2"], support), file=sys.stderr)
 EOF
-        else bad "prusa-slicer --load $f.ini could not slice $f.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
+        else bad "prusa-slicer --load $df.ini could not slice $df.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     done
     if timeout 300 prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
         ok "prusa-slicer slices shell.3mf"
