@@ -167,7 +167,7 @@ static void test_settings_file(void **state)
     struct dirent *e;
     int left = 0;
     while ((e = readdir(dd)))
-        if (e->d_name[0] != '.' || strstr(e->d_name, ".tmp-")) left += strcmp(e->d_name, ".") && strcmp(e->d_name, "..");
+        left += strcmp(e->d_name, ".") && strcmp(e->d_name, ".."); /* both files were removed: anything is left over */
     closedir(dd);
     assert_int_equal(left, 0); /* no temporary left behind */
     rmdir(dir);

@@ -49,7 +49,8 @@ static seg *section_segments(const sw_part_mesh *m, double h, double cx, double 
     if (!s) return NULL;
     for (size_t t = 0; t < m->n_tri; t++) {
         const uint32_t *ix = m->tri + 3 * t;
-        const double *p[3] = {m->xyz_mm + 3 * (size_t)ix[0], m->xyz_mm + 3 * (size_t)ix[1], m->xyz_mm + 3 * (size_t)ix[2]};
+        const double *p[3] = {m->xyz_mm + 3 * (size_t)ix[0], m->xyz_mm + 3 * (size_t)ix[1],
+                              m->xyz_mm + 3 * (size_t)ix[2]};
         int up[3] = {p[0][2] >= h, p[1][2] >= h, p[2][2] >= h};
         if (up[0] == up[1] && up[1] == up[2]) continue;
         if (k == cap) {
@@ -134,7 +135,9 @@ double slicer_brim_mm(const slicer_outline *o)
 {
     if (o->area_mm2 >= SLICER_FIRST_LAYER_MM2) return 0;
     double w = SLICER_BRIM_MIN_MM;
-    while (w < SLICER_BRIM_MAX_MM && o->area_mm2 + SLICER_BRIM_CREDIT * slicer_brim_area_mm2(o, w) < SLICER_FIRST_LAYER_MM2) w += 1;
+    while (w < SLICER_BRIM_MAX_MM &&
+           o->area_mm2 + SLICER_BRIM_CREDIT * slicer_brim_area_mm2(o, w) < SLICER_FIRST_LAYER_MM2)
+        w += 1;
     return w;
 }
 
