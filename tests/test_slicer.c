@@ -132,6 +132,39 @@ static void test_tube_and_two_cylinders(void **state)
     sw_part_mesh_free(&m);
 }
 
+/* The default design's parts in their print poses (CGAL meshes, welded): every section segment
+ * chains into a closed loop, and the loops' area is orient.c's section of the mesh as rounded (the
+ * same segments, summed unchained: 1e-9 relative); the shell gets a brim, the tail anchor on its plate none. */
+static void test_default_parts(void **state)
+{
+    (void)state;
+    sw_design d;
+    sw_design_default(&d);
+    pgeo p;
+    assert_int_equal(geo_derive(&p, &d, 0), SW_OK);
+    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
+    const sw_part_kind kinds[2] = {SW_PART_SHELL, SW_PART_TAIL_ANCHOR};
+    for (int k = 0; k < 2; k++) {
+        sw_part_mesh m;
+        assert_int_equal(build_checked(&p, kinds[k], &o, 0, &m, NULL), SW_OK);
+        print_pose pose;
+        assert_int_equal(orient_choose(&pose, &m, LAYER, 210), SW_OK);
+        orient_apply(&m, &pose);
+        slicer_outline ol;
+        outline(&ol, &m);
+        double lo[3], hi[3];
+        sw_part_mesh_bbox(&m, lo, hi);
+        near(ol.area_mm2, orient_section_mm2(&m, lo[2] + 0.5 * LAYER), REL, "default part: outline = orient's section");
+        assert_true(ol.outer_loops >= 1 && ol.outer_perimeter_mm > 0);
+        slicer_settings st;
+        assert_int_equal(slicer_settings_for(&st, &m, &pose.s, &p, LAYER), SW_OK);
+        if (kinds[k] == SW_PART_SHELL) assert_true(st.brim_mm >= SLICER_BRIM_MIN_MM && st.supports);
+        else near(st.brim_mm, 0, 0, "tail anchor: no brim");
+        near(st.nozzle_mm, d.nozzle * 1e3, REL, "nozzle from the design's printer");
+        sw_part_mesh_free(&m);
+    }
+}
+
 /* The file: the printer's values under PrusaSlicer's key names, supports and brim as asked. */
 static void test_settings_file(void **state)
 {
@@ -179,6 +212,7 @@ int main(void)
         cmocka_unit_test(test_cylinder_outline_and_brim),
         cmocka_unit_test(test_small_and_large_first_layers),
         cmocka_unit_test(test_tube_and_two_cylinders),
+        cmocka_unit_test(test_default_parts),
         cmocka_unit_test(test_settings_file),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
