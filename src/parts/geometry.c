@@ -496,7 +496,8 @@ static int geo_labels(pgeo *p, const sw_design *d)
     return rule(p, "anchor.label_room", "mm", fmin(head, tail), 0,
                 "the %s anchor has no room for its hole labels (%.2f mm short: one row of the %d angles along "
                 "the plate's lower edge, %.2f mm strokes, and a tick under each hole clear of the %s): widen "
-                "or lower anchor.foot_*, or give fewer anchor.slope_holes_deg",
+                "or lower the feet (anchor.foot_width_mm, anchor.foot_below_axis_mm), or give fewer or "
+                "farther-spaced anchor.slope_holes_deg",
                 head <= tail ? "head" : "tail", -fmin(head, tail), p->h.nholes, 2 * p->nozzle,
                 head <= tail ? "motor recess and screws" : "bore");
 }
