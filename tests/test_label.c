@@ -161,6 +161,7 @@ static void test_labelled_anchors(void **state)
         int n = label_strokes(&p, tail, strokes, LABEL_MAX_STROKES);
         double a = 0;
         for (int i = 0; i < n; i++) a += area(&strokes[i]);
+        assert_true(fabs(label_area(&p, tail) - a) <= 1e-9 * a); /* the volume model's figure (no strokes stored) */
         double removed = sw_part_mesh_volume(&without) - sw_part_mesh_volume(&with), want = a * label_depth(&p);
         /* both meshes are rounded to float: 2^-24 of ~30 mm (1.8e-6 mm) over
          * their ~9000 mm^2 surface is 0.016 mm^3 each */

@@ -212,6 +212,9 @@ double label_room(const pgeo *p, int tail);
 double label_depth(const pgeo *p);
 /* The strokes into out[0..cap); the count (more than cap: the rest left out). */
 int label_strokes(const pgeo *p, int tail, label_stroke *out, int cap);
+/* Their total area, mm^2 (times label_depth: the volume they remove; no
+ * mesh, a few microseconds). */
+double label_area(const pgeo *p, int tail);
 
 /* ---- volumes as designed (volume.c, mass.c) ---- */
 

@@ -139,24 +139,39 @@ double label_room(const pgeo *p, int tail)
 /* ---- strokes ---- */
 
 typedef struct {
-    label_stroke *out;
+    label_stroke *out; /* NULL: only their area */
     int cap, n;
+    double area;
 } sink;
+
+static double stroke_area(const label_stroke *o)
+{
+    double a = 0;
+    for (int j = 0; j < o->n; j++) {
+        int k = (j + 1) % o->n;
+        a += o->x[j] * o->y[k] - o->x[k] * o->y[j];
+    }
+    return 0.5 * a;
+}
 
 /* A polygon in text coordinates (u to the right, v up, as read from
  * outside: u = -x) at the text origin (u0, v0), into the anchor frame. */
+static void put(sink *k, const label_stroke *o)
+{
+    k->area += stroke_area(o);
+    if (k->out && k->n < k->cap) k->out[k->n] = *o;
+    k->n++;
+}
+
 static void emit(sink *k, const double *uv, int n, double u0, double v0)
 {
-    if (k->n >= k->cap) {
-        k->n++;
-        return;
-    }
-    label_stroke *o = &k->out[k->n++];
-    o->n = n;
+    label_stroke o;
+    o.n = n;
     for (int j = 0; j < n; j++) { /* mirrored: reverse the order to stay counter-clockwise */
-        o->x[j] = -(u0 + uv[2 * (n - 1 - j)]);
-        o->y[j] = v0 + uv[2 * (n - 1 - j) + 1];
+        o.x[j] = -(u0 + uv[2 * (n - 1 - j)]);
+        o.y[j] = v0 + uv[2 * (n - 1 - j) + 1];
     }
+    put(k, &o);
 }
 
 /* The segment from node P to node Q, width s, pointed ends F_TIP s short. */
@@ -195,11 +210,10 @@ static void glyph(sink *k, double s, char c, double u0, double v0)
     if (segs & SG) segment(k, s, l, mid, r, mid, u0, v0);
 }
 
-int label_strokes(const pgeo *p, int tail, label_stroke *out, int cap)
+static void strokes(sink *k, const pgeo *p, int tail)
 {
     layout L;
     lay_out(&L, p, tail);
-    sink k = {out, cap, 0};
     double s = L.s, sg = tail ? -1 : 1, x = L.x0;
     for (int q = 0; q < L.n; q++) {
         int i = L.order[q];
@@ -207,22 +221,30 @@ int label_strokes(const pgeo *p, int tail, label_stroke *out, int cap)
         /* the label spans x in [x, x + w]; read from outside it starts at u = -(x + w) */
         double w = text_w(t) * s, u = -(x + w);
         for (int j = 0; t[j]; j++) {
-            glyph(&k, s, t[j], u, L.y_bot);
+            glyph(k, s, t[j], u, L.y_bot);
             u += (char_w(t[j]) + F_CHAR) * s;
         }
         x += w + F_LABEL * s;
         /* the tick, in the anchor frame directly */
         double th = p->h.holes[i], dx = sg * sin(th), dy = -cos(th), nx = -dy, ny = dx, h = 0.5 * s;
         double a = L.rho_in[i], b = L.rho_out[i];
-        if (k.n < cap) {
-            label_stroke *o = &out[k.n];
-            double px[4] = {a * dx - h * nx, b * dx - h * nx, b * dx + h * nx, a * dx + h * nx};
-            double py[4] = {a * dy - h * ny, b * dy - h * ny, b * dy + h * ny, a * dy + h * ny};
-            o->n = 4;
-            memcpy(o->x, px, sizeof px);
-            memcpy(o->y, py, sizeof py);
-        }
-        k.n++;
+        label_stroke o = {{a * dx - h * nx, b * dx - h * nx, b * dx + h * nx, a * dx + h * nx},
+                          {a * dy - h * ny, b * dy - h * ny, b * dy + h * ny, a * dy + h * ny},
+                          4};
+        put(k, &o);
     }
+}
+
+int label_strokes(const pgeo *p, int tail, label_stroke *out, int cap)
+{
+    sink k = {out, cap, 0, 0};
+    strokes(&k, p, tail);
     return k.n;
+}
+
+double label_area(const pgeo *p, int tail)
+{
+    sink k = {NULL, 0, 0, 0};
+    strokes(&k, p, tail);
+    return k.area;
 }
