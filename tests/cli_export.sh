@@ -162,7 +162,8 @@ design strong.yaml "motor:
   stall_torque_Nm: 0.4
   no_load_rps: 3"
 expect_input_error "joints weaker than the motor" export "$TMP/strong.yaml" -o "$TMP/x" --bed 250x210
-expect_err "joints weaker than the motor" "the rod's joints do not carry 0.4 N m (motor.stall_torque_Nm)"
+# the line's torque at the design's 1.5 rev/s: 0.4 (1 - 1.5 / 3) = 0.2 N m
+expect_err "joints weaker than the motor" "the rod's joints do not carry 0.2 N m (motor.stall_torque_Nm's line at motor.speed_rps)"
 expect_err "joints weaker than the motor" "[margin rod.joint_torque = -"
 run export -o "$TMP/b400" --bed 400x400x250
 expect_rc "export --bed 400x400x250" 0
@@ -291,11 +292,12 @@ assert '<metadata name="Description">sidewind ' in z and " part shell sha256 " i
 EOF
 
 # ---- slicer settings beside the parts (issue 15, slicer.c) ---------------------------------
-# a PrusaSlicer config per part from the design's printer (here not the default one) and its print stats
+# a PrusaSlicer config per part from the design's printer (here not the default one; a finer nozzle,
+# as a coarser one's strokes leave the anchors' engraved hole labels no room) and its print stats
 design p6.yaml "name: p6
 printer:
-  nozzle_mm: 0.6
-  layer_mm: 0.3
+  nozzle_mm: 0.3
+  layer_mm: 0.15
   bed_x_mm: 300
   bed_y_mm: 280
   bed_z_mm: 250"
@@ -305,7 +307,7 @@ if grep -qE "^  slicer +rod.ini: brim [0-9]+ mm, supports; shell.ini: brim [0-9]
     ok "export p6.yaml: the slicer line"
 else bad "export p6.yaml: no slicer line: $(grep slicer "$TMP/out")"; fi
 pycheck "slicer settings: the design's printer, supports as parts.json says, a brim only under 100 mm^2" \
-    "$TMP/p6" 0.6 0.3 "0x0,300x0,300x280,0x280" 250 "$TMP/e" 0.4 0.2 "0x0,250x0,250x210,0x210" 210 <<'EOF'
+    "$TMP/p6" 0.3 0.15 "0x0,300x0,300x280,0x280" 250 "$TMP/e" 0.4 0.2 "0x0,250x0,250x210,0x210" 210 <<'EOF'
 import json, os, sys
 a = sys.argv[1:]
 for d, nozzle, layer, bed, height in (a[0:5], a[5:10]):
@@ -324,6 +326,21 @@ for d, nozzle, layer, bed, height in (a[0:5], a[5:10]):
         assert big or 3 <= p["brim_mm"] <= 10 and ini["brim_type"] == "outer_only", (p["name"], ini)
     # the anchors stand on their base (over 1800 mm^2): no brim
     assert all(p["brim_mm"] == 0 for p in m["parts"] if p["name"].endswith("anchor")), m["parts"]
+EOF
+pycheck "3mf: PrusaSlicer's object settings (Metadata/Slic3r_PE_model.config) as the .ini says" "$TMP/f_3mf" <<'EOF'
+import json, os, sys, zipfile
+import xml.etree.ElementTree as ET
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "parts.json")))
+for p in m["parts"]:
+    z = zipfile.ZipFile(os.path.join(d, p["file"]))
+    obj = ET.fromstring(z.read("Metadata/Slic3r_PE_model.config")).find("object")
+    meta = {e.get("key"): e.get("value") for e in obj.findall("metadata")}
+    ini = dict(l.strip().split(" = ", 1) for l in open(os.path.join(d, p["print_settings"])) if " = " in l and l[0] != "#")
+    for k in ("layer_height", "brim_width", "support_material", "support_material_threshold", "brim_type"):
+        assert meta.get(k) == ini.get(k), (p["name"], k, meta.get(k), ini.get(k))
+    vol = obj.find("volume")   # one volume over every triangle
+    assert (vol.get("firstid"), vol.get("lastid")) == ("0", str(p["triangles"] - 1)), (p["name"], vol.attrib)
 EOF
 
 # ---- a slicer, as a user would -------------------------------------------------------------
@@ -398,19 +415,25 @@ EOF
     done
     # each part sliced with its own settings file (issue 15): PrusaSlicer reads every key (its G-code
     # echoes the config), layer 1's part + brim (not the support) reaches 100 mm^2, supports and brim as asked
-    # (b250: the issue's `export designs/huang2023.yaml --bed 250x210`)
-    for df in e/rod_1 e/rod_2 e/shell e/head_anchor e/tail_anchor b250/shell; do
+    # (b250: the issue's `export designs/huang2023.yaml --bed 250x210`); the 3MF alone, which
+    # carries the object settings (brim, supports, layer height; the first layer's height is
+    # the printer's, given here)
+    for df in e/rod_1 e/rod_2 e/shell e/head_anchor e/tail_anchor b250/shell f_3mf/shell; do
         f=${df#*/}
-        if timeout 300 prusa-slicer --load "$TMP/$df.ini" --skirts 0 --export-gcode "$TMP/$df.stl" \
-            --output "$TMP/l_${df/\//_}.gcode" >"$TMP/slice.log" 2>&1; then
-            pycheck "$df.stl with $f.ini: first layer >= 100 mm^2, the settings as written" "$TMP/${df%/*}" "$f" \
+        case $df in
+        f_3mf/*) args=(--first-layer-height 0.2 --export-gcode "$TMP/$df.3mf") ;;
+        *) args=(--load "$TMP/$df.ini" --export-gcode "$TMP/$df.stl") ;;
+        esac
+        if timeout 300 prusa-slicer --skirts 0 "${args[@]}" --output "$TMP/l_${df/\//_}.gcode" >"$TMP/slice.log" 2>&1; then
+            pycheck "$df with its settings: first layer >= 100 mm^2, the settings as written" "$TMP/${df%/*}" "$f" \
                 "$TMP/l_${df/\//_}.gcode" <<'EOF'
 import json, math, os, re, sys
 d, name, gcode = sys.argv[1:4]
 p = [q for q in json.load(open(os.path.join(d, "parts.json")))["parts"] if q["name"] == name][0]
 ini = dict(l.strip().split(" = ", 1) for l in open(os.path.join(d, p["print_settings"])) if " = " in l and l[0] != "#")
 echo = dict(l[2:].rstrip("\n").split(" = ", 1) for l in open(gcode) if l.startswith("; ") and " = " in l)
-assert all(echo.get(k) == v for k, v in ini.items()), [(k, v, echo.get(k)) for k, v in ini.items() if echo.get(k) != v]
+if p["format"] != "3mf":   # a 3MF's object settings are not echoed with the print's
+    assert all(echo.get(k) == v for k, v in ini.items()), [(k, v, echo.get(k)) for k, v in ini.items() if echo.get(k) != v]
 # layer 1's extruded area as the pose block measures it (line length x spacing), by type
 x = y = e = 0.0; w = h = None; layer = 0; typ = ""; area = {}; support = False
 for line in open(gcode):
@@ -441,7 +464,7 @@ assert support == p["print"]["supports_needed"], (name, support)
 print("%s: layer 1 part %.1f + brim %.1f mm^2 (%g mm brim, estimated %.1f), supports %s"
       % (name, part, brim, p["brim_mm"], p["brim_estimate_mm2"], support), file=sys.stderr)
 EOF
-        else bad "prusa-slicer --load $df.ini could not slice $df.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
+        else bad "prusa-slicer could not slice $df with its settings: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     done
     if timeout 300 prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
         ok "prusa-slicer slices shell.3mf"

@@ -37,6 +37,8 @@ typedef struct {
     char name[32]; /* "rod", "rod_1", "shell", ... */
     double room, turn; /* bed room (mm) and the turn about z it fits at (deg) */
     print_pose pose;   /* the print pose it is written in (orient.c) */
+    slicer_settings ss; /* its slicer settings (slicer.c) */
+    char cfg[1024];     /* ... as a 3MF's object settings */
     sw_part_mesh mesh;
     sw_mesh_checks chk;
     int st;
@@ -276,10 +278,10 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
     return SW_OK;
 }
 
-/* The slicer settings beside each part (slicer.c), from the printer and its
- * print stats, NAME.ini; a plate of shells prints with the shell's. */
-static int write_settings(sw_export_result *out, const job *jobs, int nseg, const char *dir, const sw_design *d,
-                          const pgeo *p, double layer_mm)
+/* The slicer settings beside each part (slicer.c, computed from the printer
+ * and its print stats as it was written), NAME.ini; a plate of shells prints
+ * with the shell's. */
+static int write_settings(sw_export_result *out, const job *jobs, int nseg, const char *dir, const sw_design *d)
 {
     for (int k = 0; k < out->n_parts; k++) {
         sw_part_info *pi = &out->parts[k];
@@ -289,15 +291,13 @@ static int write_settings(sw_export_result *out, const job *jobs, int nseg, cons
             continue;
         }
         const job *jb = &jobs[k < nseg ? k : k == nseg ? nseg + 2 : k - 1]; /* the manifest's order */
-        slicer_settings ss;
         char label[96];
         parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
-        int st = slicer_settings_for(&ss, &jb->mesh, &jb->pose.s, p, layer_mm);
-        if (!st) st = slicer_write_ini(&ss, dir, jb->name, label);
+        int st = slicer_write_ini(&jb->ss, dir, jb->name, label);
         if (st) return st;
         snprintf(pi->print_settings, sizeof pi->print_settings, "%s.ini", jb->name);
-        pi->brim_mm = ss.brim_mm;
-        pi->brim_estimate_mm2 = ss.brim_estimate_mm2;
+        pi->brim_mm = jb->ss.brim_mm;
+        pi->brim_estimate_mm2 = jb->ss.brim_estimate_mm2;
     }
     return SW_OK;
 }
@@ -358,13 +358,16 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
             if (!jb->st) /* turned to its print pose first: the bed sees that footprint */
                 jb->st = orient_part(&jb->pose, &jb->mesh, &jb->chk, layer_mm, p.bed[2]);
             if (!jb->st) jb->st = fit_bed(jb, &p, o->format);
+            if (!jb->st) jb->st = slicer_settings_for(&jb->ss, &jb->mesh, &jb->pose.s, &p, layer_mm);
+            if (!jb->st && slicer_3mf_metadata(&jb->ss, jb->cfg, sizeof jb->cfg) < 0)
+                jb->st = sw__seterr(SW_ERR_INTERNAL, "the %s's slicer settings are too long", jb->name);
             if (!jb->st && cancelled(o)) jb->st = sw__seterr(SW_ERR_IO, "interrupted");
             if (!jb->st) {
                 char fp[4200];
                 snprintf(fp, sizeof fp, "%s/%s%s", dir, jb->name, ext);
                 char label[96];
                 parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
-                jb->st = mesh_write_labelled(&jb->mesh, fp, o->format, label);
+                jb->st = mesh_write_configured(&jb->mesh, fp, o->format, label, jb->cfg);
                 jb->written = !jb->st;
             }
         }
@@ -414,7 +417,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
             snprintf(fp, sizeof fp, "%s/%s", dir, file);
             char label[96];
             parts_file_label(label, sizeof label, d->name, name, out->design_sha256);
-            if (!st) st = mesh_write_labelled(&plates[k], fp, o->format, label);
+            if (!st) st = mesh_write_configured(&plates[k], fp, o->format, label, jobs[nseg + 2].cfg); /* the shell's */
             if (!st) {
                 sw_part_info *pi = &out->parts[out->n_parts++];
                 fill_info(pi, name, file, o, 1, &plates[k], &c, &p, now_s() - ts);
@@ -431,7 +434,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         goto done;
     }
     /* after the last check for an interruption: an interrupted export leaves part files only */
-    if ((st = write_settings(out, jobs, nseg, dir, d, &p, layer_mm))) goto done;
+    if ((st = write_settings(out, jobs, nseg, dir, d))) goto done;
     out->seconds = now_s() - t0;
     st = write_manifest(dir, d, o, &p, out);
 done:

@@ -348,7 +348,30 @@ static void put_xml_text(FILE *f, const char *s)
         else fputc(*c, f);
 }
 
-static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name, const char *label)
+/* PrusaSlicer's per-object settings of a 3MF (Metadata/Slic3r_PE_model.config): the object's
+ * metadata lines `cfg` (slicer.c), its one volume spanning every triangle (without a volume
+ * PrusaSlicer loads an empty object). */
+static char *slic3r_model_config(const sw_part_mesh *m, const char *name, const char *cfg, size_t *len)
+{
+    char *buf = NULL;
+    FILE *f = open_memstream(&buf, len);
+    if (!f) return NULL;
+    fputs("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<config>\n<object id=\"1\" instances_count=\"1\">\n"
+          "<metadata type=\"object\" key=\"name\" value=\"", f);
+    put_xml_text(f, name);
+    fprintf(f, "\"/>\n%s<volume firstid=\"0\" lastid=\"%zu\">\n<metadata type=\"volume\" key=\"name\" value=\"", cfg,
+            m->n_tri - 1);
+    put_xml_text(f, name);
+    fputs("\"/>\n</volume>\n</object>\n</config>\n", f);
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name, const char *label, const char *cfg)
 {
     static const char types[] =
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -386,11 +409,19 @@ static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name, c
         free(buf);
         return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", name);
     }
-    zentry e[3] = {{"[Content_Types].xml", types, sizeof types - 1},
+    size_t clen = 0;
+    char *cbuf = cfg && *cfg ? slic3r_model_config(m, name, cfg, &clen) : NULL;
+    if (cfg && *cfg && !cbuf) {
+        free(buf);
+        return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", name);
+    }
+    zentry e[4] = {{"[Content_Types].xml", types, sizeof types - 1},
                    {"_rels/.rels", rels, sizeof rels - 1},
-                   {"3D/3dmodel.model", buf, len}};
-    int rc = zip_stored(tmp, e, 3);
+                   {"3D/3dmodel.model", buf, len},
+                   {"Metadata/Slic3r_PE_model.config", cbuf, clen}};
+    int rc = zip_stored(tmp, e, cbuf ? 4 : 3);
     free(buf);
+    free(cbuf);
     return rc ? sw__seterr(SW_ERR_IO, "%s: cannot write %s: %s", name, tmp, strerror(errno)) : SW_OK;
 }
 
@@ -410,9 +441,10 @@ static int stl_header(const char *tmp, const char *label, const char *name)
     return SW_OK;
 }
 
-static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, const char *name, const char *label)
+static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, const char *name, const char *label,
+                      const char *cfg)
 {
-    if (f == SW_FORMAT_3MF) return write_3mf(m, tmp, name, label);
+    if (f == SW_FORMAT_3MF) return write_3mf(m, tmp, name, label, cfg);
     if (m->n_vert > UINT_MAX || m->n_tri > UINT_MAX) return sw__seterr(SW_ERR_LIMIT, "%s: mesh too large", name);
     scene_store *s = calloc(1, sizeof *s);
     struct aiVector3D *v = malloc(m->n_vert * sizeof *v);
@@ -499,6 +531,12 @@ int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format f
 
 int mesh_write_labelled(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label)
 {
+    return mesh_write_configured(m, path, format, label, NULL);
+}
+
+int mesh_write_configured(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label,
+                          const char *slicer_cfg)
+{
     if (!m || !path || !*path) return sw__seterr(SW_ERR_INVALID, "sw_part_mesh_write: NULL argument");
     if ((unsigned)format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)format);
     if (!m->n_tri) return sw__seterr(SW_ERR_INVALID, "%s: empty mesh", path);
@@ -506,7 +544,7 @@ int mesh_write_labelled(const sw_part_mesh *m, const char *path, sw_part_format 
     if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
     const char *base = strrchr(path, '/');
     base = base ? base + 1 : path;
-    int st = write_file(m, tmp, format, base, label ? label : "");
+    int st = write_file(m, tmp, format, base, label ? label : "", slicer_cfg);
     if (!st) st = verify_file(m, tmp, base);
     if (!st && rename(tmp, path) != 0) st = sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
     if (st) remove(tmp);

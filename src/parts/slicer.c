@@ -194,3 +194,17 @@ int slicer_write_ini(const slicer_settings *st, const char *dir, const char *nam
     int bad = ferror(f);
     return sw_atomic_commit(&a, !bad);
 }
+
+int slicer_3mf_metadata(const slicer_settings *st, char *buf, size_t cap)
+{
+#define META "<metadata type=\"object\" key=\"%s\" value=\"%g\"/>\n"
+    int n = snprintf(buf, cap, META META, "layer_height", st->layer_mm, "brim_width", st->brim_mm);
+    if (n >= 0 && (size_t)n < cap && st->brim_mm > 0)
+        n += snprintf(buf + n, cap - (size_t)n, "<metadata type=\"object\" key=\"brim_type\" value=\"outer_only\"/>\n");
+    if (n >= 0 && (size_t)n < cap)
+        n += st->supports ? snprintf(buf + n, cap - (size_t)n, META META META, "support_material", 1.0,
+                                     "support_material_auto", 1.0, "support_material_threshold", SLICER_SUPPORT_DEG)
+                          : snprintf(buf + n, cap - (size_t)n, META, "support_material", 0.0);
+#undef META
+    return n >= 0 && (size_t)n < cap ? n : -1;
+}

@@ -55,4 +55,10 @@ int slicer_settings_for(slicer_settings *out, const sw_part_mesh *m, const print
  * renamed), to dir/NAME.ini; `label` (parts_file_label) heads it. */
 int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *label);
 
+/* The part's object settings for a 3MF (PrusaSlicer's Metadata/Slic3r_PE_model.config): the
+ * <metadata type="object"> lines for layer height, brim and supports; printer settings (nozzle,
+ * bed, first layer height) are not object settings and stay in the .ini.  The length, or -1 when
+ * cap is too small. */
+int slicer_3mf_metadata(const slicer_settings *st, char *buf, size_t cap);
+
 #endif
