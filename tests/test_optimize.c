@@ -342,6 +342,10 @@ static void test_gradient_check(void **state)
         sw_problem_init(&s);
         assert_int_equal(sw_design_set(&s.base, "motor.stall_torque_Nm", 0.05), SW_OK);
         assert_int_equal(sw_design_set(&s.base, "motor.no_load_rps", 4), SW_OK);
+        /* a bed the rod fits whole: a split rod's pinned joints hold 0.025 N m,
+         * less than this motor's line gives (0.035 N m at 1.2 rev/s), and the
+         * test is of the gradients, not of the joints (test_split) */
+        assert_int_equal(sw_design_set(&s.base, "printer.bed_x_mm", 400), SW_OK);
         assert_int_equal(sw_problem_add_range(&s, "anchor.slope_deg", 19.5, 30), SW_OK);
         assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
         double x[2] = {pts[k].slope, pts[k].rps}, g[2], jac[2 * SW_OPT_MAX_CONSTRAINTS];

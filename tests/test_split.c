@@ -293,13 +293,18 @@ static void test_joint_margins(void **state)
     }
     CHECK_CLOSE(margin(&d, "rod.joint_torque", NULL), 4.0 * (1 - cbrt(SW_ROD_JOINT_TORQUE_NM / cap)), 1e-9,
                 "the assumed torque's margin");
+    /* with a torque line the joint carries the line's torque at the design's
+     * speed, T_s (1 - n / n0): a stall torque that puts it 5 % either side
+     * of the joint's capacity */
+    double n;
+    assert_int_equal(sw_design_get(&d, "motor.speed_rps", &n), SW_OK);
     for (int side = -1; side <= 1; side += 2) {
         double T = cap * (1 + side * 0.05);
-        assert_int_equal(sw_design_set(&d, "motor.stall_torque_Nm", T), SW_OK);
+        assert_int_equal(sw_design_set(&d, "motor.stall_torque_Nm", T / (1 - n / 3)), SW_OK);
         assert_int_equal(sw_design_set(&d, "motor.no_load_rps", 3), SW_OK);
         int f;
         double m = margin(&d, "rod.joint_torque", &f);
-        CHECK_CLOSE(m, 4.0 * (1 - cbrt(T / cap)), 1e-9, "rod.joint_torque at the stall torque");
+        CHECK_CLOSE(m, 4.0 * (1 - cbrt(T / cap)), 1e-9, "rod.joint_torque at the line's torque");
         assert_true(side < 0 ? m > 0 && !f : m < 0 && f);
     }
     /* a motor whose stall torque the joints cannot carry: the export is refused, naming the margin */

@@ -60,7 +60,8 @@ static void print_printer_and_split(const sw_design *d, const sw_export_result *
     printf("  rod torque     the joints hold %.3g N m (the whole rod %.3g N m) at %g MPa in PLA;\n"
            "                 checked for %.3g N m%s\n",
            sp->joint_capacity_Nm, sp->rod_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, sp->torque_Nm,
-           sp->torque_assumed ? " (assumed: the motor has no torque line)" : " (motor.stall_torque_Nm)");
+           sp->torque_assumed ? " (assumed: the motor has no torque line)"
+                              : " (the motor's torque at its speed, from motor.stall_torque_Nm)");
 }
 
 /* Which slope hole the end shells are pinned in, and the buildability

@@ -461,8 +461,15 @@ static int geo_printer(pgeo *p, const sw_design *d)
     sp->pin_diameter_mm = SW_ROD_JOINT_PIN_MM;
     sp->pin_hole_mm = 2 * p->pin_r;
     sp->pin_length_mm = 2 * p->r;
+    /* the most the rod carries turning at the design's speed: the motor's
+     * torque line there (a steady state needs no more: torque_margin_Nm),
+     * the stall torque without a no-load speed; a jam at stall is not
+     * covered (the whole rod would not carry a strong gear motor's stall
+     * either: docs/parts.md) */
     sp->torque_assumed = !(d->stall_torque > 0);
-    sp->torque_Nm = sp->torque_assumed ? SW_ROD_JOINT_TORQUE_NM : d->stall_torque;
+    double line = d->no_load_rps > 0 ? d->stall_torque * fmax(0.0, 1.0 - d->motor_rps / d->no_load_rps)
+                                     : d->stall_torque;
+    sp->torque_Nm = sp->torque_assumed ? SW_ROD_JOINT_TORQUE_NM : line;
     double T = sp->torque_Nm * 1e3; /* N mm */
     sp->joint_capacity_Nm = SW_ROD_JOINT_STRESS_MPA / joint_stress(1.0, p->r, p->alpha) * 1e-3;
     sp->rod_capacity_Nm = SW_ROD_JOINT_STRESS_MPA / rod_stress(1.0, p->r, p->alpha) * 1e-3;
@@ -480,7 +487,9 @@ static int geo_printer(pgeo *p, const sw_design *d)
         return st;
     return rule(p, "rod.joint_torque", "mm", n > 1 ? 2 * p->r - d_need : INFINITY, 0,
                 "the rod's joints do not carry %.3g N m (%s): they hold %.3g N m at %g MPa; a %.2f mm rod would",
-                sp->torque_Nm, sp->torque_assumed ? "assumed: the motor has no torque line" : "motor.stall_torque_Nm",
+                sp->torque_Nm, sp->torque_assumed ? "assumed: the motor has no torque line"
+                                   : d->no_load_rps > 0 ? "motor.stall_torque_Nm's line at motor.speed_rps"
+                                                        : "motor.stall_torque_Nm",
                 sp->joint_capacity_Nm, SW_ROD_JOINT_STRESS_MPA, d_need);
 }
 
