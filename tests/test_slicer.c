@@ -173,9 +173,9 @@ static void test_settings_file(void **state)
     assert_non_null(mkdtemp(dir));
     slicer_settings s = {.layer_mm = 0.15, .nozzle_mm = 0.6, .bed_mm = {250, 210, 200}, .supports = 1,
                          .brim_mm = 4, .first_layer_mm2 = 40, .brim_estimate_mm2 = 120};
-    assert_int_equal(slicer_write_ini(&s, dir, "shell", "a label"), SW_OK);
+    assert_int_equal(slicer_write_ini(&s, dir, "shell", "shell.3mf", "a label"), SW_OK);
     s.supports = 0, s.brim_mm = 0;
-    assert_int_equal(slicer_write_ini(&s, dir, "anchor", "a label"), SW_OK);
+    assert_int_equal(slicer_write_ini(&s, dir, "anchor", "anchor.stl", "a label"), SW_OK);
     char path[512], text[4096];
     const char *want[2][8] = {
         {"layer_height = 0.15\n", "first_layer_height = 0.15\n", "nozzle_diameter = 0.6\n",
@@ -191,6 +191,8 @@ static void test_settings_file(void **state)
         fclose(f);
         text[n] = 0;
         assert_true(strncmp(text, "# a label\n", 10) == 0);
+        if (!strstr(text, k ? "--export-gcode anchor.stl\n" : "--export-gcode shell.3mf\n"))
+            fail_msg("%s.ini does not name its mesh file:\n%s", names[k], text);
         for (int i = 0; i < 8 && want[k][i]; i++)
             if (!strstr(text, want[k][i])) fail_msg("%s.ini lacks '%s':\n%s", names[k], want[k][i], text);
         if (k == 1) assert_null(strstr(text, "support_material_auto"));

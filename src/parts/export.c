@@ -293,7 +293,7 @@ static int write_settings(sw_export_result *out, const job *jobs, int nseg, cons
         const job *jb = &jobs[k < nseg ? k : k == nseg ? nseg + 2 : k - 1]; /* the manifest's order */
         char label[96];
         parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
-        int st = slicer_write_ini(&jb->ss, dir, jb->name, label);
+        int st = slicer_write_ini(&jb->ss, dir, jb->name, pi->file, label);
         if (st) return st;
         snprintf(pi->print_settings, sizeof pi->print_settings, "%s.ini", jb->name);
         pi->brim_mm = jb->ss.brim_mm;

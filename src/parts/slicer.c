@@ -163,7 +163,7 @@ int slicer_settings_for(slicer_settings *out, const sw_part_mesh *m, const print
     return SW_OK;
 }
 
-int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *label)
+int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *file, const char *label)
 {
     char path[4200];
     if (snprintf(path, sizeof path, "%s/%s.ini", dir, name) >= (int)sizeof path)
@@ -172,8 +172,8 @@ int slicer_write_ini(const slicer_settings *st, const char *dir, const char *nam
     int rc = sw_atomic_open(&a, path, "w");
     if (rc) return rc;
     FILE *f = a.f;
-    fprintf(f, "# %s\n# PrusaSlicer settings for %s: prusa-slicer --load %s.ini --export-gcode %s.stl\n", label, name,
-            name, name);
+    fprintf(f, "# %s\n# PrusaSlicer settings for %s: prusa-slicer --load %s.ini --export-gcode %s\n", label, name,
+            name, file);
     fprintf(f, "# first layer %.1f mm^2 in its print pose", st->first_layer_mm2);
     if (st->brim_mm > 0)
         fprintf(f, ", under %g mm^2: a %g mm brim adds about %.0f mm^2", SLICER_FIRST_LAYER_MM2, st->brim_mm,
@@ -191,8 +191,11 @@ int slicer_write_ini(const slicer_settings *st, const char *dir, const char *nam
         fprintf(f, "support_material = 0\n");
     if (st->brim_mm > 0) fprintf(f, "brim_type = outer_only\nbrim_width = %g\n", st->brim_mm);
     else fprintf(f, "brim_width = 0\n");
-    int bad = ferror(f);
-    return sw_atomic_commit(&a, !bad);
+    if (ferror(f)) {
+        sw_atomic_commit(&a, 0); /* removes the temporary */
+        return sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    }
+    return sw_atomic_commit(&a, 1);
 }
 
 int slicer_3mf_metadata(const slicer_settings *st, char *buf, size_t cap)

@@ -52,8 +52,10 @@ typedef struct {
 int slicer_settings_for(slicer_settings *out, const sw_part_mesh *m, const print_stats *s, const pgeo *p,
                         double layer_mm);
 /* Write them as a PrusaSlicer config, atomically (a temporary name, then
- * renamed), to dir/NAME.ini; `label` (parts_file_label) heads it. */
-int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *label);
+ * renamed), to dir/NAME.ini, for the part's mesh file `file` (its name in
+ * dir); `label` (parts_file_label) heads it. */
+int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *file,
+                     const char *label);
 
 /* The part's object settings for a 3MF (PrusaSlicer's Metadata/Slic3r_PE_model.config): the
  * <metadata type="object"> lines for layer height, brim and supports; printer settings (nozzle,
