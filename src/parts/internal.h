@@ -8,6 +8,8 @@
  *   orient.c    the print pose: a mesh measured as a slicer sees it, turned
  *               onto its best face
  *   provenance.c  the design's hash and the label in every mesh file
+ *   slicer.c    the PrusaSlicer settings beside each part: brim, supports,
+ *               the printer (its own header, slicer.h)
  *   volume.c    the parts' volumes as designed, closed form (no mesh)
  *   mass.c      the robot's mass from them; mass_g: auto, resolved where a
  *               design is evaluated
