@@ -8,7 +8,8 @@
  * the volume the labels remove is the strokes' area times the depth (they
  * are disjoint prisms of straight edges: no tessellation, so the two
  * meshes differ by float rounding only); the margin anchor.label_room on
- * both sides of its limit, against the row's width and the ticks' rib. */
+ * both sides of its limit, against the row's width and the ticks' rib: past
+ * it the labels are left out and the design is not refused. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -175,16 +176,22 @@ static void test_labelled_anchors(void **state)
     }
 }
 
-static double margin_of(const sw_design *d, int *refused)
+/* The labels' room for design d: anchor.label_room where they fit; where
+ * they do not, minus p->label_short, the anchors built without them, the
+ * margin +INFINITY (it does not apply) and the design not refused. */
+static double room_of(const sw_design *d, int *labelled)
 {
     sw_parts_margin m[SW_PARTS_MAX_MARGINS];
     size_t n;
     assert_int_equal(sw_parts_margins(d, m, SW_PARTS_MAX_MARGINS, &n, NULL), SW_OK);
-    sw_part_geometry g;
-    *refused = sw_parts_geometry(&g, d) != SW_OK;
-    if (*refused) assert_non_null(strstr(sw_errmsg(), "anchor.label_room"));
+    pgeo p;
+    assert_int_equal(geo_derive(&p, d, 0), SW_OK);
+    *labelled = p.labels;
     for (size_t i = 0; i < n; i++)
-        if (!strcmp(m[i].name, "anchor.label_room")) return m[i].value;
+        if (!strcmp(m[i].name, "anchor.label_room")) {
+            assert_true(p.labels ? m[i].value >= 0 && p.label_short == 0 : m[i].value == INFINITY);
+            return p.labels ? m[i].value : -p.label_short;
+        }
     fail_msg("no margin anchor.label_room");
     return NAN;
 }
@@ -209,21 +216,21 @@ static void test_margin_by_foot_width(void **state)
         for (int j = 0; j < strokes[i].n; j++)
             if (!is_tick(&strokes[i], s)) lo = fmin(lo, strokes[i].x[j]), hi = fmax(hi, strokes[i].x[j]);
     assert_true(hi - lo <= T + 1e-9 && hi - lo >= T - s); /* the '3' of "30" starts with its top, s / 2 + 0.25 s in */
-    int refused;
-    double base = margin_of(&d, &refused);
-    assert_false(refused);
-    assert_true(base >= 0);
+    int labelled;
+    double base = room_of(&d, &labelled);
+    assert_true(labelled && base >= 0);
     /* narrower feet: the row's room is the margin once it is the least term */
     for (double fw = 40.3; fw <= 50.01; fw += 1.0) /* the limit, 46.0, between two */ {
         assert_int_equal(sw_design_set(&d, "anchor.foot_width_mm", fw), SW_OK);
-        double want = fmin(base, (fw - 2 * s) - T), got = margin_of(&d, &refused);
-        if (!(fabs(got - want) <= 1e-9)) fail_msg("foot %.0f mm: margin %.6f, expected %.6f", fw, got, want);
-        assert_int_equal(refused, want < 0);
+        double want = fmin(base, (fw - 2 * s) - T), got = room_of(&d, &labelled);
+        if (!(fabs(got - want) <= 1e-9)) fail_msg("foot %.1f mm: room %.6f, expected %.6f", fw, got, want);
+        assert_int_equal(labelled, want >= 0);
     }
 }
 
 /* Holes closer together: the ticks' rib, their inner ends' distance less
- * a stroke, is the margin (measured on the tick strokes). */
+ * a stroke, is the margin (measured on the tick strokes, which label.c
+ * lays out also where they do not fit). */
 static void test_margin_by_hole_spacing(void **state)
 {
     (void)state;
@@ -246,8 +253,8 @@ static void test_margin_by_hole_spacing(void **state)
                 prev = i;
             }
         }
-        int refused;
-        double got = margin_of(&d, &refused);
+        int labelled;
+        double got = room_of(&d, &labelled);
         /* the margin takes the rib at the nearer tick's inner end on the
          * rays' distance less a stroke: never more than the rib measured
          * between the polygons, so a margin that holds keeps a rib of s */
@@ -257,10 +264,31 @@ static void test_margin_by_hole_spacing(void **state)
          * neighbour's end (measured 0.022 mm at most) */
         if (!(got >= rib - 0.05)) fail_msg("step %.1f deg: margin %.6f, rib %.6f", step, got, rib);
         print_message("holes %.1f deg apart: margin %.4f mm, rib - s %.4f mm\n", step, got, rib);
-        assert_int_equal(refused, got < 0);
+        assert_int_equal(labelled, got >= 0);
         seen_fail |= got < 0, seen_hold |= got >= 0;
     }
     assert_true(seen_fail && seen_hold);
+}
+
+/* A 0.6 mm nozzle: strokes of 1.2 mm make the row 66.6 mm long, wider
+ * than the default's 50 mm feet; the design still exports, without labels. */
+static void test_coarse_nozzle_leaves_labels_out(void **state)
+{
+    (void)state;
+    sw_design d;
+    sw_design_default(&d);
+    assert_int_equal(sw_design_set(&d, "printer.nozzle_mm", 0.6), SW_OK);
+    /* a bed the rod fits whole: a split rod's pin holes want a finer nozzle (rod.joint_pin_wall) */
+    assert_int_equal(sw_design_set(&d, "printer.bed_x_mm", 400), SW_OK);
+    assert_int_equal(sw_design_set(&d, "printer.bed_y_mm", 400), SW_OK);
+    int labelled;
+    double room = room_of(&d, &labelled);
+    assert_false(labelled);
+    /* the row's term: (foot - 2 s) - 55.5 s at s = 1.2 mm */
+    double s = 1.2, want = (d.foot_width * 1e3 - 2 * s) - 55.5 * s;
+    if (!(fabs(room - want) <= 1e-9)) fail_msg("room %.6f, expected %.6f", room, want);
+    sw_part_geometry g;
+    assert_int_equal(sw_parts_geometry(&g, &d), SW_OK);
 }
 
 int main(void)
@@ -270,6 +298,7 @@ int main(void)
         cmocka_unit_test(test_labelled_anchors),
         cmocka_unit_test(test_margin_by_foot_width),
         cmocka_unit_test(test_margin_by_hole_spacing),
+        cmocka_unit_test(test_coarse_nozzle_leaves_labels_out),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

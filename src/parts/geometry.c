@@ -494,21 +494,20 @@ static int geo_printer(pgeo *p, const sw_design *d)
 }
 
 /* The anchors' hole labels (label.c): each hole's angle engraved into the
- * plate's rear face, in strokes of two nozzle widths, 3 layers deep.  A
- * rule like the others, so that a design export accepts has its labels:
- * without them the holes cannot be told apart on the part. */
+ * plate's rear face, in strokes of two nozzle widths, 3 layers deep.
+ * Where they do not fit (a coarser nozzle, narrow feet, many holes) the
+ * anchors are built without them, p->label_short says by how much, and
+ * the margin does not apply (+INFINITY): the labels help assembly, the
+ * part works without them (parts.json lists each hole's angle and row),
+ * and refusing would make optimize and study reject designs, and a 0.6 mm
+ * nozzle the paper's robot, for an engraving. */
 static int geo_labels(pgeo *p, const sw_design *d)
 {
     p->layer = d->layer_height * MMPM;
-    p->labels = 1;
-    double head = label_room(p, 0), tail = label_room(p, 1);
-    return rule(p, "anchor.label_room", "mm", fmin(head, tail), 0,
-                "the %s anchor has no room for its hole labels (%.2f mm short: one row of the %d angles along "
-                "the plate's lower edge, %.2f mm strokes, and a tick under each hole clear of the %s): widen "
-                "or lower the feet (anchor.foot_width_mm, anchor.foot_below_axis_mm), or give fewer or "
-                "farther-spaced anchor.slope_holes_deg",
-                head <= tail ? "head" : "tail", -fmin(head, tail), p->h.nholes, 2 * p->nozzle,
-                head <= tail ? "motor recess and screws" : "bore");
+    double room = fmin(label_room(p, 0), label_room(p, 1));
+    p->labels = room >= 0;
+    p->label_short = p->labels ? 0 : -room;
+    return rule(p, "anchor.label_room", "mm", p->labels ? room : INFINITY, 0, "the anchors' hole labels");
 }
 
 /* The steps run in this order, each returning at its first failed check

@@ -157,7 +157,8 @@ typedef struct {
     /* the printer (printer.*, or export's bed) and the rod's split (geometry.c, geo_printer) */
     double bed[3], nozzle;
     double layer; /* printer.layer_mm (the hole labels' depth, label.c) */
-    int labels;   /* 1: the anchors' holes labelled (geo_derive; a test may clear it) */
+    int labels;   /* 1: the anchors' holes labelled (geo_derive; a test may clear it), 0: no room */
+    double label_short; /* with labels = 0: how far they are from fitting, mm (anchor.label_room) */
     int nseg;                          /* rod segments, 1 = not split */
     double cut_s[SW_ROD_MAX_SEGMENTS]; /* joint i (1..nseg-1): arc length of its middle along the helix */
     double lap, pin_r, box_u, box_m;   /* lap length, pin hole radius, the cut boxes' half-extents */
