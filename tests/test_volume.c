@@ -7,7 +7,8 @@
  * The meshes are inscribed: every circle a polygon inside it, so a solid
  * is smaller than designed (and a hole smaller, the part larger) by about
  * 4/3 of the chord sagitta over the radius.  The comparison meshes at
- * TOL_MM = 0.004 mm (angle limit 10 deg): the rod's 2 mm tube gets 60 % of
+ * TOL_MM = 0.004 mm (angle limit 10 deg; the rod: the shell and anchors at
+ * the export's 0.01 mm, see measure()): the rod's 2 mm tube gets 60 % of
  * it, 0.0024 mm, 68 segments, 0.14 % low (a 1.5 mm one 0.19 %); the shell
  * (17.5-20 mm radii) and anchors under 0.05 %.  At the export's 0.01 mm
  * the rod would be 0.34 % low (44 segments) and eat most of the 0.5 %; at
@@ -39,7 +40,8 @@
 #include "parts/internal.h"
 #include "sidewind/sidewind.h"
 
-#define TOL_MM 0.004  /* the meshes' chord tolerance (see above) */
+#define TOL_MM 0.004  /* the rod's mesh chord tolerance (see above) */
+#define TOL_WIDE_MM 0.01 /* the other parts' (the export's) */
 #define BOUND 0.005   /* the 0.5 % per part */
 #define N_RANDOM 200
 
@@ -58,8 +60,12 @@ static void measure(const sw_design *d, outcome *o)
         return;
     }
     sw_parts_options opt = SW_PARTS_OPTIONS_INIT;
-    opt.tolerance_mm = TOL_MM;
     for (int k = 0; k < SW_PART_KINDS; k++) {
+        /* the rod's thin tube at TOL_MM; the shell and anchors (radii of 10
+         * mm and more) at the export's 0.01 mm, where they are 0.04 % and
+         * 0.003 % below their 0.004 mm meshes (default design) and mesh in
+         * about half the time */
+        opt.tolerance_mm = k == SW_PART_ROD ? TOL_MM : TOL_WIDE_MM;
         sw_part_mesh m;
         if ((o->st = build_checked(&p, (sw_part_kind)k, &opt, 0, &m, NULL))) {
             snprintf(o->err, sizeof o->err, "%s", sw_errmsg());
@@ -86,7 +92,8 @@ static void check_all(const char *what, const outcome *o, int n, char names[][64
                 at[k] = i;
             }
     }
-    print_message("%s, %d designs, model - mesh (%.3g mm) worst per part:\n", what, n, TOL_MM);
+    print_message("%s, %d designs, model - mesh (rod at %.3g mm, the others %.3g mm) worst per part:\n", what, n,
+                  TOL_MM, TOL_WIDE_MM);
     for (int k = 0; k < SW_PART_KINDS; k++)
         print_message("  %-12s %+8.4f %%  (%s: model %.2f, mesh %.2f mm^3)\n", part_kind_names[k], 100 * worst[k],
                       names ? names[at[k]] : "design", o[at[k]].model[k], o[at[k]].mesh[k]);
