@@ -291,6 +291,27 @@ static void test_coarse_nozzle_leaves_labels_out(void **state)
     assert_int_equal(sw_parts_geometry(&g, &d), SW_OK);
 }
 
+/* A 0.3 mm nozzle: strokes stay 0.8 mm (more than its two widths) and
+ * the characters 4.4 mm high. */
+static void test_fine_nozzle_keeps_the_size(void **state)
+{
+    (void)state;
+    sw_design d;
+    sw_design_default(&d);
+    assert_int_equal(sw_design_set(&d, "printer.nozzle_mm", 0.3), SW_OK);
+    pgeo p;
+    assert_int_equal(geo_derive(&p, &d, 0), SW_OK);
+    assert_true(p.labels);
+    int n = label_strokes(&p, 0, strokes, LABEL_MAX_STROKES);
+    double ylo = INFINITY, yhi = -INFINITY, wmin = INFINITY;
+    for (int i = 0; i < n; i++) {
+        wmin = fmin(wmin, width(&strokes[i]));
+        if (!is_tick(&strokes[i], 0.8))
+            for (int j = 0; j < strokes[i].n; j++) ylo = fmin(ylo, strokes[i].y[j]), yhi = fmax(yhi, strokes[i].y[j]);
+    }
+    assert_true(wmin >= 0.8 - 1e-9 && yhi - ylo >= 4.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -299,6 +320,7 @@ int main(void)
         cmocka_unit_test(test_margin_by_foot_width),
         cmocka_unit_test(test_margin_by_hole_spacing),
         cmocka_unit_test(test_coarse_nozzle_leaves_labels_out),
+        cmocka_unit_test(test_fine_nozzle_keeps_the_size),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -28,6 +28,7 @@
 #define F_MARGIN 1.0  /* from the plate's edge and from the recess, the screws, the bore */
 #define F_TICK 3.0    /* tick length */
 #define F_TICK_GAP 1.0 /* from the ticks' ends to the row */
+#define F_MIN_STROKE 0.8 /* mm: the stroke at a nozzle finer than 0.4 mm */
 
 enum { SA = 1, SB = 2, SC = 4, SD = 8, SE = 16, SF = 32, SG = 64 };
 static const unsigned char digit_segs[10] = {
@@ -72,7 +73,8 @@ static double half_width(const pgeo *p, double y, double m)
 static void lay_out(layout *L, const pgeo *p, int tail)
 {
     memset(L, 0, sizeof *L);
-    double s = 2 * (p->nozzle > 0 ? p->nozzle : 0.4), m = F_MARGIN * s, H = F_H * s, sg = tail ? -1 : 1;
+    /* two nozzle widths, and no less than 0.8 mm: characters 4.4 mm high at least */
+    double s = fmax(2 * p->nozzle, F_MIN_STROKE), m = F_MARGIN * s, H = F_H * s, sg = tail ? -1 : 1;
     L->s = s;
     L->depth = label_depth(p);
     L->n = p->h.nholes;
