@@ -88,9 +88,16 @@ same "report page (timings cut), 1 vs 2 threads" "$TMP/r1.cut" "$TMP/r2.cut"
 for k in a b; do
     OMP_NUM_THREADS=1 "$SW" export -o "$TMP/x1$k" >/dev/null 2>"$TMP/err" || bad "export 1 thread"
 done
-for f in rod shell head_anchor tail_anchor; do
-    same "export $f.stl, two runs on 1 thread" "$TMP/x1a/$f.stl" "$TMP/x1b/$f.stl"
+# every file written (the rod in its segments, the slicer settings)
+n=0
+for p in "$TMP"/x1a/*.stl "$TMP"/x1a/*.ini; do
+    [ -e "$p" ] || continue
+    f=$(basename "$p")
+    n=$((n + 1))
+    same "export $f, two runs on 1 thread" "$p" "$TMP/x1b/$f"
 done
+[ "$n" -ge 10 ] && ok "export wrote $n part and settings files" || bad "export wrote $n part and settings files, want >= 10"
+
 same "export parts.json, two runs on 1 thread" "$TMP/x1a/parts.json" "$TMP/x1b/parts.json"
 OMP_NUM_THREADS=2 "$SW" export -o "$TMP/x2" >/dev/null 2>"$TMP/err" || bad "export 2 threads"
 # the manifest holds file names, triangle counts, volumes, masses, boxes and

@@ -487,7 +487,8 @@ static void test_schema1_readable(void **state)
             for (int j = 0; sw_study_result_column(j); j++) {
                 const char *col = sw_study_result_column(j);
                 assert_int_equal(sw_study_db_value(&v, st, sizeof st, db, i, k, col), SW_OK);
-                if (strstr(col, "_moment_")) assert_true(isnan(v));
+                if (strstr(col, "_moment_") || !strcmp(col, "mass_g") || !strcmp(col, "buildability_margin"))
+                    assert_true(isnan(v)); /* columns of versions 2 and 3 */
             }
         }
     sw_study_summary sum;
@@ -532,11 +533,28 @@ static void test_schema1_readable(void **state)
     assert_int_equal(sw_study_db_open(&db, path), SW_OK);
     assert_int_equal(sw_study_db_schema_version(db), 1);
     sw_study_db_free(db);
-    /* a new database is of the current version */
-    assert_int_equal(sw_study_run(&info, s, plan, tmp("schema2.db"), NULL), SW_OK);
-    assert_int_equal(sw_study_db_open(&db, tmp("schema2.db")), SW_OK);
+    /* a new database is of the current version, with each case's mass
+     * (the base design's 245 g: the study does not weigh) and buildability
+     * margin (the least of sw_parts_margins of the case's design) */
+    assert_int_equal(sw_study_run(&info, s, plan, tmp("schema3.db"), NULL), SW_OK);
+    assert_int_equal(sw_study_db_open(&db, tmp("schema3.db")), SW_OK);
     assert_int_equal(sw_study_db_schema_version(db), SW_STUDY_SCHEMA_VERSION);
-    assert_int_equal(SW_STUDY_SCHEMA_VERSION, 2);
+    assert_int_equal(SW_STUDY_SCHEMA_VERSION, 3);
+    double mass, bm;
+    char st[32];
+    assert_int_equal(sw_study_db_value(&mass, st, sizeof st, db, 1, 0, "mass_g"), SW_OK);
+    assert_int_equal(sw_study_db_value(&bm, st, sizeof st, db, 1, 0, "buildability_margin"), SW_OK);
+    assert_true(mass == s->base.mass * 1e3);
+    double x[SW_OPT_MAX_VARS];
+    for (int i = 0; i < s->n_vars; i++) x[i] = plan->cases[1].x[i];
+    sw_design dc;
+    assert_int_equal(sw_problem_design(&dc, s, x), SW_OK);
+    sw_parts_margin mg[SW_PARTS_MAX_MARGINS];
+    size_t nm;
+    assert_int_equal(sw_parts_margins(&dc, mg, SW_PARTS_MAX_MARGINS, &nm, NULL), SW_OK);
+    double least = INFINITY;
+    for (size_t i = 0; i < nm; i++) least = fmin(least, mg[i].value);
+    assert_true(bm == least);
     sw_study_db_free(db);
     sw_study_plan_free(plan);
     free(s);
