@@ -261,6 +261,8 @@ typedef struct sw_export_result {
     double bed_mm[3];       /* the bed the parts were checked against (x, y, z) */
     sw_rod_split rod_split;
     char design_sha256[65]; /* of the design's canonical text (sw_design_write_yaml), as given */
+    int hole_labels;        /* 1: the anchors' hole angles engraved; 0: no room (docs/parts.md) */
+    double label_short_mm;  /* with hole_labels 0: how far the labels are from fitting */
     double seconds;         /* wall time of the whole export */
 } sw_export_result;
 

@@ -66,8 +66,14 @@ static void print_printer_and_split(const sw_design *d, const sw_export_result *
 
 /* Which slope hole the end shells are pinned in, and the buildability
  * margins nearest their limits (sw_parts_margins). */
-static void print_holes_and_margins(const sw_design *d, const sw_part_geometry *g)
+static void print_holes_and_margins(const sw_design *dd, const sw_part_geometry *g, const sw_export_result *r)
 {
+    /* the margins of the export: the bed it checked the parts against */
+    sw_design dv = *dd;
+    const sw_design *d = &dv;
+    dv.bed_x = r->bed_mm[0] * 1e-3;
+    dv.bed_y = r->bed_mm[1] * 1e-3;
+    dv.bed_z = r->bed_mm[2] * 1e-3;
     int use = -1;
     char holes[160] = "";
     size_t used = 0;
@@ -80,6 +86,10 @@ static void print_holes_and_margins(const sw_design *d, const sw_part_geometry *
                d->slope_holes[use] / SW_Q_DEG, g->hole_row[use], holes);
     else
         printf("  anchors        the design's slope %g deg is none of the holes (%s deg)\n", d->slope / SW_Q_DEG, holes);
+    if (r->hole_labels) printf("                 each hole's angle engraved on the plate's rear face (ticks in order)\n");
+    else
+        printf("                 the holes are not labelled on the part: the labels lack %.2f mm of room\n",
+               r->label_short_mm);
     sw_parts_margin m[SW_PARTS_MAX_MARGINS];
     size_t n;
     if (sw_parts_margins(d, m, SW_PARTS_MAX_MARGINS, &n, NULL) != SW_OK || n == 0) return;
@@ -210,7 +220,7 @@ int cmd_export(int argc, char **argv)
            "                 end shells tilt %.2f deg, the anchor joints allow %.2f\n",
            g->bend_needed_deg, g->bend_allowed_deg, g->bend_faces_deg, g->bend_layers_deg, g->end_tilt_deg,
            g->end_bend_allowed_deg);
-    print_holes_and_margins(&d, g);
+    print_holes_and_margins(&d, g, r);
     print_printer_and_split(&d, r);
     printf("  mass           printed %.1f g + motor %.1f g = %.1f g (sidewind eval --mass auto)\n", r->printed_mass_g,
            r->motor_mass_g, r->total_mass_g);

@@ -256,6 +256,8 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
                 p->h.holes[i] * RAD2DEG, p->h.row[i], p->z_pl0 + p->h.row[i] * p->h.row_step,
                 fabs(p->h.holes[i] - d->slope) <= 1e-9 ? "true" : "false");
     fprintf(f, "],\n");
+    if (p->labels) fprintf(f, "  \"hole_labels\": {\"engraved\": true, \"depth_mm\": %.6g},\n", label_depth(p));
+    else fprintf(f, "  \"hole_labels\": {\"engraved\": false, \"short_mm\": %.6g},\n", p->label_short);
     /* the buildability margins (sw_parts_margins), every one held; null: the rule does not apply */
     fprintf(f, "  \"margins\": {");
     for (int i = 0; i < p->nmg; i++) {
@@ -428,6 +430,8 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
         if (st) goto done;
     }
     out->motor_mass_g = p.motor_mass_g;
+    out->hole_labels = p.labels;
+    out->label_short_mm = p.labels ? 0.0 : p.label_short;
     out->total_mass_g = out->printed_mass_g + out->motor_mass_g;
     if (cancelled(o)) {
         st = interrupted_msg(jobs, njobs, dir, ext);

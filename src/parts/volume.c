@@ -505,5 +505,11 @@ int geo_volumes(const pgeo *p, double vol_mm3[SW_PART_KINDS])
     vol_mm3[SW_PART_SHELL] = shell_volume(p);
     vol_mm3[SW_PART_HEAD_ANCHOR] = anchor_volume(p, 0);
     vol_mm3[SW_PART_TAIL_ANCHOR] = anchor_volume(p, 1);
+    /* the hole labels (label.c): disjoint prisms engraved from the rear
+     * face, their area times their depth, exactly */
+    if (p->labels) {
+        vol_mm3[SW_PART_HEAD_ANCHOR] -= label_area(p, 0) * label_depth(p);
+        vol_mm3[SW_PART_TAIL_ANCHOR] -= label_area(p, 1) * label_depth(p);
+    }
     return SW_OK;
 }
