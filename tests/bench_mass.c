@@ -20,39 +20,21 @@
 #include <time.h>
 
 #include "sidewind/sidewind.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *t, int n)
-{
-    qsort(t, (size_t)n, sizeof *t, cmp);
-    return t[n / 2];
-}
+#include "benchutil.h"
 
 /* Median time of sw_parts_mass on d, n calls. */
 static double time_mass(const sw_design *d, int n, double *kg)
 {
     double *t = malloc((size_t)n * sizeof *t);
     for (int i = 0; i < n; i++) {
-        double t0 = now();
+        double t0 = bench_now();
         if (sw_parts_mass(d, kg)) {
             fprintf(stderr, "bench_mass: %s\n", sw_errmsg());
             exit(1);
         }
-        t[i] = now() - t0;
+        t[i] = bench_now() - t0;
     }
-    double m = median(t, n);
+    double m = bench_median(t, n);
     free(t);
     return m;
 }
@@ -63,11 +45,11 @@ static double time_solve(const sw_design *d, const sw_terrain *tr, int n)
     sw_steady_result r;
     double *t = malloc((size_t)n * sizeof *t);
     for (int i = 0; i < n; i++) {
-        double t0 = now();
+        double t0 = bench_now();
         sw_steady_solve(&r, d, tr, &o);
-        t[i] = now() - t0;
+        t[i] = bench_now() - t0;
     }
-    double m = median(t, n);
+    double m = bench_median(t, n);
     free(t);
     return m;
 }
@@ -102,17 +84,17 @@ int main(int argc, char **argv)
         sw_design_set(&x, "rod.length_mm", 330 + 0.4 * i);
         sw_design_set(&x, "rod.helix_angle_deg", 58 + 0.04 * i);
         sw_steady_result r;
-        double t0 = now();
+        double t0 = bench_now();
         sw_steady_solve(&r, &x, &tr, &o);
-        double t1 = now();
+        double t1 = bench_now();
         if (sw_parts_mass(&x, &kg)) {
             fprintf(stderr, "bench_mass: %s\n", sw_errmsg());
             return 1;
         }
-        tm[i] = now() - t1;
+        tm[i] = bench_now() - t1;
         tsv[i] = t1 - t0;
     }
-    double m3 = median(tm, nn), s3 = median(tsv, nn);
+    double m3 = bench_median(tm, nn), s3 = bench_median(tsv, nn);
     printf("new designs in turn (rod length and helix angle): solve %.3f ms; mass %.1f us, %.2f %%\n", s3 * 1e3,
            m3 * 1e6, 100 * m3 / s3);
     free(tm);

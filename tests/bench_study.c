@@ -20,24 +20,7 @@
 
 #include <sidewind/sidewind.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+#include "benchutil.h"
 
 static int fail(const char *what)
 {
@@ -53,9 +36,9 @@ static double run_once(const sw_problem *s, const sw_study_plan *p, const char *
     sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
     o.jobs = jobs;
     sw_study_run_info info;
-    double t0 = now();
+    double t0 = bench_now();
     if (sw_study_run(&info, s, p, db, &o) != SW_OK || info.done != p->n_cases) return -1;
-    double t = now() - t0;
+    double t = bench_now() - t0;
     unlink(db);
     return t;
 }
@@ -75,16 +58,16 @@ int main(int argc, char **argv)
     sw_study_cases_init(&cases);
     if (sw_study_cases_add_lhs(&cases, n, 1)) return fail("cases");
     sw_study_plan *p = NULL;
-    double tp = now();
+    double tp = bench_now();
     if (sw_study_plan_make(&p, s, &cases)) return fail("plan");
-    tp = now() - tp;
+    tp = bench_now() - tp;
 
     char dir[] = "/tmp/bench_study.XXXXXX";
     if (!mkdtemp(dir)) return fail("mkdtemp");
 
     /* the solver alone, one thread, no database; and the mix of cases */
     long moving = 0, stuck = 0, failed = 0;
-    double t0 = now();
+    double t0 = bench_now();
     for (long i = 0; i < p->n_cases; i++) {
         sw_case_status st[SW_OPT_MAX_TERRAINS];
         sw_steady_result r[SW_OPT_MAX_TERRAINS];
@@ -94,7 +77,7 @@ int main(int argc, char **argv)
         stuck += st[0] == SW_CASE_STUCK;
         failed += st[0] != SW_CASE_OK && st[0] != SW_CASE_STUCK;
     }
-    double t_solve = now() - t0;
+    double t_solve = bench_now() - t0;
 
     double t1[8], t2[8];
     for (int r = 0; r < reps; r++) {
@@ -106,7 +89,7 @@ int main(int argc, char **argv)
         }
     }
     rmdir(dir);
-    double m1 = median(t1, reps), m2 = median(t2, reps);
+    double m1 = bench_median(t1, reps), m2 = bench_median(t2, reps);
     printf("bench_study: %ld cases (Latin hypercube: slope 0-30 deg x motor 0.5-3 rev/s, glass-beads-1mm, "
            "n_phi %d x n_psi %d): %ld moving, %ld stuck, %ld without a steady state\n",
            p->n_cases, s->model.n_phi, s->model.n_psi, moving, stuck, failed);

@@ -10,6 +10,8 @@
  * stays below 1e-12 relative, 1e-9 leaves room), and 1e-6 relative after
  * orient_apply, which rounds coordinates to float (2^-24 = 6e-8 relative
  * on each coordinate, a few of them per area). */
+#define _POSIX_C_SOURCE 200809L
+
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -22,16 +24,11 @@
 
 #include "parts/internal.h"
 #include "sidewind/sidewind.h"
+#include "testutil.h"
 
 #define LAYER 0.2 /* mm: the first layer is the section at 0.1 mm */
 #define REL 1e-9
 #define REL_FLOAT 1e-6
-
-static void near(double got, double want, double rel, const char *what)
-{
-    double tol = rel * fmax(1.0, fabs(want));
-    if (!(fabs(got - want) <= tol)) fail_msg("%s: %.12g, expected %.12g (tolerance %.3g)", what, got, want, tol);
-}
 
 /* The mesh builder's mesh as a part mesh (owned by m). */
 static sw_part_mesh as_part(mb *b)
@@ -59,7 +56,7 @@ static sw_part_mesh box(double a, double b, double c)
 /* A closed outward mesh has positive volume (a rotation keeps it). */
 static void check_closed_outward(const sw_part_mesh *m, double volume)
 {
-    near(sw_part_mesh_volume(m), volume, REL_FLOAT, "volume");
+    sw_test_near(sw_part_mesh_volume(m), volume, REL_FLOAT, "volume");
 }
 
 static void test_box(void **state)
@@ -68,11 +65,11 @@ static void test_box(void **state)
     sw_part_mesh m = box(30, 20, 10);
     print_stats s;
     orient_measure(&s, &m, LAYER);
-    near(s.first_layer_mm2, 600, REL, "box first layer");
-    near(s.overhang_mm2, 0, REL, "box overhang (the bottom face is below the first layer's middle)");
-    near(s.height_mm, 10, REL, "box height");
+    sw_test_near(s.first_layer_mm2, 600, REL, "box first layer");
+    sw_test_near(s.overhang_mm2, 0, REL, "box overhang (the bottom face is below the first layer's middle)");
+    sw_test_near(s.height_mm, 10, REL, "box height");
     assert_false(s.supports_needed);
-    near(orient_section_mm2(&m, 7.3), 600, REL, "box section");
+    sw_test_near(orient_section_mm2(&m, 7.3), 600, REL, "box section");
     sw_part_mesh_free(&m);
 }
 
@@ -88,8 +85,8 @@ static void test_tube_standing(void **state)
     double ngon = 0.5 * n * sin(2 * SW_PI / n); /* area of the unit-circumradius n-gon */
     print_stats s;
     orient_measure(&s, &m, LAYER);
-    near(s.first_layer_mm2, ngon * (100 - 36), REL, "tube first layer");
-    near(s.overhang_mm2, 0, REL, "tube overhang");
+    sw_test_near(s.first_layer_mm2, ngon * (100 - 36), REL, "tube first layer");
+    sw_test_near(s.overhang_mm2, 0, REL, "tube overhang");
     sw_part_mesh_free(&m);
 }
 
@@ -110,8 +107,8 @@ static void test_cylinder_on_its_end(void **state)
     sw_part_mesh m = cylinder(&id, 8, 30, n, 0.5);
     print_stats s;
     orient_measure(&s, &m, LAYER);
-    near(s.first_layer_mm2, 0.5 * n * 64 * sin(2 * SW_PI / n), REL, "cylinder on its end: first layer");
-    near(s.overhang_mm2, 0, REL, "cylinder on its end: overhang");
+    sw_test_near(s.first_layer_mm2, 0.5 * n * 64 * sin(2 * SW_PI / n), REL, "cylinder on its end: first layer");
+    sw_test_near(s.overhang_mm2, 0, REL, "cylinder on its end: overhang");
     sw_part_mesh_free(&m);
 }
 
@@ -167,8 +164,8 @@ static void test_cylinder_on_its_side(void **state)
         cylinder_on_side_exact(R, L, cases[i].n, cases[i].phase, 0.5 * LAYER, &first, &over);
         print_stats s;
         orient_measure(&s, &m, LAYER);
-        near(s.first_layer_mm2, first, REL, "cylinder on its side: first layer");
-        near(s.overhang_mm2, over, REL, "cylinder on its side: overhang");
+        sw_test_near(s.first_layer_mm2, first, REL, "cylinder on its side: first layer");
+        sw_test_near(s.overhang_mm2, over, REL, "cylinder on its side: overhang");
         /* and the smooth cylinder's: the chord 2 sqrt(2 R h) at h = 0.1 mm
          * within the polygon's sagitta R (1 - cos(pi / n)) of height; the
          * overhang within two facets (one either side of the +-45 deg
@@ -209,11 +206,11 @@ static void test_leaning_prism(void **state)
         sw_part_mesh m = as_part(&b);
         print_stats st;
         orient_measure(&st, &m, LAYER);
-        near(st.first_layer_mm2, s * s, REL, "leaning prism: first layer");
+        sw_test_near(st.first_layer_mm2, s * s, REL, "leaning prism: first layer");
         double h = 0.5 * LAYER, want = phis[i] > 45 ? s * l * (1 - h / (l * cos(phi))) : 0;
-        near(st.overhang_mm2, want, REL, "leaning prism: overhang");
+        sw_test_near(st.overhang_mm2, want, REL, "leaning prism: overhang");
         assert_int_equal(st.supports_needed, want > ORIENT_SUPPORT_MM2);
-        near(st.height_mm, l * cos(phi), REL, "leaning prism: height");
+        sw_test_near(st.height_mm, l * cos(phi), REL, "leaning prism: height");
         sw_part_mesh_free(&m);
     }
 }
@@ -224,14 +221,14 @@ static void check_placed(sw_part_mesh *m, const print_pose *p, double volume)
     orient_apply(m, p);
     double lo[3], hi[3];
     sw_part_mesh_bbox(m, lo, hi);
-    near(lo[2], 0, REL_FLOAT, "on the bed");
-    near(0.5 * (lo[0] + hi[0]), 0, REL_FLOAT, "centred in x");
-    near(0.5 * (lo[1] + hi[1]), 0, REL_FLOAT, "centred in y");
+    sw_test_near(lo[2], 0, REL_FLOAT, "on the bed");
+    sw_test_near(0.5 * (lo[0] + hi[0]), 0, REL_FLOAT, "centred in x");
+    sw_test_near(0.5 * (lo[1] + hi[1]), 0, REL_FLOAT, "centred in y");
     check_closed_outward(m, volume);
     print_stats s; /* the applied mesh measures as the candidate did */
     orient_measure(&s, m, LAYER);
-    near(s.first_layer_mm2, p->s.first_layer_mm2, REL_FLOAT, "first layer after apply");
-    near(s.overhang_mm2, p->s.overhang_mm2, REL_FLOAT, "overhang after apply");
+    sw_test_near(s.first_layer_mm2, p->s.first_layer_mm2, REL_FLOAT, "first layer after apply");
+    sw_test_near(s.overhang_mm2, p->s.overhang_mm2, REL_FLOAT, "overhang after apply");
 }
 
 static void test_pose_of_a_box(void **state)
@@ -241,9 +238,9 @@ static void test_pose_of_a_box(void **state)
     sw_part_mesh m = box(10, 20, 40);
     print_pose p;
     assert_int_equal(orient_choose(&p, &m, LAYER, 0), SW_OK);
-    near(p.s.first_layer_mm2, 800, REL, "box: largest face down");
-    near(p.s.height_mm, 10, REL, "box: height");
-    near(p.s.overhang_mm2, 0, REL, "box: no overhang");
+    sw_test_near(p.s.first_layer_mm2, 800, REL, "box: largest face down");
+    sw_test_near(p.s.height_mm, 10, REL, "box: height");
+    sw_test_near(p.s.overhang_mm2, 0, REL, "box: no overhang");
     assert_true(p.face);
     check_placed(&m, &p, 8000);
     sw_part_mesh_free(&m);
@@ -270,8 +267,8 @@ static void test_pose_of_an_l_shape(void **state)
     int seen = 0;
     for (int i = 0; i < n; i++)
         if (c[i].down[1] == 1.0) { /* +y down */
-            near(c[i].s.first_layer_mm2, 120, REL, "L on +y: the short leg's end");
-            near(c[i].s.overhang_mm2, 1080, REL, "L on +y: the long leg's inner face");
+            sw_test_near(c[i].s.first_layer_mm2, 120, REL, "L on +y: the short leg's end");
+            sw_test_near(c[i].s.overhang_mm2, 1080, REL, "L on +y: the long leg's inner face");
             assert_true(c[i].s.supports_needed);
             seen = 1;
         }
@@ -279,8 +276,8 @@ static void test_pose_of_an_l_shape(void **state)
     print_pose p;
     assert_int_equal(orient_choose(&p, &m, LAYER, 0), SW_OK);
     assert_true(p.down[1] == -1.0);
-    near(p.s.first_layer_mm2, 1200, REL, "L: on the long leg's outer face");
-    near(p.s.overhang_mm2, 0, REL, "L: no overhang");
+    sw_test_near(p.s.first_layer_mm2, 1200, REL, "L: on the long leg's outer face");
+    sw_test_near(p.s.overhang_mm2, 0, REL, "L: no overhang");
     check_placed(&m, &p, (40 * 4 + 4 * 16) * 30.0);
     sw_part_mesh_free(&m);
 }
@@ -306,11 +303,11 @@ static void test_pose_of_a_wedge(void **state)
     sw_part_mesh m = as_part(&b);
     print_pose p;
     assert_int_equal(orient_choose(&p, &m, LAYER, 0), SW_OK);
-    near(p.down[0], bz / c, REL, "wedge: the hypotenuse's normal, x");
-    near(p.down[2], a / c, REL, "wedge: the hypotenuse's normal, z");
-    near(p.s.first_layer_mm2, w * c * (1 - 0.5 * LAYER / hc), REL, "wedge: first layer");
-    near(p.s.overhang_mm2, 0, REL, "wedge: no overhang");
-    near(p.s.height_mm, hc, REL, "wedge: height, the altitude");
+    sw_test_near(p.down[0], bz / c, REL, "wedge: the hypotenuse's normal, x");
+    sw_test_near(p.down[2], a / c, REL, "wedge: the hypotenuse's normal, z");
+    sw_test_near(p.s.first_layer_mm2, w * c * (1 - 0.5 * LAYER / hc), REL, "wedge: first layer");
+    sw_test_near(p.s.overhang_mm2, 0, REL, "wedge: no overhang");
+    sw_test_near(p.s.height_mm, hc, REL, "wedge: height, the altitude");
     check_placed(&m, &p, 0.5 * a * bz * w);
     sw_part_mesh_free(&m);
 }
@@ -324,8 +321,8 @@ static void test_slender_and_tall_poses_avoided(void **state)
     sw_part_mesh m = box(10, 10, 100);
     print_pose p;
     assert_int_equal(orient_choose(&p, &m, LAYER, 0), SW_OK);
-    near(p.s.height_mm, 10, REL, "bar lies");
-    near(p.s.first_layer_mm2, 1000, REL, "bar lies on a long face");
+    sw_test_near(p.s.height_mm, 10, REL, "bar lies");
+    sw_test_near(p.s.first_layer_mm2, 1000, REL, "bar lies on a long face");
     sw_part_mesh_free(&m);
     /* a cylinder R 10, 25 long stands on its end (its section 314 mm^2,
      * no overhang; lying, ~70 mm^2 and the lower quarter overhangs), but
@@ -333,7 +330,7 @@ static void test_slender_and_tall_poses_avoided(void **state)
     frame id = fr(0, 0, 0, X_, Y_);
     m = cylinder(&id, 10, 25, 36, 0.5);
     assert_int_equal(orient_choose(&p, &m, LAYER, 0), SW_OK);
-    near(p.s.height_mm, 25, REL, "short cylinder stands");
+    sw_test_near(p.s.height_mm, 25, REL, "short cylinder stands");
     assert_int_equal(orient_choose(&p, &m, LAYER, 21), SW_OK);
     assert_true(p.s.height_mm <= 21 && p.down[2] == 0);
     sw_part_mesh_free(&m);

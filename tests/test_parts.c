@@ -25,50 +25,23 @@
 #include <unistd.h>
 
 #include "sidewind/sidewind.h"
+#include "testutil.h"
 
 #define PI 3.14159265358979323846
 
-#define CHECK_CLOSE(got, want, tol, what)                                                                  \
-    do {                                                                                                   \
-        double g_ = (got), w_ = (want), t_ = (tol);                                                        \
-        if (!(fabs(g_ - w_) <= t_))                                                                        \
-            fail_msg("%s: got %.12g, want %.12g (|diff| %.3g > tol %.3g)", what, g_, w_, fabs(g_ - w_), t_); \
-    } while (0)
 
 static char tmpdir[512];
 
 static int group_setup(void **state)
 {
     (void)state;
-    const char *base = getenv("TMPDIR");
-    snprintf(tmpdir, sizeof tmpdir, "%s/sw_test_parts.XXXXXX", base && *base ? base : "/tmp");
-    return mkdtemp(tmpdir) ? 0 : -1;
-}
-
-static void rm_rf(const char *path)
-{
-    struct stat st;
-    if (lstat(path, &st) != 0) return;
-    if (S_ISDIR(st.st_mode)) {
-        DIR *d = opendir(path);
-        struct dirent *e;
-        while (d && (e = readdir(d))) {
-            if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
-            char p[1024];
-            snprintf(p, sizeof p, "%s/%s", path, e->d_name);
-            rm_rf(p);
-        }
-        if (d) closedir(d);
-        rmdir(path);
-    } else {
-        unlink(path);
-    }
+    return sw_test_mkdtemp(tmpdir, sizeof tmpdir, "test_parts");
 }
 
 static int group_teardown(void **state)
 {
     (void)state;
-    rm_rf(tmpdir);
+    sw_test_rm_rf(tmpdir);
     return 0;
 }
 

@@ -24,15 +24,10 @@
 
 #include "parts/slicer.h"
 #include "sidewind/sidewind.h"
+#include "testutil.h"
 
 #define LAYER 0.2 /* mm: the first layer is the section at 0.1 mm */
 #define REL 1e-9
-
-static void near(double got, double want, double rel, const char *what)
-{
-    double tol = rel * fmax(1.0, fabs(want));
-    if (!(fabs(got - want) <= tol)) fail_msg("%s: %.12g, expected %.12g (tolerance %.3g)", what, got, want, tol);
-}
 
 static sw_part_mesh as_part(mb *b)
 {
@@ -68,18 +63,18 @@ static void test_cylinder_outline_and_brim(void **state)
     sw_part_mesh m = as_part(&b);
     slicer_outline o;
     outline(&o, &m);
-    near(o.area_mm2, ngon_area(R, n), REL, "cylinder: first layer");
-    near(o.outer_perimeter_mm, ngon_perimeter(R, n), REL, "cylinder: outer perimeter");
+    sw_test_near(o.area_mm2, ngon_area(R, n), REL, "cylinder: first layer");
+    sw_test_near(o.outer_perimeter_mm, ngon_perimeter(R, n), REL, "cylinder: outer perimeter");
     assert_int_equal(o.outer_loops, 1);
     /* Steiner: the brim of a convex polygon adds P w + pi w^2 */
     for (double w = 1; w <= 10; w += 1.5)
-        near(slicer_brim_area_mm2(&o, w), ngon_perimeter(R, n) * w + SW_PI * w * w, REL, "cylinder: brim area");
+        sw_test_near(slicer_brim_area_mm2(&o, w), ngon_perimeter(R, n) * w + SW_PI * w * w, REL, "cylinder: brim area");
     /* the rule: the least whole mm >= 3 with A + c (P w + pi w^2) >= 100, c = the credit; the
      * root of c pi w^2 + c P w + (A - 100) = 0 here 4.4 mm, so 5 */
     double A = ngon_area(R, n), P = ngon_perimeter(R, n), c = SLICER_BRIM_CREDIT;
     double root = (-c * P + sqrt(c * c * P * P - 4 * c * SW_PI * (A - SLICER_FIRST_LAYER_MM2))) / (2 * c * SW_PI);
     assert_true(root > SLICER_BRIM_MIN_MM && root < SLICER_BRIM_MAX_MM - 1);
-    near(slicer_brim_mm(&o), ceil(root), 0, "cylinder: brim width");
+    sw_test_near(slicer_brim_mm(&o), ceil(root), 0, "cylinder: brim width");
     sw_part_mesh_free(&m);
 }
 
@@ -94,14 +89,14 @@ static void test_small_and_large_first_layers(void **state)
     outline(&o, &m);
     double A = ngon_area(4.5, 64), P = ngon_perimeter(4.5, 64), c = SLICER_BRIM_CREDIT;
     assert_true(A < SLICER_FIRST_LAYER_MM2 && A + c * (P * 2 + SW_PI * 4) >= SLICER_FIRST_LAYER_MM2);
-    near(slicer_brim_mm(&o), SLICER_BRIM_MIN_MM, 0, "R 4.5 mm: the least brim");
+    sw_test_near(slicer_brim_mm(&o), SLICER_BRIM_MIN_MM, 0, "R 4.5 mm: the least brim");
     sw_part_mesh_free(&m);
     /* R = 6 mm (113 mm^2 as an n-gon of 64): no brim */
     add_tube(&b, 0, 0, 6, 64);
     m = as_part(&b);
     outline(&o, &m);
     assert_true(o.area_mm2 >= SLICER_FIRST_LAYER_MM2);
-    near(slicer_brim_mm(&o), 0, 0, "R 6 mm: no brim");
+    sw_test_near(slicer_brim_mm(&o), 0, 0, "R 6 mm: no brim");
     sw_part_mesh_free(&m);
 }
 
@@ -115,10 +110,10 @@ static void test_tube_and_two_cylinders(void **state)
     sw_part_mesh m = as_part(&b);
     slicer_outline o;
     outline(&o, &m);
-    near(o.area_mm2, ngon_area(5, n) - ngon_area(3, n), REL, "tube: first layer");
-    near(o.outer_perimeter_mm, ngon_perimeter(5, n), REL, "tube: outer perimeter");
+    sw_test_near(o.area_mm2, ngon_area(5, n) - ngon_area(3, n), REL, "tube: first layer");
+    sw_test_near(o.outer_perimeter_mm, ngon_perimeter(5, n), REL, "tube: outer perimeter");
     assert_int_equal(o.outer_loops, 1);
-    near(slicer_brim_area_mm2(&o, 3), ngon_perimeter(5, n) * 3 + 9 * SW_PI, REL, "tube: brim area");
+    sw_test_near(slicer_brim_area_mm2(&o, 3), ngon_perimeter(5, n) * 3 + 9 * SW_PI, REL, "tube: brim area");
     sw_part_mesh_free(&m);
     /* two cylinders 30 mm apart: two outer loops, each with its own pi w^2 */
     add_tube(&b, -15, 0, 2, n);
@@ -126,9 +121,9 @@ static void test_tube_and_two_cylinders(void **state)
     m = as_part(&b);
     outline(&o, &m);
     assert_int_equal(o.outer_loops, 2);
-    near(o.area_mm2, ngon_area(2, n) + ngon_area(3, n), REL, "two cylinders: first layer");
-    near(o.outer_perimeter_mm, ngon_perimeter(2, n) + ngon_perimeter(3, n), REL, "two cylinders: perimeter");
-    near(slicer_brim_area_mm2(&o, 4), o.outer_perimeter_mm * 4 + 2 * SW_PI * 16, REL, "two cylinders: brim area");
+    sw_test_near(o.area_mm2, ngon_area(2, n) + ngon_area(3, n), REL, "two cylinders: first layer");
+    sw_test_near(o.outer_perimeter_mm, ngon_perimeter(2, n) + ngon_perimeter(3, n), REL, "two cylinders: perimeter");
+    sw_test_near(slicer_brim_area_mm2(&o, 4), o.outer_perimeter_mm * 4 + 2 * SW_PI * 16, REL, "two cylinders: brim area");
     sw_part_mesh_free(&m);
 }
 
@@ -154,13 +149,13 @@ static void test_default_parts(void **state)
         outline(&ol, &m);
         double lo[3], hi[3];
         sw_part_mesh_bbox(&m, lo, hi);
-        near(ol.area_mm2, orient_section_mm2(&m, lo[2] + 0.5 * LAYER), REL, "default part: outline = orient's section");
+        sw_test_near(ol.area_mm2, orient_section_mm2(&m, lo[2] + 0.5 * LAYER), REL, "default part: outline = orient's section");
         assert_true(ol.outer_loops >= 1 && ol.outer_perimeter_mm > 0);
         slicer_settings st;
         assert_int_equal(slicer_settings_for(&st, &m, &pose.s, &p, LAYER), SW_OK);
         if (kinds[k] == SW_PART_SHELL) assert_true(st.brim_mm >= SLICER_BRIM_MIN_MM && st.supports);
-        else near(st.brim_mm, 0, 0, "tail anchor: no brim");
-        near(st.nozzle_mm, d.nozzle * 1e3, REL, "nozzle from the design's printer");
+        else sw_test_near(st.brim_mm, 0, 0, "tail anchor: no brim");
+        sw_test_near(st.nozzle_mm, d.nozzle * 1e3, REL, "nozzle from the design's printer");
         sw_part_mesh_free(&m);
     }
 }
