@@ -213,7 +213,9 @@ int cmd_export(int argc, char **argv)
         if (p->is_plate || !p->print_settings[0]) continue;
         char brim[24] = "no brim";
         if (p->brim_mm > 0) snprintf(brim, sizeof brim, "brim %g mm", p->brim_mm);
-        printf("%s %s: %s%s", n++ ? ";" : "", p->print_settings, brim, p->supports_needed ? ", supports" : "");
+        if (n && n % 2 == 0) printf(";\n                "); /* two a line */
+        printf("%s %s: %s%s", n % 2 ? ";" : "", p->print_settings, brim, p->supports_needed ? ", supports" : "");
+        n++;
     }
     putchar('\n');
     printf("  bend           %.2f deg needed between shells, %.2f allowed (rings touch at %.2f, lug layers at %.2f);\n"
