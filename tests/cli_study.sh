@@ -358,6 +358,32 @@ for r, e in zip(rows, ev):
 assert m[0] < m[1] < m[2], m
 EOF
 
+# ---- a case whose parts cannot be built is no best case (as optimize enforces it) -------
+cat >unbuildable.yaml <<EOF
+design: $SRC/designs/huang2023.yaml
+objective: maximize speed
+variables:
+  rod.diameter_mm: {min: 3, max: 6}
+cases:
+  - grid: 4
+EOF
+run study unbuildable.yaml --db unbuildable.db
+expect_rc "a study over the rod diameter, 3 to 6 mm" 0
+cp "$TMP/out" unbuildable.out
+dump unbuildable.db unbuildable.csv
+pycheck "the unbuildable cases are counted and the best is the fastest buildable case" "$TMP/unbuildable.csv" "$TMP/unbuildable.out" <<'EOF'
+import csv, re, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+out = open(sys.argv[2]).read()
+bad = [r for r in rows if r["buildability_margin"] != "" and float(r["buildability_margin"]) < 0]
+good = [r for r in rows if r["status"] == "ok" and r["buildability_margin"] != "" and float(r["buildability_margin"]) >= 0]
+assert bad and good, rows   # 6 mm does not pass the web's slot, 3 mm does
+assert ("%d cases fail a buildability margin" % len(bad)) in out, out
+best = max(good, key=lambda r: float(r["speed_mm_s"]))
+m = re.search(r"objective +maximize speed: case (\d+)", out)
+assert m and int(m.group(1)) == int(best["case"]), (m and m.group(1), best["case"], out)
+EOF
+
 # ---- study files: generators and their errors ------------------------------------------
 cat >cases.csv <<'EOF'
 motor.speed_rps, anchor.slope_deg

@@ -270,6 +270,7 @@ typedef struct sw_study_summary {
     sw_study_best farthest[SW_OPT_MAX_TERRAINS];      /* body_lengths_per_cycle, max (moving) */
     sw_study_best cheapest[SW_OPT_MAX_TERRAINS];      /* cost_of_transport, min (moving) */
     sw_study_best objective;                          /* the study's objective over cases */
+    long unbuildable; /* cases whose parts cannot be built (buildability_margin < 0, schema 3): never a best */
 } sw_study_summary;
 
 int sw_study_db_summary(sw_study_summary *out, sw_study_db *db);

@@ -140,6 +140,9 @@ static int print_summary(const char *path)
         for (int j = 0; j < SW_CASE_NSTATUS; j++) printf(" %s %ld", sw_case_status_str((sw_case_status)j), s.count[k][j]);
         printf("\n");
     }
+    if (s.unbuildable)
+        printf("  buildable  %ld cases fail a buildability margin (buildability_margin < 0): none of them is a best\n",
+               s.unbuildable);
     print_best(db, "fastest", s.fastest, nt, " mm/s");
     print_best(db, "farthest", s.farthest, nt, " body lengths per cycle");
     print_best(db, "cheapest", s.cheapest, nt, " cost of transport");

@@ -293,9 +293,15 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
     out->objective = none;
     for (int k = 0; k < SW_OPT_MAX_TERRAINS; k++) out->fastest[k] = out->farthest[k] = out->cheapest[k] = none;
     sqlite3_stmt *q = NULL;
-    if (sqlite3_prepare_v2(d->db, RESULT_SQL " ORDER BY case_id, terrain", -1, &q, NULL) != SQLITE_OK)
+    /* the case's buildability margin (schema 3): a case whose parts cannot
+     * be built is no best case (as optimize enforces buildability_margin >= 0) */
+    char sql[320];
+    snprintf(sql, sizeof sql, "SELECT case_id, terrain, status, speed_mm_s, body_lengths_per_cycle, "
+                              "cost_of_transport, %s FROM results ORDER BY case_id, terrain",
+             d->version >= 3 ? "buildability_margin" : "NULL");
+    if (sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
         return sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
-    int st = SW_OK, rc, minimize = minimizing(d->objective);
+    int st = SW_OK, rc, minimize = minimizing(d->objective), cur_bad = 0;
     long cur = -1;
     case_acc a;
     acc_reset(&a);
@@ -304,13 +310,21 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
         int k, s;
         if ((st = result_row(q, d, id, &k, &s))) break;
         if (id != cur) {
-            if (cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
+            if (cur >= 0 && !cur_bad)
+                best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
             acc_reset(&a);
             cur = id;
+            cur_bad = 0;
         }
         double sp = sw__db_col_real(q, 3), bl = sw__db_col_real(q, 4), cot = sw__db_col_real(q, 5);
+        double bm = sw__db_col_real(q, 6); /* NaN: not stored (older schema, or no result) */
         acc_add(&a, k, s, d->weight[k], sp, bl, cot);
         out->count[k][s]++;
+        if (bm < 0) {
+            if (!cur_bad) out->unbuildable++;
+            cur_bad = 1;
+        }
+        if (cur_bad) continue;
         best_update(&out->fastest[k], id, sp, 0);
         if (s == SW_CASE_OK) {
             best_update(&out->farthest[k], id, bl, 0);
@@ -318,7 +332,8 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
         }
     }
     if (!st && rc != SQLITE_DONE) st = sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
-    if (!st && cur >= 0) best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
+    if (!st && cur >= 0 && !cur_bad)
+        best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
     sqlite3_finalize(q);
     return st;
 }
