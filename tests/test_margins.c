@@ -47,10 +47,12 @@ static void test_default_meets_every_rule(void **state)
 }
 
 /* A rule, the key that drives it, a value of the key where it fails, and
- * optionally a key set first (pre).  discrete: a rule that holds or not
- * (margin +1 / -1), not continuous.  Not driven here, because the design's
- * own checks or earlier rules bound them first within valid designs:
- * rod.helix_bend, rod.turn_gap, anchor.end_tilt (0.11 deg at the default,
+ * optionally keys set first (pre, pre2).  discrete: a rule that holds or
+ * not (margin +1 / -1), not continuous.  Not driven here, because the
+ * design's own checks or earlier rules bound them first within valid
+ * designs (a scan of rod length x helix angle x coils and of five other key
+ * pairs found no valid design where they fail first):
+ * rod.helix_bend, anchor.end_tilt (0.11 deg at the default,
  * its least near 65 deg of helix angle, 0.045 deg), tail.bearing_fit, and
  * anchor.hole_span (the holes span at most 90 deg, 0 <= slope < 90; the
  * rule allows 138 deg at the default's hood: it cannot fail). */
@@ -60,33 +62,39 @@ typedef struct drive {
     int discrete;
     const char *pre;
     double pre_value;
+    const char *pre2; /* a second key set first (NULL: none) */
+    double pre2_value;
 } drive;
 
 static const drive drives[] = {
-    {"shell.clearance", "shell.clearance_mm", 0, 0, NULL, 0},
-    {"shell.lug_layer", "shell.wall_mm", 1.2, 0, NULL, 0},
-    {"shell.lug_room", "shell.side_length_mm", 14, 0, NULL, 0},
-    {"shell.web_fit", "shell.web_mm", 12, 0, NULL, 0},
-    {"rod.web_slot", "rod.diameter_mm", 7, 0, NULL, 0},
-    {"shell.bend", "shell.length_mm", 30, 0, NULL, 0},
-    {"shell.lug_swing", "shell.wall_mm", 4, 0, NULL, 0},
-    {"motor.coupling", "motor.coupling", 1.5, 1, NULL, 0},
-    {"motor.shaft_flat", "motor.shaft_flat_mm", 1.5, 0, NULL, 0},
-    {"rod.hub_socket", "rod.hub_diameter_mm", 5, 0, NULL, 0},
-    {"rod.hub_spoke", "rod.hub_diameter_mm", 3.5, 0, NULL, 0},
-    {"anchor.plate", "anchor.length_mm", 5.5, 0, NULL, 0},
-    {"anchor.hub_bore", "rod.hub_diameter_mm", 43, 0, NULL, 0},
-    {"anchor.feet_lowest", "anchor.foot_below_axis_mm", 18, 0, NULL, 0},
-    {"motor.screw_count", "motor.screw_count", 2.5, 1, NULL, 0},
-    {"head.motor_fit", "motor.body_diameter_mm", 60, 0, NULL, 0},
-    {"head.shaft_hole", "motor.boss_diameter_mm", 44, 0, NULL, 0},
-    {"head.screw_shaft", "motor.screw_circle_mm", 6, 0, NULL, 0},
-    {"head.screw_edge", "motor.screw_circle_mm", 48, 0, NULL, 0},
-    {"head.screw_spacing", "motor.screw_count", 12, 0, "motor.screw_diameter_mm", 6},
-    {"rod.shaft_engage", "motor.shaft_length_mm", 2, 0, NULL, 0},
-    {"rod.shaft_through", "motor.shaft_length_mm", 40, 0, NULL, 0},
-    {"tail.sleeve_room", "anchor.length_mm", 6.2, 0, NULL, 0},
-    {"tail.journal_engage", "rod.journal_length_mm", 2, 0, NULL, 0},
+    {"shell.clearance", "shell.clearance_mm", 0, 0, NULL, 0, NULL, 0},
+    {"shell.lug_layer", "shell.wall_mm", 1.2, 0, NULL, 0, NULL, 0},
+    {"shell.lug_room", "shell.side_length_mm", 14, 0, NULL, 0, NULL, 0},
+    {"shell.web_fit", "shell.web_mm", 12, 0, NULL, 0, NULL, 0},
+    {"rod.web_slot", "rod.diameter_mm", 7, 0, NULL, 0, NULL, 0},
+    {"shell.bend", "shell.length_mm", 30, 0, NULL, 0, NULL, 0},
+    {"shell.lug_swing", "shell.wall_mm", 4, 0, NULL, 0, NULL, 0},
+    {"motor.coupling", "motor.coupling", 1.5, 1, NULL, 0, NULL, 0},
+    {"motor.shaft_flat", "motor.shaft_flat_mm", 1.5, 0, NULL, 0, NULL, 0},
+    {"rod.hub_socket", "rod.hub_diameter_mm", 5, 0, NULL, 0, NULL, 0},
+    {"rod.hub_spoke", "rod.hub_diameter_mm", 3.5, 0, NULL, 0, NULL, 0},
+    {"anchor.plate", "anchor.length_mm", 5.5, 0, NULL, 0, NULL, 0},
+    {"anchor.hub_bore", "rod.hub_diameter_mm", 43, 0, NULL, 0, NULL, 0},
+    {"anchor.feet_lowest", "anchor.foot_below_axis_mm", 18, 0, NULL, 0, NULL, 0},
+    {"motor.screw_count", "motor.screw_count", 2.5, 1, NULL, 0, NULL, 0},
+    {"head.motor_fit", "motor.body_diameter_mm", 60, 0, NULL, 0, NULL, 0},
+    {"head.shaft_hole", "motor.boss_diameter_mm", 44, 0, NULL, 0, NULL, 0},
+    {"head.screw_shaft", "motor.screw_circle_mm", 6, 0, NULL, 0, NULL, 0},
+    {"head.screw_edge", "motor.screw_circle_mm", 48, 0, NULL, 0, NULL, 0},
+    {"head.screw_spacing", "motor.screw_count", 12, 0, "motor.screw_diameter_mm", 6, NULL, 0},
+    {"rod.shaft_engage", "motor.shaft_length_mm", 2, 0, NULL, 0, NULL, 0},
+    {"rod.shaft_through", "motor.shaft_length_mm", 40, 0, NULL, 0, NULL, 0},
+    {"tail.sleeve_room", "anchor.length_mm", 6.2, 0, NULL, 0, NULL, 0},
+    {"tail.journal_engage", "rod.journal_length_mm", 2, 0, NULL, 0, NULL, 0},
+    /* a short rod (80 mm, two coils) from a steep helix (83 deg): its turns
+     * close up across the rod as it steepens (rod.turn_gap fails first
+     * there, the design valid) */
+    {"rod.turn_gap", "rod.helix_angle_deg", 85, 0, "rod.length_mm", 80, "rod.helix_angle_deg", 83},
 };
 
 /* The margin `rule` of d with key = x (NAN if the design is invalid). */
@@ -114,6 +122,7 @@ static void test_each_rule_at_both_sides_of_its_limit(void **state)
         const drive *dr = &drives[k];
         sw_design_default(&base);
         if (dr->pre) assert_int_equal(sw_design_set(&base, dr->pre, dr->pre_value), SW_OK);
+        if (dr->pre2) assert_int_equal(sw_design_set(&base, dr->pre2, dr->pre2_value), SW_OK);
         double good, bad = dr->bad;
         assert_int_equal(sw_design_get(&base, dr->key, &good), SW_OK);
         int ff;
