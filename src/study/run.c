@@ -36,16 +36,19 @@ static sw_case_status status_of(int st)
     return SW_CASE_ERROR;
 }
 
-void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
-                        const double *x)
+/* One case, and the design it was solved for (*d: its own mass, for the
+ * stick margin's weight in the stored values). */
+static void case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
+                      const double *x, sw_design *dout)
 {
     if (message && cap) message[0] = '\0';
-    sw_design d;
-    int st = sw_problem_design(&d, s, x); /* mass_g: auto weighed for this case's parts */
-    if (!st) st = sw_design_validate(&d);
+    sw_design local, *d = dout ? dout : &local;
+    int st = sw_problem_design(d, s, x); /* mass_g: auto weighed for this case's parts */
+    if (st) d->mass = s->base.mass;       /* an invalid case: no weighing, no stored values */
+    if (!st) st = sw_design_validate(d);
     for (int k = 0; k < s->n_terrains; k++) {
         int sk = st;
-        if (!st) sk = sw_steady_solve(&r[k], &d, &s->terrains[k], &s->model);
+        if (!st) sk = sw_steady_solve(&r[k], d, &s->terrains[k], &s->model);
         status[k] = status_of(sk);
         if (!sk && r[k].stuck) status[k] = SW_CASE_STUCK;
         if (sk && message && cap && !message[0]) {
@@ -53,6 +56,12 @@ void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *messa
             else snprintf(message, cap, "%s: %s", s->terrains[k].name, sw_errmsg());
         }
     }
+}
+
+void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
+                        const double *x)
+{
+    case_eval(status, r, message, cap, s, x, NULL);
 }
 
 static int check_options(const sw_problem *s, const sw_study_plan *p, const char *db, const sw_study_run_options *o)
@@ -118,10 +127,9 @@ static void run_pending(writer *w, const sw_problem *s, const sw_study_plan *p, 
             if (stop) continue; /* an OpenMP loop cannot break: skip the rest */
             const sw_study_case *c = &p->cases[todo[j]];
             double t0 = now();
-            sw_study_case_eval(status, r, msg, sizeof msg, s, c->x);
-            double dt = (now() - t0) / nt;
             sw_design d; /* for the weight in the stick margin: the case's own mass */
-            if (sw_problem_design(&d, s, c->x) != SW_OK) d.mass = s->base.mass;
+            case_eval(status, r, msg, sizeof msg, s, c->x, &d);
+            double dt = (now() - t0) / nt;
             for (int k = 0; k < nt; k++) sw__study_result_values(values + k * SW_STUDY_NCOL, status[k], &r[k], &d, dt);
 #pragma omp critical(sw_study_writer)
             store(w, c->id, nt, status, values, msg);
