@@ -275,6 +275,92 @@ typedef struct sw_study_summary {
 
 int sw_study_db_summary(sw_study_summary *out, sw_study_db *db);
 
+/* ---- global sensitivities of a sampled study (issue 16) ----------------------
+ *
+ * From the stored sample alone (no new solve), for every variable of the
+ * study, every stored quantity and every terrain: the first-order Sobol
+ * index S_i = Var(E[Y|X_i]) / Var(Y) by the given-data (binning, correlation
+ * ratio) estimator, and on a full grid the elementary effects of one-step
+ * grid neighbours (Morris: mean |EE|, the mean EE and its sigma).  The
+ * sample is the cases of the grid and lhs generators (optimizer, list and
+ * csv cases are not a design of experiments; all cases when there are no
+ * grid or lhs cases).  Failed cases (invalid, no steady state, error, no
+ * result) and non-finite values are left out and counted.  docs/study.md,
+ * "Global sensitivities", gives the estimator, its bin rule and thresholds. */
+
+#define SW_GSA_MIN_CASES 60 /* a random/LHS sample smaller than this gives no index (docs/study.md) */
+#define SW_GSA_MAX_BINS 100
+
+/* One first-order index from n pairs (x[j], y[j]) (NaN pairs skipped).
+ * balanced 1: the sample is a full grid (every level of x holds the same
+ * points of the other inputs): one bin per level of x and no noise
+ * correction; 0: a random or LHS sample: about n^0.4 bins of equal count
+ * (ties kept in one bin) and the null-bias correction
+ * S = 1 - (n-1)/(n-M) SSW/SST.  s1 NaN (and SW_OK) when the sample is too
+ * small (n < SW_GSA_MIN_CASES unbalanced; < 3 levels balanced) or Y is
+ * constant.  floor_out (may be NULL): the index's standard deviation when
+ * Y does not depend on x at all (0 for a balanced grid); bins_out, n_out
+ * (may be NULL): the bins and pairs used. */
+int sw_gsa_first_order(double *s1, double *floor_out, int *bins_out, long *n_out, const double *x, const double *y,
+                       long n, int balanced);
+
+typedef struct sw_gsa_effects {
+    double mu_star;   /* mean |EE|, output units per input unit */
+    double mu;        /* mean EE (signed) */
+    double sigma;     /* standard deviation of EE (n - 1); NaN with one effect */
+    long n;           /* effects used (both neighbours finite) */
+} sw_gsa_effects;
+
+/* Elementary effects of variable `var` on a full grid: points[i] levels of
+ * variable i (levels: the concatenated sorted levels, points[0] of variable
+ * 0 first), y the values in grid order (the last variable fastest, as the
+ * grid generator orders its cases; NaN: a failed case, its effects left
+ * out).  EE = (y(x + d e_var) - y(x)) / d over every pair of one-step
+ * neighbours. */
+int sw_gsa_grid_effects(sw_gsa_effects *out, int n_vars, const int *points, const double *levels, const double *y,
+                        int var);
+
+/* The indices of one (terrain, quantity, variable). */
+typedef struct sw_gsa_index {
+    double s1;        /* first-order Sobol index; NaN: not computed (too few cases, constant Y) */
+    double floor;     /* its standard deviation if Y did not depend on the variable (0: full grid) */
+    int bins;
+    long n;           /* cases used */
+    sw_gsa_effects ee;       /* on the full grid; n = 0 without one */
+    double mu_star_range;    /* ee.mu_star times the variable's range: output units */
+    double sigma_range;      /* ee.sigma times the range */
+} sw_gsa_index;
+
+typedef struct sw_study_gsa {
+    int n_vars, n_terrains, n_quantities;
+    char var[SW_OPT_MAX_VARS][SW_OPT_KEY_MAX];
+    double lo[SW_OPT_MAX_VARS], hi[SW_OPT_MAX_VARS]; /* range of each variable in the sample */
+    char terrain[SW_OPT_MAX_TERRAINS][64];
+    const char *quantity[32];                        /* result column names (sw_study_result_column) */
+    char sample[64];   /* "grid", "lhs", "grid+lhs", "all cases (no grid or lhs)" */
+    long sample_cases; /* cases of the sample */
+    long used[SW_OPT_MAX_TERRAINS];     /* of them, a valid steady state on terrain k */
+    long excluded[SW_OPT_MAX_TERRAINS]; /* failed (invalid, no steady state, error) or without a result */
+    int grid;          /* 1: a full grid in the sample: elementary effects computed */
+    int grid_points[SW_OPT_MAX_VARS];
+    sw_gsa_index *index; /* [(k * n_quantities + q) * n_vars + i], owned */
+} sw_study_gsa;
+
+/* Compute the table from a study database (read only).  *out is owned by
+ * the caller (sw_study_gsa_free).  Errors as sw_study_db_open. */
+int sw_study_gsa_compute(sw_study_gsa **out, const char *db_path);
+void sw_study_gsa_free(sw_study_gsa *g);
+/* The entry of terrain k, quantity q, variable i (NULL out of range). */
+const sw_gsa_index *sw_study_gsa_at(const sw_study_gsa *g, int k, int q, int i);
+/* Index of a quantity by column name, or -1. */
+int sw_study_gsa_quantity(const sw_study_gsa *g, const char *name);
+/* The table as one JSON object (the value of a "sensitivity" key), indented
+ * by `indent` spaces. */
+void sw_study_gsa_json(FILE *f, const sw_study_gsa *g, int indent);
+/* Write {"study": name, "database": db_path, "sensitivity": {...}} to path
+ * atomically.  SW_ERR_IO with a message. */
+int sw_study_gsa_write_summary(const sw_study_gsa *g, const char *study_name, const char *db_path, const char *path);
+
 #ifdef __cplusplus
 }
 #endif
