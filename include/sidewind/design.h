@@ -125,6 +125,14 @@ const char *sw_design_key_suggest(const char *key);
  * key's range (SW_ERR_RANGE) and rejects unknown keys (SW_ERR_INVALID). */
 int sw_design_set(sw_design *d, const char *key, double value);
 int sw_design_get(const sw_design *d, const char *key, double *out);
+/* Set any key (number, list, string) from its text as a design file gives
+ * it, with the file reader's checks: "3", "auto" (mass_g), "[0, 15, 30]"
+ * (anchor.slope_holes_deg), "my-robot" (name).  An unknown key gets the
+ * file reader's "did you mean".  Checks the key's own range only, not the
+ * whole design (sw_design_validate() once all keys are set); d is left
+ * alone on an error.  SW_ERR_PARSE (unknown key, wrong type, bad syntax),
+ * SW_ERR_RANGE or SW_ERR_LIMIT; messages start with the key. */
+int sw_design_set_text(sw_design *d, const char *key, const char *text);
 
 #ifdef __cplusplus
 }

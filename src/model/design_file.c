@@ -229,6 +229,80 @@ static int design_from_root(sw_design *d, const char *file, struct fy_node *root
     return SW_OK;
 }
 
+/* ---- one key from its text (a command line's KEY=VALUE) ------------------ */
+
+/* The name the one-line document of sw_design_set_text() has in messages;
+ * stripped (with its line:column) before the message is seen. */
+#define SET_TAG "<design value>"
+
+/* The current message without its "SET_TAG[:line:col]: " position, and
+ * led by the key when it does not name it already. */
+static int set_text_err(int status, const char *key)
+{
+    char msg[1024];
+    const char *m = sw_errmsg();
+    size_t tl = strlen(SET_TAG);
+    if (!strncmp(m, SET_TAG, tl)) {
+        m += tl;
+        while (*m == ':' || (*m >= '0' && *m <= '9')) m++;
+        while (*m == ' ') m++;
+    }
+    size_t kl = strlen(key);
+    int named = !strncmp(m, key, kl) && (m[kl] == ':' || m[kl] == ' ' || m[kl] == '[');
+    snprintf(msg, sizeof msg, "%s%s%s", named ? "" : key, named ? "" : ": ", m);
+    return sw__seterr(status, "%s", msg);
+}
+
+/* An unknown key: the file reader's message and "did you mean". */
+static int set_unknown_key(const char *key)
+{
+    section_list secs;
+    design_sections(&secs);
+    const char *dot = strchr(key, '.');
+    int sec = -1;
+    for (int i = 0; i < secs.n; i++) {
+        size_t l = dot ? (size_t)(dot - key) : strlen(key);
+        if (l == secs.len[i] && !strncmp(key, secs.name[i], l)) sec = i;
+    }
+    if (sec >= 0 && !dot)
+        return sw__seterr(SW_ERR_PARSE, "'%s' is a section, not a key: give one of its keys, such as '%s'", key,
+                          secs.name[sec]);
+    if (!dot && sw__file_is_terrain_word(key))
+        return sw__seterr(SW_ERR_PARSE, "unknown key '%s' (a terrain key, not a design key)", key);
+    char hint[512];
+    if (sec >= 0) design_hint(hint, sizeof hint, key, secs.name[sec], secs.len[sec], &secs);
+    else design_hint(hint, sizeof hint, key, NULL, 0, &secs);
+    return sw__seterr(SW_ERR_PARSE, "unknown key '%s'%s", key, hint);
+}
+
+int sw_design_set_text(sw_design *d, const char *key, const char *text)
+{
+    if (!d || !key || !text) return sw__seterr(SW_ERR_INVALID, "sw_design_set_text: NULL argument");
+    const sw_key_info *k = sw_design_key_find(key);
+    if (!k) return set_unknown_key(key);
+    size_t len = strlen(text);
+    for (size_t i = 0; i < len; i++)
+        if ((unsigned char)text[i] < 0x20 && text[i] != '\t')
+            return sw__seterr(SW_ERR_PARSE, "%s: control characters are not allowed in a value", key);
+    if (len > 4096) return sw__seterr(SW_ERR_LIMIT, "%s: a value of %zu bytes is too long (at most 4096)", key, len);
+    /* "v: TEXT": one line, so TEXT is read as the value of a key in a file
+     * (block context): numbers, auto, [lists], quoted or plain strings */
+    char doc[4100];
+    size_t n = (size_t)snprintf(doc, sizeof doc, "v: %s", text);
+    sw__yaml_doc y;
+    struct fy_node *root;
+    int st = sw__yaml_open(&y, doc, n, SET_TAG, "design value", &root);
+    if (!st && fy_node_mapping_item_count(root) != 1)
+        st = sw__seterr(SW_ERR_PARSE, "%s: '%s' is more than one value", key, text);
+    if (!st) {
+        sw_design c = *d; /* d is left alone on an error */
+        st = design_value(SET_TAG, &c, k, fy_node_mapping_lookup_by_string(root, "v", 1));
+        if (!st) *d = c;
+    }
+    sw__yaml_close(&y);
+    return st ? set_text_err(st, key) : SW_OK;
+}
+
 int sw_design_load_string(sw_design *out, const char *text, size_t len, const char *name)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_design_load_string: out is NULL");
