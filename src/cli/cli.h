@@ -55,6 +55,36 @@ extern int cli_parse_only;
 /* Load a design (NULL = embedded default) and a terrain (NULL = default);
  * return a CLI exit code and report errors. */
 int cli_load_design(sw_design *d, const char *path);
+
+/* The design keys a command line sets, in its order: --set KEY=VALUE
+ * (repeatable; VALUE as in a design file, sw_design_set_text) and the
+ * options that set one key (eval's --slope and --rps).  Applied to every
+ * design the command loads, after its file, in command-line order (a later
+ * setting of a key wins); then the design is validated and its mass_g: auto
+ * weighed, so both see the keys as set. */
+#define CLI_MAX_SETS 64
+typedef struct cli_set {
+    char key[128];
+    const char *text; /* VALUE of --set, or NULL: `value` (file units) */
+    double value;
+    const char *opt;  /* the option, for messages: "--set", "--slope" */
+} cli_set;
+typedef struct cli_sets {
+    cli_set s[CLI_MAX_SETS];
+    int n;
+} cli_sets;
+/* "--set" and its value at argv[*i] into s: -1 when argv[*i] is not --set,
+ * 0 when taken (*i advanced), else CLI_INPUT after the message.  The key
+ * and value are checked at once (on the default design), so a typo fails
+ * before anything is read or computed. */
+int cli_opt_set(cli_sets *s, int argc, char **argv, int *i);
+/* A numeric setting of key (file units) by option opt; 0 or CLI_INPUT. */
+int cli_sets_number(cli_sets *s, const char *opt, const char *key, double value);
+/* cli_load_design, then the settings of s (NULL: none) applied. */
+int cli_load_design_sets(sw_design *d, const char *path, const cli_sets *s);
+/* The settings of s applied to d (a CLI exit code, errors reported with
+ * "--set KEY=VALUE: "); d is not validated. */
+int cli_apply_sets(sw_design *d, const cli_sets *s);
 int cli_load_terrain(sw_terrain *t, const char *name_or_path);
 /* Load an experiments file and resolve each row's mass_g: auto (the mass of
  * its design with the row's overrides); a CLI exit code, errors reported. */

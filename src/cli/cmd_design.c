@@ -6,7 +6,7 @@
 #include "cli/cli.h"
 
 static const char design_usage[] =
-    "usage: sidewind design show [DESIGN] [--json]\n"
+    "usage: sidewind design show [DESIGN] [--set KEY=VALUE]... [--json]\n"
     "\n"
     "Print the complete resolved design: every key in file units (mm, deg,\n"
     "rev/s, g), keys left out of DESIGN filled from the embedded default\n"
@@ -15,6 +15,9 @@ static const char design_usage[] =
     "default is shown.\n"
     "\n"
     "options:\n"
+    "  --set KEY=VALUE  set a design key as a design file would (rod.coils=3), after the\n"
+    "              file; repeatable, the last setting of a key wins: the output is the\n"
+    "              design file of the design as set\n"
     "  --json      a JSON object with the same nested keys and a \"derived\" object\n"
     "  -h, --help  this help\n";
 
@@ -35,10 +38,11 @@ static const char terrain_usage[] =
     "  -h, --help  this help\n";
 
 
-/* Arguments after the subcommand: at most one positional, --json, --help.
+/* Arguments after the subcommand: at most one positional, --json, --help,
+ * and --set KEY=VALUE into sets when it is not NULL (design show).
  * Returns -1 to continue, else an exit code. */
 static int parse_show_args(int argc, char **argv, const char *usage, const char **pos, int *json,
-                           int pos_required)
+                           int pos_required, cli_sets *sets)
 {
     *pos = NULL;
     *json = 0;
@@ -48,8 +52,11 @@ static int parse_show_args(int argc, char **argv, const char *usage, const char 
             fputs(usage, stdout);
             return CLI_OK;
         }
+        int c;
         if (!strcmp(a, "--json")) *json = 1;
-        else if (a[0] == '-' && a[1] != '\0')
+        else if (sets && (c = cli_opt_set(sets, argc, argv, &i)) >= 0) {
+            if (c) return c;
+        } else if (a[0] == '-' && a[1] != '\0')
             return cli_fail(CLI_INPUT, "unknown option '%s' (see --help)", a);
         else if (*pos)
             return cli_fail(CLI_INPUT, "one argument expected, got '%s' and '%s' (see --help)", *pos, a);
@@ -231,11 +238,12 @@ int cmd_design(int argc, char **argv)
         return cli_fail(CLI_INPUT, "design: unknown subcommand '%s' (try 'sidewind design --help')", argv[1]);
     const char *path;
     int json;
-    int rc = parse_show_args(argc - 2, argv + 2, design_usage, &path, &json, 0);
+    cli_sets sets = {.n = 0};
+    int rc = parse_show_args(argc - 2, argv + 2, design_usage, &path, &json, 0, &sets);
     if (rc >= 0) return rc;
     if (cli_parse_only) return CLI_OK;
     sw_design d;
-    rc = cli_load_design(&d, path);
+    rc = cli_load_design_sets(&d, path, &sets);
     if (rc != CLI_OK) return rc;
     if (json) {
         json_design(stdout, &d);
@@ -279,7 +287,7 @@ int cmd_terrain(int argc, char **argv)
         return cli_fail(CLI_INPUT, "terrain: unknown subcommand '%s' (try 'sidewind terrain --help')", argv[1]);
     const char *name;
     int json;
-    int rc = parse_show_args(argc - 2, argv + 2, terrain_usage, &name, &json, 1);
+    int rc = parse_show_args(argc - 2, argv + 2, terrain_usage, &name, &json, 1, NULL);
     if (rc >= 0) return rc;
     if (cli_parse_only) return CLI_OK;
     sw_terrain t;

@@ -11,9 +11,9 @@
 
 typedef struct eval_args {
     const char *design, *terrain, *csv;
-    int has_slope, has_rps, json;
-    double slope, rps;
+    int json;
     sw_model_options opt;
+    cli_sets sets; /* --set, --slope, --rps in command-line order */
 } eval_args;
 
 /* Options shared by eval and sweep; returns -1 if argv[*i] is not one, or
@@ -23,6 +23,7 @@ static int common_option(eval_args *a, int argc, char **argv, int *i)
     const char *o = argv[*i];
     const char *val = *i + 1 < argc ? argv[*i + 1] : NULL;
     int c;
+    if ((c = cli_opt_set(&a->sets, argc, argv, i)) >= 0) return c;
     if (!strcmp(o, "--terrain")) {
         if (!val) return cli_fail(CLI_INPUT, "--terrain needs a preset name or a file");
         a->terrain = val;
@@ -147,10 +148,13 @@ static void print_human(FILE *f, const sw_design *d, const sw_terrain *t, const 
 }
 
 static const char eval_usage[] =
-    "usage: sidewind eval [DESIGN] [--terrain NAME|FILE] [--slope DEG] [--rps X] [--json]\n"
-    "                     [--n-phi N] [--n-psi N] [--tol T] [--mass auto] [--yaw free|fixed]\n"
+    "usage: sidewind eval [DESIGN] [--set KEY=VALUE]... [--terrain NAME|FILE] [--slope DEG] [--rps X]\n"
+    "                     [--json] [--n-phi N] [--n-psi N] [--tol T] [--mass auto] [--yaw free|fixed]\n"
     "Steady-state speed of a design (default: the embedded huang2023) on a terrain\n"
-    "(default: glass-beads-1mm).  --slope and --rps override the design's hole and speed.\n"
+    "(default: glass-beads-1mm).  --set KEY=VALUE sets a design key as a design file would\n"
+    "(rod.coils=3, mass_g=auto, anchor.slope_holes_deg=[0,15,30]; repeatable).  --slope and\n"
+    "--rps are --set anchor.slope_deg=DEG and --set motor.speed_rps=X; all apply after the\n"
+    "file, in command-line order (the last setting of a key wins).\n"
     "--mass auto: the mass of the printed parts (sidewind export) plus motor.mass_g, not mass_g.\n"
     "--yaw free: a yaw rate is an unknown too, balancing the yaw moment; reports the turning radius.\n";
 
@@ -172,12 +176,14 @@ int cmd_eval(int argc, char **argv)
         if (!strcmp(o, "--json")) {
             a.json = 1;
         } else if (!strcmp(o, "--slope")) {
-            if (cli_parse_double(val, &a.slope)) return cli_fail(CLI_INPUT, "--slope needs a number (deg)");
-            a.has_slope = 1;
+            double x;
+            if (cli_parse_double(val, &x)) return cli_fail(CLI_INPUT, "--slope needs a number (deg)");
+            if (cli_sets_number(&a.sets, "--slope", "anchor.slope_deg", x)) return CLI_INPUT;
             i++;
         } else if (!strcmp(o, "--rps")) {
-            if (cli_parse_double(val, &a.rps)) return cli_fail(CLI_INPUT, "--rps needs a number (rev/s)");
-            a.has_rps = 1;
+            double x;
+            if (cli_parse_double(val, &x)) return cli_fail(CLI_INPUT, "--rps needs a number (rev/s)");
+            if (cli_sets_number(&a.sets, "--rps", "motor.speed_rps", x)) return CLI_INPUT;
             i++;
         } else if (!strcmp(o, "--mass")) {
             if (!val || strcmp(val, "auto")) return cli_fail(CLI_INPUT, "--mass takes 'auto' (the printed parts and the motor)");
@@ -194,13 +200,11 @@ int cmd_eval(int argc, char **argv)
     if (cli_parse_only) return CLI_OK;
     sw_design d;
     sw_terrain t;
-    int rc = cli_load_design(&d, a.design);
+    int rc = cli_load_design_sets(&d, a.design, &a.sets);
     if (rc) return rc;
     rc = cli_load_terrain(&t, a.terrain);
     if (rc) return rc;
     int st;
-    if (a.has_slope && (st = sw_design_set(&d, "anchor.slope_deg", a.slope))) return cli_fail_status(st);
-    if (a.has_rps && (st = sw_design_set(&d, "motor.speed_rps", a.rps))) return cli_fail_status(st);
     if ((st = sw_design_validate(&d))) return cli_fail_status(st);
     if ((st = sw_model_options_validate(&a.opt))) return cli_fail_status(st);
     double kg;
@@ -317,10 +321,13 @@ static int print_sweep_csv(FILE *out, const sw_sweep *sw)
 }
 
 static const char sweep_usage[] =
-    "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--terrain T]\n"
-    "                      [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T] [--yaw free|fixed]\n"
+    "usage: sidewind sweep [DESIGN] --vary KEY=START:STOP:STEP [--vary ...] [--set KEY=VALUE]...\n"
+    "                      [--terrain T] [--csv FILE] [--jobs N] [--n-phi N] [--n-psi N] [--tol T]\n"
+    "                      [--yaw free|fixed]\n"
     "A table of steady states over one or two design keys (e.g. anchor.slope_deg=0:30:2.5,\n"
-    "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n";
+    "motor.speed_rps=0.5:3:0.25), computed in parallel.  Without --csv the table goes to stdout.\n"
+    "--set KEY=VALUE (repeatable) sets a key of the base design as a design file would, after\n"
+    "the file; a key also varied takes the --vary values.\n";
 
 /* Options of sweep into a, v[*nv], *jobs: CLI_OK, CLI_HELP after the usage,
  * or an exit code after the message. */
@@ -372,7 +379,7 @@ int cmd_sweep(int argc, char **argv)
     if (rc || cli_parse_only) return rc == CLI_HELP ? CLI_OK : rc;
     sw_design base;
     sw_terrain t;
-    if ((rc = cli_load_design(&base, a.design)) || (rc = cli_load_terrain(&t, a.terrain))) return rc;
+    if ((rc = cli_load_design_sets(&base, a.design, &a.sets)) || (rc = cli_load_terrain(&t, a.terrain))) return rc;
     sw_sweep *sw = NULL;
     int st = sw_sweep_create(&sw, &base, &t, &a.opt, v, nv);
     if (st) return cli_fail_status(st);

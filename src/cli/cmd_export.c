@@ -10,8 +10,8 @@
 #include "sidewind/parts.h"
 
 static const char export_usage[] =
-    "usage: sidewind export [DESIGN] [-o DIR] [--format stlb|stl|3mf|obj|ply] [--tolerance MM]\n"
-    "                       [--angle DEG] [--bed XxY[xZ]] [--json]\n"
+    "usage: sidewind export [DESIGN] [--set KEY=VALUE]... [-o DIR] [--format stlb|stl|3mf|obj|ply]\n"
+    "                       [--tolerance MM] [--angle DEG] [--bed XxY[xZ]] [--json]\n"
     "Mesh the printable parts of a design (default: the embedded huang2023): the helix rod,\n"
     "the body shell (printed N times), the head anchor (motor mount) and the tail anchor\n"
     "(journal bearing).  Every mesh is checked (closed 2-manifold, outward, no\n"
@@ -19,6 +19,9 @@ static const char export_usage[] =
     "printer: section) and written atomically into DIR (default export/<design name>/) with\n"
     "the manifest parts.json, written last.  A rod longer than the bed is written in\n"
     "segments (rod_1, rod_2, ...) joined by pinned half-laps; a part that fits no bed is an error.\n"
+    "  --set KEY=VALUE   set a design key as a design file would (rod.coils=3; repeatable,\n"
+    "                    after the file, the last setting of a key wins); design_sha256 in\n"
+    "                    parts.json is the hash of the design as set\n"
     "  -o DIR            output folder\n"
     "  --format F        stlb (binary STL, default), stl (ASCII), 3mf, obj, ply (binary)\n"
     "  --tolerance MM    chord tolerance on curved surfaces (default 0.01)\n"
@@ -108,8 +111,9 @@ static void print_holes_and_margins(const sw_design *dd, const sw_part_geometry 
 int cmd_export(int argc, char **argv)
 {
     const char *design = NULL, *dir = NULL;
-    int json = 0;
+    int json = 0, c;
     sw_parts_options o = SW_PARTS_OPTIONS_INIT;
+    cli_sets sets = {.n = 0};
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -139,6 +143,8 @@ int cmd_export(int argc, char **argv)
                 return cli_fail(CLI_INPUT, "--bed needs the bed's size as XxY or XxYxZ in mm, e.g. 250x210 or 250x210x210");
         } else if (!strcmp(a, "--json")) {
             json = 1;
+        } else if ((c = cli_opt_set(&sets, argc, argv, &i)) >= 0) {
+            if (c) return c;
         } else if (a[0] == '-' && a[1]) {
             return cli_fail(CLI_INPUT, "export: unknown option '%s' (see sidewind export --help)", a);
         } else if (!design) {
@@ -152,7 +158,7 @@ int cmd_export(int argc, char **argv)
     if (st) return cli_fail_status(st);
     if (cli_parse_only) return CLI_OK;
     sw_design d;
-    int rc = cli_load_design(&d, design);
+    int rc = cli_load_design_sets(&d, design, &sets);
     if (rc) return rc;
     char def[sizeof d.name + 16];
     if (!dir) {

@@ -10,8 +10,8 @@
 #include "sidewind/report.h"
 
 static const char report_usage[] =
-    "usage: sidewind report [DESIGN...] [--terrain T ...] [--study DIR ...] [--parts DIR ...]\n"
-    "                       [-o FILE] [--slopes FROM:TO:STEP] [--rps FROM:TO:STEP]\n"
+    "usage: sidewind report [DESIGN...] [--set KEY=VALUE ...] [--terrain T ...] [--study DIR ...]\n"
+    "                       [--parts DIR ...] [-o FILE] [--slopes FROM:TO:STEP] [--rps FROM:TO:STEP]\n"
     "                       [--n-phi N] [--n-psi N] [--tol T] [--jobs N] [--title TEXT]\n"
     "                       [--experiments FILE] [--no-renders] [--no-validation] [--quiet]\n"
     "One self-contained HTML page (inline SVG plots and styles, nothing loaded from\n"
@@ -23,6 +23,8 @@ static const char report_usage[] =
     "convergence and explored points, exported parts (a parts.json beside the design\n"
     "or in export/<design name>/) with renders, and the settings to reproduce it.\n"
     "  -o FILE               output page (default report.html); written atomically\n"
+    "  --set KEY=VALUE       set a design key as a design file would (rod.coils=3) in every\n"
+    "                        candidate, after its file; repeatable, the last setting of a key wins\n"
     "  --terrain T           a preset or terrain file; repeat for more terrains\n"
     "  --study DIR|DB        a folder written by sidewind optimize (summary.json, history.csv)\n"
     "                        or a database written by sidewind study\n"
@@ -102,6 +104,7 @@ int cmd_report(int argc, char **argv)
     int nd = 0, nt = 0, ns = 0, np = 0, quiet = 0;
     const char *out = "report.html", *experiments = NULL;
     sw_report_options o = SW_REPORT_OPTIONS_INIT;
+    cli_sets sets = {.n = 0};
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
         const char *val = i + 1 < argc ? argv[i + 1] : NULL;
@@ -116,6 +119,7 @@ int cmd_report(int argc, char **argv)
         list[n++] = val;                                                                         \
     } while (0)
         long v;
+        int c;
         double rg[3];
         if (cli_is_help(a)) {
             fputs(report_usage, stdout);
@@ -159,6 +163,8 @@ int cmd_report(int argc, char **argv)
             o.validation = 0;
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             quiet = 1;
+        } else if ((c = cli_opt_set(&sets, argc, argv, &i)) >= 0) {
+            if (c) return c;
         } else if (a[0] == '-' && a[1]) {
             return cli_fail(CLI_INPUT, "report: unknown option '%s' (see sidewind report --help)", a);
         } else {
@@ -183,7 +189,7 @@ int cmd_report(int argc, char **argv)
     int rc = CLI_OK;
     for (int i = 0; i < (nd ? nd : 1) && !rc; i++) {
         sw_design d;
-        rc = cli_load_design(&d, nd ? designs[i] : NULL);
+        rc = cli_load_design_sets(&d, nd ? designs[i] : NULL, &sets);
         if (!rc && (st = sw_report_add_design(r, &d, nd ? designs[i] : NULL))) rc = cli_fail_status(st);
     }
     for (int k = 0; k < nt && !rc; k++) {

@@ -9,13 +9,15 @@
 #include "sidewind/experiments.h"
 
 static const char validate_usage[] =
-    "usage: sidewind validate [DESIGN] [--terrain NAME|FILE] [--json|--csv] [--sensitivity]\n"
-    "                         [--experiments FILE] [--n-phi N] [--n-psi N]\n"
+    "usage: sidewind validate [DESIGN] [--set KEY=VALUE]... [--terrain NAME|FILE] [--json|--csv]\n"
+    "                         [--sensitivity] [--experiments FILE] [--n-phi N] [--n-psi N]\n"
     "The paper's experiments on a design (default: the embedded huang2023) and terrain\n"
     "(default: glass-beads-1mm): speed against slope (0-30 deg, 1.5 rev/s) and against\n"
     "motor speed (0.5-3 rev/s, 15 deg), and the paper's four findings (SPEC §8) judged on\n"
     "them, at the given resolution and at twice it.  The design's slope and motor speed\n"
     "are replaced point by point.\n"
+    "  --set KEY=VALUE  set a design key as a design file would (rod.coils=3), after the file;\n"
+    "                   repeatable, the last setting of a key wins (not the experiments' designs)\n"
     "  --json           one JSON object (findings, curves, resolution check)\n"
     "  --csv            the curve points as CSV (with --sensitivity: the sensitivity table)\n"
     "  --sensitivity    also each assumed parameter -20 %% and +20 %%: which findings hold\n"
@@ -388,6 +390,7 @@ int cmd_validate(int argc, char **argv)
 {
     const char *design = NULL, *terrain = NULL, *experiments = NULL;
     int json = 0, csv = 0, sens = 0;
+    cli_sets sets = {.n = 0};
     sw_validate_options o = SW_VALIDATE_OPTIONS_INIT;
     o.prepare = weigh;
     for (int i = 1; i < argc; i++) {
@@ -414,6 +417,8 @@ int cmd_validate(int argc, char **argv)
         } else if ((c = cli_model_option(&o.model, CLI_MODEL_RES, a, val)) >= 0) {
             if (c) return c;
             i++;
+        } else if ((c = cli_opt_set(&sets, argc, argv, &i)) >= 0) {
+            if (c) return c;
         } else if (a[0] == '-' && a[1]) {
             return cli_fail(CLI_INPUT, "validate: unknown option '%s' (see sidewind validate --help)", a);
         } else if (!design) {
@@ -429,7 +434,7 @@ int cmd_validate(int argc, char **argv)
     if (cli_parse_only) return CLI_OK;
     sw_design d;
     sw_terrain t;
-    int rc = cli_load_design(&d, design);
+    int rc = cli_load_design_sets(&d, design, &sets);
     if (rc) return rc;
     if ((rc = cli_load_terrain(&t, terrain))) return rc;
     if ((st = sw_design_validate(&d))) return cli_fail_status(st);

@@ -120,15 +120,93 @@ int cli_parse_int(const char *s, long lo, long hi, long *out)
     return 0;
 }
 
-int cli_load_design(sw_design *d, const char *path)
+int cli_load_design(sw_design *d, const char *path) { return cli_load_design_sets(d, path, NULL); }
+
+/* "--set KEY=VALUE: <library message>" (or "--slope 95: ..."), CLI_INPUT */
+static int set_fail(const cli_set *e, int st)
 {
-    if (!path) {
-        sw_design_default(d);
-        return CLI_OK;
+    const char *m = sw_errmsg();
+    if (!m || !*m) m = sw_status_str(st);
+    if (e->text) return cli_fail(CLI_INPUT, "%s %s=%s: %s", e->opt, e->key, e->text, m);
+    return cli_fail(CLI_INPUT, "%s %g: %s", e->opt, e->value, m);
+}
+
+static int apply_one(sw_design *d, const cli_set *e)
+{
+    int st = e->text ? sw_design_set_text(d, e->key, e->text) : sw_design_set(d, e->key, e->value);
+    return st ? set_fail(e, st) : CLI_OK;
+}
+
+static cli_set *sets_add(cli_sets *s, const char *opt)
+{
+    if (s->n >= CLI_MAX_SETS) {
+        cli_fail(CLI_INPUT, "%s: at most %d design keys set on one command line", opt, CLI_MAX_SETS);
+        return NULL;
     }
-    int st = sw_design_load(d, path);
-    if (!st) st = sw_parts_resolve_mass(d, path); /* mass_g: auto */
-    return st ? cli_fail_status(st) : CLI_OK;
+    cli_set *e = &s->s[s->n];
+    memset(e, 0, sizeof *e);
+    e->opt = opt;
+    return e;
+}
+
+int cli_opt_set(cli_sets *s, int argc, char **argv, int *i)
+{
+    if (strcmp(argv[*i], "--set")) return -1;
+    const char *val = *i + 1 < argc ? argv[*i + 1] : NULL;
+    const char *eq = val ? strchr(val, '=') : NULL;
+    if (!val) return cli_fail(CLI_INPUT, "--set needs KEY=VALUE (a design key as in a design file, e.g. rod.coils=3)");
+    if (!eq || eq == val)
+        return cli_fail(CLI_INPUT, "--set needs KEY=VALUE (a design key as in a design file, e.g. rod.coils=3), got '%s'",
+                        val);
+    cli_set *e = sets_add(s, "--set");
+    if (!e) return CLI_INPUT;
+    size_t kl = (size_t)(eq - val);
+    if (kl >= sizeof e->key) return cli_fail(CLI_INPUT, "--set: the key of '%s' is too long", val);
+    memcpy(e->key, val, kl);
+    e->key[kl] = '\0';
+    e->text = eq + 1;
+    sw_design probe; /* the key and the value's own checks, now */
+    sw_design_default(&probe);
+    int rc = apply_one(&probe, e);
+    if (rc) return rc;
+    s->n++;
+    (*i)++;
+    return 0;
+}
+
+int cli_sets_number(cli_sets *s, const char *opt, const char *key, double value)
+{
+    cli_set *e = sets_add(s, opt);
+    if (!e) return CLI_INPUT;
+    snprintf(e->key, sizeof e->key, "%s", key);
+    e->value = value;
+    s->n++;
+    return 0;
+}
+
+int cli_apply_sets(sw_design *d, const cli_sets *s)
+{
+    for (int i = 0; s && i < s->n; i++) {
+        int rc = apply_one(d, &s->s[i]);
+        if (rc) return rc;
+    }
+    return CLI_OK;
+}
+
+int cli_load_design_sets(sw_design *d, const char *path, const cli_sets *s)
+{
+    int st = SW_OK;
+    if (path) st = sw_design_load(d, path);
+    else sw_design_default(d);
+    if (st) return cli_fail_status(st);
+    if (s && s->n) {
+        int rc = cli_apply_sets(d, s);
+        if (rc) return rc;
+        if ((st = sw_design_validate(d))) return cli_fail_status(st);
+    }
+    /* mass_g: auto (of the file or of a --set), weighed as set */
+    if (d->mass_auto && (st = sw_parts_resolve_mass(d, path))) return cli_fail_status(st);
+    return CLI_OK;
 }
 
 int cli_load_terrain(sw_terrain *t, const char *name_or_path)
