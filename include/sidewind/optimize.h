@@ -167,6 +167,7 @@ typedef enum {
     SW_EVAL_NO_STEADY   /* no steady state on some terrain */
 } sw_eval_status;
 
+    int no_sensitivities;    /* 1: sw_optimize skips sw_opt_sensitivities (study key sensitivities: false) */
 /* "ok", "stuck", "infeasible", "invalid", "no_steady_state" */
 const char *sw_eval_status_str(sw_eval_status s);
 
@@ -265,6 +266,7 @@ typedef struct sw_opt_output_constraint {
     int applies, holds, implicit;
 } sw_opt_output_constraint;
 
+    struct sw_opt_sensitivity *sensitivity; /* owned: at the best design (sw_opt_sensitivities); NULL: none */
 typedef struct sw_opt_output {
     char dir[1024];              /* the folder (or file) read */
     char name[128];
@@ -331,3 +333,66 @@ int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const
 }
 #endif
 #endif
+/* ---- sensitivities and active bounds at the optimum (sensitivity.c) ------- */
+
+/* What stops the optimum from improving: a variable on a bound of its range
+ * or a constraint on its bound (docs/optimize.md, "Sensitivities and active
+ * bounds").  multiplier = d f* / d bound, the Lagrange multiplier: how the
+ * optimal objective f* (its unit) changes per unit the bound moves (first
+ * order; NaN for a discrete variable, which has no slope). */
+typedef struct sw_opt_active {
+    int constraint;            /* 0: variable `index`'s bound; 1: r->constraints[index] */
+    int index;
+    char name[SW_OPT_KEY_MAX]; /* the variable's key or the constraint's quantity */
+    int side;                  /* -1 lower, 1 upper */
+    double value, bound;       /* at the optimum (file units) */
+    double multiplier;         /* d f* / d bound (objective unit per unit) */
+    double widen_gain;         /* bound: f* change when the range widens by 10 % on that side (multiplier x
+                                * 0.1 range, signed); constraint: when the bound moves by 10 % of its scale */
+    double scale;              /* the constraint's scale (its unit); a bound: the range */
+    char advice[240];          /* one sentence for people */
+} sw_opt_active;
+
+#define SW_SENS_NAME_MAX 96
+#define SW_SENS_MAX_ACTIVE (SW_OPT_MAX_VARS + SW_OPT_MAX_CONSTRAINTS)
+
+/* One parameter: a design key that is not a variable, a terrain parameter
+ * of one of the terrains, or a variable itself. */
+typedef struct sw_opt_sens_param {
+    char name[SW_SENS_NAME_MAX]; /* "shell.outer_diameter_mm", "terrain.zeta_N_per_cm3@glass-beads-1mm" */
+    int kind;                    /* 0 design key, 1 terrain parameter, 2 variable */
+    double value, step;          /* file units; the central difference's step */
+    double dfdp;                 /* d f* / d p (objective unit per parameter unit); NaN: skipped (note) */
+    double elasticity;           /* (p / f*) d f* / d p; NaN when p or f* is 0 */
+    double dg[SW_SENS_MAX_ACTIVE]; /* d g / d p at the optimum of each active constraint (active[] order) */
+    double eg[SW_SENS_MAX_ACTIVE]; /* (p / g) d g / d p; NaN when g is 0 */
+    char note[160];              /* why skipped, or "" */
+} sw_opt_sens_param;
+
+typedef struct sw_opt_sensitivity {
+    int ok;                      /* 1: computed; 0: see message */
+    char message[SW_OPT_MSG_MAX];
+    double objective;            /* f* */
+    int maximize;
+    int n_active;
+    sw_opt_active active[SW_SENS_MAX_ACTIVE];
+    double kkt_residual;         /* |grad f - sum multiplier grad g| / |grad f| over the continuous variables */
+    double rel_step;             /* relative step of the parameters' central differences */
+    int n_params;
+    sw_opt_sens_param *params;   /* owned */
+    long evaluations;            /* made for this (not in the history) */
+    double wall_time;            /* s */
+} sw_opt_sensitivity;
+
+/* The active bounds and constraints at r's best design, their multipliers
+ * and the sensitivities of f* to every parameter (envelope theorem, central
+ * differences of sw_problem_evaluate; in parallel).  *out is allocated
+ * (sw_opt_sensitivity_free), also when nothing could be computed: then
+ * ok = 0 and message says why (no feasible best, stuck, a failed
+ * evaluation at the optimum).  SW_ERR_NOMEM / SW_ERR_INVALID otherwise. */
+int sw_opt_sensitivities(sw_opt_sensitivity **out, const sw_problem *s, const sw_opt_result *r);
+void sw_opt_sensitivity_free(sw_opt_sensitivity *t);
+/* Indices into t->params by |elasticity|, largest first (skipped ones and
+ * NaN last); idx has t->n_params entries. */
+void sw_opt_sensitivity_order(const sw_opt_sensitivity *t, int *idx);
+

@@ -116,6 +116,9 @@ static void write_best_result(const sw_opt_result *r, const sw_problem *s, int k
     fputs("}", f);
 }
 
+/* summary.json's "active" and "sensitivities" members (sensitivity.c) */
+void sw__opt_sens_json(FILE *f, const sw_opt_result *r, const sw_problem *s);
+
 static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, int wrote_design)
 {
     fputs("{\n  \"study\": ", f);
@@ -174,6 +177,7 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
     fputs(", \"best_mass_g\": ", f);
     json_num(f, r->found ? r->best_design.mass * 1e3 : NAN);
     fputs("}", f);
+    sw__opt_sens_json(f, r, s); /* "active" and "sensitivities" (sensitivity.c) */
     fputs(",\n  \"best_results\": [", f);
     for (int k = 0; k < s->n_terrains && r->found && r->best.status != SW_EVAL_NO_STEADY; k++)
         write_best_result(r, s, k, f);

@@ -480,6 +480,8 @@ int sw_optimize(sw_opt_result **out, const sw_problem *s, sw_opt_progress_fn pro
     describe(p, r);
     best_of(p, r, &k, bc, bk);
     r->wall_time = sw__opt_now() - p->t0;
+    /* at the optimum: active bounds, multipliers, sensitivities (sensitivity.c; not in the history) */
+    if (!s->no_sensitivities && r->found && sw_opt_sensitivities(&r->sensitivity, s, r)) sw_errclear();
     for (int c = 0; c < k.n; c++) sw__opt_combo_free(&k.cs[c]);
     free(k.cs);
     free(k.sel);
@@ -500,5 +502,6 @@ void sw_opt_result_free(sw_opt_result *r)
     if (!r) return;
     free(r->history);
     free(r->runs);
+    sw_opt_sensitivity_free(r->sensitivity);
     free(r);
 }
