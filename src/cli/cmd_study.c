@@ -116,6 +116,48 @@ static void print_best(sw_study_db *db, const char *label, const sw_study_best *
     }
 }
 
+/* The largest first-order indices of the main quantities on each terrain
+ * (sidewind/study.h: sw_study_gsa_*), with the elementary effects on a
+ * full grid; docs/study.md, "Global sensitivities". */
+static void print_sensitivity(const sw_study_gsa *g)
+{
+    static const char *const main_q[] = {"speed_mm_s", "cost_of_transport", "body_lengths_per_cycle", "power_W"};
+    printf("  sensitivity first-order Sobol indices S1 from the %s sample (%ld cases)%s:\n", g->sample,
+           g->sample_cases, g->grid ? " and elementary effects mu* x range on its full grid" : "");
+    for (int k = 0; k < g->n_terrains; k++) {
+        printf("    %s: %ld cases used, %ld excluded (failed or without a result)\n", g->terrain[k], g->used[k],
+               g->excluded[k]);
+        for (size_t m = 0; m < sizeof main_q / sizeof main_q[0]; m++) {
+            int q = sw_study_gsa_quantity(g, main_q[m]), order[SW_OPT_MAX_VARS] = {0}, n = 0;
+            if (q < 0) continue;
+            for (int i = 0; i < g->n_vars; i++) order[n++] = i;
+            for (int a = 1; a < n; a++) /* by S1, largest first (NaN last) */
+                for (int b = a; b > 0; b--) {
+                    double u = sw_study_gsa_at(g, k, q, order[b])->s1, v = sw_study_gsa_at(g, k, q, order[b - 1])->s1;
+                    if (!(u > v || (isnan(v) && !isnan(u)))) break;
+                    int t = order[b];
+                    order[b] = order[b - 1];
+                    order[b - 1] = t;
+                }
+            const sw_gsa_index *top = sw_study_gsa_at(g, k, q, order[0]);
+            printf("      %-22s", main_q[m]);
+            if (isnan(top->s1)) {
+                printf(" no index: %ld valid values (%s; need %d)\n", top->n,
+                       g->grid ? "a grid of < 3 levels or constant values" : "too few for the binning estimator",
+                       SW_GSA_MIN_CASES);
+                continue;
+            }
+            for (int j = 0; j < n && j < 3; j++) {
+                const sw_gsa_index *e = sw_study_gsa_at(g, k, q, order[j]);
+                printf("%s S1(%s) %.3f", j ? "," : "", g->var[order[j]], e->s1);
+                if (e->s1 < 2 * e->floor) printf(" (noise)");
+                if (g->grid && e->ee.n) printf(" mu* %.3g", e->mu_star_range);
+            }
+            printf("\n");
+        }
+    }
+}
+
 static int print_summary(const char *path)
 {
     sw_study_db *db = NULL;
@@ -154,6 +196,30 @@ static int print_summary(const char *path)
         printf("\n");
     }
     sw_study_db_free(db);
+    sw_study_gsa *g = NULL;
+    if ((st = sw_study_gsa_compute(&g, path))) return cli_fail_status(st);
+    print_sensitivity(g);
+    sw_study_gsa_free(g);
+    return CLI_OK;
+}
+
+/* The run's summary beside the database (DB without .db + .summary.json):
+ * the global sensitivities as "sensitivity". */
+static int write_run_summary(const char *db, int quiet)
+{
+    char out[4300];
+    size_t n = strlen(db);
+    int cut = n > 3 && !strcmp(db + n - 3, ".db") ? 3 : 0;
+    snprintf(out, sizeof out, "%.*s.summary.json", (int)(n - (size_t)cut), db);
+    sw_study_db *d = NULL;
+    sw_study_gsa *g = NULL;
+    int st = sw_study_db_open(&d, db);
+    if (!st) st = sw_study_gsa_compute(&g, db);
+    if (!st) st = sw_study_gsa_write_summary(g, sw_study_db_name(d), db, out);
+    sw_study_gsa_free(g);
+    sw_study_db_free(d);
+    if (st) return cli_fail_status(st);
+    if (!quiet) printf("  wrote      %s (sensitivity)\n", out);
     return CLI_OK;
 }
 
@@ -380,6 +446,7 @@ static int run_study(run_args *a, mpi_info *m)
     if (st) rc = cli_fail_status(st);
     else rc = report_run(a, &info, db, m, o.jobs);
     if (rc == CLI_OK && !a->quiet && !m->on) rc = print_summary(db);
+    if (rc == CLI_OK && !m->on && !info.stopped) rc = write_run_summary(db, a->quiet);
 cleanup:
     sw_study_plan_free(plan);
     sw_study_cases_clear(cases);
@@ -419,6 +486,7 @@ static int cmd_run(int argc, char **argv)
             int st = merge_shards(a.db, m.size);
             if (st) rc = cli_fail_status(st);
             else if (!a.quiet) rc = print_summary(a.db);
+            if (!st && rc == CLI_OK) rc = write_run_summary(a.db, a.quiet);
         } else if (worst != CLI_OK && rc == CLI_OK) {
             rc = worst;
         }
