@@ -439,4 +439,35 @@ EOF
 run optimize csv.yaml -o opt --quiet
 expect_rc "optimize reads a study file with cases" 0
 
+# ---- global sensitivities (issue 16) --------------------------------------------
+# study info names the indices; the run wrote straight.summary.json, whose
+# counts and grid elementary effects are recomputed here from the CSV dump
+# (the definition, independently: mean |dy/dx| over one-step grid
+# neighbours that both have a speed; 1e-5: the JSON's 6 digits)
+run study info straight.db
+expect_rc "study info with sensitivities" 0
+expect_out "sensitivity section" "first-order Sobol indices S1 from the grid+lhs sample"
+expect_out "speed's index named" "S1(anchor.slope_deg)"
+pycheck "summary.json: sensitivity counts and grid elementary effects" "$TMP/straight.summary.json" "$TMP/straight.csv" <<'EOF'
+import csv, json, sys
+s = json.load(open(sys.argv[1]))["sensitivity"]
+rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["kind"] in ("grid", "lhs")]
+t = s["terrains"][0]
+good = [r for r in rows if r["status"] in ("ok", "stuck")]
+assert s["sample"] == "grid+lhs" and s["sample_cases"] == len(rows), (s["sample_cases"], len(rows))
+assert t["used"] == len(good) and t["excluded"] == len(rows) - len(good), t["excluded"]
+sp = t["quantities"]["speed_mm_s"]
+assert sum(v["S1"] for v in sp.values()) <= 1 + 4 * max(v["noise"] for v in sp.values())
+g = {(float(r["anchor.slope_deg"]), float(r["motor.speed_rps"])): r for r in rows if r["kind"] == "grid"}
+w = sorted({k[1] for k in g}); sl = sorted({k[0] for k in g})
+ee = []
+for a in sl:
+    for j in range(len(w) - 1):
+        r0, r1 = g[(a, w[j])], g[(a, w[j + 1])]
+        if r0["status"] in ("ok", "stuck") and r1["status"] in ("ok", "stuck") and r0["speed_mm_s"] and r1["speed_mm_s"]:
+            ee.append(abs(float(r1["speed_mm_s"]) - float(r0["speed_mm_s"])) / (w[j + 1] - w[j]))
+m = sp["motor.speed_rps"]
+assert m["ee_n"] == len(ee) and abs(m["ee_mu_star"] - sum(ee) / len(ee)) <= 1e-5 * m["ee_mu_star"], (m, sum(ee) / len(ee))
+EOF
+
 finish
