@@ -295,6 +295,8 @@ void rh_yaml_block(rb_buf *b, int is_design, const void *obj);
 int rw_page(rb_buf *b, const sw_report *r);
 
 void rw_studies(rb_buf *b, const sw_report *r, int secno);
+/* A case-study database's global sensitivities (sensitivity.c); nothing for an optimize folder. */
+void rw_study_sensitivity(rb_buf *b, const sw_opt_output *s);
 void rw_parts(rb_buf *b, const sw_report *r, int secno);
 void rw_settings(rb_buf *b, const sw_report *r, int secno);
 
