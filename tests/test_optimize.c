@@ -618,8 +618,10 @@ static void test_study_errors(void **state)
                  "s.yaml:3:3:", "did you mean 'rod.length_mm'");
     expect_error("objective: maximize speed\nvariables:\n  anchor.slope_deg: {min: 0, max: 95}\n", SW_ERR_RANGE,
                  "s.yaml:3:35:", "out of range");
-    expect_error("objective: minimize speed\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n", SW_ERR_INVALID,
-                 "s.yaml:1:12:", "maximized");
+    expect_error("objective: minimize torqe_Nm\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n", SW_ERR_INVALID,
+                 "s.yaml:1:12:", "did you mean 'torque_Nm'");
+    expect_error("objective: maximize speed_mm_s@sand-of-mars\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n",
+                 SW_ERR_INVALID, "s.yaml:1:12:", "not one of the study's terrains");
     expect_error("objective: maximize speed\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n"
                  "algorithm: nlopt:LN_COBYLAA\n", SW_ERR_INVALID, "s.yaml:4:12:", "did you mean 'nlopt:LN_COBYLA'");
     expect_error("objective: maximize speed\nvariables:\n  motor.speed_rps: {min: 0.5, max: 3}\n"
@@ -642,7 +644,11 @@ static void test_study_errors(void **state)
     snprintf(path, sizeof path, "%s/designs/study-robust.yaml", src_dir());
     assert_int_equal(sw_problem_load(&s, path), SW_OK);
     assert_int_equal(s.n_terrains, 3);
-    assert_int_equal(s.objective, SW_OBJ_WORST_CASE_SPEED);
+    assert_int_equal(s.objective.n_terms, 1);
+    assert_int_equal(s.objective.maximize, 1);
+    assert_int_equal(s.objective.terms[0].over, SW_OVER_WORST);
+    assert_string_equal(s.objective.terms[0].quantity, "speed_mm_s");
+    assert_string_equal(sw_objective_str(&s.objective), "maximize worst_case_speed"); /* the first studies' text */
     snprintf(path, sizeof path, "%s/designs/study-geometry.yaml", src_dir());
     assert_int_equal(sw_problem_load(&s, path), SW_OK);
     assert_int_equal(s.vars[1].discrete, 1);

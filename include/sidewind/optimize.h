@@ -34,21 +34,57 @@ extern "C" {
 
 /* ---- objectives ---------------------------------------------------------- */
 
+#define SW_OBJ_MAX_TERMS 4        /* terms of a weighted sum */
+#define SW_OPT_MAX_OBJECTIVES 3   /* objectives of a Pareto front */
+#define SW_OBJ_TEXT_MAX 192
+
+/* How a term's steady-state quantity combines over the study's terrains
+ * (design and derived quantities have one value: these do not apply). */
 typedef enum {
-    SW_OBJ_SPEED = 0,              /* maximize the weighted mean speed, mm/s */
-    SW_OBJ_BODY_LENGTHS_PER_CYCLE, /* maximize the weighted mean */
-    SW_OBJ_COST_OF_TRANSPORT,      /* minimize the weighted mean (stuck: infinite) */
-    SW_OBJ_WORST_CASE_SPEED        /* maximize the smallest speed over the terrains, mm/s */
+    SW_OVER_MEAN = 0, /* the weighted mean (weights normalised to 1) */
+    SW_OVER_WORST,    /* the least favourable terrain for the objective: the
+                         smallest value of a term that should be large, the
+                         largest of one that should be small */
+    SW_OVER_TERRAIN   /* one terrain's value */
+} sw_obj_over;
+
+/* One term: weight x (quantity, combined over the terrains). */
+typedef struct sw_obj_term {
+    double weight;                 /* the coefficient, with its sign */
+    char quantity[SW_OPT_KEY_MAX]; /* any name sw_opt_quantity_find() knows */
+    int over;                      /* sw_obj_over */
+    int terrain;                   /* SW_OVER_TERRAIN: the terrain's index in the study */
+} sw_obj_term;
+
+/* An objective: maximize or minimize a weighted sum of quantities, each a
+ * design key, a derived quantity, a buildability margin or a steady-state
+ * result combined over the terrains.  The four objectives of the first
+ * studies are such sums of one term: "maximize speed" (mean speed_mm_s),
+ * "maximize body_lengths_per_cycle", "minimize cost_of_transport" and
+ * "maximize worst_case_speed" (worst speed_mm_s); docs/optimize.md. */
+typedef struct sw_objective {
+    int maximize;                  /* 1 maximize, 0 minimize */
+    int n_terms;                   /* 1..SW_OBJ_MAX_TERMS */
+    sw_obj_term terms[SW_OBJ_MAX_TERMS];
+    char text[SW_OBJ_TEXT_MAX];    /* as outputs name it: "maximize speed", "minimize worst torque_Nm" */
+    char quantity[SW_OPT_KEY_MAX]; /* its column name: "speed_mm_s", "worst_torque_Nm", "objective" */
 } sw_objective;
 
-/* "maximize speed", "maximize body_lengths_per_cycle", "minimize
- * cost_of_transport", "maximize worst_case_speed". */
-const char *sw_objective_str(sw_objective o);
-/* Parse the text above (blanks between the words may vary); SW_ERR_INVALID
- * with a message otherwise. */
-int sw_objective_from_str(const char *s, sw_objective *out);
-/* The objective's column name in outputs ("speed_mm_s", ...). */
-const char *sw_objective_quantity(sw_objective o);
+/* Parse an objective:
+ *   SENSE TERM [(+|-) TERM]...     SENSE: maximize | minimize
+ *   TERM:  [COEFFICIENT [*]] [mean | worst] QUANTITY[@TERRAIN]
+ * e.g. "maximize speed", "minimize torque_Nm", "maximize worst speed_mm_s",
+ * "minimize cost_of_transport + 0.01 mass_g", "maximize speed_mm_s@poppy-seed-dry".
+ * The terrain names are those of the study's terrains (n of them; names may
+ * be NULL when n is 0: then no term may name one).  "speed" stands for
+ * speed_mm_s, "worst_case_speed" for worst speed_mm_s.  SW_ERR_INVALID with
+ * a message (and a did-you-mean for an unknown quantity) otherwise. */
+int sw_objective_parse(sw_objective *out, const char *text, int n_terrains, const char *const *terrain_names);
+/* One of the four objectives of the first studies, by their text. */
+void sw_objective_speed(sw_objective *out); /* "maximize speed" */
+/* The objective's text and column name (NULL-safe). */
+const char *sw_objective_str(const sw_objective *o);
+const char *sw_objective_quantity(const sw_objective *o);
 
 /* ---- named quantities (what constraints bound) --------------------------- */
 
@@ -109,7 +145,10 @@ typedef struct sw_problem {
     int n_terrains;
     sw_terrain terrains[SW_OPT_MAX_TERRAINS];
     double weights[SW_OPT_MAX_TERRAINS]; /* > 0; normalised to sum 1 */
-    sw_objective objective;
+    sw_objective objective;  /* a Pareto front: its first objective */
+    int n_objectives;        /* 0 or 1: one objective; 2..3: a Pareto front of objectives[] */
+    sw_objective objectives[SW_OPT_MAX_OBJECTIVES];
+    int front_points;        /* points of the front asked for (>= 2) */
     int n_vars;
     sw_opt_variable vars[SW_OPT_MAX_VARS];
     int n_constraints;       /* the study's own (implicit ones are added by the run) */
@@ -128,6 +167,7 @@ typedef struct sw_problem {
     int max_combinations;    /* enumerate discrete sets up to this many; beyond: neighbourhood search */
     int stuck_guidance;      /* 1: stuck points see -(stick margin) (docs/optimize.md); 0: flat 0 */
     int threads;             /* 0: OpenMP's default */
+    int no_sensitivities;    /* 1: sw_optimize skips sw_opt_sensitivities (study key sensitivities: false) */
     sw_model_options model;  /* resolution of every evaluation */
 } sw_problem;
 
@@ -167,7 +207,6 @@ typedef enum {
     SW_EVAL_NO_STEADY   /* no steady state on some terrain */
 } sw_eval_status;
 
-    int no_sensitivities;    /* 1: sw_optimize skips sw_opt_sensitivities (study key sensitivities: false) */
 /* "ok", "stuck", "infeasible", "invalid", "no_steady_state" */
 const char *sw_eval_status_str(sw_eval_status s);
 
@@ -227,6 +266,7 @@ typedef struct sw_opt_result {
     double wall_time;        /* s */
     size_t n_history;
     sw_opt_record *history;  /* owned: every evaluation in a reproducible order */
+    struct sw_opt_sensitivity *sensitivity; /* owned: at the best design (sw_opt_sensitivities); NULL: none */
 } sw_opt_result;
 
 /* Progress, reported after evaluations (never concurrently; possibly from a
@@ -266,7 +306,6 @@ typedef struct sw_opt_output_constraint {
     int applies, holds, implicit;
 } sw_opt_output_constraint;
 
-    struct sw_opt_sensitivity *sensitivity; /* owned: at the best design (sw_opt_sensitivities); NULL: none */
 typedef struct sw_opt_output {
     char dir[1024];              /* the folder (or file) read */
     char name[128];
@@ -329,10 +368,6 @@ int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const
 /* Step of the central differences, as a fraction of each variable's range. */
 #define SW_OPT_FD_STEP 1e-4
 
-#ifdef __cplusplus
-}
-#endif
-#endif
 /* ---- sensitivities and active bounds at the optimum (sensitivity.c) ------- */
 
 /* What stops the optimum from improving: a variable on a bound of its range
@@ -396,3 +431,7 @@ void sw_opt_sensitivity_free(sw_opt_sensitivity *t);
  * NaN last); idx has t->n_params entries. */
 void sw_opt_sensitivity_order(const sw_opt_sensitivity *t, int *idx);
 
+#ifdef __cplusplus
+}
+#endif
+#endif

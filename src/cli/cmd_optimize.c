@@ -79,27 +79,36 @@ static int list_quantities(void)
     return CLI_OK;
 }
 
-static const char *unit_of(sw_objective o)
+/* The unit of an objective, from its quantity's name ("" for sums and
+ * quantities without one). */
+static const char *unit_of(const sw_objective *o)
 {
-    switch (o) {
-    case SW_OBJ_SPEED:
-    case SW_OBJ_WORST_CASE_SPEED: return "mm/s";
-    case SW_OBJ_BODY_LENGTHS_PER_CYCLE: return "body lengths per cycle";
-    default: return "";
+    static const struct { const char *suffix, *unit; } units[] = {
+        {"_mm_s", "mm/s"}, {"_Nm", "N m"}, {"_W", "W"}, {"_mm", "mm"}, {"_deg", "deg"}, {"_g", "g"},
+        {"_rps", "rev/s"}, {"_mgR", "m g R"}, {"_mg", "m g"}, {"_per_m", "1/m"}};
+    if (o->n_terms != 1) return "";
+    const char *q = o->terms[0].quantity;
+    if (!strcmp(q, "body_lengths_per_cycle")) return "body lengths per cycle";
+    size_t n = strlen(q);
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++) {
+        size_t m = strlen(units[i].suffix);
+        if (n > m && !strcmp(q + n - m, units[i].suffix)) return units[i].unit;
     }
+    return "";
 }
 
 static void report(const sw_problem *s, const sw_opt_result *r, const char *dir)
 {
-    printf("study %s: %s on", s->name, sw_objective_str(s->objective));
+    printf("study %s: %s on", s->name, sw_objective_str(&s->objective));
     for (int k = 0; k < s->n_terrains; k++) printf("%s %s", k ? "," : "", s->terrains[k].name);
     printf("\n  algorithm      %s; constraints %s\n", r->algorithm, r->constraint_handling);
     if (strcmp(r->discrete, "none")) printf("  discrete       %s\n", r->discrete);
     if (!r->found) {
         printf("  no valid design was evaluated\n");
     } else {
-        printf("  best           %s = %.6g %s%s\n", sw_objective_quantity(s->objective), r->best.objective,
-               unit_of(s->objective), r->feasible ? "" : "  (NOT feasible)");
+        const char *unit = unit_of(&s->objective);
+        printf("  best           %s = %.6g%s%s%s\n", sw_objective_quantity(&s->objective), r->best.objective,
+               unit[0] ? " " : "", unit, r->feasible ? "" : "  (NOT feasible)");
         for (int i = 0; i < s->n_vars; i++) {
             int b = sw_opt_variable_at_bound(&s->vars[i], r->best.x[i]);
             printf("    %-24s %.10g%s%s%s\n", s->vars[i].key, r->best.x[i], s->vars[i].discrete ? "  (set)" : "",
@@ -210,7 +219,7 @@ int cmd_optimize(int argc, char **argv)
         snprintf(defdir, sizeof defdir, "export/%s", s->name);
         dir = defdir;
     }
-    progress_state ps = {0, 0, unit_of(s->objective)};
+    progress_state ps = {0, 0, unit_of(&s->objective)};
     int tty = !quiet && isatty(2);
     sw_opt_result *r = NULL;
     st = sw_optimize(&r, s, tty ? show_progress : NULL, &ps);

@@ -79,12 +79,43 @@ static void eval_solve(const problem *p, const sw_design *d, point *pt, sw_stead
     }
 }
 
-/* Each constrained result quantity on its worst terrain. */
+/* What sw__objective_combine asks of a point: term i's value on terrain k
+ * (k = -1: a design or derived quantity), or its guided value. */
+typedef struct obj_ctx {
+    const problem *p;
+    const sw_objective *o;
+    const sw_design *d;
+    const sw_derived *dv;
+    const sw_steady_result *rs; /* NULL: before any solve */
+    const sw_opt_record *rec;
+    int guided;
+} obj_ctx;
+
+static double obj_get(void *ctx, int i, int k)
+{
+    const obj_ctx *c = ctx;
+    const sw_obj_term *t = &c->o->terms[i];
+    if (c->guided && k >= 0 && c->p->guided_term[i] && c->rs[k].stuck)
+        return -c->rec->stick_margin[k] * c->p->gscale[i]; /* stuck: continuous with the speed at the boundary */
+    if (k >= 0 && !c->rs) return NAN;
+    double v;
+    if (!sw__opt_qty_value(sw__objective_qty_find(t->quantity), t->quantity, c->d, c->dv, k >= 0 ? &c->rs[k] : NULL, &v))
+        return NAN;
+    return v;
+}
+
+/* Each constrained result quantity on its worst terrain; an expression
+ * (mean, worst, one terrain, sums) by the objectives' formula. */
 static void eval_results(const problem *p, const sw_design *d, const sw_derived *dv, const sw_steady_result *rs,
                          sw_opt_record *rec)
 {
     for (int j = 0; j < p->ncons; j++) {
         if (p->crt[j].kind != SW_QTY_RESULT) continue;
+        if (p->crt[j].expr) {
+            obj_ctx c = {p, &p->crt[j].ex, d, dv, rs, rec, 0};
+            rec->constraint[j] = sw__objective_combine(&p->crt[j].ex, p->s->n_terrains, p->w, obj_get, &c);
+            continue;
+        }
         double worst = NAN, wv = -INFINITY;
         for (int k = 0; k < p->s->n_terrains; k++) {
             double v;
@@ -100,24 +131,18 @@ static void eval_results(const problem *p, const sw_design *d, const sw_derived 
 }
 
 /* The objective, what the optimizer sees (guided) and the stuck status. */
-static void eval_objective(const problem *p, const sw_steady_result *rs, point *pt)
+static void eval_objective(const problem *p, const sw_design *d, const sw_derived *dv, const sw_steady_result *rs,
+                           point *pt)
 {
     const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
-    int nt = s->n_terrains, any_stuck = 0, stuck[SW_OPT_MAX_TERRAINS];
-    double val[SW_OPT_MAX_TERRAINS], guide[SW_OPT_MAX_TERRAINS];
-    for (int k = 0; k < nt; k++) {
-        stuck[k] = rs[k].stuck;
-        any_stuck |= rs[k].stuck;
-        val[k] = s->objective == SW_OBJ_COST_OF_TRANSPORT        ? rs[k].cost_of_transport
-                 : s->objective == SW_OBJ_BODY_LENGTHS_PER_CYCLE ? rs[k].body_lengths_per_cycle
-                                                                 : rec->speed[k];
-        /* stuck: -(stick margin), continuous with the speed at the boundary */
-        guide[k] = rs[k].stuck && s->stuck_guidance ? -rec->stick_margin[k] * p->fscale : val[k];
-    }
-    rec->objective = sw__objective_combine(s->objective, nt, p->w, val, stuck);
-    if (s->objective == SW_OBJ_COST_OF_TRANSPORT) pt->guided = any_stuck ? NAN : rec->objective;
-    else pt->guided = sw__objective_combine(s->objective, nt, p->w, guide, stuck);
+    int nt = s->n_terrains, any_stuck = 0;
+    for (int k = 0; k < nt; k++) any_stuck |= rs[k].stuck;
+    obj_ctx c = {p, &s->objective, d, dv, rs, rec, 0};
+    rec->objective = sw__objective_combine(&s->objective, nt, p->w, obj_get, &c);
+    c.guided = 1;
+    pt->guided = sw__objective_combine(&s->objective, nt, p->w, obj_get, &c);
+    if (!isfinite(pt->guided)) pt->guided = NAN; /* a stuck cost of transport: infinite */
     rec->status = any_stuck ? SW_EVAL_STUCK : SW_EVAL_OK;
     if (any_stuck) {
         for (int k = 0; k < nt; k++)
@@ -191,9 +216,15 @@ void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design 
     sw_derived dv;
     sw_design_derive(&dv, &d);
     /* design and derived quantities: known before any solve */
-    for (int j = 0; j < p->ncons; j++)
-        if (p->crt[j].kind != SW_QTY_RESULT)
+    for (int j = 0; j < p->ncons; j++) {
+        if (p->crt[j].kind == SW_QTY_RESULT) continue;
+        if (p->crt[j].expr) {
+            obj_ctx c = {p, &p->crt[j].ex, &d, &dv, NULL, rec, 0};
+            rec->constraint[j] = sw__objective_combine(&p->crt[j].ex, s->n_terrains, p->w, obj_get, &c);
+        } else {
             sw__opt_qty_value(p->crt[j].q, p->cons[j].quantity, &d, &dv, NULL, &rec->constraint[j]);
+        }
+    }
     if (sw_design_validate(&d) != SW_OK) {
         rec->status = SW_EVAL_INVALID;
         snprintf(rec->message, sizeof rec->message, "%s", sw_errmsg());
@@ -204,7 +235,7 @@ void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design 
         eval_solve(p, &d, pt, rs);
         if (!pt->failed) {
             eval_results(p, &d, &dv, rs, rec);
-            eval_objective(p, rs, pt);
+            eval_objective(p, &d, &dv, rs, pt);
         }
     }
     eval_violation(p, pt);
@@ -214,9 +245,12 @@ double sw__opt_merit(const problem *p, const point *pt, int penalty)
 {
     const sw_problem *s = p->s;
     double pen = penalty ? s->penalty * pt->rec.violation : 0.0;
-    int cot = s->objective == SW_OBJ_COST_OF_TRANSPORT;
-    if (pt->failed) return (cot ? FAIL_MERIT_COT : FAIL_MERIT_SPEED) + pen;
-    if (cot && isnan(pt->guided)) {
+    double fail = p->speed_like ? FAIL_MERIT_SPEED : FAIL_MERIT_COT;
+    if (pt->failed) return fail + pen;
+    if (isnan(pt->guided)) {
+        /* stuck with an objective that is infinite there (cost of transport):
+         * above every moving design, the margin pointing out */
+        if (pt->rec.status != SW_EVAL_STUCK) return fail + pen; /* the quantity does not apply */
         double m = STUCK_MERIT_COT;
         for (int k = 0; k < s->n_terrains; k++)
             if (pt->rec.stuck[k]) m += pt->rec.stick_margin[k];

@@ -69,14 +69,14 @@
  * either side, to ~1e-9, and the best design must hold it exactly. */
 #define TIGHTEN 1e-6
 
-#define NOBJ 4 /* objectives */
-
 /* ---- the problem of one study (problem.c) ---- */
 
 typedef struct cons_rt {
     int q;               /* the quantity's row (model/quantities.h); -1: a design key */
     sw_quantity_kind kind;
     double scale;
+    int expr;            /* 1: an expression of terms (ex), as an objective's */
+    sw_objective ex;
 } cons_rt;
 
 typedef enum { ALG_NLOPT, ALG_IPOPT } alg_kind;
@@ -93,6 +93,9 @@ typedef struct problem {
     int nrows; /* one per finite bound (NLopt's rows) */
     double fscale;
     double sense; /* -1 maximize, +1 minimize */
+    int speed_like;                    /* every term a guided speed: failures merit FAIL_MERIT_SPEED */
+    int guided_term[SW_OBJ_MAX_TERMS]; /* stuck terrains seen as -(stick margin) x gscale */
+    double gscale[SW_OBJ_MAX_TERMS];
     int nthreads;
     int is_auto;
     alg_kind local_kind;        /* what the local runs use */
@@ -113,6 +116,11 @@ typedef struct problem {
 double sw__opt_now(void);
 /* A problem for study s on the heap (validated; freed with free()). */
 int sw__opt_prob_new(problem **out, const sw_problem *s);
+
+/* A constraint's quantity text: 0 for a name sw_opt_quantity_find knows;
+ * 1 for an expression of terms (parsed into *ex; lower: it has a lower
+ * bound, which sets a worst term's side); -1 with the error set. */
+int sw__opt_constraint_expr(sw_objective *ex, const char *text, int lower, int nt, const char *const *tnames);
 
 /* ---- named quantities (quantity.c) ---- */
 

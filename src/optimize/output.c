@@ -47,7 +47,7 @@ static void csv_str(FILE *f, const char *s)
 
 static int write_history(const sw_opt_result *r, const sw_problem *s, FILE *f)
 {
-    const char *oq = sw_objective_quantity(s->objective);
+    const char *oq = sw_objective_quantity(&s->objective);
     fputs("index,combination,stage", f);
     for (int i = 0; i < s->n_vars; i++) fprintf(f, ",%s", s->vars[i].key);
     fprintf(f, ",%s,merit,violation", oq);
@@ -124,9 +124,9 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
     fputs("{\n  \"study\": ", f);
     sw_json_string(f, s->name);
     fputs(",\n  \"objective\": ", f);
-    sw_json_string(f, sw_objective_str(s->objective));
+    sw_json_string(f, sw_objective_str(&s->objective));
     fputs(",\n  \"objective_quantity\": ", f);
-    sw_json_string(f, sw_objective_quantity(s->objective));
+    sw_json_string(f, sw_objective_quantity(&s->objective));
     fputs(",\n  \"algorithm\": ", f);
     sw_json_string(f, r->algorithm);
     fputs(",\n  \"constraint_handling\": ", f);
@@ -231,8 +231,8 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
     int wrote_design = 0;
     if (r->found) {
         if ((st = afile_open(&a, dir, "best.yaml"))) return st;
-        fprintf(a.f, "# best design of study %s: %s, %s = %.10g (%s)\n", s->name, sw_objective_str(s->objective),
-                sw_objective_quantity(s->objective), r->best.objective, sw_eval_status_str(r->best.status));
+        fprintf(a.f, "# best design of study %s: %s, %s = %.10g (%s)\n", s->name, sw_objective_str(&s->objective),
+                sw_objective_quantity(&s->objective), r->best.objective, sw_eval_status_str(r->best.status));
         fprintf(a.f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
         if (r->best_design.mass_auto)
             fprintf(a.f, "# mass_g: auto weighed %.6g g for this design's parts and motor\n", r->best_design.mass * 1e3);

@@ -20,61 +20,6 @@
 #include "optimize/objective.h"
 
 
-/* ---- objectives ------------------------------------------------------------ */
-
-static const char *const obj_text[] = {"maximize speed", "maximize body_lengths_per_cycle",
-                                       "minimize cost_of_transport", "maximize worst_case_speed"};
-static const char *const obj_what[] = {"speed", "body_lengths_per_cycle", "cost_of_transport",
-                                       "worst_case_speed"};
-static const char *const obj_qty[] = {"speed_mm_s", "body_lengths_per_cycle", "cost_of_transport",
-                                      "worst_case_speed_mm_s"};
-
-const char *sw_objective_str(sw_objective o) { return (unsigned)o < NOBJ ? obj_text[o] : "unknown objective"; }
-
-const char *sw_objective_quantity(sw_objective o) { return (unsigned)o < NOBJ ? obj_qty[o] : "objective"; }
-
-int sw_objective_from_str(const char *s, sw_objective *out)
-{
-    if (!s || !out) return sw__seterr(SW_ERR_INVALID, "no objective given");
-    char sense[32] = "", what[96] = "", extra[8] = "";
-    int n = sscanf(s, "%31s %95s %7s", sense, what, extra);
-    static const char *const opts = "maximize speed, maximize body_lengths_per_cycle, minimize cost_of_transport "
-                                    "or maximize worst_case_speed";
-    if (n != 2) return sw__seterr(SW_ERR_INVALID, "objective '%s': give one of %s", s, opts);
-    int maxi;
-    if (!strcmp(sense, "maximize") || !strcmp(sense, "maximise") || !strcmp(sense, "max")) maxi = 1;
-    else if (!strcmp(sense, "minimize") || !strcmp(sense, "minimise") || !strcmp(sense, "min")) maxi = 0;
-    else return sw__seterr(SW_ERR_INVALID, "objective '%s': start with maximize or minimize (%s)", s, opts);
-    for (int i = 0; i < NOBJ; i++) {
-        if (strcmp(what, obj_what[i]) && strcmp(what, obj_qty[i])) continue;
-        int want_max = i != SW_OBJ_COST_OF_TRANSPORT;
-        if (maxi != want_max)
-            return sw__seterr(SW_ERR_INVALID, "objective '%s': %s can only be %s (give '%s')", s, obj_what[i],
-                              want_max ? "maximized" : "minimized", obj_text[i]);
-        *out = (sw_objective)i;
-        return SW_OK;
-    }
-    const char *sug = sw__suggest_among(what, obj_what, NOBJ);
-    return sw__seterr(SW_ERR_INVALID, "objective '%s': unknown quantity '%s'%s%s%s (%s)", s, what,
-                      sug ? " (did you mean '" : "", sug ? sug : "", sug ? "'?)" : "", opts);
-}
-
-double sw__objective_combine(sw_objective o, int n, const double *w, const double *value, const int *stuck)
-{
-    double ob = o == SW_OBJ_WORST_CASE_SPEED ? INFINITY : 0;
-    int any_stuck = 0;
-    for (int k = 0; k < n; k++) {
-        if (o == SW_OBJ_WORST_CASE_SPEED) {
-            if (value[k] < ob) ob = value[k];
-        } else {
-            ob += w[k] * value[k];
-        }
-        if (stuck) any_stuck |= stuck[k];
-    }
-    if (o == SW_OBJ_COST_OF_TRANSPORT && any_stuck) ob = INFINITY;
-    return ob;
-}
-
 static const char *const status_text[] = {"ok", "stuck", "infeasible", "invalid", "no_steady_state"};
 const char *sw_eval_status_str(sw_eval_status s) { return (unsigned)s < 5 ? status_text[s] : "unknown"; }
 
@@ -92,7 +37,9 @@ void sw_problem_init(sw_problem *out)
     out->n_terrains = 1;
     sw_terrain_default(&out->terrains[0]);
     out->weights[0] = 1.0;
-    out->objective = SW_OBJ_SPEED;
+    sw_objective_speed(&out->objective);
+    out->n_objectives = 0;
+    out->front_points = 11;
     snprintf(out->algorithm, sizeof out->algorithm, "auto");
     snprintf(out->local_algorithm, sizeof out->local_algorithm, "nlopt:LN_COBYLA");
     out->global_samples = 0;
@@ -170,10 +117,14 @@ int sw_problem_add_constraint(sw_problem *s, const char *quantity, double lower,
     if (!s || !quantity) return sw__seterr(SW_ERR_INVALID, "sw_problem_add_constraint: NULL argument");
     if (s->n_constraints >= SW_OPT_MAX_CONSTRAINTS - 4)
         return sw__seterr(SW_ERR_LIMIT, "at most %d constraints", SW_OPT_MAX_CONSTRAINTS - 4);
+    if (strlen(quantity) >= SW_OPT_KEY_MAX)
+        return sw__seterr(SW_ERR_LIMIT, "constraint '%s': longer than %d characters", quantity, SW_OPT_KEY_MAX - 1);
     if (!sw_opt_quantity_find(quantity)) {
-        const char *sug = sw_opt_quantity_suggest(quantity);
-        return sw__seterr(SW_ERR_INVALID, "unknown quantity '%s'%s%s%s", quantity, sug ? " (did you mean '" : "",
-                          sug ? sug : "", sug ? "'?)" : "");
+        sw_objective ex;
+        const char *tn[SW_OPT_MAX_TERRAINS];
+        for (int k = 0; k < s->n_terrains && k < SW_OPT_MAX_TERRAINS; k++) tn[k] = s->terrains[k].name;
+        int st = sw__opt_constraint_expr(&ex, quantity, 1, s->n_terrains, tn);
+        if (st < 0) return SW_ERR_INVALID;
     }
     sw_opt_constraint *c = &s->constraints[s->n_constraints];
     memset(c, 0, sizeof *c);
@@ -195,6 +146,48 @@ static int name_ok(const char *s)
     return 1;
 }
 
+/* An objective's terms: known quantities, terrains of the study. */
+static int objective_check(const sw_problem *s, const sw_objective *o, const char *what)
+{
+    if (o->n_terms < 1 || o->n_terms > SW_OBJ_MAX_TERMS)
+        return sw__seterr(SW_ERR_RANGE, "%s: %d terms; give 1 to %d", what, o->n_terms, SW_OBJ_MAX_TERMS);
+    for (int i = 0; i < o->n_terms; i++) {
+        const sw_obj_term *t = &o->terms[i];
+        if (!sw__objective_qty_known(t->quantity))
+            return sw__seterr(SW_ERR_INVALID, "%s: unknown quantity '%s'", what, t->quantity);
+        if (!isfinite(t->weight)) return sw__seterr(SW_ERR_RANGE, "%s: the weight of %s is not finite", what, t->quantity);
+        if (t->over < SW_OVER_MEAN || t->over > SW_OVER_TERRAIN ||
+            (t->over == SW_OVER_TERRAIN && (t->terrain < 0 || t->terrain >= s->n_terrains)))
+            return sw__seterr(SW_ERR_RANGE, "%s: %s names terrain %d of %d", what, t->quantity, t->terrain, s->n_terrains);
+    }
+    return SW_OK;
+}
+
+int sw__opt_constraint_expr(sw_objective *ex, const char *text, int lower, int nt, const char *const *tnames)
+{
+    memset(ex, 0, sizeof *ex);
+    if (sw_opt_quantity_find(text)) return 0;
+    /* not a name: an expression of terms, as an objective's (a worst term
+     * is the least favourable terrain for the bound: the smallest value of
+     * a term with a positive weight under a min) */
+    ex->maximize = lower;
+    int st = sw__objective_parse_terms(ex, text, text, nt, tnames);
+    if (st) {
+        char m[600];
+        snprintf(m, sizeof m, "%s", sw_errmsg());
+        const char *sug = sw_opt_quantity_suggest(text);
+        if (!strpbrk(text, " +-@") && sug)
+            sw__seterr(SW_ERR_INVALID, "unknown quantity '%s' (did you mean '%s'?)", text, sug);
+        else if (!strpbrk(text, " +-@"))
+            sw__seterr(SW_ERR_INVALID, "unknown quantity '%s'", text);
+        else sw__seterr(st, "'%s': %s", text, m);
+        return -1;
+    }
+    snprintf(ex->text, sizeof ex->text, "%s", text);
+    snprintf(ex->quantity, sizeof ex->quantity, "%s", text);
+    return 1;
+}
+
 int sw_problem_validate(const sw_problem *s)
 {
     if (!s) return sw__seterr(SW_ERR_INVALID, "study is NULL");
@@ -212,7 +205,14 @@ int sw_problem_validate(const sw_problem *s)
             return sw__seterr(SW_ERR_RANGE, "terrain %s: weight %g must be a positive number", s->terrains[i].name,
                               s->weights[i]);
     }
-    if ((unsigned)s->objective >= NOBJ) return sw__seterr(SW_ERR_RANGE, "unknown objective %d", (int)s->objective);
+    if ((st = objective_check(s, &s->objective, "objective"))) return st;
+    if (s->n_objectives < 0 || s->n_objectives > SW_OPT_MAX_OBJECTIVES || s->n_objectives == 1)
+        return sw__seterr(SW_ERR_RANGE, "%d objectives: give 2 or 3 for a Pareto front (or one objective)",
+                          s->n_objectives);
+    for (int i = 0; i < s->n_objectives; i++)
+        if ((st = objective_check(s, &s->objectives[i], "objectives"))) return st;
+    if (s->n_objectives > 0 && (s->front_points < 2 || s->front_points > 1000))
+        return sw__seterr(SW_ERR_RANGE, "front: points = %d: give 2 to 1000", s->front_points);
     if (s->n_vars < 1 || s->n_vars > SW_OPT_MAX_VARS)
         return sw__seterr(SW_ERR_RANGE, "%d variables: give 1 to %d", s->n_vars, SW_OPT_MAX_VARS);
     int nc = 0;
@@ -248,9 +248,19 @@ int sw_problem_validate(const sw_problem *s)
     for (int i = 0; i < s->n_constraints; i++) {
         const sw_opt_constraint *c = &s->constraints[i];
         if (!sw_opt_quantity_find(c->quantity)) {
-            const char *sug = sw_opt_quantity_suggest(c->quantity);
-            return sw__seterr(SW_ERR_INVALID, "constraint on unknown quantity '%s'%s%s%s", c->quantity,
-                              sug ? " (did you mean '" : "", sug ? sug : "", sug ? "'?)" : "");
+            sw_objective ex;
+            const char *tn[SW_OPT_MAX_TERRAINS];
+            for (int k = 0; k < s->n_terrains; k++) tn[k] = s->terrains[k].name;
+            if (sw__opt_constraint_expr(&ex, c->quantity, isfinite(c->lower), s->n_terrains, tn) < 0) {
+                char m[700];
+                snprintf(m, sizeof m, "%s", sw_errmsg());
+                return sw__seterr(SW_ERR_INVALID, "constraint on %s", m);
+            }
+            if (isfinite(c->lower) && isfinite(c->upper))
+                for (int k = 0; k < ex.n_terms; k++)
+                    if (ex.terms[k].over == SW_OVER_WORST)
+                        return sw__seterr(SW_ERR_INVALID, "constraint %s: a worst term takes a min or a max, not both",
+                                          c->quantity);
         }
         for (int j = 0; j < i; j++)
             if (!strcmp(s->constraints[j].quantity, c->quantity))
@@ -342,17 +352,17 @@ static int prob_init(problem *p, const sw_problem *s)
     double ws = 0;
     for (int i = 0; i < s->n_terrains; i++) ws += s->weights[i];
     for (int i = 0; i < s->n_terrains; i++) p->w[i] = s->weights[i] / ws;
-    p->sense = s->objective == SW_OBJ_COST_OF_TRANSPORT ? 1.0 : -1.0;
-    sw_derived bv;
-    sw_design_derive(&bv, &s->base);
-    /* objective scale: the base design's wave bound, an upper bound of its speed */
-    switch (s->objective) {
-    case SW_OBJ_SPEED:
-    case SW_OBJ_WORST_CASE_SPEED: p->fscale = bv.wave_speed_bound * MM; break;
-    case SW_OBJ_BODY_LENGTHS_PER_CYCLE: p->fscale = bv.wave_speed_bound / (s->base.motor_rps * bv.axial_length); break;
-    case SW_OBJ_COST_OF_TRANSPORT: p->fscale = 10.0; break;
+    p->sense = s->objective.maximize ? -1.0 : 1.0;
+    /* objective scale: for a speed, the base design's wave bound, an upper
+     * bound of its speed; typical magnitudes for other quantities */
+    p->fscale = sw__objective_scale(&s->objective, &s->base);
+    p->speed_like = 1;
+    for (int i = 0; i < s->objective.n_terms; i++) {
+        const sw_obj_term *t = &s->objective.terms[i];
+        p->gscale[i] = sw__objective_term_scale(t, &s->base);
+        p->guided_term[i] = s->stuck_guidance && sw__objective_term_guided(&s->objective, t);
+        if (!sw__objective_term_guided(&s->objective, t)) p->speed_like = 0;
     }
-    if (!(p->fscale > 0) || !isfinite(p->fscale)) p->fscale = 1.0;
     /* constraints: the study's, then the implicit ones it does not bound itself */
     for (int i = 0; i < s->n_constraints; i++) p->cons[p->ncons++] = s->constraints[i];
     add_implicit(p, "helix_clearance_mm", 0.0);
@@ -368,6 +378,15 @@ static int prob_init(problem *p, const sw_problem *s)
         sw_opt_constraint *c = &p->cons[i];
         cons_rt *r = &p->crt[i];
         r->q = sw__opt_qty_find(c->quantity);
+        const char *tn[SW_OPT_MAX_TERRAINS];
+        for (int k = 0; k < s->n_terrains; k++) tn[k] = s->terrains[k].name;
+        r->expr = sw__opt_constraint_expr(&r->ex, c->quantity, isfinite(c->lower), s->n_terrains, tn) == 1;
+        if (r->expr) {
+            r->kind = SW_QTY_DERIVED;
+            for (int k = 0; k < r->ex.n_terms; k++)
+                if (sw__objective_term_is_result(&r->ex.terms[k])) r->kind = SW_QTY_RESULT;
+            r->q = -1;
+        } else
         r->kind = r->q == -1 ? SW_QTY_DESIGN
                   : r->q < 0 || sw_quantity_row((sw_qid)r->q)->kind != SW_QK_RESULT ? SW_QTY_DERIVED
                              : SW_QTY_RESULT; /* q <= -2: a buildability margin */
@@ -376,6 +395,7 @@ static int prob_init(problem *p, const sw_problem *s)
             sc = 0;
             if (isfinite(c->lower)) sc = fabs(c->lower);
             if (isfinite(c->upper) && fabs(c->upper) > sc) sc = fabs(c->upper);
+            if (!(sc > 0) && r->expr) sc = sw__objective_scale(&r->ex, &s->base);
             if (!(sc > 0)) {
                 if (r->q >= 0) sc = sw_quantity_row((sw_qid)r->q)->typical;
                 else if (r->q <= -2) sc = 1.0; /* a margin: mm or deg */

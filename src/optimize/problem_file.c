@@ -19,6 +19,7 @@
 
 #include "base/internal.h"
 #include "base/yaml.h"
+#include "optimize/internal.h"
 #include "optimize/reader.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"
@@ -29,7 +30,7 @@
 static const char *const top_keys[] = {"name", "design", "set", "terrains", "terrain", "objective", "variables",
                                        "constraints", "algorithm", "local_algorithm", "global_samples", "starts",
                                        "seed", "stop", "max_combinations", "stuck", "constraint_tolerance",
-                                       "penalty", "threads", "model", "cases"};
+                                       "penalty", "threads", "model", "cases", "objectives", "front"};
 #define NTOP (sizeof top_keys / sizeof top_keys[0])
 
 static int design_key_at(const ctx *c, struct fy_node *kn, const char *key)
@@ -63,6 +64,58 @@ static int parse_set(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_n
         double x;
         if ((st = get_number(c, val, key, &x))) return st;
         if ((st = sw_design_set(&s->base, key, x))) return prefix_at(c, val, st, "set");
+    }
+    return SW_OK;
+}
+
+/* An objective's text, parsed against the study's terrains. */
+static int parse_objective(const ctx *c, const sw_problem *s, struct fy_node *v, const char *what, sw_objective *o)
+{
+    char text[SW_OBJ_TEXT_MAX];
+    int st = get_string(c, v, what, text, sizeof text);
+    if (st) return st;
+    const char *tn[SW_OPT_MAX_TERRAINS];
+    for (int k = 0; k < s->n_terrains; k++) tn[k] = s->terrains[k].name;
+    if ((st = sw_objective_parse(o, text, s->n_terrains, tn))) return prefix_at(c, v, st, NULL);
+    return SW_OK;
+}
+
+/* objectives: [A, B] or [A, B, C]: a Pareto front (optimize/front.c). */
+static int parse_objectives(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
+{
+    if (!v || fy_node_get_type(v) != FYNT_SEQUENCE)
+        return err_at(c, v ? v : kn, SW_ERR_PARSE, "objectives: give a list of two or three objectives");
+    int n = fy_node_sequence_item_count(v);
+    if (n < 2 || n > SW_OPT_MAX_OBJECTIVES)
+        return err_at(c, v, SW_ERR_PARSE, "objectives: %d given; give two or three (one: use objective)", n);
+    for (int i = 0; i < n; i++) {
+        int st = parse_objective(c, s, fy_node_sequence_get_by_index(v, i), "objectives", &s->objectives[i]);
+        if (st) return st;
+        for (int j = 0; j < i; j++)
+            if (!strcmp(s->objectives[j].text, s->objectives[i].text))
+                return err_at(c, fy_node_sequence_get_by_index(v, i), SW_ERR_PARSE, "objectives: '%s' is given twice",
+                              s->objectives[i].text);
+    }
+    s->n_objectives = n;
+    s->objective = s->objectives[0];
+    return SW_OK;
+}
+
+/* front: {points: N} */
+static int parse_front(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
+{
+    static const char *const keys[] = {"points"};
+    int st = want_mapping(c, v, kn, "front");
+    if (st) return st;
+    void *it = NULL;
+    struct fy_node_pair *p;
+    while ((p = fy_node_mapping_iterate(v, &it))) {
+        char key[32];
+        if ((st = get_key(c, fy_node_pair_key(p), key, sizeof key))) return st;
+        if (strcmp(key, "points")) return unknown_key(c, fy_node_pair_key(p), key, "front: ", keys, 1);
+        long n;
+        if ((st = get_int(c, fy_node_pair_value(p), "front: points", 2, 1000, &n))) return st;
+        s->front_points = (int)n;
     }
     return SW_OK;
 }
@@ -268,11 +321,17 @@ static int parse_constraints(const ctx *c, sw_problem *s, struct fy_node *v, str
         struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
         char q[SW_OPT_KEY_MAX];
         if ((st = get_key(c, k, q, sizeof q)) || (st = check_dup(c, &seen, q, k))) return st;
-        if (!sw_opt_quantity_find(q)) {
+        if (!sw_opt_quantity_find(q) && !strpbrk(q, " +-@")) {
             const char *sug = sw_opt_quantity_suggest(q);
             return err_at(c, k, SW_ERR_PARSE, "unknown quantity '%s'%s%s%s (the quantities are listed by "
                                               "'sidewind optimize --quantities')", q, sug ? " (did you mean '" : "",
                           sug ? sug : "", sug ? "'?)" : "");
+        }
+        if (!sw_opt_quantity_find(q)) { /* an expression: "mean cost_of_transport", "speed_mm_s@T", sums */
+            sw_objective ex;
+            const char *tn[SW_OPT_MAX_TERRAINS];
+            for (int kk = 0; kk < s->n_terrains; kk++) tn[kk] = s->terrains[kk].name;
+            if (sw__opt_constraint_expr(&ex, q, 1, s->n_terrains, tn) < 0) return prefix_at(c, k, SW_ERR_PARSE, "constraints");
         }
         if (s->n_constraints >= SW_OPT_MAX_CONSTRAINTS - 4)
             return err_at(c, k, SW_ERR_LIMIT, "at most %d constraints", SW_OPT_MAX_CONSTRAINTS - 4);
@@ -403,7 +462,7 @@ static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, in
     /* indices by name */
     int i_name = 0, i_design = 1, i_set = 2, i_terrains = 3, i_terrain = 4, i_obj = 5, i_vars = 6, i_cons = 7,
         i_alg = 8, i_local = 9, i_samples = 10, i_starts = 11, i_seed = 12, i_stop = 13, i_maxc = 14, i_stuck = 15,
-        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19, i_cases = 20;
+        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19, i_cases = 20, i_objs = 21, i_front = 22;
     if (keys[i_name]) {
         if ((st = get_string(c, nodes[i_name], "name", s->name, sizeof s->name))) return st;
         const char *bad = NULL;
@@ -426,12 +485,15 @@ static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, in
         return err_at(c, keys[i_terrain], SW_ERR_PARSE, "give either terrain or terrains, not both");
     if (keys[i_terrains] && (st = parse_terrains(c, s, nodes[i_terrains], keys[i_terrains], 0))) return st;
     if (keys[i_terrain] && (st = parse_terrains(c, s, nodes[i_terrain], keys[i_terrain], 1))) return st;
-    if (!keys[i_obj]) return err_at(c, root, SW_ERR_PARSE, "no objective: give e.g. 'objective: maximize speed'");
-    {
-        char o[96];
-        if ((st = get_string(c, nodes[i_obj], "objective", o, sizeof o))) return st;
-        if ((st = sw_objective_from_str(o, &s->objective))) return prefix_at(c, nodes[i_obj], st, NULL);
-    }
+    if (!keys[i_obj] && !keys[i_objs])
+        return err_at(c, root, SW_ERR_PARSE, "no objective: give e.g. 'objective: maximize speed'");
+    if (keys[i_obj] && keys[i_objs])
+        return err_at(c, keys[i_objs], SW_ERR_PARSE, "give either objective or objectives (a Pareto front), not both");
+    if (keys[i_obj] && (st = parse_objective(c, s, nodes[i_obj], "objective", &s->objective))) return st;
+    if (keys[i_objs] && (st = parse_objectives(c, s, nodes[i_objs], keys[i_objs]))) return st;
+    if (keys[i_front] && !keys[i_objs])
+        return err_at(c, keys[i_front], SW_ERR_PARSE, "front: only with objectives (two or three of them)");
+    if (keys[i_front] && (st = parse_front(c, s, nodes[i_front], keys[i_front]))) return st;
     if (!keys[i_vars]) return err_at(c, root, SW_ERR_PARSE, "no variables: give 'variables:' with at least one design key");
     if ((st = parse_variables(c, s, nodes[i_vars], keys[i_vars]))) return st;
     if (keys[i_cons] && (st = parse_constraints(c, s, nodes[i_cons], keys[i_cons]))) return st;

@@ -20,11 +20,8 @@ static int load_study_db(sw_opt_output *s, const char *path)
     sw_study_db *db = NULL;
     int st = sw_study_db_open(&db, path);
     if (st) return st;
-    sw_objective o = SW_OBJ_SPEED;
     snprintf(s->name, sizeof s->name, "%s", sw_study_db_name(db));
     snprintf(s->objective, sizeof s->objective, "%s", sw_study_db_objective(db));
-    if (sw_objective_from_str(s->objective, &o) == SW_OK)
-        snprintf(s->objective_quantity, sizeof s->objective_quantity, "%s", sw_objective_quantity(o));
     s->minimize = !strncmp(s->objective, "minimize", 8);
     snprintf(s->algorithm, sizeof s->algorithm, "a planned study (sidewind study database)");
     snprintf(s->constraint_handling, sizeof s->constraint_handling, "not applied");
@@ -38,6 +35,14 @@ static int load_study_db(sw_opt_output *s, const char *path)
         snprintf(s->terrain_dh[k], sizeof s->terrain_dh[0], "%s",
                  sw_terrain_preset(&t, s->terrain[k]) == SW_OK ? sw_dh_mode_str(t.dh_mode) : "file");
         s->weight[k] = sw_study_db_terrain_weight(db, k);
+    }
+    {
+        sw_objective o;
+        const char *tn[SW_OPT_MAX_TERRAINS];
+        for (int k = 0; k < s->n_terrains; k++) tn[k] = s->terrain[k];
+        if (sw_objective_parse(&o, s->objective, s->n_terrains, tn) == SW_OK)
+            snprintf(s->objective_quantity, sizeof s->objective_quantity, "%s", sw_objective_quantity(&o));
+        sw_errclear();
     }
     sw_study_db_resolution(db, &s->n_phi, &s->n_psi);
     s->tol = NAN;

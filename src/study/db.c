@@ -224,7 +224,7 @@ static int write_meta(sqlite3 *db, const char *path, const sw_problem *s, const 
     snprintf(b, sizeof b, "%016" PRIx64, p->hash);
     if (!st) st = meta_put(q, db, path, "study_hash", b);
     if (!st) st = meta_put(q, db, path, "study_name", s->name);
-    if (!st) st = meta_put(q, db, path, "objective", sw_objective_str(s->objective));
+    if (!st) st = meta_put(q, db, path, "objective", sw_objective_str(&s->objective));
     if (!st) st = meta_put(q, db, path, "sidewind_version", sw_version());
     snprintf(b, sizeof b, "%ld", p->n_cases);
     if (!st) st = meta_put(q, db, path, "n_cases", b);

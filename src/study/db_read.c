@@ -23,7 +23,9 @@
 struct sw_study_db {
     sqlite3 *db;
     char path[4096];
-    char name[SW_NAME_MAX + 64], objective[64], hash[64];
+    char name[SW_NAME_MAX + 64], objective[SW_OBJ_TEXT_MAX], hash[64];
+    sw_objective obj; /* the objective parsed (n_terms 0: not one this build reads) */
+    char term_col[SW_OBJ_MAX_TERMS][SW_OPT_KEY_MAX]; /* each term's column, or "NULL" */
     long n_cases, n_results, n_done;
     int n_vars, n_terrains, shard, n_shards, n_phi, n_psi, version;
     char (*var)[SW_OPT_KEY_MAX];
@@ -77,6 +79,24 @@ static int load_names(sw_study_db *d)
     return SW_OK;
 }
 
+/* The stored objective, parsed against the database's terrains, and the
+ * column each term reads (a quantity that is no column of this schema
+ * reads NULL: the cases have no objective value then). */
+static void objective_columns(sw_study_db *d)
+{
+    const char *tn[SW_OPT_MAX_TERRAINS];
+    for (int k = 0; k < d->n_terrains; k++) tn[k] = d->terrain[k];
+    if (sw_objective_parse(&d->obj, d->objective, d->n_terrains, tn) != SW_OK) {
+        d->obj.n_terms = 0;
+        sw_errclear();
+    }
+    for (int i = 0; i < d->obj.n_terms; i++) {
+        int col = sw__study_column_index(d->obj.terms[i].quantity);
+        snprintf(d->term_col[i], sizeof d->term_col[i], "%s",
+                 col >= 0 && sw__study_column_since(col) <= d->version ? sw_study_result_column(col) : "NULL");
+    }
+}
+
 int sw_study_db_open(sw_study_db **out, const char *path)
 {
     if (!out || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_open: NULL argument");
@@ -89,6 +109,7 @@ int sw_study_db_open(sw_study_db **out, const char *path)
     if (!st) st = sw__db_meta_get(d->db, path, "study_name", d->name, sizeof d->name);
     if (!st) st = sw__db_meta_get(d->db, path, "objective", d->objective, sizeof d->objective);
     if (!st) st = load_names(d);
+    if (!st) objective_columns(d);
     char res[64];
     if (!st) st = sw__db_meta_get(d->db, path, "resolution", res, sizeof res);
     if (!st && sscanf(res, "%d %d", &d->n_phi, &d->n_psi) != 2)
@@ -178,21 +199,20 @@ int sw_study_db_value(double *out, char *status, size_t cap, sw_study_db *d, lon
 
 /* ---- per-case objective ------------------------------------------------------------------- */
 
-/* What sw_optimize() calls the objective, from a case's rows: the weighted
- * mean speed / body lengths per cycle (stuck: 0) / cost of transport
- * (stuck: infinite), or the smallest speed; NaN if a terrain failed or has
- * no result. */
+/* What sw_optimize() calls the objective, from a case's rows: each term's
+ * stored value per terrain (stuck: speed and body lengths per cycle 0,
+ * cost of transport infinite, as the optimizer sees them), combined by the
+ * optimizer's one formula; NaN if a terrain failed or has no result. */
 typedef struct case_acc {
     int rows, failed, worst;
-    /* per terrain, indexed by the row's terrain */
-    double w[SW_OPT_MAX_TERRAINS], speed[SW_OPT_MAX_TERRAINS], blpc[SW_OPT_MAX_TERRAINS], cot[SW_OPT_MAX_TERRAINS];
-    int stuck[SW_OPT_MAX_TERRAINS];
+    double w[SW_OPT_MAX_TERRAINS];
+    double v[SW_OBJ_MAX_TERMS][SW_OPT_MAX_TERRAINS]; /* per term and terrain (the row's) */
 } case_acc;
 
 static void acc_reset(case_acc *a) { memset(a, 0, sizeof *a); }
 
-/* The result on terrain k (a row of the results table). */
-static void acc_add(case_acc *a, int k, int status, double w, double speed, double blpc, double cot)
+/* The result on terrain k: row q's columns from `first` on are the terms'. */
+static void acc_add(case_acc *a, const sw_study_db *d, int k, int status, sqlite3_stmt *q, int first)
 {
     a->rows++;
     if (status > a->worst) a->worst = status;
@@ -201,26 +221,37 @@ static void acc_add(case_acc *a, int k, int status, double w, double speed, doub
         return;
     }
     int stuck = status == SW_CASE_STUCK;
-    a->w[k] = w;
-    a->speed[k] = stuck ? 0 : speed;
-    a->blpc[k] = stuck ? 0 : blpc;
-    a->cot[k] = stuck ? INFINITY : cot;
-    a->stuck[k] = stuck;
+    a->w[k] = d->weight[k];
+    for (int i = 0; i < d->obj.n_terms; i++) {
+        const char *qn = d->obj.terms[i].quantity;
+        double v = sw__db_col_real(q, first + i);
+        if (stuck && (!strcmp(qn, "speed_mm_s") || !strcmp(qn, "body_lengths_per_cycle"))) v = 0;
+        if (stuck && !strcmp(qn, "cost_of_transport")) v = INFINITY;
+        a->v[i][k] = v;
+    }
 }
 
-/* The study's objective over the case's terrains, by the optimizer's one
- * formula (optimize/objective.h). */
-static double acc_objective(const case_acc *a, int n_terrains, const char *objective)
+static double acc_get(void *ctx, int term, int k)
 {
-    if (a->failed || a->rows != n_terrains) return NAN;
-    sw_objective o = SW_OBJ_SPEED; /* as stored: sw_objective_str's text */
-    for (int i = SW_OBJ_SPEED; i <= SW_OBJ_WORST_CASE_SPEED; i++)
-        if (!strcmp(objective, sw_objective_str((sw_objective)i))) o = (sw_objective)i;
-    const double *value = o == SW_OBJ_BODY_LENGTHS_PER_CYCLE ? a->blpc : o == SW_OBJ_COST_OF_TRANSPORT ? a->cot : a->speed;
-    return sw__objective_combine(o, n_terrains, a->w, value, a->stuck);
+    const case_acc *a = ctx;
+    return a->v[term][k < 0 ? 0 : k]; /* a design quantity: the same on every row */
 }
 
-static int minimizing(const char *objective) { return !strncmp(objective, "minimize", 8); }
+/* The study's objective over the case's terrains (optimize/objective.h). */
+static double acc_objective(const case_acc *a, const sw_study_db *d)
+{
+    if (a->failed || a->rows != d->n_terrains || d->obj.n_terms < 1) return NAN;
+    return sw__objective_combine(&d->obj, d->n_terrains, a->w, acc_get, (void *)a);
+}
+
+/* ", col, col" of the objective's terms. */
+static void term_columns(const sw_study_db *d, char *buf, size_t cap)
+{
+    size_t u = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < d->obj.n_terms && u < cap; i++) u += (size_t)snprintf(buf + u, cap - u, ", %s", d->term_col[i]);
+}
+
 
 /* Terrain k and status s of a results row, checked against the database. */
 static int result_row(sqlite3_stmt *q, const sw_study_db *d, long id, int *k, int *s)
@@ -233,7 +264,6 @@ static int result_row(sqlite3_stmt *q, const sw_study_db *d, long id, int *k, in
     return SW_OK;
 }
 
-#define RESULT_SQL "SELECT case_id, terrain, status, speed_mm_s, body_lengths_per_cycle, cost_of_transport FROM results"
 
 int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, double *x, sw_study_db *d, long id)
 {
@@ -243,7 +273,10 @@ int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, do
     if (kind && cap) kind[0] = '\0';
     if (id < 0 || id >= d->n_cases) return sw__seterr(SW_ERR_INVALID, "case %ld: out of range", id);
     sqlite3_stmt *q = NULL;
-    if (sqlite3_prepare_v2(d->db, RESULT_SQL " WHERE case_id = ?1 ORDER BY terrain", -1, &q, NULL) != SQLITE_OK)
+    char cols[SW_OBJ_MAX_TERMS * (SW_OPT_KEY_MAX + 2) + 8], sql[sizeof cols + 128];
+    term_columns(d, cols, sizeof cols);
+    snprintf(sql, sizeof sql, "SELECT case_id, terrain, status%s FROM results WHERE case_id = ?1 ORDER BY terrain", cols);
+    if (sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
         return sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
     int st = sqlite3_bind_int64(q, 1, id) == SQLITE_OK ? SW_OK : SW_ERR_IO, rc;
     case_acc a;
@@ -251,12 +284,12 @@ int sw_study_db_case(double *objective, char *status, char *kind, size_t cap, do
     while (!st && (rc = sqlite3_step(q)) == SQLITE_ROW) {
         int k, s;
         if ((st = result_row(q, d, id, &k, &s))) break;
-        acc_add(&a, k, s, d->weight[k], sw__db_col_real(q, 3), sw__db_col_real(q, 4), sw__db_col_real(q, 5));
+        acc_add(&a, d, k, s, q, 3);
     }
     if (!st && rc != SQLITE_DONE) st = sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
     sqlite3_finalize(q);
     if (st) return st;
-    if (objective) *objective = acc_objective(&a, d->n_terrains, d->objective);
+    if (objective) *objective = acc_objective(&a, d);
     if (status && cap && a.rows) snprintf(status, cap, "%s", sw_case_status_str((sw_case_status)a.worst));
     if (sqlite3_prepare_v2(d->db, "SELECT kind FROM cases WHERE id = ?1", -1, &q, NULL) != SQLITE_OK)
         return sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
@@ -295,13 +328,14 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
     sqlite3_stmt *q = NULL;
     /* the case's buildability margin (schema 3): a case whose parts cannot
      * be built is no best case (as optimize enforces buildability_margin >= 0) */
-    char sql[320];
+    char cols[SW_OBJ_MAX_TERMS * (SW_OPT_KEY_MAX + 2) + 8], sql[sizeof cols + 320];
+    term_columns(d, cols, sizeof cols);
     snprintf(sql, sizeof sql, "SELECT case_id, terrain, status, speed_mm_s, body_lengths_per_cycle, "
-                              "cost_of_transport, %s FROM results ORDER BY case_id, terrain",
-             d->version >= 3 ? "buildability_margin" : "NULL");
+                              "cost_of_transport, %s%s FROM results ORDER BY case_id, terrain",
+             d->version >= 3 ? "buildability_margin" : "NULL", cols);
     if (sqlite3_prepare_v2(d->db, sql, -1, &q, NULL) != SQLITE_OK)
         return sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
-    int st = SW_OK, rc, minimize = minimizing(d->objective), cur_bad = 0;
+    int st = SW_OK, rc, minimize = !d->obj.maximize, cur_bad = 0;
     long cur = -1;
     case_acc a;
     acc_reset(&a);
@@ -311,14 +345,14 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
         if ((st = result_row(q, d, id, &k, &s))) break;
         if (id != cur) {
             if (cur >= 0 && !cur_bad)
-                best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
+                best_update(&out->objective, cur, acc_objective(&a, d), minimize);
             acc_reset(&a);
             cur = id;
             cur_bad = 0;
         }
         double sp = sw__db_col_real(q, 3), bl = sw__db_col_real(q, 4), cot = sw__db_col_real(q, 5);
         double bm = sw__db_col_real(q, 6); /* NaN: not stored (older schema, or no result) */
-        acc_add(&a, k, s, d->weight[k], sp, bl, cot);
+        acc_add(&a, d, k, s, q, 7);
         out->count[k][s]++;
         if (bm < 0) {
             if (!cur_bad) out->unbuildable++;
@@ -333,7 +367,7 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *d)
     }
     if (!st && rc != SQLITE_DONE) st = sw__db_fail(d->db, SW_ERR_IO, d->path, "query");
     if (!st && cur >= 0 && !cur_bad)
-        best_update(&out->objective, cur, acc_objective(&a, d->n_terrains, d->objective), minimize);
+        best_update(&out->objective, cur, acc_objective(&a, d), minimize);
     sqlite3_finalize(q);
     return st;
 }

@@ -217,7 +217,7 @@ static int plan_hash(uint64_t *out, const sw_problem *s, const plan_buf *b)
         free(text);
         h = hash_double(h, s->weights[k]);
     }
-    h = hash_text(h, sw_objective_str(s->objective));
+    h = hash_text(h, sw_objective_str(&s->objective));
     char m[128];
     snprintf(m, sizeof m, "%d %d %d %d %a", s->model.n_phi, s->model.n_psi, s->model.n_dir, s->model.max_iter,
              s->model.tol);
