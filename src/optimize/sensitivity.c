@@ -131,7 +131,15 @@ static void run_tasks(task *t, int n, int nthreads)
     }
 }
 
-static int task_ok(const task *t) { return t->p && !t->pt.failed && t->pt.rec.status == SW_EVAL_OK; }
+/* Evaluated and moving on every terrain (a stencil point past an active
+ * constraint is infeasible, and counts). */
+static int task_ok(const task *t)
+{
+    if (!t->p || t->pt.failed) return 0;
+    for (int k = 0; k < t->p->s->n_terrains; k++)
+        if (t->pt.rec.stuck[k]) return 0;
+    return 1;
+}
 
 /* ---- linear algebra: least squares for the multipliers ---------------------- */
 
@@ -321,7 +329,7 @@ static int build_tasks(ctx *c)
     const sw_problem *s = c->s;
     const double *xs = c->r->best.x;
     c->ng = 2 * c->nc;
-    c->nt = 1 + c->ng + 2 * c->np;
+    c->nt = 1 + c->ng + 4 * c->np;
     c->tasks = calloc((size_t)c->nt, sizeof *c->tasks);
     c->h = calloc((size_t)c->np, sizeof *c->h);
     c->skip = calloc((size_t)c->np, sizeof *c->skip);
@@ -343,8 +351,8 @@ static int build_tasks(ctx *c)
     }
     for (int k = 0; k < c->np; k++) {
         const pdef *d = &c->defs[k];
-        task *ta = &c->tasks[1 + c->ng + 2 * k], *tb = ta + 1;
-        memset(ta, 0, 2 * sizeof *ta);
+        task *ta = &c->tasks[1 + c->ng + 4 * k], *tb = ta + 1;
+        memset(ta, 0, 4 * sizeof *ta);
         double v = param_get(s, d);
         c->h[k] = NAN;
         if (d->kind == 0 && d->tp < 0) c->skip[k] = "an integer key: no derivative";
@@ -353,7 +361,10 @@ static int build_tasks(ctx *c)
         if (c->skip[k]) continue;
         double h = v != 0 ? REL_STEP * fabs(v) : REL_STEP; /* 0: an absolute step in the key's unit */
         c->h[k] = h;
-        if (new_task(ta, s, xs, d, v + h) || new_task(tb, s, xs, d, v - h)) return SW_ERR_NOMEM;
+        /* p +- h, and p +- 2h: the two central differences agree where f is smooth */
+        if (new_task(ta, s, xs, d, v + h) || new_task(tb, s, xs, d, v - h) || new_task(ta + 2, s, xs, d, v + 2 * h) ||
+            new_task(ta + 3, s, xs, d, v - 2 * h))
+            return SW_ERR_NOMEM;
     }
     return SW_OK;
 }
@@ -399,7 +410,18 @@ static void multipliers(sw_opt_sensitivity *t, const ctx *c, double *res)
         }
         rows[na++] = a;
     }
-    for (int i = 0; i < nc; i++) res[i] = gf[i];
+    int bad = 0;
+    for (int i = 0; i < nc; i++) {
+        res[i] = gf[i];
+        bad |= !isfinite(gf[i]);
+    }
+    for (int k = 0; k < na * nc; k++) bad |= !isfinite(A[k]);
+    if (bad) { /* a stencil point failed: no multipliers */
+        snprintf(t->message, sizeof t->message, "a point next to the optimum failed: no multipliers");
+        for (int a = 0; a < t->n_active; a++) advise(&t->active[a], t->maximize);
+        t->kkt_residual = NAN;
+        return;
+    }
     if (na > 0 && nc > 0) lsq(na, nc, A, gf, lam);
     for (int k = 0; k < na; k++) {
         sw_opt_active *ac = &t->active[rows[k]];
@@ -415,6 +437,22 @@ static void multipliers(sw_opt_sensitivity *t, const ctx *c, double *res)
     }
     t->kkt_residual = n2 > 0 ? sqrt(n1 / n2) : 0;
     for (int a = 0; a < t->n_active; a++) advise(&t->active[a], t->maximize);
+}
+
+/* A note when the objective is not smooth in p at the step: the central
+ * differences with steps h and 2h differ by ~f_ppp h^2 / 2 for a smooth f
+ * (~1e-6 relative at h = 1e-3 p); more than 1 % says a kink or a jump (a
+ * count that changes, a contact that starts) within 2h. */
+static void smooth_note(sw_opt_sens_param *q, const task *ta, double h)
+{
+    const task *tc = ta + 2, *td = ta + 3;
+    if (!task_ok(tc) || !task_ok(td)) return;
+    double d1 = (ta->pt.rec.objective - ta[1].pt.rec.objective) / (2 * h);
+    double d2 = (tc->pt.rec.objective - td->pt.rec.objective) / (4 * h);
+    double f = fabs(ta->pt.rec.objective) + fabs(ta[1].pt.rec.objective);
+    if (fabs(d1 - d2) > 1e-2 * fabs(d1) + 1e-9 * f / h)
+        snprintf(q->note, sizeof q->note, "not smooth at this step: d f / dp is %.4g with step %.3g and %.4g with %.3g",
+                 d1, h, d2, 2 * h);
 }
 
 /* Every parameter's d f* / dp and elasticity; the variables last. */
@@ -437,7 +475,7 @@ static void fill_params(sw_opt_sensitivity *t, const ctx *c, const double *res)
             snprintf(q->note, sizeof q->note, "%s", c->skip[k]);
             continue;
         }
-        const task *ta = &c->tasks[1 + c->ng + 2 * k], *tb = ta + 1;
+        const task *ta = &c->tasks[1 + c->ng + 4 * k], *tb = ta + 1;
         if (!task_ok(ta) || !task_ok(tb)) {
             const task *bad = !task_ok(ta) ? ta : tb;
             snprintf(q->note, sizeof q->note, "%s: %.120s", bad == ta ? "invalid or stuck above" : "invalid or stuck below",
@@ -455,6 +493,7 @@ static void fill_params(sw_opt_sensitivity *t, const ctx *c, const double *res)
             if (isfinite(ac->multiplier)) dfdp -= ac->multiplier * dg;
         }
         q->dfdp = dfdp;
+        smooth_note(q, ta, h);
         q->elasticity = q->value != 0 && f != 0 ? q->value / f * dfdp : NAN;
     }
     /* the variables: d f* / d(bound) = the multiplier on a bound; interior: the stationarity residual (~0) */
