@@ -15,6 +15,7 @@
 #include "quantities.h"
 #include "io.h"
 #include "optimize.h"
+#include "holes.h"
 #include "parts.h"
 #include "report.h"
 #include "mpm.h"

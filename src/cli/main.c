@@ -18,6 +18,7 @@ static const char usage[] =
     "  design show [DESIGN]   print the complete resolved design\n"
     "  terrain list|show NAME terrain presets and files\n"
     "  optimize STUDY.yaml    optimize a design (NLopt, Ipopt) over a study file\n"
+    "  holes PROBLEM.yaml     the anchor's hole set for several terrains\n"
     "  export [DESIGN]        printable parts (STL, 3MF, OBJ, PLY) and their manifest\n"
     "  report DESIGN... -o F  one HTML page comparing designs (tables, plots, parts)\n"
     "  study STUDY.yaml       a design study into a SQLite database (resumable, parallel, MPI)\n"
@@ -25,6 +26,8 @@ static const char usage[] =
     "\n"
     "Run 'sidewind COMMAND --help' for a command's options.\n"
     "Without DESIGN the embedded default (the paper's robot, huang2023) is used.\n";
+
+int cmd_holes(int argc, char **argv); /* cmd_holes.c */
 
 int main(int argc, char **argv)
 {
@@ -46,7 +49,7 @@ int main(int argc, char **argv)
         int (*run)(int, char **);
     } cmds[] = {{"eval", cmd_eval}, {"sweep", cmd_sweep}, {"force", cmd_force},
                 {"design", cmd_design}, {"terrain", cmd_terrain},
-                {"optimize", cmd_optimize}, {"export", cmd_export},
+                {"optimize", cmd_optimize}, {"holes", cmd_holes}, {"export", cmd_export},
                 {"report", cmd_report}, {"study", cmd_study},
                 {"validate", cmd_validate}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
