@@ -30,7 +30,8 @@
 static const char *const top_keys[] = {"name", "design", "set", "terrains", "terrain", "objective", "variables",
                                        "constraints", "algorithm", "local_algorithm", "global_samples", "starts",
                                        "seed", "stop", "max_combinations", "stuck", "constraint_tolerance",
-                                       "penalty", "threads", "model", "cases", "objectives", "front"};
+                                       "penalty", "threads", "model", "cases", "objectives", "front",
+                                       "sensitivities"};
 #define NTOP (sizeof top_keys / sizeof top_keys[0])
 
 static int design_key_at(const ctx *c, struct fy_node *kn, const char *key)
@@ -462,7 +463,8 @@ static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, in
     /* indices by name */
     int i_name = 0, i_design = 1, i_set = 2, i_terrains = 3, i_terrain = 4, i_obj = 5, i_vars = 6, i_cons = 7,
         i_alg = 8, i_local = 9, i_samples = 10, i_starts = 11, i_seed = 12, i_stop = 13, i_maxc = 14, i_stuck = 15,
-        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19, i_cases = 20, i_objs = 21, i_front = 22;
+        i_ctol = 16, i_pen = 17, i_thr = 18, i_model = 19, i_cases = 20, i_objs = 21, i_front = 22,
+        i_sens = 23;
     if (keys[i_name]) {
         if ((st = get_string(c, nodes[i_name], "name", s->name, sizeof s->name))) return st;
         const char *bad = NULL;
@@ -543,6 +545,13 @@ static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, in
         s->threads = (int)n;
     }
     if (keys[i_model] && (st = parse_model(c, s, nodes[i_model], keys[i_model]))) return st;
+    if (keys[i_sens]) { /* sensitivities and active bounds at the optimum (optimize/sensitivity.c) */
+        char w[16];
+        if ((st = get_string(c, nodes[i_sens], "sensitivities", w, sizeof w))) return st;
+        if (strcmp(w, "true") && strcmp(w, "false"))
+            return err_at(c, nodes[i_sens], SW_ERR_PARSE, "sensitivities: '%s' is not true or false", w);
+        s->no_sensitivities = !strcmp(w, "false");
+    }
     /* the case generators of a study run (issue 6) come last: they use the
      * variables and the seed; sw_problem_load() checks and drops them */
     if (keys[i_cases]) {
