@@ -250,7 +250,7 @@ static void test_grid_effects(void **state)
  * (+ 1e-9: on a balanced grid the first-order parts are orthogonal; the
  * sum is exactly <= 1), and the speed depends on the motor speed by its
  * elementary effects' sign (faster motor, faster robot). */
-static void run_study(const char *dir, const char *name, const char *cases, char *db, size_t cap)
+static void run_study(const char *dir, const char *name, const char *terrains, const char *cases, char *db, size_t cap)
 {
     char yaml[4096];
     snprintf(yaml, sizeof yaml, "%s/%s.yaml", dir, name);
@@ -258,10 +258,10 @@ static void run_study(const char *dir, const char *name, const char *cases, char
     assert_non_null(f);
     const char *src = getenv("SW_SOURCE_DIR");
     fprintf(f,
-            "name: %s\ndesign: %s/designs/huang2023.yaml\nterrains: [glass-beads-1mm]\nobjective: maximize speed\n"
+            "name: %s\ndesign: %s/designs/huang2023.yaml\nterrains: [%s]\nobjective: maximize speed\n"
             "variables:\n  motor.speed_rps: {min: 0.5, max: 3}\n  anchor.slope_deg: {min: 0, max: 30}\n"
             "  motor.screw_circle_mm: {min: 16, max: 18}\ncases:\n%s",
-            name, src ? src : "..", cases);
+            name, src ? src : "..", terrains, cases);
     fclose(f);
     snprintf(db, cap, "%s/%s.db", dir, name);
     long done = 0;
@@ -275,7 +275,7 @@ static void test_study_db(void **state)
     (void)state;
     char dir[] = "/tmp/sw_test_gsa_XXXXXX", db[4200];
     assert_non_null(mkdtemp(dir));
-    run_study(dir, "grid", "  - grid: {motor.speed_rps: 9, anchor.slope_deg: 9, motor.screw_circle_mm: 3}\n", db,
+    run_study(dir, "grid", "glass-beads-1mm", "  - grid: {motor.speed_rps: 9, anchor.slope_deg: 9, motor.screw_circle_mm: 3}\n", db,
               sizeof db);
     sw_study_gsa *g = NULL;
     assert_int_equal(sw_study_gsa_compute(&g, db), SW_OK);
@@ -302,21 +302,27 @@ static void test_study_db(void **state)
     assert_int_equal(sw_study_gsa_write_summary(g, "grid", db, sum_path), SW_OK);
     sw_study_gsa_free(g);
 
-    /* LHS of 300: the same statements within the estimator's noise floor */
-    run_study(dir, "lhs", "  - lhs: {n: 300, seed: 3}\n", db, sizeof db);
+    /* LHS of 300 on two terrains: the same statements on each, within the
+     * estimator's noise floor (4 of it: a 4-sigma bound; the sum has three
+     * indices' noise, 4 sqrt(3) of it) */
+    run_study(dir, "lhs", "glass-beads-1mm, poppy-seeds-lp", "  - lhs: {n: 300, seed: 3}\n", db, sizeof db);
     assert_int_equal(sw_study_gsa_compute(&g, db), SW_OK);
     assert_false(g->grid);
+    assert_int_equal(g->n_terrains, 2);
     q = sw_study_gsa_quantity(g, "speed_mm_s");
-    sum = 0;
-    for (int i = 0; i < 3; i++) {
-        const sw_gsa_index *e = sw_study_gsa_at(g, 0, q, i);
-        printf("lhs study: speed S1(%s) = %.4f (noise floor %.4f, %d bins, n %ld)\n", g->var[i], e->s1, e->floor,
-               e->bins, e->n);
-        sum += e->s1;
+    for (int k = 0; k < 2; k++) {
+        sum = 0;
+        assert_int_equal(g->used[k] + g->excluded[k], 300);
+        for (int i = 0; i < 3; i++) {
+            const sw_gsa_index *e = sw_study_gsa_at(g, k, q, i);
+            printf("lhs study, %s: speed S1(%s) = %.4f (noise floor %.4f, %d bins, n %ld)\n", g->terrain[k], g->var[i],
+                   e->s1, e->floor, e->bins, e->n);
+            sum += e->s1;
+        }
+        sc = sw_study_gsa_at(g, k, q, 2);
+        assert_true(fabs(sc->s1) < 4 * sc->floor);
+        assert_true(sum <= 1 + 4 * sqrt(3.0) * sc->floor);
     }
-    sc = sw_study_gsa_at(g, 0, q, 2);
-    assert_true(fabs(sc->s1) < 4 * sc->floor);
-    assert_true(sum <= 1 + 4 * sqrt(3.0) * sc->floor); /* three indices' noise */
     sw_study_gsa_free(g);
     char cmd[4400];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

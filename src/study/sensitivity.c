@@ -168,8 +168,11 @@ typedef struct gsa_data {
     int *gen;              /* [case]: generator, -1 not in the sample */
     char *is_grid;         /* [case]: of a grid generator */
     double *x;             /* [case * nv + i] */
-    signed char *status;   /* [k * n_cases + case], -1: no result */
-    double *y;             /* [(k * nq + q) * n_cases + case] */
+    signed char *status;   /* [case] on the terrain read last, -1: no result */
+    double *y;             /* [q * n_cases + case] on the terrain read last (one terrain at a time:
+                            * n_cases x nq doubles, 16 MB per 100 000 cases) */
+    sqlite3 *db;           /* open while computing */
+    const char *path;
 } gsa_data;
 
 static void data_free(gsa_data *d)
@@ -179,6 +182,7 @@ static void data_free(gsa_data *d)
     free(d->x);
     free(d->status);
     free(d->y);
+    sqlite3_close(d->db);
 }
 
 static int read_cases(gsa_data *d, sqlite3 *db, const char *path, sw_study_gsa *g)
@@ -209,7 +213,7 @@ static int read_cases(gsa_data *d, sqlite3 *db, const char *path, sw_study_gsa *
     return st;
 }
 
-static int read_values(gsa_data *d, sqlite3 *db, const char *path)
+static int read_inputs(gsa_data *d, sqlite3 *db, const char *path)
 {
     sqlite3_stmt *q = NULL;
     int rc, st = SW_OK;
@@ -222,24 +226,36 @@ static int read_values(gsa_data *d, sqlite3 *db, const char *path)
     }
     if (rc != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_IO, path, "reading the inputs");
     sqlite3_finalize(q);
-    if (st) return st;
+    return st;
+}
+
+/* Terrain k's statuses and values into d->status, d->y. */
+static int read_terrain(gsa_data *d, int k)
+{
+    sqlite3 *db = d->db;
+    const char *path = d->path;
+    sqlite3_stmt *q = NULL;
+    int rc = SQLITE_DONE, st = SW_OK;
+    size_t n = (size_t)(d->n_cases ? d->n_cases : 1);
+    memset(d->status, -1, n);
+    for (size_t j = 0; j < n * (size_t)d->nq; j++) d->y[j] = NAN;
     char sql[2048];
     size_t u = (size_t)snprintf(sql, sizeof sql, "SELECT case_id, terrain, status");
     for (int j = 0; j < d->nq && u < sizeof sql; j++)
         u += (size_t)snprintf(sql + u, sizeof sql - u, ", %s", sw__study_column_since(d->col[j]) <= d->version
                                                                   ? sw_study_result_column(d->col[j]) : "NULL");
-    if (u < sizeof sql) snprintf(sql + u, sizeof sql - u, " FROM results");
+    if (u < sizeof sql) snprintf(sql + u, sizeof sql - u, " FROM results WHERE terrain = ?1");
     if (sqlite3_prepare_v2(db, sql, -1, &q, NULL) != SQLITE_OK) return sw__db_fail(db, SW_ERR_IO, path, "reading the results");
-    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+    if (sqlite3_bind_int(q, 1, k) != SQLITE_OK) st = sw__db_fail(db, SW_ERR_IO, path, "reading the results");
+    while (!st && (rc = sqlite3_step(q)) == SQLITE_ROW) {
         long id = (long)sqlite3_column_int64(q, 0);
-        int k = sqlite3_column_int(q, 1);
         const unsigned char *t = sqlite3_column_text(q, 2);
         int s = t ? sw__study_status_from_str((const char *)t) : -1;
-        if (id < 0 || id >= d->n_cases || k < 0 || k >= d->nt || s < 0) continue;
-        d->status[(long)k * d->n_cases + id] = (signed char)s;
-        for (int j = 0; j < d->nq; j++) d->y[((long)k * d->nq + j) * d->n_cases + id] = sw__db_col_real(q, 3 + j);
+        if (id < 0 || id >= d->n_cases || s < 0) continue;
+        d->status[id] = (signed char)s;
+        for (int j = 0; j < d->nq; j++) d->y[(long)j * d->n_cases + id] = sw__db_col_real(q, 3 + j);
     }
-    if (rc != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_IO, path, "reading the results");
+    if (!st && rc != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_IO, path, "reading the results");
     sqlite3_finalize(q);
     return st;
 }
@@ -255,18 +271,15 @@ static int data_read(gsa_data *d, sw_study_gsa *g, const char *path, sw_study_db
     d->gen = malloc(n * sizeof *d->gen);
     d->is_grid = calloc(n, 1);
     d->x = malloc(n * (size_t)d->nv * sizeof *d->x);
-    d->status = malloc(n * (size_t)d->nt);
-    d->y = malloc(n * (size_t)d->nt * (size_t)d->nq * sizeof *d->y);
+    d->status = malloc(n);
+    d->y = malloc(n * (size_t)d->nq * sizeof *d->y);
     if (!d->gen || !d->is_grid || !d->x || !d->status || !d->y) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     for (size_t c = 0; c < n; c++) d->gen[c] = -1;
     for (size_t j = 0; j < n * (size_t)d->nv; j++) d->x[j] = NAN;
-    memset(d->status, -1, n * (size_t)d->nt);
-    for (size_t j = 0; j < n * (size_t)d->nt * (size_t)d->nq; j++) d->y[j] = NAN;
-    sqlite3 *db = NULL;
-    int st = sw__db_open_existing(&db, path, SQLITE_OPEN_READONLY);
-    if (!st) st = read_cases(d, db, path, g);
-    if (!st) st = read_values(d, db, path);
-    sqlite3_close(db);
+    d->path = path;
+    int st = sw__db_open_existing(&d->db, path, SQLITE_OPEN_READONLY);
+    if (!st) st = read_cases(d, d->db, path, g);
+    if (!st) st = read_inputs(d, d->db, path);
     return st;
 }
 
@@ -344,8 +357,8 @@ static int valid_status(int s) { return s == SW_CASE_OK || s == SW_CASE_STUCK; }
 static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, int k, int j, double *xs, double *ys,
                        double *yg)
 {
-    const double *y = d->y + ((long)k * d->nq + j) * d->n_cases;
-    const signed char *stt = d->status + (long)k * d->n_cases;
+    const double *y = d->y + (long)j * d->n_cases;
+    const signed char *stt = d->status;
     long m = 0, grid_ok = 0, others = 0;
     for (long c = 0; c < d->n_cases; c++) {
         if (d->gen[c] < 0) continue;
@@ -378,7 +391,7 @@ static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, in
     return SW_OK;
 }
 
-static int compute(sw_study_gsa *g, const gsa_data *d)
+static int compute(sw_study_gsa *g, gsa_data *d)
 {
     gsa_grid G;
     int st = find_grid(&G, d);
@@ -400,13 +413,16 @@ static int compute(sw_study_gsa *g, const gsa_data *d)
             if (v < g->lo[i]) g->lo[i] = v;
             if (v > g->hi[i]) g->hi[i] = v;
         }
-        for (int k = 0; k < d->nt; k++) {
-            if (valid_status(d->status[(long)k * d->n_cases + c])) g->used[k]++;
-            else g->excluded[k]++;
-        }
     }
-    for (int k = 0; k < d->nt && !st; k++)
+    for (int k = 0; k < d->nt && !st; k++) {
+        if ((st = read_terrain(d, k))) break;
+        for (long c = 0; c < d->n_cases; c++)
+            if (d->gen[c] >= 0) {
+                if (valid_status(d->status[c])) g->used[k]++;
+                else g->excluded[k]++;
+            }
         for (int j = 0; j < d->nq && !st; j++) st = compute_one(g, d, &G, k, j, xs, ys, yg);
+    }
     free(xs);
     free(ys);
     free(yg);
