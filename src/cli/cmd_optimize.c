@@ -97,6 +97,44 @@ static const char *unit_of(const sw_objective *o)
     return "";
 }
 
+/* The active bounds and constraints with their slopes, and the five
+ * largest elasticities as sentences (sw_opt_sensitivities; the full table
+ * is summary.json's "sensitivities"). */
+static void report_sensitivity(const sw_problem *s, const sw_opt_result *r, const char *dir)
+{
+    const sw_opt_sensitivity *t = r->sensitivity;
+    const char *q = sw_objective_quantity(&s->objective);
+    if (!t) {
+        if (s->no_sensitivities) printf("  sensitivity    not computed (sensitivities: false in the study)\n");
+        return;
+    }
+    if (!t->ok) {
+        printf("  sensitivity    %s\n", t->message);
+        return;
+    }
+    for (int a = 0; a < t->n_active; a++) {
+        const sw_opt_active *ac = &t->active[a];
+        printf("  %-14s %s\n", a ? "" : "active", ac->advice);
+        if (isfinite(ac->multiplier))
+            printf("  %-14s   slope %.4g %s per unit of %s\n", "", ac->multiplier, q, ac->name);
+    }
+    if (!t->n_active) printf("  active         none: no bound or constraint holds the optimum\n");
+    int *idx = malloc((size_t)t->n_params * sizeof *idx);
+    if (!idx) return;
+    sw_opt_sensitivity_order(t, idx);
+    int shown = 0;
+    for (int k = 0; k < t->n_params && shown < 5; k++) {
+        const sw_opt_sens_param *p = &t->params[idx[k]];
+        if (p->kind == 2 || !isfinite(p->elasticity)) continue; /* the variables: the active lines above */
+        printf("  %-14s 10 %% more %s changes %s by %+.3g %% (elasticity %.4g)%s%s\n", shown ? "" : "sensitivity",
+               p->name, q, 10 * p->elasticity, p->elasticity, p->note[0] ? "; " : "", p->note);
+        shown++;
+    }
+    free(idx);
+    printf("  %-14s all %d parameters in %s/summary.json (\"sensitivities\"; %ld evaluations, %.2g s)\n", "",
+           t->n_params, dir, t->evaluations, t->wall_time);
+}
+
 static void report(const sw_problem *s, const sw_opt_result *r, const char *dir)
 {
     printf("study %s: %s on", s->name, sw_objective_str(&s->objective));
@@ -143,6 +181,7 @@ static void report(const sw_problem *s, const sw_opt_result *r, const char *dir)
                        ok ? "" : "  VIOLATED");
         }
         printf("  constraints    %d of %d hold (implicit ones included)\n", held, n);
+        report_sensitivity(s, r, dir);
     }
     printf("  evaluations    %ld (%ld failed, %ld infeasible, %ld stuck), %d of %d combinations, %.3g s\n",
            r->evaluations, r->failed, r->infeasible, r->stuck, r->combinations_run, r->combinations_total,
