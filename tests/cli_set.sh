@@ -222,6 +222,6 @@ expect_set_error "eval --set =3 (no key)" "--set needs KEY=VALUE" eval "$B" --se
 expect_set_error "eval --set (no value)" "--set needs KEY=VALUE" eval "$B" --set
 expect_set_error "eval --set rod=3 (a section)" "'rod' is a section" eval "$B" --set rod=3
 expect_set_error "eval --set holes not ascending" "strictly ascending" eval "$B" --set "anchor.slope_holes_deg=[0, 15, 10]"
-expect_set_error "eval --slope 95" "--slope 95: anchor.slope_deg = 95 is out of range" eval "$B" --slope 95
+expect_set_error "eval --slope 95" "sidewind: anchor.slope_deg = 95 is out of range" eval "$B" --slope 95
 
 finish

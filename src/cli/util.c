@@ -122,13 +122,14 @@ int cli_parse_int(const char *s, long lo, long hi, long *out)
 
 int cli_load_design(sw_design *d, const char *path) { return cli_load_design_sets(d, path, NULL); }
 
-/* "--set KEY=VALUE: <library message>" (or "--slope 95: ..."), CLI_INPUT */
+/* "--set KEY=VALUE: <library message>", CLI_INPUT; for --slope and --rps
+ * the message alone, which names their key and value */
 static int set_fail(const cli_set *e, int st)
 {
     const char *m = sw_errmsg();
     if (!m || !*m) m = sw_status_str(st);
     if (e->text) return cli_fail(CLI_INPUT, "%s %s=%s: %s", e->opt, e->key, e->text, m);
-    return cli_fail(CLI_INPUT, "%s %g: %s", e->opt, e->value, m);
+    return cli_fail(CLI_INPUT, "%s", m);
 }
 
 static int apply_one(sw_design *d, const cli_set *e)
