@@ -142,9 +142,8 @@ static void print_sensitivity(const sw_study_gsa *g)
             const sw_gsa_index *top = sw_study_gsa_at(g, k, q, order[0]);
             printf("      %-22s", main_q[m]);
             if (isnan(top->s1)) {
-                printf(" no index: %ld valid values (%s; need %d)\n", top->n,
-                       g->grid ? "a grid of < 3 levels or constant values" : "too few for the binning estimator",
-                       SW_GSA_MIN_CASES);
+                printf(" no index: %ld valid values (a sample needs %d, or a full grid of 3 levels with every "
+                       "point valid; or the values are constant)\n", top->n, SW_GSA_MIN_CASES);
                 continue;
             }
             for (int j = 0; j < n && j < 3; j++) {

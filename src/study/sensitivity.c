@@ -308,7 +308,10 @@ static int find_grid(gsa_grid *G, const gsa_data *d)
         for (long id = 0; id < d->n_cases; id++) c += d->is_grid[id] && d->gen[id] == gi;
         if (c > best) best = c, G->gen = gi;
     }
-    if (best < 4) return SW_OK;
+    if (best < 2) { /* no grid (a grid has two points of a variable at least) */
+        G->gen = -1;
+        return SW_OK;
+    }
     G->count = best;
     G->levels = malloc((size_t)best * (size_t)d->nv * sizeof *G->levels);
     G->map = malloc((size_t)best * sizeof *G->map);
