@@ -546,11 +546,15 @@ static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, in
     }
     if (keys[i_model] && (st = parse_model(c, s, nodes[i_model], keys[i_model]))) return st;
     if (keys[i_sens]) { /* sensitivities and active bounds at the optimum (optimize/sensitivity.c) */
-        char w[16];
-        if ((st = get_string(c, nodes[i_sens], "sensitivities", w, sizeof w))) return st;
-        if (strcmp(w, "true") && strcmp(w, "false"))
-            return err_at(c, nodes[i_sens], SW_ERR_PARSE, "sensitivities: '%s' is not true or false", w);
-        s->no_sensitivities = !strcmp(w, "false");
+        const char *w;
+        size_t wn;
+        int tagged;
+        if ((st = sw__yaml_scalar_text(c->file, nodes[i_sens], "sensitivities", "true or false",
+                                       "tag:yaml.org,2002:bool", NULL, &w, &wn, &tagged)))
+            return st;
+        if (!sw__yaml_is_bool_text(w, wn))
+            return err_at(c, nodes[i_sens], SW_ERR_PARSE, "sensitivities: '%.*s' is not true or false", (int)wn, w);
+        s->no_sensitivities = w[0] == 'f' || w[0] == 'F';
     }
     /* the case generators of a study run (issue 6) come last: they use the
      * variables and the seed; sw_problem_load() checks and drops them */
