@@ -142,18 +142,64 @@ for fmt in yaml json; do
     same "design show ($fmt) --set rod.coils=3 vs the file" "$TMP/d_set.$fmt" "$TMP/out"
 done
 
+# every key of the design, each 1 % off its default (whole-number keys
+# kept), set on the embedded default by --set, against the same values in
+# a file: the reader of both is the design file's, key by key
+"$SW" design show >"$TMP/default.yaml"
+pycheck "every key: a design file and its --set arguments" "$TMP/default.yaml" "$TMP/every.yaml" "$TMP/every.args" <<'PY'
+import re, sys
+src, out, argf = sys.argv[1:4]
+sec, lines, args = None, [], []
+for line in open(src):
+    if line.startswith("#"):
+        continue
+    m = re.match(r"^(\s*)([A-Za-z_0-9]+):\s*(.*?)\s*(#.*)?$", line.rstrip("\n"))
+    ind, k, v = m.group(1), m.group(2), m.group(3)
+    if not ind and v == "":
+        sec = k
+        lines.append(k + ":")
+        continue
+    full = sec + "." + k if ind else k
+    if k == "name":
+        v = "every-key"
+    elif v.startswith("["):
+        v = "[" + ", ".join(repr(round(float(x) * 1.01, 6)) for x in v[1:-1].split(",")) + "]"
+    elif full not in ("motor.coupling", "motor.screw_count", "rod.coils"):
+        v = repr(round(float(v) * 1.01, 6))
+    lines.append(ind + k + ": " + v)
+    args += ["--set", full + "=" + v]
+assert len(args) >= 80, len(args)  # 41 keys today, a --set and its value each
+open(out, "w").write("\n".join(lines) + "\n")
+open(argf, "w").write("\n".join(args) + "\n")
+PY
+mapfile -t every <"$TMP/every.args"
+run design show "$TMP/every.yaml"
+expect_rc "design show of the every-key file" 0
+cp "$TMP/out" "$TMP/every_file.yaml"
+run design show "${every[@]}"
+expect_rc "design show with ${#every[@]} arguments of --set" 0
+same "design show --set of every key vs the file" "$TMP/out" "$TMP/every_file.yaml"
+differ "design show --set of every key" "$TMP/out" "$TMP/default.yaml"
+
 # ---- report: --set applies to every candidate ---------------------------------------------
 # Both runs from a folder holding huang2023.yaml (the page names the file
 # as given), the same file twice (two candidates); the only lines that may
 # differ are the command line and the timings.
 export SOURCE_DATE_EPOCH=0
 REP=("${RES[@]}" --slopes 0:30:15 --rps 1:2:1 --no-renders --no-validation --quiet)
-(cd "$TMP/base" && timeout $((60 * SW_TIME_SCALE)) "$SW" report huang2023.yaml huang2023.yaml --set rod.coils=3 \
-    -o "$TMP/r_set.html" "${REP[@]}") && ok "report --set rod.coils=3: ran" || bad "report --set rod.coils=3: failed"
-(cd "$TMP/c3" && timeout $((60 * SW_TIME_SCALE)) "$SW" report huang2023.yaml huang2023.yaml \
-    -o "$TMP/r_file.html" "${REP[@]}") && ok "report of the file: ran" || bad "report of the file: failed"
-(cd "$TMP/base" && timeout $((60 * SW_TIME_SCALE)) "$SW" report huang2023.yaml huang2023.yaml \
-    -o "$TMP/r_base.html" "${REP[@]}") && ok "report without --set: ran" || bad "report without --set: failed"
+# run_in DIR ARGS...: run from DIR, as `run`
+run_in() {
+    local d=$1
+    shift
+    rc=0
+    (cd "$d" && timeout $((60 * SW_TIME_SCALE)) "$SW" "$@") >"$TMP/out" 2>"$TMP/err" || rc=$?
+}
+run_in "$TMP/base" report huang2023.yaml huang2023.yaml --set rod.coils=3 -o "$TMP/r_set.html" "${REP[@]}"
+expect_rc "report --set rod.coils=3" 0
+run_in "$TMP/c3" report huang2023.yaml huang2023.yaml -o "$TMP/r_file.html" "${REP[@]}"
+expect_rc "report of the file" 0
+run_in "$TMP/base" report huang2023.yaml huang2023.yaml -o "$TMP/r_base.html" "${REP[@]}"
+expect_rc "report without --set" 0
 for f in r_set r_file r_base; do
     grep -vE '^<p>This page: <code>sidewind report|^<p class="note">sidewind [0-9.]+, generated' "$TMP/$f.html" \
         >"$TMP/$f.cut" || true
