@@ -182,15 +182,20 @@ static double speed_at(run *R, const sw_design *d, int t, int *stuck)
 }
 
 /* V_t(theta): the best speed over the terrain's motor range (the design's
- * speed when it has none), in *rps the motor speed that gives it.  A coarse
+ * speed when it has none), in *rps the motor speed that gives it; alone:
+ * on the anchor with this one hole (the grid), else with base's holes.  A coarse
  * grid of the range, then golden section in the bracket of its best sample
  * (the speed is smooth in the motor speed away from the wave bound; the
  * coarse grid guards against the edge where it drops to -1). */
-static double best_speed(run *R, const sw_design *base, int t, double theta_deg, double *rps, int *stuck)
+static double best_speed(run *R, const sw_design *base, int t, double theta_deg, double *rps, int *stuck, int alone)
 {
     const sw_holes_problem *p = R->p;
     sw_design d = *base;
     d.slope = theta_deg * DEG;
+    if (alone) { /* the anchor with this hole alone: its own ring */
+        d.n_slope_holes = 1;
+        d.slope_holes[0] = d.slope;
+    }
     double a = p->rps_min[t], b = p->rps_max[t];
     if (isnan(a) || a == b) {
         if (!isnan(a)) d.motor_rps = a;
@@ -256,7 +261,10 @@ static int report(run *R, const char *stage, long done, long total)
 static int nthreads(const sw_holes_problem *p) { return p->threads > 0 ? p->threads : omp_get_max_threads(); }
 
 /* The grid: V[t n + i] (untrusted points count 0: a hole there is no use
- * on that terrain). */
+ * on that terrain), each on the anchor with that hole alone: the ring the
+ * hood gives one hole (exact for k = 1; a set's holes widen the hood a
+ * little, which eval_set sees: every set is re-evaluated on its own ring
+ * before it is refined and reported). */
 static int make_grid(run *R, sw_holes_result *res, double lo, double hi)
 {
     const sw_holes_problem *p = R->p;
@@ -272,7 +280,7 @@ static int make_grid(run *R, sw_holes_result *res, double lo, double hi)
     for (int j = 0; j < n * T; j++) {
         int t = j / n, i = j % n, stuck;
         double rps;
-        double v = R->stop ? 0 : best_speed(R, &R->grid_design, t, res->grid_deg[i], &rps, &stuck);
+        double v = R->stop ? 0 : best_speed(R, &R->grid_design, t, res->grid_deg[i], &rps, &stuck, 1);
         res->V[j] = v > 0 ? v : 0;
         res->V_rps[j] = rps;
 #pragma omp critical(sw_holes_progress)
@@ -461,7 +469,7 @@ static double eval_set(run *R, sw_holes_set *s, hole_speeds V)
     for (int i = 0; i < k; i++) own.slope_holes[i] = s->holes_deg[i] * DEG;
 #pragma omp parallel for num_threads(nthreads(p)) schedule(dynamic, 1) collapse(2)
     for (int t = 0; t < T; t++)
-        for (int i = 0; i < k; i++) V[t][i] = best_speed(R, &own, t, s->holes_deg[i], &rps[t][i], &stk[t][i]);
+        for (int i = 0; i < k; i++) V[t][i] = best_speed(R, &own, t, s->holes_deg[i], &rps[t][i], &stk[t][i], 0);
     double best[SW_HOLES_MAX_TERRAINS];
     for (int t = 0; t < T; t++) {
         int bi = 0;
@@ -493,7 +501,7 @@ static double moved(run *R, const sw_holes_set *s, hole_speeds V, int i, double 
     for (int t = 0; t < T; t++) {
         double rps;
         int stuck;
-        v[t] = best_speed(R, &own, t, theta, &rps, &stuck);
+        v[t] = best_speed(R, &own, t, theta, &rps, &stuck, 0);
     }
     for (int t = 0; t < T; t++) {
         /* the terrain's best among the other holes: its pick unless the pick is hole i */
