@@ -470,4 +470,13 @@ m = sp["motor.speed_rps"]
 assert m["ee_n"] == len(ee) and abs(m["ee_mu_star"] - sum(ee) / len(ee)) <= 1e-5 * m["ee_mu_star"], (m, sum(ee) / len(ee))
 EOF
 
+run report --study straight.db -o gsa.html --no-renders
+expect_rc "report --study DB with sensitivities" 0
+if grep -q "Global sensitivities</h4>" gsa.html && grep -q "S1 anchor.slope_deg" gsa.html; then
+    ok "report: the study's global sensitivities table"
+else bad "report: no global sensitivities table"; fi
+# one variable on a full grid explains all of the variance: S1 = 1 exactly
+run study info v1.db
+expect_out "schema-1 database: sensitivities of its 3-point grid" "S1(anchor.slope_deg) 1.000"
+
 finish
