@@ -850,4 +850,24 @@ if [ ! -e "$TMP/bad/x.html" ]; then ok "bad experiments files: no page written";
 run report --help
 expect_out "report --help lists --experiments" "--experiments FILE"
 
+# ---- the study's optimum: active bounds and sensitivities (issue 16) ---------------------------
+pycheck "report: the study's active bounds with their slopes and the largest elasticities, as summary.json says" \
+    "$OUT" "$TMP/study/summary.json" <<'PY'
+import html, json, math, re, sys
+text = html.unescape(open(sys.argv[1]).read()).replace("\xa0", " ")
+s = json.load(open(sys.argv[2]))
+sec = text[text.index('At the optimum: active bounds and sensitivities'):text.index('id="parts"')]
+assert len(s["active"]) == 2, s["active"]
+for a in s["active"]:
+    assert a["advice"] in sec, a["advice"]
+    m = a["multiplier"]  # as the page writes it: 4 significant digits, fixed notation
+    shown = "%.*f" % (max(0, 3 - math.floor(math.log10(abs(m)))), m)
+    assert shown in sec, (shown, m)
+top = max((p for p in s["sensitivities"]["parameters"] if p["kind"] != "variable" and p["elasticity"] is not None),
+          key=lambda p: abs(p["elasticity"]))
+want = "10 %% more %s changes %s by" % (top["name"], s["objective_quantity"])
+assert want in re.sub("<[^>]+>", "", sec), want
+assert sec.count("<tr>") >= len(s["sensitivities"]["parameters"]), sec.count("<tr>")
+PY
+
 finish

@@ -28,6 +28,8 @@ void sw_opt_output_free(sw_opt_output *s)
     s->stage = NULL;
     s->status = NULL;
     s->n = 0;
+    sw_opt_sensitivity_free(s->sensitivity);
+    s->sensitivity = NULL;
 }
 
 /* Split one CSV line (no embedded newlines: the writer replaces them) in
@@ -184,6 +186,74 @@ static void load_lists(sw_opt_output *s, struct fy_node *r)
     s->tol = sw__json_num(model, "tol");
 }
 
+/* summary.json's "active" (the bounds and constraints at the optimum) and
+ * "sensitivities" (optimize/sensitivity.c writes them) into a
+ * sw_opt_sensitivity; NULL when the file has neither (older folders). */
+static sw_opt_sensitivity *load_sensitivity(struct fy_node *r)
+{
+    struct fy_node *as = sw__json_get(r, "active"), *sn = sw__json_get(r, "sensitivities"), *n;
+    if (!as && !sn) return NULL;
+    sw_opt_sensitivity *t = calloc(1, sizeof *t);
+    if (!t) return NULL;
+    void *it = NULL;
+    while (as && fy_node_get_type(as) == FYNT_SEQUENCE && (n = fy_node_sequence_iterate(as, &it)) &&
+           t->n_active < SW_SENS_MAX_ACTIVE) {
+        sw_opt_active *a = &t->active[t->n_active++];
+        char w[16];
+        sw__json_str(n, "kind", w, sizeof w);
+        a->constraint = !strcmp(w, "constraint");
+        a->index = -1;
+        sw__json_str(n, "name", a->name, sizeof a->name);
+        sw__json_str(n, "side", w, sizeof w);
+        a->side = !strcmp(w, "lower") ? -1 : 1;
+        a->value = sw__json_num(n, "value");
+        a->bound = sw__json_num(n, "bound");
+        a->multiplier = sw__json_num(n, "multiplier");
+        a->widen_gain = sw__json_num(n, "widen_gain");
+        a->scale = sw__json_num(n, "scale");
+        sw__json_str(n, "advice", a->advice, sizeof a->advice);
+    }
+    t->ok = sn && sw__json_bool(sn, "computed") == 1;
+    sw__json_str(sn, "message", t->message, sizeof t->message);
+    t->objective = sw__json_num(sn, "objective");
+    t->rel_step = sw__json_num(sn, "relative_step");
+    t->kkt_residual = sw__json_num(sn, "kkt_residual");
+    t->evaluations = sw__json_long(sn, "evaluations", -1);
+    t->wall_time = sw__json_num(sn, "wall_time_s");
+    struct fy_node *ps = sw__json_get(sn, "parameters");
+    size_t np = ps && fy_node_get_type(ps) == FYNT_SEQUENCE ? (size_t)fy_node_sequence_item_count(ps) : 0;
+    t->params = np ? calloc(np, sizeof *t->params) : NULL;
+    it = NULL;
+    while (t->params && (n = fy_node_sequence_iterate(ps, &it)) && (size_t)t->n_params < np) {
+        static const char *const kinds[] = {"design", "terrain", "variable"};
+        sw_opt_sens_param *q = &t->params[t->n_params++];
+        char w[16];
+        sw__json_str(n, "name", q->name, sizeof q->name);
+        sw__json_str(n, "kind", w, sizeof w);
+        for (int k = 0; k < 3; k++)
+            if (!strcmp(w, kinds[k])) q->kind = k;
+        q->value = sw__json_num(n, "value");
+        q->step = sw__json_num(n, "step");
+        q->dfdp = sw__json_num(n, "dfdp");
+        q->elasticity = sw__json_num(n, "elasticity");
+        sw__json_str(n, "note", q->note, sizeof q->note);
+        for (int a = 0; a < SW_SENS_MAX_ACTIVE; a++) q->dg[a] = q->eg[a] = NAN;
+        /* each active constraint's derivative, matched by name to active[] */
+        struct fy_node *cs = sw__json_get(n, "constraints"), *cn;
+        void *ci = NULL;
+        while (cs && fy_node_get_type(cs) == FYNT_SEQUENCE && (cn = fy_node_sequence_iterate(cs, &ci))) {
+            char name[SW_OPT_KEY_MAX];
+            sw__json_str(cn, "name", name, sizeof name);
+            for (int a = 0; a < t->n_active; a++)
+                if (t->active[a].constraint && !strcmp(t->active[a].name, name)) {
+                    q->dg[a] = sw__json_num(cn, "dgdp");
+                    q->eg[a] = sw__json_num(cn, "elasticity");
+                }
+        }
+    }
+    return t;
+}
+
 int sw_opt_output_load(sw_opt_output *s, const char *dir)
 {
     if (!s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_output_load: NULL argument");
@@ -242,6 +312,7 @@ int sw_opt_output_load(sw_opt_output *s, const char *dir)
         nb++;
     }
     load_lists(s, r);
+    s->sensitivity = load_sensitivity(r);
     sw__json_close(&j);
 
     snprintf(path, sizeof path, "%s/history.csv", dir);

@@ -297,6 +297,8 @@ int rw_page(rb_buf *b, const sw_report *r);
 void rw_studies(rb_buf *b, const sw_report *r, int secno);
 /* A case-study database's global sensitivities (sensitivity.c); nothing for an optimize folder. */
 void rw_study_sensitivity(rb_buf *b, const sw_opt_output *s);
+/* An optimize folder's active bounds, constraints and sensitivities at the optimum (optimum.c). */
+void rw_study_optimum(rb_buf *b, const sw_opt_output *s);
 void rw_parts(rb_buf *b, const sw_report *r, int secno);
 void rw_settings(rb_buf *b, const sw_report *r, int secno);
 

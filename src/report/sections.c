@@ -79,6 +79,7 @@ void rw_studies(rb_buf *b, const sw_report *r, int secno)
             }
             rb_puts(b, "</tbody></table>\n");
         }
+        rw_study_optimum(b, s); /* active bounds, sensitivities (optimum.c) */
         rw_study_sensitivity(b, s);
         rb_puts(b, "<div class=\"figs\">\n<figure>");
         rb_write(b, r->fig_conv[si].s ? r->fig_conv[si].s : "", r->fig_conv[si].n);
