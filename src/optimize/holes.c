@@ -304,11 +304,15 @@ static double set_objective(const sw_holes_problem *p, const double *w, const do
     return f;
 }
 
-/* a before b: the larger objective, ties to the lower angles (the order
- * then does not depend on how the threads shared the work) */
+/* a before b: the larger objective; ties to the narrower span (holes no
+ * terrain needs then sit next to the used ones: the hood, and with it the
+ * anchor ring, grows least), then to the lower angles (the order then does
+ * not depend on how the threads shared the work) */
 static int before(const subset *a, const subset *b, int kk)
 {
     if (a->f != b->f) return a->f > b->f;
+    int sa = a->idx[kk - 1] - a->idx[0], sb = b->idx[kk - 1] - b->idx[0];
+    if (sa != sb) return sa < sb;
     for (int i = 0; i < kk; i++)
         if (a->idx[i] != b->idx[i]) return a->idx[i] < b->idx[i];
     return 0;
