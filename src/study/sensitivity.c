@@ -344,6 +344,7 @@ static int find_grid(gsa_grid *G, const gsa_data *d)
             const double *lv = G->levels + off, xv = d->x[id * d->nv + i];
             int l = 0;
             while (l < G->points[i] && lv[l] != xv) l++;
+            if (l == G->points[i]) full = 0; /* not one of the levels (NaN) */
             lin = lin * G->points[i] + l;
             off += G->points[i];
         }
