@@ -74,7 +74,7 @@ typedef struct sw_objective {
  *   SENSE TERM [(+|-) TERM]...     SENSE: maximize | minimize
  *   TERM:  [COEFFICIENT [*]] [mean | worst] QUANTITY[@TERRAIN]
  * e.g. "maximize speed", "minimize torque_Nm", "maximize worst speed_mm_s",
- * "minimize cost_of_transport + 0.01 mass_g", "maximize speed_mm_s@poppy-seed-dry".
+ * "minimize cost_of_transport + 0.01 mass_g", "maximize speed_mm_s@poppy-seeds-lp".
  * The terrain names are those of the study's terrains (n of them; names may
  * be NULL when n is 0: then no term may name one).  "speed" stands for
  * speed_mm_s, "worst_case_speed" for worst speed_mm_s.  SW_ERR_INVALID with
@@ -343,6 +343,48 @@ typedef struct sw_opt_output {
 int sw_opt_output_load(sw_opt_output *out, const char *dir);
 /* Free the history arrays *o holds (o itself is the caller's); NULL-safe. */
 void sw_opt_output_free(sw_opt_output *o);
+
+/* ---- Pareto fronts (objectives: with two or three entries) ---------------- */
+
+typedef struct sw_opt_front_point {
+    double f[SW_OPT_MAX_OBJECTIVES];   /* each objective's value (its unit) */
+    double x[SW_OPT_MAX_VARS];         /* the variables, file units */
+    double eps[SW_OPT_MAX_OBJECTIVES]; /* the levels the other objectives were held at (NaN: free) */
+    int source;                        /* -1 - k: objective k's optimum alone; else the epsilon run */
+    sw_design design;                  /* the design at x (mass as built when the base says auto) */
+} sw_opt_front_point;
+
+typedef struct sw_opt_front {
+    char name[SW_NAME_MAX];
+    int n_objectives;
+    char objective[SW_OPT_MAX_OBJECTIVES][SW_OBJ_TEXT_MAX];
+    char quantity[SW_OPT_MAX_OBJECTIVES][SW_OPT_KEY_MAX];
+    int maximize[SW_OPT_MAX_OBJECTIVES];
+    int n_vars;
+    char var[SW_OPT_MAX_VARS][SW_OPT_KEY_MAX];
+    int n_points, cap;                 /* the non-dominated points, best first objective first */
+    sw_opt_front_point *points;        /* owned */
+    double payoff[SW_OPT_MAX_OBJECTIVES][SW_OPT_MAX_OBJECTIVES]; /* [k][j]: objective j at objective k's optimum */
+    int runs, infeasible_runs;         /* optimizations run; those without a feasible design */
+    int solutions, dominated;          /* feasible solutions found; of them dominated */
+    int stopped;                       /* the progress callback stopped it */
+    long evaluations;
+    double wall_time;                  /* s */
+} sw_opt_front;
+
+/* The Pareto front of s->objectives (2 or 3 of them) with about
+ * s->front_points points, by the epsilon-constraint method: each objective
+ * optimized alone (the ends), then the first with the others held at
+ * levels between their ends, every run an sw_optimize() of the study's
+ * settings; the non-dominated solutions (docs/optimize.md).  *out owned by
+ * the caller (sw_opt_front_free).  The progress callback is each run's. */
+int sw_opt_front_run(sw_opt_front **out, const sw_problem *s, sw_opt_progress_fn progress, void *payload);
+void sw_opt_front_free(sw_opt_front *f);
+/* Write dir/front.csv, dir/front.json and dir/points/point-NN.yaml (a
+ * design file per point), each atomically.  SW_ERR_IO with a message. */
+int sw_opt_front_write(const sw_opt_front *f, const sw_problem *s, const char *dir);
+/* Read dir/front.json back (objectives, variables and points; no designs). */
+int sw_opt_front_load(sw_opt_front **out, const char *dir);
 
 /* The design at x (every variable, file units, in study order): the base
  * design with each variable set, and a base design that says mass_g: auto

@@ -190,6 +190,48 @@ static void report(const sw_problem *s, const sw_opt_result *r, const char *dir)
     printf("  wrote          %s/{%shistory.csv, summary.json}\n", dir, r->found ? "best.yaml, " : "");
 }
 
+/* A Pareto front (objectives: with two or three entries): the table of
+ * its points. */
+static void report_front(const sw_problem *s, const sw_opt_front *f, const char *dir)
+{
+    printf("study %s: Pareto front of", s->name);
+    for (int j = 0; j < f->n_objectives; j++) printf("%s %s", j ? "," : "", f->objective[j]);
+    printf(" on");
+    for (int k = 0; k < s->n_terrains; k++) printf("%s %s", k ? "," : "", s->terrains[k].name);
+    printf("\n  method         epsilon-constraint: each objective alone, then %s with the other%s held at levels "
+           "between the ends (%s)\n", f->objective[0], f->n_objectives > 2 ? "s" : "", s->algorithm);
+    printf("  points         %d non-dominated of %d feasible solutions (%d runs, %d without a feasible design)\n",
+           f->n_points, f->solutions, f->runs, f->infeasible_runs);
+    printf("    %5s", "point");
+    for (int j = 0; j < f->n_objectives; j++) printf(" %22s", f->quantity[j]);
+    for (int i = 0; i < f->n_vars && i < 4; i++) printf(" %22s", f->var[i]);
+    printf("\n");
+    for (int p = 0; p < f->n_points; p++) {
+        printf("    %5d", p + 1);
+        for (int j = 0; j < f->n_objectives; j++) printf(" %22.6g", f->points[p].f[j]);
+        for (int i = 0; i < f->n_vars && i < 4; i++) printf(" %22.6g", f->points[p].x[i]);
+        printf("%s\n", f->points[p].source < 0 ? "  (an end: that objective alone)" : "");
+    }
+    printf("  evaluations    %ld, %.3g s%s\n", f->evaluations, f->wall_time, f->stopped ? " (stopped)" : "");
+    printf("  wrote          %s/{front.csv, front.json, points/point-NN.yaml}\n", dir);
+}
+
+static int run_front(const sw_problem *s, const char *dir, int tty, int quiet, progress_state *ps)
+{
+    sw_opt_front *f = NULL;
+    int st = sw_opt_front_run(&f, s, tty ? show_progress : NULL, ps);
+    if (tty && ps->shown) fputc('\n', stderr);
+    if (st) return cli_fail_status(st);
+    int rc = CLI_OK;
+    if ((st = sw_opt_front_write(f, s, dir))) {
+        cli_fail_status(st);
+        rc = CLI_RUNTIME;
+    } else if (!quiet) report_front(s, f, dir);
+    if (!rc && f->n_points < 2) rc = cli_fail(CLI_RUNTIME, "the front has %d point(s): see %s/front.json", f->n_points, dir);
+    sw_opt_front_free(f);
+    return rc;
+}
+
 int cmd_optimize(int argc, char **argv)
 {
     const char *study = NULL, *dir = NULL, *alg = NULL;
@@ -260,6 +302,11 @@ int cmd_optimize(int argc, char **argv)
     }
     progress_state ps = {0, 0, unit_of(&s->objective)};
     int tty = !quiet && isatty(2);
+    if (s->n_objectives >= 2) {
+        int frc = run_front(s, dir, tty, quiet, &ps);
+        free(s);
+        return frc;
+    }
     sw_opt_result *r = NULL;
     st = sw_optimize(&r, s, tty ? show_progress : NULL, &ps);
     if (tty && ps.shown) fputc('\n', stderr);

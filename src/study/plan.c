@@ -15,6 +15,7 @@
 #include "base/internal.h"
 #include "base/rng.h"
 #include "sidewind/io.h"
+#include "study/db.h"
 #include "study/internal.h"
 
 /* ---- expansion ------------------------------------------------------------------ */
@@ -241,6 +242,15 @@ int sw_study_plan_make(sw_study_plan **out, const sw_problem *s, const sw_study_
         return sw__seterr(SW_ERR_INVALID, "the study has no cases: give a 'cases:' section (grid, lhs, list, csv "
                                           "or optimize; docs/study.md)");
     if (s->n_vars < 1) return sw__seterr(SW_ERR_INVALID, "the study has no variables");
+    /* the best case is ranked from the stored columns (db_read.c) */
+    for (int i = 0; i < s->objective.n_terms; i++)
+        if (sw__study_column_index(s->objective.terms[i].quantity) < 0)
+            return sw__seterr(SW_ERR_INVALID, "objective '%s': a case study stores no column %s (it stores the "
+                                              "quantities of its results table, docs/study.md)",
+                              sw_objective_str(&s->objective), s->objective.terms[i].quantity);
+    if (s->n_objectives > 0)
+        return sw__seterr(SW_ERR_INVALID, "objectives: a case study ranks its cases by one objective (a Pareto "
+                                          "front is an optimization's, docs/optimize.md)");
     plan_buf b = {NULL, 0, 0};
     int st = SW_OK;
     for (int i = 0; i < c->n && !st; i++) {
