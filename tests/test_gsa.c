@@ -297,6 +297,13 @@ static void test_study_db(void **state)
     assert_true(fabs(sc->s1) < 1e-9 || (g->excluded[0] && fabs(sc->s1) < 4 * sc->floor + 1e-9));
     assert_true(sc->ee.mu_star < 1e-9 * (1 + rps->ee.mu_star));
     assert_true(rps->ee.mu > 0 && rps->s1 > 0.05);
+    /* one terrain, maximize speed: the objective is the speed (stuck: 0 in
+     * both), so its indices are the speed's, to the bit */
+    assert_int_equal(g->objective_used, g->used[0]);
+    for (int i = 0; i < 3; i++) {
+        const sw_gsa_index *e = sw_study_gsa_at(g, 0, q, i);
+        assert_true(g->objective[i].s1 == e->s1 && g->objective[i].ee.mu_star == e->ee.mu_star);
+    }
     char sum_path[4300];
     snprintf(sum_path, sizeof sum_path, "%s/summary.json", dir);
     assert_int_equal(sw_study_gsa_write_summary(g, "grid", db, sum_path), SW_OK);

@@ -344,6 +344,9 @@ typedef struct sw_study_gsa {
     int grid;          /* 1: a full grid in the sample: elementary effects computed */
     int grid_points[SW_OPT_MAX_VARS];
     sw_gsa_index *index; /* [(k * n_quantities + q) * n_vars + i], owned */
+    char objective_name[64];              /* the study's objective ("maximize speed") */
+    long objective_used;                  /* sample cases with an objective (valid on every terrain) */
+    sw_gsa_index objective[SW_OPT_MAX_VARS]; /* its indices, the terrains together */
 } sw_study_gsa;
 
 /* Compute the table from a study database (read only).  *out is owned by
@@ -354,8 +357,8 @@ void sw_study_gsa_free(sw_study_gsa *g);
 const sw_gsa_index *sw_study_gsa_at(const sw_study_gsa *g, int k, int q, int i);
 /* Index of a quantity by column name, or -1. */
 int sw_study_gsa_quantity(const sw_study_gsa *g, const char *name);
-/* The table as one JSON object (the value of a "sensitivity" key), indented
- * by `indent` spaces. */
+/* The table as one JSON object (the value of a "sensitivity" key; the
+ * objective's indices under "objective"), indented by `indent` spaces. */
 void sw_study_gsa_json(FILE *f, const sw_study_gsa *g, int indent);
 /* Write {"study": name, "database": db_path, "sensitivity": {...}} to path
  * atomically.  SW_ERR_IO with a message. */

@@ -119,6 +119,37 @@ static void print_best(sw_study_db *db, const char *label, const sw_study_best *
 /* The largest first-order indices of the main quantities on each terrain
  * (sidewind/study.h: sw_study_gsa_*), with the elementary effects on a
  * full grid; docs/study.md, "Global sensitivities". */
+/* One quantity's line: its largest three indices (row: an entry per variable). */
+static void print_indices(const sw_study_gsa *g, const char *label, const sw_gsa_index *row)
+{
+    int order[SW_OPT_MAX_VARS] = {0}, n = 0;
+    for (int i = 0; i < g->n_vars; i++) order[n++] = i;
+    for (int a = 1; a < n; a++) /* by S1, largest first (NaN last) */
+        for (int b = a; b > 0; b--) {
+            double u = row[order[b]].s1, v = row[order[b - 1]].s1;
+            if (!(u > v || (isnan(v) && !isnan(u)))) break;
+            int t = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = t;
+        }
+    printf("      %-22s", label);
+    if (isnan(row[order[0]].s1)) {
+        printf(" no index: %ld valid values (a sample needs %d, or a full grid of 3 levels with every point valid; "
+               "or the values are constant)\n", row[order[0]].n, SW_GSA_MIN_CASES);
+        return;
+    }
+    for (int j = 0; j < n && j < 3; j++) {
+        const sw_gsa_index *e = &row[order[j]];
+        printf("%s S1(%s) %.3f", j ? "," : "", g->var[order[j]], e->s1);
+        if (e->s1 < 2 * e->floor) printf(" (noise)");
+        if (g->grid && e->ee.n) printf(" mu* %.3g", e->mu_star_range);
+    }
+    printf("\n");
+}
+
+/* The largest first-order indices of the main quantities on each terrain
+ * and of the objective (sidewind/study.h: sw_study_gsa_*), with the
+ * elementary effects on a full grid; docs/study.md, "Global sensitivities". */
 static void print_sensitivity(const sw_study_gsa *g)
 {
     static const char *const main_q[] = {"speed_mm_s", "cost_of_transport", "body_lengths_per_cycle", "power_W"};
@@ -128,33 +159,12 @@ static void print_sensitivity(const sw_study_gsa *g)
         printf("    %s: %ld cases used, %ld excluded (failed or without a result)\n", g->terrain[k], g->used[k],
                g->excluded[k]);
         for (size_t m = 0; m < sizeof main_q / sizeof main_q[0]; m++) {
-            int q = sw_study_gsa_quantity(g, main_q[m]), order[SW_OPT_MAX_VARS] = {0}, n = 0;
-            if (q < 0) continue;
-            for (int i = 0; i < g->n_vars; i++) order[n++] = i;
-            for (int a = 1; a < n; a++) /* by S1, largest first (NaN last) */
-                for (int b = a; b > 0; b--) {
-                    double u = sw_study_gsa_at(g, k, q, order[b])->s1, v = sw_study_gsa_at(g, k, q, order[b - 1])->s1;
-                    if (!(u > v || (isnan(v) && !isnan(u)))) break;
-                    int t = order[b];
-                    order[b] = order[b - 1];
-                    order[b - 1] = t;
-                }
-            const sw_gsa_index *top = sw_study_gsa_at(g, k, q, order[0]);
-            printf("      %-22s", main_q[m]);
-            if (isnan(top->s1)) {
-                printf(" no index: %ld valid values (a sample needs %d, or a full grid of 3 levels with every "
-                       "point valid; or the values are constant)\n", top->n, SW_GSA_MIN_CASES);
-                continue;
-            }
-            for (int j = 0; j < n && j < 3; j++) {
-                const sw_gsa_index *e = sw_study_gsa_at(g, k, q, order[j]);
-                printf("%s S1(%s) %.3f", j ? "," : "", g->var[order[j]], e->s1);
-                if (e->s1 < 2 * e->floor) printf(" (noise)");
-                if (g->grid && e->ee.n) printf(" mu* %.3g", e->mu_star_range);
-            }
-            printf("\n");
+            int q = sw_study_gsa_quantity(g, main_q[m]);
+            if (q >= 0) print_indices(g, main_q[m], sw_study_gsa_at(g, k, q, 0));
         }
     }
+    printf("    objective %s, the terrains together: %ld cases with a value\n", g->objective_name, g->objective_used);
+    print_indices(g, "objective", g->objective);
 }
 
 static int print_summary(const char *path)

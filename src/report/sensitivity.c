@@ -16,11 +16,35 @@
 static const char *const main_quantities[] = {"speed_mm_s", "cost_of_transport", "body_lengths_per_cycle",
                                               "power_W", "torque_Nm", "stick_margin_mg"};
 
-/* One terrain's table: a row per main quantity, a column per variable. */
+/* A row: one quantity's entries, a cell per variable (the largest in bold). */
+static void index_row(rb_buf *b, const sw_study_gsa *g, const char *label, const sw_gsa_index *row)
+{
+    int top = -1;
+    for (int i = 0; i < g->n_vars; i++)
+        if (isfinite(row[i].s1) && (top < 0 || row[i].s1 > row[top].s1)) top = i;
+    rb_puts(b, "<tr><td class=\"key\">");
+    rb_html(b, label);
+    rb_puts(b, "</td>");
+    long n = 0;
+    for (int i = 0; i < g->n_vars; i++) {
+        const sw_gsa_index *e = &row[i];
+        char v[48];
+        rh_fmt_sig(v, sizeof v, e->s1, 3);
+        int noise = isfinite(e->s1) && e->s1 < 2 * e->floor;
+        rb_printf(b, "<td class=\"num%s\">%s%s%s%s</td>", isfinite(e->s1) ? "" : " na", i == top ? "<b>" : "", v,
+                  i == top ? "</b>" : "", noise ? " <span class=\"small\">(noise)</span>" : "");
+        if (g->grid) rh_num_cell(b, e->mu_star_range, 3);
+        if (e->n > n) n = e->n;
+    }
+    rb_printf(b, "<td class=\"num\">%ld</td></tr>\n", n);
+}
+
+/* One terrain's table (k = n_terrains: the objective, the terrains
+ * together): a row per main quantity, a column per variable. */
 static void terrain_table(rb_buf *b, const sw_study_gsa *g, int k)
 {
     rb_puts(b, "<table class=\"cons\"><thead><tr><th>");
-    rb_html(b, g->terrain[k]);
+    rb_html(b, k < g->n_terrains ? g->terrain[k] : "the terrains together");
     rb_puts(b, "</th>");
     for (int i = 0; i < g->n_vars; i++) {
         rb_puts(b, "<th class=\"num\">S1 ");
@@ -31,28 +55,10 @@ static void terrain_table(rb_buf *b, const sw_study_gsa *g, int k)
         }
     }
     rb_puts(b, "<th class=\"num\">cases</th></tr></thead><tbody>\n");
-    for (size_t m = 0; m < sizeof main_quantities / sizeof main_quantities[0]; m++) {
-        int q = sw_study_gsa_quantity(g, main_quantities[m]), top = -1;
-        if (q < 0) continue;
-        for (int i = 0; i < g->n_vars; i++) {
-            double s = sw_study_gsa_at(g, k, q, i)->s1;
-            if (isfinite(s) && (top < 0 || s > sw_study_gsa_at(g, k, q, top)->s1)) top = i;
-        }
-        rb_puts(b, "<tr><td class=\"key\">");
-        rb_html(b, main_quantities[m]);
-        rb_puts(b, "</td>");
-        long n = 0;
-        for (int i = 0; i < g->n_vars; i++) {
-            const sw_gsa_index *e = sw_study_gsa_at(g, k, q, i);
-            char v[48];
-            rh_fmt_sig(v, sizeof v, e->s1, 3);
-            int noise = isfinite(e->s1) && e->s1 < 2 * e->floor;
-            rb_printf(b, "<td class=\"num%s\">%s%s%s%s</td>", isfinite(e->s1) ? "" : " na", i == top ? "<b>" : "", v,
-                      i == top ? "</b>" : "", noise ? " <span class=\"small\">(noise)</span>" : "");
-            if (g->grid) rh_num_cell(b, e->mu_star_range, 3);
-            if (e->n > n) n = e->n;
-        }
-        rb_printf(b, "<td class=\"num\">%ld</td></tr>\n", n);
+    if (k == g->n_terrains) index_row(b, g, g->objective_name, g->objective);
+    for (size_t m = 0; m < sizeof main_quantities / sizeof main_quantities[0] && k < g->n_terrains; m++) {
+        int q = sw_study_gsa_quantity(g, main_quantities[m]);
+        if (q >= 0) index_row(b, g, main_quantities[m], sw_study_gsa_at(g, k, q, 0));
     }
     rb_puts(b, "</tbody></table>\n");
 }
@@ -86,6 +92,6 @@ void rw_study_sensitivity(rb_buf *b, const sw_opt_output *s)
     }
     rb_puts(b, ". The indices describe this sample's ranges, not the design's sensitivity at one point "
                "(docs/study.md, Global sensitivities).</p>\n");
-    for (int k = 0; k < g->n_terrains; k++) terrain_table(b, g, k);
+    for (int k = 0; k <= g->n_terrains; k++) terrain_table(b, g, k);
     sw_study_gsa_free(g);
 }

@@ -358,15 +358,15 @@ static int find_grid(gsa_grid *G, const gsa_data *d)
 static int valid_status(int s) { return s == SW_CASE_OK || s == SW_CASE_STUCK; }
 
 /* Terrain k, quantity j: every variable's entry. */
-static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, int k, int j, double *xs, double *ys,
-                       double *yg)
+/* One quantity's entries row[0 .. nv-1] from its values y[case] (stt:
+ * the cases' statuses on its terrain, NULL: every finite value counts). */
+static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, const double *y, const signed char *stt,
+                       sw_gsa_index *row, double *xs, double *ys, double *yg)
 {
-    const double *y = d->y + (long)j * d->n_cases;
-    const signed char *stt = d->status;
     long m = 0, grid_ok = 0, others = 0;
     for (long c = 0; c < d->n_cases; c++) {
         if (d->gen[c] < 0) continue;
-        int ok = valid_status(stt[c]) && isfinite(y[c]);
+        int ok = (!stt || valid_status(stt[c])) && isfinite(y[c]);
         if (G->gen >= 0 && d->is_grid[c] && d->gen[c] == G->gen) grid_ok += ok;
         else others++;
         ys[m++] = ok ? y[c] : NAN;
@@ -376,10 +376,10 @@ static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, in
     if (G->gen >= 0)
         for (long l = 0; l < G->count; l++) {
             long c = G->map[l];
-            yg[l] = valid_status(stt[c]) ? y[c] : NAN;
+            yg[l] = !stt || valid_status(stt[c]) ? y[c] : NAN;
         }
     for (int i = 0; i < d->nv; i++) {
-        sw_gsa_index *e = &g->index[((long)k * g->n_quantities + j) * g->n_vars + i];
+        sw_gsa_index *e = &row[i];
         long t = 0;
         for (long c = 0; c < d->n_cases; c++)
             if (d->gen[c] >= 0) xs[t++] = d->x[c * d->nv + i];
@@ -395,7 +395,7 @@ static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, in
     return SW_OK;
 }
 
-static int compute(sw_study_gsa *g, gsa_data *d)
+static int compute(sw_study_gsa *g, gsa_data *d, sw_study_db *sdb)
 {
     gsa_grid G;
     int st = find_grid(&G, d);
@@ -425,8 +425,18 @@ static int compute(sw_study_gsa *g, gsa_data *d)
                 if (valid_status(d->status[c])) g->used[k]++;
                 else g->excluded[k]++;
             }
-        for (int j = 0; j < d->nq && !st; j++) st = compute_one(g, d, &G, k, j, xs, ys, yg);
+        for (int j = 0; j < d->nq && !st; j++)
+            st = compute_one(g, d, &G, d->y + (long)j * d->n_cases, d->status,
+                             &g->index[((long)k * g->n_quantities + j) * g->n_vars], xs, ys, yg);
     }
+    /* the study's objective over its terrains (sw_study_db_case: NaN when a
+     * terrain failed), into d->y's first row */
+    for (long c = 0; c < d->n_cases && !st; c++) {
+        d->y[c] = NAN;
+        if (d->gen[c] >= 0 && (st = sw_study_db_case(&d->y[c], NULL, NULL, 0, NULL, sdb, c))) break;
+        if (d->gen[c] >= 0 && isfinite(d->y[c])) g->objective_used++;
+    }
+    if (!st) st = compute_one(g, d, &G, d->y, NULL, g->objective, xs, ys, yg);
     free(xs);
     free(ys);
     free(yg);
@@ -461,7 +471,8 @@ int sw_study_gsa_compute(sw_study_gsa **out, const char *db_path)
         }
     g->index = calloc((size_t)g->n_terrains * (size_t)g->n_quantities * (size_t)g->n_vars, sizeof *g->index);
     st = g->index ? data_read(&d, g, db_path, sdb) : sw__seterr(SW_ERR_NOMEM, "out of memory");
-    if (!st) st = compute(g, &d);
+    snprintf(g->objective_name, sizeof g->objective_name, "%s", sw_study_db_objective(sdb));
+    if (!st) st = compute(g, &d, sdb);
     data_free(&d);
     sw_study_db_free(sdb);
     if (st) {
@@ -500,6 +511,35 @@ static void jnum(FILE *f, double v)
     else fputs("null", f);
 }
 
+/* {"key": {"S1": ..., ...}, ...}: one quantity's entries, a variable each. */
+static void json_entries(FILE *f, const sw_study_gsa *g, const sw_gsa_index *row)
+{
+    fputc('{', f);
+    for (int i = 0; i < g->n_vars; i++) {
+        const sw_gsa_index *e = &row[i];
+        fputs(i ? ", " : "", f);
+        sw_json_string(f, g->var[i]);
+        fputs(": {\"S1\": ", f);
+        jnum(f, e->s1);
+        fputs(", \"noise\": ", f);
+        jnum(f, e->floor);
+        fprintf(f, ", \"bins\": %d, \"n\": %ld", e->bins, e->n);
+        if (g->grid) {
+            fputs(", \"ee_mu_star\": ", f);
+            jnum(f, e->ee.mu_star);
+            fputs(", \"ee_mu\": ", f);
+            jnum(f, e->ee.mu);
+            fputs(", \"ee_sigma\": ", f);
+            jnum(f, e->ee.sigma);
+            fputs(", \"ee_mu_star_range\": ", f);
+            jnum(f, e->mu_star_range);
+            fprintf(f, ", \"ee_n\": %ld", e->ee.n);
+        }
+        fputc('}', f);
+    }
+    fputc('}', f);
+}
+
 void sw_study_gsa_json(FILE *f, const sw_study_gsa *g, int indent)
 {
     if (!f || !g) return;
@@ -527,32 +567,17 @@ void sw_study_gsa_json(FILE *f, const sw_study_gsa *g, int indent)
         sw_json_string(f, g->terrain[k]);
         fprintf(f, ", \"used\": %ld, \"excluded\": %ld, \"quantities\": {\n", g->used[k], g->excluded[k]);
         for (int q = 0; q < g->n_quantities; q++) {
-            fprintf(f, "%*s\"%s\": {", p + 6, "", g->quantity[q]);
-            for (int i = 0; i < g->n_vars; i++) {
-                const sw_gsa_index *e = sw_study_gsa_at(g, k, q, i);
-                fprintf(f, "%s\"%s\": {\"S1\": ", i ? ", " : "", g->var[i]);
-                jnum(f, e->s1);
-                fputs(", \"noise\": ", f);
-                jnum(f, e->floor);
-                fprintf(f, ", \"bins\": %d, \"n\": %ld", e->bins, e->n);
-                if (g->grid) {
-                    fputs(", \"ee_mu_star\": ", f);
-                    jnum(f, e->ee.mu_star);
-                    fputs(", \"ee_mu\": ", f);
-                    jnum(f, e->ee.mu);
-                    fputs(", \"ee_sigma\": ", f);
-                    jnum(f, e->ee.sigma);
-                    fputs(", \"ee_mu_star_range\": ", f);
-                    jnum(f, e->mu_star_range);
-                    fprintf(f, ", \"ee_n\": %ld", e->ee.n);
-                }
-                fputc('}', f);
-            }
-            fprintf(f, "}%s\n", q + 1 < g->n_quantities ? "," : "");
+            fprintf(f, "%*s\"%s\": ", p + 6, "", g->quantity[q]);
+            json_entries(f, g, sw_study_gsa_at(g, k, q, 0));
+            fprintf(f, "%s\n", q + 1 < g->n_quantities ? "," : "");
         }
         fprintf(f, "%*s}}%s\n", p + 4, "", k + 1 < g->n_terrains ? "," : "");
     }
-    fprintf(f, "%*s]\n%*s}", p + 2, "", p, "");
+    fprintf(f, "%*s],\n%*s\"objective\": {\"objective\": ", p + 2, "", p + 2, "");
+    sw_json_string(f, g->objective_name);
+    fprintf(f, ", \"used\": %ld, \"indices\": ", g->objective_used);
+    json_entries(f, g, g->objective);
+    fprintf(f, "}\n%*s}", p, "");
 }
 
 int sw_study_gsa_write_summary(const sw_study_gsa *g, const char *study_name, const char *db_path, const char *path)
