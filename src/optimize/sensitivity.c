@@ -724,7 +724,7 @@ void sw__opt_sens_json(FILE *f, const sw_opt_result *r, const sw_problem *s)
     jnum(f, t->rel_step);
     fputs(", \"kkt_residual\": ", f);
     jnum(f, t->kkt_residual);
-    fprintf(f, ", \"evaluations\": %ld, \"wall_time_s\": ", t->evaluations);
+    fprintf(f, ", \"evaluations\": %ld,\n    \"wall_time_s\": ", t->evaluations);
     jnum(f, t->wall_time);
     fputs(",\n    \"parameters\": [", f);
     for (int k = 0; k < t->n_params; k++) {
