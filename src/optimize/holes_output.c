@@ -106,8 +106,9 @@ static int write_json(FILE *f, const sw_holes_result *r, const sw_holes_problem 
     fprintf(f, ", \"mass_auto\": %s, \"buildable\": %s, \"margin_failed\": ", p->base.mass_auto ? "true" : "false",
             r->buildable ? "true" : "false");
     sw_json_string(f, r->margin_failed);
-    fprintf(f, ", \"design\": \"holes.yaml\"},\n  \"grid\": {\"points\": %d, \"candidates\": %d, \"file\": \"grid.csv\"},\n",
-            r->n_grid, r->n_candidates);
+    fprintf(f, ", \"design\": \"holes.yaml\"},\n  \"grid\": {\"points\": %d, \"undominated\": %d, \"gap_deg\": %.10g, "
+               "\"file\": \"grid.csv\"},\n",
+            r->n_grid, r->n_candidates, r->gap_deg);
     fprintf(f, "  \"subsets\": %ld,\n  \"sets_skipped\": %ld,\n  \"evaluations\": %ld,\n  \"untrusted\": %ld,\n", r->subsets,
             r->sets_skipped, r->evaluations, r->untrusted);
     fputs("  \"time_s\": {\"grid\": ", f);
