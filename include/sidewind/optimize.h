@@ -336,6 +336,8 @@ typedef struct sw_opt_output {
     char (*status)[20];
     /* summary.json's "active" and "sensitivities" (malloc; NULL: none in the file) */
     struct sw_opt_sensitivity *sensitivity;
+    /* a folder of a Pareto front (front.json, no summary.json): the report reads it (NULL: none) */
+    struct sw_opt_front *front;
 } sw_opt_output;
 
 /* Read dir/summary.json and dir/history.csv into *out.  SW_ERR_IO

@@ -30,6 +30,8 @@ void sw_opt_output_free(sw_opt_output *s)
     s->n = 0;
     sw_opt_sensitivity_free(s->sensitivity);
     s->sensitivity = NULL;
+    sw_opt_front_free(s->front);
+    s->front = NULL;
 }
 
 /* Split one CSV line (no embedded newlines: the writer replaces them) in

@@ -413,6 +413,7 @@ static int fig_points(sw_report *r, int si, int q, sfig *f)
 
 int rg_plot_study(sw_report *r, int si)
 {
+    if (r->s[si].front) return rg_plot_front(r, si);
     size_t n = r->s[si].n;
     int st = SW_OK;
     sfig *f = calloc(1, sizeof *f);

@@ -93,5 +93,9 @@ int rf_study_load(sw_opt_output *s, const char *dir)
         snprintf(s->dir, sizeof s->dir, "%s", dir);
         return load_study_db(s, dir);
     }
+    char sum[4200], fr[4200];
+    snprintf(sum, sizeof sum, "%s/summary.json", dir);
+    snprintf(fr, sizeof fr, "%s/front.json", dir);
+    if (stat(sum, &sb) != 0 && stat(fr, &sb) == 0) return rf_front_load(s, dir); /* a Pareto front */
     return sw_opt_output_load(s, dir);
 }

@@ -111,6 +111,8 @@ int rr_render_png_base64(rb_buf *out, const sw_mesh *m, double az_deg, double el
  * sw_opt_output_load) or a case-study database file (sidewind study, read
  * through the sw_study_db_* API into the same struct). */
 int rf_study_load(sw_opt_output *s, const char *dir);
+/* A folder of a Pareto front (front.json, no summary.json; front.c). */
+int rf_front_load(sw_opt_output *s, const char *dir);
 
 /* ---- the section "Against the paper" (validate.c) ------------------------
  *
@@ -251,6 +253,8 @@ int rc_same_parts(const sw_report *r, int i);
  * plots (fig_conv, fig_pts); SW_ERR_NOMEM / SW_ERR_INTERNAL. */
 int rg_plot_terrain(sw_report *r, int k);
 int rg_plot_study(sw_report *r, int si);
+/* The front of study si (s->front) into fig_conv[si] (front.c). */
+int rg_plot_front(sw_report *r, int si);
 
 /* ---- measurements (experiments.c) ------------------------------------------ */
 
@@ -295,6 +299,8 @@ void rh_yaml_block(rb_buf *b, int is_design, const void *obj);
 int rw_page(rb_buf *b, const sw_report *r);
 
 void rw_studies(rb_buf *b, const sw_report *r, int secno);
+/* The section of a front's study (front.c). */
+void rw_study_front(rb_buf *b, const sw_report *r, int si);
 /* A case-study database's global sensitivities (sensitivity.c); nothing for an optimize folder. */
 void rw_study_sensitivity(rb_buf *b, const sw_opt_output *s);
 /* An optimize folder's active bounds, constraints and sensitivities at the optimum (optimum.c). */

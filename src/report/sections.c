@@ -19,6 +19,10 @@ void rw_studies(rb_buf *b, const sw_report *r, int secno)
     rb_printf(b, "<section id=\"studies\"><h2>%d. Optimization studies</h2>\n", secno);
     for (int si = 0; si < r->ns; si++) {
         const sw_opt_output *s = &r->s[si];
+        if (s->front) { /* a Pareto front: its own rows, figure and table (front.c) */
+            rw_study_front(b, r, si);
+            continue;
+        }
         rb_printf(b, "<h3 id=\"study-%d\">Study ", si + 1);
         rb_html(b, s->name);
         rb_puts(b, " <span class=\"file\" style=\"display:inline\">");
