@@ -446,7 +446,7 @@ expect_rc "optimize reads a study file with cases" 0
 # neighbours that both have a speed; 1e-5: the JSON's 6 digits)
 run study info straight.db
 expect_rc "study info with sensitivities" 0
-expect_out "sensitivity section" "first-order Sobol indices S1 from the grid+lhs sample"
+expect_out "sensitivity section" "first-order Sobol indices S1 (+- standard error) from the grid+lhs sample"
 expect_out "speed's index named" "S1(anchor.slope_deg)"
 pycheck "summary.json: sensitivity counts and grid elementary effects" "$TMP/straight.summary.json" "$TMP/straight.csv" <<'EOF'
 import csv, json, sys

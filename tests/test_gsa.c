@@ -47,7 +47,7 @@ static void ishigami_exact(double s[3])
 }
 
 /* One Ishigami sample of n random points; s1 of each input. */
-static void ishigami_run(double s[3], double fl[3], long n, uint64_t seed)
+static void ishigami_run(double s[3], double fl[3], double se[3], long n, uint64_t seed)
 {
     double *x = malloc((size_t)n * 3 * sizeof *x), *y = malloc((size_t)n * sizeof *y), *xi = malloc((size_t)n * sizeof *xi);
     assert_non_null(x);
@@ -62,7 +62,7 @@ static void ishigami_run(double s[3], double fl[3], long n, uint64_t seed)
         for (long j = 0; j < n; j++) xi[j] = x[j * 3 + i];
         int bins = 0;
         long used = 0;
-        assert_int_equal(sw_gsa_first_order(&s[i], &fl[i], &bins, &used, xi, y, n, 0), SW_OK);
+        assert_int_equal(sw_gsa_first_order(&s[i], &fl[i], &se[i], &bins, &used, xi, y, n, 0), SW_OK);
         assert_int_equal(used, n);
         assert_true(bins >= 2 && bins <= SW_GSA_MAX_BINS);
     }
@@ -90,12 +90,13 @@ static void test_ishigami(void **state)
     assert_true(fabs(ex[1] - 0.4424) < 1e-4);
     enum { R = 20 };
     const long n = 20000;
-    double sum[3] = {0}, sum2[3] = {0}, floor3 = 0;
+    double sum[3] = {0}, sum2[3] = {0}, floor3 = 0, se_sum[3] = {0};
     const double sig[3] = {0.0048, 0.0060, 0.00074}, bias[3] = {0.0005, 0.0026, 0.0001};
     for (int r = 0; r < R; r++) {
-        double s[3], fl[3];
-        ishigami_run(s, fl, n, 1000 + 17 * (uint64_t)r);
+        double s[3], fl[3], se[3];
+        ishigami_run(s, fl, se, n, 1000 + 17 * (uint64_t)r);
         for (int i = 0; i < 3; i++) {
+            se_sum[i] += se[i];
             assert_true(fabs(s[i] - ex[i]) < 4 * sig[i] + bias[i]);
             sum[i] += s[i];
             sum2[i] += s[i] * s[i];
@@ -108,6 +109,17 @@ static void test_ishigami(void **state)
                m - ex[i], sd);
         assert_true(fabs(m - ex[i]) < 4 * sig[i] / sqrt(R) + bias[i]);
         assert_true(sd < 2 * sig[i]); /* the scatter is what the tolerance assumes */
+        /* the bootstrap's standard error (the mean of 20, each good to about
+         * 11 %, so the mean to 3 %) against the scatter measured over 200
+         * seeds (itself good to 5 %).  Measured: 0.0050 / 0.0048 (S1), 0.0052
+         * / 0.0060 (S2), 0.0012 / 0.00074 (S3): within 25 % for the nonzero
+         * indices; for S3 = 0 the bootstrap overstates the error (by 1.7:
+         * its resamples' duplicated points add between-bin variance of their
+         * own), which errs on the safe side: between 1 and 2 sigma. */
+        double se = se_sum[i] / R;
+        printf("ishigami S%d: bootstrap se %.5f, measured sd %.5f\n", i + 1, se, sig[i]);
+        if (ex[i] > 0) assert_true(fabs(se - sig[i]) < 0.25 * sig[i]);
+        else assert_true(se >= sig[i] && se < 2 * sig[i]);
     }
     /* S3 = 0 exactly: its scatter is the noise floor the estimator reports
      * (the Beta null law), within a factor 2 */
@@ -144,7 +156,7 @@ static void test_linear(void **state)
     for (int i = 0; i < 3; i++) {
         double s;
         for (long j = 0; j < n; j++) xi[j] = x[j * 3 + i];
-        assert_int_equal(sw_gsa_first_order(&s, NULL, NULL, NULL, xi, y, n, 0), SW_OK);
+        assert_int_equal(sw_gsa_first_order(&s, NULL, NULL, NULL, NULL, xi, y, n, 0), SW_OK);
         printf("linear S%d = %.4f (exact %.4f)\n", i + 1, s, v[i] / tot);
         assert_true(fabs(s - v[i] / tot) < 0.015);
         sum += s;
@@ -173,8 +185,8 @@ static void test_one_input(void **state)
         y[j] = exp(2 * x1[j]);
     }
     double s1, s2, f2;
-    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, x1, y, n, 0), SW_OK);
-    assert_int_equal(sw_gsa_first_order(&s2, &f2, NULL, NULL, x2, y, n, 0), SW_OK);
+    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, NULL, x1, y, n, 0), SW_OK);
+    assert_int_equal(sw_gsa_first_order(&s2, &f2, NULL, NULL, NULL, x2, y, n, 0), SW_OK);
     printf("one input: S1 = %.5f, S2 = %.5f (noise floor %.4f)\n", s1, s2, f2);
     /* the within-bin variance of g = exp(2x) over 21 bins of width h = 1/21:
      * h^2/12 E[g'^2] / Var(g) = 1.9e-4 * 53.6 / 3.2 = 3.2e-3 (a bias that
@@ -189,13 +201,13 @@ static void test_one_input(void **state)
             x2[m] = k / 20.0;
             y[m] = exp(2 * x1[m]);
         }
-    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, x1, y, m, 1), SW_OK);
-    assert_int_equal(sw_gsa_first_order(&s2, &f2, NULL, NULL, x2, y, m, 1), SW_OK);
+    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, NULL, x1, y, m, 1), SW_OK);
+    assert_int_equal(sw_gsa_first_order(&s2, &f2, NULL, NULL, NULL, x2, y, m, 1), SW_OK);
     assert_true(fabs(s1 - 1) < 1e-12 && fabs(s2) < 1e-12 && f2 == 0);
     /* too small: 59 random cases give no index, 60 do */
-    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, x1, y, SW_GSA_MIN_CASES - 1, 0), SW_OK);
+    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, NULL, x1, y, SW_GSA_MIN_CASES - 1, 0), SW_OK);
     assert_true(isnan(s1));
-    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, x1, y, SW_GSA_MIN_CASES, 0), SW_OK);
+    assert_int_equal(sw_gsa_first_order(&s1, NULL, NULL, NULL, NULL, x1, y, SW_GSA_MIN_CASES, 0), SW_OK);
     assert_false(isnan(s1));
     free(x1);
     free(x2);

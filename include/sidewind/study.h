@@ -299,10 +299,13 @@ int sw_study_db_summary(sw_study_summary *out, sw_study_db *db);
  * S = 1 - (n-1)/(n-M) SSW/SST.  s1 NaN (and SW_OK) when the sample is too
  * small (n < SW_GSA_MIN_CASES unbalanced; < 3 levels balanced) or Y is
  * constant.  floor_out (may be NULL): the index's standard deviation when
- * Y does not depend on x at all (0 for a balanced grid); bins_out, n_out
- * (may be NULL): the bins and pairs used. */
-int sw_gsa_first_order(double *s1, double *floor_out, int *bins_out, long *n_out, const double *x, const double *y,
-                       long n, int balanced);
+ * Y does not depend on x at all (0 for a balanced grid); se_out (may be
+ * NULL): its standard error by a bootstrap of the pairs (NaN for a
+ * balanced grid, which has no sampling error, and beyond 100 000 pairs,
+ * where it would cost more than the rest); bins_out, n_out (may be
+ * NULL): the bins and pairs used. */
+int sw_gsa_first_order(double *s1, double *floor_out, double *se_out, int *bins_out, long *n_out, const double *x,
+                       const double *y, long n, int balanced);
 
 typedef struct sw_gsa_effects {
     double mu_star;   /* mean |EE|, output units per input unit */
@@ -324,6 +327,7 @@ int sw_gsa_grid_effects(sw_gsa_effects *out, int n_vars, const int *points, cons
 typedef struct sw_gsa_index {
     double s1;        /* first-order Sobol index; NaN: not computed (too few cases, constant Y) */
     double floor;     /* its standard deviation if Y did not depend on the variable (0: full grid) */
+    double se;        /* its standard error (bootstrap; NaN on a full grid) */
     int bins;
     long n;           /* cases used */
     sw_gsa_effects ee;       /* on the full grid; n = 0 without one */

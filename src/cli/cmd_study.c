@@ -141,6 +141,7 @@ static void print_indices(const sw_study_gsa *g, const char *label, const sw_gsa
     for (int j = 0; j < n && j < 3; j++) {
         const sw_gsa_index *e = &row[order[j]];
         printf("%s S1(%s) %.3f", j ? "," : "", g->var[order[j]], e->s1);
+        if (isfinite(e->se)) printf(" +- %.2g", e->se);
         if (e->s1 < 2 * e->floor) printf(" (noise)");
         if (g->grid && e->ee.n) printf(" mu* %.3g", e->mu_star_range);
     }
@@ -153,7 +154,7 @@ static void print_indices(const sw_study_gsa *g, const char *label, const sw_gsa
 static void print_sensitivity(const sw_study_gsa *g)
 {
     static const char *const main_q[] = {"speed_mm_s", "cost_of_transport", "body_lengths_per_cycle", "power_W"};
-    printf("  sensitivity first-order Sobol indices S1 from the %s sample (%ld cases)%s:\n", g->sample,
+    printf("  sensitivity first-order Sobol indices S1 (+- standard error) from the %s sample (%ld cases)%s:\n", g->sample,
            g->sample_cases, g->grid ? " and elementary effects mu* x range on its full grid" : "");
     for (int k = 0; k < g->n_terrains; k++) {
         printf("    %s: %ld cases used, %ld excluded (failed or without a result)\n", g->terrain[k], g->used[k],

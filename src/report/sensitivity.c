@@ -31,8 +31,14 @@ static void index_row(rb_buf *b, const sw_study_gsa *g, const char *label, const
         char v[48];
         rh_fmt_sig(v, sizeof v, e->s1, 3);
         int noise = isfinite(e->s1) && e->s1 < 2 * e->floor;
-        rb_printf(b, "<td class=\"num%s\">%s%s%s%s</td>", isfinite(e->s1) ? "" : " na", i == top ? "<b>" : "", v,
-                  i == top ? "</b>" : "", noise ? " <span class=\"small\">(noise)</span>" : "");
+        char se[128] = "";
+        if (isfinite(e->se)) {
+            char t[48];
+            rh_fmt_sig(t, sizeof t, e->se, 2);
+            snprintf(se, sizeof se, " <span class=\"small\">&#177; %s</span>", t);
+        }
+        rb_printf(b, "<td class=\"num%s\">%s%s%s%s%s</td>", isfinite(e->s1) ? "" : " na", i == top ? "<b>" : "", v,
+                  i == top ? "</b>" : "", se, noise ? " <span class=\"small\">(noise)</span>" : "");
         if (g->grid) rh_num_cell(b, e->mu_star_range, 3);
         if (e->n > n) n = e->n;
     }
@@ -76,7 +82,7 @@ void rw_study_sensitivity(rb_buf *b, const sw_opt_output *s)
         return;
     }
     rb_printf(b, "<h4>Global sensitivities</h4>\n<p class=\"small\">First-order Sobol indices S1 = Var(E[Y|X<sub>i</sub>]) "
-                 "/ Var(Y) from the %s sample (%ld cases), by binning: the share of a quantity's variance over the "
+                 "/ Var(Y) from the %s sample (%ld cases), by binning, &#177; a bootstrap standard error: the share of a quantity's variance over the "
                  "sampled ranges that one variable explains alone (the largest in bold; &#8220;noise&#8221;: below "
                  "twice the estimate's scatter when the quantity does not depend on the variable; &#8212;: too few "
                  "valid cases, under %d for a random sample).",

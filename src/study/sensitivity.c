@@ -10,6 +10,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,16 +45,74 @@ static int bins_for(long n)
     return (int)(m < 2 ? 2 : m > SW_GSA_MAX_BINS ? SW_GSA_MAX_BINS : m);
 }
 
-int sw_gsa_first_order(double *s1, double *floor_out, int *bins_out, long *n_out, const double *x, const double *y,
-                       long n, int balanced)
+/* The bootstrap's standard error of the corrected index: B = 40 Poisson(1)
+ * resamples of the pairs (each pair weighted by a Poisson count, the bins
+ * kept), from a fixed seed so that the same sample gives the same se.  40
+ * resamples estimate a standard deviation to about 11 % (1/sqrt(2B)),
+ * enough to say which digit of an index means something. */
+#define GSA_BOOTSTRAP 40
+#define GSA_BOOTSTRAP_MAX 100000L
+static double bootstrap_se(const xy *p, const int *bin_of, long m, int bins)
+{
+    double sw[SW_GSA_MAX_BINS + 1], sy[SW_GSA_MAX_BINS + 1], acc = 0, acc2 = 0;
+    uint64_t rng = 0x5157u + (uint64_t)m;
+    int ok = 0;
+    for (int r = 0; r < GSA_BOOTSTRAP; r++) {
+        memset(sw, 0, sizeof sw);
+        memset(sy, 0, sizeof sy);
+        double W = 0, S = 0, SS = 0;
+        for (long j = 0; j < m; j++) {
+            uint64_t z = (rng += 0x9e3779b97f4a7c15ULL);
+            z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+            z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+            double u = (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53, pk = 0.36787944117144233, F = pk;
+            int k = 0;
+            while (u > F && k < 20) { /* Poisson(1) by its inverse CDF */
+                pk /= ++k;
+                F += pk;
+            }
+            if (!k) continue;
+            double w = k, y = p[j].y;
+            sw[bin_of[j]] += w;
+            sy[bin_of[j]] += w * y;
+            W += w;
+            S += w * y;
+            SS += w * y * y;
+        }
+        double sst = SS - S * S / W, ssb = -S * S / W;
+        int nb = 0;
+        for (int b = 0; b < bins; b++)
+            if (sw[b] > 0) {
+                ssb += sy[b] * sy[b] / sw[b];
+                nb++;
+            }
+        if (!(sst > 0) || W <= nb) continue;
+        double v = 1 - (W - 1) / (W - nb) * (sst - ssb) / sst;
+        acc += v;
+        acc2 += v * v;
+        ok++;
+    }
+    if (ok < 2) return NAN;
+    double var = (acc2 - acc * acc / ok) / (ok - 1);
+    return sqrt(var > 0 ? var : 0);
+}
+
+int sw_gsa_first_order(double *s1, double *floor_out, double *se_out, int *bins_out, long *n_out, const double *x,
+                       const double *y, long n, int balanced)
 {
     if (!s1 || (n > 0 && (!x || !y))) return sw__seterr(SW_ERR_INVALID, "sw_gsa_first_order: NULL argument");
     *s1 = NAN;
     if (floor_out) *floor_out = NAN;
+    if (se_out) *se_out = NAN;
     if (bins_out) *bins_out = 0;
     if (n_out) *n_out = 0;
     xy *p = malloc((size_t)(n > 0 ? n : 1) * sizeof *p);
-    if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    int *bin_of = malloc((size_t)(n > 0 ? n : 1) * sizeof *bin_of);
+    if (!p || !bin_of) {
+        free(p);
+        free(bin_of);
+        return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    }
     long m = 0;
     double mean = 0;
     for (long j = 0; j < n; j++)
@@ -85,7 +144,10 @@ int sw_gsa_first_order(double *s1, double *floor_out, int *bins_out, long *n_out
         int close = j + 1 == m || (!tie_next && (per_level || (double)(j + 1) >= (bins + 1) * per));
         if (!close) continue;
         double bm = 0;
-        for (long t = start; t <= j; t++) bm += p[t].y;
+        for (long t = start; t <= j; t++) {
+            bm += p[t].y;
+            bin_of[t] = bins;
+        }
         long cnt = j + 1 - start;
         bm /= (double)cnt;
         ssb += (double)cnt * (bm - mean) * (bm - mean);
@@ -104,10 +166,14 @@ int sw_gsa_first_order(double *s1, double *floor_out, int *bins_out, long *n_out
         /* with no dependence SSB/SST ~ Beta((M-1)/2, (n-M)/2) */
         double a = 0.5 * (bins - 1), b = 0.5 * (double)(m - bins);
         if (floor_out) *floor_out = f * sqrt(a * b / ((a + b) * (a + b) * (a + b + 1)));
+        /* beyond GSA_BOOTSTRAP_MAX pairs the bootstrap would cost more than
+         * the rest (B n per index) and the error is below 1/sqrt(n) < 0.004 */
+        if (se_out && m <= GSA_BOOTSTRAP_MAX) *se_out = bootstrap_se(p, bin_of, m, bins);
     }
     if (bins_out) *bins_out = bins;
 done:
     free(p);
+    free(bin_of);
     return SW_OK;
 }
 
@@ -383,7 +449,7 @@ static int compute_one(sw_study_gsa *g, const gsa_data *d, const gsa_grid *G, co
         long t = 0;
         for (long c = 0; c < d->n_cases; c++)
             if (d->gen[c] >= 0) xs[t++] = d->x[c * d->nv + i];
-        int st = sw_gsa_first_order(&e->s1, &e->floor, &e->bins, &e->n, xs, ys, m, balanced);
+        int st = sw_gsa_first_order(&e->s1, &e->floor, &e->se, &e->bins, &e->n, xs, ys, m, balanced);
         if (st) return st;
         e->ee.mu_star = e->ee.mu = e->ee.sigma = e->mu_star_range = e->sigma_range = NAN;
         e->ee.n = 0;
@@ -521,6 +587,8 @@ static void json_entries(FILE *f, const sw_study_gsa *g, const sw_gsa_index *row
         sw_json_string(f, g->var[i]);
         fputs(": {\"S1\": ", f);
         jnum(f, e->s1);
+        fputs(", \"se\": ", f);
+        jnum(f, e->se);
         fputs(", \"noise\": ", f);
         jnum(f, e->floor);
         fprintf(f, ", \"bins\": %d, \"n\": %ld", e->bins, e->n);
