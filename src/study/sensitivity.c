@@ -28,10 +28,13 @@ typedef struct xy {
     double x, y;
 } xy;
 
+/* By x, then y: a total order, so that the bootstrap's weights fall on the
+ * same pairs whatever the C library's qsort does with ties. */
 static int cmp_xy(const void *a, const void *b)
 {
-    double u = ((const xy *)a)->x, v = ((const xy *)b)->x;
-    return u < v ? -1 : u > v;
+    const xy *u = a, *v = b;
+    if (u->x != v->x) return u->x < v->x ? -1 : 1;
+    return u->y < v->y ? -1 : u->y > v->y;
 }
 
 /* The bin count of a random/LHS sample of n: M = n^0.4.  The estimate's
