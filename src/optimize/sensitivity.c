@@ -39,6 +39,8 @@ void sw__opt_sens_json(FILE *f, const sw_opt_result *r, const sw_problem *s);
 /* The sense of the objective, in one place (the objective's representation
  * is the lead's): 1 maximize, 0 minimize. */
 static int obj_maximize(const problem *p) { return p->sense < 0; }
+/* The objective's column name ("speed_mm_s"), for the advice. */
+static const char *obj_name(const sw_problem *s) { return sw_objective_quantity(&s->objective); }
 
 /* ---- the parameters -------------------------------------------------------- */
 
@@ -245,7 +247,7 @@ static void find_active(sw_opt_sensitivity *t, const problem *p, const sw_proble
 }
 
 /* The advice sentence of an active bound or constraint. */
-static void advise(sw_opt_active *a, int maximize)
+static void advise(sw_opt_active *a, int maximize, const char *q)
 {
     const char *side = a->side < 0 ? "lower" : "upper";
     if (isnan(a->multiplier)) {
@@ -257,13 +259,13 @@ static void advise(sw_opt_active *a, int maximize)
     int helps = maximize ? a->widen_gain > 0 : a->widen_gain < 0;
     if (!a->constraint)
         snprintf(a->advice, sizeof a->advice,
-                 "%s at its %s bound %.6g: %s (10 %% more range: %+.4g in the objective)", a->name, side, a->bound,
+                 "%s at its %s bound %.6g: %s (10 %% more range: %+.4g %s)", a->name, side, a->bound,
                  helps ? "widen the range or accept it" : "the objective does not gain beyond it (check convergence)",
-                 a->widen_gain);
+                 a->widen_gain, q);
     else
         snprintf(a->advice, sizeof a->advice,
-                 "%s at its %s bound %.6g: relaxing it by 10 %% of %.4g gives %+.4g in the objective%s", a->name, side,
-                 a->bound, a->scale, a->widen_gain, helps ? "" : " (it does not bind: check convergence)");
+                 "%s at its %s bound %.6g: relaxing it by 10 %% of %.4g gives %+.4g %s%s", a->name, side,
+                 a->bound, a->scale, a->widen_gain, q, helps ? "" : " (it does not bind: check convergence)");
 }
 
 /* ---- the computation --------------------------------------------------------- */
@@ -418,7 +420,7 @@ static void multipliers(sw_opt_sensitivity *t, const ctx *c, double *res)
     for (int k = 0; k < na * nc; k++) bad |= !isfinite(A[k]);
     if (bad) { /* a stencil point failed: no multipliers */
         snprintf(t->message, sizeof t->message, "a point next to the optimum failed: no multipliers");
-        for (int a = 0; a < t->n_active; a++) advise(&t->active[a], t->maximize);
+        for (int a = 0; a < t->n_active; a++) advise(&t->active[a], t->maximize, obj_name(c->s));
         t->kkt_residual = NAN;
         return;
     }
@@ -436,7 +438,7 @@ static void multipliers(sw_opt_sensitivity *t, const ctx *c, double *res)
         n2 += gf[i] * gf[i];
     }
     t->kkt_residual = n2 > 0 ? sqrt(n1 / n2) : 0;
-    for (int a = 0; a < t->n_active; a++) advise(&t->active[a], t->maximize);
+    for (int a = 0; a < t->n_active; a++) advise(&t->active[a], t->maximize, obj_name(c->s));
 }
 
 /* A note when the objective is not smooth in p at the step: the central
