@@ -47,7 +47,7 @@ mean = sum(t["speed_mm_s"] for t in b["terrains"]) / 2  # weights 1, 1
 assert abs(b["objective_mm_s"] - mean) <= 1e-9 * max(1, mean), (b["objective_mm_s"], mean)
 assert r["next"]["k"] == 3 and abs(r["gain_mm_s"] - (r["next"]["objective_mm_s"] - b["objective_mm_s"])) < 1e-7  # 10 digits written
 assert r["built"]["buildable"] is True
-assert abs(b["holes_deg"][1] - b["holes_deg"][0]) >= r["grid"]["gap_deg"] - 1e-9
+assert r["grid"]["max_rows"] >= 2 or abs(b["holes_deg"][1] - b["holes_deg"][0]) >= r["grid"]["gap_deg"] - 1e-9
 EOF
 
 # holes.yaml loads back (design show) with the holes of holes.json

@@ -152,9 +152,12 @@ static void test_k2_pairs(void **state)
     assert_true(r->gap_deg < 15); /* every pair of this grid may be printed */
     assert_int_equal(r->best.k, 2);
     CHECK_CLOSE(r->best.objective_grid, best, 1e-9 * best, "k = 2 grid objective against every pair");
-    /* monotonicity: a third hole (the k + 1 pass) never loses */
+    /* monotonicity: a third hole (the k + 1 pass) never loses on the grid
+     * (a superset of every pair is admitted: 15 deg apart, one row).  On the
+     * set's own anchor ring it may: a hole widens the hood and the ring
+     * (docs/holes.md), so gain_mm_s is not checked for sign */
     assert_true(r->next.objective_grid >= r->best.objective_grid);
-    assert_true(r->gain_mm_s >= -1e-9 * best || r->next.objective >= r->best.objective - 1e-9);
+    CHECK_CLOSE(r->gain_mm_s, r->next.objective - r->best.objective, 1e-12, "gain");
     /* the design written carries the holes, its slope one of them */
     assert_int_equal(r->design.n_slope_holes, 2);
     int in = 0;

@@ -115,7 +115,8 @@ typedef struct sw_holes_result {
     double *V;             /* owned, mm/s */
     double *V_rps;         /* owned, the motor speed of each V */
     int n_candidates;      /* grid slopes no other slope dominates on every terrain (all are enumerated) */
-    double gap_deg;        /* least angle between two holes of a set (one row of pins) */
+    double gap_deg;        /* least angle between two holes in one row of pins */
+    int max_rows;          /* rows of pins the parts allow (closer holes take further rows) */
     long subsets;          /* subsets enumerated (k and k + 1) */
     long evaluations;      /* steady solves */
     long untrusted;        /* points past the wave bound or the motor's torque line (not counted) */

@@ -84,9 +84,9 @@ static void report(const sw_holes_problem *s, const sw_holes_result *r, const ch
            r->objective_built, s->base.mass_auto ? " and mass" : "", r->objective_built - r->best.objective,
            r->mass_built_g, r->mass_grid_g);
     printf("  buildable      %s\n", r->buildable ? "yes (every parts margin holds)" : r->margin_failed);
-    printf("  grid           %d slopes %.4g..%.4g deg by %.4g (%d undominated), holes >= %.3g deg apart, %ld subsets, "
+    printf("  grid           %d slopes %.4g..%.4g deg by %.4g (%d undominated), holes in rows %.3g deg apart (at most %d rows), %ld subsets, "
            "%ld untrusted points\n",
-           r->n_grid, r->grid_deg[0], r->grid_deg[r->n_grid - 1], s->step_deg, r->n_candidates, r->gap_deg, r->subsets,
+           r->n_grid, r->grid_deg[0], r->grid_deg[r->n_grid - 1], s->step_deg, r->n_candidates, r->gap_deg, r->max_rows, r->subsets,
            r->untrusted);
     printf("  evaluations    %ld steady solves, %.3g s (grid %.3g, enumeration %.3g, refinement %.3g)\n", r->evaluations,
            r->wall_time, r->time_grid, r->time_enumerate, r->time_refine);

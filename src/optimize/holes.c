@@ -72,15 +72,17 @@ static double span_limit_deg(const sw_design *d)
     return (SW_PI - 4 * h.hood_margin) / DEG;
 }
 
-/* The smallest angle between two holes that lets both sit in the hood's
- * first row of pins (src/model/hood.c, hole_rows: a lug wall between two
- * holes at the hood's mid radius), deg.  A second row lengthens the hood
- * and shortens the tail journal's bearing (tail.journal_engage fails with
- * three rows on the paper's robot), and checking a set's 36 margins takes
- * 48 ms, too slow for millions of subsets: sets with every hole in one row
- * are the ones enumerated (a sufficient rule; the winner is then checked
- * with sw_parts_margins).  The mid radius of a single hole's hood (span
- * 0) is the smallest any set has, so the angle is conservative. */
+/* The smallest angle between two holes that lets both sit in one row of
+ * the hood's pins (src/model/hood.c, hole_rows: a lug wall between two
+ * holes at the hood's mid radius), deg; closer holes go into further rows.
+ * Each row lengthens the hood and shortens the tail journal's bearing
+ * (tail.journal_engage fails with three rows on the paper's robot), and
+ * checking a set's 36 margins takes 48 ms, too slow for millions of
+ * subsets: the enumeration assigns rows as hole_rows does (first fit, in
+ * ascending order) and admits sets of at most max_rows() rows; the winner
+ * is then checked with sw_parts_margins.  The mid radius of a single
+ * hole's hood (span 0) is the smallest any set has, so the angle is
+ * conservative. */
 static double gap_deg(const sw_design *d)
 {
     sw_design one = *d;
@@ -94,6 +96,40 @@ static double gap_deg(const sw_design *d)
     double rm = 0.5 * (h.R_hin + h.R_a), need = 2 * h.hole_r + h.lug_wall;
     if (!(rm > 0.5 * need)) return 180.0;
     return 2 * asin(need / (2 * rm)) / DEG + 1e-6;
+}
+
+/* Rows the first-fit assignment gives ascending holes h[0..k) (deg). */
+static int rows_of(const double *h, int k, double gap)
+{
+    int row[SW_MAX_SLOPE_HOLES], rows = 0;
+    for (int i = 0; i < k; i++) {
+        int r = 0;
+        for (;; r++) {
+            int ok = 1;
+            for (int j = 0; j < i && ok; j++)
+                if (row[j] == r && h[i] - h[j] < gap) ok = 0;
+            if (ok) break;
+        }
+        row[i] = r;
+        if (r + 1 > rows) rows = r + 1;
+    }
+    return rows;
+}
+
+/* The most rows of pins the design's parts allow: sets of R holes 0.5 deg
+ * apart (R rows, the shortest span) checked with sw_parts_margins, R = 1
+ * up to `most`; at least 1 (an unbuildable base is flagged at the end). */
+static int buildable_holes(const sw_design *d, const double *h, int k);
+static int max_rows(const sw_design *d, int most)
+{
+    int r = 1;
+    for (int R = 2; R <= most; R++) {
+        double h[SW_MAX_SLOPE_HOLES];
+        for (int i = 0; i < R; i++) h[i] = 0.5 * i;
+        if (!buildable_holes(d, h, R)) break;
+        r = R;
+    }
+    return r;
 }
 
 void sw_holes_slope_range(const sw_design *d, double *lo_deg, double *hi_deg)
@@ -156,6 +192,7 @@ typedef struct run {
     double w[SW_HOLES_MAX_TERRAINS];
     long evals, untrusted;
     double t0, gap; /* gap: gap_deg() */
+    int max_rows;   /* max_rows() */
     sw_holes_progress_fn progress;
     void *payload;
     int stop;
@@ -340,6 +377,9 @@ typedef struct enum_ctx {
     double span;
     const double *grid;
     double gap;
+    int max_rows;
+    int row[SW_MAX_SLOPE_HOLES]; /* the row of each hole so far */
+    const double *suf;           /* suf[t (nc + 1) + j]: max of V_t over candidates j.. */
     subset *top;
     int ntop;
     long count;
@@ -351,11 +391,31 @@ static void enum_rec(enum_ctx *e, int depth, int from, int *idx, const double *b
     for (int j = from; j <= e->nc - (e->kk - depth); j++) {
         int g = e->c[j];
         if (depth > 0 && e->grid[g] - e->grid[e->c[idx[0]]] > e->span + 1e-9) break;
-        if (depth > 0 && e->grid[g] < e->grid[e->c[idx[depth - 1]]] + e->gap) continue;
+        int r = 0; /* its row, first fit as hole_rows() */
+        for (;; r++) {
+            int ok = 1;
+            for (int i = 0; i < depth && ok; i++)
+                if (e->row[i] == r && e->grid[g] - e->grid[e->c[idx[i]]] < e->gap) ok = 0;
+            if (ok) break;
+        }
+        if (r + 1 > e->max_rows) continue;
         double b[SW_HOLES_MAX_TERRAINS];
         for (int t = 0; t < T; t++) b[t] = fmax(best[t], e->V[t * e->n + g]);
         idx[depth] = j;
+        e->row[depth] = r;
         if (depth + 1 < e->kk) {
+            /* bound: the rest at best adds each terrain's best speed to its
+             * right; a completion that can at best tie with the last kept
+             * set is dropped too when its span cannot be narrower (the
+             * order of before(); later sets lose equal spans) */
+            if (e->ntop == TOP) {
+                double u[SW_HOLES_MAX_TERRAINS];
+                for (int t = 0; t < T; t++) u[t] = fmax(b[t], e->suf[t * (e->nc + 1) + j + 1]);
+                double ub = set_objective(e->p, e->w, u);
+                const subset *w = &e->top[TOP - 1];
+                int span_min = g - e->c[idx[0]] + (e->kk - depth - 1), span_w = w->idx[e->kk - 1] - w->idx[0];
+                if (ub < w->f || (ub == w->f && span_min >= span_w)) continue;
+            }
             enum_rec(e, depth + 1, j + 1, idx, b);
             continue;
         }
@@ -422,6 +482,14 @@ static void enumerate(run *R, sw_holes_result *res, const int *cand, int nc, int
         res->subsets += 1;
         return;
     }
+    /* each terrain's best speed right of each candidate (the bound) */
+    double *suf = malloc(sizeof(double) * (size_t)(T * (nc + 1)));
+    if (!suf) return;
+    for (int t = 0; t < T; t++) {
+        suf[t * (nc + 1) + nc] = 0;
+        for (int j = nc - 1; j >= 0; j--)
+            suf[t * (nc + 1) + j] = fmax(suf[t * (nc + 1) + j + 1], res->V[t * res->n_grid + cand[j]]);
+    }
     /* the first hole's index splits the work between threads */
     subset tops[64][TOP];
     int nt = nthreads(p) > 64 ? 64 : nthreads(p), ntops[64] = {0};
@@ -429,13 +497,15 @@ static void enumerate(run *R, sw_holes_result *res, const int *cand, int nc, int
 #pragma omp parallel num_threads(nt)
     {
         int me = omp_get_thread_num();
-        enum_ctx e = {p, R->w, res->V, cand, nc, res->n_grid, kk, span, res->grid_deg, R->gap, tops[me], 0, 0};
+        enum_ctx e = {.p = p, .w = R->w, .V = res->V, .c = cand, .nc = nc, .n = res->n_grid, .kk = kk, .span = span,
+                      .grid = res->grid_deg, .gap = R->gap, .max_rows = R->max_rows, .suf = suf, .top = tops[me]};
 #pragma omp for schedule(dynamic, 1)
         for (int j = 0; j <= nc - kk; j++) {
             int idx[SW_MAX_SLOPE_HOLES];
             double b[SW_HOLES_MAX_TERRAINS];
             for (int t = 0; t < T; t++) b[t] = 0;
             idx[0] = j;
+            e.row[0] = 0;
             for (int t = 0; t < T; t++) b[t] = res->V[t * res->n_grid + cand[j]];
             if (kk == 1) {
                 subset s;
@@ -454,6 +524,7 @@ static void enumerate(run *R, sw_holes_result *res, const int *cand, int nc, int
         res->subsets += counts[m];
         for (int i = 0; i < ntops[m]; i++) top_insert(top, ntop, &tops[m][i], kk);
     }
+    free(suf);
 }
 
 /* ---- a set of continuous angles --------------------------------------------------- */
@@ -497,10 +568,11 @@ static double moved(run *R, const sw_holes_set *s, hole_speeds V, int i, double 
 {
     const sw_holes_problem *p = R->p;
     int T = p->n_terrains;
-    double best[SW_HOLES_MAX_TERRAINS], v[SW_HOLES_MAX_TERRAINS];
+    double best[SW_HOLES_MAX_TERRAINS], v[SW_HOLES_MAX_TERRAINS], h[SW_MAX_SLOPE_HOLES];
     sw_design own = R->grid_design; /* the moved set's own anchor ring */
     own.n_slope_holes = s->k;
-    for (int j = 0; j < s->k; j++) own.slope_holes[j] = (j == i ? theta : s->holes_deg[j]) * DEG;
+    for (int j = 0; j < s->k; j++) own.slope_holes[j] = (h[j] = j == i ? theta : s->holes_deg[j]) * DEG;
+    if (rows_of(h, s->k, R->gap) > R->max_rows) return -INFINITY; /* more rows of pins than the parts allow */
 #pragma omp parallel for num_threads(nthreads(p)) schedule(dynamic, 1)
     for (int t = 0; t < T; t++) {
         double rps;
@@ -524,7 +596,7 @@ static double moved(run *R, const sw_holes_set *s, hole_speeds V, int i, double 
 static void refine(run *R, sw_holes_set *s, hole_speeds V, double lo, double hi)
 {
     const sw_holes_problem *p = R->p;
-    const double g = 0.5 * (sqrt(5.0) - 1), sep = R->gap;
+    const double g = 0.5 * (sqrt(5.0) - 1), sep = 0.01;
     for (int i = 0; i < s->k && !R->stop; i++) {
         double a = fmax(lo, s->holes_deg[i] - p->step_deg), b = fmin(hi, s->holes_deg[i] + p->step_deg);
         if (i > 0) a = fmax(a, s->holes_deg[i - 1] + sep);
@@ -551,7 +623,7 @@ static void refine(run *R, sw_holes_set *s, hole_speeds V, double lo, double hi)
         sw_holes_set t = *s;
         t.holes_deg[i] = x;
         hole_speeds Vt;
-        if (eval_set(R, &t, Vt) > s->objective) {
+        if (rows_of(t.holes_deg, t.k, R->gap) <= R->max_rows && eval_set(R, &t, Vt) > s->objective) {
             *s = t;
             memcpy(V, Vt, sizeof Vt);
         }
@@ -567,6 +639,20 @@ static void design_with(sw_design *d, const sw_design *base, const sw_holes_set 
     d->n_slope_holes = s->k;
     for (int i = 0; i < s->k; i++) d->slope_holes[i] = s->holes_deg[i] * DEG;
     d->slope = d->slope_holes[slope_hole];
+}
+
+/* All of sw_parts_margins hold for the holes h[0..k) (deg, ascending). */
+static int buildable_holes(const sw_design *base, const double *h, int k)
+{
+    sw_design d = *base;
+    d.n_slope_holes = k;
+    for (int i = 0; i < k; i++) d.slope_holes[i] = h[i] * DEG;
+    d.slope = d.slope_holes[0];
+    sw_parts_margin m[96];
+    size_t n = 0;
+    int failed = -1;
+    int st = sw_parts_margins(&d, m, sizeof m / sizeof m[0], &n, &failed);
+    return st == SW_OK && failed < 0;
 }
 
 /* All of sw_parts_margins hold for the set (first failing name into why). */
@@ -669,6 +755,8 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
     R->t0 = now();
     R->gap = gap_deg(&p->base);
     res->gap_deg = R->gap;
+    R->max_rows = max_rows(&p->base, p->k + 1);
+    res->max_rows = R->max_rows;
     R->progress = progress;
     R->payload = payload;
     double wsum = 0;

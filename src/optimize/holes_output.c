@@ -107,8 +107,8 @@ static int write_json(FILE *f, const sw_holes_result *r, const sw_holes_problem 
             r->buildable ? "true" : "false");
     sw_json_string(f, r->margin_failed);
     fprintf(f, ", \"design\": \"holes.yaml\"},\n  \"grid\": {\"points\": %d, \"undominated\": %d, \"gap_deg\": %.10g, "
-               "\"file\": \"grid.csv\"},\n",
-            r->n_grid, r->n_candidates, r->gap_deg);
+               "\"max_rows\": %d, \"file\": \"grid.csv\"},\n",
+            r->n_grid, r->n_candidates, r->gap_deg, r->max_rows);
     fprintf(f, "  \"subsets\": %ld,\n  \"sets_skipped\": %ld,\n  \"evaluations\": %ld,\n  \"untrusted\": %ld,\n", r->subsets,
             r->sets_skipped, r->evaluations, r->untrusted);
     fputs("  \"time_s\": {\"grid\": ", f);
