@@ -223,12 +223,56 @@ static void test_front(void **state)
     free(s);
 }
 
+/* Three objectives: a grid of levels of the second and third; the ends
+ * stay (each best in its own objective), every point non-dominated. */
+static void test_front3(void **state)
+{
+    (void)state;
+    sw_problem *s = malloc(sizeof *s);
+    assert_non_null(s);
+    front_problem(s, 9);
+    const char *tn[] = {s->terrains[0].name};
+    assert_int_equal(sw_objective_parse(&s->objectives[2], "minimize power_W", 1, tn), SW_OK);
+    s->n_objectives = 3;
+    sw_opt_front *f;
+    assert_int_equal(sw_opt_front_run(&f, s, NULL, NULL), SW_OK);
+    print_message("three objectives: %d points of %d solutions (%d runs, %d infeasible), %.3g s\n", f->n_points,
+                  f->solutions, f->runs, f->infeasible_runs, f->wall_time);
+    assert_int_equal(f->runs, 3 + 9);
+    assert_true(f->n_points >= 3);
+    for (int a = 0; a < f->n_points; a++)
+        for (int b = 0; b < f->n_points; b++) {
+            if (a == b) continue;
+            const double *fa = f->points[a].f, *fb = f->points[b].f;
+            int ge = fb[0] >= fa[0] && fb[1] <= fa[1] && fb[2] <= fa[2];
+            int gt = fb[0] > fa[0] || fb[1] < fa[1] || fb[2] < fa[2];
+            assert_false(ge && gt);
+        }
+    /* each objective's best over the front is its end's (the payoff table's
+     * diagonal): never worse (the end, or a point dominating it, is on the
+     * front), better only by the runs' convergence (1e-6 relative: xtol
+     * 1e-4 of the ranges at a smooth optimum moves f by ~1e-8; measured
+     * 6.5e-10 for the cost of transport) */
+    for (int j = 0; j < 3; j++) {
+        double best = f->maximize[j] ? -INFINITY : INFINITY;
+        for (int p = 0; p < f->n_points; p++)
+            best = f->maximize[j] ? fmax(best, f->points[p].f[j]) : fmin(best, f->points[p].f[j]);
+        print_message("objective %d: best on the front %.12g, its end %.12g\n", j + 1, best, f->payoff[j][j]);
+        double e = f->payoff[j][j], tol = 1e-6 * fabs(e);
+        if (f->maximize[j]) assert_true(best >= e && best <= e + tol);
+        else assert_true(best <= e && best >= e - tol);
+    }
+    sw_opt_front_free(f);
+    free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parse),
         cmocka_unit_test(test_values),
         cmocka_unit_test(test_front),
+        cmocka_unit_test(test_front3),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -200,6 +200,7 @@ int sw_opt_front_run(sw_opt_front **out, const sw_problem *s, sw_opt_progress_fn
         for (int j = 0; j < m; j++) {
             double v = f->points[before].f[j];
             f->payoff[a][j] = v;
+            if (!isfinite(v)) continue; /* a stuck end's cost of transport: no level to hold */
             if (v < lo[j]) lo[j] = v;
             if (v > hi[j]) hi[j] = v;
         }
@@ -210,12 +211,15 @@ int sw_opt_front_run(sw_opt_front **out, const sw_problem *s, sw_opt_progress_fn
     for (int a = 0; a < n1 && !st && !f->stopped; a++)
         for (int b = 0; b < n2 && !st && !f->stopped; b++) {
             eps[0] = NAN;
-            int ia = m == 2 ? a + 1 : a, na = m == 2 ? levels - 1 : levels - 1;
-            /* from the first objective's own optimum towards the other's */
-            double from1 = f->payoff[0][1], to1 = f->payoff[1][1];
-            eps[1] = from1 + (to1 - from1) * ia / na;
-            if (m == 3) eps[2] = lo[2] + (hi[2] - lo[2]) * b / (levels - 1);
-            if (m == 3) eps[1] = lo[1] + (hi[1] - lo[1]) * a / (levels - 1);
+            if (m == 2) { /* from the first objective's own optimum towards the other's, ends left out */
+                double from = f->payoff[0][1], to = f->payoff[1][1];
+                eps[1] = from + (to - from) * (a + 1) / (levels - 1);
+            } else { /* a grid over the range of the ends' values, ends included */
+                eps[1] = lo[1] + (hi[1] - lo[1]) * a / (levels - 1);
+                eps[2] = lo[2] + (hi[2] - lo[2]) * b / (levels - 1);
+            }
+            for (int j = 1; j < m; j++)
+                if (!isfinite(eps[j])) eps[j] = NAN; /* no finite level (a stuck end): that objective free */
             const double *start = f->n_points ? f->points[f->n_points - 1].x : NULL;
             st = front_solve(f, s, 0, eps, start, a * n2 + b, progress, payload);
         }
