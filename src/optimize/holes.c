@@ -188,7 +188,7 @@ void sw_holes_result_free(sw_holes_result *r)
 
 typedef struct run {
     const sw_holes_problem *p;
-    sw_design grid_design; /* base, mass resolved: the grid's ring and mass */
+    sw_design grid_design; /* base; mass_g: auto weighed with one hole */
     double w[SW_HOLES_MAX_TERRAINS];
     long evals, untrusted;
     double t0, gap; /* gap: gap_deg() */
@@ -533,15 +533,26 @@ static void enumerate(run *R, sw_holes_result *res, const int *cand, int nc, int
  * terrain's pick and the objective. */
 typedef double hole_speeds[SW_HOLES_MAX_TERRAINS][SW_MAX_SLOPE_HOLES];
 
+/* mass_g: auto: the design with these holes weighed (12 ms; the speed at a
+ * hole on the wave bound's edge is sensitive to a gram) */
+static void own_mass(const run *R, sw_design *d)
+{
+    if (!R->p->base.mass_auto) return;
+    d->mass_auto = 1;
+    if (sw_parts_resolve_mass(d, NULL) != SW_OK) d->mass = R->grid_design.mass; /* keeps the grid's */
+    d->mass_auto = 0;
+}
+
 static double eval_set(run *R, sw_holes_set *s, hole_speeds V)
 {
     const sw_holes_problem *p = R->p;
     int T = p->n_terrains, k = s->k;
     double rps[SW_HOLES_MAX_TERRAINS][SW_MAX_SLOPE_HOLES];
     int stk[SW_HOLES_MAX_TERRAINS][SW_MAX_SLOPE_HOLES];
-    sw_design own = R->grid_design; /* the set's own anchor ring (the grid's mass) */
+    sw_design own = R->grid_design; /* the set's own anchor ring and, for mass_g: auto, mass */
     own.n_slope_holes = k;
     for (int i = 0; i < k; i++) own.slope_holes[i] = s->holes_deg[i] * DEG;
+    own_mass(R, &own);
 #pragma omp parallel for num_threads(nthreads(p)) schedule(dynamic, 1) collapse(2)
     for (int t = 0; t < T; t++)
         for (int i = 0; i < k; i++) V[t][i] = best_speed(R, &own, t, s->holes_deg[i], &rps[t][i], &stk[t][i], 0);
@@ -573,6 +584,7 @@ static double moved(run *R, const sw_holes_set *s, hole_speeds V, int i, double 
     own.n_slope_holes = s->k;
     for (int j = 0; j < s->k; j++) own.slope_holes[j] = (h[j] = j == i ? theta : s->holes_deg[j]) * DEG;
     if (rows_of(h, s->k, R->gap) > R->max_rows) return -INFINITY; /* more rows of pins than the parts allow */
+    own_mass(R, &own);
 #pragma omp parallel for num_threads(nthreads(p)) schedule(dynamic, 1)
     for (int t = 0; t < T; t++) {
         double rps;
@@ -764,13 +776,20 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
     for (int t = 0; t < p->n_terrains; t++) R->w[t] = p->weights[t] / wsum;
     /* the grid's design: the base's ring (its own holes) and mass (weighed
      * once with them); the answer is re-evaluated on its own (check_built) */
-    R->grid_design = p->base;
-    if (R->grid_design.mass_auto && (st = sw_parts_resolve_mass(&R->grid_design, NULL))) goto cleanup;
-    res->mass_grid_g = R->grid_design.mass * 1e3;
     double lo, hi;
     sw_holes_slope_range(&p->base, &lo, &hi);
     if (!isnan(p->slope_min_deg)) lo = p->slope_min_deg;
     if (!isnan(p->slope_max_deg)) hi = p->slope_max_deg;
+    R->grid_design = p->base;
+    if (R->grid_design.mass_auto) { /* weighed with one hole mid-range, as the grid's anchors have one */
+        sw_design one = p->base;
+        one.n_slope_holes = 1;
+        one.slope_holes[0] = one.slope = 0.5 * (lo + hi) * DEG;
+        if ((st = sw_parts_resolve_mass(&one, NULL))) goto cleanup;
+        R->grid_design.mass = one.mass;
+        R->grid_design.mass_auto = 0;
+    }
+    res->mass_grid_g = R->grid_design.mass * 1e3;
     double span = span_limit_deg(&p->base);
     if ((st = make_grid(R, res, lo, hi))) goto cleanup;
     res->time_grid = now() - R->t0;
