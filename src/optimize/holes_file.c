@@ -1,4 +1,5 @@
-/* Hole-set problem files (issue 16; docs/holes.md): YAML 1.2 or JSON read
+/* The hole-set problem (issue 16; docs/holes.md): its defaults and checks,
+ * and its file, YAML 1.2 or JSON read
  * with the project's one YAML reader (base/yaml.h) and the readers study
  * files use (optimize/reader.h), every message "file:line:column: message"
  * with a did-you-mean for unknown keys.  The design, `set` and terrains are
@@ -17,6 +18,74 @@
 #include "optimize/reader.h"
 #include "sidewind/holes.h"
 #include "sidewind/io.h"
+
+/* ---- the problem ------------------------------------------------------------- */
+
+const char *sw_holes_objective_str(sw_holes_objective o) { return o == SW_HOLES_WORST ? "worst" : "mean"; }
+
+int sw_holes_objective_from_str(const char *s, sw_holes_objective *out)
+{
+    if (s && !strcmp(s, "mean")) *out = SW_HOLES_MEAN;
+    else if (s && (!strcmp(s, "worst") || !strcmp(s, "worst_case"))) *out = SW_HOLES_WORST;
+    else return sw__seterr(SW_ERR_INVALID, "objective '%s': give mean or worst", s ? s : "");
+    return SW_OK;
+}
+
+void sw_holes_problem_init(sw_holes_problem *out)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->name, sizeof out->name, "holes");
+    sw_design_default(&out->base);
+    out->n_terrains = 1;
+    sw_terrain_preset(&out->terrains[0], "glass-beads-1mm");
+    out->weights[0] = 1.0;
+    for (int t = 0; t < SW_HOLES_MAX_TERRAINS; t++) out->rps_min[t] = out->rps_max[t] = NAN;
+    out->k = 3;
+    out->objective = SW_HOLES_MEAN;
+    out->step_deg = 0.25;
+    out->slope_min_deg = out->slope_max_deg = NAN;
+    out->rps_samples = 5;
+    out->rps_iterations = 10;
+    out->refine = 1;
+    out->model = (sw_model_options)SW_MODEL_OPTIONS_INIT;
+}
+
+int sw_holes_problem_validate(const sw_holes_problem *p)
+{
+    if (!p) return sw__seterr(SW_ERR_INVALID, "sw_holes_problem_validate: NULL problem");
+    int st = sw_design_validate(&p->base);
+    if (st) return st;
+    if (p->n_terrains < 1 || p->n_terrains > SW_HOLES_MAX_TERRAINS)
+        return sw__seterr(SW_ERR_RANGE, "terrains: give 1 to %d", SW_HOLES_MAX_TERRAINS);
+    for (int t = 0; t < p->n_terrains; t++) {
+        if (!(p->weights[t] > 0) || !isfinite(p->weights[t]))
+            return sw__seterr(SW_ERR_RANGE, "terrain %s: weight %g must be > 0", p->terrains[t].name, p->weights[t]);
+        double a = p->rps_min[t], b = p->rps_max[t];
+        if (isnan(a) != isnan(b))
+            return sw__seterr(SW_ERR_RANGE, "terrain %s: give both ends of the motor range", p->terrains[t].name);
+        if (!isnan(a) && !(a > 0 && b >= a && b <= 1000))
+            return sw__seterr(SW_ERR_RANGE, "terrain %s: motor range [%g, %g] rev/s: need 0 < min <= max <= 1000",
+                              p->terrains[t].name, a, b);
+    }
+    if (p->k < 1 || p->k > SW_HOLES_MAX_K) return sw__seterr(SW_ERR_RANGE, "k = %d: give 1 to %d", p->k, SW_HOLES_MAX_K);
+    if (!(p->step_deg >= 0.01 && p->step_deg <= 30))
+        return sw__seterr(SW_ERR_RANGE, "grid step %g deg: give 0.01 to 30", p->step_deg);
+    double lo, hi;
+    sw_holes_slope_range(&p->base, &lo, &hi);
+    double a = isnan(p->slope_min_deg) ? lo : p->slope_min_deg, b = isnan(p->slope_max_deg) ? hi : p->slope_max_deg;
+    if (!(a >= 0 && b < 90 && a < b))
+        return sw__seterr(SW_ERR_RANGE, "slope range [%g, %g] deg: need 0 <= min < max < 90", a, b);
+    if ((b - a) / p->step_deg + 1 > SW_HOLES_MAX_GRID)
+        return sw__seterr(SW_ERR_LIMIT, "the slope grid has %.0f points; at most %d (a larger step)",
+                          (b - a) / p->step_deg + 1, SW_HOLES_MAX_GRID);
+    if (p->rps_samples < 3 || p->rps_samples > 200) return sw__seterr(SW_ERR_RANGE, "motor samples %d: give 3 to 200", p->rps_samples);
+    if (p->rps_iterations < 0 || p->rps_iterations > 100)
+        return sw__seterr(SW_ERR_RANGE, "motor iterations %d: give 0 to 100", p->rps_iterations);
+    if (p->threads < 0 || p->threads > 4096) return sw__seterr(SW_ERR_RANGE, "threads %d: give 0 to 4096", p->threads);
+    return sw_model_options_validate(&p->model);
+}
+
+/* ---- its file ---------------------------------------------------------------- */
 
 static const char *const top_keys[] = {"name", "design", "set", "terrains", "terrain", "k",
                                        "objective", "grid", "motor", "refine", "threads"};
@@ -168,6 +237,8 @@ static int parse_numbers(const ctx *c, struct fy_node *v, struct fy_node *kn, co
     return SW_OK;
 }
 
+/* One piece: the top-level keys in the order they depend on each other
+ * (the design before `set`, both before the terrains), each a few lines. */
 static int from_root(const ctx *c, sw_holes_problem *s, struct fy_node *root, int *name_given)
 {
     struct fy_node *nodes[NTOP] = {0}, *keys[NTOP] = {0};
