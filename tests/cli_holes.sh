@@ -6,7 +6,7 @@
 # exports an anchor with those holes (parts.json), whose grid.csv agrees
 # with `sidewind eval` at a grid slope; the shipped three-terrain problem
 # (not under valgrind: ~12000 steady solves); bad problem files and options
-# (exit 2, file:line:col, did-you-mean).
+# (exit 2, file:line:col, did-you-mean); SIGINT (exit 130, nothing written).
 set -euo pipefail
 
 source "$(dirname "$0")/lib_cli.sh"
@@ -124,6 +124,17 @@ assert r["best"]["k"] == 3 and r["next"]["k"] == 4 and r["built"]["buildable"] i
 assert all(t["speed_mm_s"] > 0 for t in r["best"]["terrains"])
 EOF
 fi
+
+# SIGINT stops the run at its next progress report: exit 130, nothing written
+if [ -n "${SW_VALGRIND:-}" ]; then delay=15; else delay=1.5; fi
+rc=0
+"$SW" holes "$SRC/designs/holes-three-terrains.yaml" -o "$TMP/int" --quiet >/dev/null 2>&1 &
+pid=$!
+sleep "$delay"
+kill -INT "$pid" 2>/dev/null || true
+wait "$pid" || rc=$?
+[ "$rc" -eq 130 ] && ok "SIGINT: exit 130" || bad "SIGINT: exit $rc, want 130"
+[ ! -e "$TMP/int" ] && ok "SIGINT: nothing written" || bad "SIGINT: output written"
 
 # ---- errors -------------------------------------------------------------------------------
 printf 'terrains: [glass-beads-1mm]\ngrid: {stepdeg: 1}\n' >"$TMP/typo.yaml"

@@ -36,7 +36,7 @@ static const char holes_usage[] =
 
 typedef struct progress_state {
     double last;
-    int shown;
+    int shown, tty; /* tty: print the line (else only watch for a signal) */
 } progress_state;
 
 static double mono(void)
@@ -50,7 +50,7 @@ static int show_progress(const sw_holes_progress *p, void *payload)
 {
     progress_state *ps = payload;
     double t = mono();
-    if (ps->shown && t - ps->last < 0.1) return cli_interrupted ? 1 : 0;
+    if (!ps->tty || (ps->shown && t - ps->last < 0.1)) return cli_interrupted ? 1 : 0;
     ps->last = t;
     ps->shown = 1;
     fprintf(stderr, "\rholes: %s %ld/%ld, %ld solves, %.1f s   ", p->stage, p->done, p->total, p->evaluations, p->elapsed);
@@ -142,11 +142,11 @@ int cmd_holes(int argc, char **argv)
         snprintf(defdir, sizeof defdir, "export/%s", s->name);
         dir = defdir;
     }
-    progress_state ps = {0, 0};
     int tty = !quiet && isatty(2);
-    cli_catch_signals(0);
+    progress_state ps = {0, 0, tty};
+    cli_catch_signals(0); /* SIGINT/SIGTERM stop the run at its next progress report: nothing written */
     sw_holes_result *r = NULL;
-    st = sw_holes_solve(&r, s, tty ? show_progress : NULL, &ps);
+    st = sw_holes_solve(&r, s, show_progress, &ps);
     if (tty && ps.shown) fputc('\n', stderr);
     if (st) {
         free(s);
