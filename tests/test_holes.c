@@ -1,7 +1,8 @@
 /* The hole set for several terrains (issue 16, sw_holes_solve): the k = 1
  * answer against a brute-force grid over slope and motor speed, k = 2
  * against exhaustive enumeration of pairs, one more hole never worse, the
- * worst-case objective, the design written, and problem files with errors.
+ * worst-case objective, the design written, the rows of pins the parts
+ * allow (by sw_parts_margins directly), and problem files with errors.
  * Reference values come from sw_steady_solve directly (the test's own
  * loops), never from the holes module's tables. */
 #define _POSIX_C_SOURCE 200809L
@@ -219,10 +220,57 @@ static void test_files(void **state)
     assert_int_equal(sw_holes_problem_load_string(&p, bigk, strlen(bigk), "k.yaml", NULL), SW_ERR_RANGE);
 }
 
+/* Rows of pins: the paper's robot prints two holes 0.5 deg apart (two
+ * rows) but not three (three rows: tail.journal_engage), by
+ * sw_parts_margins directly; so three holes within 2 deg cannot be
+ * printed, and two can, without a third. */
+static int margins_hold(int n, double step)
+{
+    sw_design d;
+    sw_design_default(&d);
+    d.n_slope_holes = n;
+    for (int i = 0; i < n; i++) d.slope_holes[i] = (20 + step * i) * DEG;
+    d.slope = d.slope_holes[0];
+    sw_parts_margin m[96];
+    size_t cnt = 0;
+    int failed = -1;
+    assert_int_equal(sw_parts_margins(&d, m, 96, &cnt, &failed), SW_OK);
+    return failed < 0;
+}
+
+static void test_rows(void **state)
+{
+    (void)state;
+    assert_true(margins_hold(2, 0.5));
+    assert_false(margins_hold(3, 0.5));
+    sw_holes_problem p;
+    sw_holes_problem_init(&p);
+    p.k = 3;
+    p.slope_min_deg = 20, p.slope_max_deg = 22, p.step_deg = 1;
+    sw_holes_result *r = NULL;
+    assert_int_equal(sw_holes_solve(&r, &p, NULL, NULL), SW_ERR_RANGE);
+    assert_null(r);
+    assert_non_null(strstr(sw_errmsg(), "rows of pins"));
+    p.k = 2;
+    assert_int_equal(sw_holes_solve(&r, &p, NULL, NULL), SW_OK);
+    assert_int_equal(r->max_rows, 2);
+    assert_int_equal(r->best.k, 2);
+    sw_parts_margin m[96]; /* the design to print, checked here */
+    size_t cnt = 0;
+    int failed = -1;
+    assert_int_equal(sw_parts_margins(&r->design, m, 96, &cnt, &failed), SW_OK);
+    assert_int_equal(failed, -1);
+    assert_true(r->buildable);
+    assert_int_equal(r->next.k, 0); /* three do not fit */
+    assert_true(isnan(r->gain_mm_s));
+    sw_holes_result_free(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_files),
+        cmocka_unit_test(test_rows),
         cmocka_unit_test(test_k2_pairs),
         cmocka_unit_test(test_worst_case),
         cmocka_unit_test(test_k1_brute_force),

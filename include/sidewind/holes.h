@@ -97,8 +97,9 @@ typedef struct sw_holes_set {
 
 typedef struct sw_holes_result {
     sw_holes_set best;     /* k holes */
-    sw_holes_set next;     /* k + 1 holes */
-    double gain_mm_s;      /* next.objective - best.objective (>= 0 up to refinement) */
+    sw_holes_set next;     /* k + 1 holes; next.k = 0 when k + 1 holes do not fit */
+    double gain_mm_s;      /* next.objective - best.objective (NaN: no k + 1 set); may be < 0:
+                            * a hole no terrain uses still widens the hood and the ring */
     /* the answer re-evaluated on the design that will be printed: its own
      * anchor ring (the hood grows with the holes' span) and, for mass_g:
      * auto, its own mass */

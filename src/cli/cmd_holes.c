@@ -78,8 +78,12 @@ static void report(const sw_holes_problem *s, const sw_holes_result *r, const ch
     print_set(s, &r->best);
     printf("  objective      %.6g mm/s (grid %.6g before refinement)\n", r->best.objective, r->best.objective_grid);
     printf("  hole %d         ", s->k + 1);
-    for (int i = 0; i < r->next.k; i++) printf("%s%.6g", i ? ", " : "", r->next.holes_deg[i]);
-    printf(" deg: %.6g mm/s, %+.4g mm/s\n", r->next.objective, r->gain_mm_s);
+    if (r->next.k == 0) {
+        printf("does not fit the slope range in the rows of pins the parts allow\n");
+    } else {
+        for (int i = 0; i < r->next.k; i++) printf("%s%.6g", i ? ", " : "", r->next.holes_deg[i]);
+        printf(" deg: %.6g mm/s, %+.4g mm/s\n", r->next.objective, r->gain_mm_s);
+    }
     printf("  as printed     %.6g mm/s on the design's own anchor ring%s (%+.3g mm/s); mass %.5g g (grid %.5g g)\n",
            r->objective_built, s->base.mass_auto ? " and mass" : "", r->objective_built - r->best.objective,
            r->mass_built_g, r->mass_grid_g);

@@ -393,31 +393,7 @@ static void enumerate(run *R, sw_holes_result *res, const int *cand, int nc, int
     const sw_holes_problem *p = R->p;
     int T = p->n_terrains;
     *ntop = 0;
-    if (nc < kk) { /* fewer useful slopes than holes: every candidate, then the rest add nothing */
-        subset s;
-        int m = 0;
-        for (int i = 0; i < nc; i++) s.idx[m++] = cand[i];
-        for (int g = 0; g < res->n_grid && m < kk; g++) {
-            int used = 0;
-            for (int i = 0; i < m; i++) used |= s.idx[i] == g;
-            if (!used) s.idx[m++] = g;
-        }
-        for (int a = 1; a < kk; a++) /* ascending */
-            for (int b = a; b > 0 && s.idx[b] < s.idx[b - 1]; b--) {
-                int x = s.idx[b];
-                s.idx[b] = s.idx[b - 1], s.idx[b - 1] = x;
-            }
-        double best[SW_HOLES_MAX_TERRAINS];
-        for (int t = 0; t < T; t++) {
-            best[t] = 0;
-            for (int i = 0; i < kk; i++) best[t] = fmax(best[t], res->V[t * res->n_grid + s.idx[i]]);
-        }
-        s.f = set_objective(p, R->w, best);
-        top[0] = s;
-        *ntop = 1;
-        res->subsets += 1;
-        return;
-    }
+    if (nc < kk) return; /* fewer slopes than holes: no set */
     /* each terrain's best speed right of each candidate (the bound) */
     double *suf = malloc(sizeof(double) * (size_t)(T * (nc + 1)));
     if (!suf) return;
@@ -634,6 +610,10 @@ static int solve_k(run *R, sw_holes_result *res, const int *cand, int nc, int kk
     enumerate(R, res, cand, nc, kk, span, top, &ntop);
     res->time_enumerate += now() - t0;
     if (report(R, "enumerate", kk, kk)) return sw__seterr(SW_ERR_INVALID, "stopped by the caller");
+    if (ntop == 0)
+        return sw__seterr(SW_ERR_RANGE, "no set of %d holes fits the slope range [%g, %g] deg in %d rows of pins "
+                                        "(holes closer than %.3g deg share no row): widen the range",
+                          kk, lo, hi, R->max_rows, R->gap);
     int chosen = 0;
     for (int i = 0; i < ntop; i++) {
         sw_holes_set s;
@@ -734,6 +714,11 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
         st = sw__seterr(SW_ERR_NOMEM, "out of memory");
         goto cleanup;
     }
+    if (res->n_grid < p->k) {
+        st = sw__seterr(SW_ERR_RANGE, "the slope grid has %d points, fewer than k = %d holes: a smaller step",
+                        res->n_grid, p->k);
+        goto cleanup;
+    }
     /* every grid slope is a candidate: with the spacing rule a slope another
      * dominates may be the one that fits (candidates() is exact only
      * without it; its count is reported) */
@@ -743,7 +728,12 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
     for (int i = 0; i < nc; i++) cand[i] = i;
     res->n_candidates = nd;
     if ((st = solve_k(R, res, cand, nc, p->k, span, lo, hi, &res->best))) goto cleanup;
-    if ((st = solve_k(R, res, cand, nc, p->k + 1, span, lo, hi, &res->next))) goto cleanup;
+    if ((st = solve_k(R, res, cand, nc, p->k + 1, span, lo, hi, &res->next))) {
+        if (st != SW_ERR_RANGE || R->stop) goto cleanup;
+        memset(&res->next, 0, sizeof res->next); /* k + 1 holes do not fit: next.k = 0, no gain */
+        res->next.objective = res->next.objective_grid = NAN;
+        st = SW_OK;
+    }
     res->gain_mm_s = res->next.objective - res->best.objective;
     report(R, "check", 0, 1);
     if ((st = check_built(R, res))) goto cleanup;
