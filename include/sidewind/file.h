@@ -27,6 +27,8 @@ typedef struct sw_atomic_file {
 /* Open a temporary file for path with fopen mode `mode` ("w", "wb").
  * SW_ERR_IO (with the reason) if it cannot be created. */
 int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode);
+/* The same for the file `name` in folder `dir` (dir/name; "w" mode). */
+int sw_atomic_open_in(sw_atomic_file *a, const char *dir, const char *name);
 /* Close the temporary file and rename it over the target, or remove it
  * when `ok` is 0 or writing failed; SW_ERR_IO then (with a message only for
  * a write failure). */

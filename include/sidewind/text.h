@@ -14,6 +14,10 @@ extern "C" {
  * >= 0x80 are passed through (the library's text is UTF-8). */
 void sw_json_string(FILE *f, const char *s);
 
+/* v as a JSON number with 10 significant digits (%.10g, what every
+ * output of sidewind writes), or null when it is not finite. */
+void sw_json_number(FILE *f, double v);
+
 /* s as a CSV field, as the exports write text: in double quotes, a quote
  * doubled (RFC 4180), line breaks as blanks. */
 void sw_csv_text(FILE *f, const char *s);

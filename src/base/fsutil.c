@@ -49,6 +49,14 @@ int sw_temp_name(char *out, size_t cap, const char *path)
     return w > 0 && (size_t)w < cap ? 0 : -1;
 }
 
+int sw_atomic_open_in(sw_atomic_file *a, const char *dir, const char *name)
+{
+    char path[4096];
+    int n = snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
+    return sw_atomic_open(a, path, "w");
+}
+
 int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
 {
     a->f = NULL;

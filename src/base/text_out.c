@@ -1,9 +1,16 @@
 /* The text forms of the outputs (include/sidewind/text.h): the one JSON
  * string writer and the one CSV text field writer of the library and the
  * command line.  The JSON read-back is base/json_read.c. */
+#include <math.h>
 #include <stdio.h>
 
 #include "sidewind/text.h"
+
+void sw_json_number(FILE *f, double v)
+{
+    if (isfinite(v)) fprintf(f, "%.10g", v);
+    else fputs("null", f);
+}
 
 void sw_json_string(FILE *f, const char *s)
 {

@@ -146,12 +146,6 @@ static int on_progress(void *ctx, int evals, double chi2)
     return cli_interrupted != 0;
 }
 
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
 static void print_text(FILE *f, const fit_args *a, const sw_experiments *e, const sw_terrain *start,
                        const sw_fit_result *r, double secs)
 {
@@ -198,15 +192,15 @@ static void print_json(FILE *f, const fit_args *a, const sw_experiments *e, cons
             a->o.global ? "true" : "false");
     for (int j = 0; j < r->n_keys; j++) {
         fprintf(f, "%s\n    {\"key\": \"%s\", \"start\": ", j ? "," : "", r->key[j].key);
-        json_num(f, r->start[j]);
+        sw_json_number(f, r->start[j]);
         fputs(", \"value\": ", f);
-        json_num(f, r->value[j]);
+        sw_json_number(f, r->value[j]);
         fputs(", \"se\": ", f);
-        json_num(f, r->se[j]);
+        sw_json_number(f, r->se[j]);
         fputs(", \"lo\": ", f);
-        json_num(f, r->key[j].lo);
+        sw_json_number(f, r->key[j].lo);
         fputs(", \"hi\": ", f);
-        json_num(f, r->key[j].hi);
+        sw_json_number(f, r->key[j].hi);
         fprintf(f, ", \"at_bound\": %d}", r->at_bound[j]);
     }
     fputs("\n  ],\n  \"correlation\": [", f);
@@ -214,16 +208,16 @@ static void print_json(FILE *f, const fit_args *a, const sw_experiments *e, cons
         fputs(i ? ", [" : "[", f);
         for (int j = 0; j < r->n_keys; j++) {
             if (j) fputs(", ", f);
-            json_num(f, r->corr[i][j]);
+            sw_json_number(f, r->corr[i][j]);
         }
         fputc(']', f);
     }
     fputs("],\n  \"chi2\": ", f);
-    json_num(f, r->chi2);
+    sw_json_number(f, r->chi2);
     fprintf(f, ",\n  \"dof\": %ld,\n  \"chi2_per_dof\": ", r->dof);
-    json_num(f, r->dof > 0 ? r->chi2 / (double)r->dof : NAN);
+    sw_json_number(f, r->dof > 0 ? r->chi2 / (double)r->dof : NAN);
     fputs(",\n  \"chi2_start\": ", f);
-    json_num(f, r->chi2_start);
+    sw_json_number(f, r->chi2_start);
     fprintf(f, ",\n  \"verdicts_ok\": %d,\n  \"verdicts_total\": %d,\n  \"stuck_ok\": %d,\n  \"stuck_total\": %d,\n",
             r->verdicts_ok, r->verdicts_total, r->stuck_ok, r->stuck_total);
     fprintf(f, "  \"iterations\": %d,\n  \"evaluations\": %d,\n  \"converged\": %s,\n  \"seconds\": %.3f,\n  \"note\": ",

@@ -144,12 +144,6 @@ static void print_sensitivity(FILE *f, const sw_validate_sens_result *s)
 
 /* ---- JSON ---------------------------------------------------------------- */
 
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
 static const char *jbool(int b) { return b ? "true" : "false"; }
 
 static void json_points(FILE *f, const sw_validate_point *p, int n, const sw_design *d)
@@ -158,15 +152,15 @@ static void json_points(FILE *f, const sw_validate_point *p, int n, const sw_des
     for (int i = 0; i < n; i++) {
         const sw_steady_result *r = &p[i].r;
         fprintf(f, "%s\n      {\"slope_deg\": ", i ? "," : "");
-        json_num(f, deg(p[i].slope));
+        sw_json_number(f, deg(p[i].slope));
         fprintf(f, ", \"motor_rps\": ");
-        json_num(f, p[i].motor_rps);
+        sw_json_number(f, p[i].motor_rps);
         fprintf(f, ", \"speed_mm_s\": ");
-        json_num(f, r->speed * 1e3);
+        sw_json_number(f, r->speed * 1e3);
         fprintf(f, ", \"stuck\": %s, \"converged\": %s, \"stick_margin_mg\": ", jbool(r->stuck), jbool(r->converged));
-        json_num(f, r->stick_margin / MG(d));
+        sw_json_number(f, r->stick_margin / MG(d));
         fprintf(f, ", \"wave_bound_mm_s\": ");
-        json_num(f, r->wave_bound * 1e3);
+        sw_json_number(f, r->wave_bound * 1e3);
         fprintf(f, ", \"exceeds_wave_bound\": %s, \"status\": \"%s\", \"message\": ", jbool(r->exceeds_wave_bound),
                 status_of(&p[i]));
         sw_json_string(f, r->message);
@@ -213,9 +207,9 @@ static void json_sensitivity(FILE *f, const sw_validate_sens_result *s)
         fprintf(f, "%s\n      {\"parameter\": ", i ? "," : "");
         sw_json_string(f, w->parameter);
         fprintf(f, ", \"change\": %g, \"base\": ", w->change);
-        json_num(f, w->base);
+        sw_json_number(f, w->base);
         fputs(", \"varied\": ", f);
-        json_num(f, w->varied);
+        sw_json_number(f, w->varied);
         fprintf(f, ", \"status\": \"%s\", \"holds\": ", st[w->status]);
         if (w->status != SW_SENS_OK) {
             fputs("null", f);
@@ -275,9 +269,9 @@ static void json_meas(FILE *f, const meas *m)
     fputs(",\n  \"experiments\": {\n    \"file\": ", f);
     sw_json_string(f, m->e.path);
     fprintf(f, ", \"sha256\": \"%s\", \"rows\": %zu, \"residuals\": %zu, \"chi2\": ", m->e.sha256, m->e.n, m->n_res);
-    json_num(f, m->chi2);
+    sw_json_number(f, m->chi2);
     fputs(", \"chi2_per_dof\": ", f);
-    json_num(f, m->n_res ? m->chi2 / (double)m->n_res : NAN);
+    sw_json_number(f, m->n_res ? m->chi2 / (double)m->n_res : NAN);
     fprintf(f, ",\n    \"verdicts_ok\": %d, \"verdicts_total\": %zu, \"stuck_ok\": %d, \"stuck_total\": %d, \"message\": ",
             m->ok, m->e.n, m->stuck_ok, m->stuck_total);
     sw_json_string(f, m->msg);

@@ -14,12 +14,6 @@
 static double deg(double rad) { return rad / SW_Q_DEG; }
 static const char *jbool(int b) { return b ? "true" : "false"; }
 
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
 /* v with prec decimals, or "-" for NaN */
 static const char *fixed(char *b, double v, int prec)
 {
@@ -110,24 +104,24 @@ void cli_experiments_json_rows(FILE *f, const sw_experiments *e, const sw_experi
         fputs(", \"design_name\": ", f);
         sw_json_string(f, w->design.name);
         fputs(", \"slope_deg\": ", f);
-        json_num(f, deg(w->design.slope));
+        sw_json_number(f, deg(w->design.slope));
         fputs(", \"motor_rps\": ", f);
-        json_num(f, w->design.motor_rps);
+        sw_json_number(f, w->design.motor_rps);
         fputs(", \"measured_speed_mm_s\": ", f);
-        json_num(f, w->speed * 1e3);
+        sw_json_number(f, w->speed * 1e3);
         fputs(", \"sd_mm_s\": ", f);
-        json_num(f, w->speed_sd * 1e3);
+        sw_json_number(f, w->speed_sd * 1e3);
         fprintf(f, ", \"trials\": %d, \"measured_stuck\": %s, \"speed_mm_s\": ", w->trials, jbool(w->stuck));
-        json_num(f, v->status ? NAN : v->model.speed * 1e3);
+        sw_json_number(f, v->status ? NAN : v->model.speed * 1e3);
         fputs(", \"stuck\": ", f);
         fputs(v->status ? "null" : jbool(v->model.stuck), f);
         fprintf(f, ", \"stick_slip\": %s, \"status\": \"%s\", \"sigma_mm_s\": ", jbool(v->stick_slip),
                 v->status ? sw_status_str(v->status) : "ok");
-        json_num(f, v->sigma * 1e3);
+        sw_json_number(f, v->sigma * 1e3);
         fputs(", \"residual\": ", f);
-        json_num(f, v->residual);
+        sw_json_number(f, v->residual);
         fputs(", \"heading_residual\": ", f);
-        json_num(f, v->heading_residual);
+        sw_json_number(f, v->heading_residual);
         fprintf(f, ", \"verdict_ok\": %s}", jbool(v->verdict_ok));
     }
 }

@@ -243,20 +243,6 @@ void sw_opt_front_free(sw_opt_front *f)
 
 /* ---- outputs ------------------------------------------------------------------ */
 
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
-static int afile(sw_atomic_file *a, const char *dir, const char *name)
-{
-    char path[4096];
-    int n = snprintf(path, sizeof path, "%s/%s", dir, name);
-    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
-    return sw_atomic_open(a, path, "w");
-}
-
 static void write_front_json(const sw_opt_front *f, FILE *o)
 {
     fputs("{\n  \"study\": ", o);
@@ -279,14 +265,14 @@ static void write_front_json(const sw_opt_front *f, FILE *o)
         fputs(a ? ", [" : "[", o);
         for (int j = 0; j < f->n_objectives; j++) {
             if (j) fputs(", ", o);
-            json_num(o, f->payoff[a][j]);
+            sw_json_number(o, f->payoff[a][j]);
         }
         fputs("]", o);
     }
     fprintf(o, "],\n  \"runs\": %d,\n  \"infeasible_runs\": %d,\n  \"solutions\": %d,\n  \"dominated\": %d,\n"
                "  \"evaluations\": %ld,\n  \"wall_time_s\": ",
             f->runs, f->infeasible_runs, f->solutions, f->dominated, f->evaluations);
-    json_num(o, f->wall_time);
+    sw_json_number(o, f->wall_time);
     fprintf(o, ",\n  \"stopped\": %s,\n  \"points\": [", f->stopped ? "true" : "false");
     for (int p = 0; p < f->n_points; p++) {
         const sw_opt_front_point *q = &f->points[p];
@@ -297,12 +283,12 @@ static void write_front_json(const sw_opt_front *f, FILE *o)
         fputs(", \"objectives\": [", o);
         for (int j = 0; j < f->n_objectives; j++) {
             if (j) fputs(", ", o);
-            json_num(o, q->f[j]);
+            sw_json_number(o, q->f[j]);
         }
         fputs("], \"x\": [", o);
         for (int i = 0; i < f->n_vars; i++) {
             if (i) fputs(", ", o);
-            json_num(o, q->x[i]);
+            sw_json_number(o, q->x[i]);
         }
         fputs("]}", o);
     }
@@ -320,7 +306,7 @@ int sw_opt_front_write(const sw_opt_front *f, const sw_problem *s, const char *d
     for (int p = 0; p < f->n_points; p++) {
         char name[64];
         snprintf(name, sizeof name, "points/point-%02d.yaml", p + 1);
-        if ((st = afile(&a, dir, name))) return st;
+        if ((st = sw_atomic_open_in(&a, dir, name))) return st;
         sw_design d = f->points[p].design;
         char tag[24];
         snprintf(tag, sizeof tag, "-front-%02d", p + 1);
@@ -333,7 +319,7 @@ int sw_opt_front_write(const sw_opt_front *f, const sw_problem *s, const char *d
         int ok = sw_design_write_yaml(a.f, &d) == SW_OK;
         if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/%s: cannot write", dir, name);
     }
-    if ((st = afile(&a, dir, "front.csv"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "front.csv"))) return st;
     fputs("point", a.f);
     for (int j = 0; j < f->n_objectives; j++) fprintf(a.f, ",%s", f->quantity[j]);
     for (int i = 0; i < f->n_vars; i++) fprintf(a.f, ",%s", f->var[i]);
@@ -345,7 +331,7 @@ int sw_opt_front_write(const sw_opt_front *f, const sw_problem *s, const char *d
         fprintf(a.f, ",points/point-%02d.yaml\n", p + 1);
     }
     if ((st = sw_atomic_commit(&a, 1))) return st;
-    if ((st = afile(&a, dir, "front.json"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "front.json"))) return st;
     write_front_json(f, a.f);
     return sw_atomic_commit(&a, 1);
 }

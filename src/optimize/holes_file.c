@@ -93,33 +93,7 @@ static const char *const top_keys[] = {"name", "design", "set", "terrains", "ter
 
 static int parse_set(const ctx *c, sw_holes_problem *s, struct fy_node *v, struct fy_node *kn)
 {
-    int st = want_mapping(c, v, kn, "set");
-    if (st) return st;
-    seen_keys seen = {.n = 0};
-    void *it = NULL;
-    struct fy_node_pair *p;
-    while ((p = fy_node_mapping_iterate(v, &it))) {
-        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
-        char key[SW_OPT_KEY_MAX];
-        if ((st = get_key(c, k, key, sizeof key)) || (st = check_dup(c, &seen, key, k))) return st;
-        const sw_key_info *ki = sw_design_key_find(key);
-        if (!ki || !(ki->type == SW_KEY_NUMBER || ki->type == SW_KEY_INTEGER)) {
-            const char *sg = sw_design_key_suggest(key);
-            if (ki) return err_at(c, k, SW_ERR_PARSE, "'%s' is not a numeric design key", key);
-            return err_at(c, k, SW_ERR_PARSE, "unknown design key '%s'%s%s%s", key, sg ? " (did you mean '" : "",
-                          sg ? sg : "", sg ? "'?)" : "");
-        }
-        size_t len = 0;
-        const char *txt = is_scalar(val) ? fy_node_get_scalar(val, &len) : NULL;
-        if (!strcmp(key, "mass_g") && txt && len == 4 && !memcmp(txt, "auto", 4)) {
-            s->base.mass_auto = 1;
-            continue;
-        }
-        double x;
-        if ((st = get_number(c, val, key, &x))) return st;
-        if ((st = sw_design_set(&s->base, key, x))) return prefix_at(c, val, st, "set");
-    }
-    return SW_OK;
+    return read_design_set(c, &s->base, v, kn);
 }
 
 static int parse_motor_range(const ctx *c, sw_holes_problem *s, int t, struct fy_node *v, struct fy_node *kn)
@@ -183,18 +157,7 @@ static int parse_terrain_item(const ctx *c, sw_holes_problem *s, struct fy_node 
     } else if ((st = get_string(c, item, "terrain", name, sizeof name))) {
         return st;
     }
-    sw_terrain *tr = &s->terrains[t];
-    if (sw_terrain_preset(tr, name) != SW_OK) {
-        char path[2048];
-        resolve_path(c, name, path, sizeof path);
-        struct stat sb;
-        if (stat(path, &sb) != 0)
-            return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is neither a preset (glass-beads-1mm, poppy-seeds-lp, "
-                                                 "poppy-seeds-cp) nor a file (%s)", name, path);
-        if ((st = sw_terrain_load(tr, path))) return prefix_at(c, at, st, "terrain");
-    }
-    for (int i = 0; i < t; i++)
-        if (!strcmp(s->terrains[i].name, tr->name)) return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is given twice", tr->name);
+    if ((st = read_terrain_named(c, &s->terrains[t], name, at, s->terrains, t))) return st;
     s->weights[t] = weight;
     s->n_terrains++;
     return SW_OK;
@@ -324,11 +287,7 @@ int sw_holes_problem_load_string(sw_holes_problem *out, const char *text, size_t
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_holes_problem_load_string: out is NULL");
     ctx c = {name ? name : "<string>", base_dir, NULL};
-    if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", c.file);
-    if (len > SW_MAX_INPUT_BYTES) return sw__seterr(SW_ERR_IO, "%s: larger than the limit of %zu bytes", c.file, SW_MAX_INPUT_BYTES);
-    if (len == 0 || sw__yaml_blank(text, len)) return sw__seterr(SW_ERR_PARSE, "%s: the problem file is empty", c.file);
-    if (memchr(text, '\0', len)) return sw__seterr(SW_ERR_PARSE, "%s: the file holds a NUL byte (not text)", c.file);
-    int st = sw__check_utf8(c.file, text, len);
+    int st = check_text(c.file, text, len, "problem file");
     if (st) return st;
     sw_holes_problem *s = malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -339,16 +298,7 @@ int sw_holes_problem_load_string(sw_holes_problem *out, const char *text, size_t
     if (st) goto cleanup;
     int name_given = 0;
     if ((st = from_root(&c, s, root, &name_given))) goto cleanup;
-    if (!name_given && name) { /* the file name without folder and extension */
-        const char *b = strrchr(name, '/');
-        b = b ? b + 1 : name;
-        const char *dot = strrchr(b, '.');
-        size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
-        if (n > 0 && n < sizeof s->name && !strpbrk(b, "\\:*?\"<>|")) {
-            memcpy(s->name, b, n);
-            s->name[n] = '\0';
-        }
-    }
+    if (!name_given) name_from_path(s->name, sizeof s->name, name);
     if ((st = sw_holes_problem_validate(s))) {
         char msg[1000];
         snprintf(msg, sizeof msg, "%s", sw_errmsg());
@@ -371,10 +321,7 @@ int sw_holes_problem_load(sw_holes_problem *out, const char *path)
     int st = sw__read_text_file(path, "hole-set problem", &buf, &n);
     if (st) return st;
     char dir[2048];
-    const char *slash = strrchr(path, '/');
-    if (slash == path) snprintf(dir, sizeof dir, "/");
-    else if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
-    else dir[0] = '\0';
+    folder_of(dir, sizeof dir, path);
     st = sw_holes_problem_load_string(out, buf, n, path, dir[0] ? dir : NULL);
     free(buf);
     return st;

@@ -16,42 +16,28 @@
 #include "sidewind/io.h"
 #include "sidewind/text.h"
 
-static int afile_open(sw_atomic_file *a, const char *dir, const char *name)
-{
-    char path[4096];
-    int n = snprintf(path, sizeof path, "%s/%s", dir, name);
-    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
-    return sw_atomic_open(a, path, "w");
-}
-
-static void num(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
 static void write_set(FILE *f, const sw_holes_set *s, const sw_holes_problem *p, const char *indent)
 {
     fprintf(f, "{\n%s  \"k\": %d,\n%s  \"holes_deg\": [", indent, s->k, indent);
     for (int i = 0; i < s->k; i++) {
         fputs(i ? ", " : "", f);
-        num(f, s->holes_deg[i]);
+        sw_json_number(f, s->holes_deg[i]);
     }
     fprintf(f, "],\n%s  \"objective_mm_s\": ", indent);
-    num(f, s->objective);
+    sw_json_number(f, s->objective);
     fprintf(f, ",\n%s  \"objective_grid_mm_s\": ", indent);
-    num(f, s->objective_grid);
+    sw_json_number(f, s->objective_grid);
     fprintf(f, ",\n%s  \"terrains\": [", indent);
     for (int t = 0; t < p->n_terrains; t++) {
         const sw_holes_pick *k = &s->pick[t];
         fprintf(f, "%s\n%s    {\"terrain\": ", t ? "," : "", indent);
         sw_json_string(f, p->terrains[t].name);
         fprintf(f, ", \"hole\": %d, \"slope_deg\": ", k->hole);
-        num(f, k->slope_deg);
+        sw_json_number(f, k->slope_deg);
         fputs(", \"motor_rps\": ", f);
-        num(f, k->motor_rps);
+        sw_json_number(f, k->motor_rps);
         fputs(", \"speed_mm_s\": ", f);
-        num(f, k->speed_mm_s);
+        sw_json_number(f, k->speed_mm_s);
         fprintf(f, ", \"stuck\": %s}", k->stuck ? "true" : "false");
     }
     fprintf(f, "\n%s  ]\n%s}", indent, indent);
@@ -62,26 +48,26 @@ static int write_json(FILE *f, const sw_holes_result *r, const sw_holes_problem 
     fputs("{\n  \"problem\": {\"name\": ", f);
     sw_json_string(f, p->name);
     fprintf(f, ", \"k\": %d, \"objective\": \"%s\", \"step_deg\": ", p->k, sw_holes_objective_str(p->objective));
-    num(f, p->step_deg);
+    sw_json_number(f, p->step_deg);
     fputs(", \"slope_range_deg\": [", f);
-    num(f, r->grid_deg[0]);
+    sw_json_number(f, r->grid_deg[0]);
     fputs(", ", f);
-    num(f, r->grid_deg[r->n_grid - 1]);
+    sw_json_number(f, r->grid_deg[r->n_grid - 1]);
     fputs("], \"terrains\": [", f);
     for (int t = 0; t < p->n_terrains; t++) {
         fputs(t ? ", " : "", f);
         fputs("{\"terrain\": ", f);
         sw_json_string(f, p->terrains[t].name);
         fputs(", \"weight\": ", f);
-        num(f, p->weights[t]);
+        sw_json_number(f, p->weights[t]);
         fputs(", \"motor_rps\": ", f);
         if (isnan(p->rps_min[t])) {
-            num(f, p->base.motor_rps);
+            sw_json_number(f, p->base.motor_rps);
         } else {
             fputs("{\"min\": ", f);
-            num(f, p->rps_min[t]);
+            sw_json_number(f, p->rps_min[t]);
             fputs(", \"max\": ", f);
-            num(f, p->rps_max[t]);
+            sw_json_number(f, p->rps_max[t]);
             fputs("}", f);
         }
         fputs("}", f);
@@ -91,18 +77,18 @@ static int write_json(FILE *f, const sw_holes_result *r, const sw_holes_problem 
     fputs(",\n  \"next\": ", f);
     write_set(f, &r->next, p, "  ");
     fputs(",\n  \"gain_mm_s\": ", f);
-    num(f, r->gain_mm_s);
+    sw_json_number(f, r->gain_mm_s);
     fputs(",\n  \"built\": {\"objective_mm_s\": ", f);
-    num(f, r->objective_built);
+    sw_json_number(f, r->objective_built);
     fputs(", \"speed_mm_s\": [", f);
     for (int t = 0; t < p->n_terrains; t++) {
         fputs(t ? ", " : "", f);
-        num(f, r->speed_built_mm_s[t]);
+        sw_json_number(f, r->speed_built_mm_s[t]);
     }
     fputs("], \"mass_grid_g\": ", f);
-    num(f, r->mass_grid_g);
+    sw_json_number(f, r->mass_grid_g);
     fputs(", \"mass_built_g\": ", f);
-    num(f, r->mass_built_g);
+    sw_json_number(f, r->mass_built_g);
     fprintf(f, ", \"mass_auto\": %s, \"buildable\": %s, \"margin_failed\": ", p->base.mass_auto ? "true" : "false",
             r->buildable ? "true" : "false");
     sw_json_string(f, r->margin_failed);
@@ -112,13 +98,13 @@ static int write_json(FILE *f, const sw_holes_result *r, const sw_holes_problem 
     fprintf(f, "  \"subsets\": %ld,\n  \"sets_skipped\": %ld,\n  \"evaluations\": %ld,\n  \"untrusted\": %ld,\n", r->subsets,
             r->sets_skipped, r->evaluations, r->untrusted);
     fputs("  \"time_s\": {\"grid\": ", f);
-    num(f, r->time_grid);
+    sw_json_number(f, r->time_grid);
     fputs(", \"enumerate\": ", f);
-    num(f, r->time_enumerate);
+    sw_json_number(f, r->time_enumerate);
     fputs(", \"refine\": ", f);
-    num(f, r->time_refine);
+    sw_json_number(f, r->time_refine);
     fputs(", \"wall\": ", f);
-    num(f, r->wall_time);
+    sw_json_number(f, r->wall_time);
     fputs("}\n}\n", f);
     return SW_OK;
 }
@@ -142,15 +128,15 @@ int sw_holes_write(const sw_holes_result *r, const sw_holes_problem *p, const ch
     int st = sw__mkdir_p(dir);
     if (st) return st;
     sw_atomic_file a;
-    if ((st = afile_open(&a, dir, "holes.yaml"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "holes.yaml"))) return st;
     sw_design d = r->design;
     snprintf(d.name, sizeof d.name, "%s", p->name);
     st = sw_design_write_yaml(a.f, &d);
     if ((st = sw_atomic_commit(&a, st == SW_OK)) != SW_OK) return st ? st : sw__seterr(SW_ERR_IO, "%s: not written", a.path);
-    if ((st = afile_open(&a, dir, "holes.json"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "holes.json"))) return st;
     write_json(a.f, r, p);
     if ((st = sw_atomic_commit(&a, 1))) return st;
-    if ((st = afile_open(&a, dir, "grid.csv"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "grid.csv"))) return st;
     write_grid(a.f, r, p);
     return sw_atomic_commit(&a, 1);
 }

@@ -16,21 +16,6 @@
 #include "sidewind/text.h"
 #include "sidewind/io.h"
 
-/* dir/name, written atomically (src/fsutil.c) */
-static int afile_open(sw_atomic_file *a, const char *dir, const char *name)
-{
-    char path[4096];
-    int n = snprintf(path, sizeof path, "%s/%s", dir, name);
-    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
-    return sw_atomic_open(a, path, "w");
-}
-
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
 static void csv_num(FILE *f, double v)
 {
     if (isnan(v)) return;
@@ -110,7 +95,7 @@ static void write_best_result(const sw_opt_result *r, const sw_problem *s, int k
             fprintf(f, ", \"%s\": %s", q->name, v != 0 ? "true" : "false");
         } else {
             fprintf(f, ", \"%s\": ", q->name);
-            json_num(f, v);
+            sw_json_number(f, v);
         }
     }
     fputs("}", f);
@@ -142,18 +127,18 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
         fputs(", \"dh_mode\": ", f);
         sw_json_string(f, sw_dh_mode_str(s->terrains[k].dh_mode));
         fputs(", \"weight\": ", f);
-        json_num(f, s->weights[k] / ws);
+        sw_json_number(f, s->weights[k] / ws);
         fputs("}", f);
     }
     fprintf(f, "],\n  \"found\": %s,\n  \"feasible\": %s,\n  \"best_objective\": ", r->found ? "true" : "false",
             r->feasible ? "true" : "false");
-    json_num(f, r->found ? r->best.objective : NAN);
+    sw_json_number(f, r->found ? r->best.objective : NAN);
     fputs(",\n  \"best\": {", f);
     for (int i = 0; i < s->n_vars && r->found; i++) {
         fputs(i ? ", " : "", f);
         sw_json_string(f, s->vars[i].key);
         fputs(": ", f);
-        json_num(f, r->best.x[i]);
+        sw_json_number(f, r->best.x[i]);
     }
     fputs("},\n  \"best_at_bound\": {", f);
     for (int i = 0; i < s->n_vars && r->found; i++) {
@@ -175,7 +160,7 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
     sw_json_string(f, s->base.mass_auto ? "auto: the printed parts of each evaluated design, plus the motor"
                                         : "the design's mass_g");
     fputs(", \"best_mass_g\": ", f);
-    json_num(f, r->found ? r->best_design.mass * 1e3 : NAN);
+    sw_json_number(f, r->found ? r->best_design.mass * 1e3 : NAN);
     fputs("}", f);
     sw__opt_sens_json(f, r, s); /* "active" and "sensitivities" (sensitivity.c) */
     fputs(",\n  \"best_results\": [", f);
@@ -190,11 +175,11 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
         fputs(j ? ",\n    {\"quantity\": " : "\n    {\"quantity\": ", f);
         sw_json_string(f, c->quantity);
         fputs(", \"min\": ", f);
-        json_num(f, c->lower);
+        sw_json_number(f, c->lower);
         fputs(", \"max\": ", f);
-        json_num(f, c->upper);
+        sw_json_number(f, c->upper);
         fputs(", \"value\": ", f);
-        json_num(f, v);
+        sw_json_number(f, v);
         fprintf(f, ", \"applies\": %s, \"holds\": %s, \"implicit\": %s}", applies ? "true" : "false",
                 r->found && holds ? "true" : "false", c->implicit ? "true" : "false");
     }
@@ -206,19 +191,19 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
         const sw_opt_run *ru = &r->runs[k];
         fprintf(f, "%s{\"combination\": %d, \"start\": %d, \"evaluations\": %ld, \"best_objective\": ",
                 k ? ",\n    " : "\n    ", ru->combination, ru->start, ru->evaluations);
-        json_num(f, ru->best_objective);
+        sw_json_number(f, ru->best_objective);
         fputs(", \"stop_reason\": ", f);
         sw_json_string(f, ru->stop_reason);
         fputs("}", f);
     }
     fputs("],\n  \"wall_time_s\": ", f);
-    json_num(f, r->wall_time);
+    sw_json_number(f, r->wall_time);
     fputs(",\n  \"stop_reason\": ", f);
     sw_json_string(f, r->stop_reason);
     fprintf(f, ",\n  \"seed\": %lu,\n  \"max_evaluations\": %ld,\n  \"stuck_guidance\": %s,\n", s->seed,
             s->max_evaluations, s->stuck_guidance ? "true" : "false");
     fprintf(f, "  \"model\": {\"n_phi\": %d, \"n_psi\": %d, \"tol\": ", s->model.n_phi, s->model.n_psi);
-    json_num(f, s->model.tol);
+    sw_json_number(f, s->model.tol);
     fputs("},\n  \"files\": {\"history\": \"history.csv\", \"summary\": \"summary.json\"}\n}\n", f);
 }
 
@@ -230,7 +215,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
     sw_atomic_file a;
     int wrote_design = 0;
     if (r->found) {
-        if ((st = afile_open(&a, dir, "best.yaml"))) return st;
+        if ((st = sw_atomic_open_in(&a, dir, "best.yaml"))) return st;
         fprintf(a.f, "# best design of study %s: %s, %s = %.10g (%s)\n", s->name, sw_objective_str(&s->objective),
                 sw_objective_quantity(&s->objective), r->best.objective, sw_eval_status_str(r->best.status));
         fprintf(a.f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
@@ -240,10 +225,10 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
         if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
         wrote_design = 1;
     }
-    if ((st = afile_open(&a, dir, "history.csv"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "history.csv"))) return st;
     write_history(r, s, a.f);
     if ((st = sw_atomic_commit(&a, 1))) return st;
-    if ((st = afile_open(&a, dir, "summary.json"))) return st;
+    if ((st = sw_atomic_open_in(&a, dir, "summary.json"))) return st;
     write_summary(r, s, a.f, wrote_design);
     if ((st = sw_atomic_commit(&a, 1))) return st;
     return SW_OK;

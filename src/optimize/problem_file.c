@@ -46,27 +46,7 @@ static int design_key_at(const ctx *c, struct fy_node *kn, const char *key)
 
 static int parse_set(const ctx *c, sw_problem *s, struct fy_node *v, struct fy_node *kn)
 {
-    int st = want_mapping(c, v, kn, "set");
-    if (st) return st;
-    seen_keys seen = {.n = 0};
-    void *it = NULL;
-    struct fy_node_pair *p;
-    while ((p = fy_node_mapping_iterate(v, &it))) {
-        struct fy_node *k = fy_node_pair_key(p), *val = fy_node_pair_value(p);
-        char key[SW_OPT_KEY_MAX];
-        if ((st = get_key(c, k, key, sizeof key)) || (st = design_key_at(c, k, key)) || (st = check_dup(c, &seen, key, k)))
-            return st;
-        size_t len = 0;
-        const char *txt = is_scalar(val) ? fy_node_get_scalar(val, &len) : NULL;
-        if (!strcmp(key, "mass_g") && txt && len == 4 && !memcmp(txt, "auto", 4)) {
-            s->base.mass_auto = 1; /* each evaluated design weighed (sw_problem_design) */
-            continue;
-        }
-        double x;
-        if ((st = get_number(c, val, key, &x))) return st;
-        if ((st = sw_design_set(&s->base, key, x))) return prefix_at(c, val, st, "set");
-    }
-    return SW_OK;
+    return read_design_set(c, &s->base, v, kn);
 }
 
 /* An objective's text, parsed against the study's terrains. */
@@ -154,19 +134,7 @@ static int parse_terrain_item(const ctx *c, sw_problem *s, struct fy_node *item)
     } else if ((st = get_string(c, item, "terrain", name, sizeof name))) {
         return st;
     }
-    sw_terrain *t = &s->terrains[s->n_terrains];
-    if (sw_terrain_preset(t, name) != SW_OK) {
-        char path[2048];
-        resolve_path(c, name, path, sizeof path);
-        struct stat sb;
-        if (stat(path, &sb) != 0)
-            return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is neither a preset (glass-beads-1mm, poppy-seeds-lp, "
-                                                 "poppy-seeds-cp) nor a file (%s)", name, path);
-        if ((st = sw_terrain_load(t, path))) return prefix_at(c, at, st, "terrain");
-    }
-    for (int i = 0; i < s->n_terrains; i++)
-        if (!strcmp(s->terrains[i].name, t->name))
-            return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is given twice", t->name);
+    if ((st = read_terrain_named(c, &s->terrains[s->n_terrains], name, at, s->terrains, s->n_terrains))) return st;
     s->weights[s->n_terrains] = weight;
     s->n_terrains++;
     return SW_OK;
@@ -575,12 +543,7 @@ static int load_text(sw_problem *out, sw_study_cases *cases, const char *text, s
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_problem_load_string: out is NULL");
     ctx c = {name ? name : "<string>", base_dir, NULL};
-    if (!text && len) return sw__seterr(SW_ERR_INVALID, "%s: no text given", c.file);
-    if (len > SW_MAX_INPUT_BYTES)
-        return sw__seterr(SW_ERR_IO, "%s: study file is larger than the limit of %zu bytes", c.file, SW_MAX_INPUT_BYTES);
-    if (len == 0 || sw__yaml_blank(text, len)) return sw__seterr(SW_ERR_PARSE, "%s: the study file is empty", c.file);
-    if (memchr(text, '\0', len)) return sw__seterr(SW_ERR_PARSE, "%s: the file holds a NUL byte (not text)", c.file);
-    int u8 = sw__check_utf8(c.file, text, len); /* libfyaml can hang on invalid UTF-8 */
+    int u8 = check_text(c.file, text, len, "study file");
     if (u8) return u8;
     sw_problem *s = malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -592,16 +555,7 @@ static int load_text(sw_problem *out, sw_study_cases *cases, const char *text, s
     int name_given = 0;
     st = study_from_root(&c, s, root, &name_given, cases);
     if (st) goto cleanup;
-    if (!name_given && name) { /* the file name without folder and extension */
-        const char *b = strrchr(name, '/');
-        b = b ? b + 1 : name;
-        const char *dot = strrchr(b, '.');
-        size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
-        if (n > 0 && n < sizeof s->name && !strpbrk(b, "\\:*?\"<>|")) {
-            memcpy(s->name, b, n);
-            s->name[n] = '\0';
-        }
-    }
+    if (!name_given) name_from_path(s->name, sizeof s->name, name);
     if ((st = sw_problem_validate(s))) {
         char msg[1000];
         snprintf(msg, sizeof msg, "%s", sw_errmsg());
@@ -629,10 +583,7 @@ static int load_file(sw_problem *out, sw_study_cases *cases, const char *path)
     int st = sw__read_text_file(path, "study", &buf, &n);
     if (st) return st;
     char dir[2048];
-    const char *slash = strrchr(path, '/');
-    if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
-    else dir[0] = '\0';
-    if (slash == path) snprintf(dir, sizeof dir, "/");
+    folder_of(dir, sizeof dir, path);
     st = load_text(out, cases, buf, n, path, dir[0] ? dir : NULL);
     free(buf);
     return st;

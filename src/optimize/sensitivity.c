@@ -627,12 +627,6 @@ void sw_opt_sensitivity_order(const sw_opt_sensitivity *t, int *idx)
 
 /* ---- summary.json: "active" and "sensitivities" (output.c calls this) -------- */
 
-static void jnum(FILE *f, double v)
-{
-    if (isfinite(v)) fprintf(f, "%.10g", v);
-    else fputs("null", f);
-}
-
 static void json_active(FILE *f, const sw_opt_active *a)
 {
     fputs("{\"kind\": ", f);
@@ -640,15 +634,15 @@ static void json_active(FILE *f, const sw_opt_active *a)
     fputs(", \"name\": ", f);
     sw_json_string(f, a->name);
     fprintf(f, ", \"side\": \"%s\", \"value\": ", a->side < 0 ? "lower" : "upper");
-    jnum(f, a->value);
+    sw_json_number(f, a->value);
     fputs(", \"bound\": ", f);
-    jnum(f, a->bound);
+    sw_json_number(f, a->bound);
     fputs(", \"multiplier\": ", f);
-    jnum(f, a->multiplier);
+    sw_json_number(f, a->multiplier);
     fputs(", \"widen_gain\": ", f);
-    jnum(f, a->widen_gain);
+    sw_json_number(f, a->widen_gain);
     fputs(", \"scale\": ", f);
-    jnum(f, a->scale);
+    sw_json_number(f, a->scale);
     fputs(", \"advice\": ", f);
     sw_json_string(f, a->advice);
     fputs("}", f);
@@ -660,13 +654,13 @@ static void json_param(FILE *f, const sw_opt_sensitivity *t, const sw_opt_sens_p
     fputs("{\"name\": ", f);
     sw_json_string(f, q->name);
     fprintf(f, ", \"kind\": \"%s\", \"value\": ", kinds[q->kind < 0 || q->kind > 2 ? 0 : q->kind]);
-    jnum(f, q->value);
+    sw_json_number(f, q->value);
     fputs(", \"step\": ", f);
-    jnum(f, q->step);
+    sw_json_number(f, q->step);
     fputs(", \"dfdp\": ", f);
-    jnum(f, q->dfdp);
+    sw_json_number(f, q->dfdp);
     fputs(", \"elasticity\": ", f);
-    jnum(f, q->elasticity);
+    sw_json_number(f, q->elasticity);
     fputs(", \"constraints\": [", f);
     int n = 0;
     for (int a = 0; a < t->n_active; a++) {
@@ -674,9 +668,9 @@ static void json_param(FILE *f, const sw_opt_sensitivity *t, const sw_opt_sens_p
         fputs(n++ ? ", {\"name\": " : "{\"name\": ", f);
         sw_json_string(f, t->active[a].name);
         fputs(", \"dgdp\": ", f);
-        jnum(f, q->dg[a]);
+        sw_json_number(f, q->dg[a]);
         fputs(", \"elasticity\": ", f);
-        jnum(f, q->eg[a]);
+        sw_json_number(f, q->eg[a]);
         fputs("}", f);
     }
     fputs("], \"note\": ", f);
@@ -721,13 +715,13 @@ void sw__opt_sens_json(FILE *f, const sw_opt_result *r, const sw_problem *s)
     fprintf(f, "{\"computed\": %s, \"message\": ", t->ok ? "true" : "false");
     sw_json_string(f, t->message);
     fputs(", \"objective\": ", f);
-    jnum(f, t->objective);
+    sw_json_number(f, t->objective);
     fputs(", \"relative_step\": ", f);
-    jnum(f, t->rel_step);
+    sw_json_number(f, t->rel_step);
     fputs(", \"kkt_residual\": ", f);
-    jnum(f, t->kkt_residual);
+    sw_json_number(f, t->kkt_residual);
     fprintf(f, ", \"evaluations\": %ld,\n    \"wall_time_s\": ", t->evaluations);
-    jnum(f, t->wall_time);
+    sw_json_number(f, t->wall_time);
     fputs(",\n    \"parameters\": [", f);
     for (int k = 0; k < t->n_params; k++) {
         fputs(k ? ",\n      " : "\n      ", f);
