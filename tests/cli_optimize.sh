@@ -84,10 +84,10 @@ assert s["wall_time_s"] < 10 or "SW_VALGRIND" in __import__("os").environ  # mem
 EOF
 
 # the same seed: the same history
-run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/pr2"
+run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/pr2" --no-sensitivities
 if cmp -s "$TMP/pr/history.csv" "$TMP/pr2/history.csv"; then ok "paper-robot study twice: the same history"
 else bad "paper-robot study twice: histories differ"; fi
-run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/pr3" --seed 5
+run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/pr3" --seed 5 --no-sensitivities
 if cmp -s "$TMP/pr/history.csv" "$TMP/pr3/history.csv"; then bad "--seed 5: the same history as seed 1"
 else ok "--seed 5: another history"; fi
 
@@ -95,7 +95,7 @@ else ok "--seed 5: another history"; fi
 mkdir "$TMP/cwd"
 printf 'print_level 5\n' >"$TMP/cwd/ipopt.opt" # must not be read
 rc=0
-(cd "$TMP/cwd" && timeout $((60 * SW_TIME_SCALE)) "$SW" optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/ip" --algorithm ipopt) \
+(cd "$TMP/cwd" && timeout $((60 * SW_TIME_SCALE)) "$SW" optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/ip" --algorithm ipopt --no-sensitivities) \
     >"$TMP/out" 2>"$TMP/err" || rc=$?
 expect_rc "paper-robot study with ipopt" 0
 expect_quiet "ipopt run"
@@ -112,7 +112,7 @@ EOF
 
 # ---- NLopt by name ------------------------------------------------------------------------
 for alg in nlopt:LN_BOBYQA nlopt:GN_ORIG_DIRECT_L nlopt:LD_SLSQP; do
-    run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/$alg" --algorithm "$alg"
+    run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/$alg" --algorithm "$alg" --no-sensitivities
     expect_rc "paper-robot study with $alg" 0
     expect_out "paper-robot study with $alg" "algorithm      $alg"
 done
@@ -120,7 +120,7 @@ done
 # ---- geometry (discrete coils) and robust (three terrains) studies, default folder ----------
 mkdir "$TMP/work"
 rc=0
-(cd "$TMP/work" && timeout $((60 * SW_TIME_SCALE)) "$SW" optimize "$STUDIES/study-geometry.yaml") >"$TMP/out" 2>"$TMP/err" || rc=$?
+(cd "$TMP/work" && timeout $((60 * SW_TIME_SCALE)) "$SW" optimize "$STUDIES/study-geometry.yaml" --no-sensitivities) >"$TMP/out" 2>"$TMP/err" || rc=$?
 expect_rc "geometry study" 0
 expect_out "geometry study" "enumerated: all 3 combinations"
 if [ -f "$TMP/work/export/geometry/best.yaml" ]; then ok "geometry study: default folder export/geometry/"
@@ -139,7 +139,7 @@ assert ax["value"] <= 450
 EOF
 
 rc=0
-(cd "$TMP/work" && timeout $((60 * SW_TIME_SCALE)) "$SW" optimize "$STUDIES/study-robust.yaml" -o rob) >"$TMP/out" 2>"$TMP/err" || rc=$?
+(cd "$TMP/work" && timeout $((60 * SW_TIME_SCALE)) "$SW" optimize "$STUDIES/study-robust.yaml" -o rob --no-sensitivities) >"$TMP/out" 2>"$TMP/err" || rc=$?
 expect_rc "robust study" 0
 expect_out "robust study" "worst_case_speed_mm_s"
 pycheck "robust: the objective is the smallest of the three speeds" "$TMP/work/rob/summary.json" <<'EOF'
@@ -160,7 +160,7 @@ constraints:
   speed_mm_s: {min: 1000}
 stop: {max_evaluations: 60}
 EOF
-run optimize "$TMP/infeasible.yaml" -o "$TMP/inf"
+run optimize "$TMP/infeasible.yaml" -o "$TMP/inf" --no-sensitivities
 expect_rc "infeasible study" 1
 expect_err "infeasible study" "no feasible design found"
 pycheck "infeasible study: summary says so" "$TMP/inf/summary.json" "$TMP/inf/history.csv" <<'EOF'

@@ -55,7 +55,7 @@ grep -q "helix_clearance_mm: {min: 0}" "$TMP/geo-free.yaml" && ok "study without
     bad "the study-geometry.yaml edit did not apply"
 for study in "$SRC/designs/study-geometry.yaml" "$TMP/geo-free.yaml"; do
     name=$(basename "$study" .yaml)
-    run optimize "$study" -o "$TMP/$name" --quiet
+    run optimize "$study" -o "$TMP/$name" --quiet --no-sensitivities
     expect_rc "optimize $name" 0
     pycheck "$name: buildability_margin >= 0 holds, implicit" "$TMP/$name/summary.json" <<'PY'
 import json, sys

@@ -58,13 +58,27 @@ sed 's/^seed: 1$/seed: 1\nsensitivities: false/' "$STUDIES/study-paper-robot.yam
 sed -i "s|^design: huang2023.yaml|design: $STUDIES/huang2023.yaml|" "$TMP/nosens.yaml"
 run optimize "$TMP/nosens.yaml" -o "$TMP/ns"
 expect_rc "sensitivities: false" 0
-expect_out "sensitivities: false says so" "not computed (sensitivities: false in the study)"
+expect_out "sensitivities: false says so" "not computed (sensitivities: false, or --no-sensitivities)"
 pycheck "sensitivities: false: summary.json still lists the bounds, without slopes" "$TMP/ns/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 assert s["sensitivities"]["computed"] is False
 assert {a["name"] for a in s["active"]} == {"anchor.slope_deg", "motor.speed_rps"}
 assert all(a["multiplier"] is None for a in s["active"])
+PY
+# --no-sensitivities: the same as the study key, and the search itself is
+# untouched (its history is the default run's, bit for bit: the
+# sensitivities only add evaluations after the search)
+run optimize "$STUDIES/study-paper-robot.yaml" -o "$TMP/nsopt" --no-sensitivities
+expect_rc "--no-sensitivities" 0
+expect_out "--no-sensitivities says so" "not computed (sensitivities: false, or --no-sensitivities)"
+cmp -s "$TMP/nsopt/history.csv" "$TMP/pr/history.csv" && ok "--no-sensitivities: history.csv is the default run's" ||
+    bad "--no-sensitivities changed the search's history"
+pycheck "--no-sensitivities: summary.json says not computed, same best" "$TMP/nsopt/summary.json" "$TMP/pr/summary.json" <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert a["sensitivities"]["computed"] is False and b["sensitivities"]["computed"] is True
+assert a["best"] == b["best"], (a["best"], b["best"])
 PY
 sed 's/^sensitivities: false/sensitivities: maybe/' "$TMP/nosens.yaml" >"$TMP/badsens.yaml"
 run optimize "$TMP/badsens.yaml" -o "$TMP/bs"

@@ -19,6 +19,8 @@ trap 'rm -rf "$TMP"' EXIT
 # so that scripts calling "$SW" directly are covered too; valgrind writes to
 # one log per process (never to the program's stderr, which tests read), and
 # `finish` fails the script if any log shows an error or a definite leak.
+# SW_TIMES_LOG=FILE appends each run's end time, start time and arguments
+# (to find what dominates the valgrind stage).
 # OMP_WAIT_POLICY=passive: valgrind runs one thread at a time, and OpenMP
 # threads spinning at a barrier would only burn time.
 if [ -n "${SW_VALGRIND:-}" ]; then
@@ -38,7 +40,13 @@ for a in "\$@"; do
     [ "\$prev" = --mass ] && [ "\$a" = auto ] && exec "$SW_REAL" "\$@"
     prev=\$a
 done
-OMP_WAIT_POLICY=passive exec $SW_VALGRIND --log-file="$TMP/vg/log/%p.log" "$SW_REAL" "\$@"
+if [ -z "${SW_TIMES_LOG:-}" ]; then
+    OMP_WAIT_POLICY=passive exec $SW_VALGRIND --log-file="$TMP/vg/log/%p.log" "$SW_REAL" "\$@"
+fi
+t0=\$(date +%s.%N); rc=0
+OMP_WAIT_POLICY=passive $SW_VALGRIND --log-file="$TMP/vg/log/%p.log" "$SW_REAL" "\$@" || rc=\$?
+echo "\$(date +%s.%N) \$t0 \$*" >>"${SW_TIMES_LOG:-}"
+exit \$rc
 EOF_VG
     chmod +x "$TMP/vg/bin/sidewind"
     SW=$TMP/vg/bin/sidewind

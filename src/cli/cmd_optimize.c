@@ -12,7 +12,7 @@
 
 static const char optimize_usage[] =
     "usage: sidewind optimize STUDY.yaml [-o DIR] [--algorithm A] [--seed N]\n"
-    "                         [--max-evaluations N] [--jobs N] [--quiet]\n"
+    "                         [--max-evaluations N] [--jobs N] [--no-sensitivities] [--quiet]\n"
     "       sidewind optimize --quantities\n"
     "\n"
     "Optimize a design: the study file names the base design, the terrains,\n"
@@ -27,6 +27,8 @@ static const char optimize_usage[] =
     "  --seed N               override the study's seed\n"
     "  --max-evaluations N    override the budget of each discrete combination\n"
     "  --jobs N               threads (default: all cores)\n"
+    "  --no-sensitivities     skip the sensitivities at the optimum (as the study key\n"
+    "                         sensitivities: false; they cost more evaluations than most searches)\n"
     "  --quiet                no progress line (it shows only on a terminal)\n"
     "  --quantities           list the quantities constraints can bound\n"
     "  -h, --help             this help\n"
@@ -105,7 +107,7 @@ static void report_sensitivity(const sw_problem *s, const sw_opt_result *r, cons
     const sw_opt_sensitivity *t = r->sensitivity;
     const char *q = sw_objective_quantity(&s->objective);
     if (!t) {
-        if (s->no_sensitivities) printf("  sensitivity    not computed (sensitivities: false in the study)\n");
+        if (s->no_sensitivities) printf("  sensitivity    not computed (sensitivities: false, or --no-sensitivities)\n");
         return;
     }
     if (!t->ok) {
@@ -236,7 +238,7 @@ int cmd_optimize(int argc, char **argv)
 {
     const char *study = NULL, *dir = NULL, *alg = NULL;
     long seed = -1, maxev = 0, jobs = 0;
-    int quiet = 0;
+    int quiet = 0, no_sens = 0;
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i], *val = NULL;
         int takes = !strcmp(o, "-o") || !strcmp(o, "--output") || !strcmp(o, "--algorithm") || !strcmp(o, "--seed") ||
@@ -263,6 +265,8 @@ int cmd_optimize(int argc, char **argv)
             if (cli_opt_jobs(val, &jobs)) return CLI_INPUT;
         } else if (!strcmp(o, "--quiet")) {
             quiet = 1;
+        } else if (!strcmp(o, "--no-sensitivities")) {
+            no_sens = 1;
         } else if (o[0] == '-' && o[1]) {
             return cli_fail(CLI_INPUT, "optimize: unknown option '%s' (see sidewind optimize --help)", o);
         } else if (!study) {
@@ -279,7 +283,9 @@ int cmd_optimize(int argc, char **argv)
     if (!st) st = sw_parts_resolve_mass(&s->base, study); /* the base design's mass_g: auto */
     if (st) {
         free(s);
-        return cli_fail_status(st);
+        int rc = cli_fail_status(st);
+        if (strstr(sw_errmsg(), "unknown quantity")) fputs("sidewind: 'sidewind optimize --quantities' lists them\n", stderr);
+        return rc;
     }
     if (alg) {
         if (strlen(alg) >= sizeof s->algorithm) {
@@ -291,6 +297,7 @@ int cmd_optimize(int argc, char **argv)
     if (seed >= 0) s->seed = (unsigned long)seed;
     if (maxev > 0) s->max_evaluations = maxev;
     if (jobs > 0) s->threads = (int)jobs;
+    if (no_sens) s->no_sensitivities = 1;
     if ((st = sw_problem_validate(s))) {
         free(s);
         return cli_fail_status(st);

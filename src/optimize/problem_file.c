@@ -292,8 +292,8 @@ static int parse_constraints(const ctx *c, sw_problem *s, struct fy_node *v, str
         if ((st = get_key(c, k, q, sizeof q)) || (st = check_dup(c, &seen, q, k))) return st;
         if (!sw_opt_quantity_find(q) && !strpbrk(q, " +-@")) {
             const char *sug = sw_opt_quantity_suggest(q);
-            return err_at(c, k, SW_ERR_PARSE, "unknown quantity '%s'%s%s%s (the quantities are listed by "
-                                              "'sidewind optimize --quantities')", q, sug ? " (did you mean '" : "",
+            return err_at(c, k, SW_ERR_PARSE, "unknown quantity '%s'%s%s%s (the quantities are those "
+                                              "of include/sidewind/quantities.h)", q, sug ? " (did you mean '" : "",
                           sug ? sug : "", sug ? "'?)" : "");
         }
         if (!sw_opt_quantity_find(q)) { /* an expression: "mean cost_of_transport", "speed_mm_s@T", sums */

@@ -707,7 +707,7 @@ void sw__opt_sens_json(FILE *f, const sw_opt_result *r, const sw_problem *s)
     }
     fputs("],\n  \"sensitivities\": ", f);
     if (!t) {
-        fputs(s->no_sensitivities ? "{\"computed\": false, \"message\": \"sensitivities: false in the study\"}"
+        fputs(s->no_sensitivities ? "{\"computed\": false, \"message\": \"not asked for (sensitivities: false)\"}"
                                   : "{\"computed\": false, \"message\": \"not computed\"}",
               f);
         return;

@@ -466,7 +466,7 @@ int sw__study_db_open_rw(sqlite3 **out, const char *path, uint64_t hash, int sha
     if (!st && strcmp(h, want))
         st = sw__seterr(SW_ERR_PARSE, "%s: the database holds a different study (plan hash %s; the study file now "
                                       "gives %s): the study file changed since the database was made; run it into "
-                                      "a new database (--db) instead of resuming", path, h, want);
+                                      "a new database instead of resuming", path, h, want);
     if (!st && (sh != shard || ns != n_shards))
         st = sw__seterr(SW_ERR_PARSE, "%s: the database is shard %d of %d, this run is shard %d of %d", path, sh, ns,
                         shard, n_shards);

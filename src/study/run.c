@@ -149,7 +149,7 @@ int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_pla
     struct stat sb;
     int exists = stat(db_path, &sb) == 0;
     if (exists && !o.resume)
-        return sw__seterr(SW_ERR_INVALID, "%s exists: resume it (--resume) or give another database (--db)", db_path);
+        return sw__seterr(SW_ERR_INVALID, "%s exists: resume it, or give another database", db_path);
     if (!exists && (st = sw__study_db_create(db_path, s, p, o.shard, o.n_shards))) return st;
     writer w = {.path = db_path, .o = &o, .t0 = t0};
     if ((st = sw__study_db_open_rw(&w.db, db_path, p->hash, o.shard, o.n_shards))) return st;
