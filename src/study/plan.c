@@ -146,6 +146,7 @@ static int expand_optimize(plan_buf *b, const sw_problem *s, const sw_case_gener
     if (g->algorithm[0]) snprintf(o->algorithm, sizeof o->algorithm, "%s", g->algorithm);
     if (g->has_seed) o->seed = g->seed;
     if (g->max_evaluations > 0) o->max_evaluations = g->max_evaluations;
+    o->no_sensitivities = 1; /* the plan takes the history only; the sensitivities would cost more than the search */
     sw_opt_result *r = NULL;
     int st = sw_problem_validate(o);
     if (!st) st = sw_optimize(&r, o, NULL, NULL);
