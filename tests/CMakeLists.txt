@@ -24,9 +24,11 @@ foreach(src ${SW_UNIT_TESTS})
     ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
 endforeach()
 # test_volume meshes the 4 parts of 200 random designs with CGAL (like
-# test_margins, a parts test): the sanitizer build checks 40 of them.
+# test_margins, a parts test): the sanitizer build checks 16 of them (it
+# looks for memory errors on the same code paths; 40 took 440 s of the CI's
+# 90 minutes, 11 s per design under ASan against 0.8 s in the release build).
 if(SIDEWIND_SANITIZE)
-  set_property(TEST test_volume APPEND PROPERTY ENVIRONMENT "SW_VOLUME_RANDOM=40")
+  set_property(TEST test_volume APPEND PROPERTY ENVIRONMENT "SW_VOLUME_RANDOM=16")
 endif()
 
 # Benchmarks: built here, run by hand (see README, Performance).
