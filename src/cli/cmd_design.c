@@ -1,5 +1,7 @@
-/* sidewind design show / terrain list|show: print resolved designs and
- * terrains (YAML by the library, JSON here). */
+/* sidewind design show|keys / terrain list|show: print resolved designs,
+ * the library's table of design keys (the docs' key table is generated from
+ * `design keys --markdown` by scripts/docs.py) and terrains (YAML by the
+ * library, JSON here). */
 #include <math.h>
 #include <string.h>
 
@@ -7,18 +9,23 @@
 
 static const char design_usage[] =
     "usage: sidewind design show [DESIGN] [--set KEY=VALUE]... [--json]\n"
+    "       sidewind design keys [--markdown]\n"
     "\n"
     "Print the complete resolved design: every key in file units (mm, deg,\n"
     "rev/s, g), keys left out of DESIGN filled from the embedded default\n"
     "(the paper's robot, huang2023), then the derived quantities.  The YAML\n"
     "output loads back to the same design.  Without DESIGN the embedded\n"
     "default is shown.\n"
+    "keys: every design key, one a line: key, type, range in file units (a\n"
+    "      parenthesis excludes the bound), the embedded default's value and\n"
+    "      the meaning with the unit.\n"
     "\n"
     "options:\n"
     "  --set KEY=VALUE  set a design key as a design file would (rod.coils=3), after the\n"
     "              file; repeatable, the last setting of a key wins: the output is the\n"
     "              design file of the design as set\n"
     "  --json      a JSON object with the same nested keys and a \"derived\" object\n"
+    "  --markdown  (keys) a Markdown table: key, meaning, range, default\n"
     "  -h, --help  this help\n";
 
 static const char terrain_usage[] =
@@ -216,6 +223,106 @@ static void json_terrain(FILE *f, const sw_terrain *t)
     fputs("\n}\n", f);
 }
 
+static int finish_output(void);
+
+/* ---- design keys: the library's key table ------------------------------- */
+
+/* A range bound as the docs write it: 1e4 rather than 10000, else %g. */
+static void format_bound(char *buf, size_t cap, double v)
+{
+    double e = v > 0 ? floor(log10(v) + 0.5) : 0;
+    if (v >= 1e4 && e < 300 && v == pow(10, e)) snprintf(buf, cap, "1e%d", (int)e);
+    else snprintf(buf, cap, "%g", v);
+}
+
+static void format_range(char *buf, size_t cap, const sw_key_info *k)
+{
+    char lo[24], hi[24];
+    if (k->type == SW_KEY_STRING) {
+        buf[0] = '\0';
+        return;
+    }
+    format_bound(lo, sizeof lo, k->min);
+    format_bound(hi, sizeof hi, k->max);
+    snprintf(buf, cap, "%c%s, %s%c", k->min_open ? '(' : '[', lo, hi, k->max_open ? ')' : ']');
+}
+
+/* The embedded default's value of key k in file units, as a file holds it. */
+static void format_default(char *buf, size_t cap, const sw_design *d, const sw_key_info *k)
+{
+    if (k->type == SW_KEY_STRING) {
+        snprintf(buf, cap, "%s", !strcmp(k->key, "name") ? d->name : "");
+    } else if (k->type == SW_KEY_LIST) {
+        size_t n = 0;
+        n += (size_t)snprintf(buf, cap, "[");
+        for (int i = 0; i < d->n_slope_holes && i < SW_MAX_SLOPE_HOLES && n < cap; i++) {
+            char v[40];
+            sw_format_scaled(v, sizeof v, d->slope_holes[i], k->scale);
+            n += (size_t)snprintf(buf + n, cap - n, "%s%s", i ? ", " : "", v);
+        }
+        if (n < cap) snprintf(buf + n, cap - n, "]");
+    } else {
+        sw_design_format_number(buf, cap, d, k->key);
+    }
+}
+
+static const char *key_type_name(sw_key_type t)
+{
+    switch (t) {
+    case SW_KEY_NUMBER: return "number";
+    case SW_KEY_INTEGER: return "integer";
+    case SW_KEY_STRING: return "string";
+    case SW_KEY_LIST: return "list";
+    }
+    return "?";
+}
+
+/* Markdown cell text: a '|' would end the cell. */
+static void md_cell(FILE *f, const char *s)
+{
+    for (; *s; s++) {
+        if (*s == '|') fputc('\\', f);
+        fputc(*s, f);
+    }
+}
+
+/* sidewind design keys [--markdown]: every key of sw_design_key() with its
+ * type, range and the embedded default's value. */
+static int design_keys(int argc, char **argv)
+{
+    int markdown = 0;
+    for (int i = 0; i < argc; i++) {
+        if (cli_is_help(argv[i])) {
+            fputs(design_usage, stdout);
+            return CLI_OK;
+        }
+        if (!strcmp(argv[i], "--markdown")) markdown = 1;
+        else return cli_fail(CLI_INPUT, "design keys: unexpected argument '%s' (see --help)", argv[i]);
+    }
+    if (cli_parse_only) return CLI_OK;
+    sw_design d;
+    sw_design_default(&d);
+    if (markdown) fputs("| key | meaning | type | range | default |\n|---|---|---|---|---|\n", stdout);
+    for (size_t i = 0; i < sw_design_key_count(); i++) {
+        const sw_key_info *k = sw_design_key(i);
+        char range[64], def[SW_MAX_SLOPE_HOLES * 42 + 4];
+        format_range(range, sizeof range, k);
+        format_default(def, sizeof def, &d, k);
+        if (!markdown) {
+            printf("%-28s %-8s %-12s %-22s %s\n", k->key, key_type_name(k->type), range[0] ? range : "-", def,
+                   k->help);
+            continue;
+        }
+        printf("| `%s` | ", k->key);
+        md_cell(stdout, k->help);
+        printf(" | %s | %s | ", key_type_name(k->type), range);
+        if (k->type == SW_KEY_STRING) printf("`%s`", def);
+        else md_cell(stdout, def);
+        fputs(" |\n", stdout);
+    }
+    return finish_output();
+}
+
 /* ---- commands ------------------------------------------------------------ */
 
 static int finish_output(void)
@@ -234,6 +341,7 @@ int cmd_design(int argc, char **argv)
         fputs(design_usage, stdout);
         return CLI_OK;
     }
+    if (!strcmp(argv[1], "keys")) return design_keys(argc - 2, argv + 2);
     if (strcmp(argv[1], "show") != 0)
         return cli_fail(CLI_INPUT, "design: unknown subcommand '%s' (try 'sidewind design --help')", argv[1]);
     const char *path;
