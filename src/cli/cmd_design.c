@@ -9,23 +9,29 @@
 
 static const char design_usage[] =
     "usage: sidewind design show [DESIGN] [--set KEY=VALUE]... [--json]\n"
-    "       sidewind design keys [--markdown]\n"
     "\n"
     "Print the complete resolved design: every key in file units (mm, deg,\n"
     "rev/s, g), keys left out of DESIGN filled from the embedded default\n"
     "(the paper's robot, huang2023), then the derived quantities.  The YAML\n"
     "output loads back to the same design.  Without DESIGN the embedded\n"
     "default is shown.\n"
-    "keys: every design key, one a line: key, type, range in file units (a\n"
-    "      parenthesis excludes the bound), the embedded default's value and\n"
-    "      the meaning with the unit.\n"
     "\n"
     "options:\n"
     "  --set KEY=VALUE  set a design key as a design file would (rod.coils=3), after the\n"
     "              file; repeatable, the last setting of a key wins: the output is the\n"
     "              design file of the design as set\n"
     "  --json      a JSON object with the same nested keys and a \"derived\" object\n"
-    "  --markdown  (keys) a Markdown table: key, meaning, range, default\n"
+    "  -h, --help  this help\n";
+
+static const char design_keys_usage[] =
+    "usage: sidewind design keys [--markdown]\n"
+    "\n"
+    "Every design key, one a line: key, type, range in file units (a\n"
+    "parenthesis excludes the bound), the embedded default's value and the\n"
+    "meaning with the unit.\n"
+    "\n"
+    "options:\n"
+    "  --markdown  a Markdown table: key, meaning, type, range, default\n"
     "  -h, --help  this help\n";
 
 static const char terrain_usage[] =
@@ -293,7 +299,7 @@ static int design_keys(int argc, char **argv)
     int markdown = 0;
     for (int i = 0; i < argc; i++) {
         if (cli_is_help(argv[i])) {
-            fputs(design_usage, stdout);
+            fputs(design_keys_usage, stdout);
             return CLI_OK;
         }
         if (!strcmp(argv[i], "--markdown")) markdown = 1;
@@ -334,11 +340,11 @@ static int finish_output(void)
 int cmd_design(int argc, char **argv)
 {
     if (argc < 2) {
-        fputs(design_usage, stderr);
+        fprintf(stderr, "%s\n%s", design_usage, design_keys_usage);
         return CLI_INPUT;
     }
     if (cli_is_help(argv[1])) {
-        fputs(design_usage, stdout);
+        printf("%s\n%s", design_usage, design_keys_usage);
         return CLI_OK;
     }
     if (!strcmp(argv[1], "keys")) return design_keys(argc - 2, argv + 2);

@@ -1,0 +1,415 @@
+#!/usr/bin/env python3
+"""Docs that cannot drift: regenerate the generated parts of README.md and
+docs/cli.md from the sidewind binary, and check what cannot be generated.
+
+A file of its own because the tables it writes come from the binary (the
+library's key table through `sidewind design keys --markdown`, the command
+list through `sidewind --help` and each command's --help), so that the docs
+follow the code instead of a copy of it; tests/docs_sync.sh runs `--check`.
+
+Generated blocks sit between marker comments, the text in between is
+replaced:
+    <!-- generated: NAME (scripts/docs.py) -->
+    ...
+    <!-- end generated -->
+  design keys  docs/cli.md: `sidewind design keys --markdown`
+  commands     README.md: one row per command of `sidewind --help`, its
+               options from `sidewind COMMAND --help`
+
+Checks (reported, fixed by hand):
+  - every option a command's --help names appears in docs/cli.md's section
+    for that command (its `## sidewind COMMAND` heading, or its
+    "- `sidewind COMMAND" bullet);
+  - every key `sidewind terrain show` prints for a preset is in the terrain
+    key tables of docs/cli.md and README.md, and every key those tables name
+    is one the terrain reader knows (no "unknown key");
+  - every repository path named in README.md and docs/*.md (src/...,
+    designs/..., tests/..., scripts/..., include/..., examples/...,
+    python/..., docs/...) exists.
+
+usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR]
+  BINARY defaults to $SW, else `sidewind` on PATH.  Without --check the
+  blocks are rewritten in place; with --check nothing is written, a unified
+  diff is printed for each block that differs.  Exit 0 when the docs agree
+  with the binary, 1 when they do not, 2 for a usage error.
+"""
+import argparse
+import difflib
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+MARK_END = "<!-- end generated -->"
+
+# The page of a command in the README's table (a command not named here
+# links to its section of docs/cli.md).
+PAGES = {
+    "optimize": "docs/optimize.md",
+    "holes": "docs/holes.md",
+    "export": "docs/parts.md",
+    "report": "docs/report.md",
+    "study": "docs/study.md",
+    "terrain calibrate": "docs/mpm.md",
+    "terrain fit": "docs/experiments.md",
+    "validate": "docs/validate.md",
+}
+
+# Options every command has; the docs name them once, in Help and version.
+COMMON_OPTIONS = {"-h", "--help"}
+
+
+def run(sw, *args):
+    p = subprocess.run([sw, *args], capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def marker(name):
+    return "<!-- generated: %s (scripts/docs.py) -->" % name
+
+
+# ---- parsing the binary's help ----------------------------------------------
+
+def is_arg_word(w):
+    """A usage word that is an argument, not a command word or description:
+    DESIGN, [DESIGN], -o, KEY=START:STOP:STEP, DESIGN..., NAME|FILE."""
+    return w[0] in "[-<" or w[0].isupper() or w[0].isdigit() or "=" in w
+
+
+def parse_commands(top_help):
+    """(command words, usage args, description) for each line of the top
+    help's command list: a line indented by two spaces, after "commands:".
+    The usage ends at a gap of two spaces or, without one, at the first
+    lowercase word after an argument."""
+    out = []
+    in_list = False
+    for line in top_help.splitlines():
+        if re.match(r"^[A-Za-z].*:\s*$", line):
+            in_list = line.lower().startswith(("commands", "subcommands"))
+            continue
+        if not in_list or not line.startswith("  ") or not line.strip():
+            if in_list and line.strip() == "":
+                continue
+            if not line.startswith("  "):
+                in_list = False
+            continue
+        body = line.strip()
+        m = re.match(r"^(\S(?:.*?\S)?)\s{2,}(\S.*)$", body)
+        usage, desc = (m.group(1), m.group(2)) if m else (body, "")
+        words = usage.split()
+        cmd = []
+        i = 0
+        while i < len(words) and not is_arg_word(words[i]):
+            cmd.append(words[i])
+            i += 1
+        if not m:
+            j = i
+            while j < len(words) and is_arg_word(words[j]):
+                j += 1
+            desc = " ".join(words[j:])
+            words = words[:j]
+        args = words[i:]
+        if cmd:
+            out.append((cmd, args, desc))
+    return out
+
+
+def expand(cmd):
+    """`terrain list|show` -> [["terrain", "list"], ["terrain", "show"]]."""
+    res = [[]]
+    for w in cmd:
+        res = [r + [alt] for r in res for alt in w.split("|")]
+    return res
+
+
+OPT_RE = re.compile(r"(?<![\w\-/`'])(--[a-z][a-z0-9\-]*[a-z0-9]|-[a-zA-Z])(?![\w\-])")
+META_RE = re.compile(r"^ ([A-Z][A-Za-z0-9_=:.,|/\[\]]*|[a-z0-9]+(?:[|,][a-z0-9]+)+)(?=[\s,)]|$)")
+CMD_WORD = re.compile(r"^[a-z][a-z\-]*$")
+
+
+def clean_meta(m):
+    """`KEY=VALUE]...` -> `KEY=VALUE`, `XxY[xZ]]` -> `XxY[xZ]`, `F,` -> `F`."""
+    m = m.rstrip(",")
+    while True:
+        if m.endswith("...") and m[:-3].endswith("]"):
+            m = m[:-3]
+        elif m.endswith("]") and m.count("]") > m.count("["):
+            m = m[:-1]
+        else:
+            return m
+
+
+def other_command(prefix, words):
+    """True when the line before an option names a command other than words
+    (`sidewind study export DB --csv` in study's help, `mpirun -n`)."""
+    hits = list(re.finditer(r"\b(sidewind|mpirun)\b", prefix))
+    if not hits:
+        return False
+    last = hits[-1]
+    if last.group(1) == "mpirun":
+        return True
+    named = []
+    for w in prefix[last.end():].split():
+        w = w.strip("()`'\",;:")
+        if not CMD_WORD.match(w):
+            break
+        named.append(w)
+    return named != list(words)
+
+
+def help_options(text, words):
+    """The options the --help text of command `words` names, in order:
+    {option: [metavariable, alias]} (`--terrain` -> ["T", ""], `-o` -> ["DIR",
+    "--output"]); -h/--help and options of other commands named in the text
+    left out."""
+    seen = {}
+    for line in text.splitlines():
+        alias = re.match(r"^\s+(-[a-zA-Z]), (--[a-z][a-z0-9\-]*)", line)
+        for m in OPT_RE.finditer(line):
+            opt = m.group(1)
+            if opt in COMMON_OPTIONS or other_command(line[: m.start()], words):
+                continue
+            if alias and opt == alias.group(2):
+                continue
+            meta = META_RE.match(line[m.end():])
+            meta = clean_meta(meta.group(1)) if meta else ""
+            if opt not in seen:
+                seen[opt] = [meta, ""]
+            elif meta and not seen[opt][0]:
+                seen[opt][0] = meta
+            if alias and opt == alias.group(1):
+                seen[opt][1] = alias.group(2)
+                if not meta:
+                    m2 = META_RE.match(line[alias.end():])
+                    seen[opt][0] = seen[opt][0] or (clean_meta(m2.group(1)) if m2 else "")
+    return seen
+
+
+def command_help(sw, words):
+    rc, out, err = run(sw, *words, "--help")
+    return out if rc == 0 else out + err
+
+
+# ---- generated blocks ---------------------------------------------------------
+
+def md_code(s):
+    return "`" + s.replace("|", "\\|") + "`"
+
+
+def gen_commands(sw):
+    rc, top, err = run(sw, "--help")
+    if rc != 0:
+        raise SystemExit("docs.py: %s --help failed: %s" % (sw, err.strip()))
+    rows = ["| command | does | options |", "|---|---|---|"]
+    for cmd, args, desc in parse_commands(top):
+        opts = {}
+        for words in expand(cmd):
+            for o, (meta, alias) in help_options(command_help(sw, words), words).items():
+                if o not in opts:
+                    opts[o] = [meta, alias]
+                elif meta and not opts[o][0]:
+                    opts[o][0] = meta
+        name = " ".join(cmd)
+        page = PAGES.get(name) or PAGES.get(cmd[0] if len(cmd) == 1 else "")
+        usage = md_code("sidewind " + " ".join(cmd + args))
+        does = desc.replace("|", "\\|")
+        if page:
+            does += " ([%s](%s))" % (page, page)
+        cells = " ".join(md_code(o + (", " + al if al else "") + (" " + m if m else ""))
+                         for o, (m, al) in opts.items())
+        rows.append("| %s | %s | %s |" % (usage, does, cells))
+    rows.append("| `sidewind --help`, `sidewind COMMAND --help`, `sidewind --version` | help, version | |")
+    return "\n".join(rows) + "\n"
+
+
+def gen_design_keys(sw):
+    rc, out, err = run(sw, "design", "keys", "--markdown")
+    if rc != 0 or not out.startswith("|"):
+        raise SystemExit("docs.py: %s design keys --markdown failed: %s" % (sw, err.strip()))
+    return out
+
+
+BLOCKS = [
+    ("README.md", "commands", gen_commands),
+    ("docs/cli.md", "design keys", gen_design_keys),
+]
+
+
+def replace_block(text, name, body, path):
+    start = marker(name)
+    i = text.find(start)
+    if i < 0:
+        raise SystemExit("docs.py: %s has no marker %s" % (path, start))
+    j = text.find(MARK_END, i)
+    if j < 0:
+        raise SystemExit("docs.py: %s: %s has no %s" % (path, start, MARK_END))
+    head = text[: i + len(start)] + "\n"
+    return head + body + text[j:]
+
+
+# ---- checks -------------------------------------------------------------------
+
+def cli_sections(cli_md):
+    """docs/cli.md's text for a command: {"eval": text, "terrain calibrate":
+    text, ...}, from `## sidewind ...` headings and "- `sidewind ..." bullets."""
+    sec = {}
+    parts = re.split(r"^(## .*)$", cli_md, flags=re.M)
+    for k in range(1, len(parts), 2):
+        head, body = parts[k], parts[k + 1]
+        m = re.match(r"## sidewind ([a-z][a-z |\-]*)", head)
+        if m:
+            words = [w for w in m.group(1).split() if w != "|"]
+            if len(words) >= 2 and words[1] in ("list",) and "show" in words:
+                for sub in ("list", "show"):
+                    sec.setdefault(words[0] + " " + sub, "")
+                    sec[words[0] + " " + sub] += body
+            else:
+                sec.setdefault(" ".join(words), "")
+                sec[" ".join(words)] += body
+        for b in re.split(r"^- ", body, flags=re.M)[1:]:
+            for mb in re.finditer(r"`sidewind ([a-z][a-z \-]*?)(?: [A-Z\[`-]|`)", b):
+                key = mb.group(1).strip()
+                sec.setdefault(key, "")
+                sec[key] += b
+    return sec
+
+
+def section_for(sec, words):
+    """The longest documented command that is a prefix of words."""
+    for n in range(len(words), 0, -1):
+        key = " ".join(words[:n])
+        if key in sec:
+            return key, sec[key]
+    return None, ""
+
+
+def check_options(sw, root):
+    problems = []
+    with open(os.path.join(root, "docs/cli.md"), encoding="utf-8") as f:
+        sec = cli_sections(f.read())
+    rc, top, _ = run(sw, "--help")
+    for cmd, _args, _desc in parse_commands(top):
+        for words in expand(cmd):
+            name = " ".join(words)
+            key, text = section_for(sec, words)
+            if key is None:
+                problems.append("docs/cli.md: no section for `sidewind %s`" % name)
+                continue
+            for opt, (_meta, alias) in help_options(command_help(sw, words), words).items():
+                names = [opt] + ([alias] if alias else [])
+                if not any(re.search(r"(?<![\w\-])%s(?![\w\-])" % re.escape(o), text) for o in names):
+                    problems.append("docs/cli.md: `sidewind %s --help` lists %s, its section (%s) does not"
+                                    % (name, opt, key))
+    return problems
+
+
+def terrain_doc_keys(text, start_pat):
+    """Backticked keys of the first table after a line matching start_pat."""
+    m = re.search(start_pat, text, flags=re.M)
+    if not m:
+        return None
+    keys = []
+    started = False
+    for line in text[m.end():].splitlines():
+        if line.startswith("|"):
+            started = True
+            first = line.split("|")[1]
+            keys += re.findall(r"`([A-Za-z_0-9]+):?`", first)
+        elif started:
+            break
+    return keys
+
+
+def check_terrain_keys(sw, root):
+    problems = []
+    rc, lst, _ = run(sw, "terrain", "list")
+    printed = set()
+    for line in lst.splitlines():
+        if not line.strip():
+            continue
+        _, out, _ = run(sw, "terrain", "show", line.split()[0])
+        for l in out.splitlines():
+            m = re.match(r"^([A-Za-z_0-9]+):", l)
+            if m:
+                printed.add(m.group(1))
+    docs = {
+        "docs/cli.md": r"^## Terrain keys",
+        "README.md": r"^\*\*Terrain files\*\*",
+    }
+    named = set()
+    for path, pat in docs.items():
+        with open(os.path.join(root, path), encoding="utf-8") as f:
+            keys = terrain_doc_keys(f.read(), pat)
+        if keys is None:
+            problems.append("%s: no terrain key table" % path)
+            continue
+        named |= set(keys)
+        for k in sorted(printed - set(keys)):
+            problems.append("%s: terrain key `%s` (printed by terrain show) is not in its terrain key table"
+                            % (path, k))
+    with tempfile.TemporaryDirectory() as tmp:
+        f = os.path.join(tmp, "t.yaml")
+        for k in sorted(named - printed):
+            with open(f, "w") as fh:
+                fh.write('%s: "@@"\n' % k)
+            _, out, err = run(sw, "terrain", "show", f)
+            if "unknown key" in err:
+                problems.append("docs: terrain key `%s` is unknown to the terrain reader: %s" % (k, err.strip()))
+    return problems
+
+
+PATH_RE = re.compile(r"(?<![\w./\-])((?:src|designs|tests|scripts|include|examples|python|docs)/[A-Za-z0-9_.+/\-]*[A-Za-z0-9_/])")
+
+
+def check_paths(root):
+    problems = []
+    files = ["README.md"] + sorted("docs/" + f for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
+    for path in files:
+        with open(os.path.join(root, path), encoding="utf-8") as fh:
+            for n, line in enumerate(fh, 1):
+                for m in PATH_RE.finditer(line):
+                    p = m.group(1).rstrip("/.")
+                    if re.search(r"[*<>]", line[m.start():m.end() + 1]):
+                        continue
+                    base = root if not path.startswith("docs/") or os.path.exists(os.path.join(root, p)) \
+                        else os.path.join(root, "docs")
+                    if not os.path.exists(os.path.join(base, p)):
+                        problems.append("%s:%d: names %s, which does not exist" % (path, n, p))
+    return problems
+
+
+def main():
+    ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
+    ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
+    ap.add_argument("--sw", default=os.environ.get("SW", "sidewind"), help="the sidewind binary")
+    ap.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    a = ap.parse_args()
+    root = os.path.abspath(a.root)
+    bad = 0
+    for path, name, gen in BLOCKS:
+        full = os.path.join(root, path)
+        with open(full, encoding="utf-8") as f:
+            old = f.read()
+        new = replace_block(old, name, gen(a.sw), path)
+        if new == old:
+            continue
+        if a.check:
+            bad = 1
+            print("%s: the generated block '%s' differs from the binary's (run scripts/docs.py):" % (path, name))
+            sys.stdout.writelines(difflib.unified_diff(old.splitlines(True), new.splitlines(True),
+                                                       "a/" + path, "b/" + path))
+        else:
+            with open(full, "w", encoding="utf-8") as f:
+                f.write(new)
+            print("docs.py: rewrote '%s' in %s" % (name, path))
+    problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root)
+    for p in problems:
+        print(p)
+    if problems:
+        bad = 1
+    return bad
+
+
+if __name__ == "__main__":
+    sys.exit(main())
