@@ -56,6 +56,43 @@ int sw_design_format_number(char *buf, size_t cap, const sw_design *d, const cha
  * 1 if key i is the first key of its section in that order, else 0. */
 int sw_design_key_starts_section(size_t i, size_t *section_len);
 
+/* ---- first contact: the kind of a file, values that look like a unit slip ----
+ *
+ * sw_file_kind_of: what kind of sidewind file `path` is, told by its
+ * top-level keys (a file that cannot be read or parsed, or whose keys fit no
+ * kind, is SW_FILE_UNKNOWN): a design (rod, shell, anchor, motor, ... and no
+ * design:), a terrain (zeta_N_per_cm3, coefficients, dh_k, ...), a study
+ * (design: with variables: or objective:), a case study (design: with
+ * cases:), a hole-set problem (design: with k:, grid: or refine:), an
+ * experiments file (rows:, or a CSV with a speed_mm_s column).  For telling
+ * a user which command reads a file given to the wrong one; it sets no
+ * error message.  sw_file_kind_str: "design file", "terrain file", "study
+ * file", "case study", "hole-set problem", "experiments file", "unknown". */
+typedef enum sw_file_kind {
+    SW_FILE_UNKNOWN = 0,
+    SW_FILE_DESIGN,
+    SW_FILE_TERRAIN,
+    SW_FILE_STUDY,
+    SW_FILE_CASE_STUDY,
+    SW_FILE_HOLES,
+    SW_FILE_EXPERIMENTS
+} sw_file_kind;
+sw_file_kind sw_file_kind_of(const char *path);
+const char *sw_file_kind_str(sw_file_kind k);
+
+/* sw_design_plausibility: values of a valid design that look like a unit
+ * mistake (an angle in radians, a motor speed in rad/s or rpm, a mass in kg,
+ * a length in m or cm), each a sentence naming the key, the value and what
+ * it suspects ("anchor.slope_deg = 0.3927: radians? 0.3927 rad = 22.5
+ * deg").  Up to SW_MAX_PLAUSIBILITY messages into w; returns their number.
+ * Warnings, not errors: such a design still loads and runs. */
+#define SW_MAX_PLAUSIBILITY 16
+typedef struct sw_plausibility {
+    int n;
+    char msg[SW_MAX_PLAUSIBILITY][200];
+} sw_plausibility;
+int sw_design_plausibility(const sw_design *d, sw_plausibility *w);
+
 #ifdef __cplusplus
 }
 #endif

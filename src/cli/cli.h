@@ -39,6 +39,14 @@ void cli_catch_signals(int flags);
 
 /* "sidewind: <message>" on stderr; returns CLI_INPUT or CLI_RUNTIME by status. */
 int cli_fail_status(int status);
+/* A load of `path` (a file of kind `want`) failed with status: when it is
+ * a parse error and the file is of another kind (sw_file_kind_of), "PATH is
+ * a design file, not a study: run `sidewind eval PATH`", else the library's
+ * message (cli_fail_status); returns CLI_INPUT or CLI_RUNTIME. */
+int cli_fail_file(int status, const char *path, sw_file_kind want);
+/* Each sw_design_plausibility message of d as "sidewind: warning: ..." on
+ * stderr. */
+void cli_warn_plausibility(const sw_design *d);
 /* "sidewind: <formatted>" on stderr; returns `code`. */
 int cli_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 

@@ -139,8 +139,9 @@ int cmd_holes(int argc, char **argv)
     if (!st) st = sw_holes_problem_validate(s);
     if (st) {
         free(s);
-        return cli_fail_status(st);
+        return cli_fail_file(st, file, SW_FILE_HOLES);
     }
+    cli_warn_plausibility(&s->base);
     char defdir[4096];
     if (!dir) {
         snprintf(defdir, sizeof defdir, "export/%s", s->name);

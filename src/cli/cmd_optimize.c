@@ -283,7 +283,7 @@ int cmd_optimize(int argc, char **argv)
     if (!st) st = sw_parts_resolve_mass(&s->base, study); /* the base design's mass_g: auto */
     if (st) {
         free(s);
-        int rc = cli_fail_status(st);
+        int rc = cli_fail_file(st, study, SW_FILE_STUDY);
         if (strstr(sw_errmsg(), "unknown quantity")) fputs("sidewind: 'sidewind optimize --quantities' lists them\n", stderr);
         return rc;
     }
@@ -298,6 +298,7 @@ int cmd_optimize(int argc, char **argv)
     if (maxev > 0) s->max_evaluations = maxev;
     if (jobs > 0) s->threads = (int)jobs;
     if (no_sens) s->no_sensitivities = 1;
+    cli_warn_plausibility(&s->base);
     if ((st = sw_problem_validate(s))) {
         free(s);
         return cli_fail_status(st);

@@ -56,6 +56,35 @@ static const char study_usage[] =
     "another study), 130 interrupted (SIGINT/SIGTERM; the database is consistent\n"
     "and --resume finishes it).\n";
 
+static const char export_usage[] =
+    "usage: sidewind study export DB --csv FILE [--no-timing]\n"
+    "\n"
+    "Write one CSV row per case and terrain of the study database DB into FILE\n"
+    "(atomically).\n"
+    "\n"
+    "options:\n"
+    "  --csv FILE   the CSV file to write\n"
+    "  --no-timing  leave out the elapsed_s column, for comparing databases\n"
+    "  -h, --help   this help\n";
+
+static const char merge_usage[] =
+    "usage: sidewind study merge OUT SHARD...\n"
+    "\n"
+    "Join the shard databases of one study (sidewind study --shard K/N) into\n"
+    "OUT, then print its summary.\n"
+    "\n"
+    "options:\n"
+    "  -h, --help  this help\n";
+
+static const char info_usage[] =
+    "usage: sidewind study info DB\n"
+    "\n"
+    "Print the summary of a study database: counts by status, best cases per\n"
+    "objective.\n"
+    "\n"
+    "options:\n"
+    "  -h, --help  this help\n";
+
 /* ---- signals and progress ------------------------------------------------------ */
 
 typedef struct progress_state {
@@ -246,7 +275,7 @@ static int cmd_export_db(int argc, char **argv)
         } else if (!strcmp(argv[i], "--no-timing")) {
             timing = 0;
         } else if (cli_is_help(argv[i])) {
-            fputs(study_usage, stdout);
+            fputs(export_usage, stdout);
             return CLI_OK;
         } else if (argv[i][0] == '-' && argv[i][1]) {
             return cli_fail(CLI_INPUT, "study export: unknown option '%s'", argv[i]);
@@ -271,10 +300,11 @@ static int cmd_export_db(int argc, char **argv)
 
 static int cmd_merge(int argc, char **argv)
 {
-    if (argc >= 2 && cli_is_help(argv[1])) {
-        fputs(study_usage, stdout);
-        return CLI_OK;
-    }
+    for (int i = 1; i < argc; i++)
+        if (cli_is_help(argv[i])) {
+            fputs(merge_usage, stdout);
+            return CLI_OK;
+        }
     if (argc < 3) return cli_fail(CLI_INPUT, "usage: sidewind study merge OUT SHARD...");
     for (int i = 1; i < argc; i++)
         if (argv[i][0] == '-') return cli_fail(CLI_INPUT, "study merge: unknown option '%s'", argv[i]);
@@ -415,9 +445,10 @@ static int run_study(run_args *a, mpi_info *m)
         st = sw_study_plan_make(&plan, s, cases);
     }
     if (st) {
-        rc = cli_fail_status(st);
+        rc = cli_fail_file(st, a->study, SW_FILE_CASE_STUDY);
         goto cleanup;
     }
+    if (!a->quiet && (!m->on || m->rank == 0)) cli_warn_plausibility(&s->base);
     char shard[4300];
     if (!a->db) {
         snprintf(a->defdb, sizeof a->defdb, "export/%s/study.db", s->name);
@@ -515,6 +546,11 @@ int cmd_study(int argc, char **argv)
     if (argc >= 2 && !strcmp(argv[1], "export")) return cmd_export_db(argc - 1, argv + 1);
     if (argc >= 2 && !strcmp(argv[1], "merge")) return cmd_merge(argc - 1, argv + 1);
     if (argc >= 2 && !strcmp(argv[1], "info")) {
+        for (int i = 2; i < argc; i++)
+            if (cli_is_help(argv[i])) {
+                fputs(info_usage, stdout);
+                return CLI_OK;
+            }
         if (argc != 3 || argv[2][0] == '-') return cli_fail(CLI_INPUT, "usage: sidewind study info DB");
         if (cli_parse_only) return CLI_OK;
         return print_summary(argv[2]);

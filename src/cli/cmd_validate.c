@@ -436,7 +436,7 @@ int cmd_validate(int argc, char **argv)
     if (experiments && !m) return cli_fail(CLI_RUNTIME, "validate: out of memory");
     if (m && (st = sw_experiments_load(&m->e, experiments))) { /* before the long run: file:line:column */
         free(m);
-        return cli_fail_status(st);
+        return cli_fail_file(st, experiments, SW_FILE_EXPERIMENTS);
     }
     sw_validate_result *r = malloc(sizeof *r);
     sw_validate_sens_result *s = sens ? malloc(sizeof *s) : NULL;

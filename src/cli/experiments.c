@@ -34,7 +34,7 @@ int cli_load_experiments(sw_experiments *e, const char *path)
     }
     if (st) {
         sw_experiments_free(e);
-        return cli_fail_status(st);
+        return cli_fail_file(st, path, SW_FILE_EXPERIMENTS);
     }
     return CLI_OK;
 }

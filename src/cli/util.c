@@ -67,6 +67,57 @@ int cli_fail_status(int status)
     return sw_status_is_input_error(status) ? CLI_INPUT : CLI_RUNTIME;
 }
 
+/* The command that reads a file of kind k, as advice; NULL for none. */
+static void kind_advice(char *buf, size_t cap, sw_file_kind k, const char *path)
+{
+    switch (k) {
+    case SW_FILE_DESIGN: snprintf(buf, cap, "run `sidewind eval %s`", path); break;
+    case SW_FILE_TERRAIN:
+        snprintf(buf, cap, "give it with --terrain %s, or run `sidewind terrain show %s`", path, path);
+        break;
+    case SW_FILE_STUDY: snprintf(buf, cap, "run `sidewind optimize %s`", path); break;
+    case SW_FILE_CASE_STUDY: snprintf(buf, cap, "run `sidewind study %s`", path); break;
+    case SW_FILE_HOLES: snprintf(buf, cap, "run `sidewind holes %s`", path); break;
+    case SW_FILE_EXPERIMENTS: snprintf(buf, cap, "run `sidewind validate --experiments %s`", path); break;
+    default: buf[0] = '\0';
+    }
+}
+
+static const char *kind_noun(sw_file_kind k)
+{
+    switch (k) {
+    case SW_FILE_DESIGN: return "a design";
+    case SW_FILE_TERRAIN: return "a terrain";
+    case SW_FILE_STUDY: return "a study";
+    case SW_FILE_CASE_STUDY: return "a case study";
+    case SW_FILE_HOLES: return "a hole-set problem";
+    default: return "an experiments file";
+    }
+}
+
+int cli_fail_file(int status, const char *path, sw_file_kind want)
+{
+    if (status != SW_ERR_PARSE || !path) return cli_fail_status(status);
+    sw_file_kind k = sw_file_kind_of(path);
+    /* optimize reads a case study too (its cases: aside), and a study
+     * without cases gets the study reader's own message */
+    int study_like = (want == SW_FILE_STUDY || want == SW_FILE_CASE_STUDY) &&
+                     (k == SW_FILE_STUDY || k == SW_FILE_CASE_STUDY);
+    if (k == SW_FILE_UNKNOWN || k == want || study_like) return cli_fail_status(status);
+    char advice[9000];
+    kind_advice(advice, sizeof advice, k, path);
+    const char *ks = sw_file_kind_str(k);
+    return cli_fail(CLI_INPUT, "%s is %s %s, not %s: %s", path, strchr("aeiou", ks[0]) ? "an" : "a", ks,
+                    kind_noun(want), advice);
+}
+
+void cli_warn_plausibility(const sw_design *d)
+{
+    sw_plausibility w;
+    int n = sw_design_plausibility(d, &w);
+    for (int i = 0; i < n; i++) fprintf(stderr, "sidewind: warning: %s\n", w.msg[i]);
+}
+
 int cli_fail(int code, const char *fmt, ...)
 {
     va_list ap;
@@ -199,7 +250,7 @@ int cli_load_design_sets(sw_design *d, const char *path, const cli_sets *s)
     int st = SW_OK;
     if (path) st = sw_design_load(d, path);
     else sw_design_default(d);
-    if (st) return cli_fail_status(st);
+    if (st) return cli_fail_file(st, path, SW_FILE_DESIGN);
     if (s && s->n) {
         int rc = cli_apply_sets(d, s);
         if (rc) return rc;
@@ -207,6 +258,7 @@ int cli_load_design_sets(sw_design *d, const char *path, const cli_sets *s)
     }
     /* mass_g: auto (of the file or of a --set), weighed as set */
     if (d->mass_auto && (st = sw_parts_resolve_mass(d, path))) return cli_fail_status(st);
+    cli_warn_plausibility(d);
     return CLI_OK;
 }
 
@@ -217,7 +269,7 @@ int cli_load_terrain(sw_terrain *t, const char *name_or_path)
         return CLI_OK;
     }
     int st = sw_terrain_resolve(t, name_or_path);
-    return st ? cli_fail_status(st) : CLI_OK;
+    return st ? cli_fail_file(st, name_or_path, SW_FILE_TERRAIN) : CLI_OK;
 }
 
 void cli_progress(const char *what, size_t done, size_t total)
