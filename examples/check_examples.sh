@@ -3,7 +3,7 @@
 # numbers against `sidewind eval` (the same solver on the same inputs gives
 # the same bits; eval's JSON rounds to 10 significant digits, hence a
 # relative tolerance of 1e-9).  Used by tests/study.cmake:
-#   SW=... EXAMPLE_C=... SIDEWIND_LIB=... bash examples/check_examples.sh c|python|shell
+#   SW=... EXAMPLE_C=... SW_PYTHON=... bash examples/check_examples.sh c|c-pkgconfig|python|shell
 # (synth, issue 14: EXAMPLE_SYNTH=... regenerates designs/experiments-synthetic.csv
 # and checks it against the shipped file and, without noise, against eval)
 set -uo pipefail
@@ -15,7 +15,24 @@ close() { python3 -c "import sys; a, b = map(float, sys.argv[1:]); sys.exit(abs(
 eval_speed() { "$SW" eval "$@" --json | python3 -c "import json, sys; print(json.load(sys.stdin)['speed_mm_s'])"; }
 
 case "${1:-}" in
-c)
+c | c-pkgconfig)
+    if [ "$1" = c-pkgconfig ]; then
+        # issue 17: built as a user builds it, against the staged install with
+        # pkg-config's flags (whose Libs carry -Wl,-rpath), and run with no
+        # LD_LIBRARY_PATH: the rpath alone finds libsidewind.so.0
+        stage=$(dirname "$(dirname "$SW")")
+        rc=0
+        flags=$(PKG_CONFIG_PATH="$stage/lib/pkgconfig" pkg-config --cflags --libs sidewind 2>"$TMP/err") || rc=$?
+        expect_rc "pkg-config --cflags --libs sidewind" 0
+        rc=0
+        # shellcheck disable=SC2086 # word splitting of the flags is wanted
+        cc -std=c17 ${EXAMPLE_CFLAGS:-} "$SRC/examples/study_api.c" $flags -o study_api 2>"$TMP/err" || rc=$?
+        expect_rc "C example builds with pkg-config's flags" 0
+        readelf -d study_api | grep -E 'R(UN)?PATH' | grep -q "$stage/lib" \
+            && ok "C example: its rpath is the installed libdir" || bad "C example: no rpath to $stage/lib"
+        EXAMPLE_C=$TMP/study_api
+        unset LD_LIBRARY_PATH
+    fi
     rc=0
     "${EXAMPLE_C:?}" api.db >out.txt 2>"$TMP/err" || rc=$?
     expect_rc "C example" 0
@@ -32,7 +49,8 @@ c)
     ;;
 python)
     rc=0
-    python3 "$SRC/examples/sweep.py" 11 >out.txt 2>"$TMP/err" || rc=$?
+    # the package's interpreter (SW_PYTHON: the venv of tests/python/run.sh)
+    env -u SIDEWIND_LIB "${SW_PYTHON:-python3}" "$SRC/examples/sweep.py" 11 >out.txt 2>"$TMP/err" || rc=$?
     expect_rc "Python example" 0
     [ "$(grep -c -E '^ *[0-9.]+ (ok|stuck)' out.txt)" -eq 11 ] && ok "Python example: 11 rows" || bad "Python example: rows"
     line=$(awk '$1 == "1.500"' out.txt)
@@ -158,7 +176,7 @@ assert all(x[3] == "0.0000" and x[4] == "0.0000" for x in a if x[6] == "true"), 
 PY
     ;;
 *)
-    echo "usage: check_examples.sh c|python|shell|synth" >&2
+    echo "usage: check_examples.sh c|c-pkgconfig|python|shell|synth" >&2
     exit 2
     ;;
 esac

@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libfyaml-dev libassimp-dev libcmocka-dev
       libnlopt-dev coinor-libipopt-dev liblapack-dev libblas-dev libcgal-dev
-      python3
+      python3 python3-numpy python3-pytest python3-venv python3-pip # python/: the package, its tests
       prusa-slicer # tests/cli_export.sh: the exported parts must slice without repair
       libplplot-dev plplot-driver-cairo fonts-dejavu-core zlib1g-dev # report: plots (PLplot svg), renders
       chromium # tests/cli_report.sh: the page renders in headless Chromium
