@@ -10,7 +10,7 @@
 # Environment: SW (the staged CLI), SW_STAGE, SW_SOURCE_DIR.
 set -euo pipefail
 mode=${1:?usage: run.sh setup|test VENV}
-venv=${2:?usage: run.sh setup|test VENV}
+venv=$(realpath -m "${2:?usage: run.sh setup|test VENV}")
 src=${SW_SOURCE_DIR:?}
 export PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 PYTHONDONTWRITEBYTECODE=1
 case $mode in

@@ -48,10 +48,12 @@ def test_nothing_found_lists_every_place(tmp_path):
     for f in os.listdir(src):
         if f.endswith(".py") and f != "_libpath.py":
             (pkg / f).write_bytes(open(os.path.join(src, f), "rb").read())
-    code = ("import sys; sys.path.insert(0, %r)\nimport sidewind\ntry:\n    sidewind.eval(sidewind.Design())\n"
+    # (a soname no machine has, so that an installed libsidewind cannot answer)
+    code = ("import sys; sys.path.insert(0, %r)\nimport sidewind\nfrom sidewind import _ffi\n"
+            "_ffi.SONAME = 'libsidewind-absent.so.0'\ntry:\n    sidewind.eval(sidewind.Design())\n"
             "except sidewind.SidewindError as e:\n    print(e.message)\n" % str(tmp_path / "site"))
     p = run_py(code, PKG_CONFIG_PATH=str(tmp_path), PKG_CONFIG_LIBDIR=str(tmp_path))
     assert p.returncode == 0, p.stderr
     assert "libsidewind not found" in p.stdout and "SIDEWIND_LIB" in p.stdout
-    assert os.path.join(sys.prefix, "lib", "libsidewind.so.0") in p.stdout
-    assert "\n  libsidewind.so.0 (" in p.stdout  # the loader's default was tried last
+    assert os.path.join(sys.prefix, "lib", "libsidewind-absent.so.0 (no such file)") in p.stdout
+    assert "\n  libsidewind-absent.so.0 (" in p.stdout  # the loader's default was tried last
