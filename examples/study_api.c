@@ -7,6 +7,10 @@
  *   cc study_api.c $(pkg-config --cflags --libs sidewind) -o study_api
  *   ./study_api study.db
  *
+ * pkg-config's Libs carry -Wl,-rpath,LIBDIR, so the program finds
+ * libsidewind.so.0 without LD_LIBRARY_PATH or ldconfig (give pkg-config an
+ * absolute PKG_CONFIG_PATH: the rpath is the path it is given).
+ *
  * Prints one line per case: id, kind, slope, motor speed, status, speed. */
 #include <stdio.h>
 #include <stdlib.h>
