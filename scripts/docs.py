@@ -27,14 +27,17 @@ Checks (reported, fixed by hand):
     designs/..., tests/..., scripts/..., include/..., examples/...,
     python/..., docs/...) exists.
 
-usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR]
+usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR] [--cache FILE]
   BINARY defaults to $SW, else `sidewind` on PATH.  Without --check the
   blocks are rewritten in place; with --check nothing is written, a unified
   diff is printed for each block that differs.  Exit 0 when the docs agree
-  with the binary, 1 when they do not, 2 for a usage error.
+  with the binary, 1 when they do not, 2 for a usage error.  --cache FILE:
+  the binary's outputs are read from FILE if it exists, else written to it
+  (for several checks against one binary).
 """
 import argparse
 import difflib
+import json
 import os
 import re
 import subprocess
@@ -60,9 +63,18 @@ PAGES = {
 COMMON_OPTIONS = {"-h", "--help"}
 
 
+# The binary's outputs by argument list: each is asked once, and --cache
+# FILE keeps them between runs (tests/docs_sync.sh checks several copies of
+# the docs against one binary).
+RUNS = {}
+
+
 def run(sw, *args):
-    p = subprocess.run([sw, *args], capture_output=True, text=True)
-    return p.returncode, p.stdout, p.stderr
+    key = "\0".join(args)
+    if key not in RUNS:
+        p = subprocess.run([sw, *args], capture_output=True, text=True)
+        RUNS[key] = [p.returncode, p.stdout, p.stderr]
+    return tuple(RUNS[key])
 
 
 def marker(name):
@@ -124,7 +136,7 @@ def expand(cmd):
 
 
 OPT_RE = re.compile(r"(?<![\w\-/`'])(--[a-z][a-z0-9\-]*[a-z0-9]|-[a-zA-Z])(?![\w\-])")
-META_RE = re.compile(r"^ ([A-Z][A-Za-z0-9_=:.,|/\[\]]*|[a-z0-9]+(?:[|,][a-z0-9]+)+)(?=[\s,)]|$)")
+META_RE = re.compile(r"^ ([A-Z][A-Za-z0-9_=:.,|/\[\]]*|[a-z0-9]+(?:[|,][a-z0-9]+)+|[a-z0-9]+(?=\]))(?=[\s,)\]]|$)")
 CMD_WORD = re.compile(r"^[a-z][a-z\-]*$")
 
 
@@ -211,7 +223,7 @@ def gen_commands(sw):
                 elif meta and not opts[o][0]:
                     opts[o][0] = meta
         name = " ".join(cmd)
-        page = PAGES.get(name) or PAGES.get(cmd[0] if len(cmd) == 1 else "")
+        page = PAGES.get(name) or PAGES.get(cmd[0])
         usage = md_code("sidewind " + " ".join(cmd + args))
         does = desc.replace("|", "\\|")
         if page:
@@ -351,9 +363,13 @@ def check_terrain_keys(sw, root):
     with tempfile.TemporaryDirectory() as tmp:
         f = os.path.join(tmp, "t.yaml")
         for k in sorted(named - printed):
-            with open(f, "w") as fh:
-                fh.write('%s: "@@"\n' % k)
-            _, out, err = run(sw, "terrain", "show", f)
+            tag = "terrain-file-with\0" + k
+            if tag not in RUNS:
+                with open(f, "w") as fh:
+                    fh.write('%s: "@@"\n' % k)
+                RUNS[tag] = list(run(sw, "terrain", "show", f))
+                del RUNS["\0".join(("terrain", "show", f))]
+            _, out, err = RUNS[tag]
             if "unknown key" in err:
                 problems.append("docs: terrain key `%s` is unknown to the terrain reader: %s" % (k, err.strip()))
     return problems
@@ -384,8 +400,12 @@ def main():
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
     ap.add_argument("--sw", default=os.environ.get("SW", "sidewind"), help="the sidewind binary")
     ap.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    ap.add_argument("--cache", help="keep the binary's outputs in this JSON file")
     a = ap.parse_args()
     root = os.path.abspath(a.root)
+    if a.cache and os.path.exists(a.cache):
+        with open(a.cache, encoding="utf-8") as f:
+            RUNS.update(json.load(f))
     bad = 0
     for path, name, gen in BLOCKS:
         full = os.path.join(root, path)
@@ -404,6 +424,9 @@ def main():
                 f.write(new)
             print("docs.py: rewrote '%s' in %s" % (name, path))
     problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root)
+    if a.cache and not os.path.exists(a.cache):
+        with open(a.cache, "w", encoding="utf-8") as f:
+            json.dump(RUNS, f)
     for p in problems:
         print(p)
     if problems:
