@@ -423,7 +423,7 @@ static void test_parts(void **state)
     assert_int_equal(sw_report_get_stats(r, &st), SW_OK);
     assert_int_equal(st.renders, 2);
     char *html = page_of(r);
-    assert_non_null(strstr(html, "cubebot/parts.json"));
+    assert_non_null(strstr(html, "cubebot/<wbr>parts.json")); /* a path breaks only after its '/' */
     assert_int_equal(count_of(html, "src=\"data:image/png;base64,"), 2);
     assert_non_null(strstr(html, "<td class=\"num\">7</td><td class=\"num\">12</td>"));
     assert_non_null(strstr(html, "printable"));
@@ -604,7 +604,14 @@ static void test_plot_svg(void **state)
     assert_null(strstr(s, "width=\"820pt\""));
     assert_non_null(strstr(s, "id=\"p7-"));
     assert_null(strstr(s, "url(#text"));
-    assert_true(a.out.n > 6 && !strcmp(s + a.out.n - 6, "</svg>"));
+    /* the SVG, then its legend as HTML (text the browser lays out: it cannot overlap or be cut off) */
+    const char *end = strstr(s, "</svg>");
+    assert_non_null(end);
+    const char *lead = "</svg><div class=\"legend\"><span class=\"lg\"><svg class=\"lgs\"";
+    assert_true(!strncmp(end, lead, strlen(lead)));
+    assert_non_null(strstr(end, "</svg>series # one</span></div>"));
+    assert_true(a.out.n > 6 && !strcmp(s + a.out.n - 6, "</div>"));
+    assert_null(strstr(s, "&#x73;&#x65;&#x72;&#x69;&#x65;&#x73;")); /* "series": no longer PLplot's text in the SVG */
     /* the NaN and the negative value (log axis) break the line: two polylines of the series' colour */
     assert_true(count_of(s, "stroke=\"#0072B2\"") >= 2);
     /* '#' in text is literal, not PLplot's escape */

@@ -379,8 +379,12 @@ static int fig_points(sw_report *r, int si, int q, sfig *f)
         p.xlabel = xlab[0];
         p.ylabel = xlab[1];
         double vmin = INFINITY, vmax = -INFINITY;
-        size_t m0 = 0, m1 = 0;
+        size_t m0 = 0, m1 = 0, m2 = 0;
+        /* feasible; infeasible (a design that violates a constraint: in the axis
+         * ranges); invalid or failed (no result, perhaps not even a design, e.g.
+         * a slope past 90 deg: drawn only where inside the others' ranges) */
         double *fx = px, *fy = py, *gx = px + 2 * (n + 1), *gy = py + 2 * (n + 1);
+        double *hx = px + 3 * (n + 1), *hy = py + 3 * (n + 1);
         for (size_t j = 0; j < n; j++) {
             double xa = s->x[j * (size_t)nv + (size_t)a], xb = s->x[j * (size_t)nv + (size_t)b];
             double o = s->obj[j];
@@ -388,13 +392,17 @@ static int fig_points(sw_report *r, int si, int q, sfig *f)
                 fx[m0] = xa, fy[m0] = xb, pv[m0] = o, m0++;
                 if (o < vmin) vmin = o;
                 if (o > vmax) vmax = o;
-            } else {
+            } else if (!strcmp(s->status[j], "infeasible")) {
                 gx[m1] = xa, gy[m1] = xb, m1++;
+            } else {
+                hx[m2] = xa, hy[m2] = xb, m2++;
             }
         }
         snprintf(lab[0], sizeof lab[0], "evaluated (%zu)", m0);
-        snprintf(lab[3], sizeof lab[3], "infeasible or failed (%zu)", m1);
-        p.s[p.n_series++] = (rp_series){m1 ? lab[3] : NULL, (int)m1, gx, gy, RP_GREY, 0, 0, CROSS, NULL, 0.8, NULL};
+        snprintf(lab[3], sizeof lab[3], "infeasible or failed (%zu)", m1 + m2);
+        p.s[p.n_series++] = (rp_series){m1 + m2 ? lab[3] : NULL, (int)m1, gx, gy, RP_GREY, 0, 0, CROSS, NULL, 0.8, NULL};
+        p.no_range[p.n_series] = 1;
+        p.s[p.n_series++] = (rp_series){NULL, (int)m2, hx, hy, RP_GREY, 0, 0, CROSS, NULL, 0.8, NULL};
         p.s[p.n_series++] = (rp_series){lab[0], (int)m0, fx, fy, 1, 0, 0, DOT, NULL, 0.75, pv};
         if (vmax > vmin) {
             p.colour_bar = 1;

@@ -98,7 +98,7 @@ static const char *const css[] = {
     ".unit{color:var(--muted);font-size:12.5px;white-space:nowrap}\n",
     ".sw{display:inline-block;width:22px;height:4px;vertical-align:middle;margin-right:6px;border-radius:2px}\n",
     ".file{display:block;font-weight:400;color:var(--muted);font-size:11.5px;font-family:'DejaVu Sans Mono',"
-    "ui-monospace,monospace;word-break:break-all;max-width:300px;margin-left:auto}\n",
+    "ui-monospace,monospace;overflow-wrap:normal;word-break:normal;max-width:300px;margin-left:auto}\n",
     ".badge{display:inline-block;padding:0 7px;border-radius:9px;font-size:12px;font-weight:700;line-height:18px}\n",
     ".b-ok{background:#d4efdc;color:#17492a}.b-stuck{background:#fde1c6;color:#873600}"
     ".b-fail{background:#f9d2d2;color:#8b0000}\n",
@@ -109,6 +109,8 @@ static const char *const css[] = {
     "break-inside:avoid}\n",
     "figcaption{font-size:13px;color:var(--muted);margin-top:4px}\n",
     "svg.plot{width:100%;height:auto;display:block}\n",
+    ".legend{display:flex;flex-wrap:wrap;gap:1px 14px;margin:2px 0 2px 5%;font-size:12.5px;line-height:17px}"
+    ".legend .lg{display:inline-flex;align-items:center;gap:4px}svg.lgs{flex:none}\n",
     ".renders{display:grid;grid-template-columns:repeat(auto-fill,minmax(430px,1fr));gap:12px;margin:8px 0 16px;"
     "align-items:start}\n",
     ".renders figure{padding:6px}\n",
@@ -136,6 +138,25 @@ void rh_css(rb_buf *b)
     for (size_t i = 0; i < sizeof css / sizeof css[0]; i++) rb_puts(b, css[i]);
 }
 
+/* A file path, escaped, that may break only after a '/' (<wbr>): never
+ * inside a name. */
+void rh_path(rb_buf *b, const char *path)
+{
+    for (const char *p = path; p && *p;) {
+        const char *e = strchr(p, '/');
+        size_t n = e ? (size_t)(e - p) + 1 : strlen(p);
+        char part[512];
+        while (n) {
+            size_t m = n < sizeof part - 1 ? n : sizeof part - 1;
+            memcpy(part, p, m);
+            part[m] = '\0';
+            rb_html(b, part);
+            p += m, n -= m;
+        }
+        if (e && p[0]) rb_puts(b, "<wbr>");
+    }
+}
+
 void rh_td_text(rb_buf *b, const char *cls, const char *text)
 {
     rb_puts(b, "<td");
@@ -156,7 +177,7 @@ void rh_cand_head(rb_buf *b, const sw_report *r, const char *first, int files)
         rb_html(b, r->c[i].label);
         if (files) {
             rb_puts(b, "<span class=\"file\">");
-            rb_html(b, r->c[i].path[0] ? r->c[i].path : "(embedded default)");
+            rh_path(b, r->c[i].path[0] ? r->c[i].path : "(embedded default)");
             rb_puts(b, "</span>");
         }
         rb_puts(b, "</th>");

@@ -84,11 +84,15 @@ typedef struct rp_plot {
      * report: the experiments file's line) */
     const double *yerr[RP_MAX_SERIES];
     const int *tag[RP_MAX_SERIES];
+    /* 1: series k is left out of the automatic axis ranges (drawn where it
+     * falls inside them): failed or invalid cases */
+    unsigned char no_range[RP_MAX_SERIES];
     double width, height;  /* SVG size (px) */
 } rp_plot;
 
 /* Draw plot p with PLplot's "svg" device and append the SVG element
- * (no XML prolog, ids prefixed with id_prefix, scalable to its container).
+ * (no XML prolog, ids prefixed with id_prefix, scalable to its container),
+ * then its legend as HTML (<div class="legend">, if a series has a label).
  * Serialised internally (PLplot has one global state).  SW_ERR_INTERNAL
  * when the device is missing or PLplot aborts. */
 int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix);
@@ -284,6 +288,8 @@ void rh_date_str(char *b, size_t cap, long long t);
 /* The page's style sheet. */
 void rh_css(rb_buf *b);
 void rh_td_text(rb_buf *b, const char *cls, const char *text);
+/* A file path, HTML-escaped, breakable only after its '/' separators. */
+void rh_path(rb_buf *b, const char *path);
 /* A table head: `first` header cells, then one per candidate (with its file). */
 void rh_cand_head(rb_buf *b, const sw_report *r, const char *first, int files);
 /* "moving", "stuck" (with its margin in m g) or why there is no state. */

@@ -235,6 +235,40 @@ static void design_value(char *buf, size_t cap, const sw_design *d, const sw_key
     }
 }
 
+/* A design value for reading: numbers (and each number of a list) to 6
+ * significant digits (1.5339092210055727 -> 1.53391), text as it is. */
+static void copy_text(char *out, size_t cap, const char *v)
+{
+    size_t n = strlen(v);
+    if (n >= cap) n = cap - 1;
+    memcpy(out, v, n);
+    out[n] = '\0';
+}
+
+static void shown_value(char *out, size_t cap, const char *v, const sw_key_info *k)
+{
+    if (k->type == SW_KEY_STRING) {
+        copy_text(out, cap, v);
+        return;
+    }
+    size_t l = 0;
+    out[0] = '\0';
+    for (const char *p = v; *p && l + 1 < cap;) {
+        char *e;
+        double x = strtod(p, &e);
+        if (e == p) { /* not a number: as it is */
+            copy_text(out, cap, v);
+            return;
+        }
+        l += (size_t)snprintf(out + l, cap - l, "%.6g", x);
+        p = e;
+        while (*p == ',' || *p == ' ') {
+            if (l + 1 < cap) out[l++] = *p, out[l] = '\0';
+            p++;
+        }
+    }
+}
+
 static void write_candidates(rb_buf *b, const sw_report *r)
 {
     rb_puts(b, "<section id=\"candidates\"><h2>2. Candidates</h2>\n");
@@ -246,9 +280,11 @@ static void write_candidates(rb_buf *b, const sw_report *r)
         rb_puts(b, "</b>) are <span style=\"background:#fff0b3;font-weight:700;padding:0 3px\">highlighted</span>.");
     }
     rb_puts(b, "</p>\n");
+    /* more than two candidates: most rows are the same, so only those that differ are shown at first */
     if (r->nd > 1)
-        rb_puts(b, "<input type=\"checkbox\" id=\"onlydiff\" class=\"onlydiff\"><label for=\"onlydiff\" "
-                   "class=\"onlydiff\">show only the rows that differ</label>\n");
+        rb_printf(b, "<input type=\"checkbox\" id=\"onlydiff\" class=\"onlydiff\"%s><label for=\"onlydiff\" "
+                     "class=\"onlydiff\">show only the rows that differ</label>\n",
+                  r->nd > 2 ? " checked" : "");
     /* many candidates: the table scrolls sideways (its header then no longer sticks) */
     int scroll = r->nd > 5;
     if (scroll) rb_puts(b, "<div class=\"tscroll\">");
@@ -300,8 +336,13 @@ static void write_candidates(rb_buf *b, const sw_report *r)
             if (k->type == SW_KEY_STRING) rb_puts(&rows, "&quot;"), rb_html(&rows, vals[i]), rb_puts(&rows, "&quot;");
             else if (k->type == SW_KEY_LIST) rb_puts(&rows, "["), rb_html(&rows, vals[i]), rb_puts(&rows, "]");
             else rb_html(&rows, vals[i]);
-            rb_puts(&rows, "\">");
-            rb_html(&rows, vals[i]);
+            rb_puts(&rows, "\"");
+            /* shown to 6 significant digits; the file's value in full in the tooltip */
+            char shown[256];
+            shown_value(shown, sizeof shown, vals[i], k);
+            if (strcmp(shown, vals[i])) rb_puts(&rows, " title=\""), rb_html(&rows, vals[i]), rb_puts(&rows, "\"");
+            rb_puts(&rows, ">");
+            rb_html(&rows, shown);
             rb_puts(&rows, "</td>");
         }
         rb_puts(&rows, "</tr>\n");

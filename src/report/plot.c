@@ -75,6 +75,7 @@ static void data_range(const rp_plot *p, double *x0, double *x1, double *y0, dou
     double xa = INFINITY, xb = -INFINITY, ya = INFINITY, yb = -INFINITY;
     for (int k = 0; k < p->n_series; k++) {
         const rp_series *s = &p->s[k];
+        if (p->no_range[k]) continue;
         for (int i = 0; i < s->n; i++) {
             double y = yval(p, s->y[i]);
             if (!finite2(s->x[i], y)) continue;
@@ -106,6 +107,8 @@ static void data_range(const rp_plot *p, double *x0, double *x1, double *y0, dou
     double px = 0.02 * (xb - xa), py = 0.06 * (yb - ya);
     *x0 = isnan(p->xmin) ? xa - (isnan(p->xmax) ? px : 0) : p->xmin;
     *x1 = isnan(p->xmax) ? xb + px : p->xmax;
+    /* a little room left of the first x tick, so that its label clears the y axis's lowest one */
+    if (*x1 > *x0) *x0 -= 0.025 * (*x1 - *x0);
     if (p->logy) {
         *y0 = isnan(p->ymin) ? ya - py : log10(p->ymin);
         *y1 = isnan(p->ymax) ? yb + py : log10(p->ymax);
@@ -160,6 +163,7 @@ static void draw_series(const rp_plot *p, const rp_series *s, double x0, double 
         for (int i = 0; i < s->n; i++) {
             double y = yval(p, s->y[i]);
             if (!finite2(s->x[i], y) || s->x[i] < x0 || s->x[i] > x1 || y < y0 || y > y1) continue;
+            if ((!isnan(p->xmin) && s->x[i] < p->xmin) || (!isnan(p->xmax) && s->x[i] > p->xmax)) continue;
             if (s->value) {
                 if (!isfinite(s->value[i])) continue;
                 plcol1(cmap_frac(p, s->value[i]));
@@ -174,7 +178,12 @@ static void draw_series(const rp_plot *p, const rp_series *s, double x0, double 
     free(ys);
 }
 
-/* Legend below the plot (entries in columns), colour bar right of it. */
+/* The legend is HTML beside the SVG (a list that wraps, below the plot):
+ * text laid out by the browser can neither overlap another entry nor be
+ * cut off, whatever the number of candidates or the length of a label.
+ * Each entry's sample is a small SVG of its own: the line in the series'
+ * colour and dash pattern (PLplot's pllsty patterns, in mm, at the scale
+ * at which the page shows a plot: ~2.4 px per mm), with its marker. */
 static int legend_entries(const rp_plot *p)
 {
     int n = 0;
@@ -182,62 +191,90 @@ static int legend_entries(const rp_plot *p)
     return n;
 }
 
-/* Three columns hold labels of 15 characters (a column is a third of the
- * plot's width at the legend's text size), two hold 28. */
-static int legend_cols(const rp_plot *p, int n)
-{
-    size_t longest = 0;
-    for (int k = 0; k < p->n_series; k++) {
-        if (!p->s[k].label) continue;
-        size_t l = 0;
-        for (const char *c = p->s[k].label; *c; c++) l += ((unsigned char)*c & 0xc0) != 0x80; /* UTF-8 characters */
-        if (l > longest) longest = l;
-    }
-    return n <= 1 ? 1 : n <= 4 || longest > 15 ? 2 : 3;
-}
+static const char *const dash_mm[9] = {"", "", "1 1", "2 2", "2 1", "2.5 1 1 1", "2 2 1 1", "1 1 1.5 1.5 2 2",
+                                       "1 1 1.5 1 2 1"};
 
-#define LEGEND_ROW 0.055 /* height of a legend row, fraction of the page */
-
-static void draw_legend(const rp_plot *p, double vx0, double vx1, double top)
+static void write_legend(rb_buf *out, const rp_plot *p)
 {
-    int n = legend_entries(p);
-    if (n == 0) return;
-    int cols = legend_cols(p, n), rows = (n + cols - 1) / cols;
-    plvpor(vx0, vx1, top - rows * LEGEND_ROW, top);
-    plwind(0, cols, 0, rows);
-    double unit = (vx1 - vx0) / cols; /* one column in page fractions */
-    double seg = 0.06 / unit;         /* the line sample's length in column units */
-    int e = 0;
+    if (!legend_entries(p)) return;
+    rb_puts(out, "<div class=\"legend\">");
     for (int k = 0; k < p->n_series; k++) {
         const rp_series *s = &p->s[k];
         if (!s->label) continue;
-        double x0 = e % cols, yy = rows - e / cols - 0.5;
+        char hex[8];
+        rp_colour_hex(s->colour, hex);
+        rb_puts(out, "<span class=\"lg\"><svg class=\"lgs\" viewBox=\"0 0 40 16\" width=\"40\" height=\"16\" "
+                     "aria-hidden=\"true\">");
         if (s->line_style > 0) {
-            double lx[2] = {x0, x0 + seg}, ly[2] = {yy, yy};
-            set_colour(s->colour);
-            pllsty(s->line_style);
-            plwidth(s->line_width > 0 ? s->line_width : 2.0);
-            plline(2, lx, ly);
-            pllsty(1);
+            rb_printf(out, "<line x1=\"1\" y1=\"8\" x2=\"39\" y2=\"8\" stroke=\"%s\" stroke-width=\"%.2g\"", hex,
+                      (s->line_width > 0 ? s->line_width : 2.0) * 0.8);
+            int ls = s->line_style <= 8 ? s->line_style : 1;
+            if (dash_mm[ls][0]) {
+                rb_puts(out, " stroke-dasharray=\"");
+                const char *d = dash_mm[ls];
+                for (int first = 1; *d; first = 0) {
+                    char *e;
+                    double v = strtod(d, &e);
+                    if (e == d) break;
+                    rb_printf(out, "%s%.3g", first ? "" : " ", 2.4 * v);
+                    d = e;
+                }
+                rb_puts(out, "\"");
+            }
+            rb_puts(out, "/>");
         }
         const char *lm = s->marker ? s->marker : s->legend_marker;
         if (lm) {
-            char glyph[32];
-            pl_text(glyph, sizeof glyph, lm);
-            double mx = x0 + seg / 2, my = yy;
-            plschr(0, s->marker_scale > 0 ? s->marker_scale : 0.9);
-            plwidth(1.0);
-            if (s->value) plcol1(0.5);
-            else set_colour(s->colour);
-            plstring(1, &mx, &my, glyph);
+            char mhex[8] = "#21918c"; /* the colour map's middle for coloured points */
+            if (!s->value) memcpy(mhex, hex, sizeof mhex);
+            double sc = s->marker_scale > 0 ? s->marker_scale : 0.9;
+            double fs = 10.5 * (sc < 1.2 ? sc : 1.2);
+            rb_printf(out, "<text x=\"20\" y=\"8\" dy=\"0.35em\" text-anchor=\"middle\" font-size=\"%.3g\" fill=\"%s\">", fs, mhex);
+            rb_html(out, lm);
+            rb_puts(out, "</text>");
         }
-        char t[256];
-        pl_text(t, sizeof t, s->label);
-        plschr(0, 1.12);
-        set_colour(RP_BLACK);
-        plptex(x0 + seg + 0.015 / unit, yy, 1, 0, 0, t);
-        e++;
+        rb_puts(out, "</svg>");
+        rb_html(out, s->label);
+        rb_puts(out, "</span>");
     }
+    rb_puts(out, "</div>");
+}
+
+/* Text that must fit: the font size at character scale 1 in SVG units
+ * (the svg device's page is W x H units), from PLplot's sizes in mm. */
+static double char_units(double W)
+{
+    PLFLT def, cur, xmin, xmax, ymin, ymax;
+    plgchr(&def, &cur);
+    plgspa(&xmin, &xmax, &ymin, &ymax);
+    double wmm = xmax - xmin;
+    /* the device writes font-size = 1.29 x its character height (measured: scale 1.2 on an
+     * 820-unit page, 5.01 mm characters on 289 mm, gives font-size 22); 1.3 rounds it up */
+    return 1.3 * (wmm > 0 && def > 0 ? def * W / wmm : 14.2);
+}
+
+/* Estimated width of text in units of its font size: DejaVu Sans's
+ * advance widths, rounded up (0.7 em for capitals and wide glyphs, 0.64
+ * for lower case and digits, 0.35 for narrow ones). */
+static double text_em(const char *s)
+{
+    double w = 0;
+    for (const unsigned char *c = (const unsigned char *)s; c && *c; c++) {
+        if ((*c & 0xc0) == 0x80) continue;
+        if (strchr(" .,:;'!|()[]ijlft/-", *c)) w += 0.4;
+        else if ((*c >= 'A' && *c <= 'Z') || *c == 'm' || *c == 'w' || *c >= 0x80) w += 0.85;
+        else w += 0.66;
+    }
+    return w;
+}
+
+/* The character scale at which text fits in `width` SVG units, at most `want`. */
+static double fit_scale(const char *t, double want, double width, double cu)
+{
+    double em = text_em(t);
+    if (em <= 0 || cu <= 0) return want;
+    double s = width / (em * cu);
+    return s < want ? s : want;
 }
 
 static void draw_colour_bar(const rp_plot *p, double x0, double y0, double y1)
@@ -260,6 +297,41 @@ static void draw_colour_bar(const rp_plot *p, double x0, double y0, double y1)
         pl_text(t, sizeof t, p->vlabel);
         plschr(0, 1.1);
         plmtex("r", 4.2, 0.5, 0.5, t);
+    }
+}
+
+/* The notes (small text beside data points), each where it overlaps no
+ * note already drawn and lies inside the plot box: with many candidates
+ * the curves run close and their labels would collide.  Boxes in SVG
+ * units, from the viewport and window as PLplot reports them and the
+ * text's estimated extent (text_em, rounded up; PLplot centres the text
+ * vertically on its point); a note that does not fit is left out. */
+#define NOTE_SCALE 0.8
+static void draw_notes(const rp_plot *p, double x0, double x1, double y0, double y1, double W, double H, double cu)
+{
+    PLFLT dx0, dx1, dy0, dy1;
+    plgvpd(&dx0, &dx1, &dy0, &dy1);
+    double box[RP_MAX_NOTES][4];
+    int nb = 0;
+    for (int k = 0; k < p->n_notes; k++) {
+        const rp_note *nt = &p->notes[k];
+        double y = yval(p, nt->y);
+        if (!finite2(nt->x, y) || nt->x < x0 || nt->x > x1 || y < y0 || y > y1) continue;
+        double tx = nt->x + 0.012 * (x1 - x0), ty = y + 0.015 * (y1 - y0);
+        double fs = NOTE_SCALE * cu;
+        double bx0 = W * (dx0 + (tx - x0) / (x1 - x0) * (dx1 - dx0)), by = H * (dy0 + (ty - y0) / (y1 - y0) * (dy1 - dy0));
+        double b[4] = {bx0 - 1.5, by - 0.75 * fs, bx0 + text_em(nt->text) * fs + 1.5, by + 0.75 * fs};
+        if (b[0] < W * dx0 || b[2] > W * dx1 || b[1] < H * dy0 || b[3] > H * dy1) continue;
+        int hit = 0;
+        for (int j = 0; j < nb && !hit; j++)
+            hit = b[0] < box[j][2] && box[j][0] < b[2] && b[1] < box[j][3] && box[j][1] < b[3];
+        if (hit) continue;
+        memcpy(box[nb++], b, sizeof b);
+        char t[64];
+        pl_text(t, sizeof t, nt->text);
+        plschr(0, NOTE_SCALE);
+        set_colour(nt->colour);
+        plptex(tx, ty, 1, 0, 0, t);
     }
 }
 
@@ -287,6 +359,7 @@ static void collect_bars(rb_buf *out, const rp_plot *p, double W, double H)
         for (int i = 0; i < s->n; i++) {
             double e = err[i], x = s->x[i];
             if (!finite2(x, s->y[i]) || !isfinite(e) || !(e > 0) || x < wx0 || x > wx1) continue;
+            if ((!isnan(p->xmin) && x < p->xmin) || (!isnan(p->xmax) && x > p->xmax)) continue; /* not the padding */
             double lo = yval(p, s->y[i] - e), hi = yval(p, s->y[i] + e);
             if (!isfinite(hi)) continue;
             if (!isfinite(lo) || lo < wy0) lo = wy0;
@@ -401,11 +474,10 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
     pladv(0);
     double x0, x1, y0, y1;
     data_range(p, &x0, &x1, &y0, &y1);
-    int nleg = legend_entries(p);
-    int rows = nleg ? (nleg + legend_cols(p, nleg) - 1) / legend_cols(p, nleg) : 0;
     int bar = p->colour_bar && p->vmax > p->vmin;
-    double leg_top = 0.04 + rows * LEGEND_ROW;
-    double vx0 = 0.10, vx1 = bar ? 0.80 : 0.975, vy0 = leg_top + 0.115, vy1 = p->title ? 0.915 : 0.965;
+    double cu = char_units(W);
+    /* the box leaves room for the tick labels and axis labels (the legend is HTML, below) */
+    double vx0 = 0.125, vx1 = bar ? 0.78 : 0.975, vy0 = 0.17, vy1 = p->title ? 0.885 : 0.965;
     plvpor(vx0, vx1, vy0, vy1);
     plwind(x0, x1, y0, y1);
     /* grid first, then the data, then the frame on top */
@@ -414,16 +486,7 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
     plwidth(0.8);
     plbox("g", 0, 0, p->logy ? "gl" : "g", 0, 0);
     for (int k = 0; k < p->n_series; k++) draw_series(p, &p->s[k], x0, x1, y0, y1);
-    for (int k = 0; k < p->n_notes; k++) {
-        const rp_note *nt = &p->notes[k];
-        double y = yval(p, nt->y);
-        if (!finite2(nt->x, y) || nt->x < x0 || nt->x > x1 || y < y0 || y > y1) continue;
-        char t[64];
-        pl_text(t, sizeof t, nt->text);
-        plschr(0, 0.8);
-        set_colour(nt->colour);
-        plptex(nt->x + 0.012 * (x1 - x0), y + 0.015 * (y1 - y0), 1, 0, 0, t);
-    }
+    draw_notes(p, x0, x1, y0, y1, W, H, cu);
     /* back to the plot box (the markers may have moved the window) */
     plvpor(vx0, vx1, vy0, vy1);
     plwind(x0, x1, y0, y1);
@@ -435,22 +498,26 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
     rb_buf bars = {0};
     collect_bars(&bars, p, W, H);
     char t[512];
-    plschr(0, 1.3);
+    /* axis labels and the title scaled down where they would not fit */
     if (p->xlabel) {
         pl_text(t, sizeof t, p->xlabel);
-        plmtex("b", 2.7, 0.5, 0.5, t);
+        plschr(0, fit_scale(p->xlabel, 1.3, 0.95 * (vx1 - vx0) * W, cu));
+        plmtex("b", 3.1, 0.5, 0.5, t);
     }
     if (p->ylabel) {
         pl_text(t, sizeof t, p->ylabel);
-        plmtex("l", 3.7, 0.5, 0.5, t);
+        plschr(0, fit_scale(p->ylabel, 1.3, 0.95 * (vy1 - vy0) * H, cu));
+        plmtex("l", 4.0, 0.5, 0.5, t);
     }
     if (p->title) {
-        plschr(0, 1.3);
         pl_text(t, sizeof t, p->title);
-        plmtex("t", 1.0, 0.5, 0.5, t);
+        plschr(0, fit_scale(p->title, 1.3, 0.96 * W, cu));
+        /* centred on the page, not on the box, so that a long title has the whole width */
+        plvpor(0, 1, vy0, vy1);
+        plmtex("t", 1.5, 0.5, 0.5, t);
+        plvpor(vx0, vx1, vy0, vy1);
     }
     if (bar) draw_colour_bar(p, vx1 + 0.02, vy0, vy1);
-    if (nleg) draw_legend(p, vx0, vx1 > 0.9 ? vx1 : 0.975, leg_top);
     plend1();
     if (old != strm) plsstrm(old);
     int st = SW_OK;
@@ -473,6 +540,7 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
                 rb_puts(out, tail);
             }
         }
+        write_legend(out, p);
         if (out->oom || bars.oom) st = sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");
     }
     rb_free(&bars);

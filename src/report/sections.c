@@ -26,7 +26,7 @@ void rw_studies(rb_buf *b, const sw_report *r, int secno)
         rb_printf(b, "<h3 id=\"study-%d\">Study ", si + 1);
         rb_html(b, s->name);
         rb_puts(b, " <span class=\"file\" style=\"display:inline\">");
-        rb_html(b, s->dir);
+        rh_path(b, s->dir);
         rb_puts(b, "</span></h3>\n<table class=\"study\"><tbody>\n");
         rb_puts(b, "<tr><td>objective</td>");
         rh_td_text(b, "", s->objective);
@@ -58,14 +58,27 @@ void rw_studies(rb_buf *b, const sw_report *r, int secno)
             rb_puts(b, "none (no valid design)");
         }
         rb_puts(b, "</td></tr>\n<tr><td>evaluations</td>");
-        char ev[200];
-        snprintf(ev, sizeof ev, "%ld (%ld failed, %ld infeasible, %ld stuck) in %.3g s, seed %ld", s->evaluations,
-                 s->failed, s->infeasible, s->stuck, s->wall_time, s->seed);
+        /* what the study did not record (a case-study database has no seed or
+         * tolerance; an older summary no counts) is said so, not shown as -1 or nan */
+        char ev[300];
+        size_t l = (size_t)snprintf(ev, sizeof ev, "%ld", s->evaluations);
+        if (s->failed >= 0 && s->infeasible >= 0 && s->stuck >= 0)
+            l += (size_t)snprintf(ev + l, sizeof ev - l, " (%ld failed, %ld infeasible, %ld stuck)", s->failed,
+                                  s->infeasible, s->stuck);
+        if (isfinite(s->wall_time) && l < sizeof ev) l += (size_t)snprintf(ev + l, sizeof ev - l, " in %.3g s", s->wall_time);
+        if (l < sizeof ev) {
+            if (s->seed >= 0) snprintf(ev + l, sizeof ev - l, ", seed %ld", s->seed);
+            else snprintf(ev + l, sizeof ev - l, ", seed not set");
+        }
         rh_td_text(b, "", ev);
         rb_puts(b, "</tr>\n<tr><td>stop</td>");
-        rh_td_text(b, "", s->stop_reason);
-        rb_printf(b, "</tr>\n<tr><td>resolution</td><td>n_phi %d, n_psi %d, tol %g</td></tr>\n", s->n_phi, s->n_psi,
-                  s->tol);
+        rh_td_text(b, "", s->stop_reason[0] ? s->stop_reason : "not recorded");
+        rb_puts(b, "</tr>\n<tr><td>resolution</td><td>");
+        if (s->n_phi > 0 && s->n_psi > 0) rb_printf(b, "n_phi %d, n_psi %d", s->n_phi, s->n_psi);
+        else rb_puts(b, "n_phi, n_psi not recorded");
+        if (isfinite(s->tol)) rb_printf(b, ", tol %g", s->tol);
+        else rb_puts(b, ", tol not set (the solver's default)");
+        rb_puts(b, "</td></tr>\n");
         rb_puts(b, "</tbody></table>\n");
         if (s->n_constraints) {
             rb_puts(b, "<table class=\"cons\"><thead><tr><th>constraint</th><th class=\"num\">min</th>"
@@ -191,7 +204,7 @@ void rw_parts(rb_buf *b, const sw_report *r, int secno)
         rb_printf(b, "<h3 id=\"parts-%d\">", i + 1);
         rb_html(b, c->label);
         rb_puts(b, " <span class=\"file\" style=\"display:inline\">");
-        rb_html(b, p->path);
+        rh_path(b, p->path);
         rb_puts(b, "</span></h3>\n<p class=\"note\">");
         rb_html(b, p->generator[0] ? p->generator : "generator not given");
         if (isfinite(p->tolerance_mm)) rb_printf(b, ", chord tolerance %g mm", p->tolerance_mm);
@@ -375,7 +388,7 @@ void rw_settings(rb_buf *b, const sw_report *r, int secno)
         rb_puts(b, "<li><b>");
         rb_html(b, r->c[i].label);
         rb_puts(b, "</b>: <code>");
-        rb_html(b, r->c[i].path[0] ? r->c[i].path : "(the embedded default design)");
+        rh_path(b, r->c[i].path[0] ? r->c[i].path : "(the embedded default design)");
         rb_puts(b, "</code><details><summary>the complete resolved design (YAML; loads back to the same values)"
                    "</summary>");
         rh_yaml_block(b, 1, &r->c[i].d);
@@ -390,12 +403,12 @@ void rw_settings(rb_buf *b, const sw_report *r, int secno)
     }
     for (int s = 0; s < r->ns; s++) {
         rb_puts(b, "<li>study folder <code>");
-        rb_html(b, r->s[s].dir);
+        rh_path(b, r->s[s].dir);
         rb_puts(b, "</code> (summary.json, history.csv)</li>\n");
     }
     if (r->exp) {
         rb_puts(b, "<li>experiments file <code>");
-        rb_html(b, r->exp->path);
+        rh_path(b, r->exp->path);
         rb_printf(b, "</code> (%zu rows, sha256 <code>%s</code>); each row's model speed: <code>sidewind eval "
                      "DESIGN --slope S --rps M --terrain TERRAIN --json</code> at the resolution above</li>\n",
                   r->exp->n, r->exp->sha256);
