@@ -29,8 +29,25 @@ static size_t edit_distance(const char *a, const char *b)
     return row[lb];
 }
 
+/* 1 if name (or its part after the section) is key with a suffix after an
+ * underscore: "anchor.slope" in "anchor.slope_deg", "zeta" in
+ * "zeta_N_per_cm3". */
+static int extends(const char *key, size_t kl, const char *name)
+{
+    const char *dot = strchr(name, '.');
+    if (!strncmp(name, key, kl) && name[kl] == '_') return 1;
+    return dot && !strncmp(dot + 1, key, kl) && dot[1 + kl] == '_';
+}
+
 const char *sw__suggest_among(const char *key, const char *const *names, size_t n)
 {
+    /* a key with its unit left out: the shortest name it extends
+     * ("anchor.slope" -> anchor.slope_deg, not anchor.slope_holes_deg) */
+    size_t kl = strlen(key);
+    const char *pre = NULL;
+    for (size_t i = 0; kl > 0 && i < n; i++)
+        if (extends(key, kl, names[i]) && (!pre || strlen(names[i]) < strlen(pre))) pre = names[i];
+    if (pre) return pre;
     const char *best = NULL;
     size_t bestd = (size_t)-1;
     for (size_t i = 0; i < n; i++) {

@@ -1,6 +1,7 @@
 /* sidewind export: the printable parts of a design (library: sidewind/parts.h). */
 #define _POSIX_C_SOURCE 200809L
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -130,7 +131,14 @@ int cmd_export(int argc, char **argv)
             dir = val;
         } else if (!strcmp(a, "--format")) {
             TAKE();
-            if (sw_part_format_from_str(val, &o.format)) return cli_fail_status(SW_ERR_INVALID);
+            char low[16]; /* STL, 3MF as well as stl, 3mf */
+            size_t n = 0;
+            for (; val[n] && n + 1 < sizeof low; n++) low[n] = (char)tolower((unsigned char)val[n]);
+            low[n] = '\0';
+            if (val[n] || sw_part_format_from_str(low, &o.format)) {
+                sw_part_format_from_str(val, &o.format); /* the library's message, of the text given */
+                return cli_fail_status(SW_ERR_INVALID);
+            }
         } else if (!strcmp(a, "--tolerance")) {
             TAKE();
             if (cli_parse_double(val, &o.tolerance_mm)) return cli_fail(CLI_INPUT, "--tolerance needs a number (mm)");

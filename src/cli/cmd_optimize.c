@@ -29,7 +29,8 @@ static const char optimize_usage[] =
     "  --jobs N               threads (default: all cores)\n"
     "  --no-sensitivities     skip the sensitivities at the optimum (as the study key\n"
     "                         sensitivities: false; they cost more evaluations than most searches)\n"
-    "  --quiet                no progress line (it shows only on a terminal)\n"
+    "  --quiet                no progress line (it shows only on a terminal) and no summary:\n"
+    "                         nothing on stdout on success; errors still go to stderr\n"
     "  --quantities           list the quantities constraints can bound\n"
     "  -h, --help             this help\n"
     "\n"
@@ -327,7 +328,7 @@ int cmd_optimize(int argc, char **argv)
         rc = cli_fail_status(st);
         rc = CLI_RUNTIME;
     } else {
-        report(s, r, dir);
+        if (!quiet) report(s, r, dir);
         if (!r->feasible)
             rc = cli_fail(CLI_RUNTIME, "no feasible design found (%s); see %s/history.csv",
                           r->found ? r->best.message : "no valid design", dir);

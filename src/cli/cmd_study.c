@@ -422,8 +422,8 @@ static int report_run(const run_args *a, const sw_study_run_info *info, const ch
         return CLI_INTERRUPTED;
     }
     if (!a->quiet && (!m->on || m->rank == 0))
-        fprintf(stderr, "study: ran %ld cases (%ld failed, %ld done before) with %d threads%s in %.3g s, %.0f cases/s\n",
-                info->ran, info->failed, info->before, jobs, m->on ? " per rank" : "", info->wall_time,
+        fprintf(stderr, "study: ran %ld cases (%ld failed, %ld done before) with %d thread%s%s in %.3g s, %.0f cases/s\n",
+                info->ran, info->failed, info->before, jobs, jobs == 1 ? "" : "s", m->on ? " per rank" : "", info->wall_time,
                 info->wall_time > 0 ? (double)info->ran / info->wall_time : 0.0);
     return CLI_OK;
 }

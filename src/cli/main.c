@@ -16,6 +16,7 @@ static const char usage[] =
     "  sweep [DESIGN] --vary KEY=START:STOP:STEP   table over one or two parameters\n"
     "  force MESH.stl         DRFM force on a rigid body in sand (3D-RFT calculator)\n"
     "  design show [DESIGN]   print the complete resolved design\n"
+    "  design keys            every design key: type, range, default, meaning\n"
     "  terrain list           the terrain presets\n"
     "  terrain show NAME|FILE every value of a terrain preset or file\n"
     "  terrain calibrate NAME fit a terrain's dh_k with MPM (the material point method)\n"

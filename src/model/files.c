@@ -72,9 +72,7 @@ void sw__file_stem_name(const char *path, char *out, size_t cap)
 const char *sw__file_suggest_key(const char *key, const char *const *names, size_t n)
 {
     size_t kl = strlen(key);
-    for (size_t i = 0; i < n; i++)
-        if (kl > 0 && !strncmp(names[i], key, kl) && names[i][kl] == '_') return names[i];
-    const char *s = sw__suggest_among(key, names, n);
+    const char *s = sw__suggest_among(key, names, n); /* the unit left out first (base/text.c) */
     /* a far shorter name is no suggestion ("rod" -> "C") */
     if (s && 2 * strlen(s) < kl) s = NULL;
     return s;

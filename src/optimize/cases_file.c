@@ -108,6 +108,9 @@ static int parse_grid(const ctx *c, const sw_problem *s, sw_study_cases *out, st
 /* lhs: {n: N, seed: S} (seed: the study's when left out). */
 static int parse_lhs(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v, struct fy_node *kn)
 {
+    if (v && fy_node_get_type(v) == FYNT_SCALAR) /* lhs: 10 */
+        return err_at(c, v, SW_ERR_PARSE, "lhs must be a mapping with the number of cases n (and a seed), e.g. "
+                                          "'- lhs: {n: %s, seed: 1}'", fy_node_get_scalar0(v) ? fy_node_get_scalar0(v) : "200");
     int st = want_mapping(c, v, kn, "lhs");
     if (st) return st;
     static const char *const names[] = {"n", "seed"};

@@ -212,9 +212,15 @@ static inline int read_terrain_named(const ctx *c, sw_terrain *t, const char *na
         char path[2048];
         resolve_path(c, name, path, sizeof path);
         struct stat sb;
-        if (stat(path, &sb) != 0)
+        if (stat(path, &sb) != 0) { /* a typo of a preset gets a did-you-mean */
+            const char *names[16];
+            size_t np = 0;
+            for (; np < 16 && sw_terrain_preset_at(np); np++) names[np] = sw_terrain_preset_at(np)->name;
+            const char *s = sw__suggest_among(name, names, np);
             return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is neither a preset (glass-beads-1mm, poppy-seeds-lp, "
-                                                 "poppy-seeds-cp) nor a file (%s)", name, path);
+                                                 "poppy-seeds-cp) nor a file (%s)%s%s%s", name, path,
+                          s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
+        }
         if ((st = sw_terrain_load(t, path))) return prefix_at(c, at, st, "terrain");
     }
     for (int i = 0; i < n; i++)
