@@ -423,7 +423,7 @@ static void test_parts(void **state)
     assert_int_equal(sw_report_get_stats(r, &st), SW_OK);
     assert_int_equal(st.renders, 2);
     char *html = page_of(r);
-    assert_non_null(strstr(html, "cubebot/<wbr>parts.json")); /* a path breaks only after its '/' */
+    assert_non_null(strstr(html, "cubebot/</span><wbr><span class=\"nw\">parts.json")); /* a path breaks only after its '/' */
     assert_int_equal(count_of(html, "src=\"data:image/png;base64,"), 2);
     assert_non_null(strstr(html, "<td class=\"num\">7</td><td class=\"num\">12</td>"));
     assert_non_null(strstr(html, "printable"));

@@ -95,6 +95,7 @@ static const char *const css[] = {
     ".key{font-family:'DejaVu Sans Mono',ui-monospace,Menlo,Consolas,monospace;font-size:12.5px}\n",
     "td.help{color:var(--muted);font-size:12.5px;max-width:420px;min-width:180px}\n",
     ".tscroll{overflow-x:auto;max-width:100%}\n",
+    ".nw{white-space:nowrap}\n",
     ".unit{color:var(--muted);font-size:12.5px;white-space:nowrap}\n",
     ".sw{display:inline-block;width:22px;height:4px;vertical-align:middle;margin-right:6px;border-radius:2px}\n",
     ".file{display:block;font-weight:400;color:var(--muted);font-size:11.5px;font-family:'DejaVu Sans Mono',"
@@ -138,13 +139,15 @@ void rh_css(rb_buf *b)
     for (size_t i = 0; i < sizeof css / sizeof css[0]; i++) rb_puts(b, css[i]);
 }
 
-/* A file path, escaped, that may break only after a '/' (<wbr>): never
- * inside a name. */
+/* A file path, escaped, that may break only after a '/': each part up to
+ * and with its '/' is a span that does not wrap (the browser would break
+ * after a '-' too), with a <wbr> between them. */
 void rh_path(rb_buf *b, const char *path)
 {
     for (const char *p = path; p && *p;) {
         const char *e = strchr(p, '/');
         size_t n = e ? (size_t)(e - p) + 1 : strlen(p);
+        rb_puts(b, "<span class=\"nw\">");
         char part[512];
         while (n) {
             size_t m = n < sizeof part - 1 ? n : sizeof part - 1;
@@ -153,6 +156,7 @@ void rh_path(rb_buf *b, const char *path)
             rb_html(b, part);
             p += m, n -= m;
         }
+        rb_puts(b, "</span>");
         if (e && p[0]) rb_puts(b, "<wbr>");
     }
 }

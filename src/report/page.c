@@ -376,7 +376,10 @@ static void write_candidates(rb_buf *b, const sw_report *r)
         for (int i = 0; i < r->nd; i++) {
             rb_printf(&drows, "<td class=\"num%s\" data-design=\"%d\" data-key=\"", i > 0 && strcmp(disp[i], disp[0]) ? " diff" : "", i);
             rb_html(&drows, q->name);
-            rb_printf(&drows, "\" data-value=\"%s\">", js[i]);
+            rb_printf(&drows, "\" data-value=\"%s\"", js[i]);
+            if (strcmp(js[i], "null") && strcmp(disp[i], js[i]) && strcmp(q->name, "slope_in_hole_set"))
+                rb_printf(&drows, " title=\"%s\"", js[i]); /* the value in full */
+            rb_puts(&drows, ">");
             rb_html(&drows, disp[i]);
             rb_puts(&drows, "</td>");
         }
