@@ -25,7 +25,9 @@ Checks (reported, fixed by hand):
     is one the terrain reader knows (no "unknown key");
   - every repository path named in README.md and docs/*.md (src/...,
     designs/..., tests/..., scripts/..., include/..., examples/...,
-    python/..., docs/...) exists.
+    python/..., docs/...) exists;
+  - docs/architecture.md's map of src/ names files that exist, and every
+    .c file of each folder.
 
 usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR] [--cache FILE]
   BINARY defaults to $SW, else `sidewind` on PATH.  Without --check the
@@ -395,6 +397,38 @@ def check_paths(root):
     return problems
 
 
+SRC_NAME_RE = re.compile(r"(?<![\w/.*])([A-Za-z0-9_*]+(?:/[A-Za-z0-9_*]+)*\.(?:c|h|cpp))\b")
+
+
+def check_architecture(root):
+    """docs/architecture.md's map: under each `### src/FOLDER/` heading,
+    every file it names exists (in the folder, or sidewind/X.h under
+    include/), and every .c/.cpp file of the folder is named (`cmd_*.c`
+    names a pattern)."""
+    import fnmatch
+    problems = []
+    path = "docs/architecture.md"
+    with open(os.path.join(root, path), encoding="utf-8") as fh:
+        parts = re.split(r"^(#{2,3} .*)$", fh.read(), flags=re.M)
+    for k in range(1, len(parts), 2):
+        m = re.match(r"^### (src/[a-z_/]+/)", parts[k])
+        if not m:
+            continue
+        folder = m.group(1)
+        names = set(SRC_NAME_RE.findall(parts[k + 1]))
+        for n in sorted(names):
+            if "*" in n:
+                continue
+            if not any(os.path.exists(os.path.join(root, d, n)) for d in (folder, "include", "")):
+                problems.append("%s: %s names %s, which does not exist" % (path, folder, n))
+        for dp, _dn, fn in os.walk(os.path.join(root, folder)):
+            for f in fn:
+                rel = os.path.relpath(os.path.join(dp, f), os.path.join(root, folder))
+                if f.endswith((".c", ".cpp")) and not any(fnmatch.fnmatch(rel, n) for n in names):
+                    problems.append("%s: %s%s is not in the map of %s" % (path, folder, rel, folder))
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
@@ -423,7 +457,8 @@ def main():
             with open(full, "w", encoding="utf-8") as f:
                 f.write(new)
             print("docs.py: rewrote '%s' in %s" % (name, path))
-    problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root)
+    problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root) \
+        + check_architecture(root)
     if a.cache and not os.path.exists(a.cache):
         with open(a.cache, "w", encoding="utf-8") as f:
             json.dump(RUNS, f)

@@ -5,7 +5,8 @@
 # (`sidewind --help` and each command's --help) and compares them with the
 # files, and checks that every option a command's --help names is in its
 # docs/cli.md section, that the terrain key tables name every key `terrain
-# show` prints, and that every repository path the docs name exists.  A file
+# show` prints, that every repository path the docs name exists, and that
+# docs/architecture.md's map of src/ names every .c file and no missing one.  A file
 # of its own (not cli_*.sh) because it tests the docs, not the binary's
 # memory safety: the valgrind stage, which runs cli_*.sh, leaves it out.
 # The binary's outputs are asked once (docs.py --cache) for all the checks.
@@ -95,5 +96,9 @@ drift "a terrain key left out of docs/cli.md's table" docs/cli.md \
     '/^| `wall_friction_deg` |/d' 'terrain key `wall_friction_deg`'
 drift "a path that does not exist" docs/model.md \
     '1a See `src/model/no_such_file.c`.' 'names src/model/no_such_file.c, which does not exist'
+drift "a source file left out of docs/architecture.md's map" docs/architecture.md \
+    's/`names.c` the parts/the parts/' 'src/parts/names.c is not in the map of src/parts/'
+drift "a file in the map that does not exist" docs/architecture.md \
+    's/^| version.c |/| version.c, versions.c |/' 'src/base/ names versions.c, which does not exist'
 
 finish
