@@ -27,7 +27,9 @@ Checks (reported, fixed by hand):
     designs/..., tests/..., scripts/..., include/..., examples/...,
     python/..., docs/...) exists;
   - docs/architecture.md's map of src/ names files that exist, and every
-    .c file of each folder.
+    .c file of each folder;
+  - the transcripts of `design show` and `terrain list|show` in README.md
+    and docs/cli.md are what the binary prints.
 
 usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR] [--cache FILE]
   BINARY defaults to $SW, else `sidewind` on PATH.  Without --check the
@@ -429,6 +431,40 @@ def check_architecture(root):
     return problems
 
 
+# Transcripts checked against the binary: commands whose output involves no
+# solve (a solve's last digits, e.g. its residual, may differ between builds).
+EXACT_COMMANDS = (("design", "show"), ("design", "keys"), ("terrain", "list"), ("terrain", "show"))
+
+
+def check_transcripts(sw, root):
+    """Every `$ ./build/sidewind ARGS` transcript in README.md and
+    docs/cli.md of a command in EXACT_COMMANDS (no pipe or redirection)
+    shows what the binary prints, up to the block's end or the next `$`."""
+    problems = []
+    for path in ("README.md", "docs/cli.md"):
+        with open(os.path.join(root, path), encoding="utf-8") as fh:
+            lines = fh.read().split("\n")
+        i = 0
+        while i < len(lines):
+            m = re.match(r"^\$ \./build/sidewind (.*)$", lines[i])
+            if not m or re.search(r"[;|<>&]", m.group(1)):
+                i += 1
+                continue
+            args = m.group(1).split()
+            j = i + 1
+            while j < len(lines) and not lines[j].startswith(("```", "$ ")):
+                j += 1
+            if tuple(args[:2]) in EXACT_COMMANDS:
+                rc, out, err = run(sw, *args)
+                got = out.rstrip("\n").split("\n")
+                d = list(difflib.unified_diff(lines[i + 1:j], got, "%s:%d" % (path, i + 1), "sidewind", lineterm=""))
+                if rc != 0 or d:
+                    problems.append("%s:%d: the transcript of `sidewind %s` differs from the binary's output:\n%s"
+                                    % (path, i + 1, " ".join(args), "\n".join(d[:40]) or err.strip()))
+            i = j
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
@@ -458,7 +494,7 @@ def main():
                 f.write(new)
             print("docs.py: rewrote '%s' in %s" % (name, path))
     problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root) \
-        + check_architecture(root)
+        + check_architecture(root) + check_transcripts(a.sw, root)
     if a.cache and not os.path.exists(a.cache):
         with open(a.cache, "w", encoding="utf-8") as f:
             json.dump(RUNS, f)

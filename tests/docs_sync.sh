@@ -6,7 +6,8 @@
 # files, and checks that every option a command's --help names is in its
 # docs/cli.md section, that the terrain key tables name every key `terrain
 # show` prints, that every repository path the docs name exists, and that
-# docs/architecture.md's map of src/ names every .c file and no missing one.  A file
+# docs/architecture.md's map of src/ names every .c file and no missing one,
+# and that the transcripts of design show and terrain list are the binary's.  A file
 # of its own (not cli_*.sh) because it tests the docs, not the binary's
 # memory safety: the valgrind stage, which runs cli_*.sh, leaves it out.
 # The binary's outputs are asked once (docs.py --cache) for all the checks.
@@ -100,5 +101,7 @@ drift "a source file left out of docs/architecture.md's map" docs/architecture.m
     's/`names.c` the parts/the parts/' 'src/parts/names.c is not in the map of src/parts/'
 drift "a file in the map that does not exist" docs/architecture.md \
     's/^| version.c |/| version.c, versions.c |/' 'src/base/ names versions.c, which does not exist'
+drift "a stale line in the README's design show transcript" README.md \
+    's/^  coils: 2  /  coils: 3  /' 'the transcript of `sidewind design show` differs'
 
 finish
