@@ -128,9 +128,13 @@ same "resume of a finished study changes nothing" straight.csv straight2.csv
 
 # ---- kill -9 mid-way, then resume (a finer resolution makes the run ~4 s; under
 # valgrind the default resolution is slow enough) ---------------------------------
-res='model: {n_phi: 384, n_psi: 32}'
-[ -n "${SW_VALGRIND:-}" ] && res='model: {n_phi: 96, n_psi: 16}'
-sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e "s/^seed: 1\$/seed: 1\n$res/" "$STUDY" >slow.yaml
+# valgrind, where these three runs were 70 % of the test's 19 minutes,
+# also samples fewer cases (an 11 x 11 grid, 100 LHS points: 264 cases, not
+# 684): killing, interrupting and resuming do not depend on the count
+res='model: {n_phi: 384, n_psi: 32}' fewer=()
+[ -n "${SW_VALGRIND:-}" ] && res='model: {n_phi: 96, n_psi: 16}' fewer=(-e 's/grid: 21 /grid: 11 /' -e 's/lhs: {n: 200,/lhs: {n: 100,/')
+sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e "s/^seed: 1\$/seed: 1\n$res/" "${fewer[@]}" "$STUDY" >slow.yaml
+[ ${#fewer[@]} -eq 0 ] || grep -q "grid: 11 " slow.yaml || bad "the valgrind run's smaller grid did not apply"
 count() { python3 -c "import sqlite3,sys; print(sqlite3.connect('file:'+sys.argv[1]+'?mode=ro', uri=True).execute('select count(*) from results').fetchone()[0])" "$1" 2>/dev/null || echo 0; }
 timeout 900 "$SW" study slow.yaml --db slow-straight.db --jobs 2 --quiet
 dump slow-straight.db slow-straight.csv
@@ -154,11 +158,11 @@ expect_rc "resume after kill -9" 0
 expect_err "resume runs only the rest" "ran $((total - n)) cases"
 dump killed.db killed.csv
 same "killed + resumed == straight (same cases, same values)" slow-straight.csv killed.csv
-pycheck "every case stored once (results keyed by case and terrain)" "$TMP/killed.db" <<'EOF'
+pycheck "every case stored once (results keyed by case and terrain)" "$TMP/killed.db" "$total" <<'EOF'
 import sqlite3, sys
 c = sqlite3.connect(sys.argv[1])
 n = c.execute("select count(*) from cases").fetchone()[0]
-assert n > 600
+assert n == int(sys.argv[2]), (n, sys.argv[2])  # the straight run's count
 assert c.execute("select count(*), count(distinct case_id) from results").fetchone() == (n, n)
 EOF
 
