@@ -481,6 +481,10 @@ def main():
         full = os.path.join(root, path)
         with open(full, encoding="utf-8") as f:
             old = f.read()
+        if marker(name) not in old:
+            bad = 1
+            print("%s: no generated block '%s' (its marker %s is missing)" % (path, name, marker(name)))
+            continue
         new = replace_block(old, name, gen(a.sw), path)
         if new == old:
             continue
