@@ -65,6 +65,15 @@ for k, v in show.items():
     assert keys[k] == v, (k, keys[k], v)
 EOF
 
+# docs/cli.md, Conventions: every command reads --option=value as --option
+# value, split at the first "=" (design show: no solve, the same bytes).
+run design show --set rod.coils=3 --json
+cp "$TMP/out" "$TMP/spaced.json"
+run design show --set=rod.coils=3 --json
+if [ "$rc" -eq 0 ] && cmp -s "$TMP/out" "$TMP/spaced.json" && grep -q '"coils": 3' "$TMP/out"; then
+    ok "--set=KEY=VALUE is --set KEY=VALUE (docs/cli.md, Conventions)"
+else bad "--set=KEY=VALUE differs from --set KEY=VALUE (rc $rc)"; fi
+
 # 3. The checker catches drift: copies of the docs, each with one drift.
 mkdir -p "$TMP/root/docs" "$TMP/root/scripts"
 cp "$SRC/README.md" "$TMP/root/"
