@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# shellcheck disable=SC2016 # the backquotes in this file are Markdown, not shell
 # Docs that cannot drift (issue 17): README.md and docs/cli.md agree with the
 # installed binary.  scripts/docs.py --check regenerates the design-key
 # table (`sidewind design keys --markdown`) and the README's command table
@@ -17,6 +18,7 @@
 # copies of the docs with a drift put in on purpose (a missing key row, a
 # missing option, a path that does not exist), which it must report.
 set -u
+# shellcheck source=tests/lib_cli.sh
 source "$(dirname "$0")/lib_cli.sh"
 
 DOCS="$SRC/scripts/docs.py"
