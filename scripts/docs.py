@@ -32,7 +32,8 @@ Checks (reported, fixed by hand):
     and docs/cli.md are what the binary prints.
 
 usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR] [--cache FILE]
-  BINARY defaults to $SW, else `sidewind` on PATH.  Without --check the
+  BINARY defaults to $SW, else ./build/sidewind (scripts/build.sh's), else
+  `sidewind` on PATH.  Without --check the
   blocks are rewritten in place; with --check nothing is written, a unified
   diff is printed for each block that differs.  Exit 0 when the docs agree
   with the binary, 1 when they do not, 2 for a usage error.  --cache FILE:
@@ -468,11 +469,14 @@ def check_transcripts(sw, root):
 def main():
     ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
-    ap.add_argument("--sw", default=os.environ.get("SW", "sidewind"), help="the sidewind binary")
+    ap.add_argument("--sw", default=os.environ.get("SW"), help="the sidewind binary")
     ap.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
     ap.add_argument("--cache", help="keep the binary's outputs in this JSON file")
     a = ap.parse_args()
     root = os.path.abspath(a.root)
+    if not a.sw:
+        built = os.path.join(root, "build", "sidewind")
+        a.sw = built if os.access(built, os.X_OK) else "sidewind"
     if a.cache and os.path.exists(a.cache):
         with open(a.cache, encoding="utf-8") as f:
             RUNS.update(json.load(f))
