@@ -269,6 +269,51 @@ static void shown_value(char *out, size_t cap, const char *v, const sw_key_info 
     }
 }
 
+/* The candidates table's derived quantities (the optimizer's), under a section row of their own. */
+static void derived_rows(rb_buf *b, const sw_report *r)
+{
+    rb_buf drows = {0};
+    int ddiff = 0;
+    for (size_t qi = 0; qi < sw_opt_quantity_count(); qi++) {
+        const sw_opt_quantity_info *q = sw_opt_quantity_at(qi);
+        if (q->kind != SW_QTY_DERIVED) continue;
+        /* each buildability margin by itself: the parts section's verdict
+         * says which fails; the table keeps the least (buildability_margin) */
+        if (!strncmp(q->name, "margin.", 7)) continue;
+        char js[SW_REPORT_MAX_DESIGNS][48], disp[SW_REPORT_MAX_DESIGNS][48];
+        int diff = 0;
+        for (int i = 0; i < r->nd; i++) {
+            double v = NAN;
+            sw_opt_quantity_eval(&v, q->name, &r->c[i].d, NULL);
+            rh_fmt_json(js[i], sizeof js[i], v);
+            if (!strcmp(q->name, "slope_in_hole_set")) snprintf(disp[i], sizeof disp[i], "%s", v != 0 ? "yes" : "no");
+            else if (isfinite(v)) snprintf(disp[i], sizeof disp[i], "%.6g", v);
+            else snprintf(disp[i], sizeof disp[i], "n/a");
+            diff |= i > 0 && strcmp(disp[i], disp[0]);
+        }
+        ddiff |= diff;
+        rb_printf(&drows, "<tr class=\"%s\"><td class=\"key\">", diff ? "differs" : "same");
+        rb_html(&drows, q->name);
+        rb_puts(&drows, "</td>");
+        rh_td_text(&drows, "help", q->help);
+        for (int i = 0; i < r->nd; i++) {
+            rb_printf(&drows, "<td class=\"num%s\" data-design=\"%d\" data-key=\"", i > 0 && strcmp(disp[i], disp[0]) ? " diff" : "", i);
+            rb_html(&drows, q->name);
+            rb_printf(&drows, "\" data-value=\"%s\"", js[i]);
+            if (strcmp(js[i], "null") && strcmp(disp[i], js[i]) && strcmp(q->name, "slope_in_hole_set"))
+                rb_printf(&drows, " title=\"%s\"", js[i]); /* the value in full */
+            rb_puts(&drows, ">");
+            rb_html(&drows, disp[i]);
+            rb_puts(&drows, "</td>");
+        }
+        rb_puts(&drows, "</tr>\n");
+    }
+    rb_printf(b, "<tr class=\"sect%s\"><th colspan=\"%d\">derived (computed from the keys above)</th></tr>\n",
+              ddiff ? "" : " same", 2 + r->nd);
+    if (drows.s) rb_write(b, drows.s, drows.n);
+    rb_free(&drows);
+}
+
 static void write_candidates(rb_buf *b, const sw_report *r)
 {
     rb_puts(b, "<section id=\"candidates\"><h2>2. Candidates</h2>\n");
@@ -348,47 +393,7 @@ static void write_candidates(rb_buf *b, const sw_report *r)
         rb_puts(&rows, "</tr>\n");
     }
     rb_free(&rows);
-    /* derived quantities */
-    rb_buf drows = {0};
-    int ddiff = 0;
-    for (size_t qi = 0; qi < sw_opt_quantity_count(); qi++) {
-        const sw_opt_quantity_info *q = sw_opt_quantity_at(qi);
-        if (q->kind != SW_QTY_DERIVED) continue;
-        /* each buildability margin by itself: the parts section's verdict
-         * says which fails; the table keeps the least (buildability_margin) */
-        if (!strncmp(q->name, "margin.", 7)) continue;
-        char js[SW_REPORT_MAX_DESIGNS][48], disp[SW_REPORT_MAX_DESIGNS][48];
-        int diff = 0;
-        for (int i = 0; i < r->nd; i++) {
-            double v = NAN;
-            sw_opt_quantity_eval(&v, q->name, &r->c[i].d, NULL);
-            rh_fmt_json(js[i], sizeof js[i], v);
-            if (!strcmp(q->name, "slope_in_hole_set")) snprintf(disp[i], sizeof disp[i], "%s", v != 0 ? "yes" : "no");
-            else if (isfinite(v)) snprintf(disp[i], sizeof disp[i], "%.6g", v);
-            else snprintf(disp[i], sizeof disp[i], "n/a");
-            diff |= i > 0 && strcmp(disp[i], disp[0]);
-        }
-        ddiff |= diff;
-        rb_printf(&drows, "<tr class=\"%s\"><td class=\"key\">", diff ? "differs" : "same");
-        rb_html(&drows, q->name);
-        rb_puts(&drows, "</td>");
-        rh_td_text(&drows, "help", q->help);
-        for (int i = 0; i < r->nd; i++) {
-            rb_printf(&drows, "<td class=\"num%s\" data-design=\"%d\" data-key=\"", i > 0 && strcmp(disp[i], disp[0]) ? " diff" : "", i);
-            rb_html(&drows, q->name);
-            rb_printf(&drows, "\" data-value=\"%s\"", js[i]);
-            if (strcmp(js[i], "null") && strcmp(disp[i], js[i]) && strcmp(q->name, "slope_in_hole_set"))
-                rb_printf(&drows, " title=\"%s\"", js[i]); /* the value in full */
-            rb_puts(&drows, ">");
-            rb_html(&drows, disp[i]);
-            rb_puts(&drows, "</td>");
-        }
-        rb_puts(&drows, "</tr>\n");
-    }
-    rb_printf(b, "<tr class=\"sect%s\"><th colspan=\"%d\">derived (computed from the keys above)</th></tr>\n",
-              ddiff ? "" : " same", 2 + r->nd);
-    if (drows.s) rb_write(b, drows.s, drows.n);
-    rb_free(&drows);
+    derived_rows(b, r);
     rb_puts(b, scroll ? "</tbody></table></div>\n</section>\n" : "</tbody></table>\n</section>\n");
 }
 
