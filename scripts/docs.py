@@ -29,7 +29,8 @@ Checks (reported, fixed by hand):
   - docs/architecture.md's map of src/ names files that exist, and every
     .c file of each folder;
   - the transcripts of `design show` and `terrain list|show` in README.md
-    and docs/cli.md are what the binary prints.
+    and docs/cli.md are what the binary prints, and so are those of input
+    errors (`; echo "exit $?"` ending in exit 2).
 
 usage: scripts/docs.py [--check] [--sw BINARY] [--root DIR] [--cache FILE]
   BINARY defaults to $SW, else ./build/sidewind (scripts/build.sh's), else
@@ -447,7 +448,7 @@ def check_transcripts(sw, root):
             lines = fh.read().split("\n")
         i = 0
         while i < len(lines):
-            m = re.match(r"^\$ \./build/sidewind (.*)$", lines[i])
+            m = re.match(r"^\$ \./build/sidewind (.*?)(; echo \"exit \$\?\")?$", lines[i])
             if not m or re.search(r"[;|<>&]", m.group(1)):
                 i += 1
                 continue
@@ -455,7 +456,25 @@ def check_transcripts(sw, root):
             j = i + 1
             while j < len(lines) and not lines[j].startswith(("```", "$ ")):
                 j += 1
-            if tuple(args[:2]) in EXACT_COMMANDS:
+            if m.group(2) and j > i + 1 and lines[j - 1] == "exit 2":
+                # an input error: refused before any solve; stderr, then the exit
+                # code (files the command names must be in the repository)
+                if not all(a.startswith("-") or re.match(r"^[\d.]+$", a) or os.path.exists(os.path.join(root, a))
+                           for a in args[1:]):
+                    i = j
+                    continue
+                tag = "in-root\0" + "\0".join(args)
+                if tag not in RUNS:
+                    p = subprocess.run([os.path.abspath(sw) if os.sep in sw else sw, *args], capture_output=True,
+                                       text=True, cwd=root)
+                    RUNS[tag] = [p.returncode, p.stdout, p.stderr]
+                rc, out, err = RUNS[tag]
+                got = (out + err).rstrip("\n").split("\n") + ["exit %d" % rc]
+                d = list(difflib.unified_diff(lines[i + 1:j], got, "%s:%d" % (path, i + 1), "sidewind", lineterm=""))
+                if d:
+                    problems.append("%s:%d: the transcript of `sidewind %s` differs from the binary's output:\n%s"
+                                    % (path, i + 1, " ".join(args), "\n".join(d[:40])))
+            elif tuple(args[:2]) in EXACT_COMMANDS:
                 rc, out, err = run(sw, *args)
                 got = out.rstrip("\n").split("\n")
                 d = list(difflib.unified_diff(lines[i + 1:j], got, "%s:%d" % (path, i + 1), "sidewind", lineterm=""))

@@ -8,7 +8,8 @@
 # docs/cli.md section, that the terrain key tables name every key `terrain
 # show` prints, that every repository path the docs name exists, and that
 # docs/architecture.md's map of src/ names every .c file and no missing one,
-# and that the transcripts of design show and terrain list are the binary's.  A file
+# and that the transcripts of design show, terrain list and of input errors
+# are the binary's.  A file
 # of its own (not cli_*.sh) because it tests the docs, not the binary's
 # memory safety: the valgrind stage, which runs cli_*.sh, leaves it out.
 # The binary's outputs are asked once (docs.py --cache) for all the checks.
@@ -114,5 +115,7 @@ drift "a file in the map that does not exist" docs/architecture.md \
     's/^| version.c |/| version.c, versions.c |/' 'src/base/ names versions.c, which does not exist'
 drift "a stale line in the README's design show transcript" README.md \
     's/^  coils: 2  /  coils: 3  /' 'the transcript of `sidewind design show` differs'
+drift "a stale error message in the README's transcript" README.md \
+    's/^\(sidewind: anchor.slope_deg = 95 is out of\) range/\1 the range/' 'the transcript of `sidewind eval --slope 95` differs'
 
 finish
