@@ -268,9 +268,9 @@ import base64, html, json, sys
 sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
 text = open(sys.argv[2], encoding='utf-8').read()
 study = text[text.index('id="studies"'):text.index('id="parts"')]
-assert study.count('<svg') == 2, study.count('<svg')
+assert study.count('<svg class="plot"') == 2, study.count('<svg class="plot"')   # (the legends' samples are SVGs too)
 study = html.unescape(study)   # PLplot writes the plots' text as character references
-assert study.count('<svg') == 2, study.count('<svg')
+assert study.count('<svg class="plot"') == 2, study.count('<svg class="plot"')
 s = json.load(open(sys.argv[3] + '/summary.json'))
 assert 'Study paper-robot' in study and s['stop_reason'] in study
 assert 'evaluation (history order)' in study and 'anchor.slope (deg)' in study and 'motor.speed (rev/s)' in study
@@ -428,7 +428,9 @@ import html, sys
 sys.path.insert(0, sys.argv[1].rsplit('/', 1)[0]); import rcheck
 p = rcheck.page(sys.argv[2])
 text = html.unescape(open(sys.argv[2], encoding='utf-8').read().split('id="parts"', 1)[1])
-words = open(sys.argv[3]).read().strip().split('sidewind: ', 1)[1]
+# export's error (after any plausibility warnings it printed first: a 35 mm bed looks like cm)
+words = [l for l in open(sys.argv[3]).read().splitlines()
+         if l.startswith('sidewind: ') and not l.startswith('sidewind: warning:')][-1].split('sidewind: ', 1)[1]
 assert 'not printable' in text and words in text, words
 rows = [c for c in p.cells if c['_table'].get('class') == 'manifest' and c['_tag'] == 'td']
 badges = [c['_text'] for c in rows[9::10]]
@@ -779,11 +781,11 @@ open(sys.argv[2] + '/shown.html', 'w', encoding='utf-8').write(t)
 open(sys.argv[2] + '/hidden.html', 'w', encoding='utf-8').write(t.replace('</style>', 'path.errbar{visibility:hidden}</style>', 1))
 EOF
 rc=0
-chromium_run --hide-scrollbars --window-size=1366,6000 --dump-dom "file://$TMP/xpage/rects.html" >"$TMP/xpage/rects.dom" 2>>"$TMP/chromium.err" || rc=$?
+chromium_run --hide-scrollbars --window-size=1366,7000 --dump-dom "file://$TMP/xpage/rects.html" >"$TMP/xpage/rects.dom" 2>>"$TMP/chromium.err" || rc=$?
 expect_rc "chromium --dump-dom (the bars' rectangles)" 0
 for v in shown hidden; do
     rc=0
-    chromium_run --hide-scrollbars --window-size=1366,6000 --screenshot="$TMP/xpage/$v.png" "file://$TMP/xpage/$v.html" \
+    chromium_run --hide-scrollbars --window-size=1366,7000 --screenshot="$TMP/xpage/$v.png" "file://$TMP/xpage/$v.html" \
         >/dev/null 2>>"$TMP/chromium.err" || rc=$?
     expect_rc "chromium --screenshot ($v bars)" 0
 done
@@ -811,7 +813,7 @@ def decode_until(path, ymax):
     fake += struct.pack('>I', len(z)) + b'IDAT' + z + b'\0' * 4 + struct.pack('>I', 0) + b'IEND' + b'\0' * 4
     return rcheck.png_decode(fake)
 ymax = int(max(b[3] + b[5] for b in bars)) + 4
-assert ymax < 6000, ymax   # all within the window of the screenshots
+assert ymax < 7000, ymax   # all within the window of the screenshots
 shots = {v: decode_until(d + '/%s.png' % v, ymax) for v in ('shown', 'hidden')}
 for tag, stroke, x, y, bw, bh in bars:
     assert 4 < bh and 6 < bw < 20, (tag, bw, bh)   # a bar with its caps (10 SVG units wide)
