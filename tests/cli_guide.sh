@@ -69,7 +69,10 @@ adv_s=$(for_file $S) adv_g=$(for_file $G) adv_h=$(for_file $H)
     ok "the shipped files name their commands" || bad "header commands: '$adv_s' '$adv_g' '$adv_h'"
 run design show $D
 expect_rc "design show $D (it is a design)" 0
-for c in eval "sweep --vary rod.coils=1:2:1" "design show" export validate report; do
+# under valgrind (SW_VALGRIND) one of them: they share one loader (cli_load_design)
+cmds=(eval "sweep --vary rod.coils=1:2:1" "design show" export validate report)
+[ -n "${SW_VALGRIND:-}" ] && cmds=(eval)
+for c in "${cmds[@]}"; do
     # shellcheck disable=SC2086
     run $c $S
     wrong "$c on a study file" "$S is a study file, not a design" "$adv_s"
@@ -134,7 +137,9 @@ expect_err "a hole's slope in radians" "anchor.slope_holes_deg[0] = 0.3927: radi
 run design show
 expect_rc "the embedded default" 0
 grep -q warning "$TMP/err" && bad "the embedded default warns" || ok "the embedded default: no warning"
-for f in designs/*.yaml; do
+shipped=(designs/*.yaml)
+[ -n "${SW_VALGRIND:-}" ] && shipped=(designs/huang2023.yaml designs/study-paper-robot.yaml) # the values are the same there
+for f in "${shipped[@]}"; do
     case "$(for_file "$f")" in
     "sidewind optimize "* | "sidewind study "*) run optimize "$f" --algorithm not-one ;;
     "sidewind holes "*) # no set: here; its design file, relative to it

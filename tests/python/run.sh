@@ -6,7 +6,7 @@
 #                       found through PKG_CONFIG_PATH=$SW_STAGE/lib/pkgconfig
 #   run.sh test VENV    pytest tests/python with that venv's python; under
 #                       the sanitizers SW_ASAN_PRELOAD is preloaded for it
-#                       alone (python3 is not built with ASan)
+#                       alone, with libstdc++ (python3 is not built with ASan)
 # Environment: SW (the staged CLI), SW_STAGE, SW_SOURCE_DIR.
 set -euo pipefail
 mode=${1:?usage: run.sh setup|test VENV}
@@ -26,11 +26,22 @@ setup)
     # pip builds the wheel in a copy-free temporary folder; offline, no cache
     PKG_CONFIG_PATH="${SW_STAGE:?}/lib/pkgconfig" env -u LD_PRELOAD -u SIDEWIND_LIB \
         "$venv/bin/pip" install --no-index --no-cache-dir --quiet "$src/python"
-    env -u LD_PRELOAD -u SIDEWIND_LIB "$venv/bin/python" -c "import sidewind; print('installed sidewind', sidewind.__version__, 'using', sidewind.library_path())"
+    # the folder the backend recorded (the library is not loaded here: under
+    # the sanitizers it needs the ASan runtime preloaded)
+    env -u LD_PRELOAD -u SIDEWIND_LIB "$venv/bin/python" -c "import sys, sidewind; from sidewind import _libpath
+print('installed sidewind', sidewind.__version__, 'with the library in', _libpath.LIBDIR)
+sys.exit(_libpath.LIBDIR is None)"
     ;;
 test)
     cd "$src/tests/python"
-    pre=${SW_ASAN_PRELOAD:+LD_PRELOAD=$SW_ASAN_PRELOAD}
+    pre=
+    if [ -n "${SW_ASAN_PRELOAD:-}" ]; then
+        # with the C++ runtime: CGAL (parts export) throws and catches
+        # exceptions, and ASan's __cxa_throw interceptor needs the real one
+        # loaded when ASan starts (python3 does not link libstdc++)
+        cxx=$(env -u LD_PRELOAD "${CC:-cc}" -print-file-name=libstdc++.so.6)
+        pre="LD_PRELOAD=$SW_ASAN_PRELOAD:$cxx"
+    fi
     env -u SIDEWIND_LIB $pre ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" \
         "$venv/bin/python" -m pytest -q -p no:cacheprovider "$src/tests/python"
     ;;
