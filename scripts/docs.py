@@ -28,6 +28,8 @@ Checks (reported, fixed by hand):
     python/..., docs/...) exists;
   - docs/architecture.md's map of src/ names files that exist, and every
     .c file of each folder;
+  - the numbers in the docs' tables of key defaults (a `default` or a
+    `glass-beads-1mm` column) are the library's, to the digits shown;
   - the transcripts of `design show` and `terrain list|show` in README.md
     and docs/cli.md are what the binary prints, and so are those of input
     errors (`; echo "exit $?"` ending in exit 2).
@@ -485,6 +487,93 @@ def check_transcripts(sw, root):
     return problems
 
 
+NUM_RE = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e-?\d+)?(?![\w.])")
+
+
+def same_number(doc, actual):
+    """doc (a number as the docs print it, maybe rounded) is actual rounded
+    to doc's last digit."""
+    m = re.match(r"^-?(\d+)(?:\.(\d+))?(?:e(-?\d+))?$", doc)
+    ulp = 10.0 ** (-(len(m.group(2) or "")) + int(m.group(3) or 0))
+    return abs(float(doc) - actual) <= 0.5 * ulp * (1 + 1e-9)
+
+
+def library_defaults(sw):
+    """{key: [numbers]}: the embedded design's numbers (design keys) and
+    glass-beads-1mm's (terrain show), in file units."""
+    vals = {}
+    _, out, _ = run(sw, "design", "keys")
+    for line in out.splitlines():
+        m = re.match(r"^(\S+)\s+(\S+)\s+(-|[\[(][^\])]*[\])])\s+(\[[^\]]*\]|\S+)\s", line)
+        if m and m.group(2) != "string":
+            vals[("design", m.group(1))] = [float(x) for x in NUM_RE.findall(m.group(4))]
+    _, out, _ = run(sw, "terrain", "show", "glass-beads-1mm")
+    for line in out.splitlines():
+        m = re.match(r"^([A-Za-z_0-9]+):\s*(-?[\d.e+-]+)\s*(#.*)?$", line)
+        if m:
+            vals[("terrain", m.group(1))] = [float(m.group(2))]
+    return vals
+
+
+def check_key_defaults(sw, root):
+    """Tables of keys with a `default` column (design keys) or a
+    `glass-beads-1mm` column (terrain keys), outside the generated blocks:
+    the numbers a row gives, key by key in order, are the library's
+    values (to the digits shown).  A row with fewer numbers than its keys
+    have (prose, "absent") is left alone."""
+    vals = library_defaults(sw)
+    problems, checked = [], []
+    files = ["README.md"] + sorted("docs/" + f for f in os.listdir(os.path.join(root, "docs"))
+                                   if f.endswith(".md") and f not in ("report.md", "python.md"))
+    for path in files:
+        with open(os.path.join(root, path), encoding="utf-8") as fh:
+            text = re.sub(r"<!-- generated: .*?<!-- end generated -->", "", fh.read(), flags=re.S)
+        col, kind = None, None
+        for n, line in enumerate(text.splitlines(), 1):
+            if not line.startswith("|"):
+                col = None
+                continue
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if col is None:
+                if cells and cells[0] in ("key", "keys"):
+                    for i, c in enumerate(cells):
+                        if c == "default":
+                            col, kind = i, "design"
+                        elif c == "glass-beads-1mm":
+                            col, kind = i, "terrain"
+                if col is None:
+                    col = -1
+                continue
+            if col < 0 or col >= len(cells) or set(cells[0]) <= set("-: "):
+                continue
+            keys, section = [], ""
+            for k in re.findall(r"`([A-Za-z_0-9.]+):?`", cells[0]):
+                if "." in k:
+                    section = k.split(".")[0] + "."
+                elif kind == "design" and ("design", section + k) in vals:
+                    k = section + k
+                keys.append(k)
+            # a design row names design keys only (a study file's `name` is not
+            # one); a terrain row's keys without a number (K0 absent) add none
+            if kind == "design" and any(("design", k) not in vals for k in keys):
+                continue
+            want = [v for k in keys for v in vals.get((kind, k), [])]
+            if not want:
+                continue
+            checked.append(n)
+            got = NUM_RE.findall(cells[col].replace("\u2212", "-"))
+            if len(got) < len(want):
+                continue
+            for g, w in zip(got, want):
+                if not same_number(g, w):
+                    problems.append("%s:%d: %s: the table says %s, the library %.10g (%s)"
+                                    % (path, n, ", ".join(keys), g, w, cells[col]))
+                    break
+    if len(checked) < 10:  # the docs hold ~20 such rows; fewer means the parser lost them
+        problems.append("docs: only %d table rows of key defaults found to check" % len(checked))
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
@@ -521,7 +610,7 @@ def main():
                 f.write(new)
             print("docs.py: rewrote '%s' in %s" % (name, path))
     problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root) \
-        + check_architecture(root) + check_transcripts(a.sw, root)
+        + check_architecture(root) + check_transcripts(a.sw, root) + check_key_defaults(a.sw, root)
     if a.cache and not os.path.exists(a.cache):
         with open(a.cache, "w", encoding="utf-8") as f:
             json.dump(RUNS, f)

@@ -117,5 +117,9 @@ drift "a stale line in the README's design show transcript" README.md \
     's/^  coils: 2  /  coils: 3  /' 'the transcript of `sidewind design show` differs'
 drift "a stale error message in the README's transcript" README.md \
     's/^\(sidewind: anchor.slope_deg = 95 is out of\) range/\1 the range/' 'the transcript of `sidewind eval --slope 95` differs'
+drift "a stale default in docs/parts.md's key table" docs/parts.md \
+    's/^| `printer.nozzle_mm` | 0.4 |/| `printer.nozzle_mm` | 0.5 |/' 'printer.nozzle_mm: the table says 0.5, the library 0.4'
+drift "a stale value in the README's terrain table" README.md \
+    's/| 1.8, 13.8 |$/| 1.8, 13.9 |/' 'C, gamma0_deg: the table says 13.9, the library 13.8'
 
 finish
