@@ -85,6 +85,9 @@ for c in optimize holes study; do
     run $c $D
     wrong "$c on a design file" "$D is a design file, not a" "sidewind eval $D"
 done
+run study $S
+expect_rc "study on a study without cases" 2
+expect_err "study on a study without cases" "run \`$adv_s\`"
 run optimize $H
 wrong "optimize on a hole-set problem" "$H is a hole-set problem, not a study" "$adv_h"
 run holes $S

@@ -446,6 +446,8 @@ static int run_study(run_args *a, mpi_info *m)
     }
     if (st) {
         rc = cli_fail_file(st, a->study, SW_FILE_CASE_STUDY);
+        if (sw_file_kind_of(a->study) == SW_FILE_STUDY) /* no cases: an optimization */
+            fprintf(stderr, "sidewind: %s is a study file without cases: run `sidewind optimize %s`\n", a->study, a->study);
         goto cleanup;
     }
     if (!a->quiet && (!m->on || m->rank == 0)) cli_warn_plausibility(&s->base);
