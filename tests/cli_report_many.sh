@@ -9,7 +9,7 @@
 # "show only the rows that differ" ticked with eight candidates (not with two), a study's
 # invalid 95 deg case left out of the explored-points axis, and "not set" instead of
 # "seed -1" / "tol nan" for what the study did not record.  Kept cheap (it runs under
-# valgrind too): --no-renders, --no-validation, short sweeps at a coarse resolution.
+# valgrind too): --no-renders, short sweeps at a coarse resolution.
 set -euo pipefail
 
 source "$(dirname "$0")/lib_cli.sh"
@@ -61,10 +61,10 @@ index,combination,stage,anchor.slope_deg,motor.speed_rps,speed_mm_s,status
 EOF
 
 OUT=$TMP/many.html
-OPTS=(--no-renders --no-validation --slopes 0:30:5 --rps 0.5:3:0.5 --n-phi 48 --n-psi 8)
+OPTS=(--no-renders --slopes 0:30:5 --rps 0.5:3:0.5 --n-phi 48 --n-psi 8)
 run report "$D"/variant-{1,2,3,4,5,6,7,8}.yaml --study "$S" "${OPTS[@]}" -o "$OUT"
 expect_rc "report with eight candidates and a study" 0
-run report "$D"/variant-{1,2}.yaml "${OPTS[@]}" -o "$TMP/two.html"
+run report "$D"/variant-{1,2}.yaml "${OPTS[@]}" --no-validation -o "$TMP/two.html"
 expect_rc "report with two candidates" 0
 
 # ---- the page's own text ---------------------------------------------------------------------
@@ -190,8 +190,8 @@ pycheck "chromium: in every plot no label overlaps another and every text lies i
     "$TMP/boxes.dom" <<'EOF'
 import html, json, re, sys
 d = json.loads(html.unescape(re.search(r'<pre id="boxes">(.*?)</pre>', open(sys.argv[1], encoding='utf-8').read(), re.S).group(1)))
-# the terrain's three plots, the study's convergence and explored points
-assert len(d['svgs']) == 5, [s['label'] for s in d['svgs']]
+# the terrain's three plots, the paper's two, the study's convergence and explored points
+assert len(d['svgs']) == 7, [s['label'] for s in d['svgs']]
 TOL = 0.5   # px: a box edge rounded by layout; text closer than that does not collide
 def overlap(a, b): return min(a[2], b[2]) - max(a[0], b[0]) > TOL and min(a[3], b[3]) - max(a[1], b[1]) > TOL
 problems, labels = [], 0
