@@ -28,6 +28,8 @@ Checks (reported, fixed by hand):
     python/..., docs/...) exists;
   - docs/architecture.md's map of src/ names files that exist, and every
     .c file of each folder;
+  - every relative link reaches a file that exists and, with #anchor, one
+    of its headings (GitHub's anchors);
   - the numbers in the docs' tables of key defaults (a `default` or a
     `glass-beads-1mm` column) are the library's, to the digits shown;
   - the transcripts of `design show` and `terrain list|show` in README.md
@@ -574,6 +576,55 @@ def check_key_defaults(sw, root):
     return problems
 
 
+def heading_anchors(path):
+    """The anchors GitHub gives the headings of a Markdown file: lower case,
+    every character but letters, digits, '_', '-' and spaces dropped,
+    spaces made '-', a repeated anchor numbered -1, -2, ..."""
+    out, seen, in_code = set(), {}, False
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            if line.startswith("```"):
+                in_code = not in_code
+            m = None if in_code else re.match(r"^#{1,6} (.*)$", line)
+            if not m:
+                continue
+            a = re.sub(r"[^\w\- ]", "", m.group(1).strip().lower()).replace(" ", "-")
+            if a in seen:
+                seen[a] += 1
+                out.add("%s-%d" % (a, seen[a]))
+            else:
+                seen[a] = 0
+                out.add(a)
+    return out
+
+
+def check_links(root):
+    """Every relative link of README.md and docs/*.md, `[text](FILE#anchor)`
+    or `(#anchor)`, reaches a file that exists and a heading it has."""
+    problems = []
+    files = ["README.md"] + sorted("docs/" + f for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
+    anchors = {}
+    for path in files:
+        with open(os.path.join(root, path), encoding="utf-8") as fh:
+            text = re.sub(r"```.*?```", "", fh.read(), flags=re.S)
+        for m in re.finditer(r"\]\(([^)\s]+)\)", text):
+            link = m.group(1)
+            if re.match(r"^[a-z]+:", link):
+                continue
+            file, _, anchor = link.partition("#")
+            target = os.path.normpath(os.path.join(root, os.path.dirname(path), file)) if file \
+                else os.path.join(root, path)
+            if not os.path.exists(target):
+                problems.append("%s: the link (%s) names a file that does not exist" % (path, link))
+            elif anchor and target.endswith(".md"):
+                if target not in anchors:
+                    anchors[target] = heading_anchors(target)
+                if anchor not in anchors[target]:
+                    problems.append("%s: the link (%s) names no heading of %s"
+                                    % (path, link, os.path.relpath(target, root)))
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
@@ -610,7 +661,8 @@ def main():
                 f.write(new)
             print("docs.py: rewrote '%s' in %s" % (name, path))
     problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root) \
-        + check_architecture(root) + check_transcripts(a.sw, root) + check_key_defaults(a.sw, root)
+        + check_architecture(root) + check_transcripts(a.sw, root) + check_key_defaults(a.sw, root) \
+        + check_links(root)
     if a.cache and not os.path.exists(a.cache):
         with open(a.cache, "w", encoding="utf-8") as f:
             json.dump(RUNS, f)

@@ -121,5 +121,7 @@ drift "a stale default in docs/parts.md's key table" docs/parts.md \
     's/^| `printer.nozzle_mm` | 0.4 |/| `printer.nozzle_mm` | 0.5 |/' 'printer.nozzle_mm: the table says 0.5, the library 0.4'
 drift "a stale value in the README's terrain table" README.md \
     's/| 1.8, 13.8 |$/| 1.8, 13.9 |/' 'C, gamma0_deg: the table says 13.9, the library 13.8'
+drift "a link to a heading that was renamed" docs/validate.md \
+    's/^## Against measurements/## Against the measurements/' 'the link (validate.md#against-measurements---experiments-file) names no heading'
 
 finish
