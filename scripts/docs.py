@@ -28,6 +28,7 @@ Checks (reported, fixed by hand):
     python/..., docs/...) exists;
   - docs/architecture.md's map of src/ names files that exist, and every
     .c file of each folder;
+  - docs/cli.md's table of `eval --json` keys is the binary's set of keys;
   - every relative link reaches a file that exists and, with #anchor, one
     of its headings (GitHub's anchors);
   - the numbers in the docs' tables of key defaults (a `default` or a
@@ -625,6 +626,31 @@ def check_links(root):
     return problems
 
 
+def check_eval_fields(sw, root):
+    """docs/cli.md's table of `eval --json` keys (in its `## sidewind eval`
+    section) names every key the binary's JSON has, and no other."""
+    _, out, err = run(sw, "eval", "--json")
+    try:
+        have = set(json.loads(out))
+    except ValueError:
+        return ["docs: sidewind eval --json gave no JSON: %s" % err.strip()]
+    with open(os.path.join(root, "docs/cli.md"), encoding="utf-8") as fh:
+        text = fh.read()
+    m = re.search(r"^## sidewind eval\n(.*?)^## ", text, flags=re.S | re.M)
+    named, started = set(), False
+    for line in (m.group(1) if m else "").splitlines():
+        if line.startswith("| key | meaning |"):
+            started = True
+        elif started and line.startswith("|"):
+            named |= set(re.findall(r"`([A-Za-z_0-9]+)`", line.split("|")[1]))
+        elif started and named:
+            break
+    problems = ["docs/cli.md: eval's JSON key `%s` is not in its table of keys" % k for k in sorted(have - named)]
+    problems += ["docs/cli.md: the eval key table names `%s`, which eval --json does not print" % k
+                 for k in sorted(named - have)]
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description="regenerate or check the generated docs")
     ap.add_argument("--check", action="store_true", help="write nothing; exit 1 and print a diff if they differ")
@@ -662,7 +688,7 @@ def main():
             print("docs.py: rewrote '%s' in %s" % (name, path))
     problems = check_options(a.sw, root) + check_terrain_keys(a.sw, root) + check_paths(root) \
         + check_architecture(root) + check_transcripts(a.sw, root) + check_key_defaults(a.sw, root) \
-        + check_links(root)
+        + check_links(root) + check_eval_fields(a.sw, root)
     if a.cache and not os.path.exists(a.cache):
         with open(a.cache, "w", encoding="utf-8") as f:
             json.dump(RUNS, f)

@@ -123,5 +123,7 @@ drift "a stale value in the README's terrain table" README.md \
     's/| 1.8, 13.8 |$/| 1.8, 13.9 |/' 'C, gamma0_deg: the table says 13.9, the library 13.8'
 drift "a link to a heading that was renamed" docs/validate.md \
     's/^## Against measurements/## Against the measurements/' 'the link (validate.md#against-measurements---experiments-file) names no heading'
+drift "an eval JSON key left out of docs/cli.md" docs/cli.md \
+    '/^| `power_W` |/d' "eval's JSON key \`power_W\` is not in its table"
 
 finish
