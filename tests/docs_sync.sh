@@ -1,23 +1,19 @@
 #!/usr/bin/env bash
 # shellcheck disable=SC2016 # the backquotes in this file are Markdown, not shell
-# Docs that cannot drift (issue 17): README.md and docs/cli.md agree with the
+# Docs that cannot drift (issue 17): README.md and docs/*.md agree with the
 # installed binary.  scripts/docs.py --check regenerates the design-key
 # table (`sidewind design keys --markdown`) and the README's command table
-# (`sidewind --help` and each command's --help) and compares them with the
-# files, and checks that every option a command's --help names is in its
-# docs/cli.md section, that the terrain key tables name every key `terrain
-# show` prints, that every repository path the docs name exists, and that
-# docs/architecture.md's map of src/ names every .c file and no missing one,
-# and that the transcripts of design show, terrain list and of input errors
-# are the binary's.  A file
-# of its own (not cli_*.sh) because it tests the docs, not the binary's
-# memory safety: the valgrind stage, which runs cli_*.sh, leaves it out.
-# The binary's outputs are asked once (docs.py --cache) for all the checks.
+# (`sidewind --help` and each command's --help), compares them with the
+# files, and runs the checks its header lists (options per command, terrain
+# keys, eval's JSON keys, key defaults, transcripts, paths, links, the map
+# of src/).  A file of its own (not cli_*.sh) because it tests the docs, not
+# the binary's memory safety: the valgrind stage, which runs cli_*.sh, leaves
+# it out.  The binary's outputs are asked once (docs.py --cache).
 #
 # The independent checks: `design keys` against `design show` (the YAML
-# writer, another path through the key table), and the checker against
-# copies of the docs with a drift put in on purpose (a missing key row, a
-# missing option, a path that does not exist), which it must report.
+# writer, another path through the key table); the docs' claim that every
+# command reads --option=value; and the checker against copies of the docs
+# with one drift put in on purpose each, which it must report by name.
 set -u
 # shellcheck source=tests/lib_cli.sh
 source "$(dirname "$0")/lib_cli.sh"
