@@ -101,3 +101,4 @@ add_test(NAME exported_symbols
 # The subsystems depend on each other one way (docs/architecture.md): every
 # include under src/ points down or within its folder.
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${CMAKE_SOURCE_DIR}/src)
+add_test(NAME lib_messages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lib_messages.sh ${CMAKE_SOURCE_DIR}/src)
