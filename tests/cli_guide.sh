@@ -203,6 +203,13 @@ printf 'anchor:\n  slope: 20\n' >"$TMP/slope.yaml"
 run eval "$TMP/slope.yaml"
 expect_err "anchor: slope: in a file" "did you mean 'anchor.slope_deg'"
 
+# a sweep over a list key: said so, not "did you mean" the key itself
+run sweep --vary anchor.slope_holes_deg=0:30:5
+expect_rc "sweep --vary a list key" 2
+expect_err "sweep --vary a list key" "is a design key of a list, not a number"
+grep -q "did you mean 'anchor.slope_holes_deg'" "$TMP/err" && bad "sweep suggests the key it was given" ||
+    ok "sweep --vary a list key: no did-you-mean of itself"
+
 # a terrain typo in a study and a case study: did you mean
 sed -e "s|^design: .*|design: $SRC/$D|" -e 's/- glass-beads-1mm/- glass-bead-1mm/' $S >"$TMP/typo-s.yaml"
 sed -e "s|^design: .*|design: $SRC/$D|" -e 's/- glass-beads-1mm/- glass-bead-1mm/' $G >"$TMP/typo-g.yaml"

@@ -240,7 +240,10 @@ static int parse_vary(const char *s, sw_sweep_axis *v)
     memcpy(k, s, kl);
     k[kl] = '\0';
     const sw_key_info *ki = sw_design_key_find(k);
-    if (!ki || (ki->type != SW_KEY_NUMBER && ki->type != SW_KEY_INTEGER)) {
+    if (ki && ki->type != SW_KEY_NUMBER && ki->type != SW_KEY_INTEGER)
+        return cli_fail(CLI_INPUT, "--vary: '%s' is a design key of %s, not a number: a sweep varies one number "
+                                   "(a list or text takes --set)", k, ki->type == SW_KEY_LIST ? "a list" : "text");
+    if (!ki) {
         const char *sug = sw_design_key_suggest(k);
         return cli_fail(CLI_INPUT, "--vary: '%s' is not a numeric design key%s%s%s", k,
                         sug ? " (did you mean '" : "", sug ? sug : "", sug ? "'?)" : "");

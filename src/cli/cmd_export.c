@@ -238,7 +238,7 @@ int cmd_export(int argc, char **argv)
            g->end_bend_allowed_deg);
     print_holes_and_margins(&d, g, r);
     print_printer_and_split(&d, r);
-    printf("  mass           printed %.1f g + motor %.1f g = %.1f g (sidewind eval --mass auto)\n", r->printed_mass_g,
+    printf("  mass           printed %.1f g + motor %.1f g = %.1f g (of these meshes; mass_g: auto uses the volume model)\n", r->printed_mass_g,
            r->motor_mass_g, r->total_mass_g);
     printf("  hardware       %d pins %.3g mm x %.3g mm for the shells, 4 pins %.3g mm x %.3g mm for the anchors\n",
            2 * (g->shell_count - 1), g->pin_hole_mm - d.clearance * 1e3, g->outer_radius_mm - g->inner_radius_mm,

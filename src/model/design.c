@@ -93,7 +93,7 @@ static const key_entry keys[] = {
     {{"motor.screw_diameter_mm", SW_KEY_NUMBER, MM, 0, 1e3, 1, 0, "motor face screws, mm"}, F(screw_diameter)},
     {{"motor.screw_count", SW_KEY_INTEGER, 1, 0, 12, 0, 0, "motor face screws (0 = none)"}, F(screw_count)},
     {{"motor.screw_circle_mm", SW_KEY_NUMBER, MM, 0, 1e3, 0, 0, "diameter of the motor's screw circle, mm"}, F(screw_circle)},
-    {{"motor.mass_g", SW_KEY_NUMBER, 1e-3, 0, 1e7, 0, 0, "motor mass (for mass: auto), g"}, F(motor_mass)},
+    {{"motor.mass_g", SW_KEY_NUMBER, 1e-3, 0, 1e7, 0, 0, "motor mass (for mass_g: auto), g"}, F(motor_mass)},
     {{"material.density_g_per_cm3", SW_KEY_NUMBER, 1e3, 0, 100, 1, 0, "density of the printing material, g/cm^3"}, F(density)},
     {{"printer.bed_x_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "printer's bed along x, mm"}, F(bed_x)},
     {{"printer.bed_y_mm", SW_KEY_NUMBER, MM, 0, 1e4, 1, 0, "printer's bed along y, mm"}, F(bed_y)},
