@@ -100,19 +100,6 @@ def sw(*args):
 
 SW = None
 EOF
-cat >"$TMP/chromium.sh" <<'EOF'
-# chromium ARGS...: headless Chromium with a fresh profile; host names never resolve, so
-# that nothing leaves the machine (Chromium's own updater would try)
-chromium_run() {
-    local ud
-    ud=$(mktemp -d "$TMP/chromium.XXXXXX")
-    timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
-        --disable-component-update --disable-sync --no-first-run --disable-default-apps \
-        --disable-extensions --no-pings --disable-domain-reliability --disable-breakpad \
-        "--host-resolver-rules=MAP * ~NOTFOUND" --user-data-dir="$ud" "$@"
-}
-EOF
-source "$TMP/chromium.sh"
 
 run report --help
 expect_rc "report --help" 0

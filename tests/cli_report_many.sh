@@ -15,15 +15,6 @@ set -euo pipefail
 source "$(dirname "$0")/lib_cli.sh"
 case $SW in */*) SW=$(cd "$(dirname "$SW")" && pwd)/$(basename "$SW") ;; esac
 
-# headless Chromium with a fresh profile; host names never resolve (as tests/cli_report.sh)
-chromium_run() {
-    local ud
-    ud=$(mktemp -d "$TMP/chromium.XXXXXX")
-    timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
-        --disable-component-update --disable-sync --no-first-run --disable-default-apps \
-        --disable-extensions --no-pings --disable-domain-reliability --disable-breakpad \
-        "--host-resolver-rules=MAP * ~NOTFOUND" --user-data-dir="$ud" "$@"
-}
 
 # ---- eight candidates: the paper's robot in each slope hole and at other motor speeds ---------
 # in folders with long names, so that the candidates' file paths must wrap in the table header

@@ -51,6 +51,17 @@ EOF_VG
     chmod +x "$TMP/vg/bin/sidewind"
     SW=$TMP/vg/bin/sidewind
 fi
+# chromium_run ARGS...: headless Chromium with a fresh profile; host names
+# never resolve, so that nothing leaves the machine (Chromium's own updater
+# would try; the report tests use it)
+chromium_run() {
+    local ud
+    ud=$(mktemp -d "$TMP/chromium.XXXXXX")
+    timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
+        --disable-component-update --disable-sync --no-first-run --disable-default-apps \
+        --disable-extensions --no-pings --disable-domain-reliability --disable-breakpad \
+        "--host-resolver-rules=MAP * ~NOTFOUND" --user-data-dir="$ud" "$@"
+}
 # Time limits of run / expect_rejected: 60 s and 20 s, ten times that under
 # valgrind (memcheck runs the program 20-50 times slower, on one core).
 SW_TIME_SCALE=1
