@@ -19,9 +19,14 @@ typedef struct sw_mesh {
 /* Largest mesh the tool reads (triangles). */
 #define SW_MESH_MAX_TRIANGLES ((size_t)50000000)
 
-/* Read a binary or ASCII STL (through assimp).  `scale` converts the file's
- * unit to metres (1e-3 for mm).  Refuses empty, truncated and non-finite
- * meshes with a message.  *out is owned by the caller: sw_mesh_free(). */
+/* Read a mesh file: binary STL (by sidewind's own reader), ASCII STL and,
+ * by the file name's extension, every other format assimp reads (OBJ, PLY,
+ * OFF, 3MF, glTF ...; polygons split into triangles, scene transforms
+ * applied).  STL is recognised by its content whatever the name.  `scale`
+ * converts the file's coordinates to metres (1e-3 for mm; a unit the file
+ * declares is not applied).  The winding gives the outward side (stored
+ * normals are ignored).  Refuses empty, truncated and non-finite meshes
+ * with a message.  *out is owned by the caller: sw_mesh_free(). */
 int sw_mesh_load_stl(sw_mesh *out, const char *path, double scale);
 void sw_mesh_free(sw_mesh *m);
 

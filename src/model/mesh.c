@@ -1,20 +1,27 @@
-/* STL meshes (read through assimp's C API) and the DRFM force on a rigid
- * triangulated body: the classic 3D-RFT calculator (SPEC §3).
+/* Meshes (STL by sidewind's own reader or assimp's, other formats by
+ * assimp's C API) and the DRFM force on a rigid triangulated body: the
+ * classic 3D-RFT calculator (SPEC §3).
  *
- * Reader.  assimp decides binary vs ASCII itself (binary when the size is
- * exactly 84 + 50 n, else ASCII when the text starts with "solid") and accepts
- * some broken files silently: a truncated binary STL whose 80-byte header
- * starts with "solid" (most exporters write that, both reference parts do) is
- * parsed as ASCII, an ASCII file cut short without "endsolid" loads with
- * whatever facets were complete, "nan" coordinates pass.  So the file is
- * checked here before (size, format, declared count, limit) and after
- * (triangle count, every face a triangle, finite coordinates) assimp.  assimp
- * (aiImportFileEx, with file callbacks so that the file's name does not
- * matter) is called without any post-processing step: the vertices keep the file's
- * order, so the STL winding (counter-clockwise seen from outside) gives the
- * outward normals; the file's stored normals are ignored.  Nothing is printed:
- * assimp logs only through its DefaultLogger, which does not exist unless
- * someone creates it (aiEnableVerboseLogging / aiAttachLogStream).
+ * Reader.  src/model/stl.c checks the file first (stl.h) and decides what
+ * it is: binary STL (exactly 84 + 50 n bytes) is read there, without
+ * assimp, at the speed of the disk cache; ASCII STL ("solid" and text,
+ * scanned for what assimp would let through) goes to assimp as STL, under
+ * a fixed name ending in .stl with file callbacks, so that the file's name
+ * does not matter; anything else goes to assimp by its name (OBJ, PLY,
+ * OFF, 3MF, glTF ... whatever the extension says assimp reads), and a file
+ * that is neither STL nor named like another format gets the STL diagnosis
+ * (truncated, trailing data, not STL).  assimp's result is checked again
+ * (triangle count, every face a triangle, finite coordinates).  STL is
+ * imported without any post-processing step, other formats with
+ * aiProcess_Triangulate only (polygons, which keep their winding): the
+ * vertices keep the file's order, so the winding (counter-clockwise seen
+ * from outside) gives the outward normals; the file's stored normals are
+ * ignored.  Other formats' scene graphs are applied (each node's
+ * transform, in double; a mirroring one reverses the winding back).  The
+ * file's coordinates are taken in the caller's unit (scale): a unit the
+ * file declares (3MF, glTF) is not applied.  Nothing is printed: assimp
+ * logs only through its DefaultLogger, which does not exist unless someone
+ * creates it (aiEnableVerboseLogging / aiAttachLogStream).
  *
  * Force.  Per triangle: outward normal from the winding, clip at the
  * effective free surface (Sutherland-Hodgman, keep z <= z_eff), area and
@@ -37,6 +44,7 @@
 
 #include <assimp/cfileio.h>
 #include <assimp/cimport.h>
+#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <errno.h>
 #include <math.h>
@@ -48,269 +56,11 @@
 
 #include "base/internal.h"
 #include "sidewind/drfm.h"
+#include "model/stl.h"
 #include "sidewind/mesh.h"
 
 /* ------------------------------------------------------------------ */
-/* STL reader                                                          */
-
-enum { STL_BINARY, STL_ASCII };
-
-#define STL_HEAD_BYTES 512
-
-static int is_space_char(unsigned char c)
-{
-    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
-}
-
-/* ASCII STL as assimp sees it: "solid" after leading white space.  On top,
- * the first bytes must be text (no NUL, no control characters but white
- * space), which a binary header followed by its triangle count is not. */
-static int looks_ascii(const unsigned char *buf, size_t n)
-{
-    size_t i = 0;
-    while (i < n && is_space_char(buf[i])) i++;
-    if (n - i < 5 || memcmp(buf + i, "solid", 5) != 0) return 0;
-    for (size_t j = 0; j < n; j++)
-        if (buf[j] == 0 || (buf[j] < 32 && !is_space_char(buf[j])) || buf[j] == 127) return 0;
-    return 1;
-}
-
-/* Scan an ASCII STL for what assimp lets through: every facet must have
- * exactly three vertices (assimp only logs a wrong count and fails later
- * only if its vertex and normal totals happen not to match), every vertex
- * coordinate must be a finite number (assimp reads "abc" as 0 and "nan" as
- * NaN), and the file must end with "endsolid" (assimp loads a file cut short
- * between two facets without complaint).  Tokens are read as assimp reads
- * them: "solid" takes the next token on its line as the name, "endsolid"
- * the rest of its line.  Counts the facets into *nfacet.  Messages are
- * "path:line: ...". */
-/* The scanner's state between tokens. */
-typedef struct stl_scan {
-    const char *path;
-    size_t nf;                  /* facets opened */
-    long line, tokline, facet_line, num_line;
-    int toolong, skip_line, skip_name, ended, in_facet, verts, coords_left;
-    /* assimp reads "facet normal nx ny nz" and "vertex x y z" each from one
-     * line and throws otherwise (leaking its half-built mesh; found by
-     * tests/fuzz/fuzz_stl): check that here, with a message of our own */
-    int want_normal, normal_left;
-} stl_scan;
-
-/* One number of a "facet normal" or "vertex" line. */
-static int scan_number(stl_scan *s, const char *tok)
-{
-    const char *path = s->path;
-    if (s->tokline != s->num_line)
-        return sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' needs its three numbers on its own line", path, s->num_line,
-                          s->normal_left > 0 ? "facet normal" : "vertex");
-    char *end;
-    if (s->normal_left > 0) {
-        if (s->toolong || (strtod(tok, &end), *end != '\0'))
-            return sw__seterr(SW_ERR_PARSE, "%s:%ld: facet normal component '%.32s%s' is not a number", path,
-                              s->tokline, tok, s->toolong ? "..." : "");
-        s->normal_left--;
-        return SW_OK;
-    }
-    double v = s->toolong ? NAN : strtod(tok, &end);
-    if (s->toolong || *end != '\0')
-        return sw__seterr(SW_ERR_PARSE, "%s:%ld: vertex coordinate '%.32s%s' is not a number", path, s->tokline,
-                          tok, s->toolong ? "..." : "");
-    if (!isfinite(v))
-        return sw__seterr(SW_ERR_PARSE, "%s:%ld: non-finite vertex coordinate '%s'", path, s->tokline, tok);
-    s->coords_left--;
-    return SW_OK;
-}
-
-/* A keyword: solid / endsolid, facet / endfacet, vertex (others pass). */
-static int scan_keyword(stl_scan *s, const char *tok)
-{
-    const char *path = s->path;
-    long tokline = s->tokline;
-    if (!strcmp(tok, "solid") || !strcmp(tok, "endsolid")) {
-        if (s->in_facet)
-            return sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' inside the facet of line %ld", path, tokline, tok,
-                              s->facet_line);
-        if (tok[0] == 's') {
-            s->skip_name = 1;
-            s->ended = 0;
-        } else {
-            s->skip_line = 1;
-            s->ended = 1;
-        }
-    } else if (!strcmp(tok, "facet") || !strcmp(tok, "endfacet")) {
-        int open = tok[0] == 'f';
-        if ((s->in_facet && open) || (!s->in_facet && !open) || (!open && s->verts != 3)) {
-            if (s->in_facet && s->verts != 3)
-                return sw__seterr(SW_ERR_PARSE, "%s:%ld: the facet of line %ld has %d vertices, not 3", path,
-                                  tokline, s->facet_line, s->verts);
-            return sw__seterr(SW_ERR_PARSE, "%s:%ld: '%s' without %s", path, tokline, tok,
-                              open ? "'endfacet' before it" : "a 'facet' before it");
-        }
-        s->in_facet = open;
-        s->ended = 0;
-        if (open) {
-            s->nf++;
-            s->verts = 0;
-            s->facet_line = tokline;
-            s->want_normal = 1;
-        }
-    } else if (!strcmp(tok, "vertex")) {
-        if (!s->in_facet || s->verts >= 3)
-            return s->in_facet ? sw__seterr(SW_ERR_PARSE, "%s:%ld: the facet of line %ld has more than 3 vertices",
-                                            path, tokline, s->facet_line)
-                               : sw__seterr(SW_ERR_PARSE, "%s:%ld: 'vertex' outside a facet", path, tokline);
-        s->verts++;
-        s->coords_left = 3;
-        s->num_line = tokline;
-        s->ended = 0;
-    }
-    return SW_OK;
-}
-
-/* One whole token. */
-static int scan_token(stl_scan *s, const char *tok)
-{
-    if (s->skip_line) return SW_OK; /* the rest of an endsolid line */
-    if (s->skip_name) {
-        s->skip_name = 0; /* the solid's name */
-        return SW_OK;
-    }
-    if (s->want_normal) {
-        s->want_normal = 0;
-        if (strcmp(tok, "normal") != 0 || s->tokline != s->facet_line)
-            return sw__seterr(SW_ERR_PARSE, "%s:%ld: 'facet' must be followed by 'normal nx ny nz' on its line",
-                              s->path, s->facet_line);
-        s->normal_left = 3;
-        s->num_line = s->tokline;
-        return SW_OK;
-    }
-    if (s->normal_left > 0 || s->coords_left > 0) return scan_number(s, tok);
-    return scan_keyword(s, tok);
-}
-
-static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
-{
-    enum { TOKMAX = 64 };
-    static const size_t chunk = (size_t)1 << 16;
-    unsigned char *buf = malloc(chunk);
-    if (!buf) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", path);
-    char tok[TOKMAX + 1];
-    size_t toklen = 0;
-    stl_scan s = {.path = path, .line = 1, .tokline = 1};
-    int rc = SW_OK;
-    if (fseeko(f, 0, SEEK_SET) != 0) {
-        free(buf);
-        return sw__seterr(SW_ERR_IO, "%s: cannot seek: %s", path, strerror(errno));
-    }
-    for (;;) {
-        size_t got = fread(buf, 1, chunk, f);
-        if (got == 0 && ferror(f)) {
-            rc = sw__seterr(SW_ERR_IO, "%s: read error: %s", path, strerror(errno));
-            break;
-        }
-        int eof = got == 0;
-        for (size_t i = 0; i <= got; i++) {
-            int c = (i < got) ? buf[i] : (eof ? ' ' : -1);
-            if (c < 0) break;
-            if (!is_space_char((unsigned char)c) && c != 0) {
-                if (toklen == 0) s.tokline = s.line;
-                if (toklen < TOKMAX) tok[toklen++] = (char)c;
-                else s.toolong = 1;
-                continue;
-            }
-            if (toklen > 0) {
-                tok[toklen] = '\0';
-                if ((rc = scan_token(&s, tok))) goto out;
-                toklen = 0;
-                s.toolong = 0;
-            }
-            if (c == '\n') {
-                s.line++;
-                s.skip_line = 0;
-                s.skip_name = 0;
-            }
-        }
-        if (eof) break;
-    }
-    if (rc == SW_OK && (s.coords_left > 0 || s.in_facet))
-        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: the file ends inside the facet of line %ld (truncated?)", path, s.line,
-                        s.facet_line);
-    else if (rc == SW_OK && s.nf > 0 && !s.ended)
-        rc = sw__seterr(SW_ERR_PARSE, "%s:%ld: ASCII STL does not end with 'endsolid' (truncated?)", path, s.line);
-out:
-    free(buf);
-    *nfacet = s.nf;
-    return rc;
-}
-
-/* Check the file before assimp reads it: format, size, declared count. */
-static int stl_precheck(const char *path, int *kind, uint32_t *declared, size_t *nfacet)
-{
-    struct stat st;
-    if (stat(path, &st) != 0) return sw__seterr(SW_ERR_IO, "%s: %s", path, strerror(errno));
-    if (S_ISDIR(st.st_mode)) return sw__seterr(SW_ERR_IO, "%s: is a directory, not an STL file", path);
-    if (!S_ISREG(st.st_mode)) return sw__seterr(SW_ERR_IO, "%s: not a regular file", path);
-    FILE *f = fopen(path, "rb");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: %s", path, strerror(errno));
-    long long size = (long long)st.st_size;
-    int rc = SW_OK;
-    unsigned char head[STL_HEAD_BYTES];
-    size_t nh = fread(head, 1, sizeof head, f);
-    if (ferror(f)) {
-        rc = sw__seterr(SW_ERR_IO, "%s: read error: %s", path, strerror(errno));
-        goto done;
-    }
-    if (size == 0 || nh == 0) {
-        rc = sw__seterr(SW_ERR_PARSE, "%s: file is empty (0 bytes), not an STL mesh", path);
-        goto done;
-    }
-    uint32_t n = 0;
-    if (nh >= 84) {
-        /* the STL count is little-endian */
-        const unsigned char *c = head + 80;
-        n = (uint32_t)c[0] | (uint32_t)c[1] << 8 | (uint32_t)c[2] << 16 | (uint32_t)c[3] << 24;
-    }
-    long long expect = 84 + 50 * (long long)n;
-    if (size >= 84 && size == expect) {
-        *kind = STL_BINARY;
-        *declared = n;
-        if (n == 0)
-            rc = sw__seterr(SW_ERR_PARSE, "%s: binary STL with zero triangles (empty mesh)", path);
-        else if ((size_t)n > SW_MESH_MAX_TRIANGLES)
-            rc = sw__seterr(SW_ERR_LIMIT, "%s: %lu triangles, more than the limit of %zu", path,
-                            (unsigned long)n, SW_MESH_MAX_TRIANGLES);
-        goto done;
-    }
-    if (looks_ascii(head, nh)) {
-        *kind = STL_ASCII;
-        *declared = 0;
-        rc = ascii_scan(f, path, nfacet);
-        if (rc == SW_OK && *nfacet == 0)
-            rc = sw__seterr(SW_ERR_PARSE, "%s: ASCII STL with zero triangles (empty mesh)", path);
-        else if (rc == SW_OK && *nfacet > SW_MESH_MAX_TRIANGLES)
-            rc = sw__seterr(SW_ERR_LIMIT, "%s: %zu triangles, more than the limit of %zu", path, *nfacet,
-                            SW_MESH_MAX_TRIANGLES);
-        goto done;
-    }
-    if (size < 84)
-        rc = sw__seterr(SW_ERR_PARSE,
-                        "%s: not an STL file: %lld bytes is shorter than a binary STL header (84 bytes) "
-                        "and the text does not start with 'solid'",
-                        path, size);
-    else if (size < expect)
-        rc = sw__seterr(SW_ERR_PARSE,
-                        "%s: truncated binary STL: the header declares %lu triangles (84 + 50 x %lu = %lld "
-                        "bytes) but the file has %lld bytes",
-                        path, (unsigned long)n, (unsigned long)n, expect, size);
-    else
-        rc = sw__seterr(SW_ERR_PARSE,
-                        "%s: malformed binary STL: the header declares %lu triangles (84 + 50 x %lu = %lld "
-                        "bytes) but the file has %lld bytes (corrupt count or trailing data)",
-                        path, (unsigned long)n, (unsigned long)n, expect, size);
-done:
-    fclose(f);
-    return rc;
-}
+/* Reading a mesh                                                      */
 
 /* assimp picks its importer by the file name's extension before it looks at
  * the content: "part.bin", "part" or "part.obj" holding STL data would fail
@@ -387,7 +137,177 @@ static void io_close(struct aiFileIO *io, struct aiFile *f)
     free(f);
 }
 
-int sw_mesh_load_stl(sw_mesh *out, const char *path, double scale)
+/* A transform of the scene graph, double: x' = r[0..2] . x + r[3] etc.
+ * (assimp's row-major 4x4 without its last row); flip when it mirrors (a
+ * negative determinant), which reverses the winding. */
+typedef struct {
+    double r[12];
+    int ident, flip;
+} xform;
+
+static const xform xform_identity = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, 1, 0};
+
+/* Every face of `me` a triangle of existing vertices; `what` names a face
+ * in the message ("facet" for STL).  n0: faces before this mesh. */
+static int mesh_check(const struct aiMesh *me, const char *path, const char *what, size_t n0)
+{
+    for (unsigned f = 0; f < me->mNumFaces; f++) {
+        const struct aiFace *fa = &me->mFaces[f];
+        if (fa->mNumIndices != 3)
+            return sw__seterr(SW_ERR_PARSE, "%s: %s %zu has %u vertices, not 3", path, what, n0 + f + 1,
+                              fa->mNumIndices);
+        for (int k = 0; k < 3; k++)
+            if (fa->mIndices[k] >= me->mNumVertices)
+                return sw__seterr(SW_ERR_PARSE, "%s: %s %zu refers to a missing vertex", path, what, n0 + f + 1);
+    }
+    return SW_OK;
+}
+
+/* The faces of a checked mesh into xyz from triangle *t on, transformed
+ * and scaled (with the identity: the file's float, converted and scaled,
+ * nothing else: the binary fast path gives the same bits). */
+static int mesh_emit(const struct aiMesh *me, const xform *T, double scale, const char *path, size_t n,
+                     double *xyz, size_t *t)
+{
+    static const int order[2][3] = {{0, 1, 2}, {0, 2, 1}};
+    for (unsigned f = 0; f < me->mNumFaces; f++, ++*t) {
+        const struct aiFace *fa = &me->mFaces[f];
+        for (int k = 0; k < 3; k++) {
+            const struct aiVector3D *p = &me->mVertices[fa->mIndices[order[T->flip][k]]];
+            double c[3] = {p->x, p->y, p->z};
+            if (!T->ident) {
+                const double *r = T->r, x = c[0], y = c[1], z = c[2];
+                for (int j = 0; j < 3; j++) c[j] = r[4 * j] * x + r[4 * j + 1] * y + r[4 * j + 2] * z + r[4 * j + 3];
+            }
+            for (int j = 0; j < 3; j++) {
+                double s = c[j] * scale;
+                if (!isfinite(c[j]) || !isfinite(s))
+                    return sw__seterr(SW_ERR_PARSE, "%s: triangle %zu of %zu has a non-finite coordinate (%g%s)",
+                                      path, *t + 1, n, c[j], isfinite(c[j]) ? " overflows after scaling" : "");
+                xyz[9 * *t + 3 * (size_t)k + (size_t)j] = s;
+            }
+        }
+    }
+    return SW_OK;
+}
+
+/* A walk over the scene graph: counts and checks the faces (xyz NULL),
+ * then writes them, each mesh in the transform of every node that holds it. */
+typedef struct {
+    const struct aiScene *sc;
+    const char *path;
+    double scale, *xyz;
+    size_t n, t;
+} walk;
+
+enum { MAX_NODE_DEPTH = 64 };
+
+static int walk_node(walk *w, const struct aiNode *nd, const xform *P, int depth)
+{
+    if (depth > MAX_NODE_DEPTH)
+        return sw__seterr(SW_ERR_PARSE, "%s: scene nodes nested deeper than %d", w->path, MAX_NODE_DEPTH);
+    const float *m = &nd->mTransformation.a1; /* row-major a1 a2 a3 a4, b1 ... */
+    xform T = {{0}, 1, 0};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 4; j++) {
+            double v = (j == 3) ? P->r[4 * i + 3] : 0;
+            for (int q = 0; q < 3; q++) v += P->r[4 * i + q] * m[4 * q + j];
+            T.r[4 * i + j] = v;
+            T.ident &= v == xform_identity.r[4 * i + j];
+        }
+    const double *r = T.r;
+    double det = r[0] * (r[5] * r[10] - r[6] * r[9]) - r[1] * (r[4] * r[10] - r[6] * r[8]) +
+                 r[2] * (r[4] * r[9] - r[5] * r[8]);
+    T.flip = det < 0;
+    for (unsigned i = 0; i < nd->mNumMeshes; i++) {
+        if (nd->mMeshes[i] >= w->sc->mNumMeshes)
+            return sw__seterr(SW_ERR_PARSE, "%s: a scene node refers to a missing mesh", w->path);
+        const struct aiMesh *me = w->sc->mMeshes[nd->mMeshes[i]];
+        int rc;
+        if (!w->xyz) {
+            if ((rc = mesh_check(me, w->path, "face", w->n))) return rc;
+            w->n += me->mNumFaces;
+        } else if ((rc = mesh_emit(me, &T, w->scale, w->path, w->n, w->xyz, &w->t))) {
+            return rc;
+        }
+    }
+    for (unsigned c = 0; c < nd->mNumChildren; c++) {
+        int rc = walk_node(w, nd->mChildren[c], &T, depth + 1);
+        if (rc) return rc;
+    }
+    return SW_OK;
+}
+
+/* STL through assimp: every solid is one of sc->mMeshes, in the file's
+ * order, with no transform; the count must be the one the precheck found. */
+static int collect_stl(const struct aiScene *sc, const char *path, double scale, sw__mesh_kind kind,
+                       uint32_t declared, size_t nfacet, sw_mesh *out)
+{
+    size_t n = 0;
+    int rc;
+    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
+        if ((rc = mesh_check(sc->mMeshes[i], path, "facet", n))) return rc;
+        n += sc->mMeshes[i]->mNumFaces;
+    }
+    if (n == 0) return sw__seterr(SW_ERR_PARSE, "%s: STL with zero triangles (empty mesh)", path);
+    if (n > SW_MESH_MAX_TRIANGLES)
+        return sw__seterr(SW_ERR_LIMIT, "%s: %zu triangles, more than the limit of %zu", path, n,
+                          SW_MESH_MAX_TRIANGLES);
+    if (kind == SW__MESH_STL_BINARY && n != (size_t)declared)
+        return sw__seterr(SW_ERR_PARSE, "%s: read %zu triangles but the header declares %lu", path, n,
+                          (unsigned long)declared);
+    if (kind == SW__MESH_STL_ASCII && n != nfacet)
+        return sw__seterr(SW_ERR_PARSE, "%s: assimp read %zu triangles but the file has %zu facets", path, n,
+                          nfacet);
+    double *xyz = malloc(n * 9 * sizeof *xyz);
+    if (!xyz) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory for %zu triangles", path, n);
+    size_t t = 0;
+    for (unsigned i = 0; i < sc->mNumMeshes && rc == SW_OK; i++)
+        rc = mesh_emit(sc->mMeshes[i], &xform_identity, scale, path, n, xyz, &t);
+    if (rc) {
+        free(xyz);
+        return rc;
+    }
+    out->n_tri = n;
+    out->xyz = xyz;
+    return SW_OK;
+}
+
+/* Another format: the triangles of the scene graph, with its transforms. */
+static int collect_scene(const struct aiScene *sc, const char *path, double scale, sw_mesh *out)
+{
+    if (!sc->mRootNode) return sw__seterr(SW_ERR_PARSE, "%s: the file holds no scene (no mesh)", path);
+    walk w = {sc, path, scale, NULL, 0, 0};
+    int rc = walk_node(&w, sc->mRootNode, &xform_identity, 0);
+    if (rc) return rc;
+    if (w.n == 0) return sw__seterr(SW_ERR_PARSE, "%s: no triangles (empty mesh)", path);
+    if (w.n > SW_MESH_MAX_TRIANGLES)
+        return sw__seterr(SW_ERR_LIMIT, "%s: %zu triangles, more than the limit of %zu", path, w.n,
+                          SW_MESH_MAX_TRIANGLES);
+    w.xyz = malloc(w.n * 9 * sizeof *w.xyz);
+    if (!w.xyz) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory for %zu triangles", path, w.n);
+    if ((rc = walk_node(&w, sc->mRootNode, &xform_identity, 0))) {
+        free(w.xyz);
+        return rc;
+    }
+    out->n_tri = w.n;
+    out->xyz = w.xyz;
+    return SW_OK;
+}
+
+/* A name that assimp reads as a format other than STL (by its extension). */
+static int other_format_name(const char *path)
+{
+    const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
+    if (!dot || (slash && dot < slash) || dot[1] == '\0') return 0;
+    char ext[16];
+    size_t n = strlen(dot);
+    if (n >= sizeof ext) return 0;
+    for (size_t i = 0; i <= n; i++) ext[i] = (char)(dot[i] >= 'A' && dot[i] <= 'Z' ? dot[i] + 32 : dot[i]);
+    return strcmp(ext, ".stl") != 0 && aiIsExtensionSupported(ext) == AI_TRUE;
+}
+
+int sw__mesh_load(sw_mesh *out, const char *path, double scale, int use_assimp)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_mesh_load_stl: out is NULL");
     out->n_tri = 0;
@@ -396,92 +316,35 @@ int sw_mesh_load_stl(sw_mesh *out, const char *path, double scale)
     if (!isfinite(scale) || !(scale > 0))
         return sw__seterr(SW_ERR_INVALID, "%s: scale %g is not a finite positive number", path, scale);
 
-    int kind = STL_BINARY;
+    sw__mesh_kind kind = SW__MESH_STL_BINARY;
     uint32_t declared = 0;
     size_t nfacet = 0;
-    int rc = stl_precheck(path, &kind, &declared, &nfacet);
+    int rc = sw__stl_precheck(path, other_format_name(path), &kind, &declared, &nfacet);
     if (rc) return rc;
+    if (kind == SW__MESH_STL_BINARY && !use_assimp) return sw__stl_read_binary(out, path, declared, scale);
 
-    stl_io_ctx ctx = {path};
-    struct aiFileIO io = {io_open, io_close, (aiUserData)(void *)&ctx};
-    const struct aiScene *sc = aiImportFileEx("sidewind-input.stl", 0, &io);
+    const struct aiScene *sc;
+    if (kind == SW__MESH_OTHER) {
+        /* assimp's own file access (an OBJ finds its .mtl beside it);
+         * polygons split into triangles, keeping their winding */
+        sc = aiImportFile(path, aiProcess_Triangulate);
+    } else {
+        stl_io_ctx ctx = {path};
+        struct aiFileIO io = {io_open, io_close, (aiUserData)(void *)&ctx};
+        sc = aiImportFileEx("sidewind-input.stl", 0, &io);
+    }
     if (!sc) {
         const char *e = aiGetErrorString();
-        return sw__seterr(SW_ERR_PARSE, "%s: not a readable STL mesh (assimp: %s)", path,
-                          (e && *e) ? e : "no reason given");
+        return sw__seterr(SW_ERR_PARSE, "%s: not a readable %smesh (assimp: %s)", path,
+                          kind == SW__MESH_OTHER ? "" : "STL ", (e && *e) ? e : "no reason given");
     }
-    size_t n = 0;
-    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
-        const struct aiMesh *me = sc->mMeshes[i];
-        for (unsigned f = 0; f < me->mNumFaces; f++) {
-            const struct aiFace *fa = &me->mFaces[f];
-            if (fa->mNumIndices != 3) {
-                rc = sw__seterr(SW_ERR_PARSE, "%s: facet %zu has %u vertices, not 3", path, n + 1,
-                                fa->mNumIndices);
-                goto fail;
-            }
-            for (int k = 0; k < 3; k++)
-                if (fa->mIndices[k] >= me->mNumVertices) {
-                    rc = sw__seterr(SW_ERR_PARSE, "%s: facet %zu refers to a missing vertex", path, n + 1);
-                    goto fail;
-                }
-        }
-        n += me->mNumFaces;
-    }
-    if (n == 0) {
-        rc = sw__seterr(SW_ERR_PARSE, "%s: STL with zero triangles (empty mesh)", path);
-        goto fail;
-    }
-    if (n > SW_MESH_MAX_TRIANGLES) {
-        rc = sw__seterr(SW_ERR_LIMIT, "%s: %zu triangles, more than the limit of %zu", path, n,
-                        SW_MESH_MAX_TRIANGLES);
-        goto fail;
-    }
-    if (kind == STL_BINARY && n != (size_t)declared) {
-        rc = sw__seterr(SW_ERR_PARSE, "%s: read %zu triangles but the header declares %lu", path, n,
-                        (unsigned long)declared);
-        goto fail;
-    }
-    if (kind == STL_ASCII && n != nfacet) {
-        rc = sw__seterr(SW_ERR_PARSE, "%s: assimp read %zu triangles but the file has %zu facets", path, n,
-                        nfacet);
-        goto fail;
-    }
-    double *xyz = malloc(n * 9 * sizeof *xyz);
-    if (!xyz) {
-        rc = sw__seterr(SW_ERR_NOMEM, "%s: out of memory for %zu triangles", path, n);
-        goto fail;
-    }
-    size_t t = 0;
-    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
-        const struct aiMesh *me = sc->mMeshes[i];
-        for (unsigned f = 0; f < me->mNumFaces; f++, t++) {
-            const struct aiFace *fa = &me->mFaces[f];
-            for (int k = 0; k < 3; k++) {
-                const struct aiVector3D *p = &me->mVertices[fa->mIndices[k]];
-                double c[3] = {p->x, p->y, p->z};
-                for (int j = 0; j < 3; j++) {
-                    double s = c[j] * scale;
-                    if (!isfinite(c[j]) || !isfinite(s)) {
-                        free(xyz);
-                        rc = sw__seterr(SW_ERR_PARSE,
-                                        "%s: triangle %zu of %zu has a non-finite coordinate (%g%s)", path,
-                                        t + 1, n, c[j], isfinite(c[j]) ? " overflows after scaling" : "");
-                        goto fail;
-                    }
-                    xyz[9 * t + 3 * (size_t)k + (size_t)j] = s;
-                }
-            }
-        }
-    }
-    aiReleaseImport(sc);
-    out->n_tri = n;
-    out->xyz = xyz;
-    return SW_OK;
-fail:
+    rc = kind == SW__MESH_OTHER ? collect_scene(sc, path, scale, out)
+                                : collect_stl(sc, path, scale, kind, declared, nfacet, out);
     aiReleaseImport(sc);
     return rc;
 }
+
+int sw_mesh_load_stl(sw_mesh *out, const char *path, double scale) { return sw__mesh_load(out, path, scale, 0); }
 
 void sw_mesh_free(sw_mesh *m)
 {
