@@ -179,6 +179,8 @@ static void ring_at(const ctx *c, double sp, double cp, ring *r)
     double g = sqrt(sa * sa + ca * ca * sp * sp);
     double tx = sa / g, te = -ca * sp / g;
     r->g = g;
+    r->sp = sp;
+    r->cp = cp;
     /* tangent t = tx x + te e, e = (0, cos th, sin th) */
     r->t[0] = tx;
     r->t[1] = te * c->ct;

@@ -19,6 +19,7 @@
 typedef struct ring {
     double g, t[3], u[3], om, kap, zc0, yc0, vw[3];
     double w_ring; /* its share of the body: L times its phase weight / 2 pi */
+    double sp, cp; /* sin, cos of its phase */
 } ring;
 
 /* Per-ring constants of one evaluation. */
@@ -86,6 +87,12 @@ void sw__cycle_set_tau(sw__cycle *c, double tau);
 /* The cycle-averaged force, power, lowest point (and moments when
  * c->want_moments) at body velocity (vx, vy) and height h. */
 void sw__cycle_evaluate(sw__cycle *c, double vx, double vy, double h, sw__cycle_out *o);
+/* The force as sw__cycle_evaluate and its Jacobian J[i][k] = dF_i / dx_k,
+ * x = (vx, vy, h) (N s/m, N/m; model/cycle_jac.c): the derivative of the
+ * discrete force, arc ends and phase split included.  0, or -1 where it is
+ * not available (a yawing body; anchor faces changing within 1e-6 R of
+ * the state): then o holds the force and J is not to be used. */
+int sw__cycle_evaluate_jac(sw__cycle *c, double vx, double vy, double h, sw__cycle_out *o, double J[3][3]);
 /* Ride height carrying the weight at (vx, vy): 0, -1 when no height does,
  * -2 when the sand lifts the body off at every height. */
 int sw__cycle_solve_h(sw__cycle *c, double vx, double vy, double *h, double tol, sw__cycle_out *o);

@@ -1,0 +1,410 @@
+/* The Jacobian of the cycle-averaged force (model/cycle.c) with respect to
+ * the state (v_x, v_y, h), by forward differentiation of the discrete
+ * force: the same rings, arcs and Gauss nodes as sw__cycle_evaluate, each
+ * carrying its derivative in the three state directions, through the
+ * moving phase split, the moving arc ends (free surface, leading boundary,
+ * the front mode's fixed-point ends) and the DRFM element formula.  The
+ * result is the derivative of the very function the solver drives to
+ * zero, so it agrees with central differences of it up to their own
+ * truncation and rounding (tests/test_jacobian.c; docs/model.md
+ * "Jacobian").  A file of its own: cycle.c holds the force, this file only
+ * its derivative. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/internal.h"
+#include "model/cycle.h"
+
+typedef sw__cycle ctx;
+
+/* d/dstate of one ring's quantities (k: v_x, v_y, h). */
+typedef struct ring_d {
+    double g[3], t[3][3], u[3][3], om[3], kap[3], zc[3], wr[3];
+    double rho[3], cl[3], sl[3], w[3][3], dlead[3], psil[3];
+} ring_d;
+
+/* Derivatives of the ring at phase ph (sin sp, cos cp) per unit phase. */
+static void ring_dph(const ctx *c, const ring *r, double sp, double cp, ring_d *o, const double dph[3],
+                     double dwr_dp1, const double dp1[3])
+{
+    const double sa = c->sa, ca = c->ca, g = r->g;
+    double gp = ca * ca * sp * cp / g;
+    double txp = -sa * gp / (g * g), tep = -ca * (cp * g - sp * gp) / (g * g);
+    double omp = c->omega * ca * sa * (-sp / (g * g) - 2.0 * cp * gp / (g * g * g));
+    double kapp = -c->kw * ca * sa * (-sp / (g * g * g) - 3.0 * cp * gp / (g * g * g * g));
+    double zcp = -c->A * c->st * sp, Aw = c->A * c->omega;
+    double vwp[3] = {0.0, -Aw * cp * c->ct, -Aw * cp * c->st};
+    for (int k = 0; k < 3; k++) {
+        double d = dph[k];
+        o->g[k] = gp * d;
+        o->t[k][0] = txp * d;
+        o->t[k][1] = tep * c->ct * d;
+        o->t[k][2] = tep * c->st * d;
+        o->u[k][0] = -tep * d;
+        o->u[k][1] = txp * c->ct * d;
+        o->u[k][2] = txp * c->st * d;
+        o->om[k] = omp * d;
+        o->kap[k] = kapp * d;
+        o->zc[k] = zcp * d + (k == 2);
+        o->wr[k] = dwr_dp1 * dp1[k];
+        for (int i = 0; i < 3; i++) o->w[k][i] = vwp[i] * d + (i == k && k < 2);
+    }
+}
+
+/* The ring state's derivatives (rho, psi_low, the lead direction). */
+static void ring_state_d(const ctx *c, const ring_cache *kc, ring_d *o)
+{
+    const ring *r = &kc->r;
+    const ring_state *rs = &kc->rs;
+    const double st = c->st, ct = c->ct, uz = r->u[2], rho = rs->rho;
+    const double a = r->u[0] * rs->w[0] + r->u[1] * rs->w[1] + r->u[2] * rs->w[2];
+    const double b = -st * rs->w[1] + ct * rs->w[2];
+    const double Y = -a * rs->sl + b * rs->cl, X = a * rs->cl + b * rs->sl, XY = X * X + Y * Y;
+    for (int k = 0; k < 3; k++) {
+        double duz = o->u[k][2];
+        o->rho[k] = uz * duz / rho;
+        o->cl[k] = -(duz * rho - uz * o->rho[k]) / (rho * rho);
+        o->sl[k] = ct * o->rho[k] / (rho * rho);
+        o->psil[k] = rs->cl * o->sl[k] - rs->sl * o->cl[k];
+        double da = 0, db = -st * o->w[k][1] + ct * o->w[k][2];
+        for (int i = 0; i < 3; i++) da += o->u[k][i] * rs->w[i] + r->u[i] * o->w[k][i];
+        double dY = -da * rs->sl - a * o->sl[k] + db * rs->cl + b * o->cl[k];
+        double dX = da * rs->cl + a * o->cl[k] + db * rs->sl + b * o->sl[k];
+        o->dlead[k] = XY > 0 ? (X * dY - Y * dX) / XY : 0.0;
+    }
+}
+
+/* One DRFM element's force (SPEC §3, as model/drfm.c) and its derivative
+ * in the three directions (dn, dv, dd, da), added to F and J[i][k]. */
+static void elem_jac(const sw_drfm_params *p, const double n[3], const double v[3], double D, double Ar,
+                     const double dn[3][3], const double dv[3][3], const double dD[3], const double dA[3],
+                     int grazing, double J[3][3])
+{
+    const double *cf = p->coef;
+    double nx = n[0], ny = n[1], nz = n[2], vx = v[0], vy = v[1], vz = v[2];
+    double v2 = vx * vx + vy * vy + vz * vz, nv = nx * vx + ny * vy + nz * vz;
+    if (!(v2 > 0.0) || !(Ar > 0.0) || !(D > 0.0)) return;
+    double hn2 = nx * nx + ny * ny, hv2 = vx * vx + vy * vy;
+    int use_n = hn2 > 1e-12, use_v = hv2 > 1e-12 * v2;
+    double e0 = use_n ? nx : (use_v ? (grazing ? -vy : vx) : 1.0);
+    double e1 = use_n ? ny : (use_v ? (grazing ? vx : vy) : 0.0);
+    double he = sqrt(e0 * e0 + e1 * e1), ex = e0 / he, ey = e1 / he;
+    double pe = nx * ex + ny * ey, r2 = pe * pe + nz * nz;
+    double c2b = (nz * nz - pe * pe) / r2, s2b = -2.0 * pe * nz / r2;
+    double iv = 1.0 / sqrt(v2);
+    double q = (vx * ex + vy * ey) * iv, w1 = (vx * ey - vy * ex) * iv, wz = vz * iv;
+    double m2 = q * q + wz * wz, m = sqrt(m2);
+    int has_m = m2 > 1e-30;
+    double cg = has_m ? q / m : 1.0, sg = has_m ? -wz / m : 0.0;
+    double s2bg = s2b * cg + c2b * sg, c2bg = c2b * cg - s2b * sg;
+    double sg2b = sg * c2b - cg * s2b, cg2b = cg * c2b + sg * s2b;
+    double az = cf[SW_A00] + cf[SW_A10] * c2b + cf[SW_B11] * s2bg + cf[SW_B01] * sg + cf[SW_BM11] * sg2b;
+    double ax = cf[SW_C11] * c2bg + cf[SW_C01] * cg + cf[SW_CM11] * cg2b + cf[SW_D10] * s2b;
+    double S = sqrt(p->tan2_gamma0 + m2), f2 = (1.0 + p->C / S) * m * p->inv_f2max;
+    double s1 = grazing ? 0.0 : -w1 * p->ax00, s2 = -f2 * ax, s3 = f2 * az;
+    double da = D * Ar, sp = p->lambda_rho * nv * Ar;
+    int active = nv > 0.0;
+    double sn = p->rho_g * D * (p->K0 * hn2 + nz * nz), tk = -p->wall_mu * sn * Ar * iv;
+    for (int k = 0; k < 3; k++) {
+        const double *an = dn[k], *av = dv[k];
+        double dv2h = vx * av[0] + vy * av[1] + vz * av[2];
+        double dnv = an[0] * vx + an[1] * vy + an[2] * vz + nx * av[0] + ny * av[1] + nz * av[2];
+        double de0 = use_n ? an[0] : (use_v ? (grazing ? -av[1] : av[0]) : 0.0);
+        double de1 = use_n ? an[1] : (use_v ? (grazing ? av[0] : av[1]) : 0.0);
+        double ed = ex * de0 + ey * de1, dex = (de0 - ex * ed) / he, dey = (de1 - ey * ed) / he;
+        double dpe = an[0] * ex + nx * dex + an[1] * ey + ny * dey;
+        double dr2 = 2.0 * (pe * dpe + nz * an[2]);
+        double dc2b = (2.0 * (nz * an[2] - pe * dpe) - c2b * dr2) / r2;
+        double ds2b = (-2.0 * (dpe * nz + pe * an[2]) - s2b * dr2) / r2;
+        double div = -iv * iv * iv * dv2h;
+        double dq = (av[0] * ex + vx * dex + av[1] * ey + vy * dey) * iv + (vx * ex + vy * ey) * div;
+        double dw1 = (av[0] * ey + vx * dey - av[1] * ex - vy * dex) * iv + (vx * ey - vy * ex) * div;
+        double dwz = av[2] * iv + vz * div;
+        double dm2 = 2.0 * (q * dq + wz * dwz), dm = has_m ? 0.5 * dm2 / m : 0.0;
+        double dcg = has_m ? (dq - cg * dm) / m : 0.0, dsg = has_m ? (-dwz - sg * dm) / m : 0.0;
+        double ds2bg = ds2b * cg + s2b * dcg + dc2b * sg + c2b * dsg;
+        double dc2bg = dc2b * cg + c2b * dcg - ds2b * sg - s2b * dsg;
+        double dsg2b = dsg * c2b + sg * dc2b - dcg * s2b - cg * ds2b;
+        double dcg2b = dcg * c2b + cg * dc2b + dsg * s2b + sg * ds2b;
+        double daz = cf[SW_A10] * dc2b + cf[SW_B11] * ds2bg + cf[SW_B01] * dsg + cf[SW_BM11] * dsg2b;
+        double dax = cf[SW_C11] * dc2bg + cf[SW_C01] * dcg + cf[SW_CM11] * dcg2b + cf[SW_D10] * ds2b;
+        double df2 = p->inv_f2max * ((1.0 + p->C / S) * dm - p->C * m * 0.5 * dm2 / (S * S * S));
+        double ds1 = grazing ? 0.0 : -dw1 * p->ax00, ds2 = -(df2 * ax + f2 * dax), ds3 = df2 * az + f2 * daz;
+        double dda = dD[k] * Ar + D * dA[k], dsp = p->lambda_rho * (dnv * Ar + nv * dA[k]);
+        double g[3] = {0, 0, 0};
+        if (active) {
+            g[0] = (ds1 * ey + s1 * dey + ds2 * ex + s2 * dex) * da + (s1 * ey + s2 * ex) * dda - dsp * vx -
+                   sp * av[0];
+            g[1] = (-ds1 * ex - s1 * dex + ds2 * ey + s2 * dey) * da + (-s1 * ex + s2 * ey) * dda - dsp * vy -
+                   sp * av[1];
+            g[2] = ds3 * da + s3 * dda - dsp * vz - sp * av[2];
+        }
+        if (grazing) {
+            double dsn = p->rho_g * (dD[k] * (p->K0 * hn2 + nz * nz) +
+                                     D * (2.0 * p->K0 * (nx * an[0] + ny * an[1]) + 2.0 * nz * an[2]));
+            double dtk = -p->wall_mu * (dsn * Ar * iv + sn * dA[k] * iv + sn * Ar * div);
+            for (int i = 0; i < 3; i++) g[i] += dtk * (v[i] - nv * n[i]) + tk * (av[i] - dnv * n[i] - nv * an[i]);
+        }
+        for (int i = 0; i < 3; i++) J[i][k] += g[i];
+    }
+}
+
+/* Half circles about d (tangent dd) cut from intervals in[] with tangents
+ * din[], as cut_half in cycle.c: out, dout. */
+static int cut_half_d(double in[][2], double din[][2][3], int n, double d, const double dd[3], double out[][2],
+                      double dout[][2][3])
+{
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        for (int k = -1; k <= 1; k++) {
+            double lo = d - 0.5 * SW_PI + 2.0 * SW_PI * k, hi = lo + SW_PI;
+            int lo_in = lo < in[i][0], hi_in = hi > in[i][1];
+            if (lo_in) lo = in[i][0];
+            if (hi_in) hi = in[i][1];
+            if (hi > lo) {
+                out[m][0] = lo;
+                out[m][1] = hi;
+                for (int j = 0; j < 3; j++) {
+                    dout[m][0][j] = lo_in ? din[i][0][j] : dd[j];
+                    dout[m][1][j] = hi_in ? din[i][1][j] : dd[j];
+                }
+                m++;
+            }
+        }
+    return m;
+}
+
+/* The tangents of the elements [*idx, *idx + n_psi) of the arc [p, q]
+ * (half width hw; made by arc_nodes), each element's force derivative
+ * added to J.  cps, sps of a node come back from its normal (u, w are
+ * orthonormal), gw R g hw w_ring from its area. */
+static void arc_jac(const ctx *c, const ring_cache *kc, const ring_d *rd, double hw, const double dp[3],
+                    const double dq[3], double kf, double cr, const double dcr[3], const double vb[3], size_t *idx,
+                    double J[3][3])
+{
+    const ring *r = &kc->r;
+    const double R = c->R, st = c->st, ct = c->ct;
+    for (int i = 0; i < c->npsi; i++) {
+        size_t e = (*idx)++;
+        double n[3] = {c->nx[e], c->ny[e], c->nz[e]}, v[3] = {c->vx[e], c->vy[e], c->vz[e]};
+        double cps = n[0] * r->u[0] + n[1] * r->u[1] + n[2] * r->u[2], sps = -n[1] * st + n[2] * ct;
+        double dn[3][3], dv[3][3], dD[3], dA[3];
+        double gx = c->gl_x[i], tw = R * r->om * cps;
+        double back = -(n[0] * vb[0] + n[1] * vb[1]);
+        double one = 1.0 - r->kap * R * cps, base = c->area[e] / one;
+        for (int k = 0; k < 3; k++) {
+            double dmid = 0.5 * (dp[k] + dq[k]), dhalf = 0.5 * (dq[k] - dp[k]);
+            double dpsi = rd->psil[k] + dmid + dhalf * gx;
+            double dc = -sps * dpsi, ds = cps * dpsi;
+            dn[k][0] = dc * r->u[0] + cps * rd->u[k][0];
+            dn[k][1] = dc * r->u[1] + cps * rd->u[k][1] - ds * st;
+            dn[k][2] = dc * r->u[2] + cps * rd->u[k][2] + ds * ct;
+            double dtw = R * (rd->om[k] * cps + r->om * dc);
+            for (int j = 0; j < 3; j++) dv[k][j] = rd->w[k][j] + dtw * r->t[j] + tw * rd->t[k][j];
+            if (c->dep[e] > 0.0) {
+                double dback = -(dn[k][0] * vb[0] + dn[k][1] * vb[1]) - (k == 0 ? n[0] : (k == 1 ? n[1] : 0.0));
+                dD[k] = -(rd->zc[k] + R * dn[k][2]) + 2.0 * kf * (v[0] * dv[k][0] + v[1] * dv[k][1]) -
+                        (back > 0.0 ? dcr[k] * back + cr * dback : 0.0);
+            } else {
+                dD[k] = 0.0;
+            }
+            double lg = rd->g[k] / r->g + rd->wr[k] / r->w_ring + dhalf / hw;
+            dA[k] = c->area[e] * lg - base * R * (rd->kap[k] * cps + r->kap * dc);
+        }
+        elem_jac(&c->P, n, v, c->dep[e], c->area[e], (const double(*)[3])dn, (const double(*)[3])dv, dD, dA, 0,
+                 J);
+    }
+}
+
+/* front_ends of cycle.c with the tangents of its three fixed-point steps;
+ * returns 0 where the ring is out of reach (no arc). */
+static int front_ends_d(const ctx *c, const ring_cache *kc, const ring_d *rd, double kf, double c0,
+                        const double dc0[3], double e[2], double de[2][3])
+{
+    const ring *r = &kc->r;
+    const ring_state *rs = &kc->rs;
+    const double R = c->R, inv = 1.0 / (R * rs->rho);
+    double wh = sqrt(rs->w[0] * rs->w[0] + rs->w[1] * rs->w[1]) + R * fabs(r->om);
+    if (c0 - kf * wh * wh * inv >= 1.0) return 0;
+    double x[2], dx[2][3];
+    for (int s = 0; s < 2; s++) {
+        int cl = c0 > 1.0 || c0 < -1.0;
+        x[s] = c0 > 1.0 ? 1.0 : (c0 < -1.0 ? -1.0 : c0);
+        for (int k = 0; k < 3; k++) dx[s][k] = cl ? 0.0 : dc0[k];
+    }
+    for (int it = 0; it < 3; it++)
+        for (int s = 0; s < 2; s++) {
+            double cc = x[s], sq = sqrt(1.0 - cc * cc), sc = s == 0 ? sq : -sq;
+            double cps = rs->cl * cc - rs->sl * sc, tw = R * r->om * cps;
+            double vx = rs->w[0] + tw * r->t[0], vy = rs->w[1] + tw * r->t[1];
+            double num = rs->zc - kf * (vx * vx + vy * vy), xn = num * inv;
+            int clamp = xn > 1.0 || xn < -1.0;
+            for (int k = 0; k < 3; k++) {
+                double dsc = sq > 0.0 ? -cc * dx[s][k] / sc : 0.0;
+                double dcps = rd->cl[k] * cc + rs->cl * dx[s][k] - rd->sl[k] * sc - rs->sl * dsc;
+                double dtw = R * (rd->om[k] * cps + r->om * dcps);
+                double dvx = rd->w[k][0] + dtw * r->t[0] + tw * rd->t[k][0];
+                double dvy = rd->w[k][1] + dtw * r->t[1] + tw * rd->t[k][1];
+                double dnum = rd->zc[k] - 2.0 * kf * (vx * dvx + vy * dvy);
+                dx[s][k] = clamp ? 0.0 : dnum * inv - num * inv * rd->rho[k] / rs->rho;
+            }
+            x[s] = xn > 1.0 ? 1.0 : (xn < -1.0 ? -1.0 : xn);
+        }
+    /* e[0] = hp (the + side), e[1] = hm */
+    for (int s = 0; s < 2; s++) {
+        e[s] = acos(x[s]);
+        double sq = sqrt(1.0 - x[s] * x[s]);
+        for (int k = 0; k < 3; k++) de[s][k] = sq > 0.0 ? -dx[s][k] / sq : 0.0;
+    }
+    return e[0] + e[1] > 0;
+}
+
+/* The ring's derivatives at state vb: through the phase split (p1 moves
+ * with vb) and the axis velocity w = v_wave + vb. */
+static void ring_derivs(const ctx *c, int jr, const double dp1[3], ring_d *rd)
+{
+    const ring_cache *kc = &c->rc[jr];
+    int half_n = c->nphi / 2;
+    double dph[3] = {0, 0, 0}, dwr = 0.0;
+    if (c->rc_split && !c->limit_split) {
+        int part = jr / half_n, i = jr % half_n;
+        double xi = c->gl_phi_x[i], wi = c->gl_phi_w[i];
+        for (int k = 0; k < 3; k++) dph[k] = (part ? xi : -xi) * dp1[k];
+        dwr = c->L * (part ? wi : -wi) / (2.0 * SW_PI);
+    }
+    ring_dph(c, &kc->r, kc->r.sp, kc->r.cp, rd, dph, dwr, dp1);
+    ring_state_d(c, kc, rd);
+}
+
+/* The tube's elements' derivatives, ring by ring, as build_tube made
+ * them; 0, or -1 where the elements do not match (never expected). */
+static int tube_jac(ctx *c, const double vb[3], double J[3][3])
+{
+    const double R = c->R;
+    const int mode = c->mode, dh_on = c->dh_k > 0 && mode != SW_DH_OFF;
+    const int plain = !dh_on || mode == SW_DH_REAR;
+    const double kf = c->dh_k / SW_G;
+    double dp1[3] = {0, 0, 0};
+    if (c->rc_split && !c->limit_split) {
+        double den = c->A * c->omega * c->sa - c->ca * vb[0];
+        double q = c->sa * c->ct * vb[1] / den, iq = 1.0 / sqrt(1.0 - q * q);
+        dp1[0] = c->sa * c->ct * vb[1] * c->ca / (den * den) * iq;
+        dp1[1] = c->sa * c->ct / den * iq;
+    }
+    double sv = sqrt(vb[0] * vb[0] + vb[1] * vb[1]), dcr[3] = {0, 0, 0};
+    if (mode == SW_DH_REAR && sv > 0)
+        for (int k = 0; k < 2; k++) dcr[k] = c->dh_k * vb[k] / (sv * SW_G);
+    const double zero[3] = {0, 0, 0};
+    size_t idx = 0;
+    for (int jr = 0; jr < c->nphi; jr++) {
+        ring_cache *k = &c->rc[jr];
+        ring_state *rs = &k->rs;
+        if (!k->leads) continue;
+        double c0 = rs->zc / (R * rs->rho);
+        ring_d rd;
+        ring_derivs(c, jr, dp1, &rd);
+        double dc0[3];
+        for (int j = 0; j < 3; j++) dc0[j] = (rd.zc[j] - rs->zc * rd.rho[j] / rs->rho) / (R * rs->rho);
+        double arcs[1][2], darcs[1][2][3], cut[4][2], dcut[4][2][3];
+        int n;
+        if (plain) {
+            if (c0 >= 1.0) continue;
+            double hw = c0 <= -1.0 ? SW_PI : acos(c0), sq = sqrt(1.0 - c0 * c0);
+            arcs[0][0] = -hw;
+            arcs[0][1] = hw;
+            for (int j = 0; j < 3; j++) {
+                double d = c0 <= -1.0 ? 0.0 : -dc0[j] / sq;
+                darcs[0][0][j] = -d;
+                darcs[0][1][j] = d;
+            }
+        } else if (mode == SW_DH_FRONT) {
+            double e[2], de[2][3];
+            if (!front_ends_d(c, k, &rd, kf, c0, dc0, e, de)) continue;
+            arcs[0][0] = -e[1];
+            arcs[0][1] = e[0];
+            for (int j = 0; j < 3; j++) {
+                darcs[0][0][j] = -de[1][j];
+                darcs[0][1][j] = de[0][j];
+            }
+        } else {
+            continue;
+        }
+        n = cut_half_d(arcs, darcs, 1, k->dlead, rd.dlead, cut, dcut);
+        for (int i = 0; i < n; i++) {
+            if (idx + (size_t)c->npsi > c->n_tube) return -1;
+            arc_jac(c, k, &rd, 0.5 * (cut[i][1] - cut[i][0]), dcut[i][0], dcut[i][1], plain ? 0.0 : kf,
+                    plain ? c->dh_rear : 0.0, plain ? dcr : zero, vb, &idx, J);
+        }
+        if ((int)idx != c->ring_end[jr]) return -1;
+    }
+    return idx == c->n_tube ? 0 : -1;
+}
+
+/* The anchors' elements' derivatives.  A face translates at vb (dv = the
+ * unit vectors, dn = 0), and its submerged area and mean depth depend on
+ * the state only through the level zs of the surface it meets, relative to
+ * the axis: zs = zl - h + (zt - zl) max(0, back), back = -n.vb / |vb|
+ * (model/anchor.c), differentiated here in closed form.  The polygon
+ * clipping's d(area)/dzs and d(depth)/dzs are central differences of
+ * sw__anchor_elements in h at the state's velocity (a shift of every zs):
+ * the clipped area is quadratic in zs between polygon vertices (exact
+ * there), the centroid depth smooth (truncation ~ (dz / R)^2 = 1e-12).
+ * -1 where the faces differ between the three levels (a face at the
+ * surface, a kink). */
+static int anchor_jac(ctx *c, const double vb[3], double h, double J[3][3])
+{
+    if (c->body_only || c->n == c->n_tube) return 0;
+    enum { MX = SW__ANCHOR_MAX_ELEMENTS };
+    const sw__anchor *a = &c->anc;
+    const size_t nt = c->n_tube, na = c->n - nt;
+    double vh2 = vb[0] * vb[0] + vb[1] * vb[1];
+    double dh = c->mode == SW_DH_OFF ? 0.0 : c->dh_k * vh2 / SW_G;
+    double zl = c->mode == SW_DH_FRONT ? dh : 0.0, zt = c->mode == SW_DH_REAR ? -dh : zl;
+    double ddh[3] = {0, 0, 0}, dzl[3], dzt[3];
+    for (int k = 0; k < 2 && c->mode != SW_DH_OFF; k++) ddh[k] = 2.0 * c->dh_k * vb[k] / SW_G;
+    for (int k = 0; k < 3; k++) {
+        dzl[k] = c->mode == SW_DH_FRONT ? ddh[k] : 0.0;
+        dzt[k] = c->mode == SW_DH_REAR ? -ddh[k] : dzl[k];
+    }
+    /* the faces at h -+ dz (zs +- dz) */
+    static _Thread_local double buf[2][11][MX];
+    const double dz = 1e-6 * c->R;
+    double va[2][3] = {{vb[0], vb[1], 0.0}, {vb[0], vb[1], 0.0}}, zla[2] = {zl, zl}, zta[2] = {zt, zt};
+    for (int s = 0; s < 2; s++) {
+        double *b[11];
+        for (int i = 0; i < 11; i++) b[i] = buf[s][i];
+        sw__anchor_out o = {b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8], b[9], b[10]};
+        size_t m = sw__anchor_elements(a, (const double(*)[3])va, s ? h + dz : h - dz, zla, zta, c->xc, &o);
+        if (m != na) return -1;
+        for (size_t i = 0; i < na; i++)
+            if (b[0][i] != c->nx[nt + i] || b[1][i] != c->ny[nt + i] || b[2][i] != c->nz[nt + i]) return -1;
+    }
+    double sv = sqrt(vh2), iv = sv > 0 ? 1.0 / sv : 0.0;
+    for (size_t i = 0; i < na; i++) {
+        size_t e = nt + i;
+        double n[3] = {c->nx[e], c->ny[e], c->nz[e]}, v[3] = {c->vx[e], c->vy[e], c->vz[e]};
+        double nvb = n[0] * vb[0] + n[1] * vb[1], back = -nvb * iv, bk = back > 0 ? back : 0.0;
+        double dDz = (buf[0][6][i] - buf[1][6][i]) / (2.0 * dz), dAz = (buf[0][7][i] - buf[1][7][i]) / (2.0 * dz);
+        double dn[3][3] = {{0}}, dv[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0}}, dD[3], dA[3];
+        for (int k = 0; k < 3; k++) {
+            double dback = k < 2 ? -n[k] * iv + nvb * vb[k] * iv * iv * iv : 0.0;
+            double dzs = dzl[k] - (k == 2) + (dzt[k] - dzl[k]) * bk + (back > 0 ? (zt - zl) * dback : 0.0);
+            dD[k] = dDz * dzs;
+            dA[k] = dAz * dzs;
+        }
+        elem_jac(&c->P, n, v, c->dep[e], c->area[e], (const double(*)[3])dn, (const double(*)[3])dv, dD, dA, 1,
+                 J);
+    }
+    return 0;
+}
+
+int sw__cycle_evaluate_jac(ctx *c, double vx, double vy, double h, sw__cycle_out *o, double J[3][3])
+{
+    if (c->yaw != 0.0) return -1;
+    sw__cycle_evaluate(c, vx, vy, h, o);
+    memset(J, 0, 9 * sizeof(double));
+    double vb[3] = {vx, vy, 0.0};
+    if (tube_jac(c, vb, J) || anchor_jac(c, vb, h, J)) return -1;
+    return 0;
+}
