@@ -31,6 +31,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "benchutil.h"
 #include "model/stl.h"
@@ -224,11 +227,19 @@ int main(int argc, char **argv)
         printf("%s: %ld facets, %ld bytes\n", write, n, 84 + 50 * n);
         return 0;
     }
+#ifdef __GLIBC__
+    /* every large array fresh from the kernel, as in a new process: glibc
+     * would otherwise raise its mmap threshold after the first free and
+     * hand the next read warm pages (its first touches, ~10 us a 4 kB page
+     * on the project's VM, are most of a cold read) */
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
     char path[256];
     const char *tmp = getenv("TMPDIR");
     snprintf(path, sizeof path, "%s/sw_bench_force_%ld.stl", tmp && *tmp ? tmp : "/tmp", (long)getpid());
-    printf("sine body (15 deg), binary STL; times in ms, median of %d (assimp: of %d)\n", quick ? 1 : 9,
-           quick ? 1 : 3);
+    printf("sine body (15 deg), binary STL; times in ms, median of %d (assimp: of %d); memory fresh from the\n"
+           "kernel for each read, as in a new process\n",
+           quick ? 1 : 9, quick ? 1 : 3);
     printf("  facets     MB |  fast rd   kernel    total | assimp rd   total | rd gain | check\n");
     static const long sizes[] = {10000, 50000, 154000, 500000};
     int bad = 0;

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end tests of `sidewind force` against the installed binary ($SW).
 # A box written as ASCII STL, pushed into the sand: numbers sensible, units
-# consistent (the same box in mm and in cm); broken inputs exit 2 with a
-# message.
+# consistent (the same box in mm and in cm), the same box in other formats
+# (binary STL, OBJ, 3MF); broken inputs exit 2 with a message.
 set -u
 command -v python3 >/dev/null || { echo "python3 is needed"; exit 1; }
 # shellcheck source=tests/lib_cli.sh
@@ -97,6 +97,78 @@ fi
 # 4. --help
 if "$SW" force --help | grep -q "usage: sidewind force"; then ok "--help"; else bad "--help"; fi
 
+# 5. the same box in other files (issue 18): binary STL (sidewind's own
+#    reader), OBJ with quads and 3MF (through assimp, by the extension).
+#    Exactly the same triangles for the binary STL (the ASCII box's
+#    coordinates are integers), so the same numbers as the ASCII file to
+#    the printed digits; the OBJ's quads split with other diagonals and the
+#    3MF's transform give the same force to 1e-9 (no turn: uniform speed,
+#    so every flat face's clipped part is exact whatever its diagonal).
+python3 - "$TMP" <<'EOF'
+import struct, sys, zipfile
+d = sys.argv[1]
+P = [((20.0 if i & 1 else 0.0), (30.0 if i & 2 else 0.0), (10.0 if i & 4 else -10.0)) for i in range(8)]
+F = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+T = [t for q in F for t in ((q[0], q[1], q[2]), (q[0], q[2], q[3]))]
+with open(d + "/box_bin.stl", "wb") as f:
+    f.write(b"solid box".ljust(80, b" ") + struct.pack("<I", len(T)))
+    for t in T:
+        f.write(struct.pack("<12fH", 0, 0, 0, *(c for v in t for c in P[v]), 0))
+with open(d + "/box.obj", "w") as f:
+    f.write("".join("v %g %g %g\n" % p for p in P))
+    f.write("".join("f %d %d %d %d\n" % tuple(i + 1 for i in q) for q in F))
+def w3mf(name, transform):
+    v = "".join('<vertex x="%g" y="%g" z="%g"/>' % p for p in P)
+    t = "".join('<triangle v1="%d" v2="%d" v3="%d"/>' % t for t in T)
+    m = ('<?xml version="1.0" encoding="UTF-8"?>\n<model unit="millimeter" xml:lang="en-US" '
+         'xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02"><resources>'
+         '<object id="1" type="model"><mesh><vertices>%s</vertices><triangles>%s</triangles></mesh>'
+         '</object></resources><build><item objectid="1" transform="%s"/></build></model>') % (v, t, transform)
+    z = zipfile.ZipFile(d + "/" + name, "w")
+    z.writestr("[Content_Types].xml", '<?xml version="1.0" encoding="UTF-8"?><Types xmlns="http://schemas.'
+               'openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/'
+               'vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/'
+               'vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>')
+    z.writestr("_rels/.rels", '<?xml version="1.0" encoding="UTF-8"?><Relationships xmlns="http://schemas.'
+               'openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="rel0" '
+               'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>')
+    z.writestr("3D/3dmodel.model", m)
+    z.close()
+# the box moved to x in [20, 40]: by a translation, and by a mirror x -> 40 - x
+# (a transform of negative determinant: the reader must reverse the winding)
+w3mf("shift.3mf", "1 0 0 0 1 0 0 0 1 20 0 0")
+w3mf("mirror.3mf", "-1 0 0 0 1 0 0 0 1 40 0 0")
+EOF
+args5=(--json --surface-z 0 --velocity 3,1,-2 --origin 30,15,0)
+if "$SW" force "$TMP/box_mm.stl" "${args5[@]}" >"$TMP/r_ascii.json" 2>"$TMP/err" &&
+   "$SW" force "$TMP/box_bin.stl" "${args5[@]}" >"$TMP/r_bin.json" 2>>"$TMP/err" &&
+   "$SW" force "$TMP/box.obj" "${args5[@]}" >"$TMP/r_obj.json" 2>>"$TMP/err" &&
+   "$SW" force "$TMP/shift.3mf" "${args5[@]}" >"$TMP/r_shift.json" 2>>"$TMP/err" &&
+   "$SW" force "$TMP/mirror.3mf" "${args5[@]}" >"$TMP/r_mirror.json" 2>>"$TMP/err"; then
+    if python3 - "$TMP" <<'EOF'
+import json, sys
+d = sys.argv[1]
+r = {k: json.load(open("%s/r_%s.json" % (d, k))) for k in ("ascii", "bin", "obj", "shift", "mirror")}
+assert r["bin"] == r["ascii"], (r["bin"], r["ascii"])
+def close(a, b, key, tol):
+    s = max(abs(x) for x in a[key])
+    assert all(abs(x - y) <= tol * s for x, y in zip(a[key], b[key])), (key, a[key], b[key])
+close(r["obj"], r["ascii"], "force_N", 1e-9)
+assert r["obj"]["elements_total"] == 12, r["obj"]
+close(r["mirror"], r["shift"], "force_N", 1e-9)
+# the speed term sits at each triangle's centre of pressure: the mirror's
+# other diagonals move the moment by ~3e-7 of itself (model, not reader)
+close(r["mirror"], r["shift"], "moment_Nm", 1e-6)
+# and the shifted box is another box: not the first one's moment
+assert abs(r["shift"]["moment_Nm"][2] - r["ascii"]["moment_Nm"][2]) > 1e-6, r
+EOF
+    then ok "the box as binary STL, OBJ (quads), 3MF (shifted; mirrored): same force"
+    else bad "formats: $(cat "$TMP"/r_*.json)"
+    fi
+else
+    bad "formats: exit status ($(cat "$TMP/err"))"
+fi
+
 # Broken inputs: exit 2 and a "sidewind: ..." message naming the problem.
 expect2() { # name pattern args...
     local name=$1 pat=$2
@@ -126,6 +198,21 @@ tri = struct.pack("<12fH", 0, 0, -1, 0, 0, 0, 0, float("nan"), 0, 1, 1, 0, 0)
 open(sys.argv[1], "wb").write(b" " * 80 + struct.pack("<I", 1) + tri)
 EOF
 expect2 "NaN coordinate (binary)" "non-finite" "$TMP/nan.stl"
+python3 - "$TMP" <<'EOF'
+import struct, sys
+d = sys.argv[1]
+tri = struct.pack("<12fH", 0, 0, -1, 0, 0, 0, 1, 0, 0, 1, 1, float("inf"), 0)
+open(d + "/inf.stl", "wb").write(b" " * 80 + struct.pack("<I", 1) + tri)
+open(d + "/trailing.stl", "wb").write(b"solid x".ljust(80, b" ") + struct.pack("<I", 1) + tri + b"\n")
+open(d + "/zero.stl", "wb").write(b"solid x".ljust(80, b" ") + struct.pack("<I", 0))
+EOF
+expect2 "Inf coordinate (binary)" "non-finite" "$TMP/inf.stl"
+expect2 "binary STL with trailing bytes" "trailing data" "$TMP/trailing.stl"
+expect2 "binary STL with zero facets" "zero triangles" "$TMP/zero.stl"
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3\n' >"$TMP/lines.obj"
+expect2 "OBJ without faces" "not 3" "$TMP/lines.obj"
+printf 'ply\nnot really\n' >"$TMP/bad.ply"
+expect2 "broken PLY" "not a readable mesh" "$TMP/bad.ply"
 sed 's/vertex 0 0 -10/vertex 0 nan -10/' "$TMP/box_mm.stl" >"$TMP/nan_ascii.stl"
 expect2 "NaN coordinate (ASCII)" "non-finite" "$TMP/nan_ascii.stl"
 expect2 "bad --units" "units" "$TMP/box_mm.stl" --units inch

@@ -1,5 +1,5 @@
 /* sidewind force: the DRFM force on a rigid triangulated body in sand (the
- * classic 3D-RFT calculator).  Lengths in --units (mesh, surface height,
+ * classic 3D-RFT calculator), read from STL or any mesh format assimp reads.  Lengths in --units (mesh, surface height,
  * origin; velocity in units per second), angular velocity in rad/s about the
  * origin; results in SI. */
 #include <math.h>
@@ -9,10 +9,15 @@
 #include "cli/cli.h"
 
 static const char force_usage[] =
-    "usage: sidewind force MESH.stl [options]\n"
+    "usage: sidewind force MESH [options]\n"
     "\n"
-    "DRFM force on a rigid body (binary or ASCII STL, outward winding) moving in\n"
-    "sand whose free surface is the plane z = Z (z up).\n"
+    "DRFM force on a rigid body (a triangle mesh, outward winding) moving in sand\n"
+    "whose free surface is the plane z = Z (z up).\n"
+    "\n"
+    "MESH: binary or ASCII STL (recognised by its content, whatever the name), or,\n"
+    "by its extension, any format assimp reads (tested: .obj .ply .off .3mf; also\n"
+    ".amf .gltf .glb .dae .fbx .3ds ...): polygons split into triangles, scene\n"
+    "transforms applied, coordinates in --units whatever unit the file declares.\n"
     "\n"
     "options:\n"
     "  --units mm|cm|m        unit of the mesh, Z, origin and velocity (default mm)\n"
@@ -89,7 +94,7 @@ int cmd_force(int argc, char **argv)
         mesh_path = a;
     }
     if (!mesh_path)
-        return cli_fail(CLI_INPUT, "force: no mesh file given (usage: sidewind force MESH.stl [options])");
+        return cli_fail(CLI_INPUT, "force: no mesh file given (usage: sidewind force MESH [options])");
 
     double scale;
     if (!strcmp(units, "mm"))

@@ -555,7 +555,7 @@ int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion
 
     sw_drfm_params prm;
     sw_drfm_params_init(&prm, t);
-    double *block = malloc((size_t)B_N * BATCH * sizeof *block);
+    double *block = sw__mesh_alloc((size_t)B_N * BATCH * sizeof *block); /* 458 kB */
     if (!block) return sw__seterr(SW_ERR_NOMEM, "out of memory for the element buffers");
     batch b = {.n = 0};
     for (int k = 0; k < B_N; k++) b.a[k] = block + (size_t)k * BATCH;

@@ -345,20 +345,13 @@ static size_t decode(const unsigned char *buf, size_t m, double scale, double *x
     return 0; /* not reached */
 }
 
-/* The vertex array (72 bytes a facet, 11 MB for 154k facets).  A fresh
- * process pays for the first touch of every page: ~10 us a 4 kB page on
- * the project's VM (2 700 pages, ~30 ms, where reading the file takes 1
- * ms), so a large array is asked for in transparent huge pages (2 MB, 6
- * page faults) where the kernel has them (madvise mode: on request).  Freed
- * by free() like any other (sw_mesh_free). */
-static double *alloc_vertices(size_t n)
+void *sw__mesh_alloc(size_t bytes)
 {
-    size_t bytes = n * 9 * sizeof(double);
 #ifdef MADV_HUGEPAGE
     const size_t huge = (size_t)2 << 20;
-    if (bytes >= huge) {
+    if (bytes >= huge / 8) {
         size_t sz = (bytes + huge - 1) / huge * huge;
-        double *p = aligned_alloc(huge, sz);
+        void *p = aligned_alloc(huge, sz);
         if (p) (void)madvise(p, sz, MADV_HUGEPAGE);
         return p;
     }
@@ -371,7 +364,7 @@ int sw__stl_read_binary(sw_mesh *out, const char *path, uint32_t n, double scale
     out->n_tri = 0;
     out->xyz = NULL;
     size_t nt = n;
-    double *xyz = alloc_vertices(nt);
+    double *xyz = sw__mesh_alloc(nt * 9 * sizeof *xyz);
     unsigned char *buf = malloc((size_t)CHUNK * REC);
     FILE *f = NULL;
     int rc = SW_OK;

@@ -29,6 +29,14 @@ int sw__stl_precheck(const char *path, int other_ok, sw__mesh_kind *kind, uint32
  * coordinates refused.  On failure *out is empty. */
 int sw__stl_read_binary(sw_mesh *out, const char *path, uint32_t n, double scale);
 
+/* malloc for the reader's and the force's large arrays (free() frees
+ * it).  A fresh process pays for the first touch of every page, ~10 us a
+ * 4 kB page on the project's VM: 2 700 pages (~30 ms) for the 11 MB of
+ * vertices of 154k facets, where reading the file takes 1 ms.  So arrays
+ * from 256 kB up are asked for in transparent huge pages (2 MB, one fault
+ * each) where the kernel offers them (madvise mode: on request). */
+void *sw__mesh_alloc(size_t bytes);
+
 /* sw_mesh_load_stl, with use_assimp = 1 reading a binary STL through assimp
  * as before the fast path (the same checks, the same triangles). */
 int sw__mesh_load(sw_mesh *out, const char *path, double scale, int use_assimp);
