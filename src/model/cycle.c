@@ -98,6 +98,7 @@ void sw__cycle_set_tau(ctx *c, double tau)
 
 void sw__cycle_free(ctx *c)
 {
+    free(c->tg);
     free(c->apx);
     free(c->ring_end);
     free(c->gl_phi_x);

@@ -75,79 +75,148 @@ static void ring_state_d(const ctx *c, const ring_cache *kc, ring_d *o)
     }
 }
 
-/* One DRFM element's force (SPEC §3, as model/drfm.c) and its derivative
- * in the three directions (dn, dv, dd, da), added to F and J[i][k]. */
-static void elem_jac(const sw_drfm_params *p, const double n[3], const double v[3], double D, double Ar,
-                     const double dn[3][3], const double dv[3][3], const double dD[3], const double dA[3],
-                     int grazing, double J[3][3])
+/* The element tangents: T[q * 3 + k][i], q = n_x, n_y, n_z, v_x, v_y, v_z,
+ * depth, area, k the state direction. */
+enum { TQ = 8 };
+
+/* d(force) of one element in one direction (the tangents a*); the base
+ * quantities are those of the element (drfm.c's formula). */
+typedef struct elem_base {
+    double nx, ny, nz, vx, vy, vz, D, Ar, nv, hn2, ex, ey, ihe, pe, ir2, c2b, s2b, iv, q, wz, m, im, cg, sg;
+    double ax, az, S, f2, s1, s2, s3, da, sp, sn, tk, act, use_n, use_v;
+} elem_base;
+
+static inline __attribute__((always_inline)) void dir_force(const sw_drfm_params *p, const elem_base *b,
+                                                            const double an[3], const double av[3], double dD,
+                                                            double dA, const int grazing, double g[3])
 {
     const double *cf = p->coef;
-    double nx = n[0], ny = n[1], nz = n[2], vx = v[0], vy = v[1], vz = v[2];
-    double v2 = vx * vx + vy * vy + vz * vz, nv = nx * vx + ny * vy + nz * vz;
-    if (!(v2 > 0.0) || !(Ar > 0.0) || !(D > 0.0)) return;
-    double hn2 = nx * nx + ny * ny, hv2 = vx * vx + vy * vy;
-    int use_n = hn2 > 1e-12, use_v = hv2 > 1e-12 * v2;
-    double e0 = use_n ? nx : (use_v ? (grazing ? -vy : vx) : 1.0);
-    double e1 = use_n ? ny : (use_v ? (grazing ? vx : vy) : 0.0);
-    double he = sqrt(e0 * e0 + e1 * e1), ex = e0 / he, ey = e1 / he;
-    double pe = nx * ex + ny * ey, r2 = pe * pe + nz * nz;
-    double c2b = (nz * nz - pe * pe) / r2, s2b = -2.0 * pe * nz / r2;
-    double iv = 1.0 / sqrt(v2);
-    double q = (vx * ex + vy * ey) * iv, w1 = (vx * ey - vy * ex) * iv, wz = vz * iv;
-    double m2 = q * q + wz * wz, m = sqrt(m2);
-    int has_m = m2 > 1e-30;
-    double cg = has_m ? q / m : 1.0, sg = has_m ? -wz / m : 0.0;
-    double s2bg = s2b * cg + c2b * sg, c2bg = c2b * cg - s2b * sg;
-    double sg2b = sg * c2b - cg * s2b, cg2b = cg * c2b + sg * s2b;
-    double az = cf[SW_A00] + cf[SW_A10] * c2b + cf[SW_B11] * s2bg + cf[SW_B01] * sg + cf[SW_BM11] * sg2b;
-    double ax = cf[SW_C11] * c2bg + cf[SW_C01] * cg + cf[SW_CM11] * cg2b + cf[SW_D10] * s2b;
-    double S = sqrt(p->tan2_gamma0 + m2), f2 = (1.0 + p->C / S) * m * p->inv_f2max;
-    double s1 = grazing ? 0.0 : -w1 * p->ax00, s2 = -f2 * ax, s3 = f2 * az;
-    double da = D * Ar, sp = p->lambda_rho * nv * Ar;
-    int active = nv > 0.0;
-    double sn = p->rho_g * D * (p->K0 * hn2 + nz * nz), tk = -p->wall_mu * sn * Ar * iv;
-    for (int k = 0; k < 3; k++) {
-        const double *an = dn[k], *av = dv[k];
-        double dv2h = vx * av[0] + vy * av[1] + vz * av[2];
-        double dnv = an[0] * vx + an[1] * vy + an[2] * vz + nx * av[0] + ny * av[1] + nz * av[2];
-        double de0 = use_n ? an[0] : (use_v ? (grazing ? -av[1] : av[0]) : 0.0);
-        double de1 = use_n ? an[1] : (use_v ? (grazing ? av[0] : av[1]) : 0.0);
-        double ed = ex * de0 + ey * de1, dex = (de0 - ex * ed) / he, dey = (de1 - ey * ed) / he;
-        double dpe = an[0] * ex + nx * dex + an[1] * ey + ny * dey;
-        double dr2 = 2.0 * (pe * dpe + nz * an[2]);
-        double dc2b = (2.0 * (nz * an[2] - pe * dpe) - c2b * dr2) / r2;
-        double ds2b = (-2.0 * (dpe * nz + pe * an[2]) - s2b * dr2) / r2;
-        double div = -iv * iv * iv * dv2h;
-        double dq = (av[0] * ex + vx * dex + av[1] * ey + vy * dey) * iv + (vx * ex + vy * ey) * div;
-        double dw1 = (av[0] * ey + vx * dey - av[1] * ex - vy * dex) * iv + (vx * ey - vy * ex) * div;
-        double dwz = av[2] * iv + vz * div;
-        double dm2 = 2.0 * (q * dq + wz * dwz), dm = has_m ? 0.5 * dm2 / m : 0.0;
-        double dcg = has_m ? (dq - cg * dm) / m : 0.0, dsg = has_m ? (-dwz - sg * dm) / m : 0.0;
-        double ds2bg = ds2b * cg + s2b * dcg + dc2b * sg + c2b * dsg;
-        double dc2bg = dc2b * cg + c2b * dcg - ds2b * sg - s2b * dsg;
-        double dsg2b = dsg * c2b + sg * dc2b - dcg * s2b - cg * ds2b;
-        double dcg2b = dcg * c2b + cg * dc2b + dsg * s2b + sg * ds2b;
-        double daz = cf[SW_A10] * dc2b + cf[SW_B11] * ds2bg + cf[SW_B01] * dsg + cf[SW_BM11] * dsg2b;
-        double dax = cf[SW_C11] * dc2bg + cf[SW_C01] * dcg + cf[SW_CM11] * dcg2b + cf[SW_D10] * ds2b;
-        double df2 = p->inv_f2max * ((1.0 + p->C / S) * dm - p->C * m * 0.5 * dm2 / (S * S * S));
-        double ds1 = grazing ? 0.0 : -dw1 * p->ax00, ds2 = -(df2 * ax + f2 * dax), ds3 = df2 * az + f2 * daz;
-        double dda = dD[k] * Ar + D * dA[k], dsp = p->lambda_rho * (dnv * Ar + nv * dA[k]);
-        double g[3] = {0, 0, 0};
-        if (active) {
-            g[0] = (ds1 * ey + s1 * dey + ds2 * ex + s2 * dex) * da + (s1 * ey + s2 * ex) * dda - dsp * vx -
-                   sp * av[0];
-            g[1] = (-ds1 * ex - s1 * dex + ds2 * ey + s2 * dey) * da + (-s1 * ex + s2 * ey) * dda - dsp * vy -
-                   sp * av[1];
-            g[2] = ds3 * da + s3 * dda - dsp * vz - sp * av[2];
-        }
-        if (grazing) {
-            double dsn = p->rho_g * (dD[k] * (p->K0 * hn2 + nz * nz) +
-                                     D * (2.0 * p->K0 * (nx * an[0] + ny * an[1]) + 2.0 * nz * an[2]));
-            double dtk = -p->wall_mu * (dsn * Ar * iv + sn * dA[k] * iv + sn * Ar * div);
-            for (int i = 0; i < 3; i++) g[i] += dtk * (v[i] - nv * n[i]) + tk * (av[i] - dnv * n[i] - nv * an[i]);
-        }
-        for (int i = 0; i < 3; i++) J[i][k] += g[i];
+    double dv2h = b->vx * av[0] + b->vy * av[1] + b->vz * av[2];
+    double dnv = an[0] * b->vx + an[1] * b->vy + an[2] * b->vz + b->nx * av[0] + b->ny * av[1] + b->nz * av[2];
+    double dev0 = grazing ? -av[1] : av[0], dev1 = grazing ? av[0] : av[1];
+    double de0 = b->use_n != 0.0 ? an[0] : (b->use_v != 0.0 ? dev0 : 0.0);
+    double de1 = b->use_n != 0.0 ? an[1] : (b->use_v != 0.0 ? dev1 : 0.0);
+    double ed = b->ex * de0 + b->ey * de1, dex = (de0 - b->ex * ed) * b->ihe, dey = (de1 - b->ey * ed) * b->ihe;
+    double dpe = an[0] * b->ex + b->nx * dex + an[1] * b->ey + b->ny * dey;
+    double dr2 = 2.0 * (b->pe * dpe + b->nz * an[2]);
+    double dc2b = (2.0 * (b->nz * an[2] - b->pe * dpe) - b->c2b * dr2) * b->ir2;
+    double ds2b = (-2.0 * (dpe * b->nz + b->pe * an[2]) - b->s2b * dr2) * b->ir2;
+    double div = -b->iv * b->iv * b->iv * dv2h;
+    double dq = (av[0] * b->ex + b->vx * dex + av[1] * b->ey + b->vy * dey) * b->iv +
+                (b->vx * b->ex + b->vy * b->ey) * div;
+    double dw1 = (av[0] * b->ey + b->vx * dey - av[1] * b->ex - b->vy * dex) * b->iv +
+                 (b->vx * b->ey - b->vy * b->ex) * div;
+    double dwz = av[2] * b->iv + b->vz * div;
+    double dm2 = 2.0 * (b->q * dq + b->wz * dwz), dm = 0.5 * dm2 * b->im;
+    double dcg = (dq - b->cg * dm) * b->im, dsg = (-dwz - b->sg * dm) * b->im;
+    double cg = b->cg, sg = b->sg, c2b = b->c2b, s2b = b->s2b;
+    double ds2bg = ds2b * cg + s2b * dcg + dc2b * sg + c2b * dsg;
+    double dc2bg = dc2b * cg + c2b * dcg - ds2b * sg - s2b * dsg;
+    double dsg2b = dsg * c2b + sg * dc2b - dcg * s2b - cg * ds2b;
+    double dcg2b = dcg * c2b + cg * dc2b + dsg * s2b + sg * ds2b;
+    double daz = cf[SW_A10] * dc2b + cf[SW_B11] * ds2bg + cf[SW_B01] * dsg + cf[SW_BM11] * dsg2b;
+    double dax = cf[SW_C11] * dc2bg + cf[SW_C01] * dcg + cf[SW_CM11] * dcg2b + cf[SW_D10] * ds2b;
+    double df2 = p->inv_f2max * ((1.0 + p->C / b->S) * dm - p->C * b->m * 0.5 * dm2 / (b->S * b->S * b->S));
+    double ds1 = grazing ? 0.0 : -dw1 * p->ax00, ds2 = -(df2 * b->ax + b->f2 * dax);
+    double ds3 = df2 * b->az + b->f2 * daz;
+    double dda = dD * b->Ar + b->D * dA, dsp = p->lambda_rho * (dnv * b->Ar + b->nv * dA);
+    double ex = b->ex, ey = b->ey, s1 = b->s1, s2 = b->s2, da = b->da, sp = b->sp;
+    g[0] = b->act * ((ds1 * ey + s1 * dey + ds2 * ex + s2 * dex) * da + (s1 * ey + s2 * ex) * dda - dsp * b->vx -
+                     sp * av[0]);
+    g[1] = b->act * ((-ds1 * ex - s1 * dex + ds2 * ey + s2 * dey) * da + (-s1 * ex + s2 * ey) * dda -
+                     dsp * b->vy - sp * av[1]);
+    g[2] = b->act * (ds3 * da + b->s3 * dda - dsp * b->vz - sp * av[2]);
+    if (grazing) {
+        double K0 = p->K0, nz = b->nz;
+        double dsn = p->rho_g * (dD * (K0 * b->hn2 + nz * nz) +
+                                 b->D * (2.0 * K0 * (b->nx * an[0] + b->ny * an[1]) + 2.0 * nz * an[2]));
+        double dtk = -p->wall_mu * (dsn * b->Ar * b->iv + b->sn * dA * b->iv + b->sn * b->Ar * div);
+        double n3[3] = {b->nx, b->ny, nz}, v3[3] = {b->vx, b->vy, b->vz};
+        for (int i = 0; i < 3; i++)
+            g[i] += dtk * (v3[i] - b->nv * n3[i]) + b->tk * (av[i] - dnv * n3[i] - b->nv * an[i]);
     }
+}
+
+/* d(sum of the forces of elements [i0, i1)) / d(state), added to J: the
+ * DRFM element formula of model/drfm.c, differentiated; T the tangents. */
+static inline __attribute__((always_inline)) void jac_kernel(const sw_drfm_params *p, const ctx *c, size_t i0,
+                                                             size_t i1, double *const *T, const int grazing,
+                                                             double J[3][3])
+{
+    const double *cf = p->coef;
+    double j00 = 0, j01 = 0, j02 = 0, j10 = 0, j11 = 0, j12 = 0, j20 = 0, j21 = 0, j22 = 0;
+    for (size_t i = i0; i < i1; i++) {
+        elem_base b;
+        b.nx = c->nx[i], b.ny = c->ny[i], b.nz = c->nz[i];
+        b.vx = c->vx[i], b.vy = c->vy[i], b.vz = c->vz[i];
+        b.D = c->dep[i], b.Ar = c->area[i];
+        double v2 = b.vx * b.vx + b.vy * b.vy + b.vz * b.vz;
+        b.nv = b.nx * b.vx + b.ny * b.vy + b.nz * b.vz;
+        b.hn2 = b.nx * b.nx + b.ny * b.ny;
+        double hv2 = b.vx * b.vx + b.vy * b.vy;
+        int use_n = b.hn2 > 1e-12, use_v = hv2 > 1e-12 * v2;
+        b.use_n = use_n;
+        b.use_v = use_v;
+        double gv0 = grazing ? -b.vy : b.vx, gv1 = grazing ? b.vx : b.vy;
+        double e0 = use_n ? b.nx : (use_v ? gv0 : 1.0), e1 = use_n ? b.ny : (use_v ? gv1 : 0.0);
+        double he = sqrt(e0 * e0 + e1 * e1);
+        b.ihe = 1.0 / he;
+        b.ex = e0 * b.ihe;
+        b.ey = e1 * b.ihe;
+        b.pe = b.nx * b.ex + b.ny * b.ey;
+        b.ir2 = 1.0 / (b.pe * b.pe + b.nz * b.nz);
+        b.c2b = (b.nz * b.nz - b.pe * b.pe) * b.ir2;
+        b.s2b = -2.0 * b.pe * b.nz * b.ir2;
+        int live = (v2 > 0.0) & (b.Ar > 0.0) & (b.D > 0.0);
+        b.iv = live ? 1.0 / sqrt(v2) : 0.0;
+        b.q = (b.vx * b.ex + b.vy * b.ey) * b.iv;
+        double w1 = (b.vx * b.ey - b.vy * b.ex) * b.iv;
+        b.wz = b.vz * b.iv;
+        double m2 = b.q * b.q + b.wz * b.wz;
+        b.m = sqrt(m2);
+        int has_m = m2 > 1e-30;
+        b.im = has_m ? 1.0 / b.m : 0.0;
+        b.cg = has_m ? b.q * b.im : 1.0;
+        b.sg = -b.wz * b.im;
+        double s2bg = b.s2b * b.cg + b.c2b * b.sg, c2bg = b.c2b * b.cg - b.s2b * b.sg;
+        double sg2b = b.sg * b.c2b - b.cg * b.s2b, cg2b = b.cg * b.c2b + b.sg * b.s2b;
+        b.az = cf[SW_A00] + cf[SW_A10] * b.c2b + cf[SW_B11] * s2bg + cf[SW_B01] * b.sg + cf[SW_BM11] * sg2b;
+        b.ax = cf[SW_C11] * c2bg + cf[SW_C01] * b.cg + cf[SW_CM11] * cg2b + cf[SW_D10] * b.s2b;
+        b.S = sqrt(p->tan2_gamma0 + m2);
+        b.f2 = (1.0 + p->C / b.S) * b.m * p->inv_f2max;
+        b.s1 = grazing ? 0.0 : -w1 * p->ax00;
+        b.s2 = -b.f2 * b.ax;
+        b.s3 = b.f2 * b.az;
+        b.da = b.D * b.Ar;
+        b.sp = p->lambda_rho * b.nv * b.Ar;
+        b.act = live && b.nv > 0.0 ? 1.0 : 0.0;
+        b.sn = p->rho_g * b.D * (p->K0 * b.hn2 + b.nz * b.nz);
+        b.tk = live ? -p->wall_mu * b.sn * b.Ar * b.iv : 0.0;
+        double g0[3], g1[3], g2[3];
+        double an0[3] = {T[0][i], T[3][i], T[6][i]}, av0[3] = {T[9][i], T[12][i], T[15][i]};
+        double an1[3] = {T[1][i], T[4][i], T[7][i]}, av1[3] = {T[10][i], T[13][i], T[16][i]};
+        double an2[3] = {T[2][i], T[5][i], T[8][i]}, av2[3] = {T[11][i], T[14][i], T[17][i]};
+        dir_force(p, &b, an0, av0, T[18][i], T[21][i], grazing, g0);
+        dir_force(p, &b, an1, av1, T[19][i], T[22][i], grazing, g1);
+        dir_force(p, &b, an2, av2, T[20][i], T[23][i], grazing, g2);
+        if (!live) g0[0] = g0[1] = g0[2] = g1[0] = g1[1] = g1[2] = g2[0] = g2[1] = g2[2] = 0.0;
+        j00 += g0[0], j10 += g0[1], j20 += g0[2];
+        j01 += g1[0], j11 += g1[1], j21 += g1[2];
+        j02 += g2[0], j12 += g2[1], j22 += g2[2];
+    }
+    J[0][0] += j00, J[0][1] += j01, J[0][2] += j02;
+    J[1][0] += j10, J[1][1] += j11, J[1][2] += j12;
+    J[2][0] += j20, J[2][1] += j21, J[2][2] += j22;
+}
+
+static void jac_tube(const ctx *c, size_t n, double *const *T, double J[3][3])
+{
+    jac_kernel(&c->P, c, 0, n, T, 0, J);
+}
+
+static void jac_grazing(const ctx *c, size_t i0, size_t i1, double *const *T, double J[3][3])
+{
+    jac_kernel(&c->P, c, i0, i1, T, 1, J);
 }
 
 /* Half circles about d (tangent dd) cut from intervals in[] with tangents
@@ -181,7 +250,7 @@ static int cut_half_d(double in[][2], double din[][2][3], int n, double d, const
  * orthonormal), gw R g hw w_ring from its area. */
 static void arc_jac(const ctx *c, const ring_cache *kc, const ring_d *rd, double hw, const double dp[3],
                     const double dq[3], double kf, double cr, const double dcr[3], const double vb[3], size_t *idx,
-                    double J[3][3])
+                    double *const *T)
 {
     const ring *r = &kc->r;
     const double R = c->R, st = c->st, ct = c->ct;
@@ -189,7 +258,7 @@ static void arc_jac(const ctx *c, const ring_cache *kc, const ring_d *rd, double
         size_t e = (*idx)++;
         double n[3] = {c->nx[e], c->ny[e], c->nz[e]}, v[3] = {c->vx[e], c->vy[e], c->vz[e]};
         double cps = n[0] * r->u[0] + n[1] * r->u[1] + n[2] * r->u[2], sps = -n[1] * st + n[2] * ct;
-        double dn[3][3], dv[3][3], dD[3], dA[3];
+        double dn[3][3], dv[3][3];
         double gx = c->gl_x[i], tw = R * r->om * cps;
         double back = -(n[0] * vb[0] + n[1] * vb[1]);
         double one = 1.0 - r->kap * R * cps, base = c->area[e] / one;
@@ -204,16 +273,19 @@ static void arc_jac(const ctx *c, const ring_cache *kc, const ring_d *rd, double
             for (int j = 0; j < 3; j++) dv[k][j] = rd->w[k][j] + dtw * r->t[j] + tw * rd->t[k][j];
             if (c->dep[e] > 0.0) {
                 double dback = -(dn[k][0] * vb[0] + dn[k][1] * vb[1]) - (k == 0 ? n[0] : (k == 1 ? n[1] : 0.0));
-                dD[k] = -(rd->zc[k] + R * dn[k][2]) + 2.0 * kf * (v[0] * dv[k][0] + v[1] * dv[k][1]) -
+                T[18 + k][e] = -(rd->zc[k] + R * dn[k][2]) + 2.0 * kf * (v[0] * dv[k][0] + v[1] * dv[k][1]) -
                         (back > 0.0 ? dcr[k] * back + cr * dback : 0.0);
             } else {
-                dD[k] = 0.0;
+                T[18 + k][e] = 0.0;
             }
             double lg = rd->g[k] / r->g + rd->wr[k] / r->w_ring + dhalf / hw;
-            dA[k] = c->area[e] * lg - base * R * (rd->kap[k] * cps + r->kap * dc);
+            T[21 + k][e] = c->area[e] * lg - base * R * (rd->kap[k] * cps + r->kap * dc);
         }
-        elem_jac(&c->P, n, v, c->dep[e], c->area[e], (const double(*)[3])dn, (const double(*)[3])dv, dD, dA, 0,
-                 J);
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++) {
+                T[j * 3 + k][e] = dn[k][j];
+                T[9 + j * 3 + k][e] = dv[k][j];
+            }
     }
 }
 
@@ -279,7 +351,7 @@ static void ring_derivs(const ctx *c, int jr, const double dp1[3], ring_d *rd)
 
 /* The tube's elements' derivatives, ring by ring, as build_tube made
  * them; 0, or -1 where the elements do not match (never expected). */
-static int tube_jac(ctx *c, const double vb[3], double J[3][3])
+static int tube_jac(ctx *c, const double vb[3], double *const *T)
 {
     const double R = c->R;
     const int mode = c->mode, dh_on = c->dh_k > 0 && mode != SW_DH_OFF;
@@ -334,7 +406,7 @@ static int tube_jac(ctx *c, const double vb[3], double J[3][3])
         for (int i = 0; i < n; i++) {
             if (idx + (size_t)c->npsi > c->n_tube) return -1;
             arc_jac(c, k, &rd, 0.5 * (cut[i][1] - cut[i][0]), dcut[i][0], dcut[i][1], plain ? 0.0 : kf,
-                    plain ? c->dh_rear : 0.0, plain ? dcr : zero, vb, &idx, J);
+                    plain ? c->dh_rear : 0.0, plain ? dcr : zero, vb, &idx, T);
         }
         if ((int)idx != c->ring_end[jr]) return -1;
     }
@@ -352,7 +424,7 @@ static int tube_jac(ctx *c, const double vb[3], double J[3][3])
  * there), the centroid depth smooth (truncation ~ (dz / R)^2 = 1e-12).
  * -1 where the faces differ between the three levels (a face at the
  * surface, a kink). */
-static int anchor_jac(ctx *c, const double vb[3], double h, double J[3][3])
+static int anchor_jac(ctx *c, const double vb[3], double h, double *const *T)
 {
     if (c->body_only || c->n == c->n_tube) return 0;
     enum { MX = SW__ANCHOR_MAX_ELEMENTS };
@@ -383,18 +455,19 @@ static int anchor_jac(ctx *c, const double vb[3], double h, double J[3][3])
     double sv = sqrt(vh2), iv = sv > 0 ? 1.0 / sv : 0.0;
     for (size_t i = 0; i < na; i++) {
         size_t e = nt + i;
-        double n[3] = {c->nx[e], c->ny[e], c->nz[e]}, v[3] = {c->vx[e], c->vy[e], c->vz[e]};
+        double n[3] = {c->nx[e], c->ny[e], c->nz[e]};
         double nvb = n[0] * vb[0] + n[1] * vb[1], back = -nvb * iv, bk = back > 0 ? back : 0.0;
         double dDz = (buf[0][6][i] - buf[1][6][i]) / (2.0 * dz), dAz = (buf[0][7][i] - buf[1][7][i]) / (2.0 * dz);
-        double dn[3][3] = {{0}}, dv[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0}}, dD[3], dA[3];
         for (int k = 0; k < 3; k++) {
             double dback = k < 2 ? -n[k] * iv + nvb * vb[k] * iv * iv * iv : 0.0;
             double dzs = dzl[k] - (k == 2) + (dzt[k] - dzl[k]) * bk + (back > 0 ? (zt - zl) * dback : 0.0);
-            dD[k] = dDz * dzs;
-            dA[k] = dAz * dzs;
+            T[18 + k][e] = dDz * dzs;
+            T[21 + k][e] = dAz * dzs;
+            for (int j = 0; j < 3; j++) {
+                T[j * 3 + k][e] = 0.0;                         /* flat faces: n fixed */
+                T[9 + j * 3 + k][e] = j == k && k < 2 ? 1.0 : 0.0; /* v = vb */
+            }
         }
-        elem_jac(&c->P, n, v, c->dep[e], c->area[e], (const double(*)[3])dn, (const double(*)[3])dv, dD, dA, 1,
-                 J);
     }
     return 0;
 }
@@ -404,7 +477,12 @@ int sw__cycle_evaluate_jac(ctx *c, double vx, double vy, double h, sw__cycle_out
     if (c->yaw != 0.0) return -1;
     sw__cycle_evaluate(c, vx, vy, h, o);
     memset(J, 0, 9 * sizeof(double));
+    if (!c->tg && !(c->tg = malloc(3 * TQ * c->cap * sizeof(double)))) return -1;
+    double *T[3 * TQ];
+    for (int q = 0; q < 3 * TQ; q++) T[q] = c->tg + (size_t)q * c->cap;
     double vb[3] = {vx, vy, 0.0};
-    if (tube_jac(c, vb, J) || anchor_jac(c, vb, h, J)) return -1;
+    if (tube_jac(c, vb, T) || anchor_jac(c, vb, h, T)) return -1;
+    jac_tube(c, c->n_tube, T, J);
+    jac_grazing(c, c->n_tube, c->n, T, J);
     return 0;
 }

@@ -96,6 +96,33 @@ static void fd_jacobian(ctx *c, const double x[3], const double r[3], double J[3
     }
 }
 
+/* The Jacobian of residual() at x: analytic (model/cycle_jac.c), through
+ * the unknowns' scaling (and the polar map); a forward difference where
+ * the analytic one is not available (a yawing body, a face at the
+ * surface). */
+static void jacobian(ctx *c, const double x[3], const double r[3], double J[3][3])
+{
+    double vx, vy, h, JF[3][3];
+    state_of(c, x, &vx, &vy, &h);
+    eval_out eo;
+    if (sw__cycle_evaluate_jac(c, vx, vy, h, &eo, JF)) {
+        fd_jacobian(c, x, r, J);
+        return;
+    }
+    /* d(vx, vy, h) / dx */
+    double Aw = c->A * c->omega, D[3][3] = {{Aw, 0, 0}, {0, Aw, 0}, {0, 0, c->R}};
+    if (c->polar) {
+        double cs = cos(x[1]), sn = sin(x[1]);
+        D[0][0] = Aw * cs;
+        D[0][1] = -x[0] * Aw * sn;
+        D[1][0] = Aw * sn;
+        D[1][1] = x[0] * Aw * cs;
+    }
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            J[i][k] = (JF[i][0] * D[0][k] + JF[i][1] * D[1][k] + JF[i][2] * D[2][k]) / c->mg;
+}
+
 /* Damped quasi-Newton on the 3 x 3 system from x (in place): a forward-
  * difference Jacobian, Broyden updates while steps succeed, a fresh
  * Jacobian when the line search fails, backtracking on |r|. */
@@ -112,7 +139,7 @@ static int newton_j(ctx *c, double x[3], double tol, int max_iter, int *iters, e
             return 0;
         }
         if (it == 0 && !have_j) {
-            fd_jacobian(c, x, r, J);
+            jacobian(c, x, r, J);
             fresh = 1;
         }
         double dx[3], mr[3] = {-r[0], -r[1], -r[2]};
@@ -152,7 +179,7 @@ static int newton_j(ctx *c, double x[3], double tol, int max_iter, int *iters, e
                 *iters += it + 1;
                 return nr < tol ? 0 : -1;
             }
-            fd_jacobian(c, x, r, J);
+            jacobian(c, x, r, J);
             fresh = 1;
         }
     }
