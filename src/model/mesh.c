@@ -555,10 +555,14 @@ int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion
 
     sw_drfm_params prm;
     sw_drfm_params_init(&prm, t);
-    double *block = sw__mesh_alloc((size_t)B_N * BATCH * sizeof *block); /* 458 kB */
+    /* a batch of BATCH elements (458 kB), or of the whole mesh when it is
+     * smaller: no flush happens before the last either way, so the sums
+     * are the same */
+    const size_t cap = m->n_tri < BATCH ? (m->n_tri ? m->n_tri : 1) : BATCH;
+    double *block = sw__mesh_alloc((size_t)B_N * cap * sizeof *block);
     if (!block) return sw__seterr(SW_ERR_NOMEM, "out of memory for the element buffers");
     batch b = {.n = 0};
-    for (int k = 0; k < B_N; k++) b.a[k] = block + (size_t)k * BATCH;
+    for (int k = 0; k < B_N; k++) b.a[k] = block + (size_t)k * cap;
     sums s = {{0, 0, 0}, {0, 0, 0}, 0, 0};
 
     const double *V = motion->velocity, *W = motion->omega, *O = motion->origin;
@@ -579,7 +583,7 @@ int sw_mesh_force_ex(sw_body_force *out, const sw_mesh *m, const sw_rigid_motion
         if (!tri_element(x, V, W, O, surface_z, mode, kg, vb2, e)) continue;
         size_t j = b.n++;
         for (int k = B_NX; k <= B_CZ; k++) b.a[k][j] = e[k];
-        if (b.n == BATCH) flush(&b, &prm, grazing, O, &s);
+        if (b.n == cap) flush(&b, &prm, grazing, O, &s);
     }
     flush(&b, &prm, grazing, O, &s);
     free(block);
