@@ -70,7 +70,7 @@ typedef struct sw__cycle {
     int limit_split;     /* stick test: phase split of the limit |Vb| -> 0 */
     int polar;           /* unknowns of residual(): polar, else Cartesian */
     int scan_ray;        /* ray_solve brackets on a ladder of speeds */
-    double *tg;          /* element tangents of the Jacobian (model/cycle_jac.c), 24 arrays of cap */
+    double *tg;          /* element tangents of one block (model/cycle_jac.c) */
 } sw__cycle;
 
 typedef struct sw__cycle_out {

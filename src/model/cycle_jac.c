@@ -75,7 +75,8 @@ static void ring_state_d(const ctx *c, const ring_cache *kc, ring_d *o)
     }
 }
 
-/* The element tangents: T[q * 3 + k][i], q = n_x, n_y, n_z, v_x, v_y, v_z,
+/* The element tangents of a block of elements (one arc, or the anchors):
+ * T[q * 3 + k][i - first], q = n_x, n_y, n_z, v_x, v_y, v_z,
  * depth, area, k the state direction. */
 enum { TQ = 8 };
 
@@ -146,6 +147,7 @@ static inline __attribute__((always_inline)) void jac_kernel(const sw_drfm_param
     const double *cf = p->coef;
     double j00 = 0, j01 = 0, j02 = 0, j10 = 0, j11 = 0, j12 = 0, j20 = 0, j21 = 0, j22 = 0;
     for (size_t i = i0; i < i1; i++) {
+        const size_t t = i - i0;
         elem_base b;
         b.nx = c->nx[i], b.ny = c->ny[i], b.nz = c->nz[i];
         b.vx = c->vx[i], b.vy = c->vy[i], b.vz = c->vz[i];
@@ -193,12 +195,12 @@ static inline __attribute__((always_inline)) void jac_kernel(const sw_drfm_param
         b.sn = p->rho_g * b.D * (p->K0 * b.hn2 + b.nz * b.nz);
         b.tk = live ? -p->wall_mu * b.sn * b.Ar * b.iv : 0.0;
         double g0[3], g1[3], g2[3];
-        double an0[3] = {T[0][i], T[3][i], T[6][i]}, av0[3] = {T[9][i], T[12][i], T[15][i]};
-        double an1[3] = {T[1][i], T[4][i], T[7][i]}, av1[3] = {T[10][i], T[13][i], T[16][i]};
-        double an2[3] = {T[2][i], T[5][i], T[8][i]}, av2[3] = {T[11][i], T[14][i], T[17][i]};
-        dir_force(p, &b, an0, av0, T[18][i], T[21][i], grazing, g0);
-        dir_force(p, &b, an1, av1, T[19][i], T[22][i], grazing, g1);
-        dir_force(p, &b, an2, av2, T[20][i], T[23][i], grazing, g2);
+        double an0[3] = {T[0][t], T[3][t], T[6][t]}, av0[3] = {T[9][t], T[12][t], T[15][t]};
+        double an1[3] = {T[1][t], T[4][t], T[7][t]}, av1[3] = {T[10][t], T[13][t], T[16][t]};
+        double an2[3] = {T[2][t], T[5][t], T[8][t]}, av2[3] = {T[11][t], T[14][t], T[17][t]};
+        dir_force(p, &b, an0, av0, T[18][t], T[21][t], grazing, g0);
+        dir_force(p, &b, an1, av1, T[19][t], T[22][t], grazing, g1);
+        dir_force(p, &b, an2, av2, T[20][t], T[23][t], grazing, g2);
         if (!live) g0[0] = g0[1] = g0[2] = g1[0] = g1[1] = g1[2] = g2[0] = g2[1] = g2[2] = 0.0;
         j00 += g0[0], j10 += g0[1], j20 += g0[2];
         j01 += g1[0], j11 += g1[1], j21 += g1[2];
@@ -209,9 +211,9 @@ static inline __attribute__((always_inline)) void jac_kernel(const sw_drfm_param
     J[2][0] += j20, J[2][1] += j21, J[2][2] += j22;
 }
 
-static void jac_tube(const ctx *c, size_t n, double *const *T, double J[3][3])
+static void jac_tube(const ctx *c, size_t i0, size_t i1, double *const *T, double J[3][3])
 {
-    jac_kernel(&c->P, c, 0, n, T, 0, J);
+    jac_kernel(&c->P, c, i0, i1, T, 0, J);
 }
 
 static void jac_grazing(const ctx *c, size_t i0, size_t i1, double *const *T, double J[3][3])
@@ -250,43 +252,58 @@ static int cut_half_d(double in[][2], double din[][2][3], int n, double d, const
  * orthonormal), gw R g hw w_ring from its area. */
 static void arc_jac(const ctx *c, const ring_cache *kc, const ring_d *rd, double hw, const double dp[3],
                     const double dq[3], double kf, double cr, const double dcr[3], const double vb[3], size_t *idx,
-                    double *const *T)
+                    double *const *T, double J[3][3])
 {
     const ring *r = &kc->r;
     const double R = c->R, st = c->st, ct = c->ct;
-    for (int i = 0; i < c->npsi; i++) {
-        size_t e = (*idx)++;
-        double n[3] = {c->nx[e], c->ny[e], c->nz[e]}, v[3] = {c->vx[e], c->vy[e], c->vz[e]};
-        double cps = n[0] * r->u[0] + n[1] * r->u[1] + n[2] * r->u[2], sps = -n[1] * st + n[2] * ct;
-        double dn[3][3], dv[3][3];
-        double gx = c->gl_x[i], tw = R * r->om * cps;
-        double back = -(n[0] * vb[0] + n[1] * vb[1]);
-        double one = 1.0 - r->kap * R * cps, base = c->area[e] / one;
-        for (int k = 0; k < 3; k++) {
-            double dmid = 0.5 * (dp[k] + dq[k]), dhalf = 0.5 * (dq[k] - dp[k]);
-            double dpsi = rd->psil[k] + dmid + dhalf * gx;
-            double dc = -sps * dpsi, ds = cps * dpsi;
-            dn[k][0] = dc * r->u[0] + cps * rd->u[k][0];
-            dn[k][1] = dc * r->u[1] + cps * rd->u[k][1] - ds * st;
-            dn[k][2] = dc * r->u[2] + cps * rd->u[k][2] + ds * ct;
-            double dtw = R * (rd->om[k] * cps + r->om * dc);
-            for (int j = 0; j < 3; j++) dv[k][j] = rd->w[k][j] + dtw * r->t[j] + tw * rd->t[k][j];
-            if (c->dep[e] > 0.0) {
-                double dback = -(dn[k][0] * vb[0] + dn[k][1] * vb[1]) - (k == 0 ? n[0] : (k == 1 ? n[1] : 0.0));
-                T[18 + k][e] = -(rd->zc[k] + R * dn[k][2]) + 2.0 * kf * (v[0] * dv[k][0] + v[1] * dv[k][1]) -
-                        (back > 0.0 ? dcr[k] * back + cr * dback : 0.0);
-            } else {
-                T[18 + k][e] = 0.0;
-            }
-            double lg = rd->g[k] / r->g + rd->wr[k] / r->w_ring + dhalf / hw;
-            T[21 + k][e] = c->area[e] * lg - base * R * (rd->kap[k] * cps + r->kap * dc);
-        }
-        for (int k = 0; k < 3; k++)
-            for (int j = 0; j < 3; j++) {
-                T[j * 3 + k][e] = dn[k][j];
-                T[9 + j * 3 + k][e] = dv[k][j];
-            }
+    const size_t e0 = *idx, tc = (size_t)(T[1] - T[0]);
+    const int m = c->npsi;
+    /* per direction: dpsi = a + b x (the node's Gauss abscissa x), the
+     * ring's constants */
+    double a[3], b[3], lg[3], dk[3];
+    for (int k = 0; k < 3; k++) {
+        a[k] = rd->psil[k] + 0.5 * (dp[k] + dq[k]);
+        b[k] = 0.5 * (dq[k] - dp[k]);
+        lg[k] = rd->g[k] / r->g + rd->wr[k] / r->w_ring + b[k] / hw;
+        dk[k] = rd->kap[k];
     }
+    const double u0 = r->u[0], u1 = r->u[1], u2 = r->u[2], t0 = r->t[0], t1 = r->t[1], t2 = r->t[2];
+    const double om = r->om, kap = r->kap, bx = vb[0], by = vb[1];
+    const double *restrict Nx = c->nx + e0, *restrict Ny = c->ny + e0, *restrict Nz = c->nz + e0;
+    const double *restrict Vx = c->vx + e0, *restrict Vy = c->vy + e0;
+    const double *restrict Dp = c->dep + e0, *restrict Ar = c->area + e0, *restrict gx = c->gl_x;
+    double *restrict tb = T[0];
+    for (int k = 0; k < 3; k++) {
+        const double ak = a[k], bk = b[k], lgk = lg[k], dkk = dk[k], dom = rd->om[k], dzc = rd->zc[k];
+        const double du0 = rd->u[k][0], du1 = rd->u[k][1], du2 = rd->u[k][2];
+        const double dw0 = rd->w[k][0], dw1 = rd->w[k][1], dw2 = rd->w[k][2];
+        const double dt0 = rd->t[k][0], dt1 = rd->t[k][1], dt2 = rd->t[k][2];
+        const double dcrk = dcr[k], ex = k == 0 ? 1.0 : 0.0, ey = k == 1 ? 1.0 : 0.0;
+#pragma GCC ivdep
+        for (int i = 0; i < m; i++) {
+            double nx = Nx[i], ny = Ny[i], nz = Nz[i];
+            double cps = nx * u0 + ny * u1 + nz * u2, sps = -ny * st + nz * ct;
+            double tw = R * om * cps, back = -(nx * bx + ny * by);
+            double base = Ar[i] / (1.0 - kap * R * cps);
+            double dpsi = ak + bk * gx[i], dc = -sps * dpsi, ds = cps * dpsi;
+            double dnx = dc * u0 + cps * du0, dny = dc * u1 + cps * du1 - ds * st, dnz = dc * u2 + cps * du2 + ds * ct;
+            double dtw = R * (dom * cps + om * dc);
+            double dvx = dw0 + dtw * t0 + tw * dt0, dvy = dw1 + dtw * t1 + tw * dt1, dvz = dw2 + dtw * t2 + tw * dt2;
+            double dback = -(dnx * bx + dny * by) - (ex * nx + ey * ny);
+            double dD = -(dzc + R * dnz) + 2.0 * kf * (Vx[i] * dvx + Vy[i] * dvy) -
+                        (back > 0.0 ? dcrk * back + cr * dback : 0.0);
+            tb[(size_t)(0 + k) * tc + i] = dnx;
+            tb[(size_t)(3 + k) * tc + i] = dny;
+            tb[(size_t)(6 + k) * tc + i] = dnz;
+            tb[(size_t)(9 + k) * tc + i] = dvx;
+            tb[(size_t)(12 + k) * tc + i] = dvy;
+            tb[(size_t)(15 + k) * tc + i] = dvz;
+            tb[(size_t)(18 + k) * tc + i] = Dp[i] > 0.0 ? dD : 0.0;
+            tb[(size_t)(21 + k) * tc + i] = Ar[i] * lgk - base * R * (dkk * cps + kap * dc);
+        }
+    }
+    *idx = e0 + (size_t)m;
+    jac_tube(c, e0, *idx, T, J);
 }
 
 /* front_ends of cycle.c with the tangents of its three fixed-point steps;
@@ -351,7 +368,7 @@ static void ring_derivs(const ctx *c, int jr, const double dp1[3], ring_d *rd)
 
 /* The tube's elements' derivatives, ring by ring, as build_tube made
  * them; 0, or -1 where the elements do not match (never expected). */
-static int tube_jac(ctx *c, const double vb[3], double *const *T)
+static int tube_jac(ctx *c, const double vb[3], double *const *T, double J[3][3])
 {
     const double R = c->R;
     const int mode = c->mode, dh_on = c->dh_k > 0 && mode != SW_DH_OFF;
@@ -406,7 +423,7 @@ static int tube_jac(ctx *c, const double vb[3], double *const *T)
         for (int i = 0; i < n; i++) {
             if (idx + (size_t)c->npsi > c->n_tube) return -1;
             arc_jac(c, k, &rd, 0.5 * (cut[i][1] - cut[i][0]), dcut[i][0], dcut[i][1], plain ? 0.0 : kf,
-                    plain ? c->dh_rear : 0.0, plain ? dcr : zero, vb, &idx, T);
+                    plain ? c->dh_rear : 0.0, plain ? dcr : zero, vb, &idx, T, J);
         }
         if ((int)idx != c->ring_end[jr]) return -1;
     }
@@ -424,7 +441,7 @@ static int tube_jac(ctx *c, const double vb[3], double *const *T)
  * there), the centroid depth smooth (truncation ~ (dz / R)^2 = 1e-12).
  * -1 where the faces differ between the three levels (a face at the
  * surface, a kink). */
-static int anchor_jac(ctx *c, const double vb[3], double h, double *const *T)
+static int anchor_jac(ctx *c, const double vb[3], double h, double *const *T, double J[3][3])
 {
     if (c->body_only || c->n == c->n_tube) return 0;
     enum { MX = SW__ANCHOR_MAX_ELEMENTS };
@@ -461,14 +478,15 @@ static int anchor_jac(ctx *c, const double vb[3], double h, double *const *T)
         for (int k = 0; k < 3; k++) {
             double dback = k < 2 ? -n[k] * iv + nvb * vb[k] * iv * iv * iv : 0.0;
             double dzs = dzl[k] - (k == 2) + (dzt[k] - dzl[k]) * bk + (back > 0 ? (zt - zl) * dback : 0.0);
-            T[18 + k][e] = dDz * dzs;
-            T[21 + k][e] = dAz * dzs;
+            T[18 + k][i] = dDz * dzs;
+            T[21 + k][i] = dAz * dzs;
             for (int j = 0; j < 3; j++) {
-                T[j * 3 + k][e] = 0.0;                         /* flat faces: n fixed */
-                T[9 + j * 3 + k][e] = j == k && k < 2 ? 1.0 : 0.0; /* v = vb */
+                T[j * 3 + k][i] = 0.0;                         /* flat faces: n fixed */
+                T[9 + j * 3 + k][i] = j == k && k < 2 ? 1.0 : 0.0; /* v = vb */
             }
         }
     }
+    jac_grazing(c, nt, nt + na, T, J);
     return 0;
 }
 
@@ -477,12 +495,12 @@ int sw__cycle_evaluate_jac(ctx *c, double vx, double vy, double h, sw__cycle_out
     if (c->yaw != 0.0) return -1;
     sw__cycle_evaluate(c, vx, vy, h, o);
     memset(J, 0, 9 * sizeof(double));
-    if (!c->tg && !(c->tg = malloc(3 * TQ * c->cap * sizeof(double)))) return -1;
+    /* tangents for one block at a time: an arc (n_psi) or the anchors */
+    size_t tcap = c->npsi > SW__ANCHOR_MAX_ELEMENTS ? (size_t)c->npsi : SW__ANCHOR_MAX_ELEMENTS;
+    if (!c->tg && !(c->tg = malloc(3 * TQ * tcap * sizeof(double)))) return -1;
     double *T[3 * TQ];
-    for (int q = 0; q < 3 * TQ; q++) T[q] = c->tg + (size_t)q * c->cap;
+    for (int q = 0; q < 3 * TQ; q++) T[q] = c->tg + (size_t)q * tcap;
     double vb[3] = {vx, vy, 0.0};
-    if (tube_jac(c, vb, T) || anchor_jac(c, vb, h, T)) return -1;
-    jac_tube(c, c->n_tube, T, J);
-    jac_grazing(c, c->n_tube, c->n, T, J);
+    if (tube_jac(c, vb, T, J) || anchor_jac(c, vb, h, T, J)) return -1;
     return 0;
 }
