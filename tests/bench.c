@@ -2,6 +2,9 @@
  *  - element evaluations per second of the DRFM kernel on one core;
  *  - the median wall time of one steady-state solve of the default design
  *    at the default resolution (moving at 20 deg, and at the default 15 deg).
+ *  - the cost of one force evaluation and of one with its analytic Jacobian
+ *    (model/cycle_jac.c) at the default design's steady state (15 deg), and
+ *    what a forward-difference Jacobian would cost (3 more evaluations).
  * `bench --quick` runs a short version (a smoke test under ctest). */
 #define _POSIX_C_SOURCE 200809L
 #ifndef M_PI
@@ -13,6 +16,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "model/cycle.h"
 #include "sidewind/sidewind.h"
 
 static double now(void)
@@ -93,6 +97,37 @@ static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
     return med;
 }
 
+/* Median times of a force evaluation and of one with its Jacobian at the
+ * state of r (the ring cache defeated: every solver step moves V). */
+static void bench_jacobian(const sw_steady_result *r, int reps, double *t_eval, double *t_jac)
+{
+    sw_design d;
+    sw_design_default(&d);
+    d.slope = 15.0 * M_PI / 180;
+    sw_terrain t;
+    sw_terrain_default(&t);
+    sw_model_options o = SW_MODEL_OPTIONS_INIT;
+    sw__cycle c;
+    if (sw__cycle_init(&c, &d, &t, &o)) return;
+    double *te = malloc(2 * (size_t)reps * sizeof *te), *tj = te + reps, J[3][3];
+    sw__cycle_out e;
+    for (int i = 0; i < reps; i++) {
+        double dv = 1e-9 * (i + 1), t0 = now();
+        sw__cycle_evaluate(&c, r->vx, r->vy + dv, r->ride_height, &e);
+        double t1 = now();
+        sw__cycle_evaluate_jac(&c, r->vx + dv, r->vy, r->ride_height, &e, J);
+        double t2 = now();
+        te[i] = t1 - t0;
+        tj[i] = t2 - t1;
+    }
+    qsort(te, (size_t)reps, sizeof *te, cmp);
+    qsort(tj, (size_t)reps, sizeof *tj, cmp);
+    *t_eval = te[reps / 2];
+    *t_jac = tj[reps / 2];
+    free(te);
+    sw__cycle_free(&c);
+}
+
 int main(int argc, char **argv)
 {
     int quick = argc > 1 && !strcmp(argv[1], "--quick");
@@ -104,12 +139,19 @@ int main(int argc, char **argv)
     sw_model_options o = SW_MODEL_OPTIONS_INIT;
     printf("steady solve (default resolution n_phi %d, n_psi %d, glass-beads-1mm, 1.5 rev/s):\n", o.n_phi, o.n_psi);
     double slopes[] = {20.0, 15.0, 0.0};
+    sw_steady_result r15;
     for (int i = 0; i < 3; i++) {
         sw_steady_result r;
         double med = bench_solve(slopes[i], quick ? 5 : 201, &r);
         printf("  slope %4.1f deg: median %.3f ms (%s, speed %.3f mm/s, %d force evaluations)\n", slopes[i],
                med * 1e3, r.stuck ? "stuck" : (r.converged ? "moving" : "not converged"), r.speed * 1e3,
                r.evaluations);
+        if (slopes[i] == 15.0) r15 = r;
     }
+    double te = 0, tj = 0;
+    bench_jacobian(&r15, quick ? 20 : 2001, &te, &tj);
+    printf("force at the 15 deg steady state: median %.1f us; with its analytic Jacobian %.1f us (%.2f evaluations; "
+           "a forward-difference one: 4)\n",
+           te * 1e6, tj * 1e6, tj / te);
     return 0;
 }
