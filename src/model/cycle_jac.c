@@ -430,6 +430,12 @@ static int tube_jac(ctx *c, const double vb[3], double *const *T, double J[3][3]
     return idx == c->n_tube ? 0 : -1;
 }
 
+/* Elements per tangent block: an arc's n_psi or the anchors'. */
+static size_t jac_tcap(const ctx *c)
+{
+    return c->npsi > SW__ANCHOR_MAX_ELEMENTS ? (size_t)c->npsi : SW__ANCHOR_MAX_ELEMENTS;
+}
+
 /* The anchors' elements' derivatives.  A face translates at vb (dv = the
  * unit vectors, dn = 0), and its submerged area and mean depth depend on
  * the state only through the level zs of the surface it meets, relative to
@@ -457,7 +463,8 @@ static int anchor_jac(ctx *c, const double vb[3], double h, double *const *T, do
         dzt[k] = c->mode == SW_DH_REAR ? -ddh[k] : dzl[k];
     }
     /* the faces at h -+ dz (zs +- dz) */
-    static _Thread_local double buf[2][11][MX];
+    /* the clipping at both levels, after the tangents in c->tg */
+    double (*buf)[11][MX] = (double (*)[11][MX])(c->tg + 3 * TQ * jac_tcap(c));
     const double dz = 1e-6 * c->R;
     double va[2][3] = {{vb[0], vb[1], 0.0}, {vb[0], vb[1], 0.0}}, zla[2] = {zl, zl}, zta[2] = {zt, zt};
     for (int s = 0; s < 2; s++) {
@@ -496,8 +503,8 @@ int sw__cycle_evaluate_jac(ctx *c, double vx, double vy, double h, sw__cycle_out
     sw__cycle_evaluate(c, vx, vy, h, o);
     memset(J, 0, 9 * sizeof(double));
     /* tangents for one block at a time: an arc (n_psi) or the anchors */
-    size_t tcap = c->npsi > SW__ANCHOR_MAX_ELEMENTS ? (size_t)c->npsi : SW__ANCHOR_MAX_ELEMENTS;
-    if (!c->tg && !(c->tg = malloc(3 * TQ * tcap * sizeof(double)))) return -1;
+    size_t tcap = jac_tcap(c);
+    if (!c->tg && !(c->tg = malloc((3 * TQ * tcap + 2 * 11 * SW__ANCHOR_MAX_ELEMENTS) * sizeof(double)))) return -1;
     double *T[3 * TQ];
     for (int q = 0; q < 3 * TQ; q++) T[q] = c->tg + (size_t)q * tcap;
     double vb[3] = {vx, vy, 0.0};
