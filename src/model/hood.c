@@ -230,9 +230,14 @@ static double hood_clearance_radius(const sw__hood *h, double span)
         double cb = cos(b), sb = sin(b);
         for (double x = -R; x <= R + 1e-12; x += 0.25) {
             double y = sqrt(fmax(0.0, R * R - x * x));
-            for (double z = sw__hood_qf(h, x); z <= h->pitch - sw__hood_qf(h, x) + 1e-12; z += 0.25) {
+            const double z_end = h->pitch - sw__hood_qf(h, x) + 1e-12;
+            for (double z = sw__hood_qf(h, x); z <= z_end; z += 0.25) {
                 double xr = x * cb + z * sb, zr = -x * sb + z * cb;
                 if (zr > h->hood_end || zr < -h->q_a) continue;
+                /* a point that cannot raise best (its radius below best by
+                 * far more than rounding) is skipped before the atan2: the
+                 * same points raise best, in the same order */
+                if (xr * xr + y * y < best * best * (1.0 - 1e-12)) continue;
                 if (fabs(atan2(xr, y)) > lim) continue;
                 double rr = hypot(xr, y);
                 if (rr > best) best = rr;
