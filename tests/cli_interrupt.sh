@@ -14,16 +14,28 @@ source "$(dirname "$0")/lib_cli.sh"
 if [ -n "${SW_VALGRIND:-}" ]; then delay=15; else delay=1.5; fi
 
 # interrupt SIG ARGS...: start $SW ARGS, send SIG after $delay s, wait;
-# sets rc, stdout in $TMP/out, stderr in $TMP/err
+# sets rc, stdout in $TMP/out, stderr in $TMP/err.
+# A background command of a non-interactive shell starts with SIGINT
+# ignored; if the signal came before the program installed its handler (a
+# loaded machine under valgrind: start-up took more than the delay), it was
+# ignored and the run went on for hours.  env --default-signal starts it
+# with the default action instead: a signal that early kills it (no
+# "interrupted" message), and the run is tried again with twice the delay.
 interrupt() {
-    local sig=$1
+    local sig=$1 d=$delay try pid
     shift
-    "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
-    local pid=$!
-    sleep "$delay"
-    kill -s "$sig" "$pid" 2>/dev/null || true
-    rc=0
-    wait "$pid" || rc=$?
+    for try in 1 2 3; do
+        env --default-signal=INT,TERM "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
+        pid=$!
+        sleep "$d"
+        kill -s "$sig" "$pid" 2>/dev/null || true
+        rc=0
+        wait "$pid" || rc=$?
+        grep -q "interrupted" "$TMP/err" && return 0
+        [ "$rc" -eq $((128 + $(kill -l "$sig"))) ] || return 0 # it ended otherwise: the checks say how
+        echo "# SIG$sig came before the handler was installed (try $try, ${d} s): again, with twice the delay"
+        d=$(awk -v d="$d" 'BEGIN { print 2 * d }')
+    done
 }
 
 # ---- a long sweep -----------------------------------------------------------
