@@ -12,6 +12,7 @@ source "$(dirname "$0")/lib_cli.sh"
 # past its start-up (signal handlers installed) and still far from done:
 # under valgrind (SW_VALGRIND) start-up alone takes seconds.
 if [ -n "${SW_VALGRIND:-}" ]; then delay=15; else delay=1.5; fi
+stage_delay=$delay
 
 # interrupt SIG ARGS...: start $SW ARGS, send SIG after $delay s, wait;
 # sets rc, stdout in $TMP/out, stderr in $TMP/err.
@@ -34,6 +35,8 @@ interrupt() {
         grep -q "interrupted" "$TMP/err" && return 0
         [ "$rc" -eq $((128 + $(kill -l "$sig"))) ] || return 0 # it ended otherwise: the checks say how
         echo "# SIG$sig came before the handler was installed (try $try, ${d} s): again, with twice the delay"
+        # what the killed run left is not the interrupted run's to clean up
+        find "$TMP" -maxdepth 1 -name '.*.tmp-*' -delete
         d=$(awk -v d="$d" 'BEGIN { print 2 * d }')
     done
 }
@@ -93,6 +96,7 @@ done
 # a global search of 100000 evaluations: hours, interrupted after $delay s
 for sig in INT TERM; do
     out="$TMP/fit_$sig.yaml"
+    delay=$stage_delay # the export above set 1.5 s: under valgrind that is before the handler
     interrupt "$sig" terrain fit "$SRC/designs/experiments-synthetic.csv" --fit C,dh_k --global-evals 100000 -o "$out" --quiet
     expect_rc "terrain fit SIG$sig" 130
     expect_err "terrain fit SIG$sig" "interrupted; nothing written"
