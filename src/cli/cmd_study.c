@@ -462,15 +462,11 @@ static int run_study(run_args *a, mpi_info *m)
     o.jobs = a->jobs > 0 ? (int)a->jobs : default_jobs();
     o.shard = a->shard;
     o.n_shards = a->n_shards;
-    if (!m->on && access(db, F_OK) == 0 && !a->resume) {
+    if (access(db, F_OK) == 0 && !a->resume) {
         rc = cli_fail(CLI_INPUT, "%s exists: resume it (--resume) or give another database (--db)", db);
         goto cleanup;
     }
     if (m->on) {
-        if (access(db, F_OK) == 0 && !a->resume) {
-            rc = cli_fail(CLI_INPUT, "%s exists: give another database (--db) or remove it", db);
-            goto cleanup;
-        }
         o.shard = m->rank;
         o.n_shards = m->size;
         shard_name(shard, sizeof shard, db, m->rank, m->size);

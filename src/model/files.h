@@ -19,6 +19,8 @@ int sw__file_name(const char *file, struct fy_node *n, const char *key, char *ou
 void sw__file_stem_name(const char *path, char *out, size_t cap);
 /* A known key that is `key` with its unit left out, else the closest. */
 const char *sw__file_suggest_key(const char *key, const char *const *names, size_t n);
+/* The preset name closest to an unknown terrain name, or NULL (terrain.c). */
+const char *sw__terrain_preset_suggest(const char *name);
 /* Keys of the other kind of file, to say "is this a terrain file?". */
 int sw__file_is_terrain_word(const char *k);
 int sw__file_is_design_word(const char *k);

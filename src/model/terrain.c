@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "model/files.h"
 #include "sidewind/terrain.h"
 
 /* Li, Zhang, Goldman (Science 2013), generic coefficients per unit zeta. */
@@ -54,6 +55,13 @@ size_t sw_terrain_preset_count(void) { return NPRESETS; }
 
 const sw_terrain *sw_terrain_preset_at(size_t i) { return i < NPRESETS ? &presets[i] : NULL; }
 
+const char *sw__terrain_preset_suggest(const char *name)
+{
+    const char *names[NPRESETS];
+    for (size_t i = 0; i < NPRESETS; i++) names[i] = presets[i].name;
+    return name ? sw__suggest_among(name, names, NPRESETS) : NULL;
+}
+
 int sw_terrain_preset(sw_terrain *out, const char *name)
 {
     for (size_t i = 0; i < NPRESETS; i++)
@@ -61,9 +69,7 @@ int sw_terrain_preset(sw_terrain *out, const char *name)
             *out = presets[i];
             return SW_OK;
         }
-    const char *names[NPRESETS];
-    for (size_t i = 0; i < NPRESETS; i++) names[i] = presets[i].name;
-    const char *s = name ? sw__suggest_among(name, names, NPRESETS) : NULL;
+    const char *s = sw__terrain_preset_suggest(name);
     return sw__seterr(SW_ERR_INVALID, "unknown terrain '%s'%s%s%s (presets: glass-beads-1mm, poppy-seeds-lp, poppy-seeds-cp)",
                       name ? name : "(null)", s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
 }

@@ -17,6 +17,7 @@
 
 #include "base/internal.h"
 #include "base/yaml.h"
+#include "model/files.h"
 #include "sidewind/io.h"
 #include "sidewind/optimize.h"
 #include "sidewind/study.h"
@@ -213,10 +214,7 @@ static inline int read_terrain_named(const ctx *c, sw_terrain *t, const char *na
         resolve_path(c, name, path, sizeof path);
         struct stat sb;
         if (stat(path, &sb) != 0) { /* a typo of a preset gets a did-you-mean */
-            const char *names[16];
-            size_t np = 0;
-            for (; np < 16 && sw_terrain_preset_at(np); np++) names[np] = sw_terrain_preset_at(np)->name;
-            const char *s = sw__suggest_among(name, names, np);
+            const char *s = sw__terrain_preset_suggest(name);
             return err_at(c, at, SW_ERR_INVALID, "terrain '%s' is neither a preset (glass-beads-1mm, poppy-seeds-lp, "
                                                  "poppy-seeds-cp) nor a file (%s)%s%s%s", name, path,
                           s ? " (did you mean '" : "", s ? s : "", s ? "'?)" : "");
