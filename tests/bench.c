@@ -99,7 +99,8 @@ static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
 
 /* Median times of a force evaluation and of one with its Jacobian at the
  * state of r (the ring cache defeated: every solver step moves V). */
-static void bench_jacobian(const sw_steady_result *r, int reps, double *t_eval, double *t_jac)
+static void bench_jacobian(const sw_steady_result *r, int reps, int n_phi, int n_psi, int body_only, double *t_eval,
+                           double *t_jac)
 {
     sw_design d;
     sw_design_default(&d);
@@ -107,6 +108,9 @@ static void bench_jacobian(const sw_steady_result *r, int reps, double *t_eval, 
     sw_terrain t;
     sw_terrain_default(&t);
     sw_model_options o = SW_MODEL_OPTIONS_INIT;
+    o.n_phi = n_phi;
+    o.n_psi = n_psi;
+    o.body_only = body_only;
     sw__cycle c;
     if (sw__cycle_init(&c, &d, &t, &o)) return;
     double *te = malloc(2 * (size_t)reps * sizeof *te), *tj = te + reps, J[3][3];
@@ -149,9 +153,18 @@ int main(int argc, char **argv)
         if (slopes[i] == 15.0) r15 = r;
     }
     double te = 0, tj = 0;
-    bench_jacobian(&r15, quick ? 20 : 2001, &te, &tj);
+    bench_jacobian(&r15, quick ? 20 : 2001, o.n_phi, o.n_psi, 0, &te, &tj);
     printf("force at the 15 deg steady state: median %.1f us; with its analytic Jacobian %.1f us (%.2f evaluations; "
            "a forward-difference one: 4)\n",
            te * 1e6, tj * 1e6, tj / te);
+    /* what an evaluation costs by part: the solver's coarse resolution
+     * (half the nodes each way, model/steady.c) and the body without the
+     * anchors */
+    double tc = 0, tb = 0, tcb = 0;
+    bench_jacobian(&r15, quick ? 20 : 2001, (o.n_phi / 4) * 2, o.n_psi / 2, 0, &tc, &tj);
+    bench_jacobian(&r15, quick ? 20 : 2001, o.n_phi, o.n_psi, 1, &tb, &tj);
+    bench_jacobian(&r15, quick ? 20 : 2001, (o.n_phi / 4) * 2, o.n_psi / 2, 1, &tcb, &tj);
+    printf("  by part: coarse (n_phi %d, n_psi %d) %.1f us; body alone %.1f us, coarse %.1f us (anchors %.1f us)\n",
+           (o.n_phi / 4) * 2, o.n_psi / 2, tc * 1e6, tb * 1e6, tcb * 1e6, (te - tb) * 1e6);
     return 0;
 }

@@ -412,8 +412,13 @@ static int nested_solve_scan(ctx *c, double eps, double h, double x[3])
  * along u vanishes. */
 static int ray_start(ctx *c, double ux, double uy, double eps, double h, double x[3])
 {
-    double s, hr = h, Aw = c->A * c->omega;
-    if (ray_solve(c, ux, uy, eps, 1e-2, &s, &hr, NULL)) return -1;
+    double s, hr = h, Aw = c->A * c->omega, ht = c->htol;
+    /* a root to 1e-2 m g of the push needs the weight carried to no better
+     * than 1e-4 m g (it moves the push by about as much: stick_verdict) */
+    c->htol = 1e-4;
+    int st = ray_solve(c, ux, uy, eps, 1e-2, &s, &hr, NULL);
+    c->htol = ht;
+    if (st) return -1;
     x[0] = s * ux / Aw;
     x[1] = s * uy / Aw;
     x[2] = hr / c->R;
@@ -447,11 +452,13 @@ static void fill_result(ctx *c, sw_steady_result *o, double vx, double vy, doubl
     double rz = e->F[2] - c->mg;
     double rx = o->stuck ? 0.0 : e->F[0], ry = o->stuck ? 0.0 : e->F[1];
     o->residual = sqrt(rx * rx + ry * ry + rz * rz);
-    /* the moments at the steady state (SPEC §4) */
-    eval_out em;
-    c->want_moments = 1;
-    sw__cycle_evaluate(c, vx, vy, h, &em);
-    c->want_moments = 0;
+    /* the moments at the steady state (SPEC §4): e's when it has them */
+    eval_out em = *e;
+    if (isnan(e->M[0])) {
+        c->want_moments = 1;
+        sw__cycle_evaluate(c, vx, vy, h, &em);
+        c->want_moments = 0;
+    }
     o->roll_moment = em.M[0];
     o->yaw_moment = em.M[2];
     o->yaw_rate = c->yaw;
@@ -560,6 +567,14 @@ static int move_solve(ctx *c, ctx *cc, const sw_terrain *t, const sw_model_optio
         to_polar(x);
         if (newton_j(cc, x, 1e-6, opt->max_iter, iters, &eco, J, 0) == 0) {
             ok = newton_j(c, x, tol, opt->max_iter, iters, e, J, 1);
+            /* polish: up to two steps more towards 1e-3 tol (Newton
+             * converges quadratically: about one evaluation), so that the
+             * state does not depend on the path that reached tol, the
+             * starting point of a warm start for one (docs/model.md) */
+            if (ok == 0) {
+                int pit = 0;
+                newton_j(c, x, 1e-3 * tol, 2, &pit, e, J, 1);
+            }
             /* Newton stalled short of tol where the force is not smooth to
              * that level (at some states it is rough at ~5e-8 m g): a point
              * within the nested solve's own acceptance (below) is taken
@@ -700,6 +715,7 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     double h = R;
     eval_out ec;
     int sh = sw__cycle_solve_h(&cc, 0.0, 0.0, &h, 1e-6, &ec);
+    c.dfdh = cc.dfdh; /* the coarse slope dFz/dh starts the full solve's secant */
     if (!sh) sh = sw__cycle_solve_h(&c, 0.0, 0.0, &h, 1e-11, &e);
     if (sh) {
         if (sh == -2)
@@ -750,7 +766,9 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
             goto done;
         }
         double rr[3];
+        c.want_moments = 1;
         residual(&c, x, rr, &e);
+        c.want_moments = 0;
         fill_result(&c, out, x[0] * Aw, x[1] * Aw, x[2] * R, &e);
         out->converged = 1;
         if (opt->yaw_free && yaw_balance(&c, x, out, opt)) {
