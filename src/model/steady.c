@@ -10,6 +10,7 @@
 
 #include "base/internal.h"
 #include "model/cycle.h"
+#include "model/steady.h"
 
 typedef sw__cycle ctx;
 typedef sw__cycle_out eval_out;
@@ -228,23 +229,16 @@ static int push_at(pusher *p, double th, double *fu)
     return 0;
 }
 
-/* Stick test (SPEC §4): at a vanishing speed eps in direction u, does the
- * net horizontal force oppose u for every u?  n_dir directions from th0
- * (where the body pushes at rest), stopping at the first positive push;
- * if none, the largest push is refined by golden-section search between
- * its neighbours.  *best: the largest push found (N), *best_th its
- * direction.  Returns 1 stuck, 0 not stuck, -1 no weight-carrying h. */
-static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, int screen, double *best,
-                      double *best_th)
+/* The search of stick_test with the pusher P (its h updated). */
+static int stick_search(pusher *P, double th0, int n_dir, double *best, double *best_th)
 {
-    pusher P = {c, eps, h, screen, 0, 0.0};
     double fu, dth = 2.0 * SW_PI / n_dir;
     *best = -INFINITY;
     *best_th = th0;
     int kbest = 0;
     for (int k = 0; k < n_dir; k++) {
         double th = th0 + dth * k;
-        if (push_at(&P, th, &fu)) return -1;
+        if (push_at(P, th, &fu)) return -1;
         if (fu > *best) {
             *best = fu;
             *best_th = th;
@@ -256,7 +250,7 @@ static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, int s
     const double gr = 0.6180339887498949;
     double a = th0 + dth * (kbest - 1), b = th0 + dth * (kbest + 1);
     double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1, f2;
-    if (push_at(&P, x1, &f1) || push_at(&P, x2, &f2)) return -1;
+    if (push_at(P, x1, &f1) || push_at(P, x2, &f2)) return -1;
     /* 8 steps narrow the bracket to 2 (0.618)^8 / n_dir of a turn (0.7 deg
      * at 24 directions); the push is flat there, its error second order */
     for (int it = 0; it < 8; it++) {
@@ -271,18 +265,33 @@ static int stick_test(ctx *c, double h, double th0, int n_dir, double eps, int s
             x2 = x1;
             f2 = f1;
             x1 = b - gr * (b - a);
-            if (push_at(&P, x1, &f1)) return -1;
+            if (push_at(P, x1, &f1)) return -1;
         } else {
             a = x1;
             x1 = x2;
             f1 = f2;
             x2 = a + gr * (b - a);
-            if (push_at(&P, x2, &f2)) return -1;
+            if (push_at(P, x2, &f2)) return -1;
         }
     }
     return *best > 0 ? 0 : 1;
 }
 
+
+/* Stick test (SPEC §4): at a vanishing speed eps in direction u, does the
+ * net horizontal force oppose u for every u?  n_dir directions from th0
+ * (where the body pushes at rest), stopping at the first positive push;
+ * if none, the largest push is refined by golden-section search between
+ * its neighbours.  *best: the largest push found (N), *best_th its
+ * direction.  Returns 1 stuck, 0 not stuck, -1 no weight-carrying h. */
+static int stick_test(ctx *c, double *h, double th0, int n_dir, double eps, int screen, double *best,
+                      double *best_th)
+{
+    pusher P = {c, eps, *h, screen, 0, 0.0};
+    int r = stick_search(&P, th0, n_dir, best, best_th);
+    *h = P.h;
+    return r;
+}
 /* Bracket and solve, along direction (ux, uy), the speed where the push
  * vanishes (Illinois; loose: Newton polishes).  0 on success. */
 static int ray_solve(ctx *c, double ux, double uy, double eps, double tol, double *s_out, double *h,
@@ -654,12 +663,13 @@ static int stick_verdict(ctx *c, ctx *cc, double h, double th0, int n_dir, doubl
 {
     cc->htol = c->htol = 1e-4;
     cc->limit_split = c->limit_split = 1;
-    int stuck = stick_test(cc, h, th0, n_dir, eps, 1, worst, best_dir);
+    double he = h; /* the screen's height near rest: where the confirmation starts */
+    int stuck = stick_test(cc, &he, th0, n_dir, eps, 1, worst, best_dir);
     if (stuck >= 0) {
         /* confirm exactly at full resolution in the screen's decisive
          * direction; rerun the whole test there if the verdict differs */
         c->htol = 1e-10;
-        pusher P = {c, eps, h, 0, 0, 0.0};
+        pusher P = {c, eps, he, 0, 0, 0.0};
         double fu;
         if (push_at(&P, *best_dir, &fu)) {
             stuck = -1;
@@ -667,7 +677,8 @@ static int stick_verdict(ctx *c, ctx *cc, double h, double th0, int n_dir, doubl
             *worst = fu;
         } else {
             c->htol = 1e-4;
-            stuck = stick_test(c, h, th0, n_dir, eps, 0, worst, best_dir);
+            double hf = h;
+            stuck = stick_test(c, &hf, th0, n_dir, eps, 0, worst, best_dir);
             c->htol = 1e-10;
             P.h = h;
             if (stuck == 1 && push_at(&P, *best_dir, worst)) stuck = -1;
@@ -679,8 +690,41 @@ static int stick_verdict(ctx *c, ctx *cc, double h, double th0, int n_dir, doubl
     return stuck;
 }
 
+/* Step 3 from a warm start: Newton at full resolution from the state of
+ * a neighbouring case (polar unknowns, a fresh Jacobian), polished as in
+ * move_solve.  0 with x (Cartesian) and e; otherwise the cold route runs. */
+static int warm_solve(ctx *c, const sw_model_options *opt, const sw_steady_result *start, double x[3], int *iters,
+                      eval_out *e)
+{
+    double Aw = c->A * c->omega, J[3][3];
+    x[0] = start->speed / Aw;
+    x[1] = start->heading;
+    x[2] = start->ride_height / c->R;
+    c->polar = 1;
+    int ok = newton_j(c, x, opt->tol, opt->max_iter, iters, e, J, 0);
+    if (ok == 0) {
+        int pit = 0;
+        newton_j(c, x, 1e-3 * opt->tol, 2, &pit, e, J, 1);
+        to_cartesian(x);
+    }
+    c->polar = 0;
+    return ok;
+}
+
+static int usable_start(const sw_steady_result *s)
+{
+    return s && s->converged && !s->stuck && s->speed > 0 && isfinite(s->speed) && isfinite(s->heading) &&
+           isfinite(s->ride_height);
+}
+
 int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
                     const sw_model_options *opt)
+{
+    return sw__steady_solve_from(out, d, t, opt, NULL);
+}
+
+int sw__steady_solve_from(sw_steady_result *out, const sw_design *d, const sw_terrain *t,
+                          const sw_model_options *opt, const sw_steady_result *start)
 {
     sw_model_options def = SW_MODEL_OPTIONS_INIT;
     if (!opt) opt = &def;
@@ -712,7 +756,8 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     eval_out e;
 
     /* 1. ride height at rest (the feet carry no force at V = 0) */
-    double h = R;
+    if (!usable_start(start) || opt->yaw_free) start = NULL;
+    double h = start ? start->ride_height : R;
     eval_out ec;
     int sh = sw__cycle_solve_h(&cc, 0.0, 0.0, &h, 1e-6, &ec);
     c.dfdh = cc.dfdh; /* the coarse slope dFz/dh starts the full solve's secant */
@@ -750,7 +795,8 @@ int sw_steady_solve(sw_steady_result *out, const sw_design *d, const sw_terrain 
     {
         double x[3];
         int iters = 0;
-        int ok = move_solve(&c, &cc, t, opt, best_dir, eps, h, x, &iters, &e);
+        int ok = start ? warm_solve(&c, opt, start, x, &iters, &e) : -1;
+        if (ok) ok = move_solve(&c, &cc, t, opt, best_dir, eps, h, x, &iters, &e);
         out->iterations = iters;
         if (ok) {
             snprintf(out->message, sizeof out->message,

@@ -3,18 +3,28 @@
  * memory.  A file of its own: it is the engine of `sidewind sweep`, moved
  * out of the command line so that the CLI only parses, calls and prints;
  * unlike the case studies beside it (run.c) it keeps no database.  Each
- * case's solve depends only on its inputs, so the results do not depend on
- * the number of threads or on the order the cases finish in. */
+ * case's solve depends only on its inputs and on the case before it in its
+ * chunk (WARM_CHUNK: a warm start), so the results do not depend on the
+ * number of threads or on the order the cases finish in. */
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "base/internal.h"
+#include "model/steady.h"
 #include "sidewind/parts.h"
 #include "sidewind/sweep.h"
 
+/* Cases solved in order in chunks of this many, each warm-started from the
+ * one before it on its row (model/steady.h); chunks run in parallel.  The
+ * chunks are fixed by the case index, so every case has the same
+ * predecessor whatever the number of threads: the results do not depend
+ * on it. */
+#define WARM_CHUNK 16
+
 struct sw_sweep {
     int n_axes;
+    size_t n2; /* values of the second axis: the length of a row */
     char key[SW_SWEEP_MAX_AXES][128];
     size_t total, done;
     sw_terrain terrain;
@@ -44,6 +54,7 @@ int sw_sweep_create(sw_sweep **out, const sw_design *base, const sw_terrain *t, 
         return sw__seterr(SW_ERR_NOMEM, "sweep: out of memory");
     }
     s->n_axes = n_axes;
+    s->n2 = n2;
     for (int a = 0; a < n_axes; a++) snprintf(s->key[a], sizeof s->key[a], "%s", axes[a].key);
     s->total = total;
     s->terrain = *t;
@@ -73,19 +84,28 @@ int sw_sweep_run(sw_sweep *s, const sw_sweep_options *o)
     const size_t total = s->total;
     const int nt = o->jobs > 0 ? o->jobs : omp_get_max_threads();
     sw_sweep_case *cs = s->cases;
-    size_t done = 0;
+    size_t done = 0, row = s->n_axes == 2 ? s->n2 : total;
+    const size_t nchunks = (total + WARM_CHUNK - 1) / WARM_CHUNK;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
-    for (size_t c = 0; c < total; c++) {
-        if (o->stop && o->stop(o->payload)) continue;
-        /* mass_g: auto: the parts this case's design would print (an axis
-         * over a geometry key changes them) */
-        cs[c].status = sw_parts_resolve_mass(&cs[c].design, NULL);
-        if (!cs[c].status) cs[c].status = sw_design_validate(&cs[c].design);
-        if (!cs[c].status) cs[c].status = sw_steady_solve(&cs[c].result, &cs[c].design, &s->terrain, &s->opt);
-        if (cs[c].status) snprintf(cs[c].message, sizeof cs[c].message, "%s", sw_errmsg());
+    for (size_t k = 0; k < nchunks; k++) {
+        const sw_steady_result *prev = NULL;
+        size_t end = (k + 1) * WARM_CHUNK < total ? (k + 1) * WARM_CHUNK : total;
+        for (size_t c = k * WARM_CHUNK; c < end; c++) {
+            if (o->stop && o->stop(o->payload)) break;
+            /* mass_g: auto: the parts this case's design would print (an
+             * axis over a geometry key changes them) */
+            cs[c].status = sw_parts_resolve_mass(&cs[c].design, NULL);
+            if (!cs[c].status) cs[c].status = sw_design_validate(&cs[c].design);
+            /* warm from the case before it on the same row of the grid */
+            if (c % row == 0) prev = NULL;
+            if (!cs[c].status)
+                cs[c].status = sw__steady_solve_from(&cs[c].result, &cs[c].design, &s->terrain, &s->opt, prev);
+            if (cs[c].status) snprintf(cs[c].message, sizeof cs[c].message, "%s", sw_errmsg());
+            prev = cs[c].status ? NULL : &cs[c].result;
 #pragma omp atomic
-        done++;
-        if (omp_get_thread_num() == 0 && o->progress) o->progress(done, total, o->payload);
+            done++;
+            if (omp_get_thread_num() == 0 && o->progress) o->progress(done, total, o->payload);
+        }
     }
     s->done = done;
     if (o->progress && !(o->stop && o->stop(o->payload))) o->progress(total, total, o->payload);

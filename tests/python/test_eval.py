@@ -89,16 +89,26 @@ def test_sweep_matches_eval():
     even = np.linspace(0.5, 3.0, 6)
     s = sidewind.sweep(d, {"motor.speed_rps": even}, jobs=2)
     assert s["speed_mm_s"].shape == (6,) and list(s.status) == ["ok"] * 6
-    for i in (0, 2, 5):  # the library's grid start + i step: the same bits as eval at that value
+    for i in (0, 2, 5):  # the library's grid start + i step: the value eval is given
         x = s["motor_rps"][i]
         assert close(x, even[i], 1e-15)
-        assert s["speed_mm_s"][i] == sidewind.eval(d.copy().set("motor.speed_rps", x)).speed
+        v = sidewind.eval(d.copy().set("motor.speed_rps", x)).speed
+        # the first case of the sweep is solved cold: the same bits as eval; the
+        # others start from the case before (docs/model.md "Warm starts"): the
+        # same state to both solves' polish, 2e-11 measured (test_solve_path),
+        # while a step of the grid moves the speed by ~10 %
+        if i == 0:
+            assert s["speed_mm_s"][i] == v
+        else:
+            assert close(s["speed_mm_s"][i], v, 1e-9)
     uneven = np.array([0.5, 0.6, 2.0])  # solved point by point
     u = sidewind.sweep(d, {"motor.speed_rps": uneven})
     assert u["speed_mm_s"][2] == sidewind.eval(d.copy().set("motor.speed_rps", 2.0)).speed
     two = sidewind.sweep(d, {"anchor.slope_deg": [15, 30], "motor.speed_rps": [1, 2, 3]}, quantities=["speed_mm_s"])
     assert two["speed_mm_s"].shape == (2, 3)
-    assert two["speed_mm_s"][1, 2] == sidewind.eval(d.copy().set("anchor.slope_deg", 30).set("motor.speed_rps", 3)).speed
+    # a row's third case, warm-started from its second (as above)
+    assert close(two["speed_mm_s"][1, 2],
+                 sidewind.eval(d.copy().set("anchor.slope_deg", 30).set("motor.speed_rps", 3)).speed, 1e-9)
     # a key's range refused at one point is data, not an exception
     # (a shell too narrow for the helix: invalid design)
     bad = sidewind.sweep(d, {"shell.outer_diameter_mm": [d["shell.outer_diameter_mm"], 12]}, quantities=["speed_mm_s"])
