@@ -4,7 +4,11 @@
  *    at the default resolution (moving at 20 deg, and at the default 15 deg).
  *  - the cost of one force evaluation and of one with its analytic Jacobian
  *    (model/cycle_jac.c) at the default design's steady state (15 deg), and
- *    what a forward-difference Jacobian would cost (3 more evaluations).
+ *    what a forward-difference Jacobian would cost (3 more evaluations),
+ *    and what an evaluation costs by part;
+ *  - a 241-point sweep of the anchor slope (0-30 deg by 0.125) on one
+ *    thread, warm-started case to case (study/sweep.c), median of 5;
+ * each against issue 18's target.
  * `bench --quick` runs a short version (a smoke test under ctest). */
 #define _POSIX_C_SOURCE 200809L
 #ifndef M_PI
@@ -77,6 +81,36 @@ static double bench_kernel(size_t n, int reps)
     return (double)n / best;
 }
 
+/* Median wall time of the 241-point slope sweep of the default design on
+ * one thread (the anchor ring of the design found once before: a sweep
+ * over the slope keeps it). */
+static double bench_sweep(int reps, long *evals)
+{
+    sw_design d;
+    sw_design_default(&d);
+    sw_terrain t;
+    sw_terrain_default(&t);
+    sw_model_options o = SW_MODEL_OPTIONS_INIT;
+    sw_sweep_axis ax = {"anchor.slope_deg", 0.0, 0.125, 241};
+    sw_sweep_options so = SW_SWEEP_OPTIONS_INIT;
+    so.jobs = 1;
+    double *ts = malloc((size_t)reps * sizeof *ts);
+    for (int r = 0; r < reps; r++) {
+        sw_sweep *sw = NULL;
+        if (sw_sweep_create(&sw, &d, &t, &o, &ax, 1)) return NAN;
+        double t0 = now();
+        sw_sweep_run(sw, &so);
+        ts[r] = now() - t0;
+        *evals = 0;
+        for (size_t c = 0; c < ax.n; c++) *evals += sw_sweep_case_at(sw, c)->result.evaluations;
+        sw_sweep_free(sw);
+    }
+    qsort(ts, (size_t)reps, sizeof *ts, cmp);
+    double med = ts[reps / 2];
+    free(ts);
+    return med;
+}
+
 static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
 {
     sw_design d;
@@ -147,9 +181,9 @@ int main(int argc, char **argv)
     for (int i = 0; i < 3; i++) {
         sw_steady_result r;
         double med = bench_solve(slopes[i], quick ? 5 : 201, &r);
-        printf("  slope %4.1f deg: median %.3f ms (%s, speed %.3f mm/s, %d force evaluations)\n", slopes[i],
+        printf("  slope %4.1f deg: median %.3f ms (%s, speed %.3f mm/s, %d force evaluations)%s\n", slopes[i],
                med * 1e3, r.stuck ? "stuck" : (r.converged ? "moving" : "not converged"), r.speed * 1e3,
-               r.evaluations);
+               r.evaluations, slopes[i] == 15.0 ? (med <= 0.3e-3 ? "; target <= 0.3 ms: met" : "; target <= 0.3 ms: not met") : "");
         if (slopes[i] == 15.0) r15 = r;
     }
     double te = 0, tj = 0;
@@ -166,5 +200,10 @@ int main(int argc, char **argv)
     bench_jacobian(&r15, quick ? 20 : 2001, (o.n_phi / 4) * 2, o.n_psi / 2, 1, &tcb, &tj);
     printf("  by part: coarse (n_phi %d, n_psi %d) %.1f us; body alone %.1f us, coarse %.1f us (anchors %.1f us)\n",
            (o.n_phi / 4) * 2, o.n_psi / 2, tc * 1e6, tb * 1e6, tcb * 1e6, (te - tb) * 1e6);
+    long sev = 0;
+    double tsw = bench_sweep(quick ? 1 : 5, &sev);
+    printf("slope sweep, 241 points (0-30 deg by 0.125, one thread, warm starts): median %.1f ms, %ld force "
+           "evaluations (%.3f ms a case)%s\n",
+           tsw * 1e3, sev, tsw * 1e3 / 241, tsw <= 30e-3 ? "; target <= 30 ms: met" : "; target <= 30 ms: not met");
     return 0;
 }
