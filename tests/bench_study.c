@@ -99,7 +99,8 @@ int main(int argc, char **argv)
     printf("  study, 2 jobs                 %8.3f s  %7.0f cases/s  (median of %d)\n", m2, (double)n / m2, reps);
     printf("  scaling 1 -> 2 jobs           %8.2fx\n", m1 / m2);
     printf("  database cost per case        %8.1f us (1 job, vs the solver alone)\n", (m1 - t_solve) / (double)n * 1e6);
-    printf("  target: >= 500 cases/s on 2 cores: %s\n", (double)n / m2 >= 500 ? "met" : "NOT met");
+    printf("  target: >= 500 cases/s on 2 cores (issue 6): %s; >= 5000 cases/s (issue 18): %s\n",
+           (double)n / m2 >= 500 ? "met" : "NOT met", (double)n / m2 >= 5000 ? "met" : "NOT met");
     sw_study_plan_free(p);
     sw_study_cases_clear(&cases);
     free(s);

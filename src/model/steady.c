@@ -386,7 +386,14 @@ static int nested_solve_scan(ctx *c, double eps, double h, double x[3])
         }
         th[k] = 2.0 * SW_PI * k / ND;
         hv[k] = hs;
-        ok[k] = ray_solve(c, cos(th[k]), sin(th[k]), eps, 1e-7, &sv[k], &hv[k], &ac[k]) == 0;
+        /* the scan wants the sign of the across force at each heading's
+         * root: the root to 1e-5 m g of the push, the weight to 1e-6 m g
+         * (the across force moves by about as much); the brackets are
+         * solved tight below */
+        double ht = c->htol;
+        c->htol = 1e-6;
+        ok[k] = ray_solve(c, cos(th[k]), sin(th[k]), eps, 1e-5, &sv[k], &hv[k], &ac[k]) == 0;
+        c->htol = ht;
         if (ok[k]) hs = hv[k];
     }
     for (int k = 0; k < ND; k++) {
