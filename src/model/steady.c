@@ -124,6 +124,9 @@ static void jacobian(ctx *c, const double x[3], const double r[3], double J[3][3
             J[i][k] = (JF[i][0] * D[0][k] + JF[i][1] * D[1][k] + JF[i][2] * D[2][k]) / c->mg;
 }
 
+/* Steps over which Newton must at least halve the residual (newton_j). */
+#define STALL_WINDOW 10
+
 /* Damped quasi-Newton on the 3 x 3 system from x (in place): a forward-
  * difference Jacobian, Broyden updates while steps succeed, a fresh
  * Jacobian when the line search fails, backtracking on |r|. */
@@ -132,13 +135,23 @@ static int newton_j(ctx *c, double x[3], double tol, int max_iter, int *iters, e
 {
     double r[3];
     residual(c, x, r, eo);
-    double nr = norm3(r);
+    double nr = norm3(r), hist[STALL_WINDOW];
     int fresh = 0;
     for (int it = 0; it < max_iter; it++) {
         if (nr < tol) {
             *iters += it;
             return 0;
         }
+        /* stalled far from the root: less than halved over the last
+         * STALL_WINDOW steps (at that pace max_iter steps gain at most
+         * 2^6: this route cannot reach tol), where the force is not rough
+         * (above 1e3 tol); the next route starts instead of ~20 line-search
+         * evaluations a step */
+        if (it >= STALL_WINDOW && nr > 0.5 * hist[it % STALL_WINDOW] && nr > 1e3 * tol) {
+            *iters += it;
+            return -1;
+        }
+        hist[it % STALL_WINDOW] = nr;
         if (it == 0 && !have_j) {
             jacobian(c, x, r, J);
             fresh = 1;
