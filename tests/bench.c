@@ -111,7 +111,7 @@ static double bench_sweep(int reps, long *evals)
     return med;
 }
 
-static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
+static double bench_solve_at(double slope_deg, int n_phi, int n_psi, int reps, sw_steady_result *last)
 {
     sw_design d;
     sw_design_default(&d);
@@ -119,6 +119,8 @@ static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
     sw_terrain t;
     sw_terrain_default(&t);
     sw_model_options o = SW_MODEL_OPTIONS_INIT;
+    if (n_phi > 0) o.n_phi = n_phi;
+    if (n_psi > 0) o.n_psi = n_psi;
     double *ts = malloc((size_t)reps * sizeof *ts);
     for (int r = 0; r < reps; r++) {
         double t0 = now();
@@ -129,6 +131,11 @@ static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
     double med = ts[reps / 2];
     free(ts);
     return med;
+}
+
+static double bench_solve(double slope_deg, int reps, sw_steady_result *last)
+{
+    return bench_solve_at(slope_deg, 0, 0, reps, last);
 }
 
 /* Median times of a force evaluation and of one with its Jacobian at the
@@ -200,6 +207,15 @@ int main(int argc, char **argv)
     bench_jacobian(&r15, quick ? 20 : 2001, (o.n_phi / 4) * 2, o.n_psi / 2, 1, &tcb, &tj);
     printf("  by part: coarse (n_phi %d, n_psi %d) %.1f us; body alone %.1f us, coarse %.1f us (anchors %.1f us)\n",
            (o.n_phi / 4) * 2, o.n_psi / 2, tc * 1e6, tb * 1e6, tcb * 1e6, (te - tb) * 1e6);
+    /* how a solve grows with the resolution (elements ~ n_phi n_psi) */
+    static const int res[][2] = {{48, 8}, {96, 8}, {96, 16}, {192, 16}, {96, 32}, {192, 32}};
+    printf("the 15 deg solve by resolution (n_phi x n_psi: median, evaluations):");
+    for (size_t i = 0; i < sizeof res / sizeof res[0]; i++) {
+        sw_steady_result r;
+        double med = bench_solve_at(15.0, res[i][0], res[i][1], quick ? 3 : 51, &r);
+        printf("%s %dx%d %.3f ms (%d)", i ? "," : "", res[i][0], res[i][1], med * 1e3, r.evaluations);
+    }
+    printf("\n");
     long sev = 0;
     double tsw = bench_sweep(quick ? 1 : 5, &sev);
     printf("slope sweep, 241 points (0-30 deg by 0.125, one thread, warm starts): median %.1f ms, %ld force "
