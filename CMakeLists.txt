@@ -52,9 +52,11 @@ target_include_directories(sidewind_objs PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(sidewind_objs PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(sidewind_objs PRIVATE ${SW_WARN_FLAGS} $<$<CONFIG:Release>:${SW_OPT_FLAGS}>)
-target_link_libraries(sidewind_objs PUBLIC PkgConfig::FYAML assimp::assimp OpenMP::OpenMP_C m)
-target_link_libraries(sidewind_objs PUBLIC NLopt::nlopt PkgConfig::IPOPT)
-target_link_libraries(sidewind_objs PUBLIC PkgConfig::PLPLOT ZLIB::ZLIB) # report: plots, PNG renders
+target_link_libraries(sidewind_objs PUBLIC PkgConfig::FYAML OpenMP::OpenMP_C m)
+target_link_libraries(sidewind_objs PUBLIC NLopt::nlopt ZLIB::ZLIB) # ZLIB: PNG renders, 3MF
+# assimp (meshes other than binary STL), Ipopt and PLplot (report plots) are
+# not linked: loaded on first use by their SONAMEs (cmake/dynlib.cmake)
+include(${CMAKE_SOURCE_DIR}/cmake/dynlib.cmake)
 
 add_library(sidewind SHARED)
 target_link_libraries(sidewind PRIVATE sidewind_objs)

@@ -56,6 +56,7 @@
 
 #include "base/internal.h"
 #include "sidewind/drfm.h"
+#include "model/assimp.h"
 #include "model/stl.h"
 #include "sidewind/mesh.h"
 
@@ -295,16 +296,24 @@ static int collect_scene(const struct aiScene *sc, const char *path, double scal
     return SW_OK;
 }
 
-/* A name that assimp reads as a format other than STL (by its extension). */
+/* 1 for a name that assimp reads as a format other than STL (by its
+ * extension), 0 if not; asking loads assimp, so a status (< 0) if it cannot
+ * be loaded.  A .stl name never loads it (the binary fast path). */
 static int other_format_name(const char *path)
 {
     const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
     if (!dot || (slash && dot < slash) || dot[1] == '\0') return 0;
-    char ext[16];
+    char ext[16], purpose[48];
     size_t n = strlen(dot);
     if (n >= sizeof ext) return 0;
     for (size_t i = 0; i <= n; i++) ext[i] = (char)(dot[i] >= 'A' && dot[i] <= 'Z' ? dot[i] + 32 : dot[i]);
-    return strcmp(ext, ".stl") != 0 && aiIsExtensionSupported(ext) == AI_TRUE;
+    if (!strcmp(ext, ".stl")) return 0;
+    char fmt[16]; /* "OBJ": the extension without its dot, upper case, NUL included */
+    for (size_t i = 0; i < n; i++) fmt[i] = (char)(ext[i + 1] >= 'a' && ext[i + 1] <= 'z' ? ext[i + 1] - 32 : ext[i + 1]);
+    snprintf(purpose, sizeof purpose, "reading %s meshes", fmt);
+    int st = sw__assimp_need(purpose);
+    if (st) return st;
+    return sw__ai.aiIsExtensionSupported(ext) == AI_TRUE;
 }
 
 int sw__mesh_load(sw_mesh *out, const char *path, double scale, int use_assimp)
@@ -319,28 +328,33 @@ int sw__mesh_load(sw_mesh *out, const char *path, double scale, int use_assimp)
     sw__mesh_kind kind = SW__MESH_STL_BINARY;
     uint32_t declared = 0;
     size_t nfacet = 0;
-    int rc = sw__stl_precheck(path, other_format_name(path), &kind, &declared, &nfacet);
+    int other = other_format_name(path);
+    if (other < 0) return other;
+    int rc = sw__stl_precheck(path, other, &kind, &declared, &nfacet);
     if (rc) return rc;
     if (kind == SW__MESH_STL_BINARY && !use_assimp) return sw__stl_read_binary(out, path, declared, scale);
+    if (kind != SW__MESH_OTHER &&
+        (rc = sw__assimp_need(kind == SW__MESH_STL_ASCII ? "reading ASCII STL meshes" : "reading STL through assimp")))
+        return rc;
 
     const struct aiScene *sc;
     if (kind == SW__MESH_OTHER) {
         /* assimp's own file access (an OBJ finds its .mtl beside it);
          * polygons split into triangles, keeping their winding */
-        sc = aiImportFile(path, aiProcess_Triangulate);
+        sc = sw__ai.aiImportFile(path, aiProcess_Triangulate);
     } else {
         stl_io_ctx ctx = {path};
         struct aiFileIO io = {io_open, io_close, (aiUserData)(void *)&ctx};
-        sc = aiImportFileEx("sidewind-input.stl", 0, &io);
+        sc = sw__ai.aiImportFileEx("sidewind-input.stl", 0, &io);
     }
     if (!sc) {
-        const char *e = aiGetErrorString();
+        const char *e = sw__ai.aiGetErrorString();
         return sw__seterr(SW_ERR_PARSE, "%s: not a readable %smesh (assimp: %s)", path,
                           kind == SW__MESH_OTHER ? "" : "STL ", (e && *e) ? e : "no reason given");
     }
     rc = kind == SW__MESH_OTHER ? collect_scene(sc, path, scale, out)
                                 : collect_stl(sc, path, scale, kind, declared, nfacet, out);
-    aiReleaseImport(sc);
+    sw__ai.aiReleaseImport(sc);
     return rc;
 }
 

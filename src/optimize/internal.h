@@ -202,6 +202,9 @@ int sw__opt_nlopt_parse(const char *spec, nlopt_algorithm *out, const char *what
 int sw__opt_nlopt_native(const problem *p);
 void sw__opt_run_nlopt(combo_ctx *c, nlopt_algorithm alg, double *y, double step, int start, unsigned long seed);
 void sw__opt_run_ipopt(combo_ctx *c, double *y, int start);
+/* SW_OK once Ipopt is loaded (the first call loads it: base/dynlib.h), else
+ * SW_ERR_IO with why; sw__opt_run_ipopt() needs it to have succeeded. */
+int sw__opt_ipopt_need(void);
 
 /* ---- the case list of a case study (cases.c) ---- */
 

@@ -11,8 +11,40 @@
 
 #include <IpStdCInterface.h>
 
+#include "base/dynlib.h"
 #include "base/internal.h"
 #include "optimize/internal.h"
+
+#ifndef SW_IPOPT_SONAME
+#error "SW_IPOPT_SONAME: the build gives the SONAME of the Ipopt it found (cmake/dynlib.cmake)"
+#endif
+
+/* ---- Ipopt's C interface, loaded on first use (base/dynlib.h) ----------------------- */
+
+#define IP_FUNCTIONS(X)                                                                                                \
+    X(CreateIpoptProblem)                                                                                              \
+    X(FreeIpoptProblem)                                                                                                \
+    X(AddIpoptStrOption)                                                                                               \
+    X(AddIpoptNumOption)                                                                                               \
+    X(AddIpoptIntOption)                                                                                               \
+    X(SetIntermediateCallback)                                                                                         \
+    X(IpoptSolve)
+
+static struct {
+#define IP_FIELD(f) __typeof__(f) *f;
+    IP_FUNCTIONS(IP_FIELD)
+#undef IP_FIELD
+} ip_api;
+
+static const sw__dynsym ip_syms[] = {
+#define IP_SYM(f) SW__DYNSYM(ip_api, f)
+    IP_FUNCTIONS(IP_SYM)
+#undef IP_SYM
+};
+
+static sw__dynlib ip_lib = SW__DYNLIB_INIT("Ipopt", SW_IPOPT_SONAME, ip_syms);
+
+int sw__opt_ipopt_need(void) { return sw__dynlib_load(&ip_lib, "the ipopt algorithm"); }
 
 /* ---- Ipopt -------------------------------------------------------------------------- */
 
@@ -126,9 +158,9 @@ static int ip_options(IpoptProblem ip, long max_iter, char *err, size_t cap)
     };
     for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++) {
         Bool ok;
-        if (opts[i].type == 0) ok = AddIpoptStrOption(ip, (char *)opts[i].k, (char *)opts[i].s);
-        else if (opts[i].type == 1) ok = AddIpoptNumOption(ip, (char *)opts[i].k, opts[i].v);
-        else ok = AddIpoptIntOption(ip, (char *)opts[i].k, (Int)opts[i].v);
+        if (opts[i].type == 0) ok = ip_api.AddIpoptStrOption(ip, (char *)opts[i].k, (char *)opts[i].s);
+        else if (opts[i].type == 1) ok = ip_api.AddIpoptNumOption(ip, (char *)opts[i].k, opts[i].v);
+        else ok = ip_api.AddIpoptIntOption(ip, (char *)opts[i].k, (Int)opts[i].v);
         if (!ok) {
             snprintf(err, cap, "ipopt rejected its option '%s'", opts[i].k);
             return -1;
@@ -155,7 +187,11 @@ void sw__opt_run_ipopt(combo_ctx *c, double *y, int start)
         gu[j] = isfinite(p->cons[j].upper) ? p->cons[j].upper / sc - TIGHTEN : 2e19;
     }
     c->penalty_mode = 0;
-    IpoptProblem ip = CreateIpoptProblem(nc, xl, xu, m, gl, gu, m * nc, 0, 0, ip_f, ip_g, ip_grad, ip_jac, ip_h);
+    if (sw__opt_ipopt_need()) { /* loaded by sw__opt_prob_new(): not reached */
+        sw__opt_add_run(c, start, 0, "ipopt: the library is not loaded");
+        return;
+    }
+    IpoptProblem ip = ip_api.CreateIpoptProblem(nc, xl, xu, m, gl, gu, m * nc, 0, 0, ip_f, ip_g, ip_grad, ip_jac, ip_h);
     if (!ip) {
         sw__opt_add_run(c, start, 0, "ipopt: cannot create the problem");
         return;
@@ -164,15 +200,15 @@ void sw__opt_run_ipopt(combo_ctx *c, double *y, int start)
     long room = c->budget - (long)c->nh;
     long max_iter = room / per_iter + 5;
     if (max_iter > 3000) max_iter = 3000;
-    if (ip_options(ip, max_iter, reason, sizeof reason) || !SetIntermediateCallback(ip, ip_iter)) {
+    if (ip_options(ip, max_iter, reason, sizeof reason) || !ip_api.SetIntermediateCallback(ip, ip_iter)) {
         if (!reason[0]) snprintf(reason, sizeof reason, "ipopt: cannot set the callback");
-        FreeIpoptProblem(ip);
+        ip_api.FreeIpoptProblem(ip);
         sw__opt_add_run(c, start, 0, reason);
         return;
     }
     c->ip_iters = 0;
-    int st = IpoptSolve(ip, y, m > 0 ? g : NULL, &obj, NULL, NULL, NULL, c);
-    FreeIpoptProblem(ip);
+    int st = ip_api.IpoptSolve(ip, y, m > 0 ? g : NULL, &obj, NULL, NULL, NULL, c);
+    ip_api.FreeIpoptProblem(ip);
     const char *why = sw__opt_stop_text(c->stop);
     snprintf(reason, sizeof reason, "ipopt %s after %d iterations%s%s%s", ip_status_text(st), c->ip_iters,
              why ? " (" : "", why ? why : "", why ? ")" : "");

@@ -412,6 +412,7 @@ static int prob_init(problem *p, const sw_problem *s)
     const char *local = p->is_auto ? s->local_algorithm : s->algorithm;
     if (!strcmp(local, "ipopt")) {
         p->local_kind = ALG_IPOPT;
+        if ((st = sw__opt_ipopt_need())) return st; /* loaded here, not at the first local run */
     } else {
         p->local_kind = ALG_NLOPT;
         sw__opt_nlopt_parse(local, &p->nl_alg, "algorithm");

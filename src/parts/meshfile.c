@@ -24,6 +24,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "model/assimp.h"
 #include "parts/internal.h"
 #include "sidewind/mesh.h"
 
@@ -164,27 +165,29 @@ int sw_part_mesh_read(sw_part_mesh *out, const char *path)
     }
     struct stat sb;
     if (stat(path, &sb) != 0) return sw__seterr(SW_ERR_IO, "%s: %s", path, strerror(errno));
-    const struct aiScene *sc = aiImportFile(path, 0);
+    int st = sw__assimp_need("reading part meshes other than STL");
+    if (st) return st;
+    const struct aiScene *sc = sw__ai.aiImportFile(path, 0);
     if (!sc || !sc->mRootNode) {
-        const char *e = aiGetErrorString();
-        if (sc) aiReleaseImport(sc);
+        const char *e = sw__ai.aiGetErrorString();
+        if (sc) sw__ai.aiReleaseImport(sc);
         return sw__seterr(SW_ERR_PARSE, "%s: not a readable mesh (assimp: %s)", path, e && *e ? e : "no reason given");
     }
     size_t nf = node_faces(sc, sc->mRootNode);
     if (nf == 0 || nf > SW_MESH_MAX_TRIANGLES) {
-        aiReleaseImport(sc);
+        sw__ai.aiReleaseImport(sc);
         return sw__seterr(nf ? SW_ERR_LIMIT : SW_ERR_PARSE, "%s: %zu triangles", path, nf);
     }
     double *soup = malloc(9 * nf * sizeof *soup);
     if (!soup) {
-        aiReleaseImport(sc);
+        sw__ai.aiReleaseImport(sc);
         return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", path);
     }
     size_t k = 0;
     int bad = 0;
     struct aiMatrix4x4 I = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
     node_soup(sc, sc->mRootNode, I, soup, &k, &bad);
-    aiReleaseImport(sc);
+    sw__ai.aiReleaseImport(sc);
     if (bad) {
         free(soup);
         return sw__seterr(SW_ERR_PARSE, "%s: %s", path, bad == 2 ? "a face is not a triangle" : "broken mesh indices");
@@ -194,7 +197,7 @@ int sw_part_mesh_read(sw_part_mesh *out, const char *path)
             free(soup);
             return sw__seterr(SW_ERR_PARSE, "%s: non-finite coordinate", path);
         }
-    int st = weld(soup, k / 3, out);
+    st = weld(soup, k / 3, out);
     free(soup);
     return st;
 }
@@ -491,8 +494,10 @@ static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, 
     s->sc.mMeshes = s->meshes;
     s->sc.mNumMaterials = 1;
     s->sc.mMaterials = s->mats;
-    if (aiExportScene(&s->sc, part_format_ids[f], tmp, 0) != aiReturn_SUCCESS) {
-        const char *e = aiGetErrorString();
+    if ((st = sw__assimp_need(f == SW_FORMAT_OBJ ? "writing OBJ parts" : f == SW_FORMAT_PLY ? "writing PLY parts" : "writing STL parts")))
+        goto done;
+    if (sw__ai.aiExportScene(&s->sc, part_format_ids[f], tmp, 0) != aiReturn_SUCCESS) {
+        const char *e = sw__ai.aiGetErrorString();
         st = sw__seterr(SW_ERR_IO, "%s: assimp could not write %s (%s)", name, tmp, e && *e ? e : "no reason given");
     }
     if (!st && f == SW_FORMAT_STLB) st = stl_header(tmp, label, name);

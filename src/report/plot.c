@@ -15,7 +15,34 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/dynlib.h"
 #include "report/internal.h"
+
+#ifndef SW_PLPLOT_SONAME
+#error "SW_PLPLOT_SONAME: the build gives the SONAME of the PLplot it found (cmake/dynlib.cmake)"
+#endif
+
+/* PLplot, loaded on first use (base/dynlib.h).  plplot.h makes the names
+ * macros (plline is c_plline): the fields and symbols follow them. */
+#define PL_FUNCTIONS(X)                                                                                                \
+    X(pladv) X(plbox) X(plcol0) X(plcol1) X(plend1) X(plfill) X(plgDevs) X(plgchr) X(plgspa) X(plgstrm)                \
+    X(plgvpd) X(plgvpw) X(plinit) X(plline) X(pllsty) X(plmkstrm) X(plmtex) X(plptex) X(plsabort) X(plschr)            \
+    X(plscmap0n) X(plscmap1l) X(plscmap1n) X(plscol0) X(plscolbg) X(plsdev) X(plsfile) X(plspage) X(plsstrm)           \
+    X(plstring) X(plvpor) X(plwidth) X(plwind)
+
+static struct {
+#define PL_FIELD(f) __typeof__(f) *f;
+    PL_FUNCTIONS(PL_FIELD)
+#undef PL_FIELD
+} pl_api;
+
+static const sw__dynsym pl_syms[] = {
+#define PL_SYM(f) SW__DYNSYM(pl_api, f)
+    PL_FUNCTIONS(PL_SYM)
+#undef PL_SYM
+};
+
+static sw__dynlib pl_lib = SW__DYNLIB_INIT("PLplot", SW_PLPLOT_SONAME, pl_syms);
 
 static pthread_mutex_t pl_lock = PTHREAD_MUTEX_INITIALIZER;
 static char pl_abort_msg[256];
@@ -44,7 +71,7 @@ static int has_svg_device(void)
     const char *menu[MAXDEV], *devs[MAXDEV];
     const char **pm = menu, **pd = devs;
     int n = MAXDEV;
-    plgDevs(&pm, &pd, &n);
+    pl_api.plgDevs(&pm, &pd, &n);
     for (int i = 0; i < n && i < MAXDEV; i++)
         if (pd[i] && !strcmp(pd[i], "svg")) return 1;
     return 0;
@@ -120,7 +147,7 @@ static void data_range(const rp_plot *p, double *x0, double *x1, double *y0, dou
     if (!(*y1 > *y0)) *y1 = *y0 + 1;
 }
 
-static void set_colour(int c) { plcol0((c >= 0 && c < RP_NCOLOURS ? c : 0) + 1); }
+static void set_colour(int c) { pl_api.plcol0((c >= 0 && c < RP_NCOLOURS ? c : 0) + 1); }
 
 static double cmap_frac(const rp_plot *p, double v)
 {
@@ -139,8 +166,8 @@ static void draw_series(const rp_plot *p, const rp_series *s, double x0, double 
     }
     if (s->line_style > 0 && s->n > 1) {
         set_colour(s->colour);
-        pllsty(s->line_style);
-        plwidth(s->line_width > 0 ? s->line_width : 2.0);
+        pl_api.pllsty(s->line_style);
+        pl_api.plwidth(s->line_width > 0 ? s->line_width : 2.0);
         int m = 0;
         for (int i = 0; i <= s->n; i++) {
             double y = i < s->n ? yval(p, s->y[i]) : NAN;
@@ -150,28 +177,28 @@ static void draw_series(const rp_plot *p, const rp_series *s, double x0, double 
                 m++;
                 continue;
             }
-            if (m > 1) plline(m, xs, ys);
+            if (m > 1) pl_api.plline(m, xs, ys);
             m = 0;
         }
-        pllsty(1);
+        pl_api.pllsty(1);
     }
     if (s->marker) {
         char glyph[32];
         pl_text(glyph, sizeof glyph, s->marker);
-        plschr(0, s->marker_scale > 0 ? s->marker_scale : 0.9);
-        plwidth(1.0);
+        pl_api.plschr(0, s->marker_scale > 0 ? s->marker_scale : 0.9);
+        pl_api.plwidth(1.0);
         for (int i = 0; i < s->n; i++) {
             double y = yval(p, s->y[i]);
             if (!finite2(s->x[i], y) || s->x[i] < x0 || s->x[i] > x1 || y < y0 || y > y1) continue;
             if ((!isnan(p->xmin) && s->x[i] < p->xmin) || (!isnan(p->xmax) && s->x[i] > p->xmax)) continue;
             if (s->value) {
                 if (!isfinite(s->value[i])) continue;
-                plcol1(cmap_frac(p, s->value[i]));
+                pl_api.plcol1(cmap_frac(p, s->value[i]));
             } else {
                 set_colour(s->colour);
             }
             double xx = s->x[i];
-            plstring(1, &xx, &y, glyph);
+            pl_api.plstring(1, &xx, &y, glyph);
         }
     }
     free(xs);
@@ -245,8 +272,8 @@ static void write_legend(rb_buf *out, const rp_plot *p)
 static double char_units(double W)
 {
     PLFLT def, cur, xmin, xmax, ymin, ymax;
-    plgchr(&def, &cur);
-    plgspa(&xmin, &xmax, &ymin, &ymax);
+    pl_api.plgchr(&def, &cur);
+    pl_api.plgspa(&xmin, &xmax, &ymin, &ymax);
     double wmm = xmax - xmin;
     /* the device writes font-size = 1.29 x its character height (measured: scale 1.2 on an
      * 820-unit page, 5.01 mm characters on 289 mm, gives font-size 22); 1.3 rounds it up */
@@ -279,24 +306,24 @@ static double fit_scale(const char *t, double want, double width, double cu)
 
 static void draw_colour_bar(const rp_plot *p, double x0, double y0, double y1)
 {
-    plvpor(x0, x0 + 0.03, y0, y1);
-    plwind(0, 1, p->vmin, p->vmax);
+    pl_api.plvpor(x0, x0 + 0.03, y0, y1);
+    pl_api.plwind(0, 1, p->vmin, p->vmax);
     enum { NB = 64 };
     for (int j = 0; j < NB; j++) {
         double a = p->vmin + (p->vmax - p->vmin) * j / NB, b = p->vmin + (p->vmax - p->vmin) * (j + 1) / NB;
         double fx[4] = {0, 1, 1, 0}, fy[4] = {a, a, b, b};
-        plcol1((j + 0.5) / NB);
-        plfill(4, fx, fy);
+        pl_api.plcol1((j + 0.5) / NB);
+        pl_api.plfill(4, fx, fy);
     }
     set_colour(RP_BLACK);
-    plwidth(1.0);
-    plschr(0, 0.95);
-    plbox("bc", 0, 0, "bcmstv", 0, 0);
+    pl_api.plwidth(1.0);
+    pl_api.plschr(0, 0.95);
+    pl_api.plbox("bc", 0, 0, "bcmstv", 0, 0);
     if (p->vlabel) {
         char t[256];
         pl_text(t, sizeof t, p->vlabel);
-        plschr(0, 1.1);
-        plmtex("r", 4.2, 0.5, 0.5, t);
+        pl_api.plschr(0, 1.1);
+        pl_api.plmtex("r", 4.2, 0.5, 0.5, t);
     }
 }
 
@@ -310,7 +337,7 @@ static void draw_colour_bar(const rp_plot *p, double x0, double y0, double y1)
 static void draw_notes(const rp_plot *p, double x0, double x1, double y0, double y1, double W, double H, double cu)
 {
     PLFLT dx0, dx1, dy0, dy1;
-    plgvpd(&dx0, &dx1, &dy0, &dy1);
+    pl_api.plgvpd(&dx0, &dx1, &dy0, &dy1);
     double box[RP_MAX_NOTES][4];
     int nb = 0;
     for (int k = 0; k < p->n_notes; k++) {
@@ -329,9 +356,9 @@ static void draw_notes(const rp_plot *p, double x0, double x1, double y0, double
         memcpy(box[nb++], b, sizeof b);
         char t[64];
         pl_text(t, sizeof t, nt->text);
-        plschr(0, NOTE_SCALE);
+        pl_api.plschr(0, NOTE_SCALE);
         set_colour(nt->colour);
-        plptex(tx, ty, 1, 0, 0, t);
+        pl_api.plptex(tx, ty, 1, 0, 0, t);
     }
 }
 
@@ -346,8 +373,8 @@ static void draw_notes(const rp_plot *p, double x0, double x1, double y0, double
 static void collect_bars(rb_buf *out, const rp_plot *p, double W, double H)
 {
     PLFLT dx0, dx1, dy0, dy1, wx0, wx1, wy0, wy1;
-    plgvpd(&dx0, &dx1, &dy0, &dy1);
-    plgvpw(&wx0, &wx1, &wy0, &wy1);
+    pl_api.plgvpd(&dx0, &dx1, &dy0, &dy1);
+    pl_api.plgvpw(&wx0, &wx1, &wy0, &wy1);
     int any = 0;
     for (int k = 0; k < p->n_series; k++) {
         const rp_series *s = &p->s[k];
@@ -437,6 +464,8 @@ static void compact_svg(rb_buf *out, const char *svg, size_t len, const char *pr
 int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
 {
     if (!out || !p) return sw__seterr(SW_ERR_INVALID, "rp_plot_svg: NULL argument");
+    int st = sw__dynlib_load(&pl_lib, "the report's plots");
+    if (st) return st;
     pthread_mutex_lock(&pl_lock);
     if (!has_svg_device()) {
         pthread_mutex_unlock(&pl_lock);
@@ -450,77 +479,76 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
         return sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");
     }
     PLINT old = 0, strm = 0;
-    plgstrm(&old);
-    plmkstrm(&strm);
+    pl_api.plgstrm(&old);
+    pl_api.plmkstrm(&strm);
     pl_abort_msg[0] = '\0';
-    plsabort(pl_abort_handler);
-    plsdev("svg");
-    plsfile(f); /* plend1() closes it */
+    pl_api.plsabort(pl_abort_handler);
+    pl_api.plsdev("svg");
+    pl_api.plsfile(f); /* pl_api.plend1() closes it */
     double W = p->width > 0 ? p->width : 820, H = p->height > 0 ? p->height : 600;
-    plspage(0, 0, (PLINT)W, (PLINT)H, 0, 0);
-    plscmap0n(16);
-    plscolbg(255, 255, 255);
-    for (int c = 0; c < RP_NCOLOURS; c++) plscol0(c + 1, palette[c][0], palette[c][1], palette[c][2]);
+    pl_api.plspage(0, 0, (PLINT)W, (PLINT)H, 0, 0);
+    pl_api.plscmap0n(16);
+    pl_api.plscolbg(255, 255, 255);
+    for (int c = 0; c < RP_NCOLOURS; c++) pl_api.plscol0(c + 1, palette[c][0], palette[c][1], palette[c][2]);
     {
         /* viridis-like colour map for values */
         PLFLT pos[5] = {0, 0.25, 0.5, 0.75, 1};
         PLFLT r[5] = {68 / 255., 59 / 255., 33 / 255., 94 / 255., 253 / 255.};
         PLFLT g[5] = {1 / 255., 82 / 255., 145 / 255., 201 / 255., 231 / 255.};
         PLFLT b[5] = {84 / 255., 139 / 255., 140 / 255., 98 / 255., 37 / 255.};
-        plscmap1n(256);
-        plscmap1l(1, 5, pos, r, g, b, NULL);
+        pl_api.plscmap1n(256);
+        pl_api.plscmap1l(1, 5, pos, r, g, b, NULL);
     }
-    plinit();
-    pladv(0);
+    pl_api.plinit();
+    pl_api.pladv(0);
     double x0, x1, y0, y1;
     data_range(p, &x0, &x1, &y0, &y1);
     int bar = p->colour_bar && p->vmax > p->vmin;
     double cu = char_units(W);
     /* the box leaves room for the tick labels and axis labels (the legend is HTML, below) */
     double vx0 = 0.125, vx1 = bar ? 0.78 : 0.975, vy0 = 0.17, vy1 = p->title ? 0.885 : 0.965;
-    plvpor(vx0, vx1, vy0, vy1);
-    plwind(x0, x1, y0, y1);
+    pl_api.plvpor(vx0, vx1, vy0, vy1);
+    pl_api.plwind(x0, x1, y0, y1);
     /* grid first, then the data, then the frame on top */
-    plschr(0, 1.2);
+    pl_api.plschr(0, 1.2);
     set_colour(RP_LIGHTGREY);
-    plwidth(0.8);
-    plbox("g", 0, 0, p->logy ? "gl" : "g", 0, 0);
+    pl_api.plwidth(0.8);
+    pl_api.plbox("g", 0, 0, p->logy ? "gl" : "g", 0, 0);
     for (int k = 0; k < p->n_series; k++) draw_series(p, &p->s[k], x0, x1, y0, y1);
     draw_notes(p, x0, x1, y0, y1, W, H, cu);
     /* back to the plot box (the markers may have moved the window) */
-    plvpor(vx0, vx1, vy0, vy1);
-    plwind(x0, x1, y0, y1);
+    pl_api.plvpor(vx0, vx1, vy0, vy1);
+    pl_api.plwind(x0, x1, y0, y1);
     set_colour(RP_BLACK);
-    plwidth(1.2);
-    pllsty(1);
-    plschr(0, 1.2);
-    plbox("bcnst", 0, 0, p->logy ? "bcnstvl" : "bcnstv", 0, 0);
+    pl_api.plwidth(1.2);
+    pl_api.pllsty(1);
+    pl_api.plschr(0, 1.2);
+    pl_api.plbox("bcnst", 0, 0, p->logy ? "bcnstvl" : "bcnstv", 0, 0);
     rb_buf bars = {0};
     collect_bars(&bars, p, W, H);
     char t[512];
     /* axis labels and the title scaled down where they would not fit */
     if (p->xlabel) {
         pl_text(t, sizeof t, p->xlabel);
-        plschr(0, fit_scale(p->xlabel, 1.3, 0.95 * (vx1 - vx0) * W, cu));
-        plmtex("b", 3.1, 0.5, 0.5, t);
+        pl_api.plschr(0, fit_scale(p->xlabel, 1.3, 0.95 * (vx1 - vx0) * W, cu));
+        pl_api.plmtex("b", 3.1, 0.5, 0.5, t);
     }
     if (p->ylabel) {
         pl_text(t, sizeof t, p->ylabel);
-        plschr(0, fit_scale(p->ylabel, 1.3, 0.95 * (vy1 - vy0) * H, cu));
-        plmtex("l", 4.0, 0.5, 0.5, t);
+        pl_api.plschr(0, fit_scale(p->ylabel, 1.3, 0.95 * (vy1 - vy0) * H, cu));
+        pl_api.plmtex("l", 4.0, 0.5, 0.5, t);
     }
     if (p->title) {
         pl_text(t, sizeof t, p->title);
-        plschr(0, fit_scale(p->title, 1.3, 0.96 * W, cu));
+        pl_api.plschr(0, fit_scale(p->title, 1.3, 0.96 * W, cu));
         /* centred on the page, not on the box, so that a long title has the whole width */
-        plvpor(0, 1, vy0, vy1);
-        plmtex("t", 1.5, 0.5, 0.5, t);
-        plvpor(vx0, vx1, vy0, vy1);
+        pl_api.plvpor(0, 1, vy0, vy1);
+        pl_api.plmtex("t", 1.5, 0.5, 0.5, t);
+        pl_api.plvpor(vx0, vx1, vy0, vy1);
     }
     if (bar) draw_colour_bar(p, vx1 + 0.02, vy0, vy1);
-    plend1();
-    if (old != strm) plsstrm(old);
-    int st = SW_OK;
+    pl_api.plend1();
+    if (old != strm) pl_api.plsstrm(old);
     if (pl_abort_msg[0]) st = sw__seterr(SW_ERR_INTERNAL, "PLplot: %s", pl_abort_msg);
     else if (!buf || len == 0 || !strstr(buf, "</svg>"))
         st = sw__seterr(SW_ERR_INTERNAL, "PLplot's svg device wrote no complete SVG");
