@@ -78,6 +78,10 @@ foreach(script ${SW_CLI_TESTS})
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED staged
     ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference;SW_STEADY_CHECK=$<TARGET_FILE:steady_check>")
 endforeach()
+# assimp, Ipopt and PLplot: not linked, loaded by the commands that need them (issue 18)
+add_test(NAME lazy_load COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lazy_load.sh $<TARGET_FILE:sidewind>)
+set_tests_properties(lazy_load PROPERTIES FIXTURES_REQUIRED staged
+  ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 # The generated docs agree with the installed binary (scripts/docs.py --check).
 add_test(NAME docs_sync COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_sync.sh)
 set_tests_properties(docs_sync PROPERTIES FIXTURES_REQUIRED staged

@@ -17,13 +17,16 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <dlfcn.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "model/assimp.h"
 #include "model/stl.h"
 #include "sidewind/sidewind.h"
 
@@ -431,6 +434,75 @@ static void test_other_format_errors(void **state)
     assert_non_null(strstr(sw_errmsg(), "extension"));
 }
 
+/* ------------------------------------------------------------------ */
+/* assimp missing (base/dynlib.c, issue 18)                             */
+
+static const char *box_obj(void)
+{
+    const char *p = tpath("lazy_box.obj");
+    write_text(p, "v 0 0 -10\nv 20 0 -10\nv 0 30 -10\nv 20 30 -10\n"
+                  "v 0 0 10\nv 20 0 10\nv 0 30 10\nv 20 30 10\n"
+                  "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n");
+    return p;
+}
+
+static void *load_obj_thread(void *path)
+{
+    sw_mesh m;
+    intptr_t st = sw__mesh_load(&m, path, 1e-3, 0);
+    if (!st && m.n_tri != 12) st = -100;
+    sw_mesh_free(&m);
+    return (void *)st;
+}
+
+/* The loader pointed at a name that does not exist: an OBJ is refused with
+ * SW_ERR_IO and a message that ends in the loader's own reason (dlerror()
+ * of the same dlopen, asked here), the same on a second call (the failure
+ * is kept, not retried); a binary STL still reads (it never needs assimp).
+ * Pointed back at the real SONAME, four threads load at once and read the
+ * box (12 triangles: its 6 quads split). */
+static void test_assimp_missing(void **state)
+{
+    (void)state;
+    const char *obj = box_obj(), *real = sw__assimp_lib.soname, *none = "libsidewind-test-no-such-library.so.0";
+    soup s = ellipsoid(8, 5);
+    const char *stl = tpath("lazy.stl");
+    write_binary_stl(stl, &s);
+    size_t n_written = s.n;
+    free(s.v);
+    assert_null(dlopen(none, RTLD_NOW | RTLD_LOCAL));
+    char want[1024];
+    snprintf(want, sizeof want, "reading OBJ meshes needs assimp (%s), which could not be loaded: %s", none, dlerror());
+
+    sw__dynlib_test_reset(&sw__assimp_lib, none);
+    char first[1024];
+    for (int call = 0; call < 2; call++) {
+        sw_mesh m = {7, NULL};
+        int st = sw__mesh_load(&m, obj, 1e-3, 0);
+        if (st != SW_ERR_IO) fail_msg("call %d: status %s, want SW_ERR_IO (%s)", call, sw_status_str(st), sw_errmsg());
+        assert_int_equal(m.n_tri, 0);
+        assert_null(m.xyz);
+        if (call == 0) snprintf(first, sizeof first, "%s", sw_errmsg());
+        else if (strcmp(sw_errmsg(), first)) fail_msg("second call says '%s', first '%s'", sw_errmsg(), first);
+    }
+    if (strcmp(first, want)) fail_msg("message '%s', want '%s'", first, want);
+    assert_int_equal(atomic_load(&sw__assimp_lib.state), -1);
+    sw_mesh b = load(stl, 0);
+    assert_int_equal(b.n_tri, n_written);
+    sw_mesh_free(&b);
+    assert_int_equal(atomic_load(&sw__assimp_lib.state), -1); /* not tried again */
+
+    sw__dynlib_test_reset(&sw__assimp_lib, real);
+    pthread_t th[4];
+    for (int i = 0; i < 4; i++) assert_int_equal(pthread_create(&th[i], NULL, load_obj_thread, (void *)obj), 0);
+    for (int i = 0; i < 4; i++) {
+        void *r;
+        assert_int_equal(pthread_join(th[i], &r), 0);
+        if (r) fail_msg("thread %d: status %ld", i, (long)(intptr_t)r);
+    }
+    assert_int_equal(atomic_load(&sw__assimp_lib.state), 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -439,6 +511,7 @@ int main(void)
         cmocka_unit_test(test_obj_quads_box),
         cmocka_unit_test(test_binary_errors_as_before),
         cmocka_unit_test(test_other_format_errors),
+        cmocka_unit_test(test_assimp_missing),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
