@@ -309,7 +309,10 @@ static int other_format_name(const char *path)
     for (size_t i = 0; i <= n; i++) ext[i] = (char)(dot[i] >= 'A' && dot[i] <= 'Z' ? dot[i] + 32 : dot[i]);
     if (!strcmp(ext, ".stl")) return 0;
     char fmt[16]; /* "OBJ": the extension without its dot, upper case, NUL included */
-    for (size_t i = 0; i < n; i++) fmt[i] = (char)(ext[i + 1] >= 'a' && ext[i + 1] <= 'z' ? ext[i + 1] - 32 : ext[i + 1]);
+    for (size_t i = 0; i < n; i++) {
+        char c = ext[i + 1];
+        fmt[i] = (char)(c >= 'a' && c <= 'z' ? c - 32 : c);
+    }
     snprintf(purpose, sizeof purpose, "reading %s meshes", fmt);
     int st = sw__assimp_need(purpose);
     if (st) return st;

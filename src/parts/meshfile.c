@@ -494,8 +494,10 @@ static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, 
     s->sc.mMeshes = s->meshes;
     s->sc.mNumMaterials = 1;
     s->sc.mMaterials = s->mats;
-    if ((st = sw__assimp_need(f == SW_FORMAT_OBJ ? "writing OBJ parts" : f == SW_FORMAT_PLY ? "writing PLY parts" : "writing STL parts")))
-        goto done;
+    const char *why = f == SW_FORMAT_OBJ   ? "writing OBJ parts"
+                      : f == SW_FORMAT_PLY ? "writing PLY parts"
+                                           : "writing STL parts";
+    if ((st = sw__assimp_need(why))) goto done;
     if (sw__ai.aiExportScene(&s->sc, part_format_ids[f], tmp, 0) != aiReturn_SUCCESS) {
         const char *e = sw__ai.aiGetErrorString();
         st = sw__seterr(SW_ERR_IO, "%s: assimp could not write %s (%s)", name, tmp, e && *e ? e : "no reason given");
