@@ -450,6 +450,16 @@ static int clip_below(const double p[][3], int n, double zc, double q[][3])
  * about O): its submerged part below the effective free surface (SPEC §3),
  * as normal, velocity, mean depth, area and centre of pressure into
  * e[B_NX..B_CZ].  0 when no part of it is submerged (or it has no area). */
+/* min and max(x, 0) of finite values (sw_mesh_force_ex checks every
+ * vertex): fmin/fmax are libm calls unless -ffinite-math-only, 3 % of a
+ * whole `sidewind force` run in calls (issue 18); these compile to minsd/maxsd. */
+static inline double min3(double a, double b, double c)
+{
+    double m = a < b ? a : b;
+    return m < c ? m : c;
+}
+static inline double positive_part(double x) { return x > 0 ? x : 0.0; }
+
 static int tri_element(const double *x, const double *V, const double *W, const double *O, double surface_z,
                        sw_dh_mode mode, double kg, double vb2, double e[B_N])
 {
@@ -483,7 +493,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
             zeff = surface_z - dh;
     }
     double zc = zeff - A[2]; /* the surface in local coordinates */
-    if (!(fmin(fmin(p[0][2], p[1][2]), p[2][2]) < zc)) return 0; /* all above */
+    if (!(min3(p[0][2], p[1][2], p[2][2]) < zc)) return 0; /* all above */
 
     double q[4][3];
     int nq = clip_below((const double(*)[3])p, 3, zc, q);
@@ -502,7 +512,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
         }
         sw__cross3(u, w, cr);
         double aj = 0.5 * (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]);
-        double e0 = fmax(zc - v0[2], 0.0), e1 = fmax(zc - v1[2], 0.0), e2 = fmax(zc - v2[2], 0.0);
+        double e0 = positive_part(zc - v0[2]), e1 = positive_part(zc - v1[2]), e2 = positive_part(zc - v2[2]);
         double es = e0 + e1 + e2;
         area += aj;
         dint += aj * es / 3.0;
