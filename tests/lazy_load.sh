@@ -84,5 +84,21 @@ expect_loads "optimize (auto: NLopt), 10 evaluations" "" \
     optimize "$DESIGNS/study-paper-robot.yaml" -o nl --max-evaluations 10 --no-sensitivities --quiet
 expect_loads "optimize --algorithm ipopt, 10 evaluations" "libipopt" \
     optimize "$DESIGNS/study-paper-robot.yaml" -o ip --algorithm ipopt --max-evaluations 10 --no-sensitivities --quiet
+cat >"$TMP/tiny.yaml" <<EOF_STUDY
+name: tiny
+design: $DESIGNS/huang2023.yaml
+terrains: [glass-beads-1mm]
+objective: maximize speed
+variables:
+  motor.speed_rps: {min: 1, max: 2}
+algorithm: nlopt:LN_BOBYQA
+stop:
+  max_evaluations: 2
+sensitivities: false
+cases:
+  - list:
+      - {motor.speed_rps: 1.5}
+EOF_STUDY
+expect_loads "study of one case" "" study tiny.yaml --db tiny.db --jobs 1
 expect_loads "report" "libplplot" report "$DESIGNS/huang2023.yaml" -o r.html
 finish
