@@ -486,11 +486,11 @@ static void test_assimp_missing(void **state)
         else if (strcmp(sw_errmsg(), first)) fail_msg("second call says '%s', first '%s'", sw_errmsg(), first);
     }
     if (strcmp(first, want)) fail_msg("message '%s', want '%s'", first, want);
-    assert_int_equal(atomic_load(&sw__assimp_lib.state), -1);
+    assert_int_equal(sw__assimp_lib.state, -1);
     sw_mesh b = load(stl, 0);
     assert_int_equal(b.n_tri, n_written);
     sw_mesh_free(&b);
-    assert_int_equal(atomic_load(&sw__assimp_lib.state), -1); /* not tried again */
+    assert_int_equal(sw__assimp_lib.state, -1); /* not tried again */
 
     sw__dynlib_test_reset(&sw__assimp_lib, real);
     pthread_t th[4];
@@ -500,7 +500,7 @@ static void test_assimp_missing(void **state)
         assert_int_equal(pthread_join(th[i], &r), 0);
         if (r) fail_msg("thread %d: status %ld", i, (long)(intptr_t)r);
     }
-    assert_int_equal(atomic_load(&sw__assimp_lib.state), 1);
+    assert_int_equal(sw__assimp_lib.state, 1);
 }
 
 int main(void)

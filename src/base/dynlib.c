@@ -1,8 +1,8 @@
 /* The optional-library loader of base/dynlib.h: dlopen by SONAME, dlsym of
- * a symbol list into typed function pointers, once per library under one
- * mutex (an acquire load makes every later call a single read).  A file of
- * its own so that the three clients (assimp: model/assimp.c, Ipopt:
- * optimize/ipopt.c, PLplot: report/plot.c) share one mechanism. */
+ * a symbol list into typed function pointers, once per library, under one
+ * mutex.  A file of its own so that the three clients (assimp:
+ * model/assimp.c, Ipopt: optimize/ipopt.c, PLplot: report/plot.c) share
+ * one mechanism. */
 #define _POSIX_C_SOURCE 200809L
 
 #include "base/dynlib.h"
@@ -51,16 +51,12 @@ static int open_resolve(sw__dynlib *lib)
 
 int sw__dynlib_load(sw__dynlib *lib, const char *purpose)
 {
-    int s = atomic_load_explicit(&lib->state, memory_order_acquire);
-    if (s == 0) {
-        pthread_mutex_lock(&dyn_lock);
-        s = atomic_load_explicit(&lib->state, memory_order_relaxed);
-        if (s == 0) {
-            s = open_resolve(lib);
-            atomic_store_explicit(&lib->state, s, memory_order_release);
-        }
-        pthread_mutex_unlock(&dyn_lock);
-    }
+    /* a mutex on every call, not double-checked locking: the callers load
+     * a mesh, a plot or a problem per call, and thread checkers follow it */
+    pthread_mutex_lock(&dyn_lock);
+    if (lib->state == 0) lib->state = open_resolve(lib);
+    int s = lib->state;
+    pthread_mutex_unlock(&dyn_lock);
     if (s > 0) return SW_OK;
     return sw__seterr(SW_ERR_IO, "%s needs %s (%s), which could not be loaded: %s", purpose, lib->what, lib->soname,
                       lib->why);
@@ -68,7 +64,9 @@ int sw__dynlib_load(sw__dynlib *lib, const char *purpose)
 
 void sw__dynlib_test_reset(sw__dynlib *lib, const char *soname)
 {
+    pthread_mutex_lock(&dyn_lock);
     if (soname) lib->soname = soname;
     lib->why[0] = '\0';
-    atomic_store_explicit(&lib->state, 0, memory_order_release);
+    lib->state = 0;
+    pthread_mutex_unlock(&dyn_lock);
 }

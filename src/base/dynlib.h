@@ -11,7 +11,6 @@
 #ifndef SIDEWIND_BASE_DYNLIB_H
 #define SIDEWIND_BASE_DYNLIB_H
 
-#include <stdatomic.h>
 #include <stddef.h>
 
 /* One symbol: its name and the address of the function-pointer field that
@@ -32,7 +31,7 @@ typedef struct {
     const char *soname;     /* for dlopen(): "libassimp.so.5" */
     const sw__dynsym *syms; /* what to resolve */
     size_t n_syms;
-    atomic_int state;       /* 0 not tried, 1 loaded, -1 failed (set once) */
+    int state;              /* 0 not tried, 1 loaded, -1 failed (set once, under a mutex) */
     char why[384];          /* dlerror()'s text when failed */
 } sw__dynlib;
 
@@ -40,12 +39,13 @@ typedef struct {
 
 /* Open lib and fill its table, the first time; SW_OK, or SW_ERR_IO with
  * "<purpose> needs <what> (<soname>), which could not be loaded: <why>"
- * (purpose: "reading OBJ meshes").  Safe to call from several threads;
- * after the first call, one atomic load. */
+ * (purpose: "reading OBJ meshes").  Safe to call from several threads
+ * (the table is filled before any of them returns SW_OK). */
 int sw__dynlib_load(sw__dynlib *lib, const char *purpose);
 
 /* Tests only: forget what happened and use `soname` from now on (NULL: keep
- * the name).  Not thread-safe; a library once loaded stays mapped. */
+ * the name), while no other thread uses the library; a library once
+ * loaded stays mapped. */
 void sw__dynlib_test_reset(sw__dynlib *lib, const char *soname);
 
 #endif
