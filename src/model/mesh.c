@@ -56,6 +56,7 @@
 
 #include "base/internal.h"
 #include "sidewind/drfm.h"
+#include "model/assimp.h"
 #include "model/stl.h"
 #include "sidewind/mesh.h"
 
@@ -295,16 +296,27 @@ static int collect_scene(const struct aiScene *sc, const char *path, double scal
     return SW_OK;
 }
 
-/* A name that assimp reads as a format other than STL (by its extension). */
+/* 1 for a name that assimp reads as a format other than STL (by its
+ * extension), 0 if not; asking loads assimp, so a status (< 0) if it cannot
+ * be loaded.  A .stl name never loads it (the binary fast path). */
 static int other_format_name(const char *path)
 {
     const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
     if (!dot || (slash && dot < slash) || dot[1] == '\0') return 0;
-    char ext[16];
+    char ext[16], purpose[48];
     size_t n = strlen(dot);
     if (n >= sizeof ext) return 0;
     for (size_t i = 0; i <= n; i++) ext[i] = (char)(dot[i] >= 'A' && dot[i] <= 'Z' ? dot[i] + 32 : dot[i]);
-    return strcmp(ext, ".stl") != 0 && aiIsExtensionSupported(ext) == AI_TRUE;
+    if (!strcmp(ext, ".stl")) return 0;
+    char fmt[16]; /* "OBJ": the extension without its dot, upper case, NUL included */
+    for (size_t i = 0; i < n; i++) {
+        char c = ext[i + 1];
+        fmt[i] = (char)(c >= 'a' && c <= 'z' ? c - 32 : c);
+    }
+    snprintf(purpose, sizeof purpose, "reading %s meshes", fmt);
+    int st = sw__assimp_need(purpose);
+    if (st) return st;
+    return sw__ai.aiIsExtensionSupported(ext) == AI_TRUE;
 }
 
 int sw__mesh_load(sw_mesh *out, const char *path, double scale, int use_assimp)
@@ -319,28 +331,33 @@ int sw__mesh_load(sw_mesh *out, const char *path, double scale, int use_assimp)
     sw__mesh_kind kind = SW__MESH_STL_BINARY;
     uint32_t declared = 0;
     size_t nfacet = 0;
-    int rc = sw__stl_precheck(path, other_format_name(path), &kind, &declared, &nfacet);
+    int other = other_format_name(path);
+    if (other < 0) return other;
+    int rc = sw__stl_precheck(path, other, &kind, &declared, &nfacet);
     if (rc) return rc;
     if (kind == SW__MESH_STL_BINARY && !use_assimp) return sw__stl_read_binary(out, path, declared, scale);
+    if (kind != SW__MESH_OTHER &&
+        (rc = sw__assimp_need(kind == SW__MESH_STL_ASCII ? "reading ASCII STL meshes" : "reading STL through assimp")))
+        return rc;
 
     const struct aiScene *sc;
     if (kind == SW__MESH_OTHER) {
         /* assimp's own file access (an OBJ finds its .mtl beside it);
          * polygons split into triangles, keeping their winding */
-        sc = aiImportFile(path, aiProcess_Triangulate);
+        sc = sw__ai.aiImportFile(path, aiProcess_Triangulate);
     } else {
         stl_io_ctx ctx = {path};
         struct aiFileIO io = {io_open, io_close, (aiUserData)(void *)&ctx};
-        sc = aiImportFileEx("sidewind-input.stl", 0, &io);
+        sc = sw__ai.aiImportFileEx("sidewind-input.stl", 0, &io);
     }
     if (!sc) {
-        const char *e = aiGetErrorString();
+        const char *e = sw__ai.aiGetErrorString();
         return sw__seterr(SW_ERR_PARSE, "%s: not a readable %smesh (assimp: %s)", path,
                           kind == SW__MESH_OTHER ? "" : "STL ", (e && *e) ? e : "no reason given");
     }
     rc = kind == SW__MESH_OTHER ? collect_scene(sc, path, scale, out)
                                 : collect_stl(sc, path, scale, kind, declared, nfacet, out);
-    aiReleaseImport(sc);
+    sw__ai.aiReleaseImport(sc);
     return rc;
 }
 
@@ -433,6 +450,16 @@ static int clip_below(const double p[][3], int n, double zc, double q[][3])
  * about O): its submerged part below the effective free surface (SPEC §3),
  * as normal, velocity, mean depth, area and centre of pressure into
  * e[B_NX..B_CZ].  0 when no part of it is submerged (or it has no area). */
+/* min and max(x, 0) of finite values (sw_mesh_force_ex checks every
+ * vertex): fmin/fmax are libm calls unless -ffinite-math-only, 3 % of a
+ * whole `sidewind force` run in calls (issue 18); these compile to minsd/maxsd. */
+static inline double min3(double a, double b, double c)
+{
+    double m = a < b ? a : b;
+    return m < c ? m : c;
+}
+static inline double positive_part(double x) { return x > 0 ? x : 0.0; }
+
 static int tri_element(const double *x, const double *V, const double *W, const double *O, double surface_z,
                        sw_dh_mode mode, double kg, double vb2, double e[B_N])
 {
@@ -466,7 +493,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
             zeff = surface_z - dh;
     }
     double zc = zeff - A[2]; /* the surface in local coordinates */
-    if (!(fmin(fmin(p[0][2], p[1][2]), p[2][2]) < zc)) return 0; /* all above */
+    if (!(min3(p[0][2], p[1][2], p[2][2]) < zc)) return 0; /* all above */
 
     double q[4][3];
     int nq = clip_below((const double(*)[3])p, 3, zc, q);
@@ -485,7 +512,7 @@ static int tri_element(const double *x, const double *V, const double *W, const 
         }
         sw__cross3(u, w, cr);
         double aj = 0.5 * (cr[0] * nrm[0] + cr[1] * nrm[1] + cr[2] * nrm[2]);
-        double e0 = fmax(zc - v0[2], 0.0), e1 = fmax(zc - v1[2], 0.0), e2 = fmax(zc - v2[2], 0.0);
+        double e0 = positive_part(zc - v0[2]), e1 = positive_part(zc - v1[2]), e2 = positive_part(zc - v2[2]);
         double es = e0 + e1 + e2;
         area += aj;
         dint += aj * es / 3.0;
