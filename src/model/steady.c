@@ -10,6 +10,7 @@
 
 #include "base/internal.h"
 #include "model/cycle.h"
+#include "model/steady_step.h"
 
 typedef sw__cycle ctx;
 typedef sw__cycle_out eval_out;
@@ -768,4 +769,10 @@ done:
     sw__cycle_free(&c);
     sw__cycle_free(&cc);
     return st;
+}
+
+/* For model/steady_step.c: the quantities at a predicted state. */
+void sw__steady_fill(sw__cycle *c, sw_steady_result *o, double vx, double vy, double h, const sw__cycle_out *e)
+{
+    fill_result(c, o, vx, vy, h, e);
 }

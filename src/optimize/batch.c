@@ -39,7 +39,7 @@ int sw__opt_rec_better(const problem *p, const sw_opt_record *a, const sw_opt_re
     return 0;
 }
 
-static void y_to_x(const combo_ctx *c, const double *y, double *x)
+void sw__opt_y_to_x(const combo_ctx *c, const double *y, double *x)
 {
     const problem *p = c->p;
     memcpy(x, c->xfix, sizeof c->xfix);
@@ -70,14 +70,14 @@ int sw__opt_check_stop(combo_ctx *c)
     return c->stop;
 }
 
-static void note_progress(problem *p, const sw_opt_record *rec)
+static void note_progress(problem *p, const sw_opt_record *rec, int predicted)
 {
     long n;
 #pragma omp atomic capture
     n = ++p->evals;
 #pragma omp critical(sw_opt_progress)
     {
-        if (is_feasible(rec->status) && isfinite(rec->objective) &&
+        if (!predicted && is_feasible(rec->status) && isfinite(rec->objective) &&
             (isnan(p->best_obj) || (p->sense < 0 ? rec->objective > p->best_obj : rec->objective < p->best_obj)))
             p->best_obj = rec->objective;
         if (p->progress) {
@@ -95,7 +95,7 @@ static long find_cached(const combo_ctx *c, const double *y)
     int nc = c->p->nc;
     /* recent points first: the algorithms ask again for the point they just had */
     for (size_t k = c->nh; k-- > 0 && c->nh - k <= 64;)
-        if (!memcmp(c->ys + k * (size_t)(nc > 0 ? nc : 1), y, (size_t)nc * sizeof *y)) return (long)k;
+        if (!c->pred[k] && !memcmp(c->ys + k * (size_t)(nc > 0 ? nc : 1), y, (size_t)nc * sizeof *y)) return (long)k;
     return -1;
 }
 
@@ -111,11 +111,32 @@ static int hist_grow(combo_ctx *c, size_t need)
     double *ys = realloc(c->ys, cap * (size_t)nc * sizeof *ys);
     if (!ys) return -1;
     c->ys = ys;
+    unsigned char *pr = realloc(c->pred, cap);
+    if (!pr) return -1;
+    c->pred = pr;
     c->cap = cap;
     return 0;
 }
 
-void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx)
+const opt_states *sw__opt_states_of(const combo_ctx *c, long k)
+{
+    for (int i = 0; c->states && i < OPT_STATES; i++)
+        if (c->states[i].index1 == k + 1) return &c->states[i];
+    return NULL;
+}
+
+/* A slot for the states of the point about to be recorded at history index k. */
+static opt_states *states_slot(combo_ctx *c, long k)
+{
+    if (!c->states && !(c->states = calloc(OPT_STATES, sizeof *c->states))) return NULL;
+    opt_states *s = &c->states[c->states_next];
+    c->states_next = (c->states_next + 1) % OPT_STATES;
+    s->index1 = k + 1;
+    return s;
+}
+
+/* sw__opt_batch; lin: every point predicted from it (records marked). */
+static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin)
 {
     problem *p = c->p;
     int nc = p->nc;
@@ -133,7 +154,9 @@ void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, lo
     sw__opt_check_stop(c);
     long room = c->budget - (long)c->nh;
     for (int j = 0; j < n; j++) {
-        idx[j] = find_cached(c, ys + (size_t)j * nc);
+        /* predictions never take a solved point's record: a central
+         * difference of one of each is only first-order accurate */
+        idx[j] = lin ? -1 : find_cached(c, ys + (size_t)j * nc);
         /* the same point twice in one batch: evaluate it once */
         for (int i = 0; idx[j] < 0 && i < j; i++)
             if (idx[i] <= -2 && !memcmp(ys + (size_t)i * nc, ys + (size_t)j * nc, (size_t)nc * sizeof *ys)) idx[j] = idx[i];
@@ -146,11 +169,15 @@ void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, lo
         idx[j] = -2 - ntodo;
         todo[ntodo++] = j;
     }
+    /* a point evaluated alone keeps its states (a stencil's centre, values.c) */
+    opt_states *keep = ntodo == 1 && !lin ? states_slot(c, (long)c->nh) : NULL;
 #pragma omp parallel for num_threads(p->nthreads) schedule(dynamic, 1) if (ntodo > 1 && !omp_in_parallel())
     for (int t = 0; t < ntodo; t++) {
         double x[SW_OPT_MAX_VARS];
-        y_to_x(c, ys + (size_t)todo[t] * nc, x);
-        sw__opt_eval_point(p, x, &pts[t], NULL, NULL);
+        sw__opt_y_to_x(c, ys + (size_t)todo[t] * nc, x);
+        if (lin) sw__opt_eval_point_from(p, x, &pts[t], lin);
+        else if (keep) sw__opt_eval_point(p, x, &pts[t], &keep->d, keep->rs);
+        else sw__opt_eval_point(p, x, &pts[t], NULL, NULL);
     }
     long base = (long)c->nh;
     for (int t = 0; t < ntodo; t++) {
@@ -161,14 +188,25 @@ void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, lo
         r->combination = c->combo;
         r->index = (long)c->nh;
         if (nc > 0) memcpy(c->ys + c->nh * (size_t)nc, ys + (size_t)todo[t] * nc, (size_t)nc * sizeof *ys);
-        if (c->best < 0 || sw__opt_rec_better(p, r, &c->hist[c->best])) c->best = (long)c->nh;
+        c->pred[c->nh] = lin != NULL;
+        if (!lin && (c->best < 0 || sw__opt_rec_better(p, r, &c->hist[c->best]))) c->best = (long)c->nh;
         c->nh++;
-        note_progress(p, r);
+        note_progress(p, r, lin != NULL);
     }
     for (int j = 0; j < n; j++)
         if (idx[j] <= -2) idx[j] = base + (-2 - idx[j]);
     free(todo);
     free(pts);
+}
+
+void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx)
+{
+    batch_run(c, n, ys, stage, idx, NULL);
+}
+
+void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin)
+{
+    batch_run(c, n, ys, stage, idx, lin);
 }
 
 long sw__opt_eval1(combo_ctx *c, const double *y, sw_opt_stage stage)
@@ -216,5 +254,7 @@ void sw__opt_combo_free(combo_ctx *c)
     free(c->hist);
     free(c->ys);
     free(c->runs);
+    free(c->pred);
+    free(c->states);
     memset(c, 0, sizeof *c);
 }

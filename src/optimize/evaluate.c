@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "model/steady_step.h"
 #include "sidewind/parts.h"
 #include "sidewind/quantities.h"
 #include "optimize/internal.h"
@@ -49,9 +50,10 @@ static void eval_clear(const problem *p, const double *x, point *pt)
     for (int j = 0; j < SW_OPT_MAX_CONSTRAINTS; j++) rec->constraint[j] = NAN;
 }
 
-/* The steady state on every terrain (in parallel); the record gets each
- * terrain's speed, stuck flag and margin, or why a terrain failed. */
-static void eval_solve(const problem *p, const sw_design *d, point *pt, sw_steady_result *rs)
+/* The steady state on every terrain (in parallel), solved, or predicted
+ * from lin[k]; the record gets each terrain's speed, stuck flag and margin,
+ * or why a terrain failed. */
+static void eval_solve(const problem *p, const sw_design *d, point *pt, sw_steady_result *rs, const sw__steady_lin *lin)
 {
     const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
@@ -60,7 +62,8 @@ static void eval_solve(const problem *p, const sw_design *d, point *pt, sw_stead
     char msgs[SW_OPT_MAX_TERRAINS][SW_OPT_MSG_MAX];
 #pragma omp parallel for num_threads(p->nthreads) schedule(static, 1) if (nt > 1 && !omp_in_parallel())
     for (int k = 0; k < nt; k++) {
-        sts[k] = sw_steady_solve(&rs[k], d, &s->terrains[k], &s->model);
+        if (lin) sts[k] = sw__steady_predict(&rs[k], &lin[k], d, &s->terrains[k], &s->model);
+        else sts[k] = sw_steady_solve(&rs[k], d, &s->terrains[k], &s->model);
         msgs[k][0] = '\0';
         if (sts[k]) snprintf(msgs[k], sizeof msgs[k], "%.190s", rs[k].message[0] ? rs[k].message : sw_errmsg());
     }
@@ -199,7 +202,45 @@ int sw_problem_design(sw_design *out, const sw_problem *s, const double *x)
     return sw_parts_resolve_mass(out, NULL);
 }
 
+/* Whether quantity row q is one of the solver's own (no derivative a
+ * prediction gives: the stick margin needs the stick test). */
+static int solver_qty(int q)
+{
+    return q == SW_Q_STICK_MARGIN || q == SW_Q_ITERATIONS || q == SW_Q_EVALUATIONS || q == SW_Q_RESIDUAL ||
+           q == SW_Q_CONVERGED || q == SW_Q_STUCK;
+}
+
+static int terms_predictable(const sw_objective *o)
+{
+    for (int i = 0; i < o->n_terms; i++)
+        if (solver_qty(sw__objective_qty_find(o->terms[i].quantity))) return 0;
+    return 1;
+}
+
+int sw__opt_predictable(const problem *p)
+{
+    if (p->s->model.yaw_free || !terms_predictable(&p->s->objective)) return 0;
+    for (int j = 0; j < p->ncons; j++) {
+        if (p->crt[j].expr ? !terms_predictable(&p->crt[j].ex) : solver_qty(p->crt[j].q)) return 0;
+    }
+    return 1;
+}
+
+static void eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out,
+                       const sw__steady_lin *lin);
+
 void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out)
+{
+    eval_point(p, x, pt, dout, rs_out, NULL);
+}
+
+void sw__opt_eval_point_from(const problem *p, const double *x, point *pt, const sw__steady_lin *lin)
+{
+    eval_point(p, x, pt, NULL, NULL, lin);
+}
+
+static void eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out,
+                       const sw__steady_lin *lin)
 {
     const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
@@ -232,7 +273,7 @@ void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design 
     } else {
         sw_steady_result rsl[SW_OPT_MAX_TERRAINS];
         sw_steady_result *rs = rs_out ? rs_out : rsl;
-        eval_solve(p, &d, pt, rs);
+        eval_solve(p, &d, pt, rs, lin);
         if (!pt->failed) {
             eval_results(p, &d, &dv, rs, rec);
             eval_objective(p, &d, &dv, rs, pt);

@@ -146,6 +146,15 @@ static inline int is_feasible(sw_eval_status s) { return s == SW_EVAL_OK || s ==
  * Pure: safe to call from several threads.  dout and rs_out (if not NULL)
  * get the design and the steady states. */
 void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out);
+/* The same with each terrain's steady state predicted from lin[k] (the
+ * centre's linearization, model/steady_step.h) instead of solved. */
+typedef struct sw__steady_lin sw__steady_lin;
+void sw__opt_eval_point_from(const problem *p, const double *x, point *pt, const sw__steady_lin *lin);
+/* Whether the stencils of p may be predicted from a centre (docs/optimize.md,
+ * "Gradients"): no free yaw, and no quantity of the solver itself (stick
+ * margin, iterations, evaluations, residual, converged, stuck) in the
+ * objective or the constraints. */
+int sw__opt_predictable(const problem *p);
 /* The merit the optimizers minimise (scaled); penalty: add the exact penalty. */
 double sw__opt_merit(const problem *p, const point *pt, int penalty);
 
@@ -167,7 +176,20 @@ typedef struct combo_ctx {
     int ip_iters;
     sw_opt_run *runs;
     int nruns, runs_cap;
+    unsigned char *pred;          /* per record: 1 predicted (a stencil point, values.c):
+                                   * never the best, never a cache hit */
+    struct opt_states *states;    /* the steady states of the last points evaluated alone */
+    int states_next;
 } combo_ctx;
+
+/* The design and steady states of one point evaluated alone (batch.c keeps
+ * the last OPT_STATES, for the stencils' centres). */
+#define OPT_STATES 4
+typedef struct opt_states {
+    long index1; /* history index + 1; 0: empty */
+    sw_design d;
+    sw_steady_result rs[SW_OPT_MAX_TERRAINS];
+} opt_states;
 
 /* a strictly better than b */
 int sw__opt_rec_better(const problem *p, const sw_opt_record *a, const sw_opt_record *b);
@@ -177,6 +199,13 @@ int sw__opt_check_stop(combo_ctx *c);
  * history in order; points seen recently are not evaluated again.  idx[j]
  * gets the history index, or -1 when the run had to stop first. */
 void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx);
+/* sw__opt_batch with every point predicted from lin (one per terrain):
+ * the records are marked predicted. */
+void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin);
+/* The states kept for history index k, or NULL. */
+const opt_states *sw__opt_states_of(const combo_ctx *c, long k);
+/* The variables (file units) of scaled point y. */
+void sw__opt_y_to_x(const combo_ctx *c, const double *y, double *x);
 /* One point: its history index, or -1. */
 long sw__opt_eval1(combo_ctx *c, const double *y, sw_opt_stage stage);
 /* Record a local run of the combination. */

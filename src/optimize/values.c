@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "model/steady_step.h"
 #include "optimize/internal.h"
 
 /* ---- values handed to the algorithms ------------------------------------------------ */
@@ -61,6 +62,40 @@ void sw__opt_extract(const combo_ctx *c, const sw_opt_record *r, int what, doubl
     }
 }
 
+/* The linearization of every terrain's steady state at the centre (history
+ * index i0, point y) for the stencil's predictions, when they apply: the
+ * problem predictable, the centre evaluated and moving on every terrain.
+ * Its states are those kept by batch.c, or solved again (the same numbers:
+ * the solve is deterministic; not recorded).  1 with lin filled, else 0. */
+static int centre_lin(combo_ctx *c, long i0, const double *y, sw__steady_lin *lin)
+{
+    const problem *p = c->p;
+    const sw_problem *s = p->s;
+    sw_eval_status st = c->hist[i0].status;
+    if (!sw__opt_predictable(p) || (st != SW_EVAL_OK && st != SW_EVAL_INFEASIBLE)) return 0;
+    const opt_states *ks = sw__opt_states_of(c, i0);
+    opt_states *own = NULL;
+    if (!ks) {
+        if (!(own = malloc(sizeof *own))) return 0;
+        double x[SW_OPT_MAX_VARS];
+        point pt;
+        sw__opt_y_to_x(c, y, x);
+        sw__opt_eval_point(p, x, &pt, &own->d, own->rs);
+        ks = own;
+        if (pt.failed) {
+            free(own);
+            return 0;
+        }
+    }
+    int ok = 1;
+    for (int k = 0; k < s->n_terrains && ok; k++)
+        ok = sw__steady_linearizable(&ks->rs[k], &s->model) &&
+             sw__steady_linearize(&lin[k], &ks->d, &s->terrains[k], &s->model, &ks->rs[k]) == SW_OK;
+    if (!ok) sw_errclear();
+    free(own);
+    return ok;
+}
+
 /* Finite differences in y of the values `what` at y: central with step
  * SW_OPT_FD_STEP (truncation ~h^2 f''' against solver noise ~1e-12 / h,
  * both ~1e-8 here: docs/optimize.md), second-order one-sided within a step
@@ -98,8 +133,16 @@ int sw__opt_fd(combo_ctx *c, const double *y, int what, double *d)
             b[i] = yi - 2 * h;
         }
     }
-    sw__opt_batch(c, np, ys, SW_STAGE_GRADIENT, idx);
+    /* the centre first; then the stencil predicted from its states by the
+     * implicit function theorem (model/steady_step.h) where that applies,
+     * else solved (docs/optimize.md, "Gradients") */
+    sw__opt_batch(c, 1, ys, SW_STAGE_GRADIENT, idx);
     if (idx[0] < 0 || is_failed(c->hist[idx[0]].status)) goto done;
+    sw__steady_lin lin[SW_OPT_MAX_TERRAINS];
+    if (np > 1 && centre_lin(c, idx[0], y, lin))
+        sw__opt_batch_from(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1, lin);
+    else if (np > 1)
+        sw__opt_batch(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1);
     sw__opt_extract(c, &c->hist[idx[0]], what, f0);
     for (int i = 0; i < nc; i++) {
         long ia = idx[1 + 2 * i], ib = idx[2 + 2 * i];
