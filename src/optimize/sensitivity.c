@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "base/internal.h"
+#include "model/steady_step.h"
 #include "optimize/internal.h"
 #include "sidewind/text.h"
 
@@ -123,14 +124,35 @@ typedef struct task {
     point pt;
 } task;
 
-/* Evaluate every task (in parallel; each has its own problem). */
+/* Evaluate every task (in parallel; each has its own problem): the centre
+ * (task 0) first, solved; the others predicted from its states by the
+ * implicit function theorem (model/steady_step.h) where that applies (the
+ * problem predictable, the centre moving on every terrain), else solved.
+ * Predictions still show a kink of the force in p within the step: the
+ * smoothness check compares the steps h and 2h of predictions. */
 static void run_tasks(task *t, int n, int nthreads)
 {
+    if (n < 1 || !t[0].p) return;
+    const problem *p0 = t[0].p;
+    const sw_problem *s = p0->s;
+    sw_design d0;
+    sw_steady_result *rs = calloc(SW_OPT_MAX_TERRAINS, sizeof *rs);
+    sw__steady_lin *lin = calloc(SW_OPT_MAX_TERRAINS, sizeof *lin);
+    int use = rs && lin && sw__opt_predictable(p0);
+    sw__opt_eval_point(p0, t[0].x, &t[0].pt, &d0, rs);
+    use = use && !t[0].pt.failed;
+    for (int k = 0; use && k < s->n_terrains; k++)
+        use = sw__steady_linearizable(&rs[k], &s->model) &&
+              sw__steady_linearize(&lin[k], &d0, &s->terrains[k], &s->model, &rs[k]) == SW_OK;
+    if (!use) sw_errclear();
 #pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
-    for (int k = 0; k < n; k++) {
+    for (int k = 1; k < n; k++) {
         if (!t[k].p) continue;
-        sw__opt_eval_point(t[k].p, t[k].x, &t[k].pt, NULL, NULL);
+        if (use) sw__opt_eval_point_from(t[k].p, t[k].x, &t[k].pt, lin);
+        else sw__opt_eval_point(t[k].p, t[k].x, &t[k].pt, NULL, NULL);
     }
+    free(rs);
+    free(lin);
 }
 
 /* Evaluated and moving on every terrain (a stencil point past an active
