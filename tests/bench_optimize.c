@@ -50,10 +50,44 @@ static int bench(const sw_problem *s, const char *alg, int repeat, double *media
 
 static void row(const char *study, const char *alg, double t, const sw_opt_result *r, const sw_problem *s)
 {
-    printf("| %s | %s | %.3f s | %ld (%ld failed) | %.4f |", study, alg, t, r->evaluations, r->failed,
-           r->best.objective);
-    for (int i = 0; i < s->n_vars; i++) printf(" %s %.5g%s", s->vars[i].key, r->best.x[i], i + 1 < s->n_vars ? "," : "");
+    long ng = 0;
+    for (size_t i = 0; i < r->n_history; i++) ng += r->history[i].stage == SW_STAGE_GRADIENT;
+    printf("| %s | %s | %.3f s | %ld (%ld failed) | %ld | %.3f s | %.4f |", study, alg, t, r->evaluations, r->failed,
+           ng, r->sensitivity ? r->sensitivity->wall_time : 0.0, r->best.objective);
+    for (int i = 0; i < s->n_vars; i++) printf(" %s %.8g%s", s->vars[i].key, r->best.x[i], i + 1 < s->n_vars ? "," : "");
     printf(" |\n");
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The gradient stage alone: sw_problem_gradient (what LD_ and Ipopt are
+ * handed) at x, median wall time of `repeat` calls. */
+static void gradient_row(const char *study, const sw_problem *s, const double *x, int repeat)
+{
+    double *w = malloc((size_t)repeat * sizeof *w), g[SW_OPT_MAX_VARS];
+    if (!w) return;
+    for (int i = 0; i < repeat; i++) {
+        double t0 = now();
+        if (sw_problem_gradient(g, NULL, NULL, s, x)) {
+            printf("| %s | gradient failed: %s |\n", study, sw_errmsg());
+            free(w);
+            return;
+        }
+        w[i] = now() - t0;
+    }
+    qsort(w, (size_t)repeat, sizeof *w, cmp);
+    int nc = 0;
+    for (int i = 0; i < s->n_vars; i++) nc += !s->vars[i].discrete;
+    printf("| %s | sw_problem_gradient at the best point (median of %d) | %.3f ms | %d | %d | - | - | d objective / dx:",
+           study, repeat, 1e3 * w[repeat / 2], 1 + 2 * nc, 2 * nc);
+    for (int i = 0; i < nc; i++) printf(" %.10g", g[i]);
+    printf(" |\n");
+    free(w);
 }
 
 int main(int argc, char **argv)
@@ -78,8 +112,10 @@ int main(int argc, char **argv)
     const char *algs_full[] = {NULL, "ipopt", "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "nlopt:GN_ISRES",
                                "nlopt:GN_ORIG_DIRECT_L"};
     int nalg = quick ? 1 : (int)(sizeof algs_full / sizeof algs_full[0]);
-    printf("| study | algorithm | wall time (median of %d) | evaluations | best objective | best point |\n", repeat);
-    printf("|---|---|---|---|---|---|\n");
+    printf("| study | algorithm | wall time (median of %d) | evaluations | of them gradient stencils | sensitivities | best "
+           "objective | best point |\n",
+           repeat);
+    printf("|---|---|---|---|---|---|---|---|\n");
     int rc = 0;
     for (int k = 0; k < 2; k++) {
         char path[1400];
@@ -105,6 +141,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "bench_optimize: %s with %s found no feasible design\n", names[k], label);
                 if (!algs_full[a]) rc = 1;
             }
+            if (a == 0 && r->found) gradient_row(names[k], &s, r->best.x, quick ? 3 : 21);
             sw_opt_result_free(r);
         }
     }
