@@ -4,8 +4,10 @@
  * others, over repeated runs: wall time (median) and evaluations.  Target:
  * the paper-robot study in <= 10 s on the project's 2-core machine.
  *
- *   bench_optimize [--quick] [--repeat N] [DESIGNS_DIR]
+ *   bench_optimize [--quick] [--gradients] [--repeat N] [DESIGNS_DIR]
  *
+ * --gradients runs only the study's algorithm and ipopt (the one that uses
+ * the gradient stencils).
  * --quick (the ctest smoke run) runs each study once with its own
  * algorithm and fails if the paper-robot study takes more than 10 s. */
 #define _POSIX_C_SOURCE 200809L
@@ -92,10 +94,11 @@ static void gradient_row(const char *study, const sw_problem *s, const double *x
 
 int main(int argc, char **argv)
 {
-    int quick = 0, repeat = 5;
+    int quick = 0, repeat = 5, grads = 0;
     const char *dir = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick")) quick = 1;
+        else if (!strcmp(argv[i], "--gradients")) grads = 1;
         else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atoi(argv[++i]);
         else dir = argv[i];
     }
@@ -111,7 +114,7 @@ int main(int argc, char **argv)
     const char *names[] = {"paper-robot", "geometry"};
     const char *algs_full[] = {NULL, "ipopt", "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "nlopt:GN_ISRES",
                                "nlopt:GN_ORIG_DIRECT_L"};
-    int nalg = quick ? 1 : (int)(sizeof algs_full / sizeof algs_full[0]);
+    int nalg = quick ? 1 : grads ? 2 : (int)(sizeof algs_full / sizeof algs_full[0]);
     printf("| study | algorithm | wall time (median of %d) | evaluations | of them gradient stencils | sensitivities | best "
            "objective | best point |\n",
            repeat);

@@ -90,12 +90,14 @@ static void note_progress(problem *p, const sw_opt_record *rec, int predicted)
     }
 }
 
-static long find_cached(const combo_ctx *c, const double *y)
+/* A recent record of y made the same way (solved: from = -1; predicted
+ * from the same centre), or -1. */
+static long find_cached(const combo_ctx *c, const double *y, long from)
 {
     int nc = c->p->nc;
     /* recent points first: the algorithms ask again for the point they just had */
     for (size_t k = c->nh; k-- > 0 && c->nh - k <= 64;)
-        if (!c->pred[k] && !memcmp(c->ys + k * (size_t)(nc > 0 ? nc : 1), y, (size_t)nc * sizeof *y)) return (long)k;
+        if (c->from[k] == from && !memcmp(c->ys + k * (size_t)(nc > 0 ? nc : 1), y, (size_t)nc * sizeof *y)) return (long)k;
     return -1;
 }
 
@@ -111,9 +113,9 @@ static int hist_grow(combo_ctx *c, size_t need)
     double *ys = realloc(c->ys, cap * (size_t)nc * sizeof *ys);
     if (!ys) return -1;
     c->ys = ys;
-    unsigned char *pr = realloc(c->pred, cap);
-    if (!pr) return -1;
-    c->pred = pr;
+    long *fr = realloc(c->from, cap * sizeof *fr);
+    if (!fr) return -1;
+    c->from = fr;
     c->cap = cap;
     return 0;
 }
@@ -136,7 +138,8 @@ static opt_states *states_slot(combo_ctx *c, long k)
 }
 
 /* sw__opt_batch; lin: every point predicted from it (records marked). */
-static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin)
+static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin,
+                      long from)
 {
     problem *p = c->p;
     int nc = p->nc;
@@ -154,9 +157,10 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
     sw__opt_check_stop(c);
     long room = c->budget - (long)c->nh;
     for (int j = 0; j < n; j++) {
-        /* predictions never take a solved point's record: a central
-         * difference of one of each is only first-order accurate */
-        idx[j] = lin ? -1 : find_cached(c, ys + (size_t)j * nc);
+        /* predictions never take a solved point's record (a central
+         * difference of one of each is only first-order accurate), nor one
+         * predicted from another centre */
+        idx[j] = find_cached(c, ys + (size_t)j * nc, lin ? from : -1);
         /* the same point twice in one batch: evaluate it once */
         for (int i = 0; idx[j] < 0 && i < j; i++)
             if (idx[i] <= -2 && !memcmp(ys + (size_t)i * nc, ys + (size_t)j * nc, (size_t)nc * sizeof *ys)) idx[j] = idx[i];
@@ -188,7 +192,7 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
         r->combination = c->combo;
         r->index = (long)c->nh;
         if (nc > 0) memcpy(c->ys + c->nh * (size_t)nc, ys + (size_t)todo[t] * nc, (size_t)nc * sizeof *ys);
-        c->pred[c->nh] = lin != NULL;
+        c->from[c->nh] = lin ? from : -1;
         if (!lin && (c->best < 0 || sw__opt_rec_better(p, r, &c->hist[c->best]))) c->best = (long)c->nh;
         c->nh++;
         note_progress(p, r, lin != NULL);
@@ -201,12 +205,13 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
 
 void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx)
 {
-    batch_run(c, n, ys, stage, idx, NULL);
+    batch_run(c, n, ys, stage, idx, NULL, -1);
 }
 
-void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin)
+void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin,
+                        long centre)
 {
-    batch_run(c, n, ys, stage, idx, lin);
+    batch_run(c, n, ys, stage, idx, lin, centre);
 }
 
 long sw__opt_eval1(combo_ctx *c, const double *y, sw_opt_stage stage)
@@ -254,7 +259,7 @@ void sw__opt_combo_free(combo_ctx *c)
     free(c->hist);
     free(c->ys);
     free(c->runs);
-    free(c->pred);
+    free(c->from);
     free(c->states);
     memset(c, 0, sizeof *c);
 }

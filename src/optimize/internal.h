@@ -176,8 +176,9 @@ typedef struct combo_ctx {
     int ip_iters;
     sw_opt_run *runs;
     int nruns, runs_cap;
-    unsigned char *pred;          /* per record: 1 predicted (a stencil point, values.c):
-                                   * never the best, never a cache hit */
+    long *from;                   /* per record: -1 solved; else predicted (a stencil
+                                   * point, values.c) from the centre of that index:
+                                   * never the best, a cache hit only for the same centre */
     struct opt_states *states;    /* the steady states of the last points evaluated alone */
     int states_next;
 } combo_ctx;
@@ -199,9 +200,11 @@ int sw__opt_check_stop(combo_ctx *c);
  * history in order; points seen recently are not evaluated again.  idx[j]
  * gets the history index, or -1 when the run had to stop first. */
 void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx);
-/* sw__opt_batch with every point predicted from lin (one per terrain):
- * the records are marked predicted. */
-void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin);
+/* sw__opt_batch with every point predicted from lin (one per terrain), the
+ * linearization at the centre of history index centre: the records are
+ * marked predicted from it. */
+void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin,
+                        long centre);
 /* The states kept for history index k, or NULL. */
 const opt_states *sw__opt_states_of(const combo_ctx *c, long k);
 /* The variables (file units) of scaled point y. */

@@ -140,7 +140,7 @@ int sw__opt_fd(combo_ctx *c, const double *y, int what, double *d)
     if (idx[0] < 0 || is_failed(c->hist[idx[0]].status)) goto done;
     sw__steady_lin lin[SW_OPT_MAX_TERRAINS];
     if (np > 1 && centre_lin(c, idx[0], y, lin))
-        sw__opt_batch_from(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1, lin);
+        sw__opt_batch_from(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1, lin, idx[0]);
     else if (np > 1)
         sw__opt_batch(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1);
     sw__opt_extract(c, &c->hist[idx[0]], what, f0);
