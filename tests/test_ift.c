@@ -28,6 +28,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -156,6 +157,29 @@ static void test_other_design_terrain(void **state)
     assert_int_equal(done, 1);
 }
 
+/* The paper's robot (designs/huang2023.yaml) at 20 deg and 2 rev/s: where
+ * the force depends strongly on the motor speed, one chord step left
+ * 1.7e-5 relative in d speed / d motor speed at this step (the odd O(h^3)
+ * part of its error); two leave 1e-7. */
+static void test_paper_robot(void **state)
+{
+    (void)state;
+    const char *src = getenv("SW_SOURCE_DIR");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/designs/huang2023.yaml", src && *src ? src : ".");
+    sw_design d;
+    assert_int_equal(sw_design_load(&d, path), SW_OK);
+    assert_int_equal(sw_design_set(&d, "anchor.slope_deg", 20.0), SW_OK);
+    assert_int_equal(sw_design_set(&d, "motor.speed_rps", 2.0), SW_OK);
+    sw_terrain t;
+    sw_terrain_default(&t);
+    /* not rod.length_mm: there the re-solved differences at h and 2h differ
+     * by 1.7e-5 (rough at this step; the prediction agrees with the h one
+     * to 4e-9 all the same) */
+    for (int k = 0; k < NP; k++)
+        if (strcmp(params[k].key, "rod.length_mm")) check_param("huang2023, 20 deg, 2 rps", &d, &t, &params[k]);
+}
+
 /* The objective at x, re-solved (sw_problem_evaluate solves every point). */
 static double objective_at(const sw_problem *s, const double *x)
 {
@@ -205,6 +229,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_design),
         cmocka_unit_test(test_other_design_terrain),
+        cmocka_unit_test(test_paper_robot),
         cmocka_unit_test(test_problem_gradient),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -3,19 +3,26 @@
  * dx/dp = -J^-1 dr/dp at x* with J = dr/dx at x*.  Instead of forming dr/dp
  * for every parameter (design keys move the mesh, the mass, the anchors;
  * terrain keys the coefficients), a perturbed parameter set p' gets the
- * state of ONE Newton step from the centre, x' = x* - J^-1 r(x*, p'), and
- * its quantities at x' under p'.  x' - x*(p') is O(|p' - p|^2) with the
- * same leading term for p + h and p - h, so central differences of these
- * predictions equal the implicit function theorem's derivative up to
- * O(h^2), at three force evaluations a point instead of a steady solve
- * (~60 and a stick test).  A file of its own because it is the one place a
- * state is predicted rather than solved; steady.c solves. */
+ * state of a Newton step from the centre, x' = x* - J^-1 r(x*, p'), and a
+ * second chord step with the same J, and its quantities there under p'.
+ * x' - x*(p') is O(|p' - p|^2) with the same leading term for p + h and
+ * p - h, so central differences of these predictions equal the implicit
+ * function theorem's derivative up to O(h^2); the chord step removes most
+ * of the odd O(h^3) part the difference keeps.  Four force evaluations a
+ * point instead of a steady solve (~60 and a stick test).  A file of its
+ * own because it is the one place a state is predicted rather than solved;
+ * steady.c solves. */
 #include <math.h>
 #include <string.h>
 
 #include "base/internal.h"
 #include "model/cycle.h"
 #include "model/steady_step.h"
+
+/* Chord steps of a prediction (sw__steady_predict). */
+#ifndef PREDICT_STEPS
+#define PREDICT_STEPS 2
+#endif
 
 int sw__steady_linearizable(const sw_steady_result *r, const sw_model_options *opt)
 {
@@ -105,16 +112,25 @@ int sw__steady_predict(sw_steady_result *out, const sw__steady_lin *L, const sw_
     double x[3] = {r0->vx, r0->vy, r0->ride_height}, b[3], dx[3], J[3][3];
     sw__cycle_out e;
     sw__cycle_evaluate(&c, x[0], x[1], x[2], &e);
-    b[0] = -e.F[0];
-    b[1] = -e.F[1];
-    b[2] = -(e.F[2] - c.mg);
-    memcpy(J, L->J, sizeof J);
-    if (solve3(J, b, dx)) {
-        sw__cycle_free(&c);
-        return sw__seterr(SW_ERR_NO_STEADY, "the Jacobian of the force at the centre is singular");
+    /* PREDICT_STEPS chord steps with the centre's Jacobian: the first is
+     * the implicit function theorem's; its error is O(h^2), with an odd
+     * O(h^3) part that a central difference keeps (at 1e-4 steps up to
+     * 2e-5 relative where the force depends strongly on p, the motor
+     * speed), and the second multiplies that error by |I - J0^-1 J(p')| =
+     * O(h): one force evaluation more for a derivative as good as a
+     * re-solved one */
+    for (int it = 0; it < PREDICT_STEPS; it++) {
+        b[0] = -e.F[0];
+        b[1] = -e.F[1];
+        b[2] = -(e.F[2] - c.mg);
+        memcpy(J, L->J, sizeof J);
+        if (solve3(J, b, dx)) {
+            sw__cycle_free(&c);
+            return sw__seterr(SW_ERR_NO_STEADY, "the Jacobian of the force at the centre is singular");
+        }
+        for (int k = 0; k < 3; k++) x[k] += dx[k];
+        sw__cycle_evaluate(&c, x[0], x[1], x[2], &e);
     }
-    for (int k = 0; k < 3; k++) x[k] += dx[k];
-    sw__cycle_evaluate(&c, x[0], x[1], x[2], &e);
     sw__steady_fill(&c, out, x[0], x[1], x[2], &e);
     out->converged = 1;
     out->stick_margin = r0->stick_margin;

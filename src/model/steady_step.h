@@ -26,7 +26,8 @@ int sw__steady_linearizable(const sw_steady_result *r, const sw_model_options *o
 int sw__steady_linearize(sw__steady_lin *out, const sw_design *d, const sw_terrain *t, const sw_model_options *opt,
                          const sw_steady_result *centre);
 /* The steady state for (d, t) predicted from L (d, t validated by the
- * caller, near those of L): x = x0 - J0^-1 r(x0; d, t), every quantity
+ * caller, near those of L): x = x0 - J0^-1 r(x0; d, t) and one chord step
+ * more with J0 (model/steady_step.c), every quantity
  * then evaluated at x for (d, t) as sw_steady_solve does; the stick margin,
  * which needs the stick test, is the centre's.  Its error is second order
  * in the parameters' change and equal for opposite changes, so central
