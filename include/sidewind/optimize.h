@@ -407,7 +407,10 @@ int sw_problem_evaluate(sw_opt_record *out, const sw_problem *s, const double *x
  * constraints of sw_opt_result (the study's, then the implicit ones), over
  * the continuous variables i in study order (nc of them).  Discrete
  * variables keep their value in x.  *n_constraints_out (if not NULL) gets
- * the number of constraint rows.  SW_ERR_NO_STEADY if a stencil point fails. */
+ * the number of constraint rows.  Where the centre moves on every terrain,
+ * the stencil's steady states are predicted from the centre's by the
+ * implicit function theorem (docs/optimize.md, "Gradients"); else they are
+ * solved.  SW_ERR_NO_STEADY if a stencil point fails. */
 int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const sw_problem *s,
                       const double *x);
 
