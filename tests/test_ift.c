@@ -5,7 +5,7 @@
  * design keys (anchor slope, motor speed, helix angle, rod length) and
  * terrain parameters (zeta, C) on two designs and terrains that move; and
  * the optimizer's public gradient (sw_problem_gradient, which predicts its
- * stencil) against re-solved differences.
+ * stencil) against re-solved differences, on one terrain and on two.
  *
  * Step and tolerance.  The relative step is 1e-4 of the parameter (the
  * optimizer's SW_OPT_FD_STEP is 1e-4 of a range).  Truncation of either
@@ -201,8 +201,14 @@ static void test_problem_gradient(void **state)
     sw_problem_init(&s);
     assert_int_equal(sw_problem_add_range(&s, "anchor.slope_deg", 10.0, 30.0), SW_OK);
     assert_int_equal(sw_problem_add_range(&s, "motor.speed_rps", 0.5, 2.5), SW_OK);
-    const double pts[2][2] = {{20.0, 1.0}, {24.0, 1.6}};
-    for (int k = 0; k < 2; k++) {
+    const double pts[3][2] = {{20.0, 1.0}, {24.0, 1.6}, {22.0, 1.3}};
+    for (int k = 0; k < 3; k++) {
+        if (k == 2) { /* two terrains: each predicted from its own centre */
+            s.n_terrains = 2;
+            s.terrains[1] = *sw_terrain_preset_at(1);
+            s.weights[1] = 1.0;
+            assert_int_equal(sw_problem_validate(&s), SW_OK);
+        }
         double x[2] = {pts[k][0], pts[k][1]}, g[2];
         assert_int_equal(sw_problem_gradient(g, NULL, NULL, &s, x), SW_OK);
         const double range[2] = {20.0, 2.0};
@@ -216,8 +222,8 @@ static void test_problem_gradient(void **state)
                 ref[m] = (objective_at(&s, a) - objective_at(&s, b)) / (2 * h);
             }
             double err = fabs(g[i] - ref[0]) / fabs(ref[0]);
-            print_message("gradient at (%g deg, %g rps): d speed / d x%d = %.10g, re-solved %.10g (2h %.10g), rel %.2e\n",
-                          x[0], x[1], i, g[i], ref[0], ref[1], err);
+            print_message("gradient at (%g deg, %g rps, %d terrains): d speed / d x%d = %.10g, re-solved %.10g (2h %.10g), rel %.2e\n",
+                          x[0], x[1], s.n_terrains, i, g[i], ref[0], ref[1], err);
             assert_true(fabs(ref[0] - ref[1]) <= 1e-5 * fabs(ref[0])); /* smooth */
             assert_true(err <= 1e-5);
         }
