@@ -137,7 +137,9 @@ static opt_states *states_slot(combo_ctx *c, long k)
     return s;
 }
 
-/* sw__opt_batch; lin: every point predicted from it (records marked). */
+/* sw__opt_batch; from >= 0: every point predicted from lin, the centre of
+ * that index (records marked); lin NULL only when every point is a cached
+ * prediction from it (sw__opt_cached_all). */
 static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin,
                       long from)
 {
@@ -160,7 +162,7 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
         /* predictions never take a solved point's record (a central
          * difference of one of each is only first-order accurate), nor one
          * predicted from another centre */
-        idx[j] = find_cached(c, ys + (size_t)j * nc, lin ? from : -1);
+        idx[j] = find_cached(c, ys + (size_t)j * nc, from);
         /* the same point twice in one batch: evaluate it once */
         for (int i = 0; idx[j] < 0 && i < j; i++)
             if (idx[i] <= -2 && !memcmp(ys + (size_t)i * nc, ys + (size_t)j * nc, (size_t)nc * sizeof *ys)) idx[j] = idx[i];
@@ -192,7 +194,7 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
         r->combination = c->combo;
         r->index = (long)c->nh;
         if (nc > 0) memcpy(c->ys + c->nh * (size_t)nc, ys + (size_t)todo[t] * nc, (size_t)nc * sizeof *ys);
-        c->from[c->nh] = lin ? from : -1;
+        c->from[c->nh] = lin ? from : -1; /* lin NULL: solved (the caller's guarantee did not hold) */
         if (!lin && (c->best < 0 || sw__opt_rec_better(p, r, &c->hist[c->best]))) c->best = (long)c->nh;
         c->nh++;
         note_progress(p, r, lin != NULL);
@@ -206,6 +208,13 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
 void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx)
 {
     batch_run(c, n, ys, stage, idx, NULL, -1);
+}
+
+int sw__opt_cached_all(const combo_ctx *c, int n, const double *ys, long centre)
+{
+    for (int j = 0; j < n; j++)
+        if (find_cached(c, ys + (size_t)j * c->p->nc, centre) < 0) return 0;
+    return 1;
 }
 
 void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin,

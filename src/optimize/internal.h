@@ -205,6 +205,9 @@ void sw__opt_batch(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, lo
  * marked predicted from it. */
 void sw__opt_batch_from(combo_ctx *c, int n, const double *ys, sw_opt_stage stage, long *idx, const sw__steady_lin *lin,
                         long centre);
+/* Whether each of the n points is a recent record predicted from the
+ * centre of index centre (then sw__opt_batch_from needs no lin). */
+int sw__opt_cached_all(const combo_ctx *c, int n, const double *ys, long centre);
 /* The states kept for history index k, or NULL. */
 const opt_states *sw__opt_states_of(const combo_ctx *c, long k);
 /* The variables (file units) of scaled point y. */

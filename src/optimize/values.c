@@ -139,7 +139,9 @@ int sw__opt_fd(combo_ctx *c, const double *y, int what, double *d)
     sw__opt_batch(c, 1, ys, SW_STAGE_GRADIENT, idx);
     if (idx[0] < 0 || is_failed(c->hist[idx[0]].status)) goto done;
     sw__steady_lin lin[SW_OPT_MAX_TERRAINS];
-    if (np > 1 && centre_lin(c, idx[0], y, lin))
+    if (np > 1 && sw__opt_cached_all(c, np - 1, ys + nc, idx[0])) /* the same gradient asked again (Ipopt) */
+        sw__opt_batch_from(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1, NULL, idx[0]);
+    else if (np > 1 && centre_lin(c, idx[0], y, lin))
         sw__opt_batch_from(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1, lin, idx[0]);
     else if (np > 1)
         sw__opt_batch(c, np - 1, ys + nc, SW_STAGE_GRADIENT, idx + 1);
