@@ -42,7 +42,9 @@
  *   design key, a derived quantity or a steady-state result (worst terrain).
  * - Gradients (Ipopt, NLopt's LD_ algorithms) are central differences in y
  *   with step SW_OPT_FD_STEP, second-order one-sided at the bounds; the
- *   stencil points are evaluated in parallel.
+ *   centre first, then the stencil points in parallel, each predicted from
+ *   the centre's steady states by the implicit function theorem
+ *   (model/steady_step.h) where the centre moves, else solved.
  * - Evaluations run in parallel (OpenMP) in batches: the Latin hypercube of
  *   `auto`, the stencils, the terrains of one evaluation, and the discrete
  *   combinations (NLopt only: Ipopt's MUMPS is not thread-safe).  Every batch
