@@ -4,8 +4,10 @@
  * others, over repeated runs: wall time (median) and evaluations.  Target:
  * the paper-robot study in <= 10 s on the project's 2-core machine.
  *
- *   bench_optimize [--quick] [--repeat N] [DESIGNS_DIR]
+ *   bench_optimize [--quick] [--gradients] [--repeat N] [DESIGNS_DIR]
  *
+ * --gradients runs only the study's algorithm and ipopt (the one that uses
+ * the gradient stencils).
  * --quick (the ctest smoke run) runs each study once with its own
  * algorithm and fails if the paper-robot study takes more than 10 s. */
 #define _POSIX_C_SOURCE 200809L
@@ -50,18 +52,53 @@ static int bench(const sw_problem *s, const char *alg, int repeat, double *media
 
 static void row(const char *study, const char *alg, double t, const sw_opt_result *r, const sw_problem *s)
 {
-    printf("| %s | %s | %.3f s | %ld (%ld failed) | %.4f |", study, alg, t, r->evaluations, r->failed,
-           r->best.objective);
-    for (int i = 0; i < s->n_vars; i++) printf(" %s %.5g%s", s->vars[i].key, r->best.x[i], i + 1 < s->n_vars ? "," : "");
+    long ng = 0;
+    for (size_t i = 0; i < r->n_history; i++) ng += r->history[i].stage == SW_STAGE_GRADIENT;
+    printf("| %s | %s | %.3f s | %ld (%ld failed) | %ld | %.3f s | %.4f |", study, alg, t, r->evaluations, r->failed,
+           ng, r->sensitivity ? r->sensitivity->wall_time : 0.0, r->best.objective);
+    for (int i = 0; i < s->n_vars; i++) printf(" %s %.8g%s", s->vars[i].key, r->best.x[i], i + 1 < s->n_vars ? "," : "");
     printf(" |\n");
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The gradient stage alone: sw_problem_gradient (what LD_ and Ipopt are
+ * handed) at x, median wall time of `repeat` calls. */
+static void gradient_row(const char *study, const sw_problem *s, const double *x, int repeat)
+{
+    double *w = malloc((size_t)repeat * sizeof *w), g[SW_OPT_MAX_VARS];
+    if (!w) return;
+    for (int i = 0; i < repeat; i++) {
+        double t0 = now();
+        if (sw_problem_gradient(g, NULL, NULL, s, x)) {
+            printf("| %s | gradient failed: %s |\n", study, sw_errmsg());
+            free(w);
+            return;
+        }
+        w[i] = now() - t0;
+    }
+    qsort(w, (size_t)repeat, sizeof *w, cmp);
+    int nc = 0;
+    for (int i = 0; i < s->n_vars; i++) nc += !s->vars[i].discrete;
+    printf("| %s | sw_problem_gradient at the best point (median of %d) | %.3f ms | %d | %d | - | - | d objective / dx:",
+           study, repeat, 1e3 * w[repeat / 2], 1 + 2 * nc, 2 * nc);
+    for (int i = 0; i < nc; i++) printf(" %.10g", g[i]);
+    printf(" |\n");
+    free(w);
 }
 
 int main(int argc, char **argv)
 {
-    int quick = 0, repeat = 5;
+    int quick = 0, repeat = 5, grads = 0;
     const char *dir = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--quick")) quick = 1;
+        else if (!strcmp(argv[i], "--gradients")) grads = 1;
         else if (!strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = atoi(argv[++i]);
         else dir = argv[i];
     }
@@ -77,9 +114,11 @@ int main(int argc, char **argv)
     const char *names[] = {"paper-robot", "geometry"};
     const char *algs_full[] = {NULL, "ipopt", "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "nlopt:GN_ISRES",
                                "nlopt:GN_ORIG_DIRECT_L"};
-    int nalg = quick ? 1 : (int)(sizeof algs_full / sizeof algs_full[0]);
-    printf("| study | algorithm | wall time (median of %d) | evaluations | best objective | best point |\n", repeat);
-    printf("|---|---|---|---|---|---|\n");
+    int nalg = quick ? 1 : grads ? 2 : (int)(sizeof algs_full / sizeof algs_full[0]);
+    printf("| study | algorithm | wall time (median of %d) | evaluations | of them gradient stencils | sensitivities | best "
+           "objective | best point |\n",
+           repeat);
+    printf("|---|---|---|---|---|---|---|---|\n");
     int rc = 0;
     for (int k = 0; k < 2; k++) {
         char path[1400];
@@ -105,6 +144,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "bench_optimize: %s with %s found no feasible design\n", names[k], label);
                 if (!algs_full[a]) rc = 1;
             }
+            if (a == 0 && r->found) gradient_row(names[k], &s, r->best.x, quick ? 3 : 21);
             sw_opt_result_free(r);
         }
     }

@@ -689,6 +689,13 @@ int sw__cycle_solve_h(ctx *c, double vx, double vy, double *h, double tol, eval_
     return 0;
 }
 
+int sw__cycle_push(ctx *c, double ux, double uy, double s, double *h, double *out, eval_out *eo)
+{
+    if (sw__cycle_solve_h(c, s * ux, s * uy, h, c->htol, eo)) return -1;
+    *out = eo->F[0] * ux + eo->F[1] * uy;
+    return 0;
+}
+
 int sw_model_options_validate(const sw_model_options *o)
 {
     if (!o) return sw__seterr(SW_ERR_INVALID, "model options are NULL");

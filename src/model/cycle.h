@@ -97,5 +97,9 @@ int sw__cycle_evaluate_jac(sw__cycle *c, double vx, double vy, double h, sw__cyc
 /* Ride height carrying the weight at (vx, vy): 0, -1 when no height does,
  * -2 when the sand lifts the body off at every height. */
 int sw__cycle_solve_h(sw__cycle *c, double vx, double vy, double *h, double tol, sw__cycle_out *o);
+/* The horizontal force along u = (ux, uy) at speed s (m/s) along u, with h
+ * re-solved (from *h, to c->htol) to carry the weight: 0, or -1 as
+ * sw__cycle_solve_h. */
+int sw__cycle_push(sw__cycle *c, double ux, double uy, double s, double *h, double *out, sw__cycle_out *eo);
 
 #endif
