@@ -1,17 +1,23 @@
-/* File-system helpers shared by the modules that write outputs. */
-#define _POSIX_C_SOURCE 200809L
+/* File-system helpers shared by the modules that write outputs: mkdir -p,
+ * reading a whole file, and the one output layer (sidewind/file.h): what a
+ * target is, temporary files, the atomic writer. */
+#define _GNU_SOURCE /* fopencookie */
 #include <errno.h>
-#include <stdlib.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "base/internal.h"
 #include "sidewind/file.h"
-
 int sw__mkdir_p(const char *dir)
 {
     char buf[4096];
@@ -34,19 +40,190 @@ int sw__mkdir_p(const char *dir)
     return SW_OK;
 }
 
+/* ---- what an output path is (the table of sidewind/file.h) ---- */
+
+/* The folder part of p ("." for a bare name, "/" for "/x"). */
+static void dir_of(char *out, size_t cap, const char *p)
+{
+    const char *slash = strrchr(p, '/');
+    if (!slash) snprintf(out, cap, ".");
+    else if (slash == p) snprintf(out, cap, "/");
+    else snprintf(out, cap, "%.*s", (int)(slash - p), p);
+}
+
+/* The link p may be followed: it is ours, or its folder's owner's (the
+ * kernel's fs.protected_symlinks rule, here for every folder: a link that
+ * another user planted in a shared folder is never followed). */
+static int link_trusted(const char *p, const struct stat *sb)
+{
+    if (sb->st_uid == geteuid()) return 1;
+    char d[4096];
+    dir_of(d, sizeof d, p);
+    struct stat ds;
+    return stat(d, &ds) == 0 && ds.st_uid == sb->st_uid;
+}
+
+/* A link in /proc: 1 when it is this process's descriptor N (/proc/PID/fd/N,
+ * which /dev/stdout and /dev/fd/N lead to), 2 for another /proc link
+ * (opened in place), 0 otherwise.  Such links name what a descriptor holds
+ * (a pipe, a deleted file), not a path that could be renamed over. */
+static int proc_link(const char *p, int *fd)
+{
+    char d[4096], r[PATH_MAX], own[64];
+    dir_of(d, sizeof d, p);
+    if (!realpath(d, r) || strncmp(r, "/proc/", 6) != 0) return 0;
+    snprintf(own, sizeof own, "/proc/%ld/fd", (long)getpid());
+    const char *slash = strrchr(p, '/'), *base = slash ? slash + 1 : p;
+    char *end = NULL;
+    long n = strtol(base, &end, 10);
+    if (strcmp(r, own) != 0 || end == base || *end || n < 0 || n > INT_MAX) return 2;
+    *fd = (int)n;
+    return 1;
+}
+
+static const char *special_kind(mode_t m)
+{
+    return S_ISBLK(m) ? "a block device" : S_ISSOCK(m) ? "a socket" : "a special file";
+}
+
+int sw__output_target(sw__out_target *t, const char *path)
+{
+    char cur[4096];
+    size_t n = path ? strlen(path) : 0;
+    if (n == 0 || n >= sizeof cur) return sw__seterr(SW_ERR_IO, "output file name is empty or too long");
+    memcpy(cur, path, n + 1);
+    t->exists = 0, t->fd = -1, t->mode = 0;
+    for (int hop = 0;; hop++) {
+        struct stat sb;
+        int kind = SW__OUT_FILE;
+        if (lstat(cur, &sb) != 0) {
+            if (errno != ENOENT) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", cur, strerror(errno));
+        } else if (S_ISREG(sb.st_mode)) {
+            t->exists = 1, t->mode = (unsigned)(sb.st_mode & 0777);
+        } else if (S_ISDIR(sb.st_mode)) {
+            return sw__seterr(SW_ERR_IO, "%s: is a folder, not a file", cur);
+        } else if (S_ISCHR(sb.st_mode) || S_ISFIFO(sb.st_mode)) {
+            kind = SW__OUT_DEVICE;
+        } else if (!S_ISLNK(sb.st_mode)) {
+            return sw__seterr(SW_ERR_IO, "%s: is %s; not written", cur, special_kind(sb.st_mode));
+        } else {
+            if (hop >= 40) return sw__seterr(SW_ERR_IO, "%s: too many levels of symbolic links", path);
+            if (!link_trusted(cur, &sb))
+                return sw__seterr(SW_ERR_IO, "%s: is a symbolic link of another user (uid %ld); not followed", cur,
+                                  (long)sb.st_uid);
+            int pk = proc_link(cur, &t->fd);
+            if (pk) {
+                t->kind = pk == 1 ? SW__OUT_DUP : SW__OUT_PROC;
+                snprintf(t->path, sizeof t->path, "%s", pk == 1 ? path : cur);
+                return SW_OK;
+            }
+            char to[4096];
+            ssize_t k = readlink(cur, to, sizeof to - 1);
+            if (k < 0) return sw__seterr(SW_ERR_IO, "%s: cannot read the link: %s", cur, strerror(errno));
+            to[k] = '\0';
+            char d[4096], next[4096];
+            dir_of(d, sizeof d, cur);
+            int w = to[0] == '/' ? snprintf(next, sizeof next, "%s", to) : snprintf(next, sizeof next, "%s/%s", d, to);
+            if (w < 0 || (size_t)w >= sizeof next) return sw__seterr(SW_ERR_IO, "%s: link target too long", cur);
+            memcpy(cur, next, (size_t)w + 1);
+            continue;
+        }
+        t->kind = kind;
+        memcpy(t->path, cur, strlen(cur) + 1);
+        return SW_OK;
+    }
+}
+
+/* ---- temporary files ---- */
+
 static atomic_uint tmp_counter;
 
-/* The one place that names temporary files (include/sidewind/file.h). */
-int sw_temp_name(char *out, size_t cap, const char *path)
+/* Eight letters and digits (62^8 names) from the kernel's random source,
+ * so that nobody can plant a link at the name in advance; if it has none
+ * (getrandom cannot fail for 8 bytes once the pool is ready), the clock,
+ * the pid and a counter, mixed (splitmix64's finaliser). */
+static void random_suffix(char out[9])
 {
-    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+    static const char abc[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+    unsigned char r[8];
+    if (getrandom(r, sizeof r, GRND_NONBLOCK) != (ssize_t)sizeof r) {
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        uint64_t x = (uint64_t)ts.tv_nsec ^ ((uint64_t)ts.tv_sec << 30) ^ ((uint64_t)getpid() << 12) ^
+                     ((uint64_t)atomic_fetch_add(&tmp_counter, 1u) << 48);
+        x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9u;
+        x = (x ^ (x >> 27)) * 0x94d049bb133111ebu;
+        x ^= x >> 31;
+        for (int i = 0; i < 8; i++) r[i] = (unsigned char)(x >> (8 * i));
+    }
+    for (int i = 0; i < 8; i++) out[i] = abc[r[i] % 62];
+    out[8] = '\0';
+}
+
+/* The one place that names temporary files: "dir/.stem.tmp-XXXXXXXX.ext"
+ * for "dir/stem.ext" (the extension kept, for writers that pick the format
+ * by it). */
+int sw__temp_create(int *fd, char *out, size_t cap, const char *target)
+{
+    *fd = -1;
+    const char *slash = strrchr(target, '/'), *base = slash ? slash + 1 : target;
     const char *dot = strrchr(base, '.');
     if (dot == base) dot = NULL; /* ".name": no extension */
-    size_t dl = (size_t)(base - path), bl = dot ? (size_t)(dot - base) : strlen(base);
-    unsigned n = atomic_fetch_add(&tmp_counter, 1u);
-    int w = snprintf(out, cap, "%.*s.%.*s.tmp-%ld-%u%s", (int)dl, path, (int)bl, base, (long)getpid(), n,
-                     dot ? dot : "");
-    return w > 0 && (size_t)w < cap ? 0 : -1;
+    size_t dl = (size_t)(base - target), bl = dot ? (size_t)(dot - base) : strlen(base);
+    for (int attempt = 0; attempt < 100; attempt++) {
+        char sfx[9];
+        random_suffix(sfx);
+        int w = snprintf(out, cap, "%.*s.%.*s.tmp-%s%s", (int)dl, target, (int)bl, base, sfx, dot ? dot : "");
+        if (w < 0 || (size_t)w >= cap) return sw__seterr(SW_ERR_IO, "%s: file name too long", target);
+        *fd = open(out, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (*fd >= 0) return SW_OK;
+        if (errno != EEXIST) break;
+    }
+    int e = errno;
+    out[0] = '\0';
+    return sw__seterr(SW_ERR_IO, "%s: cannot write there: %s", target, strerror(e));
+}
+
+/* ---- the atomic writer ---- */
+
+/* The stream's descriptor and its first error: a stdio stream forgets
+ * errno once it has discarded its buffer, and the reason ("No space left
+ * on device") is what the user needs. */
+typedef struct out_state {
+    int fd, err, regular;
+} out_state;
+
+static ssize_t os_write(void *c, const char *buf, size_t n)
+{
+    out_state *o = c;
+    size_t done = 0;
+    while (done < n) {
+        ssize_t w = write(o->fd, buf + done, n - done);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) {
+            if (!o->err) o->err = w < 0 ? errno : EIO;
+            break;
+        }
+        done += (size_t)w;
+    }
+    return (ssize_t)done; /* short: the stream sets its error flag */
+}
+
+static int os_seek(void *c, off64_t *off, int whence)
+{
+    off_t r = lseek(((out_state *)c)->fd, (off_t)*off, whence);
+    if (r < 0) return -1;
+    *off = (off64_t)r;
+    return 0;
+}
+
+static int os_close(void *c)
+{
+    out_state *o = c;
+    int r = o->fd >= 0 ? close(o->fd) : 0;
+    if (r != 0 && !o->err) o->err = errno;
+    o->fd = -1;
+    return r ? -1 : 0;
 }
 
 int sw_atomic_open_in(sw_atomic_file *a, const char *dir, const char *name)
@@ -57,30 +234,89 @@ int sw_atomic_open_in(sw_atomic_file *a, const char *dir, const char *name)
     return sw_atomic_open(a, path, "w");
 }
 
+/* The descriptor to write target t through (temporary name into a->tmp). */
+static int open_target(int *fd, sw_atomic_file *a, const sw__out_target *t)
+{
+    a->tmp[0] = '\0';
+    if (t->kind == SW__OUT_FILE) {
+        int st = sw__temp_create(fd, a->tmp, sizeof a->tmp, t->path);
+        if (!st && t->exists) (void)fchmod(*fd, (mode_t)t->mode); /* as cp onto a file: its permissions stay */
+        return st;
+    }
+    if (t->kind == SW__OUT_DUP) *fd = fcntl(t->fd, F_DUPFD_CLOEXEC, 0);
+    else *fd = open(t->path, O_WRONLY | O_TRUNC | O_NOCTTY | O_CLOEXEC | (t->kind == SW__OUT_DEVICE ? O_NOFOLLOW : 0));
+    return *fd < 0 ? sw__seterr(SW_ERR_IO, "%s: cannot write: %s", t->path, strerror(errno)) : SW_OK;
+}
+
 int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
 {
+    (void)mode; /* text and binary are the same on POSIX */
     a->f = NULL;
-    size_t n = strlen(path);
-    if (n == 0 || n >= sizeof a->path) return sw__seterr(SW_ERR_IO, "output file name is empty or too long");
-    memcpy(a->path, path, n + 1);
-    if (sw_temp_name(a->tmp, sizeof a->tmp, path)) return sw__seterr(SW_ERR_IO, "output file name is too long");
-    a->f = fopen(a->tmp, mode);
-    if (!a->f) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    a->state = NULL;
+    a->path[0] = a->tmp[0] = '\0';
+    sw__out_target t;
+    int st = sw__output_target(&t, path);
+    if (st) return st;
+    memcpy(a->path, t.path, strlen(t.path) + 1);
+    int fd = -1;
+    if ((st = open_target(&fd, a, &t))) return st;
+    out_state *o = malloc(sizeof *o);
+    cookie_io_functions_t io = {.write = os_write, .seek = os_seek, .close = os_close};
+    if (o) *o = (out_state){.fd = fd, .regular = t.kind == SW__OUT_FILE};
+    a->f = o ? fopencookie(o, "w", io) : NULL;
+    if (!a->f) {
+        close(fd);
+        if (a->tmp[0]) unlink(a->tmp);
+        free(o);
+        return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", a->path);
+    }
+    a->state = o;
     return SW_OK;
 }
 
 int sw_atomic_commit(sw_atomic_file *a, int ok)
 {
     if (!a->f) return SW_ERR_IO;
-    int bad = ferror(a->f);
-    if (fclose(a->f) != 0) bad = 1;
+    out_state *o = a->state;
+    int e = 0;
+    if (fflush(a->f) != 0 || ferror(a->f)) e = o->err ? o->err : EIO;
+    if (!e && ok && o->regular && fsync(o->fd) != 0) e = errno; /* the bytes on disk before the name */
+    if (fclose(a->f) != 0 && !e) e = o->err ? o->err : EIO;
     a->f = NULL;
-    if (!ok || bad || rename(a->tmp, a->path) != 0) {
-        int e = errno;
-        remove(a->tmp);
-        if (!ok) return SW_ERR_IO;
-        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(bad ? EIO : e));
+    a->state = NULL;
+    free(o);
+    if (ok && !e && a->tmp[0] && rename(a->tmp, a->path) != 0) e = errno;
+    if (ok && !e) return SW_OK;
+    if (a->tmp[0]) unlink(a->tmp);
+    if (!ok) return SW_ERR_IO;
+    return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e));
+}
+
+int sw_atomic_check(const char *path)
+{
+    sw__out_target t;
+    int st = sw__output_target(&t, path);
+    if (st) return st;
+    if (t.kind == SW__OUT_DUP) {
+        int fl = fcntl(t.fd, F_GETFL);
+        if (fl < 0 || (fl & O_ACCMODE) == O_RDONLY)
+            return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(fl < 0 ? errno : EBADF));
+        return SW_OK;
     }
+    if (t.kind != SW__OUT_FILE) {
+        /* a FIFO is not opened: its reader would see the end of the data */
+        struct stat sb;
+        if (stat(t.path, &sb) == 0 && S_ISFIFO(sb.st_mode)) return SW_OK;
+        int fd = open(t.path, O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+        if (fd < 0 && errno != ENXIO) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", t.path, strerror(errno));
+        if (fd >= 0) close(fd);
+        return SW_OK;
+    }
+    char tmp[4200];
+    int fd;
+    if ((st = sw__temp_create(&fd, tmp, sizeof tmp, t.path))) return st;
+    close(fd);
+    unlink(tmp);
     return SW_OK;
 }
 

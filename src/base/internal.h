@@ -41,8 +41,28 @@ int sw__mkdir_p(const char *dir);
 void sw__sha256(const void *data, size_t n, unsigned char out[32]);
 void sw__sha256_hex(const void *data, size_t n, char out[65]);
 
-/* Atomic output and temporary names: sidewind/file.h (base/fsutil.c). */
+/* Atomic output: sidewind/file.h (base/fsutil.c), and beneath it, for
+ * writers that open their files themselves (the study database): */
 #include "sidewind/file.h"
+/* What writing `path` means (the table of sidewind/file.h): FILE, a
+ * temporary file beside `path` (the target, a followed link's) renamed over
+ * it, keeping `mode`'s permission bits when it exists (`exists`); DEVICE, a
+ * character device or a FIFO opened in place (without following a link);
+ * PROC, a file named through /proc opened in place (following it); DUP,
+ * this process's descriptor `fd`.  SW_ERR_IO with the reason for a kind of
+ * file that is refused. */
+enum { SW__OUT_FILE, SW__OUT_DEVICE, SW__OUT_PROC, SW__OUT_DUP };
+typedef struct sw__out_target {
+    int kind, exists, fd;
+    unsigned mode;
+    char path[4096];
+} sw__out_target;
+int sw__output_target(sw__out_target *t, const char *path);
+/* A new temporary file for `target` in its folder (the one naming of
+ * sidewind/file.h, created O_EXCL|O_NOFOLLOW, retried on a name taken):
+ * its name into out, its descriptor (open for writing, close-on-exec) into
+ * *fd.  SW_ERR_IO with the reason. */
+int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
 
 /* a x b into o (o may not alias a or b) */
 static inline void sw__cross3(const double a[3], const double b[3], double o[3])

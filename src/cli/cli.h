@@ -47,6 +47,15 @@ int cli_fail_file(int status, const char *path, sw_file_kind want);
 /* Each sw_design_plausibility message of d as "sidewind: warning: ..." on
  * stderr. */
 void cli_warn_plausibility(const sw_design *d);
+/* Finish an output opened with sw_atomic_open, whose writer returned st:
+ * renamed into place when st is 0 (CLI_OK), else removed; CLI_INTERRUPTED
+ * once interrupted; else CLI_RUNTIME after the message (for a write
+ * failure the system's reason: "No space left on device"). */
+int cli_commit(sw_atomic_file *af, int st);
+/* Standard output flushed and checked (main, after every command): rc, or
+ * CLI_RUNTIME (unless rc is already a failure) after "sidewind: writing
+ * standard output: REASON" when a write to it failed. */
+int cli_stdout_check(int rc);
 /* "sidewind: <formatted>" on stderr; returns `code`. */
 int cli_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 

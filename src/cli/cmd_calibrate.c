@@ -164,15 +164,12 @@ static int write_terrain(const sw_terrain *t, const char *path)
     if (!path) {
         int st = sw_terrain_write_yaml(stdout, t);
         if (st) return cli_fail_status(st);
-        return fflush(stdout) == 0 ? CLI_OK : cli_fail(CLI_RUNTIME, "cannot write the output");
+        return cli_stdout_check(CLI_OK);
     }
     /* temp file in the target's folder, then rename: no partial file */
     sw_atomic_file af;
-    if (sw_atomic_open(&af, path, "w")) return cli_fail(CLI_INPUT, "%s: cannot write", path);
-    int st = sw_terrain_write_yaml(af.f, t);
-    if (sw_atomic_commit(&af, !st && !cli_interrupted))
-        return cli_interrupted ? CLI_INTERRUPTED : cli_fail(CLI_RUNTIME, "%s: cannot write", path);
-    return CLI_OK;
+    if (sw_atomic_open(&af, path, "w")) return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
+    return cli_commit(&af, sw_terrain_write_yaml(af.f, t));
 }
 
 typedef struct cal_args {

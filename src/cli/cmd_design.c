@@ -333,8 +333,7 @@ static int design_keys(int argc, char **argv)
 
 static int finish_output(void)
 {
-    if (fflush(stdout) != 0 || ferror(stdout)) return cli_fail(CLI_RUNTIME, "cannot write the output");
-    return CLI_OK;
+    return cli_stdout_check(CLI_OK);
 }
 
 int cmd_design(int argc, char **argv)

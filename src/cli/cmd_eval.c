@@ -392,11 +392,10 @@ int cmd_sweep(int argc, char **argv)
         /* fail before the computing if the table cannot be written; the
          * temporary file itself is created only once the table is complete,
          * so that even SIGKILL leaves nothing behind */
-        if (sw_atomic_open(&af, a.csv, "w")) {
+        if (sw_atomic_check(a.csv)) {
             sw_sweep_free(sw);
-            return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+            return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
         }
-        sw_atomic_commit(&af, 0);
     }
     cli_catch_signals(CLI_SIG_HUP | CLI_SIG_RESTART);
     sw_sweep_options so = SW_SWEEP_OPTIONS_INIT;
@@ -415,16 +414,14 @@ int cmd_sweep(int argc, char **argv)
     if (a.csv) {
         if (sw_atomic_open(&af, a.csv, "w")) {
             sw_sweep_free(sw);
-            return cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
+            return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
         }
         out = af.f;
     }
     int failures = print_sweep_csv(out, sw);
     rc = CLI_OK;
     if (a.csv) {
-        if (sw_atomic_commit(&af, 1)) {
-            rc = cli_fail(CLI_RUNTIME, "cannot write '%s'", a.csv);
-        } else {
+        if ((rc = cli_commit(&af, SW_OK)) == CLI_OK) {
             fprintf(stderr, "sidewind: wrote %zu cases to %s (%d without a steady state)\n", total, a.csv, failures);
         }
     }

@@ -264,13 +264,12 @@ static int write_fitted(sw_fit_result *r, const sw_experiments *e, const fit_arg
     if (sde && *sde) date = atoll(sde);
     sw_atomic_file af;
     if (sw_atomic_open(&af, a->out, "w")) return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
-    int st = sw_fit_write_terrain(af.f, r, e, start_name, date);
-    if (sw_atomic_commit(&af, !st && !cli_interrupted))
-        return cli_interrupted ? CLI_INTERRUPTED : cli_fail(CLI_RUNTIME, "%s: cannot write", a->out);
+    int rc = cli_commit(&af, sw_fit_write_terrain(af.f, r, e, start_name, date));
+    if (rc || !af.tmp[0]) return rc; /* a device written in place (/dev/null) cannot be read back */
     /* what was written must load as a terrain (and be the fitted one) */
     sw_terrain back;
-    if ((st = sw_terrain_load(&back, a->out))) return cli_fail_status(st);
-    return CLI_OK;
+    int st = sw_terrain_load(&back, a->out);
+    return st ? cli_fail_status(st) : CLI_OK;
 }
 
 int cmd_terrain_fit(int argc, char **argv)
@@ -313,7 +312,7 @@ int cmd_terrain_fit(int argc, char **argv)
             print_text(stdout, &a, &e, &start, &r, secs);
             if (a.out) printf("  wrote %s (terrain '%s')\n", a.out, r.terrain.name);
         }
-        if (fflush(stdout) != 0 || ferror(stdout)) rc = cli_fail(CLI_RUNTIME, "cannot write the output");
+        rc = cli_stdout_check(rc);
     }
     sw_fit_result_free(&r);
     sw_experiments_free(&e);

@@ -154,6 +154,5 @@ int cmd_force(int argc, char **argv)
         printf("power:     %12.6g  W\n", bf.power);
         printf("elements:  %zu active of %zu\n", bf.elements_active, bf.elements_total);
     }
-    if (fflush(stdout) != 0 || ferror(stdout)) return cli_fail(CLI_RUNTIME, "force: cannot write the output");
-    return CLI_OK;
+    return cli_stdout_check(CLI_OK);
 }

@@ -45,11 +45,11 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
         fputs(usage, stdout);
-        return CLI_OK;
+        return cli_stdout_check(CLI_OK);
     }
     if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
         printf("sidewind %s\n", sw_version());
-        return CLI_OK;
+        return cli_stdout_check(CLI_OK);
     }
     static const struct {
         const char *name;
@@ -67,7 +67,7 @@ int main(int argc, char **argv)
         if (!args) return cli_fail(CLI_RUNTIME, "out of memory");
         int rc = cmds[i].run(n, args);
         free(args);
-        return rc;
+        return cli_stdout_check(rc);
     }
     fprintf(stderr, "sidewind: unknown command '%s'\n\n%s", cmd, usage);
     return CLI_INPUT;

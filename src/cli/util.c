@@ -118,6 +118,35 @@ void cli_warn_plausibility(const sw_design *d)
     for (int i = 0; i < n; i++) fprintf(stderr, "sidewind: warning: %s\n", w.msg[i]);
 }
 
+int cli_commit(sw_atomic_file *af, int st)
+{
+    if (cli_interrupted) {
+        sw_atomic_commit(af, 0);
+        return CLI_INTERRUPTED;
+    }
+    /* a writer's SW_ERR_IO is its stream's error flag: the commit, which
+     * then removes the file, knows the system's reason for it */
+    int stream_failed = st == SW_ERR_IO && ferror(af->f);
+    int cst = sw_atomic_commit(af, !st || stream_failed);
+    if (!st && !cst) return CLI_OK;
+    return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
+}
+
+int cli_stdout_check(int rc)
+{
+    /* as gnulib's close_stdout: output still buffered, or an error met
+     * while writing, is a failure of the command (a full disk, a closed
+     * pipe), never a success with a short output */
+    int failed = ferror(stdout);
+    errno = 0;
+    if (fflush(stdout) != 0) failed = errno ? errno : EIO;
+    else if (failed) failed = -1; /* the reason is lost: the buffer was discarded */
+    if (!failed) return rc;
+    clearerr(stdout);
+    fprintf(stderr, "sidewind: writing standard output: %s\n", failed > 0 ? strerror(failed) : "write error");
+    return rc == CLI_OK ? CLI_RUNTIME : rc;
+}
+
 int cli_fail(int code, const char *fmt, ...)
 {
     va_list ap;

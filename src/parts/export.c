@@ -202,11 +202,10 @@ static void json_part(FILE *f, const sw_part_info *pi, int last)
 static int write_manifest(const char *dir, const sw_design *d, const sw_parts_options *o, const pgeo *p,
                           const sw_export_result *r)
 {
-    char path[4200], tmp[4300];
-    snprintf(path, sizeof path, "%s/parts.json", dir);
-    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return sw__seterr(SW_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+    sw_atomic_file a;
+    int st = sw_atomic_open_in(&a, dir, "parts.json");
+    if (st) return st;
+    FILE *f = a.f;
     const sw_part_geometry *g = &r->geometry;
     fprintf(f, "{\n  \"design\": ");
     sw_json_string(f, d->name);
@@ -272,12 +271,7 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
                "\"motor_screws\": {\"count\": %d, \"diameter_mm\": %.6g}}\n}\n",
             2 * (N - 1), d->pin_diameter * MMPM, p->h.R - p->h.Ri, d->pin_diameter * MMPM, p->h.R_a - p->h.Ri,
             p->screws, d->screw_diameter * MMPM);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
-    }
-    return SW_OK;
+    return sw_atomic_commit(&a, 1);
 }
 
 /* The slicer settings beside each part (slicer.c, computed from the printer

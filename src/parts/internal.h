@@ -232,8 +232,8 @@ int sw__parts_mass_meshed(const sw_design *d, double tol_mm, double *out_kg);
 
 /* ---- mesh files (meshfile.c) ---- */
 
-/* Temporary names: sw_temp_name (sidewind/file.h), which keeps the
- * extension, as the mesh files are read back by it. */
+/* Mesh files are written through sw_atomic_open (sidewind/file.h), whose
+ * temporary names keep the extension, as the files are read back by it. */
 
 /* sw_part_mesh_write with a label (parts_file_label): the 80-byte header of
  * a binary STL, the Description metadata of a 3MF; other formats ignore it.

@@ -8,6 +8,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <assimp/cexport.h>
+#include <assimp/cfileio.h>
 #include <assimp/cimport.h>
 #include <assimp/scene.h>
 #include <errno.h>
@@ -277,17 +278,14 @@ typedef struct {
     size_t len;
 } zentry;
 
-static int zip_stored(const char *path, const zentry *e, int n)
+/* The zip (stored, no compression) into f; -1 when an entry is too large
+ * for the 32-bit format (a write error is the stream's, seen at its close). */
+static int zip_stored(FILE *f, const zentry *e, int n)
 {
-    FILE *f = fopen(path, "wb");
-    if (!f) return -1;
     uint32_t off[8], crc[8], pos = 0;
     const unsigned dostime = 0, dosdate = (1 << 5) | 1; /* 1980-01-01: reproducible files */
     for (int i = 0; i < n; i++) {
-        if (e[i].len > 0xFFFFFFF0u || pos > 0xF0000000u) {
-            fclose(f);
-            return -1;
-        }
+        if (e[i].len > 0xFFFFFFF0u || pos > 0xF0000000u) return -1;
         size_t nl = strlen(e[i].name);
         off[i] = pos;
         crc[i] = (uint32_t)crc32_z(0, (const Bytef *)e[i].data, e[i].len); /* CRC-32 (IEEE), as zip wants */
@@ -337,8 +335,7 @@ static int zip_stored(const char *path, const zentry *e, int n)
     put32(f, pos - cd);
     put32(f, cd);
     put16(f, 0);
-    int bad = ferror(f);
-    return fclose(f) != 0 || bad ? -1 : 0;
+    return 0;
 }
 
 static void put_xml_text(FILE *f, const char *s)
@@ -371,7 +368,7 @@ static char *slic3r_model_config(const sw_part_mesh *m, const char *name, const 
     return buf;
 }
 
-static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name, const char *label, const char *cfg)
+static int write_3mf(const sw_part_mesh *m, FILE *out, const char *name, const char *label, const char *cfg)
 {
     static const char types[] =
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -419,32 +416,93 @@ static int write_3mf(const sw_part_mesh *m, const char *tmp, const char *name, c
                    {"_rels/.rels", rels, sizeof rels - 1},
                    {"3D/3dmodel.model", buf, len},
                    {"Metadata/Slic3r_PE_model.config", cbuf, clen}};
-    int rc = zip_stored(tmp, e, cbuf ? 4 : 3);
+    int rc = zip_stored(out, e, cbuf ? 4 : 3);
     free(buf);
     free(cbuf);
-    return rc ? sw__seterr(SW_ERR_IO, "%s: cannot write %s: %s", name, tmp, strerror(errno)) : SW_OK;
+    return rc ? sw__seterr(SW_ERR_LIMIT, "%s: too large for a 3MF file (4 GiB)", name) : SW_OK;
 }
 
-/* The 80-byte header of the binary STL at tmp: the label, NUL-padded.
+/* The 80-byte header of the binary STL in f: the label, NUL-padded.
  * assimp's exporter writes "AssimpScene" there and takes no header, so
  * the bytes are replaced after it wrote the file (before it is read back). */
-static int stl_header(const char *tmp, const char *label, const char *name)
+static int stl_header(FILE *f, const char *label, const char *name)
 {
     char h[80];
     memset(h, 0, sizeof h);
     size_t n = strlen(label);
     memcpy(h, label, n < sizeof h ? n : sizeof h);
-    FILE *f = fopen(tmp, "r+b");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot open %s: %s", name, tmp, strerror(errno));
-    int bad = fwrite(h, 1, sizeof h, f) != sizeof h;
-    if (fclose(f) != 0 || bad) return sw__seterr(SW_ERR_IO, "%s: cannot write %s: %s", name, tmp, strerror(errno));
+    if (fseeko(f, 0, SEEK_SET) != 0) /* a device written in place: the header stays assimp's */
+        return SW_OK;
+    fwrite(h, 1, sizeof h, f); /* a write error is the stream's, seen at its close */
+    if (fseeko(f, 0, SEEK_END) != 0) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", name, strerror(errno));
     return SW_OK;
 }
 
-static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, const char *name, const char *label,
+/* assimp writes through the stream of sw_atomic_open, never opening a file
+ * by name itself (the one output layer, sidewind/file.h): one file, once. */
+static size_t wio_write(struct aiFile *f, const char *buf, size_t size, size_t count)
+{
+    return fwrite(buf, size, count, (FILE *)(void *)f->UserData);
+}
+
+static size_t wio_read(struct aiFile *f, char *buf, size_t size, size_t count)
+{
+    (void)f, (void)buf, (void)size, (void)count;
+    return 0;
+}
+
+static size_t wio_tell(struct aiFile *f)
+{
+    off_t p = ftello((FILE *)(void *)f->UserData);
+    return p < 0 ? 0 : (size_t)p;
+}
+
+static size_t wio_size(struct aiFile *f)
+{
+    FILE *fp = (FILE *)(void *)f->UserData;
+    off_t cur = ftello(fp), end = -1;
+    if (cur >= 0 && fseeko(fp, 0, SEEK_END) == 0) end = ftello(fp);
+    if (cur >= 0) fseeko(fp, cur, SEEK_SET);
+    return end < 0 ? 0 : (size_t)end;
+}
+
+static enum aiReturn wio_seek(struct aiFile *f, size_t off, enum aiOrigin origin)
+{
+    int whence = origin == aiOrigin_SET ? SEEK_SET : origin == aiOrigin_CUR ? SEEK_CUR : SEEK_END;
+    off_t o = origin == aiOrigin_SET ? (off_t)off : (off_t)(long long)off; /* backward: a wrapped size_t */
+    return fseeko((FILE *)(void *)f->UserData, o, whence) == 0 ? aiReturn_SUCCESS : aiReturn_FAILURE;
+}
+
+static void wio_flush(struct aiFile *f) { fflush((FILE *)(void *)f->UserData); }
+
+static struct aiFile *wio_open(struct aiFileIO *io, const char *name, const char *mode)
+{
+    (void)name;
+    FILE *fp = (FILE *)(void *)io->UserData;
+    if (!fp || !mode || mode[0] != 'w') return NULL;
+    struct aiFile *f = calloc(1, sizeof *f);
+    if (!f) return NULL;
+    io->UserData = NULL; /* a second file (an OBJ's .mtl) is refused */
+    f->ReadProc = wio_read;
+    f->WriteProc = wio_write;
+    f->TellProc = wio_tell;
+    f->FileSizeProc = wio_size;
+    f->SeekProc = wio_seek;
+    f->FlushProc = wio_flush;
+    f->UserData = (aiUserData)(void *)fp;
+    return f;
+}
+
+static void wio_close(struct aiFileIO *io, struct aiFile *f)
+{
+    (void)io;
+    free(f); /* the stream is the caller's */
+}
+
+static int write_file(const sw_part_mesh *m, FILE *out, sw_part_format f, const char *name, const char *label,
                       const char *cfg)
 {
-    if (f == SW_FORMAT_3MF) return write_3mf(m, tmp, name, label, cfg);
+    if (f == SW_FORMAT_3MF) return write_3mf(m, out, name, label, cfg);
     if (m->n_vert > UINT_MAX || m->n_tri > UINT_MAX) return sw__seterr(SW_ERR_LIMIT, "%s: mesh too large", name);
     scene_store *s = calloc(1, sizeof *s);
     struct aiVector3D *v = malloc(m->n_vert * sizeof *v);
@@ -491,11 +549,12 @@ static int write_file(const sw_part_mesh *m, const char *tmp, sw_part_format f, 
     s->sc.mMeshes = s->meshes;
     s->sc.mNumMaterials = 1;
     s->sc.mMaterials = s->mats;
-    if (aiExportScene(&s->sc, part_format_ids[f], tmp, 0) != aiReturn_SUCCESS) {
+    struct aiFileIO io = {wio_open, wio_close, (aiUserData)(void *)out};
+    if (aiExportSceneEx(&s->sc, part_format_ids[f], name, &io, 0) != aiReturn_SUCCESS) {
         const char *e = aiGetErrorString();
-        st = sw__seterr(SW_ERR_IO, "%s: assimp could not write %s (%s)", name, tmp, e && *e ? e : "no reason given");
+        st = sw__seterr(SW_ERR_IO, "%s: assimp could not write it (%s)", name, e && *e ? e : "no reason given");
     }
-    if (!st && f == SW_FORMAT_STLB) st = stl_header(tmp, label, name);
+    if (!st && f == SW_FORMAT_STLB) st = stl_header(out, label, name);
 done:
     free(s);
     free(v);
@@ -540,15 +599,16 @@ int mesh_write_configured(const sw_part_mesh *m, const char *path, sw_part_forma
     if (!m || !path || !*path) return sw__seterr(SW_ERR_INVALID, "sw_part_mesh_write: NULL argument");
     if ((unsigned)format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)format);
     if (!m->n_tri) return sw__seterr(SW_ERR_INVALID, "%s: empty mesh", path);
-    char tmp[4200];
-    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
     const char *base = strrchr(path, '/');
     base = base ? base + 1 : path;
-    int st = write_file(m, tmp, format, base, label ? label : "", slicer_cfg);
-    if (!st) st = verify_file(m, tmp, base);
-    if (!st && rename(tmp, path) != 0) st = sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
-    if (st) remove(tmp);
-    return st;
+    sw_atomic_file a;
+    int st = sw_atomic_open(&a, path, "wb");
+    if (st) return st;
+    st = write_file(m, a.f, format, base, label ? label : "", slicer_cfg);
+    /* read back before the rename; a device written in place cannot be */
+    if (!st && a.tmp[0] && fflush(a.f) == 0) st = verify_file(m, a.tmp, base);
+    int cst = sw_atomic_commit(&a, !st);
+    return st ? st : cst;
 }
 
 /* ---- the mesh object ---- */

@@ -248,21 +248,13 @@ int sw_report_write_html(const sw_report *r, FILE *f)
     return st;
 }
 
-/* "dir/.name.tmp.PID" for path "dir/name". */
+/* The page's file can be written (sw_atomic_check: nothing is touched). */
 int sw_report_check_output(const char *path)
 {
     if (!path || !*path) return sw__seterr(SW_ERR_IO, "report: no output file name");
     size_t n = strlen(path);
     if (path[n - 1] == '/') return sw__seterr(SW_ERR_IO, "%s: is a folder name, not a file", path);
-    struct stat sb;
-    if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)) return sw__seterr(SW_ERR_IO, "%s: is a folder", path);
-    char tmp[4200];
-    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: name too long", path);
-    FILE *f = fopen(tmp, "wx");
-    if (!f) return sw__seterr(SW_ERR_IO, "%s: cannot write there: %s", path, strerror(errno));
-    fclose(f);
-    remove(tmp);
-    return SW_OK;
+    return sw_atomic_check(path);
 }
 
 int sw_report_save(const sw_report *r, const char *path)
@@ -271,26 +263,12 @@ int sw_report_save(const sw_report *r, const char *path)
     if (st) return st;
     rb_buf b = {0};
     st = rw_page(&b, r);
-    if (st) {
-        rb_free(&b);
-        return st;
+    sw_atomic_file a;
+    if (!st) st = sw_atomic_open(&a, path, "w");
+    if (!st) {
+        fwrite(b.s, 1, b.n, a.f); /* a short write: the commit reports it */
+        st = sw_atomic_commit(&a, 1);
     }
-    char tmp[4200];
-    sw_temp_name(tmp, sizeof tmp, path); /* fits: checked above */
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        rb_free(&b);
-        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", tmp, strerror(errno));
-    }
-    int bad = fwrite(b.s, 1, b.n, f) != b.n;
-    bad |= ferror(f);
-    int e = errno;
-    bad |= fclose(f) != 0;
     rb_free(&b);
-    if (bad || rename(tmp, path) != 0) {
-        if (!bad) e = errno;
-        remove(tmp);
-        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(e));
-    }
-    return SW_OK;
+    return st;
 }

@@ -309,19 +309,32 @@ static void remove_journals(const char *path)
     unlink(p);
 }
 
-/* Open a new database file at tmp (removing a leftover), in rollback-journal
- * mode so that it is one file when renamed. */
-static int open_new(sqlite3 **db, const char *tmp)
+/* Open a new database for `path` at a temporary file beside it (the output
+ * layer's, sidewind/file.h: created O_EXCL, never through a link), in
+ * rollback-journal mode so that it is one file when renamed; the file it
+ * will be renamed over into target (a followed link's).  A database is a
+ * file: a device or a FIFO is refused. */
+static int open_new(sqlite3 **db, char *tmp, size_t cap, char target[4096], const char *path)
 {
-    unlink(tmp);
-    remove_journals(tmp);
     *db = NULL;
-    int rc = sqlite3_open_v2(tmp, db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    sw__out_target t;
+    int st = sw__output_target(&t, path);
+    if (!st && t.kind != SW__OUT_FILE)
+        st = sw__seterr(SW_ERR_IO, "%s: is not a file; a database is written only as a file", path);
+    int fd = -1;
+    if (!st) st = sw__temp_create(&fd, tmp, cap, t.path);
+    if (st) return st;
+    if (t.exists) (void)fchmod(fd, (mode_t)t.mode); /* a replaced database keeps its permissions */
+    close(fd);                                     /* an empty file is an empty database */
+    memcpy(target, t.path, strlen(t.path) + 1);
+    remove_journals(tmp);
+    int rc = sqlite3_open_v2(tmp, db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOFOLLOW, NULL);
     if (rc != SQLITE_OK) {
-        int st = sw__seterr(SW_ERR_IO, "%s: cannot create the database: %s", tmp,
-                            *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
+        st = sw__seterr(SW_ERR_IO, "%s: cannot create the database: %s", tmp,
+                        *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
         sqlite3_close(*db);
         *db = NULL;
+        unlink(tmp);
         return st;
     }
     return SW_OK;
@@ -343,8 +356,7 @@ static int finish_new(sqlite3 *db, const char *tmp, const char *path, int st)
 
 int sw__study_db_create(const char *path, const sw_problem *s, const sw_study_plan *p, int shard, int n_shards)
 {
-    char tmp[4200];
-    if (sw_temp_name(tmp, sizeof tmp, path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", path);
+    char tmp[4200], target[4096];
     const char *slash = strrchr(path, '/');
     if (slash && slash != path) { /* the database's folder, as other outputs create theirs */
         char dir[4096];
@@ -353,14 +365,14 @@ int sw__study_db_create(const char *path, const sw_problem *s, const sw_study_pl
         if (mst) return mst;
     }
     sqlite3 *db;
-    int st = open_new(&db, tmp);
+    int st = open_new(&db, tmp, sizeof tmp, target, path);
     if (st) return st;
     st = exec(db, tmp, "BEGIN");
     if (!st) st = create_schema(db, tmp);
     if (!st) st = write_meta(db, tmp, s, p, shard, n_shards);
     if (!st) st = write_plan(db, tmp, s, p);
     if (!st) st = exec(db, tmp, "COMMIT");
-    return finish_new(db, tmp, path, st);
+    return finish_new(db, tmp, target, st);
 }
 
 /* ---- opening and checking ------------------------------------------------------------- */
@@ -627,11 +639,10 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
     }
     free(seen);
     if (st) return st;
-    char tmp[4200];
-    if (sw_temp_name(tmp, sizeof tmp, out_path)) return sw__seterr(SW_ERR_IO, "%s: file name too long", out_path);
+    char tmp[4200], target[4096];
     sqlite3 *db;
-    if ((st = open_new(&db, tmp))) return st;
+    if ((st = open_new(&db, tmp, sizeof tmp, target, out_path))) return st;
     st = create_schema(db, tmp);
     for (int i = 0; i < n_shards && !st; i++) st = merge_one(db, tmp, shard_paths[i], i == 0);
-    return finish_new(db, tmp, out_path, st);
+    return finish_new(db, tmp, target, st);
 }
