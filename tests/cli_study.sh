@@ -107,7 +107,7 @@ r = find("grid", 0, 1.5)
 assert e0["stuck"] and r["status"] == "stuck" and float(r["speed_mm_s"]) == 0
 assert abs(float(r["stick_margin_mg"]) - e0["stick_margin_mg"]) <= 1e-9 * abs(e0["stick_margin_mg"])
 EOF
-if ls "$TMP"/.straight.csv.tmp.* >/dev/null 2>&1; then bad "export left a temporary file"; else ok "export: no temporary file left"; fi
+if ls "$TMP"/.straight.tmp-* >/dev/null 2>&1; then bad "export left a temporary file"; else ok "export: no temporary file left"; fi
 if [ -e straight.db-wal ]; then bad "a finished study left its write-ahead log"; else ok "finished database is one file"; fi
 
 # ---- parallelism: the same content with 1 thread --------------------------------

@@ -293,7 +293,10 @@ static int cmd_export_db(int argc, char **argv)
     st = sw_study_db_export_csv(d, csv, timing);
     long rows = sw_study_db_result_count(d);
     sw_study_db_free(d);
-    if (st) return cli_fail_status(st);
+    if (st) { /* the database was checked when opened: an I/O failure now is the output's, a runtime one */
+        int code = cli_fail_status(st);
+        return st == SW_ERR_IO ? CLI_RUNTIME : code;
+    }
     printf("wrote %s (%ld results)\n", csv, rows);
     return CLI_OK;
 }
