@@ -216,6 +216,9 @@ mkfifo pipe.csv
 timeout $((60 * SW_TIME_SCALE)) cat pipe.csv >from_pipe.csv & # bounded: a replaced FIFO has no writer
 reader=$!
 run sweep "${VARY[@]}" --csv pipe.csv
+# release the reader if no writer came (opening a FIFO read-write never
+# blocks), or kill it if the FIFO was replaced (it waits on the old one)
+{ : <>pipe.csv; } 2>/dev/null || true
 [ -p pipe.csv ] || kill "$reader" 2>/dev/null || true
 wait "$reader" || true
 expect_rc "--csv FIFO" 0
