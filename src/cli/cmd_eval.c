@@ -421,7 +421,9 @@ int cmd_sweep(int argc, char **argv)
     int failures = print_sweep_csv(out, sw);
     rc = CLI_OK;
     if (a.csv) {
-        if ((rc = cli_commit(&af, SW_OK)) == CLI_OK) {
+        if (sw_atomic_commit(&af, 1)) { /* the table is complete: written even if a signal came now */
+            rc = cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
+        } else {
             fprintf(stderr, "sidewind: wrote %zu cases to %s (%d without a steady state)\n", total, a.csv, failures);
         }
     }
