@@ -36,7 +36,8 @@ extern "C" {
 
 typedef struct sw_atomic_file {
     FILE *f;            /* write here */
-    char path[4096];    /* the file written (a followed link's target) */
+    char path[4096];    /* the file renamed over (a followed link's target),
+                           or the name given when written in place */
     char tmp[4200];     /* the temporary file; "" when written in place */
     void *state;        /* private: the descriptor and its first error */
 } sw_atomic_file;
@@ -48,10 +49,12 @@ int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode);
 /* The same for the file `name` in folder `dir` (dir/name; "w" mode). */
 int sw_atomic_open_in(sw_atomic_file *a, const char *dir, const char *name);
 /* Flush, sync and close, and rename the temporary file over the target; or
- * remove it when `ok` is 0 or writing failed.  SW_ERR_IO then (with the
- * reason, the system's for the first write that failed: "No space left on
- * device", only for a write failure).  An output written in place cannot
- * be taken back: with `ok` 0 what was written stays written. */
+ * remove it when `ok` is 0 or writing failed.  SW_ERR_IO then; when a
+ * write failed (whatever `ok`), with the system's reason for the first
+ * write that failed ("FILE: cannot write: No space left on device"),
+ * else with no message of its own (the caller's stands).  An output
+ * written in place cannot be taken back: with `ok` 0 what was written
+ * stays written. */
 int sw_atomic_commit(sw_atomic_file *a, int ok);
 /* Whether `path` can be written as sw_atomic_open would write it, without
  * touching it: a temporary file is created beside the target and removed

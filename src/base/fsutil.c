@@ -257,7 +257,9 @@ int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
     sw__out_target t;
     int st = sw__output_target(&t, path);
     if (st) return st;
-    memcpy(a->path, t.path, strlen(t.path) + 1);
+    /* the name renamed over, or, written in place, the name given (for messages) */
+    const char *name = t.kind == SW__OUT_FILE ? t.path : path;
+    memcpy(a->path, name, strlen(name) + 1);
     int fd = -1;
     if ((st = open_target(&fd, a, &t))) return st;
     out_state *o = malloc(sizeof *o);
@@ -288,7 +290,7 @@ int sw_atomic_commit(sw_atomic_file *a, int ok)
     if (ok && !e && a->tmp[0] && rename(a->tmp, a->path) != 0) e = errno;
     if (ok && !e) return SW_OK;
     if (a->tmp[0]) unlink(a->tmp);
-    if (!ok) return SW_ERR_IO;
+    if (!e) return SW_ERR_IO; /* given up by the caller, the stream fine: the caller's reason stands */
     return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e));
 }
 

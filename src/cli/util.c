@@ -124,10 +124,8 @@ int cli_commit(sw_atomic_file *af, int st)
         sw_atomic_commit(af, 0);
         return CLI_INTERRUPTED;
     }
-    /* a writer's SW_ERR_IO is its stream's error flag: the commit, which
-     * then removes the file, knows the system's reason for it */
-    int stream_failed = st == SW_ERR_IO && ferror(af->f);
-    int cst = sw_atomic_commit(af, !st || stream_failed);
+    /* a write that failed: the commit says why, the system's reason */
+    int cst = sw_atomic_commit(af, !st);
     if (!st && !cst) return CLI_OK;
     return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
 }

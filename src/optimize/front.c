@@ -317,7 +317,7 @@ int sw_opt_front_write(const sw_opt_front *f, const sw_problem *s, const char *d
         fputc('\n', a.f);
         if (d.mass_auto) fprintf(a.f, "# mass_g: auto weighed %.6g g for this design's parts and motor\n", d.mass * 1e3);
         int ok = sw_design_write_yaml(a.f, &d) == SW_OK;
-        if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/%s: cannot write", dir, name);
+        if ((st = sw_atomic_commit(&a, ok))) return st; /* the reason: the commit's, or the writer's */
     }
     if ((st = sw_atomic_open_in(&a, dir, "front.csv"))) return st;
     fputs("point", a.f);

@@ -222,7 +222,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
         if (r->best_design.mass_auto)
             fprintf(a.f, "# mass_g: auto weighed %.6g g for this design's parts and motor\n", r->best_design.mass * 1e3);
         int ok = sw_design_write_yaml(a.f, &r->best_design) == SW_OK;
-        if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
+        if ((st = sw_atomic_commit(&a, ok))) return st; /* the reason: the commit's, or the writer's */
         wrote_design = 1;
     }
     if ((st = sw_atomic_open_in(&a, dir, "history.csv"))) return st;

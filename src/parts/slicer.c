@@ -191,11 +191,7 @@ int slicer_write_ini(const slicer_settings *st, const char *dir, const char *nam
         fprintf(f, "support_material = 0\n");
     if (st->brim_mm > 0) fprintf(f, "brim_type = outer_only\nbrim_width = %g\n", st->brim_mm);
     else fprintf(f, "brim_width = 0\n");
-    if (ferror(f)) {
-        sw_atomic_commit(&a, 0); /* removes the temporary */
-        return sw__seterr(SW_ERR_IO, "cannot write %s: %s", path, strerror(errno));
-    }
-    return sw_atomic_commit(&a, 1);
+    return sw_atomic_commit(&a, 1); /* a write that failed: removed, with the reason */
 }
 
 int slicer_3mf_metadata(const slicer_settings *st, char *buf, size_t cap)
