@@ -212,6 +212,17 @@ else
     dev_cases /dev /dev/full /dev/null /dev/stdout || true
 fi
 
+# an output inside a folder, a link of mine to /dev/full: written in place,
+# the failure named by the output's own name (renaming over it would
+# replace only the link in $TMP, never the device)
+mkdir optfull
+ln -s /dev/full optfull/best.yaml
+run optimize o.yaml -o optfull --no-sensitivities --quiet
+expect_rc "optimize, best.yaml a link to /dev/full" 1
+expect_err "optimize, best.yaml a link to /dev/full" "optfull/best.yaml: cannot write: No space left on device"
+[ -L optfull/best.yaml ] && ok "optimize: best.yaml still the link" || bad "optimize: best.yaml replaced"
+is_char "optimize, best.yaml a link to /dev/full" /dev/full 1:7 || true
+
 mkfifo pipe.csv
 timeout $((60 * SW_TIME_SCALE)) cat pipe.csv >from_pipe.csv & # bounded: a replaced FIFO has no writer
 reader=$!
