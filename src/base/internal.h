@@ -41,6 +41,18 @@ int sw__mkdir_p(const char *dir);
 void sw__sha256(const void *data, size_t n, unsigned char out[32]);
 void sw__sha256_hex(const void *data, size_t n, char out[65]);
 
+/* Weights w[0..n) (each > 0, finite) scaled to sum 1: divided by the
+ * largest first, so that no sum overflows (two weights of 1e308 add up to
+ * infinity, and each would become 0). */
+static inline void sw__normalize_weights(const double *w, int n, double *out)
+{
+    double big = 0.0, sum = 0.0;
+    for (int i = 0; i < n; i++)
+        if (w[i] > big) big = w[i];
+    for (int i = 0; i < n; i++) sum += w[i] / big;
+    for (int i = 0; i < n; i++) out[i] = w[i] / big / sum;
+}
+
 /* Atomic output: sidewind/file.h (base/fsutil.c), and beneath it, for
  * writers that open their files themselves (the study database): */
 #include "sidewind/file.h"

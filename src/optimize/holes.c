@@ -687,9 +687,7 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
     res->max_rows = R->max_rows;
     R->progress = progress;
     R->payload = payload;
-    double wsum = 0;
-    for (int t = 0; t < p->n_terrains; t++) wsum += p->weights[t];
-    for (int t = 0; t < p->n_terrains; t++) R->w[t] = p->weights[t] / wsum;
+    sw__normalize_weights(p->weights, p->n_terrains, R->w);
     /* the grid's design: the base's ring (its own holes) and mass (weighed
      * once with them); the answer is re-evaluated on its own (check_built) */
     double lo, hi;

@@ -119,15 +119,15 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
     fputs(",\n  \"discrete\": ", f);
     sw_json_string(f, r->discrete);
     fputs(",\n  \"terrains\": [", f);
-    double ws = 0;
-    for (int k = 0; k < s->n_terrains; k++) ws += s->weights[k];
+    double wn[SW_OPT_MAX_TERRAINS];
+    sw__normalize_weights(s->weights, s->n_terrains, wn);
     for (int k = 0; k < s->n_terrains; k++) {
         fputs(k ? ", {\"name\": " : "{\"name\": ", f);
         sw_json_string(f, s->terrains[k].name);
         fputs(", \"dh_mode\": ", f);
         sw_json_string(f, sw_dh_mode_str(s->terrains[k].dh_mode));
         fputs(", \"weight\": ", f);
-        sw_json_number(f, s->weights[k] / ws);
+        sw_json_number(f, wn[k]);
         fputs("}", f);
     }
     fprintf(f, "],\n  \"found\": %s,\n  \"feasible\": %s,\n  \"best_objective\": ", r->found ? "true" : "false",

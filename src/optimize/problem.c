@@ -349,9 +349,7 @@ static int prob_init(problem *p, const sw_problem *s)
             p->cv[p->nc++] = i;
         }
     }
-    double ws = 0;
-    for (int i = 0; i < s->n_terrains; i++) ws += s->weights[i];
-    for (int i = 0; i < s->n_terrains; i++) p->w[i] = s->weights[i] / ws;
+    sw__normalize_weights(s->weights, s->n_terrains, p->w);
     p->sense = s->objective.maximize ? -1.0 : 1.0;
     /* objective scale: for a speed, the base design's wave bound, an upper
      * bound of its speed; typical magnitudes for other quantities */

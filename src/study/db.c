@@ -258,8 +258,8 @@ static int write_plan(sqlite3 *db, const char *path, const sw_problem *s, const 
         if (sqlite3_reset(qv) != SQLITE_OK || sqlite3_bind_int(qv, 1, i) != SQLITE_OK ||
             sqlite3_bind_text(qv, 2, s->vars[i].key, -1, SQLITE_STATIC) != SQLITE_OK || sqlite3_step(qv) != SQLITE_DONE)
             st = sw__db_fail(db, SW_ERR_IO, path, "writing the variables");
-    double wsum = 0;
-    for (int k = 0; k < s->n_terrains; k++) wsum += s->weights[k];
+    double wn[SW_OPT_MAX_TERRAINS];
+    sw__normalize_weights(s->weights, s->n_terrains, wn);
     for (int k = 0; k < s->n_terrains && !st; k++) {
         char *def = NULL;
         if ((st = text_of(&def, NULL, &s->terrains[k]))) {
@@ -268,7 +268,7 @@ static int write_plan(sqlite3 *db, const char *path, const sw_problem *s, const 
         }
         if (sqlite3_reset(qt) != SQLITE_OK || sqlite3_bind_int(qt, 1, k) != SQLITE_OK ||
             sqlite3_bind_text(qt, 2, s->terrains[k].name, -1, SQLITE_STATIC) != SQLITE_OK ||
-            sqlite3_bind_double(qt, 3, s->weights[k] / wsum) != SQLITE_OK ||
+            sqlite3_bind_double(qt, 3, wn[k]) != SQLITE_OK ||
             sqlite3_bind_text(qt, 4, def, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(qt) != SQLITE_DONE)
             st = sw__db_fail(db, SW_ERR_IO, path, "writing the terrains");
         free(def);
