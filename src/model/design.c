@@ -153,6 +153,9 @@ int sw_design_set(sw_design *d, const char *key, double value)
         return sw__seterr(SW_ERR_INVALID, "design key '%s' is not a number", key);
     int st = check_range(&e->info, value);
     if (st) return st;
+    /* an integer key takes whole numbers from every caller, as from a file */
+    if (e->info.type == SW_KEY_INTEGER && value != floor(value))
+        return sw__seterr(SW_ERR_RANGE, "%s = %g: must be a whole number", key, value);
     *(double *)((char *)d + e->offset) = value * e->info.scale;
     if (e->offset == offsetof(sw_design, mass)) d->mass_auto = 0; /* a mass given is no longer weighed */
     return SW_OK;

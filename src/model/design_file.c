@@ -111,9 +111,7 @@ static int design_value(const char *file, sw_design *d, const sw_key_info *k, st
         }
         int st = sw__yaml_number(file, v, k->key, &x);
         if (st) return st;
-        if (k->type == SW_KEY_INTEGER && x != floor(x))
-            return sw__yaml_err(file, v, SW_ERR_RANGE, "%s = %g: must be a whole number", k->key, x);
-        st = sw_design_set(d, k->key, x);
+        st = sw_design_set(d, k->key, x); /* a fraction for an integer key too */
         if (st) return sw__yaml_prefix_err(file, v, st == SW_ERR_INVALID ? SW_ERR_PARSE : st);
         return SW_OK;
     }

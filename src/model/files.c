@@ -20,20 +20,68 @@
 #include "model/files.h"
 #include "sidewind/io.h"
 
-/* Names become output folder names: no path separators, nothing a file
- * system refuses, not "." or "..", no surrounding blanks. */
+/* The code point of the UTF-8 sequence at s (its length in *len), or -1
+ * for a malformed one (overlong, surrogate, beyond U+10FFFF, cut short). */
+static long utf8_at(const unsigned char *s, size_t *len)
+{
+    static const long min[4] = {0, 0x80, 0x800, 0x10000};
+    int n = s[0] < 0x80 ? 1 : (s[0] & 0xE0) == 0xC0 ? 2 : (s[0] & 0xF0) == 0xE0 ? 3 : (s[0] & 0xF8) == 0xF0 ? 4 : 0;
+    if (!n) return -1;
+    long c = n == 1 ? s[0] : s[0] & (0x7F >> n);
+    for (int i = 1; i < n; i++) {
+        if ((s[i] & 0xC0) != 0x80) return -1;
+        c = (c << 6) | (s[i] & 0x3F);
+    }
+    *len = (size_t)n;
+    if (c < min[n - 1] || (c >= 0xD800 && c <= 0xDFFF) || c > 0x10FFFF) return -1;
+    return c;
+}
+
+/* Characters that do not show as themselves: C0 and C1 controls, DEL, the
+ * line and paragraph separators, and the bidirectional marks, embeddings,
+ * overrides and isolates (U+202E turns "gpj.exe" into "exe.jpg" on a
+ * screen). */
+static int invisible(long c)
+{
+    return c < 0x20 || (c >= 0x7F && c <= 0x9F) || c == 0x2028 || c == 0x2029 || c == 0x061C || c == 0x200E ||
+           c == 0x200F || (c >= 0x202A && c <= 0x202E) || (c >= 0x2066 && c <= 0x2069);
+}
+
+/* Names become output folder names and are shown in reports and messages:
+ * valid UTF-8 of characters that show as themselves, no path separators,
+ * nothing a file system refuses, not "." or "..", no surrounding blanks. */
 const char *sw__file_name_problem(const char *s)
 {
     size_t n = strlen(s);
     if (n == 0) return "is empty";
     if (!strcmp(s, ".") || !strcmp(s, "..")) return "may not be '.' or '..'";
     if (s[0] == ' ' || s[n - 1] == ' ') return "may not start or end with a blank";
-    for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)s[i];
-        if (c < 0x20 || c == 0x7F || strchr("/\\:*?\"<>|", c))
-            return "may not hold control characters or any of / \\ : * ? \" < > |";
+    for (size_t i = 0, len = 1; i < n; i += len) {
+        long c = utf8_at((const unsigned char *)s + i, &len);
+        if (c < 0) return "is not valid UTF-8";
+        if (invisible(c)) return "may not hold control characters or bidirectional marks";
+        if (c < 0x80 && strchr("/\\:*?\"<>|", (int)c)) return "may not hold any of / \\ : * ? \" < > |";
     }
     return NULL;
+}
+
+void sw__file_name_shown(const char *s, char *out, size_t cap)
+{
+    size_t o = 0, n = strlen(s);
+    if (!cap) return;
+    for (size_t i = 0, len = 1; i < n && o + 11 < cap; i += len) {
+        long c = utf8_at((const unsigned char *)s + i, &len);
+        if (c < 0) {
+            o += (size_t)snprintf(out + o, cap - o, "\\x%02X", (unsigned char)s[i]);
+            len = 1;
+        } else if (invisible(c)) {
+            o += (size_t)snprintf(out + o, cap - o, "\\u%04lX", (unsigned long)c);
+        } else {
+            memcpy(out + o, s + i, len);
+            o += len;
+        }
+    }
+    out[o] = '\0';
 }
 
 int sw__file_name(const char *file, struct fy_node *n, const char *key, char *out, size_t cap)
@@ -42,7 +90,9 @@ int sw__file_name(const char *file, struct fy_node *n, const char *key, char *ou
     int st = sw__yaml_string(file, n, key, buf, cap < sizeof buf ? cap : sizeof buf);
     if (st) return st;
     const char *p = sw__file_name_problem(buf);
-    if (p) return sw__yaml_err(file, n, SW_ERR_PARSE, "%s '%s' %s (names are used for output folders)", key, buf, p);
+    char shown[1100];
+    sw__file_name_shown(buf, shown, sizeof shown);
+    if (p) return sw__yaml_err(file, n, SW_ERR_PARSE, "%s '%s' %s (names are used for output folders)", key, shown, p);
     memcpy(out, buf, strlen(buf) + 1); /* sw__yaml_string kept it below cap */
     return SW_OK;
 }

@@ -1,5 +1,6 @@
 /* Internal to the design and terrain file modules (src/model/files.c,
- * design_file.c, terrain_file.c). */
+ * design_file.c, terrain_file.c); the names' rule is also the study
+ * files' (optimize/problem.c, problem_file.c). */
 #ifndef SIDEWIND_MODEL_FILES_H
 #define SIDEWIND_MODEL_FILES_H
 
@@ -12,6 +13,10 @@ struct fy_node;
 
 /* Why s cannot be a name (it becomes an output folder name), or NULL. */
 const char *sw__file_name_problem(const char *s);
+/* s for a message: controls and bidirectional marks as \uXXXX, bytes of
+ * malformed UTF-8 as \xXX, so that a refused name cannot rearrange the
+ * line it is shown on. */
+void sw__file_name_shown(const char *s, char *out, size_t cap);
 /* A string value that is a valid name, shorter than cap. */
 int sw__file_name(const char *file, struct fy_node *n, const char *key, char *out, size_t cap);
 /* The file name without folder and extension into out, if it makes a valid

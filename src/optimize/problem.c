@@ -17,6 +17,7 @@
 #include "base/internal.h"
 #include "sidewind/quantities.h"
 #include "optimize/internal.h"
+#include "model/files.h"
 #include "optimize/objective.h"
 
 
@@ -135,17 +136,6 @@ int sw_problem_add_constraint(sw_problem *s, const char *quantity, double lower,
     return SW_OK;
 }
 
-static int name_ok(const char *s)
-{
-    size_t n = strlen(s);
-    if (n == 0 || !strcmp(s, ".") || !strcmp(s, "..") || s[0] == ' ' || s[n - 1] == ' ') return 0;
-    for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)s[i];
-        if (c < 0x20 || c == 0x7F || strchr("/\\:*?\"<>|", c)) return 0;
-    }
-    return 1;
-}
-
 /* An objective's terms: known quantities, terrains of the study. */
 static int objective_check(const sw_problem *s, const sw_objective *o, const char *what)
 {
@@ -191,8 +181,10 @@ int sw__opt_constraint_expr(sw_objective *ex, const char *text, int lower, int n
 int sw_problem_validate(const sw_problem *s)
 {
     if (!s) return sw__seterr(SW_ERR_INVALID, "study is NULL");
-    if (!name_ok(s->name))
-        return sw__seterr(SW_ERR_RANGE, "study name '%s' is not usable as a folder name", s->name);
+    const char *bad = sw__file_name_problem(s->name);
+    char shown[1100];
+    sw__file_name_shown(s->name, shown, sizeof shown);
+    if (bad) return sw__seterr(SW_ERR_RANGE, "study name '%s' %s (names are used for output folders)", shown, bad);
     /* The base design itself need not be valid (the variables change it;
      * a rejected start point is replaced, see run_combo): each point is
      * validated when it is evaluated. */
@@ -232,6 +224,10 @@ int sw_problem_validate(const sw_problem *s)
             }
         } else {
             nc++;
+            const sw_key_info *ki = sw_design_key_find(v->key);
+            if (ki->type == SW_KEY_INTEGER)
+                return sw__seterr(SW_ERR_INVALID, "%s takes whole numbers: give it a set of values, not a range",
+                                  v->key);
             if (!isfinite(v->lower) || !isfinite(v->upper) || !(v->lower < v->upper))
                 return sw__seterr(SW_ERR_RANGE, "%s: bounds [%g, %g]: need finite min < max", v->key, v->lower, v->upper);
             if ((st = check_value(&s->base, v->key, v->lower)) || (st = check_value(&s->base, v->key, v->upper))) {

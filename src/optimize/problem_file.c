@@ -19,6 +19,7 @@
 
 #include "base/internal.h"
 #include "base/yaml.h"
+#include "model/files.h"
 #include "optimize/internal.h"
 #include "optimize/reader.h"
 #include "sidewind/io.h"
@@ -435,13 +436,12 @@ static int study_from_root(const ctx *c, sw_problem *s, struct fy_node *root, in
         i_sens = 23;
     if (keys[i_name]) {
         if ((st = get_string(c, nodes[i_name], "name", s->name, sizeof s->name))) return st;
-        const char *bad = NULL;
-        size_t n = strlen(s->name);
-        if (!n || !strcmp(s->name, ".") || !strcmp(s->name, "..") || s->name[0] == ' ' || s->name[n - 1] == ' ')
-            bad = "is not usable";
-        for (size_t i = 0; i < n && !bad; i++)
-            if (strchr("/\\:*?\"<>|", s->name[i])) bad = "may not hold any of / \\ : * ? \" < > |";
-        if (bad) return err_at(c, nodes[i_name], SW_ERR_PARSE, "name '%s' %s (names are used for output folders)", s->name, bad);
+        const char *bad = sw__file_name_problem(s->name);
+        if (bad) {
+            char shown[1100];
+            sw__file_name_shown(s->name, shown, sizeof shown);
+            return err_at(c, nodes[i_name], SW_ERR_PARSE, "name '%s' %s (names are used for output folders)", shown, bad);
+        }
         *name_given = 1;
     }
     if (keys[i_design]) {
