@@ -15,7 +15,7 @@
     X(aiReleaseImport)                                                                                                 \
     X(aiGetErrorString)                                                                                                \
     X(aiIsExtensionSupported)                                                                                          \
-    X(aiExportScene)
+    X(aiExportSceneEx)
 
 struct sw__assimp_fns {
 #define SW__AI_FIELD(f) __typeof__(f) *f;

@@ -119,15 +119,15 @@ static void write_summary(const sw_opt_result *r, const sw_problem *s, FILE *f, 
     fputs(",\n  \"discrete\": ", f);
     sw_json_string(f, r->discrete);
     fputs(",\n  \"terrains\": [", f);
-    double ws = 0;
-    for (int k = 0; k < s->n_terrains; k++) ws += s->weights[k];
+    double wn[SW_OPT_MAX_TERRAINS];
+    sw__normalize_weights(s->weights, s->n_terrains, wn);
     for (int k = 0; k < s->n_terrains; k++) {
         fputs(k ? ", {\"name\": " : "{\"name\": ", f);
         sw_json_string(f, s->terrains[k].name);
         fputs(", \"dh_mode\": ", f);
         sw_json_string(f, sw_dh_mode_str(s->terrains[k].dh_mode));
         fputs(", \"weight\": ", f);
-        sw_json_number(f, s->weights[k] / ws);
+        sw_json_number(f, wn[k]);
         fputs("}", f);
     }
     fprintf(f, "],\n  \"found\": %s,\n  \"feasible\": %s,\n  \"best_objective\": ", r->found ? "true" : "false",
@@ -222,7 +222,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
         if (r->best_design.mass_auto)
             fprintf(a.f, "# mass_g: auto weighed %.6g g for this design's parts and motor\n", r->best_design.mass * 1e3);
         int ok = sw_design_write_yaml(a.f, &r->best_design) == SW_OK;
-        if ((st = sw_atomic_commit(&a, ok))) return ok ? st : sw__seterr(SW_ERR_IO, "%s/best.yaml: cannot write", dir);
+        if ((st = sw_atomic_commit(&a, ok))) return st; /* the reason: the commit's, or the writer's */
         wrote_design = 1;
     }
     if ((st = sw_atomic_open_in(&a, dir, "history.csv"))) return st;
