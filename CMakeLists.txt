@@ -88,6 +88,7 @@ if(SW_CGAL_SOURCES)
 endif()
 
 file(GLOB SW_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
+list(FILTER SW_CLI_SOURCES EXCLUDE REGEX "/mpi_glue\\.c$") # the MPI module (cmake/study.cmake)
 add_executable(sidewind_cli ${SW_CLI_SOURCES})
 set_target_properties(sidewind_cli PROPERTIES OUTPUT_NAME sidewind
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

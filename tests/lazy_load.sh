@@ -2,7 +2,9 @@
 # assimp, Ipopt and PLplot are loaded on first use (issue 18; src/base/dynlib.c):
 # libsidewind.so does not list them as NEEDED (readelf -d), the commands that
 # do not need them never map them, and each is mapped by the command that
-# needs it.  What a process loads is what the dynamic loader reports
+# needs it.  MPI likewise (src/cli/mpi_glue.c): neither the library nor the
+# program links libmpi, no command maps it outside mpirun, and under mpirun
+# without the MPI module `study` fails with a message (exit 1, no crash).  What a process loads is what the dynamic loader reports
 # (LD_DEBUG=files, "file=NAME [ns]; needed by / dynamically loaded by"),
 # written to files of its own (LD_DEBUG_OUTPUT), apart from the program's
 # stderr.  Usage: SW=.../bin/sidewind bash tests/lazy_load.sh LIBSIDEWIND.so
@@ -13,7 +15,7 @@ command -v readelf >/dev/null || { echo "readelf is needed"; exit 1; }
 source "$(dirname "$0")/lib_cli.sh"
 LIB=${1:?usage: lazy_load.sh LIBSIDEWIND.so}
 DESIGNS=$SRC/designs
-LAZY="libassimp libipopt libplplot"
+LAZY="libassimp libipopt libplplot libmpi"
 
 # 1. not linked
 needed=$(readelf -d "$LIB" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | tr '\n' ' ')
@@ -25,6 +27,17 @@ for l in $LAZY; do
     case " $needed" in
     *" $l."*) bad "libsidewind.so links $l (NEEDED)" ;;
     *) ok "libsidewind.so does not link $l" ;;
+    esac
+done
+needed=$(readelf -d "$SW" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | tr '\n' ' ')
+case $needed in
+*libsidewind.so*) ok "readelf -d of the program lists the NEEDED entries: $needed" ;;
+*) bad "readelf -d $SW: no libsidewind.so among the NEEDED entries (got '$needed')" ;;
+esac
+for l in $LAZY; do
+    case " $needed" in
+    *" $l."*) bad "the sidewind program links $l (NEEDED)" ;;
+    *) ok "the sidewind program does not link $l" ;;
     esac
 done
 
@@ -101,4 +114,24 @@ cases:
 EOF_STUDY
 expect_loads "study of one case" "" study tiny.yaml --db tiny.db --jobs 1
 expect_loads "report" "libplplot" report "$DESIGNS/huang2023.yaml" -o r.html
+
+# 3. under mpirun (as the program sees it: OMPI_COMM_WORLD_SIZE set) with the
+# MPI module gone, from a copy of the installation: a message, exit 1
+prefix=$(cd "$(dirname "$SW")/.." && pwd)
+module=$(find "$prefix" -name 'sidewind-mpi.*' | head -n 1)
+if [ -z "$module" ]; then
+    ok "no MPI module installed (built without MPI): nothing to remove"
+else
+    mkdir -p "$TMP/inst"
+    cp -a "$prefix/bin" "$TMP/inst/"
+    libdir=$(dirname "$(dirname "$module")")
+    cp -a "$libdir" "$TMP/inst/"
+    rm -r "$TMP/inst/$(basename "$libdir")/sidewind"
+    rc=0
+    (cd "$TMP" && LC_ALL=C OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$TMP/inst/bin/sidewind" study tiny.yaml \
+        --db nompi.db --jobs 1) >"$TMP/out" 2>"$TMP/err" || rc=$?
+    expect_rc "study under mpirun without the MPI module" 1
+    expect_err "study under mpirun without the MPI module" "needs its MPI module"
+    expect_err "study under mpirun without the MPI module (the loader's reason)" "No such file"
+fi
 finish

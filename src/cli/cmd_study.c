@@ -2,8 +2,9 @@
  * load the study and its cases, make the plan, call sw_study_run(), print
  * the summary.  Under mpirun (Open MPI; MPICH's PMI too) each rank runs its
  * shard of the plan into its own database, and rank 0 merges them at the
- * end; MPI_Init is called only when launched that way, so plain runs never
- * touch MPI.  docs/study.md. */
+ * end.  The program does not link MPI: when launched that way it loads the
+ * MPI module (cli/mpi_glue.h) from beside its own installed path, so plain
+ * runs and other commands never map MPI.  docs/study.md. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
@@ -18,7 +19,9 @@
 #include "sidewind/study.h"
 
 #ifdef SW_HAVE_MPI
-#include <mpi.h>
+#include <dlfcn.h>
+
+#include "cli/mpi_glue.h"
 #endif
 
 
@@ -388,6 +391,63 @@ typedef struct mpi_info {
     int on, rank, size;
 } mpi_info;
 
+#ifdef SW_HAVE_MPI
+/* The MPI module's functions (cli/mpi_glue.h), filled by mpi_load(). */
+typedef struct mpi_glue {
+    int (*init)(void);
+    int (*rank_size)(int *, int *);
+    int (*max_int)(int, int *);
+    int (*finalize)(void);
+} mpi_glue;
+
+/* OUT = the directory of this program's file (/proc/self/exe, symbolic
+ * links resolved) + "/" + REL; -1 when it cannot be read or OUT is short. */
+static int beside_exe(char *out, size_t cap, const char *rel)
+{
+    char exe[4096];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0) return -1;
+    exe[n] = '\0';
+    char *slash = strrchr(exe, '/');
+    if (!slash) return -1;
+    *slash = '\0';
+    int k = snprintf(out, cap, "%s/%s", exe, rel);
+    return k < 0 || (size_t)k >= cap ? -1 : 0;
+}
+
+/* dlopen the MPI module, RTLD_GLOBAL as MPI's own plugins expect its
+ * symbols to be: SW_MPI_MODULE (cmake/study.cmake) is its installed path
+ * relative to the installed program's directory; in the build tree it
+ * lies beside the program (SW_MPI_MODULE_NAME).  Once loaded, never closed. */
+static int mpi_load(mpi_glue *g)
+{
+    static const char *const names[] = {"sw_mpi_glue_init", "sw_mpi_glue_rank_size", "sw_mpi_glue_max_int",
+                                        "sw_mpi_glue_finalize"};
+    void *slot[] = {&g->init, &g->rank_size, &g->max_int, &g->finalize};
+    char why[4400] = "cannot read this program's path (/proc/self/exe)";
+    const char *rel[] = {SW_MPI_MODULE, SW_MPI_MODULE_NAME};
+    for (int i = 0; i < 2; i++) {
+        char p[4300];
+        if (beside_exe(p, sizeof p, rel[i])) break;
+        if (i && access(p, F_OK)) break; /* no build-tree module: report the installed one */
+        dlerror();
+        void *h = dlopen(p, RTLD_NOW | RTLD_GLOBAL);
+        int ok = h != NULL;
+        for (size_t k = 0; ok && k < sizeof names / sizeof names[0]; k++) {
+            void *f = dlsym(h, names[k]);
+            if (f) memcpy(slot[k], &f, sizeof f); /* POSIX: function and data pointers alike */
+            else ok = 0;
+        }
+        if (ok) return CLI_OK;
+        const char *e = dlerror();
+        snprintf(why, sizeof why, "%s", e && *e ? e : "no reason given");
+        if (h) dlclose(h);
+    }
+    return cli_fail(CLI_RUNTIME, "`sidewind study` under mpirun needs its MPI module (%s), which could not be loaded: %s",
+                    SW_MPI_MODULE_NAME, why);
+}
+#endif
+
 static void shard_name(char *out, size_t cap, const char *db, int k, int n)
 {
     snprintf(out, cap, "%s.shard-%d-of-%d", db, k, n);
@@ -506,13 +566,17 @@ static int cmd_run(int argc, char **argv)
     if (cli_parse_only) return CLI_OK;
     mpi_info m = {0, 0, 1};
 #ifdef SW_HAVE_MPI
+    mpi_glue g = {0};
     if (mpi_launched()) {
-        if (MPI_Init(NULL, NULL) != MPI_SUCCESS) return cli_fail(CLI_RUNTIME, "MPI_Init failed");
-        MPI_Comm_rank(MPI_COMM_WORLD, &m.rank);
-        MPI_Comm_size(MPI_COMM_WORLD, &m.size);
+        if ((rc = mpi_load(&g))) return rc;
+        if (g.init()) return cli_fail(CLI_RUNTIME, "MPI_Init failed");
+        if (g.rank_size(&m.rank, &m.size)) {
+            g.finalize();
+            return cli_fail(CLI_RUNTIME, "MPI_Comm_rank/MPI_Comm_size failed");
+        }
         m.on = m.size > 1;
         if (m.on && a.shard_given) {
-            MPI_Finalize();
+            g.finalize();
             return cli_fail(CLI_INPUT, "--shard and mpirun: give one (mpirun makes each rank a shard)");
         }
     }
@@ -524,7 +588,7 @@ static int cmd_run(int argc, char **argv)
 #ifdef SW_HAVE_MPI
     if (m.on) { /* every rank gets here, also after a failure: merge only when all finished */
         int worst = rc;
-        MPI_Allreduce(&rc, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+        if (g.max_int(rc, &worst)) worst = CLI_RUNTIME;
         if (worst == CLI_OK && m.rank == 0) {
             int st = merge_shards(a.db, m.size);
             if (st) rc = cli_fail_status(st);
@@ -534,7 +598,7 @@ static int cmd_run(int argc, char **argv)
             rc = worst;
         }
     }
-    if (mpi_launched()) MPI_Finalize();
+    if (g.finalize) g.finalize();
 #endif
     return rc;
 }
