@@ -453,6 +453,7 @@ static void shard_name(char *out, size_t cap, const char *db, int k, int n)
     snprintf(out, cap, "%s.shard-%d-of-%d", db, k, n);
 }
 
+#ifdef SW_HAVE_MPI
 /* Rank 0, after every rank finished its shard: one database, shards removed. */
 static int merge_shards(const char *db, int n)
 {
@@ -471,6 +472,7 @@ static int merge_shards(const char *db, int n)
     free(names);
     return st;
 }
+#endif
 
 static int report_run(const run_args *a, const sw_study_run_info *info, const char *db, const mpi_info *m, int jobs)
 {
