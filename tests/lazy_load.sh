@@ -29,10 +29,11 @@ for l in $LAZY; do
     *) ok "libsidewind.so does not link $l" ;;
     esac
 done
-needed=$(readelf -d "$SW" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | tr '\n' ' ')
+BIN=${SW_REAL:-$SW} # the program itself, also when lib_cli.sh wraps $SW (SW_VALGRIND)
+needed=$(readelf -d "$BIN" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | tr '\n' ' ')
 case $needed in
 *libsidewind.so*) ok "readelf -d of the program lists the NEEDED entries: $needed" ;;
-*) bad "readelf -d $SW: no libsidewind.so among the NEEDED entries (got '$needed')" ;;
+*) bad "readelf -d $BIN: no libsidewind.so among the NEEDED entries (got '$needed')" ;;
 esac
 for l in $LAZY; do
     case " $needed" in
@@ -117,7 +118,7 @@ expect_loads "report" "libplplot" report "$DESIGNS/huang2023.yaml" -o r.html
 
 # 3. under mpirun (as the program sees it: OMPI_COMM_WORLD_SIZE set) with the
 # MPI module gone, from a copy of the installation: a message, exit 1
-prefix=$(cd "$(dirname "$SW")/.." && pwd)
+prefix=$(cd "$(dirname "$BIN")/.." && pwd)
 module=$(find "$prefix" -name 'sidewind-mpi.*' | head -n 1)
 if [ -z "$module" ]; then
     ok "no MPI module installed (built without MPI): nothing to remove"
