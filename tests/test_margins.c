@@ -97,12 +97,23 @@ static const drive drives[] = {
     {"rod.turn_gap", "rod.helix_angle_deg", 85, 0, "rod.length_mm", 80, "rod.helix_angle_deg", 83},
 };
 
+/* key = x in d; a fraction for an integer key straight into the struct:
+ * sw_design_set refuses it (issue 19), a program that fills the struct
+ * itself can still give one, and the margin must say so. */
+static int set_key(sw_design *d, const char *key, double x)
+{
+    if (x != floor(x) && !strcmp(key, "motor.coupling")) d->coupling = x;
+    else if (x != floor(x) && !strcmp(key, "motor.screw_count")) d->screw_count = x;
+    else return sw_design_set(d, key, x);
+    return SW_OK;
+}
+
 /* The margin `rule` of d with key = x (NAN if the design is invalid). */
 static double margin_at(const sw_design *base, const char *key, double x, const char *rule, int *first_failed,
                         sw_parts_margin *m, size_t *n)
 {
     sw_design d = *base;
-    if (sw_design_set(&d, key, x) != SW_OK) return NAN;
+    if (set_key(&d, key, x) != SW_OK) return NAN;
     int failed;
     if (sw_parts_margins(&d, m, SW_PARTS_MAX_MARGINS, n, &failed) != SW_OK) return NAN;
     *first_failed = failed;
@@ -155,7 +166,7 @@ static void test_each_rule_at_both_sides_of_its_limit(void **state)
         if (!integer && !dr->discrete) assert_true(fabs(vg - vb) < 1e-6);
         /* the failing side is refused, naming the first failing margin */
         sw_design d = base;
-        assert_int_equal(sw_design_set(&d, dr->key, bad), SW_OK);
+        assert_int_equal(set_key(&d, dr->key, bad), SW_OK);
         sw_part_geometry g;
         assert_int_equal(sw_parts_geometry(&g, &d), SW_ERR_RANGE);
         char want[96];
@@ -163,7 +174,7 @@ static void test_each_rule_at_both_sides_of_its_limit(void **state)
         if (!strstr(sw_errmsg(), want)) fail_msg("%s: message '%s' lacks '%s'", dr->rule, sw_errmsg(), want);
         /* the holding side: not refused for this rule */
         d = base;
-        assert_int_equal(sw_design_set(&d, dr->key, good), SW_OK);
+        assert_int_equal(set_key(&d, dr->key, good), SW_OK);
         if (sw_parts_geometry(&g, &d) != SW_OK) {
             snprintf(want, sizeof want, "[margin %s = ", dr->rule);
             assert_null(strstr(sw_errmsg(), want));
