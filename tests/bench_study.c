@@ -4,8 +4,9 @@
  * database with 1 and with 2 threads: cases per second and the scaling.
  * Also the same cases evaluated without a database on one thread, which
  * separates the solver's cost from the database's.  Prints the mix of
- * moving and stuck cases the figure covers (stuck solves are cheaper:
- * the stick test ends them).  Median of `reps` runs.
+ * moving, stuck and failed cases the figure covers, with each kind's share
+ * of the time and its force evaluations a case (a case without a steady
+ * state runs every fallback).  Median of `reps` runs.
  *
  *   build/tests/bench_study            (1000 cases, 3 repetitions)
  *   build/tests/bench_study --quick    (50 cases, 1 repetition: a smoke test) */
@@ -67,15 +68,22 @@ int main(int argc, char **argv)
 
     /* the solver alone, one thread, no database; and the mix of cases */
     long moving = 0, stuck = 0, failed = 0;
+    /* time and force evaluations by kind of case: moving, stuck, none */
+    double tk[3] = {0, 0, 0};
+    long ek[3] = {0, 0, 0};
     double t0 = bench_now();
     for (long i = 0; i < p->n_cases; i++) {
         sw_case_status st[SW_OPT_MAX_TERRAINS];
         sw_steady_result r[SW_OPT_MAX_TERRAINS];
         char msg[256];
+        double tc = bench_now();
         sw_study_case_eval(st, r, msg, sizeof msg, s, p->cases[i].x);
-        moving += st[0] == SW_CASE_OK;
-        stuck += st[0] == SW_CASE_STUCK;
-        failed += st[0] != SW_CASE_OK && st[0] != SW_CASE_STUCK;
+        int k = st[0] == SW_CASE_OK ? 0 : st[0] == SW_CASE_STUCK ? 1 : 2;
+        tk[k] += bench_now() - tc;
+        ek[k] += r[0].evaluations;
+        moving += k == 0;
+        stuck += k == 1;
+        failed += k == 2;
     }
     double t_solve = bench_now() - t0;
 
@@ -95,6 +103,12 @@ int main(int argc, char **argv)
            p->n_cases, s->model.n_phi, s->model.n_psi, moving, stuck, failed);
     printf("  plan                          %8.4f s\n", tp);
     printf("  solver only, 1 thread, no db  %8.3f s  %7.0f cases/s\n", t_solve, (double)n / t_solve);
+    static const char *const kind[3] = {"moving", "stuck", "without a steady state"};
+    long nk[3] = {moving, stuck, failed};
+    for (int k = 0; k < 3; k++)
+        if (nk[k] > 0)
+            printf("    %-22s %5ld cases: %5.1f %% of the time, %.3f ms and %.0f force evaluations a case\n", kind[k],
+                   nk[k], 100.0 * tk[k] / t_solve, tk[k] / (double)nk[k] * 1e3, (double)ek[k] / (double)nk[k]);
     printf("  study, 1 job                  %8.3f s  %7.0f cases/s  (median of %d)\n", m1, (double)n / m1, reps);
     printf("  study, 2 jobs                 %8.3f s  %7.0f cases/s  (median of %d)\n", m2, (double)n / m2, reps);
     printf("  scaling 1 -> 2 jobs           %8.2fx\n", m1 / m2);
