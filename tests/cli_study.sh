@@ -420,6 +420,27 @@ printf 'motor.speed_rps,rod.coils\n1,2\n' >bad.csv
 sed 's/cases.csv/bad.csv/' csv.yaml >badcsv.yaml
 expect_rejected "csv column that is not a variable" "speed_mm_s" study badcsv.yaml --db x.db
 expect_err "csv column" "bad.csv:1: column 'rod.coils' is not one of the study's variables"
+# the csv: generator reads any path it is given (issue 19, finding 13):
+# a relative one may not leave the study file's folder, by '..' or by a
+# link, and no message shows the file's text
+mkdir -p sub outside
+printf 'secret-header-line,x\nsecret-row,1\n' >outside/private.csv
+sed 's|cases.csv|../outside/private.csv|' csv.yaml >sub/up.yaml
+expect_rejected "csv: ../ out of the study's folder" "speed_mm_s" study sub/up.yaml --db x.db
+expect_err "csv: ../ out of the study's folder" "is outside the study file's folder; give an absolute path"
+ln -sf ../outside/private.csv sub/link.csv
+sed 's|cases.csv|link.csv|' csv.yaml >sub/link.yaml
+expect_rejected "csv: a link out of the study's folder" "speed_mm_s" study sub/link.yaml --db x.db
+expect_err "csv: a link out of the study's folder" "is outside the study file's folder"
+sed "s|cases.csv|$TMP/outside/private.csv|" csv.yaml >abs.yaml
+expect_rejected "csv: an absolute path is read, its text not shown" "speed_mm_s" study abs.yaml --db x.db
+expect_err "csv: an absolute path is read" "column 1 of the header is not a variable of the study"
+if grep -q secret "$TMP/err"; then bad "csv: the file's header is not shown"; show_err; else ok "csv: the file's header is not shown"; fi
+printf 'motor.speed_rps\nsecret-value\n' >outside/value.csv
+sed "s|cases.csv|$TMP/outside/value.csv|" csv.yaml >absv.yaml
+expect_rejected "csv: a bad value" "speed_mm_s" study absv.yaml --db x.db
+expect_err "csv: a bad value" "value.csv:2: column 1 (motor.speed_rps): not a number"
+if grep -q secret "$TMP/err"; then bad "csv: the bad value is not shown"; show_err; else ok "csv: the bad value is not shown"; fi
 sed 's/- grid: {anchor.slope_deg: 2, motor.speed_rps: 3}/- lhs: {n: 0}/' csv.yaml >badlhs.yaml
 expect_rejected "lhs n = 0" "speed_mm_s" study badlhs.yaml --db x.db
 expect_err_re "lhs n = 0: file:line:col" "badlhs.yaml:8:[0-9]+: lhs.n = 0 is out of range"

@@ -141,9 +141,17 @@ int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const c
                 col_var[j] = -1;
                 for (int i = 0; i < s->n_vars; i++)
                     if (!strcmp(field[j], s->vars[i].key)) col_var[j] = i;
-                if (col_var[j] < 0)
+                /* the file's text is never shown (a csv: generator may be
+                 * pointed at any file): a column is named only when it is a
+                 * design key, a public name */
+                if (col_var[j] < 0 && sw_design_key_find(field[j]))
                     st = sw__seterr(SW_ERR_PARSE, "%s:%d: column '%s' is not one of the study's variables", path,
                                     lineno, field[j]);
+                else if (col_var[j] < 0)
+                    st = sw__seterr(SW_ERR_PARSE,
+                                    "%s:%d: column %d of the header is not a variable of the study (a header names "
+                                    "variables, e.g. %s)",
+                                    path, lineno, j + 1, s->vars[0].key);
                 for (int i = 0; i < j && !st; i++)
                     if (col_var[i] == col_var[j])
                         st = sw__seterr(SW_ERR_PARSE, "%s:%d: column '%s' is given twice", path, lineno, field[j]);
@@ -177,8 +185,8 @@ int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const c
             errno = 0;
             double v = strtod(field[j], &end);
             if (*end || errno == ERANGE || !isfinite(v))
-                st = sw__seterr(SW_ERR_PARSE, "%s:%d: %s: expected a number, got '%s'", path, lineno,
-                                s->vars[col_var[j]].key, field[j]);
+                st = sw__seterr(SW_ERR_PARSE, "%s:%d: column %d (%s): not a number", path, lineno, j + 1,
+                                s->vars[col_var[j]].key);
             row[col_var[j]] = v;
         }
         if (st) break;

@@ -5,10 +5,11 @@
  * readers it shares with problem_file.c are in optimize/reader.h.
  * The case list itself (sw_study_cases_add_*) and the CSV reader are
  * optimize/cases.c: the optimizer never calls up into src/study/. */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* realpath */
 
 #include <math.h>
 #include <stdio.h>
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -174,13 +175,33 @@ static int parse_list(const ctx *c, const sw_problem *s, sw_study_cases *out, st
     return st;
 }
 
-/* csv: FILE (relative to the study file): a header of variable keys. */
+/* Whether the file at path (relative name rel) stays in the study file's
+ * folder: a relative name that leaves it ("../../etc/shadow", or a link
+ * inside it pointing out) is refused; an absolute name is the user's own
+ * choice.  A file that does not exist stays (the reader says so). */
+static int inside_folder(const ctx *c, const char *rel, const char *path)
+{
+    if (rel[0] == '/') return 1;
+    char dir[PATH_MAX], file[PATH_MAX];
+    if (!realpath(c->base_dir && c->base_dir[0] ? c->base_dir : ".", dir)) return 0;
+    if (!realpath(path, file)) return 1;
+    size_t n = strlen(dir);
+    if (n == 1) return 1; /* the folder is / */
+    return strncmp(file, dir, n) == 0 && file[n] == '/';
+}
+
+/* csv: FILE (relative to the study file, and inside its folder unless
+ * absolute): a header of variable keys. */
 static int parse_csv(const ctx *c, const sw_problem *s, sw_study_cases *out, struct fy_node *v)
 {
     char rel[1024], path[2048];
     int st = get_string(c, v, "csv", rel, sizeof rel);
     if (st) return st;
     resolve_path(c, rel, path, sizeof path);
+    if (!inside_folder(c, rel, path))
+        return err_at(c, v, SW_ERR_INVALID,
+                      "csv: '%s' is outside the study file's folder; give an absolute path to read a file elsewhere",
+                      rel);
     if (out->n >= SW_STUDY_MAX_GENERATORS)
         return err_at(c, v, SW_ERR_LIMIT, "cases: at most %d generators", SW_STUDY_MAX_GENERATORS);
     double *rows;
