@@ -44,6 +44,17 @@ run eval --n-phi 100000001
 expect_rc "eval --n-phi 1e8 + 1" 2
 run eval --n-phi 99999999999999999999
 expect_rc "eval --n-phi past long" 2
+# the message says what is wrong with the number (issue 19, finding 10)
+expect_err "eval --n-phi past long" "--n-phi 99999999999999999999 is too large: give 1 to 100000000"
+run eval --n-phi 2147483646
+expect_err "eval --n-phi 2^31 - 2" "--n-phi 2147483646 is too large"
+run eval --tol 1e-320
+expect_rc "eval --tol 1e-320 (a denormal)" 2
+expect_err "eval --tol 1e-320 (a denormal)" "--tol 1e-320 is too small"
+run eval --tol 1e999
+expect_err "eval --tol 1e999" "--tol 1e999 is too large"
+run eval --tol banana
+expect_err "eval --tol banana" "--tol needs a positive number"
 
 # ---- threads, evaluations ---------------------------------------------------------
 if [ -z "${SW_VALGRIND:-}" ]; then # valgrind runs at most 500 threads

@@ -59,10 +59,16 @@ int cli_stdout_check(int rc);
 /* "sidewind: <formatted>" on stderr; returns `code`. */
 int cli_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* Parse a finite double / a comma list of n finite doubles; 0 on success. */
+/* Parse a finite double / a comma list of n finite doubles / an integer in
+ * [lo, hi]: 0 on success, -1 not a number, else why the number was
+ * refused (CLI_NUM_*: past the range of doubles or of long, or outside
+ * [lo, hi]), for cli_number_problem()'s words. */
+enum { CLI_NUM_TOO_LARGE = -2, CLI_NUM_TOO_SMALL = -3, CLI_NUM_BELOW = -4 };
 int cli_parse_double(const char *s, double *out);
 int cli_parse_vec(const char *s, double *out, int n);
 int cli_parse_int(const char *s, long lo, long hi, long *out);
+/* "is too large", "is too small" or "is not a number" for a parser's code. */
+const char *cli_number_problem(int rc);
 
 /* Set by the argument-parser fuzz harness (tests/fuzz/fuzz_cli.c): each
  * command returns CLI_OK right after its options are parsed and checked,

@@ -41,7 +41,9 @@ int cli_missing_value(const char *cmd, const char *opt)
 
 int cli_opt_jobs(const char *val, long *jobs)
 {
-    if (cli_parse_int(val, 1, 4096, jobs)) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+    int rc = cli_parse_int(val, 1, 4096, jobs);
+    if (rc == -1) return cli_fail(CLI_INPUT, "--jobs needs a number 1..4096");
+    if (rc) return cli_fail(CLI_INPUT, "--jobs %s %s: give a number 1..4096", val, cli_number_problem(rc));
     return 0;
 }
 
@@ -49,11 +51,16 @@ int cli_model_option(sw_model_options *m, int which, const char *opt, const char
 {
     long n;
     if ((which & CLI_MODEL_RES) && (!strcmp(opt, "--n-phi") || !strcmp(opt, "--n-psi"))) {
-        if (cli_parse_int(val, 1, 100000000, &n)) return cli_fail(CLI_INPUT, "%s needs a positive integer", opt);
+        int rc = cli_parse_int(val, 1, 100000000, &n);
+        if (rc == -1) return cli_fail(CLI_INPUT, "%s needs a positive integer", opt);
+        if (rc) return cli_fail(CLI_INPUT, "%s %s %s: give 1 to 100000000", opt, val, cli_number_problem(rc));
         if (opt[5] == 'h') m->n_phi = (int)n;
         else m->n_psi = (int)n;
     } else if ((which & CLI_MODEL_TOL) && !strcmp(opt, "--tol")) {
-        if (cli_parse_double(val, &m->tol) || !(m->tol > 0)) return cli_fail(CLI_INPUT, "--tol needs a positive number");
+        int rc = cli_parse_double(val, &m->tol);
+        if (rc == -1 || (!rc && !(m->tol > 0))) return cli_fail(CLI_INPUT, "--tol needs a positive number");
+        if (rc) return cli_fail(CLI_INPUT, "--tol %s %s: give a positive number below 1, at least 1e-300", val,
+                                cli_number_problem(rc));
     } else {
         return -1;
     }
@@ -162,9 +169,18 @@ int cli_parse_double(const char *s, double *out)
     char *end;
     errno = 0;
     double v = strtod(s, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(v)) return -1;
+    if (*end != '\0' || !isfinite(v)) return errno == ERANGE && *end == '\0' ? CLI_NUM_TOO_LARGE : -1;
+    if (errno == ERANGE) return fabs(v) < 1.0 ? CLI_NUM_TOO_SMALL : CLI_NUM_TOO_LARGE;
     *out = v;
     return 0;
+}
+
+const char *cli_number_problem(int rc)
+{
+    return rc == CLI_NUM_TOO_LARGE ? "is too large"
+           : rc == CLI_NUM_TOO_SMALL ? "is too small"
+           : rc == CLI_NUM_BELOW     ? "is too small"
+                                     : "is not a number";
 }
 
 int cli_parse_vec(const char *s, double *out, int n)
@@ -193,7 +209,10 @@ int cli_parse_int(const char *s, long lo, long hi, long *out)
     char *end;
     errno = 0;
     long v = strtol(s, &end, 10);
-    if (*end != '\0' || errno == ERANGE || v < lo || v > hi) return -1;
+    if (*end != '\0' || end == s) return -1;
+    if (errno == ERANGE) return v > 0 ? CLI_NUM_TOO_LARGE : CLI_NUM_BELOW;
+    if (v < lo) return CLI_NUM_BELOW;
+    if (v > hi) return CLI_NUM_TOO_LARGE;
     *out = v;
     return 0;
 }
