@@ -202,6 +202,25 @@ runl study other.yaml --db other.db --shard 1/2 --quiet --jobs 2
 run study merge mixed.db s0.db other.db
 expect_rc "merge of shards of different studies" 2
 expect_err "merge of different studies" "holds another study"
+# a merge makes a new database (issue 19, finding 6): an existing one (here
+# the complete merged study) is kept unless --force; OUT spelt another way
+# is still a shard; export's --csv may not be its own database
+cp merged.db keep.db
+run study merge merged.db s0.db
+expect_rc "merge over a complete database" 2
+expect_err "merge over a complete database" "merged.db exists; merge into a new file, or give --force"
+same "merge over a complete database: the database kept" keep.db merged.db
+run study merge --force merged.db s0.db s1.db
+expect_rc "merge --force" 0
+dump merged.db merged2.csv
+same "merge --force: replaced by the same study" straight.csv merged2.csv
+run study merge ./s0.db s0.db s1.db
+expect_rc "merge: OUT ./s0.db is a shard" 2
+expect_err "merge: OUT ./s0.db is a shard" "is also a shard"
+run study export keep.db --csv ./keep.db
+expect_rc "export --csv onto its own database" 2
+expect_err "export --csv onto its own database" "is the database keep.db itself"
+same "export --csv onto its own database: the database kept" keep.db merged.db
 
 # ---- MPI: two ranks == one process ---------------------------------------------------
 if command -v mpirun >/dev/null; then

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <omp.h>
@@ -28,7 +29,7 @@
 static const char study_usage[] =
     "usage: sidewind study STUDY.yaml [--db FILE] [--resume] [--jobs N] [--shard K/N] [--quiet]\n"
     "       sidewind study export DB --csv FILE [--no-timing]\n"
-    "       sidewind study merge OUT SHARD...\n"
+    "       sidewind study merge [--force] OUT SHARD...\n"
     "       sidewind study info DB\n"
     "\n"
     "Run a design study: every case of the study file's 'cases:' generators\n"
@@ -71,12 +72,13 @@ static const char export_usage[] =
     "  -h, --help   this help\n";
 
 static const char merge_usage[] =
-    "usage: sidewind study merge OUT SHARD...\n"
+    "usage: sidewind study merge [--force] OUT SHARD...\n"
     "\n"
     "Join the shard databases of one study (sidewind study --shard K/N) into\n"
-    "OUT, then print its summary.\n"
+    "OUT, a new file, then print its summary.\n"
     "\n"
     "options:\n"
+    "  --force     replace OUT if it exists (it is refused otherwise)\n"
     "  -h, --help  this help\n";
 
 static const char info_usage[] =
@@ -267,6 +269,14 @@ static int write_run_summary(const char *db, int quiet)
 
 /* ---- export, merge, info ------------------------------------------------------------ */
 
+/* Whether paths a and b name one existing file (by device and inode: two
+ * spellings of one path, or links). */
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
 static int cmd_export_db(int argc, char **argv)
 {
     const char *db = NULL, *csv = NULL;
@@ -290,6 +300,8 @@ static int cmd_export_db(int argc, char **argv)
     }
     if (!db || !csv) return cli_fail(CLI_INPUT, "usage: sidewind study export DB --csv FILE [--no-timing]");
     if (cli_parse_only) return CLI_OK;
+    if (same_file(db, csv))
+        return cli_fail(CLI_INPUT, "study export: --csv %s is the database %s itself: name another file", csv, db);
     sw_study_db *d = NULL;
     int st = sw_study_db_open(&d, db);
     if (st) return cli_fail_status(st);
@@ -311,12 +323,22 @@ static int cmd_merge(int argc, char **argv)
             fputs(merge_usage, stdout);
             return CLI_OK;
         }
-    if (argc < 3) return cli_fail(CLI_INPUT, "usage: sidewind study merge OUT SHARD...");
+    int force = argc > 1 && !strcmp(argv[1], "--force");
+    argc -= force;
+    argv += force;
+    if (argc < 3) return cli_fail(CLI_INPUT, "usage: sidewind study merge [--force] OUT SHARD...");
     for (int i = 1; i < argc; i++)
         if (argv[i][0] == '-') return cli_fail(CLI_INPUT, "study merge: unknown option '%s'", argv[i]);
     for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[1], argv[i])) return cli_fail(CLI_INPUT, "study merge: OUT %s is also a shard", argv[1]);
+        if (!strcmp(argv[1], argv[i]) || same_file(argv[1], argv[i]))
+            return cli_fail(CLI_INPUT, "study merge: OUT %s is also a shard", argv[1]);
     if (cli_parse_only) return CLI_OK;
+    /* a merge makes a new database: one that exists (a finished study, a
+     * shard) is kept unless asked */
+    struct stat so;
+    if (!force && lstat(argv[1], &so) == 0)
+        return cli_fail(CLI_INPUT, "study merge: %s exists; merge into a new file, or give --force to replace it",
+                        argv[1]);
     int st = sw_study_merge(argv[1], argc - 2, (const char *const *)(argv + 2));
     if (st) return cli_fail_status(st);
     return print_summary(argv[1]);
