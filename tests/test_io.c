@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -581,6 +582,42 @@ static void test_terrain_resolve(void **state)
     expect_err(sw_terrain_resolve(&t, data("terrain_both.yaml")), SW_ERR_PARSE, pos, NULL);
 }
 
+/* A terrain file's provenance keeps its whole path (issue 19, finding 15:
+ * it was cut at 80 characters, so a checkout in a deep folder lost the file
+ * name, and this file's own check above failed there): a folder 200+
+ * characters deep, the file read from it, its path whole in the source. */
+static void test_terrain_source_long_path(void **state)
+{
+    (void)state;
+    char dir[512];
+    snprintf(dir, sizeof dir, "/tmp/sw_test_io_XXXXXX");
+    assert_non_null(mkdtemp(dir));
+    char deep[512], path[600];
+    snprintf(deep, sizeof deep, "%s", dir);
+    while (strlen(deep) < 200) {
+        size_t n = strlen(deep);
+        snprintf(deep + n, sizeof deep - n, "/a-folder-with-a-long-name");
+        assert_int_equal(mkdir(deep, 0700), 0);
+    }
+    snprintf(path, sizeof path, "%s/terrain_zeta.yaml", deep);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("zeta_N_per_cm3: 0.41\n", f);
+    assert_int_equal(fclose(f), 0);
+    sw_terrain t;
+    assert_int_equal(sw_terrain_load(&t, path), SW_OK);
+    assert_true(strlen(path) > 200);
+    if (!strstr(t.source, path)) fail_msg("source '%s' lacks the path '%s'", t.source, path);
+    assert_non_null(strstr(t.source, "keys not given there take"));
+    unlink(path);
+    /* remove the folders, deepest first */
+    while (strlen(deep) > strlen(dir)) {
+        rmdir(deep);
+        *strrchr(deep, '/') = '\0';
+    }
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -600,6 +637,7 @@ int main(void)
         cmocka_unit_test(test_terrain_roundtrip),
         cmocka_unit_test(test_terrain_roundtrip_glass_beads),
         cmocka_unit_test(test_terrain_resolve),
+        cmocka_unit_test(test_terrain_source_long_path),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -202,6 +202,19 @@ static int terrain_from_root(sw_terrain *t, const char *file, struct fy_node *ro
     return SW_OK;
 }
 
+/* The provenance of a terrain read from `file`, the whole path (it was cut
+ * at 80 characters, losing the file name in a deep folder): with the note
+ * on defaults when it fits, else the path alone, else its last characters
+ * (the file name kept) after "...". */
+static void source_of_file(char *out, size_t cap, const char *file)
+{
+    static const char tail[] = "; keys not given there take glass-beads-1mm's values";
+    size_t n = strlen(file), room = cap - sizeof "terrain file ";
+    if (n + sizeof tail <= room) snprintf(out, cap, "terrain file %s%s", file, tail);
+    else if (n <= room) snprintf(out, cap, "terrain file %s", file);
+    else snprintf(out, cap, "terrain file ...%s", file + n - (room - 3));
+}
+
 int sw_terrain_load_string(sw_terrain *out, const char *text, size_t len, const char *name)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_terrain_load_string: out is NULL");
@@ -220,8 +233,7 @@ int sw_terrain_load_string(sw_terrain *out, const char *text, size_t len, const 
     sw__yaml_close(&y);
     if (st) return st;
     if (!name_given) sw__file_stem_name(name, t.name, sizeof t.name);
-    if (!source_given)
-        snprintf(t.source, sizeof t.source, "terrain file %.80s; keys not given there take glass-beads-1mm's values", file);
+    if (!source_given) source_of_file(t.source, sizeof t.source, file);
     st = sw_terrain_validate(&t);
     if (st) return sw__yaml_prefix_err(file, NULL, st);
     *out = t;
