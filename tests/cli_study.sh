@@ -166,6 +166,32 @@ assert n == int(sys.argv[2]), (n, sys.argv[2])  # the straight run's count
 assert c.execute("select count(*), count(distinct case_id) from results").fetchone() == (n, n)
 EOF
 
+# ---- one writer a database (issue 19, finding 7) ------------------------------------
+# a second study on the database of a running one: a fresh one finds it
+# exists; a --resume is refused at once, naming the running process (the
+# race of two fresh studies on one new database: test_study's
+# test_one_writer); the lock goes with the run
+"$SW" study slow.yaml --db lock.db --jobs 1 --quiet >lock.out 2>lock.err &
+pid=$!
+for _ in $(seq 1 20000); do
+    [ -e lock.db.lock ] && break
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.01
+done
+runl study slow.yaml --db lock.db --quiet
+expect_rc "a second study on a running one's database" 2
+expect_err "a second study on a running one's database" "lock.db exists"
+runl study slow.yaml --db lock.db --resume --quiet
+expect_rc "--resume on a running study's database" 2
+expect_err_re "--resume on a running study's database" "lock.db is in use by process [0-9]+"
+holder=$(sed -n 's/.*in use by process \([0-9]*\).*/\1/p' "$TMP/err" | head -1)
+if [ -n "$holder" ] && kill -0 "$holder" 2>/dev/null; then ok "the process named runs"; else bad "the process named ($holder) is not running"; fi
+kill -INT "$pid"
+wait "$pid" || true
+if [ -e lock.db.lock ]; then bad "the lock file is left after the run"; else ok "the lock file goes with its run"; fi
+runl study slow.yaml --db lock.db --resume --jobs 2 --quiet
+expect_rc "--resume once the first has stopped" 0
+
 # ---- SIGINT: a clean stop, exit 130, a message on how to resume ----------------------
 "$SW" study slow.yaml --db int.db --jobs 2 --quiet >int.out 2>int.err &
 pid=$!

@@ -445,6 +445,64 @@ static void test_refused(void **state)
     free(s);
 }
 
+/* One writer a database (issue 19, finding 7): two fresh studies on one
+ * new database both passed the "exists" check, and one computed the whole
+ * study into a deleted inode.  Here the second run starts from inside the
+ * first's progress callback, while the first holds the database: it is
+ * refused at once, naming this process, and the first finishes whole. */
+typedef struct second_run {
+    sw_problem *s;
+    sw_study_plan *p;
+    const char *path;
+    int tried, status, resume_status;
+    char msg[512];
+} second_run;
+
+static int start_second(const sw_study_progress *pr, void *payload)
+{
+    (void)pr;
+    second_run *r = payload;
+    if (r->tried++) return 0;
+    sw_study_run_info info;
+    sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
+    o.jobs = 1;
+    r->status = sw_study_run(&info, r->s, r->p, r->path, &o);
+    snprintf(r->msg, sizeof r->msg, "%s", sw_errmsg());
+    o.resume = 1;
+    r->resume_status = sw_study_run(&info, r->s, r->p, r->path, &o);
+    return 0;
+}
+
+static void test_one_writer(void **state)
+{
+    (void)state;
+    sw_problem *s = small_study();
+    sw_study_plan *p = grid_plan(s, 3, 2);
+    second_run r = {s, p, tmp("locked.db"), 0, 0, 0, ""};
+    sw_study_run_info info;
+    sw_study_run_options o = SW_STUDY_RUN_OPTIONS_INIT;
+    o.jobs = 1;
+    o.progress = start_second;
+    o.payload = &r;
+    assert_int_equal(sw_study_run(&info, s, p, r.path, &o), SW_OK);
+    assert_int_equal(info.done, p->n_cases);
+    assert_int_equal(r.status, SW_ERR_IO);
+    assert_int_equal(r.resume_status, SW_ERR_IO);
+    char want[64];
+    snprintf(want, sizeof want, "is in use by process %ld", (long)getpid());
+    if (!strstr(r.msg, want)) fail_msg("'%s' lacks '%s'", r.msg, want);
+    /* the lock goes with the run: a resume now runs (nothing left) */
+    char lock[600];
+    snprintf(lock, sizeof lock, "%s.lock", r.path);
+    assert_int_not_equal(access(lock, F_OK), 0);
+    o.progress = NULL;
+    o.resume = 1;
+    assert_int_equal(sw_study_run(&info, s, p, r.path, &o), SW_OK);
+    assert_int_equal(info.ran, 0);
+    sw_study_plan_free(p);
+    free(s);
+}
+
 static void copy_file(const char *from, const char *to)
 {
     FILE *a = fopen(from, "rb"), *b = fopen(to, "wb");
@@ -604,6 +662,7 @@ int main(void)
         cmocka_unit_test(test_lhs_strata),         cmocka_unit_test(test_run_values),
         cmocka_unit_test(test_failed_cases),       cmocka_unit_test(test_stop_resume),
         cmocka_unit_test(test_shards_merge),       cmocka_unit_test(test_refused),
+        cmocka_unit_test(test_one_writer),
         cmocka_unit_test(test_loader),             cmocka_unit_test(test_schema1_readable),
     };
     return cmocka_run_group_tests(tests, setup_dir, remove_dir);

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -370,3 +371,95 @@ int sw__read_whole(const char *path, size_t limit, char **out, size_t *len, int 
     *len = n;
     return 0;
 }
+
+/* ---- the writer's lock -------------------------------------------------------------- */
+
+/* Held locks of this process: POSIX record locks do not exclude the
+ * process holding them, so a second writer in the same process (two
+ * threads of a program, a Python session) is found here. */
+static pthread_mutex_t lock_mu = PTHREAD_MUTEX_INITIALIZER;
+static struct {
+    dev_t dev;
+    ino_t ino;
+} held[16];
+static int n_held;
+
+static int held_find(const struct stat *st)
+{
+    for (int i = 0; i < n_held; i++)
+        if (held[i].dev == st->st_dev && held[i].ino == st->st_ino) return i;
+    return -1;
+}
+
+int sw__lock_take(sw__lock *l, const char *path)
+{
+    l->fd = -1;
+    if ((size_t)snprintf(l->path, sizeof l->path, "%s.lock", path) >= sizeof l->path)
+        return sw__seterr(SW_ERR_LIMIT, "%s: the path is too long", path);
+    for (int tries = 0; tries < 16; tries++) {
+        int fd = open(l->path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+        if (fd < 0)
+            return sw__seterr(SW_ERR_IO, "%s: cannot make its lock file %s: %s", path, l->path, strerror(errno));
+        struct stat a, b;
+        pthread_mutex_lock(&lock_mu);
+        int mine = fstat(fd, &a) == 0 && held_find(&a) >= 0;
+        pthread_mutex_unlock(&lock_mu);
+        struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET};
+        if (mine || fcntl(fd, F_SETLK, &fl) < 0) {
+            int e = mine ? EAGAIN : errno;
+            long pid = mine ? (long)getpid() : 0;
+            struct flock q = {.l_type = F_WRLCK, .l_whence = SEEK_SET};
+            if (!mine && (e == EACCES || e == EAGAIN) && fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK)
+                pid = (long)q.l_pid;
+            close(fd);
+            if (e == EACCES || e == EAGAIN)
+                return sw__seterr(SW_ERR_IO,
+                                  "%s is in use by process %ld (a study writing it): wait for it to finish, or use "
+                                  "another database",
+                                  path, pid);
+            return sw__seterr(SW_ERR_IO, "%s: cannot lock %s: %s", path, l->path, strerror(e));
+        }
+        /* the last holder removes the file as it lets go: a lock taken on
+         * the file it removed locks nothing; take the new one */
+        if (stat(l->path, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino) {
+            pthread_mutex_lock(&lock_mu);
+            int room = n_held < (int)(sizeof held / sizeof held[0]);
+            if (room) {
+                held[n_held].dev = a.st_dev;
+                held[n_held].ino = a.st_ino;
+                n_held++;
+            }
+            pthread_mutex_unlock(&lock_mu);
+            if (!room) {
+                close(fd);
+                return sw__seterr(SW_ERR_LIMIT, "%s: more than 16 databases written at once", path);
+            }
+            char pid[32];
+            int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+            if (ftruncate(fd, 0) == 0) { /* the pid: a courtesy to a reader of the file */
+                ssize_t w = write(fd, pid, (size_t)n);
+                (void)w;
+            }
+            l->fd = fd;
+            return SW_OK;
+        }
+        close(fd);
+    }
+    return sw__seterr(SW_ERR_IO, "%s: its lock file %s keeps changing", path, l->path);
+}
+
+void sw__lock_release(sw__lock *l)
+{
+    if (!l || l->fd < 0) return;
+    struct stat a;
+    if (fstat(l->fd, &a) == 0) {
+        pthread_mutex_lock(&lock_mu);
+        int i = held_find(&a);
+        if (i >= 0) held[i] = held[--n_held];
+        pthread_mutex_unlock(&lock_mu);
+    }
+    unlink(l->path); /* while held: a writer waiting on it sees it gone and makes a new one */
+    close(l->fd);
+    l->fd = -1;
+}
+

@@ -76,6 +76,18 @@ int sw__output_target(sw__out_target *t, const char *path);
  * *fd.  SW_ERR_IO with the reason. */
 int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
 
+/* An exclusive lock for the writer of `path` (a study database): the
+ * record lock of `path`.lock, held until sw__lock_release, which removes
+ * the lock file.  A second writer, in this process or another, is refused
+ * at once: SW_ERR_IO "PATH is in use by process PID ..."; SW_ERR_IO too
+ * when the lock file cannot be made (a read-only folder). */
+typedef struct sw__lock {
+    int fd;
+    char path[4200];
+} sw__lock;
+int sw__lock_take(sw__lock *l, const char *path);
+void sw__lock_release(sw__lock *l);
+
 /* a x b into o (o may not alias a or b) */
 static inline void sw__cross3(const double a[3], const double b[3], double o[3])
 {

@@ -641,8 +641,15 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
     if (st) return st;
     char tmp[4200], target[4096];
     sqlite3 *db;
-    if ((st = open_new(&db, tmp, sizeof tmp, target, out_path))) return st;
+    sw__lock lk; /* OUT has one writer, as a study's database */
+    if ((st = sw__lock_take(&lk, out_path))) return st;
+    if ((st = open_new(&db, tmp, sizeof tmp, target, out_path))) {
+        sw__lock_release(&lk);
+        return st;
+    }
     st = create_schema(db, tmp);
     for (int i = 0; i < n_shards && !st; i++) st = merge_one(db, tmp, shard_paths[i], i == 0);
-    return finish_new(db, tmp, target, st);
+    st = finish_new(db, tmp, target, st);
+    sw__lock_release(&lk);
+    return st;
 }

@@ -137,6 +137,9 @@ static void run_pending(writer *w, const sw_problem *s, const sw_study_plan *p, 
     }
 }
 
+static int run_locked(sw_study_run_info *out, const sw_problem *s, const sw_study_plan *p, const char *db_path,
+                      sw_study_run_options *op, double t0);
+
 int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_plan *p, const char *db_path,
                  const sw_study_run_options *opt)
 {
@@ -146,6 +149,20 @@ int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_pla
     int st = check_options(s, p, db_path, &o);
     if (st) return st;
     double t0 = now();
+    /* one writer a database, from before the check that it exists to the
+     * end: two fresh studies on one new database both passed that check */
+    sw__lock lk;
+    if ((st = sw__lock_take(&lk, db_path))) return st;
+    st = run_locked(out, s, p, db_path, &o, t0);
+    sw__lock_release(&lk);
+    return st;
+}
+
+static int run_locked(sw_study_run_info *out, const sw_problem *s, const sw_study_plan *p, const char *db_path,
+                      sw_study_run_options *op, double t0)
+{
+    sw_study_run_options o = *op;
+    int st;
     struct stat sb;
     int exists = stat(db_path, &sb) == 0;
     if (exists && !o.resume)
