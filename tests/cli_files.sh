@@ -223,6 +223,24 @@ expect_err "optimize, best.yaml a link to /dev/full" "optfull/best.yaml: cannot 
 [ -L optfull/best.yaml ] && ok "optimize: best.yaml still the link" || bad "optimize: best.yaml replaced"
 is_char "optimize, best.yaml a link to /dev/full" /dev/full 1:7 || true
 
+# optimize's three files are replaced together or not at all (issue 19,
+# finding 8): a run that cannot write its history (a full device, here
+# /dev/full behind a link) leaves the other run's best.yaml and
+# summary.json as they were, and no temporary file
+run optimize o.yaml -o optunit --no-sensitivities --quiet
+expect_rc "optimize into a new folder" 0
+sum_before=$(cat optunit/best.yaml optunit/summary.json | sha256sum)
+rm optunit/history.csv
+ln -s /dev/full optunit/history.csv
+sed 's/max_evaluations: [0-9]*/max_evaluations: 7/' o.yaml >o7.yaml
+run optimize o7.yaml -o optunit --no-sensitivities --quiet
+expect_rc "optimize, history.csv on a full device" 1
+expect_err "optimize, history.csv on a full device" "optunit/history.csv: cannot write: No space left on device"
+if [ "$(cat optunit/best.yaml optunit/summary.json | sha256sum)" = "$sum_before" ]; then
+    ok "optimize, history.csv on a full device: best.yaml and summary.json of the run before, untouched"
+else bad "optimize, history.csv on a full device: a mixed folder"; fi
+if ls -A optunit | grep -q tmp; then bad "optimize: temporary files left"; ls -A optunit | sed 's/^/    /'; else ok "optimize: no temporary file left"; fi
+
 mkfifo pipe.csv
 timeout $((60 * SW_TIME_SCALE)) cat pipe.csv >from_pipe.csv & # bounded: a replaced FIFO has no writer
 reader=$!

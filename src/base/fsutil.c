@@ -277,7 +277,7 @@ int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
     return SW_OK;
 }
 
-int sw_atomic_commit(sw_atomic_file *a, int ok)
+int sw__atomic_finish(sw_atomic_file *a, int ok)
 {
     if (!a->f) return SW_ERR_IO;
     out_state *o = a->state;
@@ -288,11 +288,33 @@ int sw_atomic_commit(sw_atomic_file *a, int ok)
     a->f = NULL;
     a->state = NULL;
     free(o);
-    if (ok && !e && a->tmp[0] && rename(a->tmp, a->path) != 0) e = errno;
     if (ok && !e) return SW_OK;
-    if (a->tmp[0]) unlink(a->tmp);
+    sw__atomic_discard(a);
     if (!e) return SW_ERR_IO; /* given up by the caller, the stream fine: the caller's reason stands */
     return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e));
+}
+
+int sw__atomic_publish(sw_atomic_file *a)
+{
+    if (a->tmp[0] && rename(a->tmp, a->path) != 0) {
+        int e = errno;
+        sw__atomic_discard(a);
+        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e));
+    }
+    a->tmp[0] = '\0';
+    return SW_OK;
+}
+
+void sw__atomic_discard(sw_atomic_file *a)
+{
+    if (a->tmp[0]) unlink(a->tmp);
+    a->tmp[0] = '\0';
+}
+
+int sw_atomic_commit(sw_atomic_file *a, int ok)
+{
+    int st = sw__atomic_finish(a, ok);
+    return st ? st : sw__atomic_publish(a);
 }
 
 int sw_atomic_check(const char *path)

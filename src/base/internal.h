@@ -76,6 +76,15 @@ int sw__output_target(sw__out_target *t, const char *path);
  * *fd.  SW_ERR_IO with the reason. */
 int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
 
+/* sw_atomic_commit in two steps, for outputs that are replaced together
+ * (optimize's three files): finish (flush, fsync, close; the temporary
+ * file kept, SW_OK or the reason, the temporary removed), then publish
+ * (rename over the target) or discard (remove the temporary).  A file
+ * written in place has no temporary: finish is its write. */
+int sw__atomic_finish(sw_atomic_file *a, int ok);
+int sw__atomic_publish(sw_atomic_file *a);
+void sw__atomic_discard(sw_atomic_file *a);
+
 /* An exclusive lock for the writer of `path` (a study database): the
  * record lock of `path`.lock, held until sw__lock_release, which removes
  * the lock file.  A second writer, in this process or another, is refused
