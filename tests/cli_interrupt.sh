@@ -26,7 +26,7 @@ interrupt() {
     local sig=$1 d=$delay try pid
     shift
     for try in 1 2 3; do
-        env --default-signal=INT,TERM "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
+        env --default-signal=INT,TERM,HUP "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
         pid=$!
         sleep "$d"
         kill -s "$sig" "$pid" 2>/dev/null || true
@@ -102,6 +102,40 @@ for sig in INT TERM; do
     expect_err "terrain fit SIG$sig" "interrupted; nothing written"
     if [ ! -e "$out" ] && ! ls -a "$TMP" | grep -q "fit_$sig.tmp"; then ok "terrain fit SIG$sig: no file, no temporary file"
     else bad "terrain fit SIG$sig: something was written"; ls -a "$TMP" | sed 's/^/    /'; fi
+done
+
+# ---- one policy for every command that computes (issue 19, finding 11) -----------
+# SIGHUP as SIGINT and SIGTERM (a study died with 129 and left its WAL);
+# optimize stopped by any of them at its next evaluation, nothing written
+# (it installed no handler: 143 on TERM)
+interrupt HUP sweep --vary anchor.slope_deg=0:30:0.002 --csv "$TMP/sweep_HUP.csv"
+expect_rc "sweep SIGHUP" 130
+expect_err "sweep SIGHUP" "interrupted after"
+cat >"$TMP/long-study.yaml" <<STUDY
+design: $SRC/designs/huang2023.yaml
+objective: maximize speed
+variables:
+  anchor.slope_deg: {min: 0, max: 30}
+  motor.speed_rps: {min: 0.5, max: 3}
+cases:
+  - lhs: {n: 200000}
+STUDY
+interrupt HUP study "$TMP/long-study.yaml" --db "$TMP/long.db" --quiet
+expect_rc "study SIGHUP" 130
+expect_err "study SIGHUP" "cases are done and saved in"
+if ls "$TMP"/long.db-wal >/dev/null 2>&1; then bad "study SIGHUP: the WAL was left"; else ok "study SIGHUP: no WAL left"; fi
+# the geometry study with 20 starts a combination: ~20 s natively, in
+# small batches (a batch of evaluations finishes before the run stops: the
+# progress report after it is where the signal is seen)
+sed -e "s|^design: .*|design: $SRC/designs/huang2023.yaml|" -e 's/max_evaluations: [0-9]*/max_evaluations: 100000/' \
+    "$SRC/designs/study-geometry.yaml" >"$TMP/long-opt.yaml"
+echo "starts: 20" >>"$TMP/long-opt.yaml"
+for sig in INT TERM; do
+    interrupt "$sig" optimize "$TMP/long-opt.yaml" -o "$TMP/opt_$sig" --no-sensitivities --quiet
+    expect_rc "optimize SIG$sig" 130
+    expect_err_re "optimize SIG$sig" "^sidewind: interrupted after [0-9]+ evaluations; nothing written to $TMP/opt_$sig\$"
+    if [ -z "$(ls -A "$TMP/opt_$sig" 2>/dev/null)" ]; then ok "optimize SIG$sig: nothing written"; else
+        bad "optimize SIG$sig: left $(ls -A "$TMP/opt_$sig")"; fi
 done
 
 # ---- an output that cannot be written: exit 1 (runtime), not 2 -----------------

@@ -27,14 +27,15 @@ int cli_opt_jobs(const char *val, long *jobs);
 enum { CLI_MODEL_RES = 1, CLI_MODEL_TOL = 2 };
 int cli_model_option(sw_model_options *m, int which, const char *opt, const char *val);
 
-/* Set to 1 by SIGINT and SIGTERM (and SIGHUP with CLI_SIG_HUP) once
- * cli_catch_signals() ran: a long command stops at its next safe point,
- * writes nothing partial and exits CLI_INTERRUPTED.  The handler is reset
- * when it runs, so a second signal ends the program at once.
+/* Set to 1 by SIGINT, SIGTERM and SIGHUP once cli_catch_signals() ran
+ * (one policy for every command that computes: docs/cli.md, "Exit
+ * status"): a long command stops at its next safe point, writes nothing
+ * partial, says "interrupted" and exits CLI_INTERRUPTED.  The handler is
+ * reset when it runs, so a second signal ends the program at once.
  * CLI_SIG_RESTART restarts interrupted system calls (signal()'s BSD
  * semantics); without it they fail with EINTR. */
 extern volatile sig_atomic_t cli_interrupted;
-enum { CLI_SIG_HUP = 1, CLI_SIG_RESTART = 2 };
+enum { CLI_SIG_RESTART = 2 };
 void cli_catch_signals(int flags);
 
 /* "sidewind: <message>" on stderr; returns CLI_INPUT or CLI_RUNTIME by status. */

@@ -210,8 +210,10 @@ int cmd_eval(int argc, char **argv)
     double kg;
     if (mass_auto && (st = sw_parts_mass(&d, &kg))) return cli_fail_status(st);
     if (mass_auto) d.mass = kg;
+    cli_catch_signals(CLI_SIG_RESTART); /* the policy: a signal during the solve, nothing printed, exit 130 */
     sw_steady_result r;
     st = sw_steady_solve(&r, &d, &t, &a.opt);
+    if (cli_interrupted) return cli_fail(CLI_INTERRUPTED, "interrupted; nothing printed");
     if (st && st != SW_ERR_NO_STEADY) return cli_fail_status(st);
     sw_derived dv;
     sw_design_derive(&dv, &d);
@@ -397,7 +399,7 @@ int cmd_sweep(int argc, char **argv)
             return cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
         }
     }
-    cli_catch_signals(CLI_SIG_HUP | CLI_SIG_RESTART);
+    cli_catch_signals(CLI_SIG_RESTART);
     sw_sweep_options so = SW_SWEEP_OPTIONS_INIT;
     so.jobs = (int)jobs;
     so.progress = sweep_progress;

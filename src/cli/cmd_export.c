@@ -175,7 +175,7 @@ int cmd_export(int argc, char **argv)
         dir = def;
     }
     o.cancel = &cli_interrupted;
-    cli_catch_signals(CLI_SIG_HUP | CLI_SIG_RESTART); /* a second one ends it at once */
+    cli_catch_signals(CLI_SIG_RESTART); /* a second one ends it at once */
     sw_export_result *r = malloc(sizeof *r);
     if (!r) return cli_fail(CLI_RUNTIME, "out of memory");
     st = sw_parts_export(r, &d, dir, &o);

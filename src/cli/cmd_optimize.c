@@ -41,6 +41,8 @@ typedef struct progress_state {
     double last;
     int shown;
     const char *unit;
+    int tty;  /* show the progress line */
+    long evaluations;
 } progress_state;
 
 static double mono(void)
@@ -54,6 +56,9 @@ static double mono(void)
 static int show_progress(const sw_opt_progress *p, void *payload)
 {
     progress_state *ps = payload;
+    ps->evaluations = p->evaluations;
+    if (cli_interrupted) return 1; /* SIGINT/TERM/HUP: the run stops at its next evaluation */
+    if (!ps->tty) return 0;
     double t = mono();
     if (ps->shown && t - ps->last < 0.1) return 0;
     ps->last = t;
@@ -219,11 +224,22 @@ static void report_front(const sw_problem *s, const sw_opt_front *f, const char 
     printf("  wrote          %s/{front.csv, front.json, points/point-NN.yaml}\n", dir);
 }
 
+/* The one policy for a signal (cli.h): nothing written, exit 130. */
+static int interrupted(const progress_state *ps, const char *dir)
+{
+    fprintf(stderr, "sidewind: interrupted after %ld evaluations; nothing written to %s\n", ps->evaluations, dir);
+    return CLI_INTERRUPTED;
+}
+
 static int run_front(const sw_problem *s, const char *dir, int tty, int quiet, progress_state *ps)
 {
     sw_opt_front *f = NULL;
-    int st = sw_opt_front_run(&f, s, tty ? show_progress : NULL, ps);
+    int st = sw_opt_front_run(&f, s, show_progress, ps);
     if (tty && ps->shown) fputc('\n', stderr);
+    if (cli_interrupted) {
+        sw_opt_front_free(f);
+        return interrupted(ps, dir);
+    }
     if (st) return cli_fail_status(st);
     int rc = CLI_OK;
     if ((st = sw_opt_front_write(f, s, dir))) {
@@ -309,16 +325,22 @@ int cmd_optimize(int argc, char **argv)
         snprintf(defdir, sizeof defdir, "export/%s", s->name);
         dir = defdir;
     }
-    progress_state ps = {0, 0, unit_of(&s->objective)};
     int tty = !quiet && isatty(2);
+    progress_state ps = {0, 0, unit_of(&s->objective), tty, 0};
+    cli_catch_signals(CLI_SIG_RESTART);
     if (s->n_objectives >= 2) {
         int frc = run_front(s, dir, tty, quiet, &ps);
         free(s);
         return frc;
     }
     sw_opt_result *r = NULL;
-    st = sw_optimize(&r, s, tty ? show_progress : NULL, &ps);
+    st = sw_optimize(&r, s, show_progress, &ps);
     if (tty && ps.shown) fputc('\n', stderr);
+    if (cli_interrupted) {
+        sw_opt_result_free(r);
+        free(s);
+        return interrupted(&ps, dir);
+    }
     if (st) {
         free(s);
         return cli_fail_status(st);

@@ -206,7 +206,9 @@ int cmd_report(int argc, char **argv)
     char cmd[4096];
     command_line(cmd, sizeof cmd, argc, argv);
     o.command = cmd;
+    if (!rc) cli_catch_signals(CLI_SIG_RESTART); /* the policy: nothing written, exit 130 */
     if (!rc && (st = sw_report_compute(r, &o))) rc = cli_fail(sw_status_is_input_error(st) && st != SW_ERR_IO ? CLI_INPUT : CLI_RUNTIME, "%s", sw_errmsg());
+    if (!rc && cli_interrupted) rc = cli_fail(CLI_INTERRUPTED, "interrupted; nothing written to %s", out);
     if (!rc && (st = sw_report_save(r, out))) rc = cli_fail(CLI_RUNTIME, "%s", sw_errmsg());
     if (!rc && !quiet) print_done(r, out);
     sw_report_free(r);

@@ -29,7 +29,7 @@ void cli_catch_signals(int flags)
     cli_interrupted = 0;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
-    if (flags & CLI_SIG_HUP) sigaction(SIGHUP, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL); /* a closed terminal: the study's WAL was left (exit 129) */
 }
 
 int cli_is_help(const char *arg) { return !strcmp(arg, "-h") || !strcmp(arg, "--help"); }
