@@ -121,6 +121,10 @@ expect_err "bed smaller than a shell" "the shell (40.0 mm across, "
 expect_err "bed smaller than a shell" "[margin printer.shell_fit = -10 mm"
 expect_input_error "bed lower than the anchors" export -o "$TMP/x" --bed 250x210x25
 expect_err "bed lower than the anchors" "[margin printer.anchor_fit = "
+# a web of 1e-300 mm reached CGAL and spun for minutes, deaf to SIGTERM
+# (issue 19, finding 4): refused before any mesh, at once
+expect_input_error "a web of 1e-300 mm" export -o "$TMP/x" --set shell.web_mm=1e-300
+expect_err "a web of 1e-300 mm" "[margin shell.web_print = -0.8 mm"
 for bad_bed in 250 250x 0x210 250x210x0 1x2x3x4 250x-1; do
     expect_input_error "--bed $bad_bed" export -o "$TMP/x" --bed "$bad_bed"
     expect_err "--bed $bad_bed" "XxY or XxYxZ"

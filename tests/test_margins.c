@@ -71,6 +71,7 @@ static const drive drives[] = {
     {"shell.lug_layer", "shell.wall_mm", 1.2, 0, NULL, 0, NULL, 0},
     {"shell.lug_room", "shell.side_length_mm", 14, 0, NULL, 0, NULL, 0},
     {"shell.web_fit", "shell.web_mm", 12, 0, NULL, 0, NULL, 0},
+    {"shell.web_print", "shell.web_mm", 0.5, 0, NULL, 0, NULL, 0},
     {"rod.web_slot", "rod.diameter_mm", 7, 0, NULL, 0, NULL, 0},
     {"shell.bend", "shell.length_mm", 30, 0, NULL, 0, NULL, 0},
     {"shell.lug_swing", "shell.wall_mm", 4, 0, NULL, 0, NULL, 0},

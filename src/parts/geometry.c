@@ -89,10 +89,18 @@ static int geo_shell(pgeo *p, const sw_design *d, const sw_derived *dv)
     g->web_mm = p->t_w;
     g->web_radius_mm = p->r_web;
     double band_at_web = p->h.pitch - 2 * sw__hood_qf(&p->h, p->r_web);
-    return rule(p, "shell.web_fit", "mm", band_at_web - (p->t_w + 0.1), 0,
-                "shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
-                "(%.2f mm from the axis); lengthen shell.side_length_mm or thin the web",
-                p->t_w, band_at_web, p->r_web);
+    if ((st = rule(p, "shell.web_fit", "mm", band_at_web - (p->t_w + 0.1), 0,
+                   "shell.web_mm = %.2f does not fit the ring: the ring is %.2f mm long where the web meets it "
+                   "(%.2f mm from the axis); lengthen shell.side_length_mm or thin the web",
+                   p->t_w, band_at_web, p->r_web)))
+        return st;
+    /* the web printed at least two nozzle lines thick: thinner, it does not
+     * print, and a web of 1e-300 mm made CGAL's Booleans spin for minutes
+     * (issue 19, finding 4) */
+    double noz = d->nozzle * MMPM;
+    return rule(p, "shell.web_print", "mm", p->t_w - 2 * noz, 0,
+                "shell.web_mm = %.3g is thinner than two lines of the %.2f mm nozzle (%.2f mm): thicken the web",
+                p->t_w, noz, 2 * noz);
 }
 
 /* The rod: the slot in the web it turns in, and the helix tube itself. */
