@@ -125,6 +125,10 @@ expect_err "bed lower than the anchors" "[margin printer.anchor_fit = "
 # (issue 19, finding 4): refused before any mesh, at once
 expect_input_error "a web of 1e-300 mm" export -o "$TMP/x" --set shell.web_mm=1e-300
 expect_err "a web of 1e-300 mm" "[margin shell.web_print = -0.8 mm"
+# a foot of 1e-300 mm reached CGAL, whose check found the anchor
+# self-intersecting (exit 1 after the meshing): refused before, exit 2
+expect_input_error "a foot of 1e-300 mm" export -o "$TMP/x" --set anchor.foot_thickness_mm=1e-300
+expect_err "a foot of 1e-300 mm" "[margin anchor.plate_print = -0.8 mm"
 for bad_bed in 250 250x 0x210 250x210x0 1x2x3x4 250x-1; do
     expect_input_error "--bed $bad_bed" export -o "$TMP/x" --bed "$bad_bed"
     expect_err "--bed $bad_bed" "XxY or XxYxZ"

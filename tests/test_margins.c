@@ -80,6 +80,7 @@ static const drive drives[] = {
     {"rod.hub_socket", "rod.hub_diameter_mm", 5, 0, NULL, 0, NULL, 0},
     {"rod.hub_spoke", "rod.hub_diameter_mm", 3.5, 0, NULL, 0, NULL, 0},
     {"anchor.plate", "anchor.length_mm", 5.5, 0, NULL, 0, NULL, 0},
+    {"anchor.plate_print", "anchor.foot_thickness_mm", 0.5, 0, NULL, 0, NULL, 0},
     {"anchor.hub_bore", "rod.hub_diameter_mm", 43, 0, NULL, 0, NULL, 0},
     {"anchor.feet_lowest", "anchor.foot_below_axis_mm", 18, 0, NULL, 0, NULL, 0},
     {"motor.screw_count", "motor.screw_count", 2.5, 1, NULL, 0, NULL, 0},

@@ -241,6 +241,15 @@ static int geo_anchor(pgeo *p, const sw_design *d)
                    "(anchor.foot_thickness_mm %.2f) by 1 mm at least",
                    p->h.La, p->t_p)))
         return st;
+    /* the rear plate and the feet printed at least two nozzle lines thick
+     * and wide: a foot of 1e-300 mm reached CGAL, whose check then found
+     * the anchor self-intersecting (issue 19, finding 3) */
+    double noz = d->nozzle * MMPM, thin = fmin(p->t_p, p->has_foot ? p->foot_w : INFINITY);
+    if ((st = rule(p, "anchor.plate_print", "mm", thin - 2 * noz, 0,
+                   "the anchors' rear plate and feet (anchor.foot_thickness_mm %.3g, anchor.foot_width_mm %.3g) "
+                   "are thinner than two lines of the %.2f mm nozzle (%.2f mm)",
+                   p->t_p, p->has_foot ? p->foot_w : 0.0, noz, 2 * noz)))
+        return st;
     /* the anchor's face stands back from the first row of pins as far as the
      * end shells' tilt needs (SAT in the joint plane), 2 deg to spare */
     sw__hood_face(&p->h);
