@@ -114,25 +114,29 @@ int sw__read_text_file(const char *path, const char *what, char **text, size_t *
  * text handed to libfyaml goes through this first: libfyaml 0.8 loops
  * forever on some invalid UTF-8 after a directive ("%#" then 0xff bytes;
  * found by tests/fuzz/fuzz_study), and YAML must be Unicode anyway. */
+long sw__utf8_next(const unsigned char *s, size_t n, size_t *len)
+{
+    static const long min[5] = {0, 0, 0x80, 0x800, 0x10000};
+    size_t k = s[0] < 0x80 ? 1 : (s[0] & 0xE0) == 0xC0 ? 2 : (s[0] & 0xF0) == 0xE0 ? 3 : (s[0] & 0xF8) == 0xF0 ? 4 : 0;
+    if (!k || k > n) return -1;
+    long c = k == 1 ? s[0] : s[0] & (0x7F >> k);
+    for (size_t j = 1; j < k; j++) {
+        if ((s[j] & 0xC0) != 0x80) return -1;
+        c = (c << 6) | (s[j] & 0x3F);
+    }
+    if (c < min[k] || c > 0x10FFFF || (c >= 0xD800 && c <= 0xDFFF)) return -1;
+    *len = k;
+    return c;
+}
+
 int sw__check_utf8(const char *file, const char *s, size_t n)
 {
     const unsigned char *p = (const unsigned char *)s;
     int line = 1, col = 1;
     for (size_t i = 0; i < n;) {
         unsigned c = p[i];
-        size_t k = 0;
-        unsigned min = 0, cp = 0;
-        if (c < 0x80) k = 1;
-        else if ((c & 0xE0) == 0xC0) { k = 2; cp = c & 0x1F; min = 0x80; }
-        else if ((c & 0xF0) == 0xE0) { k = 3; cp = c & 0x0F; min = 0x800; }
-        else if ((c & 0xF8) == 0xF0) { k = 4; cp = c & 0x07; min = 0x10000; }
-        int ok = k > 0 && i + k <= n;
-        for (size_t j = 1; ok && j < k; j++) {
-            if ((p[i + j] & 0xC0) != 0x80) ok = 0;
-            else cp = (cp << 6) | (p[i + j] & 0x3F);
-        }
-        if (ok && k > 1 && (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))) ok = 0;
-        if (ok && c == 0) ok = 0;
+        size_t k = 1;
+        int ok = sw__utf8_next(p + i, n - i, &k) > 0; /* a NUL is not text either */
         if (!ok)
             return sw__seterr(SW_ERR_PARSE, "%s:%d:%d: the file is not UTF-8 text (byte 0x%02x)", file, line,
                               col, c);

@@ -30,6 +30,10 @@ int sw__read_text_file(const char *path, const char *what, char **text, size_t *
  * invalid byte (or a NUL) of s[0..n), else SW_OK.  Call it before any
  * libfyaml parse: libfyaml 0.8 can hang on invalid UTF-8. */
 int sw__check_utf8(const char *file, const char *s, size_t n);
+/* The code point of the UTF-8 sequence at s (at most n bytes), its length
+ * in *len; -1 for a malformed one (overlong, surrogate, beyond U+10FFFF,
+ * cut short). */
+long sw__utf8_next(const unsigned char *s, size_t n, size_t *len);
 
 /* Only blanks and comments (and a byte order mark) in s[0..n). */
 int sw__yaml_blank(const char *s, size_t n);

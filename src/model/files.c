@@ -20,23 +20,6 @@
 #include "model/files.h"
 #include "sidewind/io.h"
 
-/* The code point of the UTF-8 sequence at s (its length in *len), or -1
- * for a malformed one (overlong, surrogate, beyond U+10FFFF, cut short). */
-static long utf8_at(const unsigned char *s, size_t *len)
-{
-    static const long min[4] = {0, 0x80, 0x800, 0x10000};
-    int n = s[0] < 0x80 ? 1 : (s[0] & 0xE0) == 0xC0 ? 2 : (s[0] & 0xF0) == 0xE0 ? 3 : (s[0] & 0xF8) == 0xF0 ? 4 : 0;
-    if (!n) return -1;
-    long c = n == 1 ? s[0] : s[0] & (0x7F >> n);
-    for (int i = 1; i < n; i++) {
-        if ((s[i] & 0xC0) != 0x80) return -1;
-        c = (c << 6) | (s[i] & 0x3F);
-    }
-    *len = (size_t)n;
-    if (c < min[n - 1] || (c >= 0xD800 && c <= 0xDFFF) || c > 0x10FFFF) return -1;
-    return c;
-}
-
 /* Characters that do not show as themselves: C0 and C1 controls, DEL, the
  * line and paragraph separators, and the bidirectional marks, embeddings,
  * overrides and isolates (U+202E turns "gpj.exe" into "exe.jpg" on a
@@ -57,7 +40,7 @@ const char *sw__file_name_problem(const char *s)
     if (!strcmp(s, ".") || !strcmp(s, "..")) return "may not be '.' or '..'";
     if (s[0] == ' ' || s[n - 1] == ' ') return "may not start or end with a blank";
     for (size_t i = 0, len = 1; i < n; i += len) {
-        long c = utf8_at((const unsigned char *)s + i, &len);
+        long c = sw__utf8_next((const unsigned char *)s + i, n - i, &len);
         if (c < 0) return "is not valid UTF-8";
         if (invisible(c)) return "may not hold control characters or bidirectional marks";
         if (c < 0x80 && strchr("/\\:*?\"<>|", (int)c)) return "may not hold any of / \\ : * ? \" < > |";
@@ -70,7 +53,7 @@ void sw__file_name_shown(const char *s, char *out, size_t cap)
     size_t o = 0, n = strlen(s);
     if (!cap) return;
     for (size_t i = 0, len = 1; i < n && o + 11 < cap; i += len) {
-        long c = utf8_at((const unsigned char *)s + i, &len);
+        long c = sw__utf8_next((const unsigned char *)s + i, n - i, &len);
         if (c < 0) {
             o += (size_t)snprintf(out + o, cap - o, "\\x%02X", (unsigned char)s[i]);
             len = 1;
