@@ -18,6 +18,9 @@
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
+#include <signal.h>
+#include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -444,11 +447,11 @@ static void test_export_interrupted(void **state)
     assert_non_null(f);
     fclose(f);
     o.cancel = NULL;
-    assert_int_equal(sw_parts_export(&r, &d, tpath("not_a_dir/sub"), &o), SW_ERR_IO);
+    assert_int_equal(sw_parts_export(&r, &d, tpath("not_a_dir/sub"), &o), SW_ERR_WRITE);
     /* a mesh write into a missing folder: an error, nothing left behind */
     sw_part_mesh m;
     assert_int_equal(sw_part_build(&m, &d, SW_PART_SHELL, &o), SW_OK);
-    assert_int_equal(sw_part_mesh_write(&m, tpath("missing/shell.stl"), SW_FORMAT_STLB), SW_ERR_IO);
+    assert_int_equal(sw_part_mesh_write(&m, tpath("missing/shell.stl"), SW_FORMAT_STLB), SW_ERR_WRITE);
     sw_part_mesh_free(&m);
     /* an old manifest goes first: a folder with parts.json is complete */
     const char *dir2 = tpath("again");
@@ -466,6 +469,52 @@ static void test_export_interrupted(void **state)
 
 /* The paper's printed shell (shared/reference): the defaults that claim to
  * come from it do. */
+/* The watchdog inside CGAL (issue 19, finding 4): a cancel flag set while
+ * a part is being meshed stops the Boolean operation it is in, at its next
+ * step (the corefinement's progress callbacks), not when the part is
+ * done.  The flag is set by another thread 0.2 s into a build that takes
+ * seconds (a fine tolerance); the time from the flag to the return is
+ * printed (docs/hardening.md gives it), the outcome is checked. */
+static volatile sig_atomic_t cgal_stop;
+static struct timespec cgal_t_set;
+static void *stop_later(void *arg)
+{
+    (void)arg;
+    struct timespec d = {0, 200000000};
+    nanosleep(&d, NULL);
+    clock_gettime(CLOCK_MONOTONIC, &cgal_t_set);
+    cgal_stop = 1;
+    return NULL;
+}
+
+static void test_build_interrupted_in_cgal(void **state)
+{
+    (void)state;
+    sw_design d;
+    sw_design_default(&d);
+    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
+    o.tolerance_mm = 0.002;
+    o.cancel = &cgal_stop;
+    cgal_stop = 0;
+    pthread_t th;
+    assert_int_equal(pthread_create(&th, NULL, stop_later, NULL), 0);
+    sw_part_mesh m;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    int st = sw_part_build(&m, &d, SW_PART_SHELL, &o);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    pthread_join(th, NULL);
+    double total = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    if (st == SW_OK) {
+        sw_part_mesh_free(&m);
+        fail_msg("the shell was built in %.3f s, before the flag came: the test needs a slower build", total);
+    }
+    assert_int_equal(st, SW_ERR_IO);
+    assert_string_equal(sw_errmsg(), "interrupted");
+    double after = (double)(t1.tv_sec - cgal_t_set.tv_sec) + 1e-9 * (double)(t1.tv_nsec - cgal_t_set.tv_nsec);
+    printf("  interrupted %.3f s after the flag (%.3f s into the build)\n", after, total);
+}
+
 static void test_reference_parts(void **state)
 {
     (void)state;
@@ -740,7 +789,7 @@ int main(void)
         cmocka_unit_test(test_formats_roundtrip),  cmocka_unit_test(test_bad_designs),
         cmocka_unit_test(test_export_manifest),    cmocka_unit_test(test_export_interrupted),
         cmocka_unit_test(test_reference_parts),    cmocka_unit_test(test_assembly_bends),
-        cmocka_unit_test(test_random_designs),
+        cmocka_unit_test(test_random_designs),     cmocka_unit_test(test_build_interrupted_in_cgal),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

@@ -27,12 +27,17 @@ static int cg_new(sw__cgm **out, mb *m, const char *what)
     return st;
 }
 
+/* The cancel flag of the part this thread is building (sw_parts_options;
+ * set by build_retry): every Boolean operation reads it at each of its
+ * steps.  Per thread, because export builds its parts on several. */
+static _Thread_local const volatile sig_atomic_t *build_cancel;
+
 /* a := a op b, b consumed */
 static int cg_op(sw__cgm *a, mb *b, int op, const char *what)
 {
     sw__cgm *bm = NULL;
     int st = cg_new(&bm, b, what);
-    if (!st) st = sw__cgm_boolean(a, bm, op, what);
+    if (!st) st = sw__cgm_boolean(a, bm, op, what, build_cancel);
     sw__cgm_free(bm);
     return st;
 }
@@ -179,7 +184,7 @@ static int apt_cmp(const void *u, const void *v)
 static int star_union(const poly *A, const poly *B, poly *out)
 {
     int cap = 2 * (A->n + B->n) + A->n * B->n / 4 + 16, n = 0;
-    apt *pts = malloc((size_t)cap * sizeof *pts);
+    apt *pts = sw__malloc((size_t)cap * sizeof *pts);
     if (!pts) return -1;
     const poly *P[2] = {A, B};
     for (int w = 0; w < 2; w++)
@@ -217,7 +222,7 @@ static int star_union(const poly *A, const poly *B, poly *out)
  * (anchor.label_room), so its components stay disjoint. */
 static int anchor_labels(const pgeo *p, int tail, mb *H, const char *what)
 {
-    label_stroke *ls = malloc(LABEL_MAX_STROKES * sizeof *ls);
+    label_stroke *ls = sw__malloc(LABEL_MAX_STROKES * sizeof *ls);
     if (!ls) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", what);
     int n = label_strokes(p, tail, ls, LABEL_MAX_STROKES), st = SW_OK;
     if (n > LABEL_MAX_STROKES) st = sw__seterr(SW_ERR_INTERNAL, "%s: %d label strokes", what, n);
@@ -651,7 +656,9 @@ static int build_retry(const pgeo *p, sw_part_kind kind, int seg, const sw_parts
     for (int attempt = 0; attempt < 3; attempt++) {
         tess ts = {o->tolerance_mm, o->angle_deg * SW_DEG, 0.2371 * attempt};
         sw_part_mesh m;
+        build_cancel = o->cancel;
         st = build_once(p, kind, seg, &ts, o->rod_ends, o->format, &m);
+        build_cancel = NULL;
         if (st == SW_ERR_INTERNAL && attempt < 2) continue; /* a Boolean failed: try other offsets */
         if (st) return st;
         if (!check) {

@@ -127,25 +127,56 @@ extern "C" void sw__cgm_free(sw__cgm *m) { delete m; }
 
 extern "C" size_t sw__cgm_faces(const sw__cgm *m) { return m ? m->m.number_of_faces() : 0; }
 
-extern "C" int sw__cgm_boolean(sw__cgm *a, const sw__cgm *b, int op, const char *what)
+namespace {
+// Thrown from inside the corefinement when the cancel flag is set: CGAL's
+// own state unwinds (RAII); the operands are discarded by the caller.
+struct Cancelled {};
+
+// The corefinement's progress callbacks (CGAL 5.1 and later), each a check
+// of the flag: the long loops of a Boolean operation call one of them at
+// every step.
+struct Cancel_visitor : PMP::Corefinement::Default_visitor<Mesh> {
+    const volatile sig_atomic_t *flag = nullptr;
+    void check() const
+    {
+        if (flag && *flag) throw Cancelled();
+    }
+    void progress_filtering_intersections(double) const { check(); }
+    void edge_face_intersections_step() const { check(); }
+    void intersection_of_coplanar_faces_step() const { check(); }
+    void triangulating_faces_step() const { check(); }
+    void start_building_output() const { check(); }
+    void new_vertex_added(std::size_t, boost::graph_traits<Mesh>::vertex_descriptor, const Mesh &) { check(); }
+};
+} // namespace
+
+extern "C" int sw__cgm_boolean(sw__cgm *a, const sw__cgm *b, int op, const char *what,
+                               const volatile sig_atomic_t *cancel)
 {
     if (!a || !b) return sw__seterr(SW_ERR_INVALID, "sw__cgm_boolean: NULL mesh");
     if (!what) what = "Boolean operation";
     static const char *const names[] = {"union", "difference", "intersection"};
     if (op < 0 || op > 2) return sw__seterr(SW_ERR_INVALID, "sw__cgm_boolean: unknown operation %d", op);
     try {
-        Mesh bb = b->m; // corefinement refines both operands
+        if (cancel && *cancel) return sw__seterr(SW_ERR_IO, "interrupted");
+        Mesh &aa = a->m; // refined in place, as on any failure: the caller frees it
+        Mesh bb = b->m;  // corefinement refines both operands
         Mesh out;
+        Cancel_visitor v;
+        v.flag = cancel;
+        auto np = CGAL::parameters::visitor(v);
         bool ok;
-        if (op == SW__CGM_UNION) ok = PMP::corefine_and_compute_union(a->m, bb, out);
-        else if (op == SW__CGM_DIFFERENCE) ok = PMP::corefine_and_compute_difference(a->m, bb, out);
-        else ok = PMP::corefine_and_compute_intersection(a->m, bb, out);
+        if (op == SW__CGM_UNION) ok = PMP::corefine_and_compute_union(aa, bb, out, np);
+        else if (op == SW__CGM_DIFFERENCE) ok = PMP::corefine_and_compute_difference(aa, bb, out, np);
+        else ok = PMP::corefine_and_compute_intersection(aa, bb, out, np);
         if (!ok)
             return sw__seterr(SW_ERR_INTERNAL, "%s: the %s is not a 2-manifold (CGAL corefinement)", what, names[op]);
         if (out.number_of_faces() == 0)
             return sw__seterr(SW_ERR_INTERNAL, "%s: the %s is empty", what, names[op]);
         a->m = std::move(out);
         return SW_OK;
+    } catch (const Cancelled &) {
+        return sw__seterr(SW_ERR_IO, "interrupted");
     } catch (const std::bad_alloc &) {
         return sw__seterr(SW_ERR_NOMEM, "%s: out of memory in the %s", what, names[op]);
     } catch (const std::exception &e) {

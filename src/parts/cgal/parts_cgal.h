@@ -9,6 +9,7 @@
 #ifndef SIDEWIND_PARTS_CGAL_H
 #define SIDEWIND_PARTS_CGAL_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -32,8 +33,13 @@ void sw__cgm_free(sw__cgm *m);
 
 /* a := a op b.  Both must be closed and bound a volume (the callers'
  * primitives do by construction).  SW_ERR_INTERNAL if CGAL cannot compute a
- * manifold result. */
-int sw__cgm_boolean(sw__cgm *a, const sw__cgm *b, int op, const char *what);
+ * manifold result.  `cancel` (may be NULL) is read at every step of the
+ * corefinement (each intersection filtered, each face triangulated, each
+ * vertex added): once it is non-zero the operation stops there (a, as on
+ * any failure, is left refined, for the caller to free), and the status is
+ * SW_ERR_IO with the message "interrupted"
+ * (the watchdog of issue 19: CGAL's loops were deaf to SIGTERM). */
+int sw__cgm_boolean(sw__cgm *a, const sw__cgm *b, int op, const char *what, const volatile sig_atomic_t *cancel);
 
 /* Copy out as indexed triangles (malloc'ed; the caller frees both). */
 int sw__cgm_export(const sw__cgm *m, double **xyz, size_t *n_vert, uint32_t **tri, size_t *n_tri);
