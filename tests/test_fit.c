@@ -547,6 +547,24 @@ static void test_fit_writes_a_terrain(void **state)
     assert_non_null(strstr(back.source, e.sha256));
     assert_non_null(strstr(back.source, "2026-12-17"));
     assert_non_null(strstr(back.source, "dh_k"));
+    /* provenance never cut (it was at 80 characters of the file name): a
+     * 200-character file name and a start terrain deep in a folder */
+    char name[256], start_path[400];
+    memset(name, 'e', 196);
+    memcpy(name + 196, ".csv", 5);
+    sw_experiments e2;
+    assert_int_equal(sw_experiments_load(&e2, write_file(name, conditions)), SW_OK);
+    memset(start_path, 'd', 300);
+    memcpy(start_path + 300, "/my-start-terrain.yaml", 23);
+    f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(sw_fit_write_terrain(f, &r, &e2, start_path, 1797465600), SW_OK);
+    fclose(f);
+    assert_int_equal(sw_terrain_load(&back, path), SW_OK);
+    if (!strstr(back.source, name) || !strstr(back.source, e2.sha256))
+        fail_msg("the file name or its digest was cut: \"%s\"", back.source);
+    assert_non_null(strstr(back.source, "my-start-terrain.yaml")); /* its folder left out, not its name */
+    sw_experiments_free(&e2);
     sw_fit_result_free(&r);
     sw_experiments_free(&e);
 }

@@ -597,13 +597,13 @@ int sw_terrain_fit(sw_fit_result *out, const sw_experiments *e, const sw_terrain
     double u[SW_FIT_MAX_KEYS];
     if ((st = setup(&c, out, start, ks, nk, u))) return st;
     lm_work w = {0};
-    c.ev = calloc(e->n, sizeof *c.ev);
-    w.ev = calloc(e->n, sizeof *w.ev);
-    w.r = malloc(c.m * sizeof *w.r);
-    w.rt = malloc(c.m * sizeof *w.rt);
-    w.rp = malloc(c.m * sizeof *w.rp);
-    w.rm = malloc(c.m * sizeof *w.rm);
-    w.J = malloc(c.m * (size_t)nk * sizeof *w.J);
+    c.ev = sw__calloc(e->n, sizeof *c.ev);
+    w.ev = sw__calloc(e->n, sizeof *w.ev);
+    w.r = sw__malloc(c.m * sizeof *w.r);
+    w.rt = sw__malloc(c.m * sizeof *w.rt);
+    w.rp = sw__malloc(c.m * sizeof *w.rp);
+    w.rm = sw__malloc(c.m * sizeof *w.rm);
+    w.J = sw__malloc(c.m * (size_t)nk * sizeof *w.J);
     if (!c.ev || !w.ev || !w.r || !w.rt || !w.rp || !w.rm || !w.J) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for the fit");
         goto out;
@@ -641,7 +641,7 @@ int sw_terrain_fit(sw_fit_result *out, const sw_experiments *e, const sw_terrain
     out->chi2 = sumsq(w.r, c.m);
     memcpy(c.ev, w.ev, e->n * sizeof *c.ev);
     finish(&c, out, u);
-    out->eval = malloc(e->n * sizeof *out->eval);
+    out->eval = sw__malloc(e->n * sizeof *out->eval);
     if (!out->eval) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for the fit");
         goto out;
@@ -695,9 +695,23 @@ int sw_fit_write_terrain(FILE *f, sw_fit_result *r, const sw_experiments *e, con
     for (int j = 0; j < r->n_keys && used < sizeof ks; j++)
         used += (size_t)snprintf(ks + used, sizeof ks - used, "%s%s", j ? " " : "", r->key[j].key);
     double red = r->dof > 0 ? r->chi2 / (double)r->dof : NAN;
-    snprintf(r->terrain.source, sizeof r->terrain.source,
-             "fitted by sidewind terrain fit to %.80s (sha256 %s): %.100s; chi2/dof %.4g; %s; other keys from %.40s",
-             base, e->sha256, ks, red, day, start_name ? start_name : "the start terrain");
+    /* the provenance whole: the experiments' file name and digest are
+     * never cut (they were at 80 characters); what does not fit in the
+     * field goes from the end: the start terrain's folder, then the start
+     * terrain, then the fit's figures */
+    const char *start = start_name ? start_name : "the start terrain";
+    const char *sslash = strrchr(start, '/');
+    const char *forms[] = {start, sslash ? sslash + 1 : start};
+    char *src = r->terrain.source;
+    size_t cap = sizeof r->terrain.source;
+    int w = -1;
+    for (int k = 0; k < 2 && (w < 0 || (size_t)w >= cap); k++)
+        w = snprintf(src, cap, "fitted by sidewind terrain fit to %s (sha256 %s): %s; chi2/dof %.4g; %s; other keys from %s",
+                     base, e->sha256, ks, red, day, forms[k]);
+    if (w < 0 || (size_t)w >= cap)
+        w = snprintf(src, cap, "fitted by sidewind terrain fit to %s (sha256 %s): %s; chi2/dof %.4g; %s", base,
+                     e->sha256, ks, red, day);
+    if (w < 0 || (size_t)w >= cap) snprintf(src, cap, "fitted by sidewind terrain fit to %s (sha256 %s)", base, e->sha256);
     int st = sw_terrain_write_yaml(f, &r->terrain);
     if (st) return st;
     fprintf(f, "# fit (comments, not read back): %zu rows of %s, sha256 %s\n", e->n, e->path, e->sha256);
@@ -716,6 +730,6 @@ int sw_fit_write_terrain(FILE *f, sw_fit_result *r, const sw_experiments *e, con
         fputc('\n', f);
     }
     if (r->note[0]) fprintf(f, "#   note: %s\n", r->note);
-    if (ferror(f)) return sw__seterr(SW_ERR_IO, "cannot write the fitted terrain");
+    if (ferror(f)) return sw__seterr(SW_ERR_WRITE, "cannot write the fitted terrain");
     return SW_OK;
 }
