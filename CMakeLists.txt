@@ -28,7 +28,7 @@ set(SW_OPT_FLAGS -O3 -fno-math-errno)
 if(SIDEWIND_NATIVE)
   list(APPEND SW_OPT_FLAGS -march=native)
 endif()
-set(SW_WARN_FLAGS -Wall -Wextra -Wshadow -Wpedantic -Wno-unused-parameter)
+set(SW_WARN_FLAGS -Wall -Wextra -Wshadow -Wpedantic -Wno-unused-parameter -Werror=implicit-function-declaration)
 # sanitizer / fuzzing build options (issue 8); must come before the targets
 include(${CMAKE_SOURCE_DIR}/cmake/hardening.cmake OPTIONAL)
 

@@ -839,13 +839,13 @@ static void test_output(void **state)
 {
     (void)state;
     char path[500];
-    assert_int_equal(sw_report_check_output(tmpdir), SW_ERR_IO); /* a folder */
+    assert_int_equal(sw_report_check_output(tmpdir), SW_ERR_WRITE); /* a folder */
     snprintf(path, sizeof path, "%s/no/such/r.html", tmpdir);
-    assert_int_equal(sw_report_check_output(path), SW_ERR_IO);
+    assert_int_equal(sw_report_check_output(path), SW_ERR_WRITE);
     snprintf(path, sizeof path, "%s/plain", tmpdir);
     write_text(path, "x");
     snprintf(path, sizeof path, "%s/plain/r.html", tmpdir);
-    assert_int_equal(sw_report_check_output(path), SW_ERR_IO);
+    assert_int_equal(sw_report_check_output(path), SW_ERR_WRITE);
     char outdir[400];
     snprintf(outdir, sizeof outdir, "%s/out", tmpdir);
     mkdir(outdir, 0777);

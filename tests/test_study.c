@@ -486,8 +486,8 @@ static void test_one_writer(void **state)
     o.payload = &r;
     assert_int_equal(sw_study_run(&info, s, p, r.path, &o), SW_OK);
     assert_int_equal(info.done, p->n_cases);
-    assert_int_equal(r.status, SW_ERR_IO);
-    assert_int_equal(r.resume_status, SW_ERR_IO);
+    assert_int_equal(r.status, SW_ERR_WRITE);
+    assert_int_equal(r.resume_status, SW_ERR_WRITE);
     char want[64];
     snprintf(want, sizeof want, "is in use by process %ld", (long)getpid());
     if (!strstr(r.msg, want)) fail_msg("'%s' lacks '%s'", r.msg, want);

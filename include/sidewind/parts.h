@@ -270,7 +270,7 @@ typedef struct sw_export_result {
  * missing), then the manifest dir/parts.json, last: a folder with a
  * parts.json holds a complete export.  Any old parts.json there is removed
  * first.  Input errors (design, options) are SW_ERR_RANGE / SW_ERR_INVALID;
- * meshing and writing failures SW_ERR_INTERNAL / SW_ERR_IO. */
+ * meshing failures SW_ERR_INTERNAL, writing failures SW_ERR_WRITE. */
 int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o);
 
 /* Mass of the robot from its parts: the printed parts at the material

@@ -25,7 +25,8 @@ extern "C" {
     X(SW_ERR_RANGE, -5, "value out of range")                                \
     X(SW_ERR_LIMIT, -6, "size limit exceeded")                               \
     X(SW_ERR_NO_STEADY, -7, "no steady state")                               \
-    X(SW_ERR_INTERNAL, -8, "internal error")
+    X(SW_ERR_INTERNAL, -8, "internal error")                                \
+    X(SW_ERR_WRITE, -9, "cannot write the output")
 
 typedef enum {
 #define SW_X_ENUM(name, value, text) name = value,
@@ -44,7 +45,9 @@ const char *sw_errmsg(void);
 void sw_errclear(void);
 
 /* True when a status is an input error (bad value, file, parse, limit),
- * the class the CLI reports with exit status 2. */
+ * the class the CLI reports with exit status 2.  SW_ERR_WRITE (an output
+ * that could not be written: a full disk, a read-only folder, a database
+ * another process is writing) is not: the CLI's exit status 1. */
 int sw_status_is_input_error(int status);
 
 #ifdef __cplusplus

@@ -21,7 +21,7 @@ SONAME = "libsidewind.so.0"
 
 # status codes (include/sidewind/status.h)
 SW_OK, SW_ERR_INVALID, SW_ERR_NOMEM, SW_ERR_IO, SW_ERR_PARSE, SW_ERR_RANGE = 0, -1, -2, -3, -4, -5
-SW_ERR_LIMIT, SW_ERR_NO_STEADY, SW_ERR_INTERNAL = -6, -7, -8
+SW_ERR_LIMIT, SW_ERR_NO_STEADY, SW_ERR_INTERNAL, SW_ERR_WRITE = -6, -7, -8, -9
 
 
 class SidewindError(Exception):

@@ -105,7 +105,7 @@ int sw__csv_next(sw__csv *c, char **f, int *col, int maxf, int *nf)
         while (i < n && is_blank(line[i])) i++;
         if (i == n || line[i] == '#') continue;
         if (n + 1 > c->cap) {
-            char *b = realloc(c->buf, n + 1);
+            char *b = sw__realloc(c->buf, n + 1);
             if (!b) return sw__seterr(SW_ERR_NOMEM, "%s:%d: out of memory", c->file, c->line);
             c->buf = b;
             c->cap = n + 1;

@@ -23,7 +23,7 @@ int sw__mkdir_p(const char *dir)
 {
     char buf[4096];
     size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf) return sw__seterr(SW_ERR_IO, "output folder name '%s' is empty or too long", dir);
+    if (n == 0 || n >= sizeof buf) return sw__seterr(SW_ERR_WRITE, "output folder name '%s' is empty or too long", dir);
     memcpy(buf, dir, n + 1);
     for (size_t i = 1; i <= n; i++) {
         if (buf[i] != '/' && buf[i] != '\0') continue;
@@ -32,9 +32,9 @@ int sw__mkdir_p(const char *dir)
         struct stat sb;
         if (stat(buf, &sb) != 0) {
             if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return sw__seterr(SW_ERR_IO, "%s: cannot create the folder: %s", buf, strerror(errno));
+                return sw__seterr(SW_ERR_WRITE, "%s: cannot create the folder: %s", buf, strerror(errno));
         } else if (!S_ISDIR(sb.st_mode)) {
-            return sw__seterr(SW_ERR_IO, "%s: exists and is not a folder", buf);
+            return sw__seterr(SW_ERR_WRITE, "%s: exists and is not a folder", buf);
         }
         buf[i] = c;
     }
@@ -91,26 +91,26 @@ int sw__output_target(sw__out_target *t, const char *path)
 {
     char cur[4096];
     size_t n = path ? strlen(path) : 0;
-    if (n == 0 || n >= sizeof cur) return sw__seterr(SW_ERR_IO, "output file name is empty or too long");
+    if (n == 0 || n >= sizeof cur) return sw__seterr(SW_ERR_WRITE, "output file name is empty or too long");
     memcpy(cur, path, n + 1);
     t->exists = 0, t->fd = -1, t->mode = 0;
     for (int hop = 0;; hop++) {
         struct stat sb;
         int kind = SW__OUT_FILE;
         if (lstat(cur, &sb) != 0) {
-            if (errno != ENOENT) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", cur, strerror(errno));
+            if (errno != ENOENT) return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", cur, strerror(errno));
         } else if (S_ISREG(sb.st_mode)) {
             t->exists = 1, t->mode = (unsigned)(sb.st_mode & 0777);
         } else if (S_ISDIR(sb.st_mode)) {
-            return sw__seterr(SW_ERR_IO, "%s: is a folder, not a file", cur);
+            return sw__seterr(SW_ERR_WRITE, "%s: is a folder, not a file", cur);
         } else if (S_ISCHR(sb.st_mode) || S_ISFIFO(sb.st_mode)) {
             kind = SW__OUT_DEVICE;
         } else if (!S_ISLNK(sb.st_mode)) {
-            return sw__seterr(SW_ERR_IO, "%s: is %s; not written", cur, special_kind(sb.st_mode));
+            return sw__seterr(SW_ERR_WRITE, "%s: is %s; not written", cur, special_kind(sb.st_mode));
         } else {
-            if (hop >= 40) return sw__seterr(SW_ERR_IO, "%s: too many levels of symbolic links", path);
+            if (hop >= 40) return sw__seterr(SW_ERR_WRITE, "%s: too many levels of symbolic links", path);
             if (!link_trusted(cur, &sb))
-                return sw__seterr(SW_ERR_IO, "%s: is a symbolic link of another user (uid %ld); not followed", cur,
+                return sw__seterr(SW_ERR_WRITE, "%s: is a symbolic link of another user (uid %ld); not followed", cur,
                                   (long)sb.st_uid);
             int pk = proc_link(cur, &t->fd);
             if (pk) {
@@ -120,12 +120,12 @@ int sw__output_target(sw__out_target *t, const char *path)
             }
             char to[4096];
             ssize_t k = readlink(cur, to, sizeof to - 1);
-            if (k < 0) return sw__seterr(SW_ERR_IO, "%s: cannot read the link: %s", cur, strerror(errno));
+            if (k < 0) return sw__seterr(SW_ERR_WRITE, "%s: cannot read the link: %s", cur, strerror(errno));
             to[k] = '\0';
             char d[4096], next[4096];
             dir_of(d, sizeof d, cur);
             int w = to[0] == '/' ? snprintf(next, sizeof next, "%s", to) : snprintf(next, sizeof next, "%s/%s", d, to);
-            if (w < 0 || (size_t)w >= sizeof next) return sw__seterr(SW_ERR_IO, "%s: link target too long", cur);
+            if (w < 0 || (size_t)w >= sizeof next) return sw__seterr(SW_ERR_WRITE, "%s: link target too long", cur);
             memcpy(cur, next, (size_t)w + 1);
             continue;
         }
@@ -161,6 +161,38 @@ static void random_suffix(char out[9])
     out[8] = '\0';
 }
 
+/* ---- write failures for the tests (base/internal.h: sw__fault_io) ----
+ * Every step of the output layer that the system can refuse (creating or
+ * opening the file, each write, the fsync, the rename) first asks
+ * io_fault(): once armed with n, the n-th such step from then on fails
+ * with the armed errno instead of reaching the system. */
+static atomic_long io_left, io_count;
+static atomic_int io_err, io_fired;
+
+void sw__fault_io(long n, int err)
+{
+    atomic_store(&io_count, 0);
+    atomic_store(&io_fired, 0);
+    atomic_store(&io_err, err);
+    atomic_store(&io_left, n > 0 ? n : 0);
+}
+long sw__fault_io_count(void) { return atomic_load(&io_count); }
+int sw__fault_io_fired(void) { return atomic_load(&io_fired); }
+
+/* 0, or the errno this step is to fail with (errno is set to it) */
+static int io_fault(void)
+{
+    if (atomic_load_explicit(&io_left, memory_order_relaxed) == 0) return 0;
+    atomic_fetch_add(&io_count, 1);
+    long left = atomic_load(&io_left);
+    while (left > 0 && !atomic_compare_exchange_weak(&io_left, &left, left - 1)) {
+    }
+    if (left != 1) return 0;
+    atomic_fetch_add(&io_fired, 1);
+    errno = atomic_load(&io_err);
+    return errno;
+}
+
 /* The one place that names temporary files: "dir/.stem.tmp-XXXXXXXX.ext"
  * for "dir/stem.ext" (the extension kept, for writers that pick the format
  * by it). */
@@ -175,14 +207,14 @@ int sw__temp_create(int *fd, char *out, size_t cap, const char *target)
         char sfx[9];
         random_suffix(sfx);
         int w = snprintf(out, cap, "%.*s.%.*s.tmp-%s%s", (int)dl, target, (int)bl, base, sfx, dot ? dot : "");
-        if (w < 0 || (size_t)w >= cap) return sw__seterr(SW_ERR_IO, "%s: file name too long", target);
-        *fd = open(out, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (w < 0 || (size_t)w >= cap) return sw__seterr(SW_ERR_WRITE, "%s: file name too long", target);
+        *fd = io_fault() ? -1 : open(out, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (*fd >= 0) return SW_OK;
         if (errno != EEXIST) break;
     }
     int e = errno;
     out[0] = '\0';
-    return sw__seterr(SW_ERR_IO, "%s: cannot write there: %s", target, strerror(e));
+    return sw__seterr(SW_ERR_WRITE, "%s: cannot write there: %s", target, strerror(e));
 }
 
 /* ---- the atomic writer ---- */
@@ -199,7 +231,7 @@ static ssize_t os_write(void *c, const char *buf, size_t n)
     out_state *o = c;
     size_t done = 0;
     while (done < n) {
-        ssize_t w = write(o->fd, buf + done, n - done);
+        ssize_t w = io_fault() ? -1 : write(o->fd, buf + done, n - done);
         if (w < 0 && errno == EINTR) continue;
         if (w <= 0) {
             if (!o->err) o->err = w < 0 ? errno : EIO;
@@ -231,7 +263,7 @@ int sw_atomic_open_in(sw_atomic_file *a, const char *dir, const char *name)
 {
     char path[4096];
     int n = snprintf(path, sizeof path, "%s/%s", dir, name);
-    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "%s/%s: path too long", dir, name);
+    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_WRITE, "%s/%s: path too long", dir, name);
     return sw_atomic_open(a, path, "w");
 }
 
@@ -245,8 +277,9 @@ static int open_target(int *fd, sw_atomic_file *a, const sw__out_target *t)
         return st;
     }
     if (t->kind == SW__OUT_DUP) *fd = fcntl(t->fd, F_DUPFD_CLOEXEC, 0);
+    else if (io_fault()) *fd = -1;
     else *fd = open(t->path, O_WRONLY | O_TRUNC | O_NOCTTY | O_CLOEXEC | (t->kind == SW__OUT_DEVICE ? O_NOFOLLOW : 0));
-    return *fd < 0 ? sw__seterr(SW_ERR_IO, "%s: cannot write: %s", t->path, strerror(errno)) : SW_OK;
+    return *fd < 0 ? sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", t->path, strerror(errno)) : SW_OK;
 }
 
 int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
@@ -263,7 +296,7 @@ int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
     memcpy(a->path, name, strlen(name) + 1);
     int fd = -1;
     if ((st = open_target(&fd, a, &t))) return st;
-    out_state *o = malloc(sizeof *o);
+    out_state *o = sw__malloc(sizeof *o);
     cookie_io_functions_t io = {.write = os_write, .seek = os_seek, .close = os_close};
     if (o) *o = (out_state){.fd = fd, .regular = t.kind == SW__OUT_FILE};
     a->f = o ? fopencookie(o, "w", io) : NULL;
@@ -279,30 +312,84 @@ int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
 
 int sw__atomic_finish(sw_atomic_file *a, int ok)
 {
-    if (!a->f) return SW_ERR_IO;
+    if (!a->f) return SW_ERR_WRITE;
     out_state *o = a->state;
     int e = 0;
     if (fflush(a->f) != 0 || ferror(a->f)) e = o->err ? o->err : EIO;
-    if (!e && ok && o->regular && fsync(o->fd) != 0) e = errno; /* the bytes on disk before the name */
+    if (!e && ok && o->regular && (io_fault() || fsync(o->fd) != 0)) e = errno; /* the bytes on disk before the name */
     if (fclose(a->f) != 0 && !e) e = o->err ? o->err : EIO;
     a->f = NULL;
     a->state = NULL;
     free(o);
     if (ok && !e) return SW_OK;
     sw__atomic_discard(a);
-    if (!e) return SW_ERR_IO; /* given up by the caller, the stream fine: the caller's reason stands */
-    return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e));
+    if (!e) return SW_ERR_WRITE; /* given up by the caller, the stream fine: the caller's reason stands */
+    return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a->path, strerror(e));
 }
 
 int sw__atomic_publish(sw_atomic_file *a)
 {
-    if (a->tmp[0] && rename(a->tmp, a->path) != 0) {
+    if (a->tmp[0] && (io_fault() || rename(a->tmp, a->path) != 0)) {
         int e = errno;
         sw__atomic_discard(a);
-        return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", a->path, strerror(e));
+        return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a->path, strerror(e));
     }
     a->tmp[0] = '\0';
     return SW_OK;
+}
+
+/* The temporary names of n finished files renamed over their targets as
+ * one: each existing target is first kept under a second name (a hard
+ * link, ".NAME.old-XXXXXXXX"), and if a rename fails, those already made
+ * are undone from the kept names (targets that did not exist are
+ * removed), so that the folder holds all the new files or all the old
+ * ones.  Only a second failure while undoing (or a kill between the
+ * renames) can leave a mix; the message then says which. */
+int sw__atomic_publish_all(sw_atomic_file *a, int n)
+{
+    enum { MAXN = 8 };
+    char keep[MAXN][4200];
+    int st = SW_OK, done = 0;
+    if (n > MAXN) return sw__seterr(SW_ERR_INVALID, "sw__atomic_publish_all: %d files, at most %d", n, MAXN);
+    for (int i = 0; i < n; i++) keep[i][0] = '\0';
+    for (int i = 0; i < n && !st; i++) {
+        struct stat sb;
+        if (!a[i].tmp[0] || lstat(a[i].path, &sb) != 0 || !S_ISREG(sb.st_mode)) continue;
+        const char *slash = strrchr(a[i].path, '/'), *base = slash ? slash + 1 : a[i].path;
+        for (int attempt = 0; attempt < 100; attempt++) {
+            char sfx[9];
+            random_suffix(sfx);
+            snprintf(keep[i], sizeof keep[i], "%.*s.%s.old-%s", (int)(base - a[i].path), a[i].path, base, sfx);
+            if (!io_fault() && link(a[i].path, keep[i]) == 0) break;
+            int e = errno;
+            keep[i][0] = '\0';
+            if (e != EEXIST) {
+                st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[i].path, strerror(e));
+                break;
+            }
+        }
+    }
+    for (; done < n && !st; done++) {
+        if (a[done].tmp[0] && (io_fault() || rename(a[done].tmp, a[done].path) != 0)) {
+            st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[done].path, strerror(errno));
+            break;
+        }
+        a[done].tmp[0] = '\0';
+    }
+    if (st) { /* undo the renames made */
+        char msg[1200];
+        snprintf(msg, sizeof msg, "%s", sw_errmsg());
+        int mixed = 0;
+        for (int i = 0; i < done; i++) {
+            if (keep[i][0] ? rename(keep[i], a[i].path) == 0 : unlink(a[i].path) == 0) keep[i][0] = '\0';
+            else mixed = 1;
+        }
+        if (mixed) sw__seterr(SW_ERR_WRITE, "%s (and putting the old files back failed: the folder mixes old and new)", msg);
+        for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
+    }
+    for (int i = 0; i < n; i++)
+        if (keep[i][0]) unlink(keep[i]);
+    return st;
 }
 
 void sw__atomic_discard(sw_atomic_file *a)
@@ -325,7 +412,7 @@ int sw_atomic_check(const char *path)
     if (t.kind == SW__OUT_DUP) {
         int fl = fcntl(t.fd, F_GETFL);
         if (fl < 0 || (fl & O_ACCMODE) == O_RDONLY)
-            return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(fl < 0 ? errno : EBADF));
+            return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", path, strerror(fl < 0 ? errno : EBADF));
         return SW_OK;
     }
     if (t.kind != SW__OUT_FILE) {
@@ -333,7 +420,7 @@ int sw_atomic_check(const char *path)
         struct stat sb;
         if (stat(t.path, &sb) == 0 && S_ISFIFO(sb.st_mode)) return SW_OK;
         int fd = open(t.path, O_WRONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
-        if (fd < 0 && errno != ENXIO) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", t.path, strerror(errno));
+        if (fd < 0 && errno != ENXIO) return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", t.path, strerror(errno));
         if (fd >= 0) close(fd);
         return SW_OK;
     }
@@ -366,7 +453,7 @@ int sw__read_whole(const char *path, size_t limit, char **out, size_t *len, int 
                 why = SW__READ_LIMIT;
                 break;
             }
-            char *nb = realloc(buf, ncap);
+            char *nb = sw__realloc(buf, ncap);
             if (!nb) {
                 why = SW__READ_NOMEM;
                 break;
@@ -421,7 +508,7 @@ int sw__lock_take(sw__lock *l, const char *path)
     for (int tries = 0; tries < 16; tries++) {
         int fd = open(l->path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
         if (fd < 0)
-            return sw__seterr(SW_ERR_IO, "%s: cannot make its lock file %s: %s", path, l->path, strerror(errno));
+            return sw__seterr(SW_ERR_WRITE, "%s: cannot make its lock file %s: %s", path, l->path, strerror(errno));
         struct stat a, b;
         pthread_mutex_lock(&lock_mu);
         int mine = fstat(fd, &a) == 0 && held_find(&a) >= 0;
@@ -435,11 +522,11 @@ int sw__lock_take(sw__lock *l, const char *path)
                 pid = (long)q.l_pid;
             close(fd);
             if (e == EACCES || e == EAGAIN)
-                return sw__seterr(SW_ERR_IO,
+                return sw__seterr(SW_ERR_WRITE,
                                   "%s is in use by process %ld (a study writing it): wait for it to finish, or use "
                                   "another database",
                                   path, pid);
-            return sw__seterr(SW_ERR_IO, "%s: cannot lock %s: %s", path, l->path, strerror(e));
+            return sw__seterr(SW_ERR_WRITE, "%s: cannot lock %s: %s", path, l->path, strerror(e));
         }
         /* the last holder removes the file as it lets go: a lock taken on
          * the file it removed locks nothing; take the new one */
@@ -467,7 +554,7 @@ int sw__lock_take(sw__lock *l, const char *path)
         }
         close(fd);
     }
-    return sw__seterr(SW_ERR_IO, "%s: its lock file %s keeps changing", path, l->path);
+    return sw__seterr(SW_ERR_WRITE, "%s: its lock file %s keeps changing", path, l->path);
 }
 
 void sw__lock_release(sw__lock *l)

@@ -13,8 +13,38 @@
 #define SW_PRINTF(a, b)
 #endif
 
+/* The library's allocator (base/alloc.c): malloc, calloc, realloc, strdup
+ * and open_memstream, which every module calls instead of the C library's
+ * own (free stays free), so that a test can make any one of them fail:
+ * sw__fault_arm(n, persist) fails the n-th allocation from now (and, if
+ * persist, every one after it; n = 0 disarms), sw__fault_count() counts
+ * the allocations since armed and sw__fault_fired() those that failed. */
+void *sw__malloc(size_t n);
+void *sw__calloc(size_t n, size_t size);
+void *sw__realloc(void *p, size_t n);
+char *sw__strdup(const char *s);
+FILE *sw__open_memstream(char **buf, size_t *len);
+void sw__fault_arm(long n, int persist);
+long sw__fault_count(void);
+int sw__fault_fired(void);
+
+/* Write failures for the tests, in the output layer (base/fsutil.c): after
+ * sw__fault_io(n, err), the n-th step of sw_atomic_open/commit and
+ * sw__temp_create that the system could refuse (creating or opening the
+ * file, each write, the fsync, the rename) fails with errno `err` (ENOSPC,
+ * EACCES, EIO); n = 0 disarms.  sw__fault_io_count() counts the steps
+ * since armed, sw__fault_io_fired() those that failed. */
+void sw__fault_io(long n, int err);
+long sw__fault_io_count(void);
+int sw__fault_io_fired(void);
+
 /* Record the message of a failure on this thread and return `status`. */
 int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
+/* How many times this thread has set SW_ERR_NOMEM: a caller that turns
+ * failures into data (an optimizer's failed point, a study's failed case)
+ * compares it before and after, so that running out of memory stops the
+ * run instead of being recorded as a property of the design. */
+unsigned long sw__nomem_count(void);
 
 /* Closest of `names` to `key` by edit distance, or NULL if none is close. */
 const char *sw__suggest_among(const char *key, const char *const *names, size_t n);
@@ -83,6 +113,9 @@ int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
  * written in place has no temporary: finish is its write. */
 int sw__atomic_finish(sw_atomic_file *a, int ok);
 int sw__atomic_publish(sw_atomic_file *a);
+/* n finished files (at most 8) published as one: all renamed, or, if one
+ * rename fails, those made undone (base/fsutil.c). */
+int sw__atomic_publish_all(sw_atomic_file *a, int n);
 void sw__atomic_discard(sw_atomic_file *a);
 
 /* An exclusive lock for the writer of `path` (a study database): the

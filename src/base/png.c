@@ -36,7 +36,7 @@ int sw__png_encode(unsigned char **out, size_t *n, const unsigned char *rgb, int
     *out = NULL;
     *n = 0;
     size_t stride = (size_t)w * 3 + 1;
-    unsigned char *raw = malloc(stride * (size_t)h);
+    unsigned char *raw = sw__malloc(stride * (size_t)h);
     if (!raw) return sw__seterr(SW_ERR_NOMEM, "out of memory for a render");
     for (int y = 0; y < h; y++) {
         unsigned char *row = raw + stride * (size_t)y;
@@ -45,7 +45,7 @@ int sw__png_encode(unsigned char **out, size_t *n, const unsigned char *rgb, int
         for (int i = 0; i < w * 3; i++) row[1 + i] = (unsigned char)(src[i] - (i >= 3 ? src[i - 3] : 0));
     }
     uLongf zn = compressBound((uLong)(stride * (size_t)h));
-    unsigned char *z = malloc(zn);
+    unsigned char *z = sw__malloc(zn);
     if (!z) {
         free(raw);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for a render");
@@ -66,7 +66,7 @@ int sw__png_encode(unsigned char **out, size_t *n, const unsigned char *rgb, int
     ihdr[11] = 0; /* adaptive filtering */
     ihdr[12] = 0; /* no interlace */
     size_t total = sizeof sig + (12 + sizeof ihdr) + (12 + (size_t)zn) + 12;
-    unsigned char *png = malloc(total);
+    unsigned char *png = sw__malloc(total);
     if (!png) {
         free(z);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for a render");

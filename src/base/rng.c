@@ -2,9 +2,10 @@
  * built on it (base/rng.h).  A file of its own because the optimizer
  * (src/optimize/search.c) and the study plans (src/study/plan.c) both draw
  * from it and must draw the same sequence for a seed; it depends on
- * nothing but the C library. */
+ * nothing but the C library and the library's allocator. */
 #include <stdlib.h>
 
+#include "base/internal.h"
 #include "base/rng.h"
 
 uint64_t sw__splitmix64(uint64_t *state)
@@ -19,7 +20,7 @@ double sw__unit_rand(uint64_t *state) { return (double)(sw__splitmix64(state) >>
 
 int sw__latin_hypercube(long n, int dim, uint64_t *state, double *out)
 {
-    long *perm = malloc((size_t)(n > 0 ? n : 1) * sizeof *perm);
+    long *perm = sw__malloc((size_t)(n > 0 ? n : 1) * sizeof *perm);
     if (!perm) return -1;
     for (int i = 0; i < dim; i++) {
         for (long k = 0; k < n; k++) perm[k] = k;

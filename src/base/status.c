@@ -1,10 +1,14 @@
 /* Status codes and the thread-local last error message. */
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "base/internal.h"
 
 static _Thread_local char errbuf[1024];
+static _Thread_local unsigned long nomem_seen; /* SW_ERR_NOMEM set on this thread */
+
+unsigned long sw__nomem_count(void) { return nomem_seen; }
 
 const char *sw_status_str(int status)
 {
@@ -38,9 +42,14 @@ int sw__check_version(unsigned got, unsigned want, const char *type)
 
 int sw__seterr(int status, const char *fmt, ...)
 {
+    /* through a copy: callers prefix the message in place
+     * (sw__seterr(st, "...: %s", sw_errmsg())) */
+    char msg[sizeof errbuf];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(errbuf, sizeof errbuf, fmt, ap);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    memcpy(errbuf, msg, sizeof msg);
+    if (status == SW_ERR_NOMEM) nomem_seen++;
     return status;
 }

@@ -141,8 +141,8 @@ int sw__cycle_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mod
     c->xc = 0.5 * dv.axial_length;
     c->nphi = o->n_phi;
     c->npsi = o->n_psi;
-    c->buf = malloc(11 * cap * sizeof(double));
-    c->gl_x = malloc(2 * (size_t)c->npsi * sizeof(double));
+    c->buf = sw__malloc(11 * cap * sizeof(double));
+    c->gl_x = sw__malloc(2 * (size_t)c->npsi * sizeof(double));
     if (!c->buf || !c->gl_x) {
         sw__cycle_free(c);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for %zu elements", cap);
@@ -157,11 +157,11 @@ int sw__cycle_init(ctx *c, const sw_design *d, const sw_terrain *t, const sw_mod
     c->sa = sin(d->helix_angle);
     c->ca = cos(d->helix_angle);
     c->kw = 2.0 * SW_PI * d->coils / c->L;
-    c->gl_phi_x = malloc((size_t)c->nphi * sizeof(double));
-    c->gl_phi_w = malloc((size_t)c->nphi * sizeof(double));
-    c->rc = malloc((size_t)c->nphi * sizeof *c->rc);
-    c->apx = malloc(3 * SW__ANCHOR_MAX_ELEMENTS * sizeof(double));
-    c->ring_end = malloc((size_t)c->nphi * sizeof(int));
+    c->gl_phi_x = sw__malloc((size_t)c->nphi * sizeof(double));
+    c->gl_phi_w = sw__malloc((size_t)c->nphi * sizeof(double));
+    c->rc = sw__malloc((size_t)c->nphi * sizeof *c->rc);
+    c->apx = sw__malloc(3 * SW__ANCHOR_MAX_ELEMENTS * sizeof(double));
+    c->ring_end = sw__malloc((size_t)c->nphi * sizeof(int));
     if (!c->gl_phi_x || !c->gl_phi_w || !c->rc || !c->apx || !c->ring_end) {
         sw__cycle_free(c);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");

@@ -504,7 +504,7 @@ int sw__cycle_evaluate_jac(ctx *c, double vx, double vy, double h, sw__cycle_out
     memset(J, 0, 9 * sizeof(double));
     /* tangents for one block at a time: an arc (n_psi) or the anchors */
     size_t tcap = jac_tcap(c);
-    if (!c->tg && !(c->tg = malloc((3 * TQ * tcap + 2 * 11 * SW__ANCHOR_MAX_ELEMENTS) * sizeof(double)))) return -1;
+    if (!c->tg && !(c->tg = sw__malloc((3 * TQ * tcap + 2 * 11 * SW__ANCHOR_MAX_ELEMENTS) * sizeof(double)))) return -1;
     double *T[3 * TQ];
     for (int q = 0; q < 3 * TQ; q++) T[q] = c->tg + (size_t)q * tcap;
     double vb[3] = {vx, vy, 0.0};

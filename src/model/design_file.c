@@ -483,7 +483,7 @@ int sw_design_write_yaml(FILE *f, const sw_design *d)
     fprintf(f, "#   min_bend_radius_mm: %.6g\n", dv.min_bend_radius * 1e3);
     fprintf(f, "#   shell_count: %d\n", dv.shell_count);
     fprintf(f, "#   slope_in_hole_set: %s\n", dv.slope_in_hole_set ? "true" : "false");
-    if (ferror(f)) return sw__seterr(SW_ERR_IO, "cannot write the design: %s", strerror(errno));
+    if (ferror(f)) return sw__seterr(SW_ERR_WRITE, "cannot write the design: %s", strerror(errno));
     return SW_OK;
 }
 

@@ -249,7 +249,7 @@ static int add_row(sw_experiments *e, size_t *cap, const sw_experiment *x, const
         return sw__seterr(SW_ERR_LIMIT, "%s:%d: more than %d rows", file, line, SW_EXPERIMENTS_MAX_ROWS);
     if (e->n == *cap) {
         size_t nc = *cap ? 2 * *cap : 16;
-        sw_experiment *p = realloc(e->row, nc * sizeof *p);
+        sw_experiment *p = sw__realloc(e->row, nc * sizeof *p);
         if (!p) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", file);
         e->row = p;
         *cap = nc;
@@ -271,8 +271,8 @@ static int read_csv(reader *rd, sw_experiments *e, const char *text, size_t len)
     const sw_key_info *key[MAX_COLS];
     char name[MAX_COLS][64];
     size_t cap = 0;
-    sw_experiment *x = malloc(sizeof *x);
-    raw_row *r = malloc(sizeof *r);
+    sw_experiment *x = sw__malloc(sizeof *x);
+    raw_row *r = sw__malloc(sizeof *r);
     if (!x || !r) {
         st = sw__seterr(SW_ERR_NOMEM, "%s: out of memory", rd->file);
         goto out;
@@ -360,8 +360,8 @@ static int read_yaml(reader *rd, sw_experiments *e, const char *text, size_t len
     sw__yaml_seen seen = {.n = 0};
     void *it = NULL;
     struct fy_node_pair *p;
-    sw_experiment *x = malloc(sizeof *x);
-    raw_row *r = malloc(sizeof *r);
+    sw_experiment *x = sw__malloc(sizeof *x);
+    raw_row *r = sw__malloc(sizeof *r);
     size_t cap = 0;
     if (!x || !r) {
         st = sw__seterr(SW_ERR_NOMEM, "%s: out of memory", rd->file);
@@ -454,7 +454,7 @@ int sw_experiments_load(sw_experiments *out, const char *path)
     memset(&e, 0, sizeof e);
     snprintf(e.path, sizeof e.path, "%s", path);
     sw__sha256_hex(text, len, e.sha256);
-    reader *rd = calloc(1, sizeof *rd);
+    reader *rd = sw__calloc(1, sizeof *rd);
     if (!rd) {
         free(text);
         return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", path);
@@ -496,7 +496,7 @@ size_t sw_experiments_residual_count(const sw_experiments *e)
  * else 1 mm/s (docs/experiments.md). */
 static double stuck_sigma(const sw_experiments *e)
 {
-    double *s = malloc(e->n * sizeof *s);
+    double *s = sw__malloc(e->n * sizeof *s);
     size_t m = 0;
     for (size_t i = 0; s && i < e->n; i++)
         if (!e->row[i].stuck) s[m++] = e->row[i].speed_sd / sqrt((double)e->row[i].trials);

@@ -115,7 +115,7 @@ static struct aiFile *io_open(struct aiFileIO *io, const char *name, const char 
     const stl_io_ctx *ctx = (const stl_io_ctx *)(void *)io->UserData;
     FILE *fp = fopen(ctx->path, "rb");
     if (!fp) return NULL;
-    struct aiFile *f = calloc(1, sizeof *f);
+    struct aiFile *f = sw__calloc(1, sizeof *f);
     if (!f) {
         fclose(fp);
         return NULL;
@@ -260,7 +260,7 @@ static int collect_stl(const struct aiScene *sc, const char *path, double scale,
     if (kind == SW__MESH_STL_ASCII && n != nfacet)
         return sw__seterr(SW_ERR_PARSE, "%s: assimp read %zu triangles but the file has %zu facets", path, n,
                           nfacet);
-    double *xyz = malloc(n * 9 * sizeof *xyz);
+    double *xyz = sw__malloc(n * 9 * sizeof *xyz);
     if (!xyz) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory for %zu triangles", path, n);
     size_t t = 0;
     for (unsigned i = 0; i < sc->mNumMeshes && rc == SW_OK; i++)
@@ -285,7 +285,7 @@ static int collect_scene(const struct aiScene *sc, const char *path, double scal
     if (w.n > SW_MESH_MAX_TRIANGLES)
         return sw__seterr(SW_ERR_LIMIT, "%s: %zu triangles, more than the limit of %zu", path, w.n,
                           SW_MESH_MAX_TRIANGLES);
-    w.xyz = malloc(w.n * 9 * sizeof *w.xyz);
+    w.xyz = sw__malloc(w.n * 9 * sizeof *w.xyz);
     if (!w.xyz) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory for %zu triangles", path, w.n);
     if ((rc = walk_node(&w, sc->mRootNode, &xform_identity, 0))) {
         free(w.xyz);

@@ -181,7 +181,7 @@ static int ascii_scan(FILE *f, const char *path, size_t *nfacet)
 {
     enum { TOKMAX = 64 };
     static const size_t chunk = (size_t)1 << 16;
-    unsigned char *buf = malloc(chunk);
+    unsigned char *buf = sw__malloc(chunk);
     if (!buf) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", path);
     char tok[TOKMAX + 1];
     size_t toklen = 0;
@@ -356,7 +356,7 @@ void *sw__mesh_alloc(size_t bytes)
         return p;
     }
 #endif
-    return malloc(bytes);
+    return sw__malloc(bytes);
 }
 
 int sw__stl_read_binary(sw_mesh *out, const char *path, uint32_t n, double scale)
@@ -365,7 +365,7 @@ int sw__stl_read_binary(sw_mesh *out, const char *path, uint32_t n, double scale
     out->xyz = NULL;
     size_t nt = n;
     double *xyz = sw__mesh_alloc(nt * 9 * sizeof *xyz);
-    unsigned char *buf = malloc((size_t)CHUNK * REC);
+    unsigned char *buf = sw__malloc((size_t)CHUNK * REC);
     FILE *f = NULL;
     int rc = SW_OK;
     if (!xyz || !buf) {

@@ -301,7 +301,7 @@ int sw_terrain_write_yaml(FILE *f, const sw_terrain *t)
         fputs("# derived: coefficients = zeta x generic set, N/cm^3 (comments, not read back):\n", f);
         for (int i = 0; i < SW_NCOEF; i++) fprintf(f, "#   %s: %.6g\n", sw_coef_names[i], t->coef[i] / NCM3);
     }
-    if (ferror(f)) return sw__seterr(SW_ERR_IO, "cannot write the terrain: %s", strerror(errno));
+    if (ferror(f)) return sw__seterr(SW_ERR_WRITE, "cannot write the terrain: %s", strerror(errno));
     return SW_OK;
 }
 

@@ -461,7 +461,7 @@ int sw_validate_sensitivity(sw_validate_sens_result *out, const sw_design *d, co
     if (vst) return vst;
     memset(out, 0, sizeof *out);
     out->model = o->model;
-    sw_validate_result *res = malloc(sizeof *res);
+    sw_validate_result *res = sw__malloc(sizeof *res);
     if (!res) return sw__seterr(SW_ERR_NOMEM, "validate: out of memory");
     atomic_int cancel = 0;
     /* one share of the progress for the base and one for each row */

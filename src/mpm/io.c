@@ -50,7 +50,7 @@ int sw_mpm_write_png(const sw_mpm *s, const char *path, int w)
     int h = (int)lround(w * s->H / s->W);
     if (h < 8) h = 8;
     if (h > 8192) h = 8192;
-    unsigned char *rgb = malloc((size_t)w * (size_t)h * 3);
+    unsigned char *rgb = sw__malloc((size_t)w * (size_t)h * 3);
     if (!rgb) return sw__seterr(SW_ERR_NOMEM, "mpm: out of memory for a PNG");
     memset(rgb, 255, (size_t)w * (size_t)h * 3);
     double sc = w / s->W, pmax = 1e-9;

@@ -65,7 +65,7 @@ int sw_mpm_create(sw_mpm **out, const sw_mpm_material *m, const sw_mpm_options *
     double dt = 0;
     if (!st) st = options_check(m, o, W, H, &dt);
     if (st) return st;
-    sw_mpm *s = calloc(1, sizeof *s);
+    sw_mpm *s = sw__calloc(1, sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "mpm: out of memory");
     s->mat = *m;
     s->opt = *o;
@@ -86,12 +86,12 @@ int sw_mpm_create(sw_mpm **out, const sw_mpm_material *m, const sw_mpm_options *
     s->nthreads = o->threads > 0 ? o->threads : omp_get_max_threads();
     if (s->nthreads < 1) s->nthreads = 1;
     size_t nn = (size_t)s->nx * (size_t)s->ny;
-    s->grid = calloc(3 * nn, sizeof *s->grid);
-    s->tgrid = calloc((size_t)s->nthreads, sizeof *s->tgrid);
-    s->trange = calloc(2 * (size_t)s->nthreads, sizeof *s->trange);
+    s->grid = sw__calloc(3 * nn, sizeof *s->grid);
+    s->tgrid = sw__calloc((size_t)s->nthreads, sizeof *s->tgrid);
+    s->trange = sw__calloc(2 * (size_t)s->nthreads, sizeof *s->trange);
     if (!s->grid || !s->tgrid || !s->trange) goto oom;
     for (int t = 1; t < s->nthreads; t++)
-        if (!(s->tgrid[t] = calloc(3 * nn, sizeof **s->tgrid))) goto oom;
+        if (!(s->tgrid[t] = sw__calloc(3 * nn, sizeof **s->tgrid))) goto oom;
     s->tgrid[0] = s->grid;
     return *out = s, SW_OK;
 oom:
@@ -121,7 +121,7 @@ static int reserve(sw_mpm *s, size_t n)
     while (cap < n) cap *= 2;
     if (cap > ((size_t)1 << 27)) return sw__seterr(SW_ERR_LIMIT, "mpm: more than %zu particles", (size_t)1 << 27);
     for (int i = 0; i < NARR; i++) {
-        double *q = realloc(s->p[i], cap * sizeof *q);
+        double *q = sw__realloc(s->p[i], cap * sizeof *q);
         if (!q) return sw__seterr(SW_ERR_NOMEM, "mpm: out of memory for %zu particles", cap);
         s->p[i] = q;
     }
@@ -284,7 +284,7 @@ double sw_mpm_surface_height(const sw_mpm *s, double x0, double x1)
     int nb = (int)ceil((x1 - x0) / sp);
     if (nb < 1) nb = 1;
     if (nb > 100000) return NAN;
-    double *top = malloc((size_t)nb * sizeof *top);
+    double *top = sw__malloc((size_t)nb * sizeof *top);
     if (!top) return NAN;
     for (int b = 0; b < nb; b++) top[b] = -INFINITY;
     double bw = (x1 - x0) / nb;

@@ -222,8 +222,8 @@ static int sort_particles(sw_mpm *s)
     if (s->sort_cap < s->cap) {
         free(s->sort_key);
         free(s->scratch);
-        s->sort_key = malloc(s->cap * sizeof *s->sort_key);
-        s->scratch = malloc(s->cap * sizeof *s->scratch);
+        s->sort_key = sw__malloc(s->cap * sizeof *s->sort_key);
+        s->scratch = sw__malloc(s->cap * sizeof *s->scratch);
         if (!s->sort_key || !s->scratch) {
             free(s->sort_key), free(s->scratch);
             s->sort_key = NULL, s->scratch = NULL, s->sort_cap = 0;
@@ -233,7 +233,7 @@ static int sort_particles(sw_mpm *s)
     }
     if (s->count_cap < nn + 1) {
         free(s->sort_count);
-        if (!(s->sort_count = malloc((nn + 1) * sizeof *s->sort_count))) {
+        if (!(s->sort_count = sw__malloc((nn + 1) * sizeof *s->sort_count))) {
             s->count_cap = 0;
             return sw__seterr(SW_ERR_NOMEM, "mpm: out of memory for the sort");
         }

@@ -107,13 +107,13 @@ static int hist_grow(combo_ctx *c, size_t need)
     size_t cap = c->cap ? c->cap : 64;
     while (cap < need) cap *= 2;
     int nc = c->p->nc > 0 ? c->p->nc : 1;
-    sw_opt_record *h = realloc(c->hist, cap * sizeof *h);
+    sw_opt_record *h = sw__realloc(c->hist, cap * sizeof *h);
     if (!h) return -1;
     c->hist = h;
-    double *ys = realloc(c->ys, cap * (size_t)nc * sizeof *ys);
+    double *ys = sw__realloc(c->ys, cap * (size_t)nc * sizeof *ys);
     if (!ys) return -1;
     c->ys = ys;
-    long *fr = realloc(c->from, cap * sizeof *fr);
+    long *fr = sw__realloc(c->from, cap * sizeof *fr);
     if (!fr) return -1;
     c->from = fr;
     c->cap = cap;
@@ -130,7 +130,7 @@ const opt_states *sw__opt_states_of(const combo_ctx *c, long k)
 /* A slot for the states of the point about to be recorded at history index k. */
 static opt_states *states_slot(combo_ctx *c, long k)
 {
-    if (!c->states && !(c->states = calloc(OPT_STATES, sizeof *c->states))) return NULL;
+    if (!c->states && !(c->states = sw__calloc(OPT_STATES, sizeof *c->states))) return NULL;
     opt_states *s = &c->states[c->states_next];
     c->states_next = (c->states_next + 1) % OPT_STATES;
     s->index1 = k + 1;
@@ -145,8 +145,8 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
 {
     problem *p = c->p;
     int nc = p->nc;
-    int *todo = malloc((size_t)(n > 0 ? n : 1) * sizeof *todo);
-    point *pts = malloc((size_t)(n > 0 ? n : 1) * sizeof *pts);
+    int *todo = sw__malloc((size_t)(n > 0 ? n : 1) * sizeof *todo);
+    point *pts = sw__malloc((size_t)(n > 0 ? n : 1) * sizeof *pts);
     if (!todo || !pts || hist_grow(c, c->nh + (size_t)n)) {
         free(todo);
         free(pts);
@@ -185,6 +185,8 @@ static void batch_run(combo_ctx *c, int n, const double *ys, sw_opt_stage stage,
         else if (keep) sw__opt_eval_point(p, x, &pts[t], &keep->d, keep->rs);
         else sw__opt_eval_point(p, x, &pts[t], NULL, NULL);
     }
+    for (int t = 0; t < ntodo; t++)
+        if (pts[t].oom) c->oom = 1; /* recorded as failed points, and the run stops with SW_ERR_NOMEM */
     long base = (long)c->nh;
     for (int t = 0; t < ntodo; t++) {
         sw_opt_record *r = &c->hist[c->nh];
@@ -236,7 +238,7 @@ void sw__opt_add_run(combo_ctx *c, int start, long evals, const char *reason)
 {
     if (c->nruns == c->runs_cap) {
         int cap2 = c->runs_cap ? 2 * c->runs_cap : 4;
-        sw_opt_run *r = realloc(c->runs, (size_t)cap2 * sizeof *r);
+        sw_opt_run *r = sw__realloc(c->runs, (size_t)cap2 * sizeof *r);
         if (!r) {
             c->oom = 1;
             return;

@@ -92,7 +92,7 @@ int sw_study_cases_add_rows(sw_study_cases *c, const sw_problem *s, long n_rows,
         return sw__seterr(SW_ERR_RANGE, "list: %ld cases, give 1 to %ld", n_rows, SW_STUDY_MAX_CASES);
     sw_case_generator *g = next_gen(c, SW_GEN_LIST);
     if (!g) return SW_ERR_LIMIT;
-    g->rows = malloc((size_t)n_rows * SW_OPT_MAX_VARS * sizeof *g->rows);
+    g->rows = sw__malloc((size_t)n_rows * SW_OPT_MAX_VARS * sizeof *g->rows);
     if (!g->rows) return sw__seterr(SW_ERR_NOMEM, "out of memory for %ld cases", n_rows);
     for (long r = 0; r < n_rows; r++)
         for (int i = 0; i < SW_OPT_MAX_VARS; i++)
@@ -169,7 +169,7 @@ int sw__cases_read_csv(double **rows, long *n_rows, const sw_problem *s, const c
         }
         if (n == rcap) {
             long nc = rcap ? 2 * rcap : 64;
-            double *p = realloc(out, (size_t)nc * SW_OPT_MAX_VARS * sizeof *p);
+            double *p = sw__realloc(out, (size_t)nc * SW_OPT_MAX_VARS * sizeof *p);
             if (!p) {
                 st = sw__seterr(SW_ERR_NOMEM, "out of memory reading %s", path);
                 break;

@@ -145,7 +145,7 @@ static int parse_list(const ctx *c, const sw_problem *s, sw_study_cases *out, st
         return err_at(c, v, SW_ERR_PARSE, "list: expected a sequence of cases ({variable: value, ...}), got %s", what);
     }
     long n = fy_node_sequence_item_count(v);
-    double *rows = malloc((size_t)n * (size_t)s->n_vars * sizeof *rows);
+    double *rows = sw__malloc((size_t)n * (size_t)s->n_vars * sizeof *rows);
     if (!rows) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = SW_OK;
     long r = 0;

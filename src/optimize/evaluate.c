@@ -228,6 +228,8 @@ int sw__opt_predictable(const problem *p)
 
 static void eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out,
                        const sw__steady_lin *lin);
+static void eval_body(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out,
+                      const sw__steady_lin *lin);
 
 void sw__opt_eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out)
 {
@@ -242,9 +244,22 @@ void sw__opt_eval_point_from(const problem *p, const double *x, point *pt, const
 static void eval_point(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out,
                        const sw__steady_lin *lin)
 {
+    sw_opt_record *rec = &pt->rec;
+    unsigned long nomem = sw__nomem_count();
+    eval_clear(p, x, pt);
+    eval_body(p, x, pt, dout, rs_out, lin);
+    if (sw__nomem_count() != nomem) {
+        pt->oom = pt->failed = 1;
+        rec->status = SW_EVAL_INVALID;
+        snprintf(rec->message, sizeof rec->message, "out of memory");
+    }
+}
+
+static void eval_body(const problem *p, const double *x, point *pt, sw_design *dout, sw_steady_result *rs_out,
+                      const sw__steady_lin *lin)
+{
     const sw_problem *s = p->s;
     sw_opt_record *rec = &pt->rec;
-    eval_clear(p, x, pt);
     sw_design d;
     if (sw_problem_design(&d, s, x) != SW_OK) {
         rec->status = SW_EVAL_INVALID;

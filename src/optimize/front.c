@@ -61,7 +61,7 @@ static int dominates(const sw_opt_front *f, const double *a, const double *b)
 /* Every objective of the study at x (each a full evaluation). */
 static int objectives_at(double *fv, int *feasible, const sw_problem *s, const double *x)
 {
-    sw_problem *sj = malloc(sizeof *sj);
+    sw_problem *sj = sw__malloc(sizeof *sj);
     if (!sj) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     *sj = *s;
     sj->n_objectives = 0;
@@ -83,7 +83,7 @@ static int objectives_at(double *fv, int *feasible, const sw_problem *s, const d
 static int front_solve(sw_opt_front *f, const sw_problem *s, int primary, const double *eps, const double *start,
                        int source, sw_opt_progress_fn progress, void *payload)
 {
-    sw_problem *sk = malloc(sizeof *sk);
+    sw_problem *sk = sw__malloc(sizeof *sk);
     if (!sk) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     *sk = *s;
     sk->n_objectives = 0;
@@ -162,7 +162,7 @@ int sw_opt_front_run(sw_opt_front **out, const sw_problem *s, sw_opt_progress_fn
     if (st) return st;
     int m = s->n_objectives;
     if (m < 2) return sw__seterr(SW_ERR_INVALID, "a Pareto front needs two or three objectives (objectives:)");
-    sw_opt_front *f = calloc(1, sizeof *f);
+    sw_opt_front *f = sw__calloc(1, sizeof *f);
     if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     f->n_objectives = m;
     for (int j = 0; j < m; j++) {
@@ -178,7 +178,7 @@ int sw_opt_front_run(sw_opt_front **out, const sw_problem *s, sw_opt_progress_fn
     int levels = m == 2 ? s->front_points : (int)ceil(sqrt((double)s->front_points));
     if (levels < 2) levels = 2;
     f->cap = m + (m == 2 ? levels : levels * levels) + 1;
-    f->points = calloc((size_t)f->cap, sizeof *f->points);
+    f->points = sw__calloc((size_t)f->cap, sizeof *f->points);
     if (!f->points) {
         free(f);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -350,7 +350,7 @@ int sw_opt_front_load(sw_opt_front **out, const char *dir)
     if (st) return st;
     sw__json j;
     if ((st = sw__json_open(&j, path, text, len))) return st;
-    sw_opt_front *f = calloc(1, sizeof *f);
+    sw_opt_front *f = sw__calloc(1, sizeof *f);
     if (!f) {
         sw__json_close(&j);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -374,7 +374,7 @@ int sw_opt_front_load(sw_opt_front **out, const char *dir)
     f->n_vars = vars ? fy_node_sequence_item_count(vars) : 0;
     if (f->n_vars > SW_OPT_MAX_VARS) f->n_vars = SW_OPT_MAX_VARS;
     for (int i = 0; i < f->n_vars; i++) sw__json_scalar(fy_node_sequence_get_by_index(vars, i), f->var[i], sizeof f->var[i]);
-    f->points = calloc((size_t)(np ? np : 1), sizeof *f->points);
+    f->points = sw__calloc((size_t)(np ? np : 1), sizeof *f->points);
     if (!f->points) {
         sw__json_close(&j);
         free(f);

@@ -243,9 +243,9 @@ static int make_grid(run *R, sw_holes_result *res, double lo, double hi)
     const sw_holes_problem *p = R->p;
     int n = (int)floor((hi - lo) / p->step_deg + 1e-9) + 1, T = p->n_terrains;
     res->n_grid = n;
-    res->grid_deg = malloc(sizeof(double) * (size_t)n);
-    res->V = malloc(sizeof(double) * (size_t)(n * T));
-    res->V_rps = malloc(sizeof(double) * (size_t)(n * T));
+    res->grid_deg = sw__malloc(sizeof(double) * (size_t)n);
+    res->V = sw__malloc(sizeof(double) * (size_t)(n * T));
+    res->V_rps = sw__malloc(sizeof(double) * (size_t)(n * T));
     if (!res->grid_deg || !res->V || !res->V_rps) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     for (int i = 0; i < n; i++) res->grid_deg[i] = lo + i * p->step_deg;
     long done = 0;
@@ -395,7 +395,7 @@ static void enumerate(run *R, sw_holes_result *res, const int *cand, int nc, int
     *ntop = 0;
     if (nc < kk) return; /* fewer slopes than holes: no set */
     /* each terrain's best speed right of each candidate (the bound) */
-    double *suf = malloc(sizeof(double) * (size_t)(T * (nc + 1)));
+    double *suf = sw__malloc(sizeof(double) * (size_t)(T * (nc + 1)));
     if (!suf) return;
     for (int t = 0; t < T; t++) {
         suf[t * (nc + 1) + nc] = 0;
@@ -672,8 +672,8 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
     int st = sw_holes_problem_validate(p);
     if (st) return st;
     if (p->k + 1 > SW_MAX_SLOPE_HOLES) return sw__seterr(SW_ERR_RANGE, "k = %d: at most %d", p->k, SW_MAX_SLOPE_HOLES - 1);
-    sw_holes_result *res = calloc(1, sizeof *res);
-    run *R = calloc(1, sizeof *R);
+    sw_holes_result *res = sw__calloc(1, sizeof *res);
+    run *R = sw__calloc(1, sizeof *R);
     int *cand = NULL;
     if (!res || !R) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -707,7 +707,7 @@ int sw_holes_solve(sw_holes_result **out, const sw_holes_problem *p, sw_holes_pr
     double span = span_limit_deg(&p->base);
     if ((st = make_grid(R, res, lo, hi))) goto cleanup;
     res->time_grid = now() - R->t0;
-    cand = malloc(sizeof(int) * (size_t)res->n_grid);
+    cand = sw__malloc(sizeof(int) * (size_t)res->n_grid);
     if (!cand) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory");
         goto cleanup;

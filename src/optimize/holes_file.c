@@ -289,7 +289,7 @@ int sw_holes_problem_load_string(sw_holes_problem *out, const char *text, size_t
     ctx c = {name ? name : "<string>", base_dir, NULL};
     int st = check_text(c.file, text, len, "problem file");
     if (st) return st;
-    sw_holes_problem *s = malloc(sizeof *s);
+    sw_holes_problem *s = sw__malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     sw_holes_problem_init(s);
     sw__yaml_doc y;

@@ -132,7 +132,7 @@ int sw_holes_write(const sw_holes_result *r, const sw_holes_problem *p, const ch
     sw_design d = r->design;
     snprintf(d.name, sizeof d.name, "%s", p->name);
     st = sw_design_write_yaml(a.f, &d);
-    if ((st = sw_atomic_commit(&a, st == SW_OK)) != SW_OK) return st ? st : sw__seterr(SW_ERR_IO, "%s: not written", a.path);
+    if ((st = sw_atomic_commit(&a, st == SW_OK)) != SW_OK) return st ? st : sw__seterr(SW_ERR_WRITE, "%s: not written", a.path);
     if ((st = sw_atomic_open_in(&a, dir, "holes.json"))) return st;
     write_json(a.f, r, p);
     if ((st = sw_atomic_commit(&a, 1))) return st;

@@ -139,6 +139,7 @@ typedef struct point {
     sw_opt_record rec;
     double guided; /* objective the optimizer sees (objective units); NaN: none */
     int failed;    /* invalid design or no steady state */
+    int oom;       /* memory ran out: not a property of the design (the run stops) */
 } point;
 
 static inline int is_failed(sw_eval_status s) { return s == SW_EVAL_INVALID || s == SW_EVAL_NO_STEADY; }

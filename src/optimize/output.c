@@ -245,8 +245,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
         for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
         return st;
     }
-    for (int i = 0; i < n && !st; i++) st = sw__atomic_publish(&a[i]);
-    for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]); /* those after a failed rename */
+    st = sw__atomic_publish_all(a, n);
     if (!st && !wrote_design) {
         /* no best design this time: another run's best.yaml would pass for
          * this one's */

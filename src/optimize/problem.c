@@ -423,7 +423,7 @@ static int prob_init(problem *p, const sw_problem *s)
 
 int sw__opt_prob_new(problem **out, const sw_problem *s)
 {
-    problem *p = malloc(sizeof *p);
+    problem *p = sw__malloc(sizeof *p);
     if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = prob_init(p, s);
     if (st) {

@@ -545,7 +545,7 @@ static int load_text(sw_problem *out, sw_study_cases *cases, const char *text, s
     ctx c = {name ? name : "<string>", base_dir, NULL};
     int u8 = check_text(c.file, text, len, "study file");
     if (u8) return u8;
-    sw_problem *s = malloc(sizeof *s);
+    sw_problem *s = sw__malloc(sizeof *s);
     if (!s) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     sw_problem_init(s);
     sw__yaml_doc y;

@@ -91,7 +91,7 @@ static int load_history(sw_opt_output *s, const char *path)
     size_t len;
     int st = sw__output_read(path, &text, &len);
     if (st) return st;
-    char **f = malloc(MAX_COLS * sizeof *f);
+    char **f = sw__malloc(MAX_COLS * sizeof *f);
     if (!f) {
         free(text);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -123,11 +123,11 @@ static int load_history(sw_opt_output *s, const char *path)
     for (int k = c_stage + 1; k < c_obj && s->n_vars < SW_OPT_MAX_VARS; k++)
         snprintf(s->var[s->n_vars++], sizeof s->var[0], "%s", f[k]);
     int nv = s->n_vars;
-    s->index = malloc((rows + 1) * sizeof *s->index);
-    s->x = malloc((rows + 1) * (size_t)(nv ? nv : 1) * sizeof *s->x);
-    s->obj = malloc((rows + 1) * sizeof *s->obj);
-    s->stage = malloc((rows + 1) * sizeof *s->stage);
-    s->status = malloc((rows + 1) * sizeof *s->status);
+    s->index = sw__malloc((rows + 1) * sizeof *s->index);
+    s->x = sw__malloc((rows + 1) * (size_t)(nv ? nv : 1) * sizeof *s->x);
+    s->obj = sw__malloc((rows + 1) * sizeof *s->obj);
+    s->stage = sw__malloc((rows + 1) * sizeof *s->stage);
+    s->status = sw__malloc((rows + 1) * sizeof *s->status);
     if (!s->index || !s->x || !s->obj || !s->stage || !s->status) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for %s", path);
         goto out;
@@ -195,7 +195,7 @@ static sw_opt_sensitivity *load_sensitivity(struct fy_node *r)
 {
     struct fy_node *as = sw__json_get(r, "active"), *sn = sw__json_get(r, "sensitivities"), *n;
     if (!as && !sn) return NULL;
-    sw_opt_sensitivity *t = calloc(1, sizeof *t);
+    sw_opt_sensitivity *t = sw__calloc(1, sizeof *t);
     if (!t) return NULL;
     void *it = NULL;
     while (as && fy_node_get_type(as) == FYNT_SEQUENCE && (n = fy_node_sequence_iterate(as, &it)) &&
@@ -224,7 +224,7 @@ static sw_opt_sensitivity *load_sensitivity(struct fy_node *r)
     t->wall_time = sw__json_num(sn, "wall_time_s");
     struct fy_node *ps = sw__json_get(sn, "parameters");
     size_t np = ps && fy_node_get_type(ps) == FYNT_SEQUENCE ? (size_t)fy_node_sequence_item_count(ps) : 0;
-    t->params = np ? calloc(np, sizeof *t->params) : NULL;
+    t->params = np ? sw__calloc(np, sizeof *t->params) : NULL;
     it = NULL;
     while (t->params && (n = fy_node_sequence_iterate(ps, &it)) && (size_t)t->n_params < np) {
         static const char *const kinds[] = {"design", "terrain", "variable"};

@@ -40,12 +40,14 @@ static int SW_PRINTF(4, 5) err_at(const ctx *c, struct fy_node *n, int status, c
     return sw__yaml_err(c->file, n, status, "%s", msg);
 }
 
-/* The current library message, placed at node n. */
+/* The current library message, placed at node n: an input error for what
+ * the file names (a design that cannot be read is the study file's
+ * problem), except running out of memory, which stays what it is. */
 static int prefix_at(const ctx *c, struct fy_node *n, int status, const char *what)
 {
     char msg[1000];
     snprintf(msg, sizeof msg, "%s", sw_errmsg());
-    return err_at(c, n, sw_status_is_input_error(status) ? status : SW_ERR_PARSE, "%s%s%s", what ? what : "",
+    return err_at(c, n, sw_status_is_input_error(status) || status == SW_ERR_NOMEM ? status : SW_ERR_PARSE, "%s%s%s", what ? what : "",
                   what ? ": " : "", msg);
 }
 

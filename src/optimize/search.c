@@ -67,8 +67,8 @@ static void stage_auto(combo_ctx *c, const double *y0)
     int n = p->n_samples;
     if (n > c->budget / 2) n = (int)(c->budget / 2);
     if (n < 1) n = 1;
-    double *ys = malloc((size_t)(n + 1) * nc * sizeof *ys);
-    long *idx = malloc((size_t)(n + 1) * sizeof *idx);
+    double *ys = sw__malloc((size_t)(n + 1) * nc * sizeof *ys);
+    long *idx = sw__malloc((size_t)(n + 1) * sizeof *idx);
     if (!ys || !idx) {
         free(ys);
         free(idx);
@@ -82,7 +82,7 @@ static void stage_auto(combo_ctx *c, const double *y0)
     double step = 0.5 * pow((double)n, -1.0 / nc);
     if (step > 0.2) step = 0.2;
     if (step < 0.02) step = 0.02;
-    long *order = malloc(c->nh * sizeof *order);
+    long *order = sw__malloc(c->nh * sizeof *order);
     int used = 0;
     if (order) {
         size_t m = c->nh;
@@ -128,8 +128,8 @@ static void stage_own(combo_ctx *c, const double *y0)
          * method (Ipopt above all) cannot start there; start from the best
          * of a small Latin hypercube instead */
         int nr = 4 * nc > 8 ? 4 * nc : 8;
-        double *ys = malloc((size_t)nr * nc * sizeof *ys);
-        long *idx = malloc((size_t)nr * sizeof *idx);
+        double *ys = sw__malloc((size_t)nr * nc * sizeof *ys);
+        long *idx = sw__malloc((size_t)nr * sizeof *idx);
         if (ys && idx) {
             lhs(nr, nc, run_seed(p, c->combo, 999), ys);
             sw__opt_batch(c, nr, ys, SW_STAGE_GLOBAL, idx);
@@ -144,7 +144,7 @@ static void stage_own(combo_ctx *c, const double *y0)
     local_run(c, y, 0.1, 0);
     if (s->starts > 1 && !c->stop) {
         int ns = s->starts - 1;
-        double *ys = malloc((size_t)ns * nc * sizeof *ys);
+        double *ys = sw__malloc((size_t)ns * nc * sizeof *ys);
         if (!ys) {
             c->oom = 1;
             return;
@@ -248,8 +248,8 @@ static int enumerate(problem *p, sw_opt_result *r, long total, combos *k)
 {
     const sw_problem *s = p->s;
     int nd = k->nd;
-    k->cs = calloc((size_t)total, sizeof *k->cs);
-    k->sel = calloc((size_t)total * nd, sizeof *k->sel);
+    k->cs = sw__calloc((size_t)total, sizeof *k->cs);
+    k->sel = sw__calloc((size_t)total * nd, sizeof *k->sel);
     if (!k->cs || !k->sel) return -1;
     k->n = (int)total;
     for (int c = 0; c < k->n; c++) {
@@ -297,9 +297,9 @@ static int neighbourhood(problem *p, sw_opt_result *r, long total, combos *k)
 {
     const sw_problem *s = p->s;
     int cap = s->max_combinations, nd = k->nd;
-    k->cs = calloc((size_t)cap, sizeof *k->cs);
-    k->sel = calloc((size_t)cap * nd, sizeof *k->sel);
-    int *cand = calloc((size_t)2 * nd * nd, sizeof *cand);
+    k->cs = sw__calloc((size_t)cap, sizeof *k->cs);
+    k->sel = sw__calloc((size_t)cap * nd, sizeof *k->sel);
+    int *cand = sw__calloc((size_t)2 * nd * nd, sizeof *cand);
     if (!k->cs || !k->sel || !cand) {
         free(cand);
         return -1;
@@ -367,8 +367,8 @@ static int merge(const problem *p, sw_opt_result *r, const combos *k, int *bc, l
         oom |= k->cs[c].oom;
     }
     if (oom) return -1;
-    r->history = malloc((nh > 0 ? nh : 1) * sizeof *r->history);
-    r->runs = malloc((size_t)(nruns > 0 ? nruns : 1) * sizeof *r->runs);
+    r->history = sw__malloc((nh > 0 ? nh : 1) * sizeof *r->history);
+    r->runs = sw__malloc((size_t)(nruns > 0 ? nruns : 1) * sizeof *r->runs);
     if (!r->history || !r->runs) return -1;
     size_t at = 0;
     *bc = -1;
@@ -462,7 +462,7 @@ int sw_optimize(sw_opt_result **out, const sw_problem *s, sw_opt_progress_fn pro
     if (st) return st;
     p->progress = progress;
     p->payload = payload;
-    sw_opt_result *r = calloc(1, sizeof *r);
+    sw_opt_result *r = sw__calloc(1, sizeof *r);
     if (!r) {
         free(p);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");

@@ -136,8 +136,8 @@ static void run_tasks(task *t, int n, int nthreads)
     const problem *p0 = t[0].p;
     const sw_problem *s = p0->s;
     sw_design d0;
-    sw_steady_result *rs = calloc(SW_OPT_MAX_TERRAINS, sizeof *rs);
-    sw__steady_lin *lin = calloc(SW_OPT_MAX_TERRAINS, sizeof *lin);
+    sw_steady_result *rs = sw__calloc(SW_OPT_MAX_TERRAINS, sizeof *rs);
+    sw__steady_lin *lin = sw__calloc(SW_OPT_MAX_TERRAINS, sizeof *lin);
     int use = rs && lin && sw__opt_predictable(p0);
     sw__opt_eval_point(p0, t[0].x, &t[0].pt, &d0, rs);
     use = use && !t[0].pt.failed;
@@ -312,7 +312,7 @@ static int build_params(ctx *c)
     const sw_problem *s = c->s;
     size_t nk = sw_design_key_count();
     int cap = (int)nk + s->n_terrains * NTP;
-    c->defs = calloc((size_t)cap, sizeof *c->defs);
+    c->defs = sw__calloc((size_t)cap, sizeof *c->defs);
     if (!c->defs) return SW_ERR_NOMEM;
     c->np = 0;
     for (size_t i = 0; i < nk; i++) {
@@ -331,7 +331,7 @@ static int new_task(task *t, const sw_problem *s, const double *x, const pdef *d
     memcpy(t->x, x, sizeof t->x);
     const sw_problem *use = s;
     if (d) {
-        t->sp = malloc(sizeof *t->sp);
+        t->sp = sw__malloc(sizeof *t->sp);
         if (!t->sp) return SW_ERR_NOMEM;
         *t->sp = *s;
         if (param_set(t->sp, d, v) != SW_OK) {
@@ -354,9 +354,9 @@ static int build_tasks(ctx *c)
     const double *xs = c->r->best.x;
     c->ng = 2 * c->nc;
     c->nt = 1 + c->ng + 4 * c->np;
-    c->tasks = calloc((size_t)c->nt, sizeof *c->tasks);
-    c->h = calloc((size_t)c->np, sizeof *c->h);
-    c->skip = calloc((size_t)c->np, sizeof *c->skip);
+    c->tasks = sw__calloc((size_t)c->nt, sizeof *c->tasks);
+    c->h = sw__calloc((size_t)c->np, sizeof *c->h);
+    c->skip = sw__calloc((size_t)c->np, sizeof *c->skip);
     if (!c->tasks || !c->h || !c->skip) return SW_ERR_NOMEM;
     if (new_task(&c->tasks[0], s, xs, NULL, 0)) return SW_ERR_NOMEM;
     for (int i = 0; i < c->nc; i++) {
@@ -574,7 +574,7 @@ static int sens_run(sw_opt_sensitivity *t, ctx *c)
     t->objective = r->best.objective;
     find_active(t, c->p0, c->s, r);
     if ((st = build_params(c)) || (st = build_tasks(c))) return st;
-    t->params = calloc((size_t)(c->np + c->s->n_vars), sizeof *t->params);
+    t->params = sw__calloc((size_t)(c->np + c->s->n_vars), sizeof *t->params);
     if (!t->params) return SW_ERR_NOMEM;
     run_tasks(c->tasks, c->nt, c->p0->nthreads);
     for (int k = 0; k < c->nt; k++) t->evaluations += c->tasks[k].p != NULL;
@@ -595,7 +595,7 @@ int sw_opt_sensitivities(sw_opt_sensitivity **out, const sw_problem *s, const sw
 {
     if (!out || !s || !r) return sw__seterr(SW_ERR_INVALID, "sw_opt_sensitivities: NULL argument");
     *out = NULL;
-    sw_opt_sensitivity *t = calloc(1, sizeof *t);
+    sw_opt_sensitivity *t = sw__calloc(1, sizeof *t);
     if (!t) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     t->rel_step = REL_STEP;
     t->objective = NAN;

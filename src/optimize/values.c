@@ -76,7 +76,7 @@ static int centre_lin(combo_ctx *c, long i0, const double *y, sw__steady_lin *li
     const opt_states *ks = sw__opt_states_of(c, i0);
     opt_states *own = NULL;
     if (!ks) {
-        if (!(own = malloc(sizeof *own))) return 0;
+        if (!(own = sw__malloc(sizeof *own))) return 0;
         double x[SW_OPT_MAX_VARS];
         point pt;
         sw__opt_y_to_x(c, y, x);
@@ -108,10 +108,10 @@ int sw__opt_fd(combo_ctx *c, const double *y, int what, double *d)
     int nc = p->nc, no = n_extract(p, what);
     const double h = SW_OPT_FD_STEP;
     int np = 1 + 2 * nc;
-    double *ys = malloc((size_t)np * nc * sizeof *ys);
-    long *idx = malloc((size_t)np * sizeof *idx);
-    double *f0 = malloc((size_t)(3 * no + 1) * sizeof *f0);
-    int *mode = malloc((size_t)(nc + 1) * sizeof *mode);
+    double *ys = sw__malloc((size_t)np * nc * sizeof *ys);
+    long *idx = sw__malloc((size_t)np * sizeof *idx);
+    double *f0 = sw__malloc((size_t)(3 * no + 1) * sizeof *f0);
+    int *mode = sw__malloc((size_t)(nc + 1) * sizeof *mode);
     int rc = -1;
     if (!ys || !idx || !f0 || !mode) goto done;
     double *fa = f0 + no, *fb = fa + no;
@@ -191,7 +191,7 @@ int sw_problem_evaluate(sw_opt_record *out, const sw_problem *s, const double *x
     pt.rec.stage = SW_STAGE_CHECK;
     *out = pt.rec;
     free(p);
-    return SW_OK;
+    return pt.oom ? sw__seterr(SW_ERR_NOMEM, "out of memory evaluating the design") : SW_OK;
 }
 
 int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const sw_problem *s, const double *x)
@@ -210,7 +210,7 @@ int sw_problem_gradient(double *grad, double *jac, int *n_constraints_out, const
     double y[SW_OPT_MAX_VARS];
     for (int i = 0; i < p->nc; i++) y[i] = (x[p->cv[i]] - p->lo[i]) / (p->hi[i] - p->lo[i]);
     int no = 1 + p->ncons;
-    double *d = malloc((size_t)no * (p->nc > 0 ? p->nc : 1) * sizeof *d);
+    double *d = sw__malloc((size_t)no * (p->nc > 0 ? p->nc : 1) * sizeof *d);
     st = d ? SW_OK : sw__seterr(SW_ERR_NOMEM, "out of memory");
     if (!st && p->nc > 0 && sw__opt_fd(&c, y, EX_VALUES, d)) {
         const char *m = c.nh > 0 ? c.hist[0].message : "";

@@ -135,8 +135,8 @@ static int make_plates(const pgeo *p, const sw_part_mesh *shell, const sw_parts_
         sw_part_mesh *m = &plates[k];
         m->n_vert = shell->n_vert * (size_t)here;
         m->n_tri = shell->n_tri * (size_t)here;
-        m->xyz_mm = malloc(3 * m->n_vert * sizeof *m->xyz_mm);
-        m->tri = malloc(3 * m->n_tri * sizeof *m->tri);
+        m->xyz_mm = sw__malloc(3 * m->n_vert * sizeof *m->xyz_mm);
+        m->tri = sw__malloc(3 * m->n_tri * sizeof *m->tri);
         if (!m->xyz_mm || !m->tri || m->n_vert > UINT32_MAX) {
             for (int j = 0; j <= k; j++) sw_part_mesh_free(&plates[j]);
             return sw__seterr(SW_ERR_NOMEM, "out of memory for the print plates");

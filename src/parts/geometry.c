@@ -562,7 +562,7 @@ int sw_parts_margins(const sw_design *d, sw_parts_margin *out, size_t cap, size_
     if (!d || !n || (cap && !out)) return sw__seterr(SW_ERR_INVALID, "sw_parts_margins: NULL argument");
     *n = 0;
     if (failed) *failed = -1;
-    pgeo *p = malloc(sizeof *p);
+    pgeo *p = sw__malloc(sizeof *p);
     if (!p) return sw__seterr(SW_ERR_NOMEM, "sw_parts_margins: out of memory");
     int st = geo_derive(p, d, 1);
     if (st == SW_ERR_RANGE && p->nmg == 0) { /* the design itself is invalid: no rule was reached */

@@ -51,10 +51,10 @@ static int weld(const double *soup, size_t n_tri, sw_part_mesh *out)
 {
     memset(out, 0, sizeof *out);
     size_t n = 3 * n_tri;
-    wv *w = malloc(n * sizeof *w);
-    uint32_t *map = malloc(n * sizeof *map);
-    double *xyz = malloc(3 * n * sizeof *xyz);
-    uint32_t *tri = malloc(n * sizeof *tri);
+    wv *w = sw__malloc(n * sizeof *w);
+    uint32_t *map = sw__malloc(n * sizeof *map);
+    double *xyz = sw__malloc(3 * n * sizeof *xyz);
+    uint32_t *tri = sw__malloc(n * sizeof *tri);
     if (!w || !map || !xyz || !tri || n > UINT32_MAX) {
         free(w);
         free(map);
@@ -179,7 +179,7 @@ int sw_part_mesh_read(sw_part_mesh *out, const char *path)
         sw__ai.aiReleaseImport(sc);
         return sw__seterr(nf ? SW_ERR_LIMIT : SW_ERR_PARSE, "%s: %zu triangles", path, nf);
     }
-    double *soup = malloc(9 * nf * sizeof *soup);
+    double *soup = sw__malloc(9 * nf * sizeof *soup);
     if (!soup) {
         sw__ai.aiReleaseImport(sc);
         return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", path);
@@ -213,7 +213,7 @@ static int cmp_u64(const void *a, const void *b)
 static int edges_closed(const sw_part_mesh *m)
 {
     size_t n = 3 * m->n_tri;
-    uint64_t *e = malloc(n * sizeof *e);
+    uint64_t *e = sw__malloc(n * sizeof *e);
     if (!e) return -1;
     for (size_t t = 0; t < m->n_tri; t++)
         for (int k = 0; k < 3; k++) {
@@ -354,7 +354,7 @@ static void put_xml_text(FILE *f, const char *s)
 static char *slic3r_model_config(const sw_part_mesh *m, const char *name, const char *cfg, size_t *len)
 {
     char *buf = NULL;
-    FILE *f = open_memstream(&buf, len);
+    FILE *f = sw__open_memstream(&buf, len);
     if (!f) return NULL;
     fputs("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<config>\n<object id=\"1\" instances_count=\"1\">\n"
           "<metadata type=\"object\" key=\"name\" value=\"", f);
@@ -386,7 +386,7 @@ static int write_3mf(const sw_part_mesh *m, FILE *out, const char *name, const c
         "Type=\"http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel\"/></Relationships>\n";
     char *buf = NULL;
     size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
+    FILE *f = sw__open_memstream(&buf, &len);
     if (!f) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", name);
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<model unit=\"millimeter\" xml:lang=\"en-US\" "
                "xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\">\n"
@@ -437,7 +437,7 @@ static int stl_header(FILE *f, const char *label, const char *name)
     if (fseeko(f, 0, SEEK_SET) != 0) /* a device written in place: the header stays assimp's */
         return SW_OK;
     fwrite(h, 1, sizeof h, f); /* a write error is the stream's, seen at its close */
-    if (fseeko(f, 0, SEEK_END) != 0) return sw__seterr(SW_ERR_IO, "%s: cannot write: %s", name, strerror(errno));
+    if (fseeko(f, 0, SEEK_END) != 0) return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", name, strerror(errno));
     return SW_OK;
 }
 
@@ -478,14 +478,25 @@ static enum aiReturn wio_seek(struct aiFile *f, size_t off, enum aiOrigin origin
 
 static void wio_flush(struct aiFile *f) { fflush((FILE *)(void *)f->UserData); }
 
+/* The one stream assimp may open, and whether opening it ran out of
+ * memory (assimp then says only that it failed). */
+typedef struct wio_ctx {
+    FILE *fp;
+    int oom;
+} wio_ctx;
+
 static struct aiFile *wio_open(struct aiFileIO *io, const char *name, const char *mode)
 {
     (void)name;
-    FILE *fp = (FILE *)(void *)io->UserData;
+    wio_ctx *c = (wio_ctx *)(void *)io->UserData;
+    FILE *fp = c->fp;
     if (!fp || !mode || mode[0] != 'w') return NULL;
-    struct aiFile *f = calloc(1, sizeof *f);
-    if (!f) return NULL;
-    io->UserData = NULL; /* a second file (an OBJ's .mtl) is refused */
+    struct aiFile *f = sw__calloc(1, sizeof *f);
+    if (!f) {
+        c->oom = 1;
+        return NULL;
+    }
+    c->fp = NULL; /* a second file (an OBJ's .mtl) is refused */
     f->ReadProc = wio_read;
     f->WriteProc = wio_write;
     f->TellProc = wio_tell;
@@ -507,10 +518,10 @@ static int write_file(const sw_part_mesh *m, FILE *out, sw_part_format f, const 
 {
     if (f == SW_FORMAT_3MF) return write_3mf(m, out, name, label, cfg);
     if (m->n_vert > UINT_MAX || m->n_tri > UINT_MAX) return sw__seterr(SW_ERR_LIMIT, "%s: mesh too large", name);
-    scene_store *s = calloc(1, sizeof *s);
-    struct aiVector3D *v = malloc(m->n_vert * sizeof *v);
-    struct aiFace *fa = malloc(m->n_tri * sizeof *fa);
-    unsigned *idx = malloc(3 * m->n_tri * sizeof *idx);
+    scene_store *s = sw__calloc(1, sizeof *s);
+    struct aiVector3D *v = sw__malloc(m->n_vert * sizeof *v);
+    struct aiFace *fa = sw__malloc(m->n_tri * sizeof *fa);
+    unsigned *idx = sw__malloc(3 * m->n_tri * sizeof *idx);
     int st = SW_OK;
     if (!s || !v || !fa || !idx) {
         st = sw__seterr(SW_ERR_NOMEM, "%s: out of memory", name);
@@ -556,10 +567,12 @@ static int write_file(const sw_part_mesh *m, FILE *out, sw_part_format f, const 
                       : f == SW_FORMAT_PLY ? "writing PLY parts"
                                            : "writing STL parts";
     if ((st = sw__assimp_need(why))) goto done;
-    struct aiFileIO io = {wio_open, wio_close, (aiUserData)(void *)out};
+    wio_ctx wc = {out, 0};
+    struct aiFileIO io = {wio_open, wio_close, (aiUserData)(void *)&wc};
     if (sw__ai.aiExportSceneEx(&s->sc, part_format_ids[f], name, &io, 0) != aiReturn_SUCCESS) {
         const char *e = sw__ai.aiGetErrorString();
-        st = sw__seterr(SW_ERR_IO, "%s: assimp could not write it (%s)", name, e && *e ? e : "no reason given");
+        if (wc.oom) st = sw__seterr(SW_ERR_NOMEM, "%s: out of memory", name);
+        else st = sw__seterr(SW_ERR_WRITE, "%s: assimp could not write it (%s)", name, e && *e ? e : "no reason given");
     }
     if (!st && f == SW_FORMAT_STLB) st = stl_header(out, label, name);
 done:
@@ -575,15 +588,19 @@ static int verify_file(const sw_part_mesh *m, const char *tmp, const char *name)
 {
     sw_part_mesh r;
     int st = sw_part_mesh_read(&r, tmp);
-    if (st) return sw__seterr(SW_ERR_IO, "%s: reading the written file back failed: %s", name, sw_errmsg());
+    if (st)
+        return sw__seterr(st == SW_ERR_NOMEM ? st : SW_ERR_WRITE, "%s: reading the written file back failed: %s", name,
+                          sw_errmsg());
     double v0 = sw_part_mesh_volume(m), v1 = sw_part_mesh_volume(&r);
     int closed = edges_closed(&r);
     if (r.n_tri != m->n_tri)
-        st = sw__seterr(SW_ERR_IO, "%s: the file holds %zu triangles, %zu were written", name, r.n_tri, m->n_tri);
+        st = sw__seterr(SW_ERR_WRITE, "%s: the file holds %zu triangles, %zu were written", name, r.n_tri, m->n_tri);
+    else if (closed < 0)
+        st = sw__seterr(SW_ERR_NOMEM, "%s: out of memory checking the file read back", name);
     else if (closed != 1)
-        st = sw__seterr(SW_ERR_IO, "%s: the file read back is not closed", name);
+        st = sw__seterr(SW_ERR_WRITE, "%s: the file read back is not closed", name);
     else if (!(fabs(v1 - v0) <= 1e-6 * fabs(v0)))
-        st = sw__seterr(SW_ERR_IO, "%s: the file read back has volume %.9g mm^3, %.9g was written", name, v1, v0);
+        st = sw__seterr(SW_ERR_WRITE, "%s: the file read back has volume %.9g mm^3, %.9g was written", name, v1, v0);
     sw_part_mesh_free(&r);
     return st;
 }

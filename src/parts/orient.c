@@ -199,8 +199,8 @@ static int cluster_cmp(const void *a, const void *b)
  * least ORIENT_FACE_MM2 on it, largest first, into out.  -1: out of memory. */
 static int supporting_faces(const sw_part_mesh *m, cluster *out, int cap)
 {
-    facet *f = malloc(m->n_tri * sizeof *f);
-    cluster *c = malloc(m->n_tri * sizeof *c);
+    facet *f = sw__malloc(m->n_tri * sizeof *f);
+    cluster *c = sw__malloc(m->n_tri * sizeof *c);
     if (!f || !c) {
         free(f);
         free(c);
@@ -253,7 +253,7 @@ static int supporting_faces(const sw_part_mesh *m, cluster *out, int cap)
 int orient_candidates(print_pose *out, int cap, const sw_part_mesh *m, double layer_mm)
 {
     if (!m || !m->n_tri || cap < 6) return sw__seterr(SW_ERR_INVALID, "orient_candidates: no mesh or no room");
-    double *scratch = malloc(3 * m->n_vert * sizeof *scratch);
+    double *scratch = sw__malloc(3 * m->n_vert * sizeof *scratch);
     cluster faces[ORIENT_MAX_FACES];
     int nf = scratch ? supporting_faces(m, faces, ORIENT_MAX_FACES) : -1;
     if (nf < 0) {
@@ -279,7 +279,7 @@ int orient_candidates(print_pose *out, int cap, const sw_part_mesh *m, double la
 
 int orient_choose(print_pose *best, const sw_part_mesh *m, double layer_mm, double max_height_mm)
 {
-    print_pose *c = malloc(ORIENT_MAX_CANDIDATES * sizeof *c);
+    print_pose *c = sw__malloc(ORIENT_MAX_CANDIDATES * sizeof *c);
     if (!c) return sw__seterr(SW_ERR_NOMEM, "out of memory choosing a print pose");
     int n = orient_candidates(c, ORIENT_MAX_CANDIDATES, m, layer_mm);
     if (n < 0) {
@@ -360,7 +360,7 @@ int orient_part(print_pose *out, sw_part_mesh *m, sw_mesh_checks *chk, double la
     int st = orient_choose(out, m, layer_mm, max_height_mm);
     if (st || orient_is_identity(out)) return st;
     size_t nb = 3 * m->n_vert * sizeof *m->xyz_mm;
-    double *keep = malloc(nb);
+    double *keep = sw__malloc(nb);
     if (!keep) return sw__seterr(SW_ERR_NOMEM, "out of memory turning a part to its print pose");
     memcpy(keep, m->xyz_mm, nb);
     orient_apply(m, out);

@@ -22,7 +22,7 @@ int parts_design_sha256(const sw_design *d, char out[65])
     out[0] = '\0';
     char *buf = NULL;
     size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
+    FILE *f = sw__open_memstream(&buf, &len);
     if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory hashing the design");
     int st = sw_design_write_yaml(f, d);
     if (fclose(f) != 0 && !st) st = sw__seterr(SW_ERR_NOMEM, "out of memory hashing the design");

@@ -45,7 +45,7 @@ static uint64_t edge_key(uint32_t a, uint32_t b) { return a < b ? (uint64_t)a <<
 static seg *section_segments(const sw_part_mesh *m, double h, double cx, double cy, size_t *n)
 {
     size_t cap = 64, k = 0;
-    seg *s = malloc(cap * sizeof *s);
+    seg *s = sw__malloc(cap * sizeof *s);
     if (!s) return NULL;
     for (size_t t = 0; t < m->n_tri; t++) {
         const uint32_t *ix = m->tri + 3 * t;
@@ -54,7 +54,7 @@ static seg *section_segments(const sw_part_mesh *m, double h, double cx, double 
         int up[3] = {p[0][2] >= h, p[1][2] >= h, p[2][2] >= h};
         if (up[0] == up[1] && up[1] == up[2]) continue;
         if (k == cap) {
-            seg *g = realloc(s, 2 * cap * sizeof *s);
+            seg *g = sw__realloc(s, 2 * cap * sizeof *s);
             if (!g) {
                 free(s);
                 return NULL;
@@ -86,8 +86,8 @@ int slicer_outline_at(slicer_outline *out, const sw_part_mesh *m, double h)
     double cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
     size_t n = 0;
     seg *s = section_segments(m, h, cx, cy, &n);
-    start_key *ks = s ? malloc((n ? n : 1) * sizeof *ks) : NULL;
-    unsigned char *seen = ks ? calloc(n ? n : 1, 1) : NULL;
+    start_key *ks = s ? sw__malloc((n ? n : 1) * sizeof *ks) : NULL;
+    unsigned char *seen = ks ? sw__calloc(n ? n : 1, 1) : NULL;
     if (!seen) {
         free(s), free(ks);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for the first layer's outline");

@@ -26,7 +26,7 @@ uint32_t mb_v(mb *m, const frame *f, double u, double v, double w)
 {
     if (m->nv == m->cv) {
         size_t c = m->cv ? 2 * m->cv : 256;
-        double *p = realloc(m->v, 3 * c * sizeof *p);
+        double *p = sw__realloc(m->v, 3 * c * sizeof *p);
         if (!p || c > UINT32_MAX) {
             m->oom = 1;
             return 0;
@@ -44,7 +44,7 @@ void mb_t(mb *m, uint32_t a, uint32_t b, uint32_t c)
     if (m->oom) return;
     if (m->nt == m->ct) {
         size_t n = m->ct ? 2 * m->ct : 256;
-        uint32_t *p = realloc(m->t, 3 * n * sizeof *p);
+        uint32_t *p = sw__realloc(m->t, 3 * n * sizeof *p);
         if (!p) {
             m->oom = 1;
             return;
@@ -96,7 +96,7 @@ void pl_add(poly *q, double x, double y)
 {
     if (q->n == q->cap) {
         int c = q->cap ? 2 * q->cap : 64;
-        double *p = realloc(q->p, 2 * (size_t)c * sizeof *p);
+        double *p = sw__realloc(q->p, 2 * (size_t)c * sizeof *p);
         if (!p) {
             q->oom = 1;
             return;
@@ -165,7 +165,7 @@ static void pl_clean(poly *q)
 static int earclip(const poly *q, int *tri)
 {
     int n = q->n, m = n, k = 0;
-    int *idx = malloc((size_t)n * sizeof *idx);
+    int *idx = sw__malloc((size_t)n * sizeof *idx);
     if (!idx) return -1;
     for (int i = 0; i < n; i++) idx[i] = i;
     int i = 0, miss = 0;
@@ -222,7 +222,7 @@ int prim_prism(mb *m, poly *q, double w0, double w1, const frame *f, const char 
             }
     }
     int n = q->n;
-    int *tri = malloc(3 * (size_t)(n - 2) * sizeof *tri);
+    int *tri = sw__malloc(3 * (size_t)(n - 2) * sizeof *tri);
     if (!tri) return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", what);
     if (earclip(q, tri)) {
         free(tri);

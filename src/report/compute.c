@@ -171,8 +171,8 @@ static int render_all(sw_report *r, int nth)
     for (int i = 0; i < r->nd; i++)
         if (r->c[i].parts) nm += r->c[i].parts->n_parts;
     if (!nm) return SW_OK;
-    sw_mesh *meshes = calloc((size_t)nm, sizeof *meshes);
-    rjob *jobs = calloc((size_t)nm * 2, sizeof *jobs);
+    sw_mesh *meshes = sw__calloc((size_t)nm, sizeof *meshes);
+    rjob *jobs = sw__calloc((size_t)nm * 2, sizeof *jobs);
     int st = SW_OK;
     if (!meshes || !jobs) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for the renders");
@@ -186,7 +186,7 @@ static int render_all(sw_report *r, int nth)
             mi += c->parts->n_parts;
             continue;
         }
-        c->renders = calloc((size_t)(c->parts->n_parts ? c->parts->n_parts : 1), sizeof *c->renders);
+        c->renders = sw__calloc((size_t)(c->parts->n_parts ? c->parts->n_parts : 1), sizeof *c->renders);
         if (!c->renders) {
             st = sw__seterr(SW_ERR_NOMEM, "out of memory for the renders");
             break;
@@ -273,9 +273,9 @@ int sw_report_compute(sw_report *r, const sw_report_options *o)
     }
     r->nslope = (int)(floor((o->slope_to_deg - o->slope_from_deg) / o->slope_step_deg + 1e-9) + 1);
     r->nrps = (int)(floor((o->rps_to - o->rps_from) / o->rps_step + 1e-9) + 1);
-    r->slopes = malloc((size_t)r->nslope * sizeof *r->slopes);
-    r->rpss = malloc((size_t)r->nrps * sizeof *r->rpss);
-    r->res = calloc((size_t)r->nd * (size_t)r->nt, sizeof *r->res);
+    r->slopes = sw__malloc((size_t)r->nslope * sizeof *r->slopes);
+    r->rpss = sw__malloc((size_t)r->nrps * sizeof *r->rpss);
+    r->res = sw__calloc((size_t)r->nd * (size_t)r->nt, sizeof *r->res);
     if (!r->slopes || !r->rpss || !r->res) goto oom;
     for (int j = 0; j < r->nslope; j++) r->slopes[j] = o->slope_from_deg + j * o->slope_step_deg;
     for (int j = 0; j < r->nrps; j++) r->rpss[j] = o->rps_from + j * o->rps_step;
@@ -283,12 +283,12 @@ int sw_report_compute(sw_report *r, const sw_report_options *o)
     for (int i = 0; i < r->nd; i++)
         for (int k = 0; k < r->nt; k++) {
             tres *q = rep_res(r, i, k);
-            q->slope = malloc((size_t)r->nslope * sizeof *q->slope);
-            q->rps = malloc((size_t)r->nrps * sizeof *q->rps);
+            q->slope = sw__malloc((size_t)r->nslope * sizeof *q->slope);
+            q->rps = sw__malloc((size_t)r->nrps * sizeof *q->rps);
             if (!q->slope || !q->rps) goto oom;
             ntask += 1 + (size_t)r->nslope + (size_t)r->nrps + (size_t)r->c[i].d.n_slope_holes;
         }
-    task *tasks = malloc(ntask * sizeof *tasks);
+    task *tasks = sw__malloc(ntask * sizeof *tasks);
     if (!tasks) goto oom;
     size_t m = 0;
     /* the points first (they are what the tables show), then the sweeps */

@@ -28,7 +28,7 @@
 int sw_report_add_experiments(sw_report *r, const char *path)
 {
     if (!r || !path || !*path) return sw__seterr(SW_ERR_INVALID, "sw_report_add_experiments: no file");
-    sw_experiments *e = calloc(1, sizeof *e);
+    sw_experiments *e = sw__calloc(1, sizeof *e);
     if (!e) return sw__seterr(SW_ERR_NOMEM, "out of memory for the experiments");
     int st = sw_experiments_load(e, path);
     if (st) {
@@ -115,7 +115,7 @@ int rx_compute(sw_report *r, int threads)
     const sw_experiments *e = r->exp;
     if (!e) return SW_OK;
     /* which rows each candidate's plots show (the rule of rx_row_belongs), once */
-    r->exp_member = calloc(e->n * (size_t)r->nd + 1, 1);
+    r->exp_member = sw__calloc(e->n * (size_t)r->nd + 1, 1);
     if (!r->exp_member) return sw__seterr(SW_ERR_NOMEM, "out of memory for the experiments");
     for (size_t j = 0; j < e->n; j++)
         for (int i = 0; i < r->nd; i++)
@@ -124,7 +124,7 @@ int rx_compute(sw_report *r, int threads)
                                 2 * rx_row_belongs(&e->row[j], &r->c[i].d, plot_key(1)));
     for (int k = 0; k < r->nt; k++) {
         rx_terrain *x = &r->exp_t[k];
-        x->ev = calloc(e->n ? e->n : 1, sizeof *x->ev);
+        x->ev = sw__calloc(e->n ? e->n : 1, sizeof *x->ev);
         if (!x->ev) return sw__seterr(SW_ERR_NOMEM, "out of memory for the experiments");
         x->st = sw_experiments_evaluate(e, &r->t[k], &r->o.model, threads, x->ev);
         if (x->st == SW_ERR_NOMEM) return x->st;

@@ -215,23 +215,23 @@ static int fig_cot(sw_report *r, int k, tfig *f)
 
 int rg_plot_terrain(sw_report *r, int k)
 {
-    tfig *f = calloc(1, sizeof *f);
+    tfig *f = sw__calloc(1, sizeof *f);
     int st = SW_OK;
     if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory for the plots");
-    f->hx = calloc((size_t)r->nd * SW_MAX_SLOPE_HOLES, sizeof *f->hx);
-    f->hy = calloc((size_t)r->nd * SW_MAX_SLOPE_HOLES, sizeof *f->hy);
-    f->sy = calloc((size_t)r->nd * (size_t)(r->nslope > r->nrps ? r->nslope : r->nrps), sizeof *f->sy);
-    f->cx = calloc((size_t)r->nd * (size_t)r->nrps, sizeof *f->cx);
-    f->cy = calloc((size_t)r->nd * (size_t)r->nrps, sizeof *f->cy);
+    f->hx = sw__calloc((size_t)r->nd * SW_MAX_SLOPE_HOLES, sizeof *f->hx);
+    f->hy = sw__calloc((size_t)r->nd * SW_MAX_SLOPE_HOLES, sizeof *f->hy);
+    f->sy = sw__calloc((size_t)r->nd * (size_t)(r->nslope > r->nrps ? r->nslope : r->nrps), sizeof *f->sy);
+    f->cx = sw__calloc((size_t)r->nd * (size_t)r->nrps, sizeof *f->cx);
+    f->cy = sw__calloc((size_t)r->nd * (size_t)r->nrps, sizeof *f->cy);
     f->ms = (size_t)(r->nslope > r->nrps ? r->nslope : r->nrps);
     f->nx = r->exp ? r->exp->n : 0;
     size_t nm = (size_t)r->nd * (f->nx ? f->nx : 1);
-    f->mx = calloc(nm, sizeof *f->mx);
-    f->my = calloc(nm, sizeof *f->my);
-    f->mz = calloc(nm, sizeof *f->mz);
-    f->me = calloc(nm, sizeof *f->me);
-    f->mtag = calloc(nm, sizeof *f->mtag);
-    f->mstk = calloc(nm, sizeof *f->mstk);
+    f->mx = sw__calloc(nm, sizeof *f->mx);
+    f->my = sw__calloc(nm, sizeof *f->my);
+    f->mz = sw__calloc(nm, sizeof *f->mz);
+    f->me = sw__calloc(nm, sizeof *f->me);
+    f->mtag = sw__calloc(nm, sizeof *f->mtag);
+    f->mstk = sw__calloc(nm, sizeof *f->mstk);
     if (!f->hx || !f->hy || !f->sy || !f->cx || !f->cy || !f->mx || !f->my || !f->mz || !f->me || !f->mtag || !f->mstk) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for the plots");
         goto out;
@@ -424,13 +424,13 @@ int rg_plot_study(sw_report *r, int si)
     if (r->s[si].front) return rg_plot_front(r, si);
     size_t n = r->s[si].n;
     int st = SW_OK;
-    sfig *f = calloc(1, sizeof *f);
+    sfig *f = sw__calloc(1, sizeof *f);
     if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory for the study plots");
     f->n = n;
-    f->ix = malloc((n + 1) * sizeof *f->ix), f->best = malloc((n + 1) * sizeof *f->best);
-    for (int c = 0; c < 4; c++) f->y[c] = malloc((n + 1) * sizeof *f->y[c]);
-    f->px = malloc((n + 1) * 4 * sizeof *f->px), f->py = malloc((n + 1) * 4 * sizeof *f->py);
-    f->pv = malloc((n + 1) * sizeof *f->pv);
+    f->ix = sw__malloc((n + 1) * sizeof *f->ix), f->best = sw__malloc((n + 1) * sizeof *f->best);
+    for (int c = 0; c < 4; c++) f->y[c] = sw__malloc((n + 1) * sizeof *f->y[c]);
+    f->px = sw__malloc((n + 1) * 4 * sizeof *f->px), f->py = sw__malloc((n + 1) * 4 * sizeof *f->py);
+    f->pv = sw__malloc((n + 1) * sizeof *f->pv);
     if (!f->ix || !f->best || !f->y[0] || !f->y[1] || !f->y[2] || !f->y[3] || !f->px || !f->py || !f->pv) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for the study plots");
         goto out;

@@ -48,11 +48,11 @@ static int load_study_db(sw_opt_output *s, const char *path)
     s->tol = NAN;
     s->seed = -1;
     size_t n = (size_t)sw_study_db_case_count(db), nv = (size_t)(s->n_vars ? s->n_vars : 1);
-    s->index = malloc((n + 1) * sizeof *s->index);
-    s->x = malloc((n + 1) * nv * sizeof *s->x);
-    s->obj = malloc((n + 1) * sizeof *s->obj);
-    s->stage = malloc((n + 1) * sizeof *s->stage);
-    s->status = malloc((n + 1) * sizeof *s->status);
+    s->index = sw__malloc((n + 1) * sizeof *s->index);
+    s->x = sw__malloc((n + 1) * nv * sizeof *s->x);
+    s->obj = sw__malloc((n + 1) * sizeof *s->obj);
+    s->stage = sw__malloc((n + 1) * sizeof *s->stage);
+    s->status = sw__malloc((n + 1) * sizeof *s->status);
     if (!s->index || !s->x || !s->obj || !s->stage || !s->status) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
     s->best_evaluation = -1;
     for (size_t i = 0; i < n && !st; i++) {

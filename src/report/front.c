@@ -47,7 +47,7 @@ int rg_plot_front(sw_report *r, int si)
 {
     const sw_opt_front *f = r->s[si].front;
     int n = f->n_points;
-    double *x = malloc((size_t)(n + 1) * 3 * sizeof *x);
+    double *x = sw__malloc((size_t)(n + 1) * 3 * sizeof *x);
     if (!x) return sw__seterr(SW_ERR_NOMEM, "out of memory for the front's plot");
     double *y = x + n + 1, *v = y + n + 1, ex[2], ey[2];
     int ne = 0;

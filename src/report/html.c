@@ -215,7 +215,7 @@ void rh_yaml_block(rb_buf *b, int is_design, const void *obj)
 {
     char *buf = NULL;
     size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
+    FILE *f = sw__open_memstream(&buf, &len);
     if (!f) return;
     if (is_design) sw_design_write_yaml(f, (const sw_design *)obj);
     else sw_terrain_write_yaml(f, (const sw_terrain *)obj);

@@ -88,7 +88,7 @@ void rw_study_optimum(rb_buf *b, const sw_opt_output *s)
         rb_puts(b, "</p>\n");
         return;
     }
-    int *idx = malloc((size_t)(t->n_params > 0 ? t->n_params : 1) * sizeof *idx);
+    int *idx = sw__malloc((size_t)(t->n_params > 0 ? t->n_params : 1) * sizeof *idx);
     if (!idx) return;
     sw_opt_sensitivity_order(t, idx);
     rb_puts(b, "<p>The largest elasticities of the optimum (d ln f* / d ln p, first order, with the optimum "

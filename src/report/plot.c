@@ -157,8 +157,8 @@ static double cmap_frac(const rp_plot *p, double v)
 
 static void draw_series(const rp_plot *p, const rp_series *s, double x0, double x1, double y0, double y1)
 {
-    double *xs = malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *xs);
-    double *ys = malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *ys);
+    double *xs = sw__malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *xs);
+    double *ys = sw__malloc((size_t)(s->n > 0 ? s->n : 1) * sizeof *ys);
     if (!xs || !ys) {
         free(xs);
         free(ys);
@@ -473,7 +473,7 @@ int rp_plot_svg(rb_buf *out, const rp_plot *p, const char *id_prefix)
     }
     char *buf = NULL;
     size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
+    FILE *f = sw__open_memstream(&buf, &len);
     if (!f) {
         pthread_mutex_unlock(&pl_lock);
         return sw__seterr(SW_ERR_NOMEM, "out of memory for a plot");

@@ -284,12 +284,12 @@ int rr_render_png_base64(rb_buf *out, const sw_mesh *m, double az_deg, double el
     view_fit(&v, w, h);
     raster ra;
     ra.np = (size_t)v.W * (size_t)v.H;
-    ra.zb = malloc(ra.np * sizeof *ra.zb);
-    ra.tri = malloc(ra.np * sizeof *ra.tri);
-    ra.nrm = malloc(m->n_tri * 3 * sizeof *ra.nrm);
-    ra.shade = malloc(m->n_tri * 3);
-    unsigned char *img = malloc(ra.np * 3);
-    unsigned char *small = malloc((size_t)w * (size_t)h * 3);
+    ra.zb = sw__malloc(ra.np * sizeof *ra.zb);
+    ra.tri = sw__malloc(ra.np * sizeof *ra.tri);
+    ra.nrm = sw__malloc(m->n_tri * 3 * sizeof *ra.nrm);
+    ra.shade = sw__malloc(m->n_tri * 3);
+    unsigned char *img = sw__malloc(ra.np * 3);
+    unsigned char *small = sw__malloc((size_t)w * (size_t)h * 3);
     if (!ra.zb || !ra.tri || !ra.nrm || !ra.shade || !img || !small || m->n_tri > (size_t)INT32_MAX) {
         st = sw__seterr(SW_ERR_NOMEM, "out of memory for a render");
         goto done;

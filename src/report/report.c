@@ -22,7 +22,7 @@
 int sw_report_create(sw_report **out)
 {
     if (!out) return sw__seterr(SW_ERR_INVALID, "sw_report_create: out is NULL");
-    *out = calloc(1, sizeof **out);
+    *out = sw__calloc(1, sizeof **out);
     if (!*out) return sw__seterr(SW_ERR_NOMEM, "out of memory for a report");
     return SW_OK;
 }
@@ -52,7 +52,7 @@ static int try_parts(cand *c, const char *path_given, int explicit_)
     if (!file_exists(path_given)) return 0;
     char path[4096];
     if (!realpath(path_given, path)) snprintf(path, sizeof path, "%s", path_given);
-    sw_parts_manifest *p = malloc(sizeof *p);
+    sw_parts_manifest *p = sw__malloc(sizeof *p);
     if (!p) return 0;
     int st = sw_parts_manifest_load(p, path);
     size_t l = strlen(c->parts_note);
@@ -167,7 +167,7 @@ static void find_study(sw_report *r, const char *path)
     const char *base = slash ? slash + 1 : path;
     snprintf(sum, sizeof sum, "%s/summary.json", dir);
     if (!file_exists(sum) || r->ns >= SW_REPORT_MAX_STUDIES) return;
-    sw_opt_output *o = malloc(sizeof *o);
+    sw_opt_output *o = sw__malloc(sizeof *o);
     if (!o) return;
     int named = sw_opt_output_load(o, dir) == SW_OK && o->best_design[0] && !strcmp(o->best_design, base);
     sw_opt_output_free(o);
@@ -185,7 +185,7 @@ int sw_report_add_parts(sw_report *r, const char *dir)
     if (!r || !dir || !*dir) return sw__seterr(SW_ERR_INVALID, "sw_report_add_parts: no folder");
     char path[1200];
     snprintf(path, sizeof path, "%s/parts.json", dir);
-    sw_parts_manifest *p = malloc(sizeof *p);
+    sw_parts_manifest *p = sw__malloc(sizeof *p);
     if (!p) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = sw_parts_manifest_load(p, path);
     if (st) {
@@ -197,7 +197,7 @@ int sw_report_add_parts(sw_report *r, const char *dir)
     for (int i = 0; i < r->nd; i++) {
         if (p->design[0] && strcmp(p->design, r->c[i].d.name)) continue;
         if (!p->design[0] && r->nd > 1) continue;
-        sw_parts_manifest *q = malloc(sizeof *q);
+        sw_parts_manifest *q = sw__malloc(sizeof *q);
         if (!q) {
             free(p);
             return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -243,7 +243,7 @@ int sw_report_write_html(const sw_report *r, FILE *f)
     if (!f) return sw__seterr(SW_ERR_INVALID, "sw_report_write_html: no stream");
     rb_buf b = {0};
     int st = rw_page(&b, r);
-    if (!st && fwrite(b.s, 1, b.n, f) != b.n) st = sw__seterr(SW_ERR_IO, "cannot write the page: %s", strerror(errno));
+    if (!st && fwrite(b.s, 1, b.n, f) != b.n) st = sw__seterr(SW_ERR_WRITE, "cannot write the page: %s", strerror(errno));
     rb_free(&b);
     return st;
 }
@@ -251,9 +251,9 @@ int sw_report_write_html(const sw_report *r, FILE *f)
 /* The page's file can be written (sw_atomic_check: nothing is touched). */
 int sw_report_check_output(const char *path)
 {
-    if (!path || !*path) return sw__seterr(SW_ERR_IO, "report: no output file name");
+    if (!path || !*path) return sw__seterr(SW_ERR_WRITE, "report: no output file name");
     size_t n = strlen(path);
-    if (path[n - 1] == '/') return sw__seterr(SW_ERR_IO, "%s: is a folder name, not a file", path);
+    if (path[n - 1] == '/') return sw__seterr(SW_ERR_WRITE, "%s: is a folder name, not a file", path);
     return sw_atomic_check(path);
 }
 

@@ -18,7 +18,7 @@ static int rb_reserve(rb_buf *b, size_t extra)
     if (b->n + extra + 1 <= b->cap) return 0;
     size_t cap = b->cap ? b->cap : 4096;
     while (cap < b->n + extra + 1) cap *= 2;
-    char *s = realloc(b->s, cap);
+    char *s = sw__realloc(b->s, cap);
     if (!s) {
         b->oom = 1;
         return -1;

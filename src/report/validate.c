@@ -148,7 +148,7 @@ int rv_compute(rv_section *v, const sw_design *d, const char *label, const sw_te
         sw_errclear();
         o.resolution_check = 0;
     }
-    v->res = malloc(sizeof *v->res);
+    v->res = sw__malloc(sizeof *v->res);
     if (!v->res) return sw__seterr(SW_ERR_NOMEM, "out of memory for the validation");
     int st = sw_validate(v->res, d, t, &o);
     if (st == SW_ERR_NOMEM) return st;

@@ -161,7 +161,7 @@ static int meta_put(sqlite3_stmt *q, sqlite3 *db, const char *path, const char *
 {
     if (sqlite3_reset(q) != SQLITE_OK || sqlite3_bind_text(q, 1, key, -1, SQLITE_TRANSIENT) != SQLITE_OK ||
         sqlite3_bind_text(q, 2, value, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(q) != SQLITE_DONE)
-        return sw__db_fail(db, SW_ERR_IO, path, "writing meta");
+        return sw__db_fail(db, SW_ERR_WRITE, path, "writing meta");
     return SW_OK;
 }
 
@@ -204,7 +204,7 @@ static int text_of(char **buf, const sw_design *d, const sw_terrain *t)
 {
     size_t len = 0;
     *buf = NULL;
-    FILE *f = open_memstream(buf, &len);
+    FILE *f = sw__open_memstream(buf, &len);
     if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = d ? sw_design_write_yaml(f, d) : sw_terrain_write_yaml(f, t);
     if (fclose(f) != 0 && !st) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -257,7 +257,7 @@ static int write_plan(sqlite3 *db, const char *path, const sw_problem *s, const 
     for (int i = 0; i < s->n_vars && !st; i++)
         if (sqlite3_reset(qv) != SQLITE_OK || sqlite3_bind_int(qv, 1, i) != SQLITE_OK ||
             sqlite3_bind_text(qv, 2, s->vars[i].key, -1, SQLITE_STATIC) != SQLITE_OK || sqlite3_step(qv) != SQLITE_DONE)
-            st = sw__db_fail(db, SW_ERR_IO, path, "writing the variables");
+            st = sw__db_fail(db, SW_ERR_WRITE, path, "writing the variables");
     double wn[SW_OPT_MAX_TERRAINS];
     sw__normalize_weights(s->weights, s->n_terrains, wn);
     for (int k = 0; k < s->n_terrains && !st; k++) {
@@ -270,7 +270,7 @@ static int write_plan(sqlite3 *db, const char *path, const sw_problem *s, const 
             sqlite3_bind_text(qt, 2, s->terrains[k].name, -1, SQLITE_STATIC) != SQLITE_OK ||
             sqlite3_bind_double(qt, 3, wn[k]) != SQLITE_OK ||
             sqlite3_bind_text(qt, 4, def, -1, SQLITE_TRANSIENT) != SQLITE_OK || sqlite3_step(qt) != SQLITE_DONE)
-            st = sw__db_fail(db, SW_ERR_IO, path, "writing the terrains");
+            st = sw__db_fail(db, SW_ERR_WRITE, path, "writing the terrains");
         free(def);
     }
     for (long c = 0; c < p->n_cases && !st; c++) {
@@ -279,14 +279,14 @@ static int write_plan(sqlite3 *db, const char *path, const sw_problem *s, const 
             sqlite3_bind_int(qc, 2, k->generator) != SQLITE_OK ||
             sqlite3_bind_text(qc, 3, sw_gen_kind_str(k->kind), -1, SQLITE_STATIC) != SQLITE_OK ||
             sqlite3_bind_int64(qc, 4, k->row) != SQLITE_OK || sqlite3_step(qc) != SQLITE_DONE) {
-            st = sw__db_fail(db, SW_ERR_IO, path, "writing the cases");
+            st = sw__db_fail(db, SW_ERR_WRITE, path, "writing the cases");
             break;
         }
         for (int i = 0; i < s->n_vars && !st; i++)
             if (sqlite3_reset(qi) != SQLITE_OK || sqlite3_bind_int64(qi, 1, k->id) != SQLITE_OK ||
                 sqlite3_bind_int(qi, 2, i) != SQLITE_OK || bind_real(qi, 3, k->x[i]) != SQLITE_OK ||
                 sqlite3_step(qi) != SQLITE_DONE)
-                st = sw__db_fail(db, SW_ERR_IO, path, "writing the inputs");
+                st = sw__db_fail(db, SW_ERR_WRITE, path, "writing the inputs");
     }
 cleanup:
     sqlite3_finalize(qv);
@@ -320,7 +320,7 @@ static int open_new(sqlite3 **db, char *tmp, size_t cap, char target[4096], cons
     sw__out_target t;
     int st = sw__output_target(&t, path);
     if (!st && t.kind != SW__OUT_FILE)
-        st = sw__seterr(SW_ERR_IO, "%s: is not a file; a database is written only as a file", path);
+        st = sw__seterr(SW_ERR_WRITE, "%s: is not a file; a database is written only as a file", path);
     int fd = -1;
     if (!st) st = sw__temp_create(&fd, tmp, cap, t.path);
     if (st) return st;
@@ -330,7 +330,7 @@ static int open_new(sqlite3 **db, char *tmp, size_t cap, char target[4096], cons
     remove_journals(tmp);
     int rc = sqlite3_open_v2(tmp, db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOFOLLOW, NULL);
     if (rc != SQLITE_OK) {
-        st = sw__seterr(SW_ERR_IO, "%s: cannot create the database: %s", tmp,
+        st = sw__seterr(SW_ERR_WRITE, "%s: cannot create the database: %s", tmp,
                         *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
         sqlite3_close(*db);
         *db = NULL;
@@ -342,10 +342,10 @@ static int open_new(sqlite3 **db, char *tmp, size_t cap, char target[4096], cons
 
 static int finish_new(sqlite3 *db, const char *tmp, const char *path, int st)
 {
-    if (sqlite3_close(db) != SQLITE_OK && !st) st = sw__seterr(SW_ERR_IO, "%s: cannot close the database", tmp);
+    if (sqlite3_close(db) != SQLITE_OK && !st) st = sw__seterr(SW_ERR_WRITE, "%s: cannot close the database", tmp);
     if (!st) {
         remove_journals(path);
-        if (rename(tmp, path) != 0) st = sw__seterr(SW_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+        if (rename(tmp, path) != 0) st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", path, strerror(errno));
     }
     if (st) {
         unlink(tmp);
@@ -540,7 +540,7 @@ int sw__study_db_put(sqlite3 *db, sqlite3_stmt *ins, const char *path, long id, 
                                    -1, SQLITE_TRANSIENT) == SQLITE_OK;
         for (int i = 0; i < SW_STUDY_NCOL && ok; i++)
             ok = bind_real(ins, 5 + i, values[k * SW_STUDY_NCOL + i]) == SQLITE_OK;
-        if (!ok || sqlite3_step(ins) != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_IO, path, "storing a result");
+        if (!ok || sqlite3_step(ins) != SQLITE_DONE) st = sw__db_fail(db, SW_ERR_WRITE, path, "storing a result");
     }
     if (st) {
         char m[1100];
@@ -556,7 +556,7 @@ int sw__study_db_finish(sqlite3 *db, const char *path, int tidy)
     int st = SW_OK;
     /* a finished study becomes one self-contained file again (no -wal) */
     if (tidy) st = exec(db, path, "PRAGMA journal_mode = DELETE");
-    if (sqlite3_close(db) != SQLITE_OK && !st) st = sw__seterr(SW_ERR_IO, "%s: cannot close the database", path);
+    if (sqlite3_close(db) != SQLITE_OK && !st) st = sw__seterr(SW_ERR_WRITE, "%s: cannot close the database", path);
     return st;
 }
 
@@ -609,7 +609,7 @@ int sw_study_merge(const char *out_path, int n_shards, const char *const *shard_
 {
     if (!out_path || n_shards < 1 || !shard_paths) return sw__seterr(SW_ERR_INVALID, "merge: give shards");
     char hash0[64] = "", h[64];
-    int *seen = calloc((size_t)n_shards, sizeof *seen);
+    int *seen = sw__calloc((size_t)n_shards, sizeof *seen);
     if (!seen) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = SW_OK, ns0 = 0;
     /* check every shard before writing anything */

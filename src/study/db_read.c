@@ -50,9 +50,9 @@ static int load_names(sw_study_db *d)
     d->n_results = (long)n;
     if ((st = sw__db_query_int(d->db, d->path, "SELECT count(DISTINCT case_id) FROM results", &n))) return st;
     d->n_done = (long)n;
-    d->var = calloc((size_t)d->n_vars, sizeof *d->var);
-    d->terrain = calloc((size_t)d->n_terrains, sizeof *d->terrain);
-    d->weight = calloc((size_t)d->n_terrains, sizeof *d->weight);
+    d->var = sw__calloc((size_t)d->n_vars, sizeof *d->var);
+    d->terrain = sw__calloc((size_t)d->n_terrains, sizeof *d->terrain);
+    d->weight = sw__calloc((size_t)d->n_terrains, sizeof *d->weight);
     if (!d->var || !d->terrain || !d->weight) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     if (sqlite3_prepare_v2(d->db, "SELECT idx, key FROM variables ORDER BY idx", -1, &q, NULL) != SQLITE_OK)
         return sw__db_fail(d->db, SW_ERR_PARSE, d->path, "variables");
@@ -101,7 +101,7 @@ int sw_study_db_open(sw_study_db **out, const char *path)
 {
     if (!out || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_open: NULL argument");
     *out = NULL;
-    sw_study_db *d = calloc(1, sizeof *d);
+    sw_study_db *d = sw__calloc(1, sizeof *d);
     if (!d) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     snprintf(d->path, sizeof d->path, "%s", path);
     int st = sw__db_open_existing(&d->db, path, SQLITE_OPEN_READONLY);
@@ -378,7 +378,7 @@ int sw_study_db_export_csv(sw_study_db *d, const char *path, int with_timing)
 {
     if (!d || !path) return sw__seterr(SW_ERR_INVALID, "sw_study_db_export_csv: NULL argument");
     size_t nx = (size_t)(d->n_cases ? d->n_cases : 1) * (size_t)d->n_vars;
-    double *x = malloc(nx * sizeof *x);
+    double *x = sw__malloc(nx * sizeof *x);
     if (!x) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     for (size_t i = 0; i < nx; i++) x[i] = NAN;
     sqlite3_stmt *q = NULL;

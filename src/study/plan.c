@@ -23,19 +23,20 @@
 typedef struct plan_buf {
     sw_study_case *cases;
     long n, cap;
+    int err; /* why plan_push last failed: SW_ERR_LIMIT or SW_ERR_NOMEM */
 } plan_buf;
 
 static sw_study_case *plan_push(plan_buf *b, int gen, sw_gen_kind kind, long row)
 {
     if (b->n >= SW_STUDY_MAX_CASES) {
-        sw__seterr(SW_ERR_LIMIT, "the plan has more than %ld cases", SW_STUDY_MAX_CASES);
+        b->err = sw__seterr(SW_ERR_LIMIT, "the plan has more than %ld cases", SW_STUDY_MAX_CASES);
         return NULL;
     }
     if (b->n == b->cap) {
         long nc = b->cap ? 2 * b->cap : 256;
-        sw_study_case *p = realloc(b->cases, (size_t)nc * sizeof *p);
+        sw_study_case *p = sw__realloc(b->cases, (size_t)nc * sizeof *p);
         if (!p) {
-            sw__seterr(SW_ERR_NOMEM, "out of memory for a plan of %ld cases", nc);
+            b->err = sw__seterr(SW_ERR_NOMEM, "out of memory for a plan of %ld cases", nc);
             return NULL;
         }
         b->cases = p;
@@ -64,7 +65,7 @@ static int expand_grid(plan_buf *b, const sw_problem *s, const sw_case_generator
         return sw__seterr(SW_ERR_LIMIT, "grid: %.0f cases, more than the limit of %ld", total, SW_STUDY_MAX_CASES);
     for (long row = 0; row < (long)total; row++) {
         sw_study_case *c = plan_push(b, gi, SW_GEN_GRID, row);
-        if (!c) return SW_ERR_LIMIT;
+        if (!c) return b->err;
         for (int i = 0; i < n; i++) {
             const sw_opt_variable *v = &s->vars[i];
             if (v->discrete) c->x[i] = v->values[idx[i]];
@@ -85,7 +86,7 @@ static int expand_grid(plan_buf *b, const sw_problem *s, const sw_case_generator
 static int expand_lhs(plan_buf *b, const sw_problem *s, const sw_case_generator *g, int gi)
 {
     long n = g->n;
-    double *u = malloc((size_t)n * (size_t)(s->n_vars ? s->n_vars : 1) * sizeof *u);
+    double *u = sw__malloc((size_t)n * (size_t)(s->n_vars ? s->n_vars : 1) * sizeof *u);
     /* splitmix64 (base/rng.h), the sequence fixed by the seed on every platform */
     uint64_t state = (uint64_t)g->seed * 0x2545f4914f6cdd1dULL + 0x5357ULL;
     if (!u || sw__latin_hypercube(n, s->n_vars, &state, u)) {
@@ -96,7 +97,7 @@ static int expand_lhs(plan_buf *b, const sw_problem *s, const sw_case_generator 
     for (long k = 0; k < n && !st; k++) {
         sw_study_case *c = plan_push(b, gi, SW_GEN_LHS, k);
         if (!c) {
-            st = SW_ERR_LIMIT;
+            st = b->err;
             break;
         }
         for (int i = 0; i < s->n_vars; i++) {
@@ -118,7 +119,7 @@ static int expand_rows(plan_buf *b, const sw_problem *s, const sw_case_generator
 {
     for (long r = 0; r < g->n_rows; r++) {
         sw_study_case *c = plan_push(b, gi, g->kind, r);
-        if (!c) return SW_ERR_LIMIT;
+        if (!c) return b->err;
         for (int i = 0; i < s->n_vars; i++) {
             double x = g->rows[r * SW_OPT_MAX_VARS + i];
             /* a value left out is the base design's, as its file gives it
@@ -140,7 +141,7 @@ static int expand_optimize(plan_buf *b, const sw_problem *s, const sw_case_gener
     if (s->max_time > 0)
         return sw__seterr(SW_ERR_INVALID, "cases: an optimize generator needs a budget that does not depend on "
                                           "time (stop.max_time_s must be 0: the plan must be reproducible)");
-    sw_problem *o = malloc(sizeof *o);
+    sw_problem *o = sw__malloc(sizeof *o);
     if (!o) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     *o = *s;
     if (g->algorithm[0]) snprintf(o->algorithm, sizeof o->algorithm, "%s", g->algorithm);
@@ -154,7 +155,7 @@ static int expand_optimize(plan_buf *b, const sw_problem *s, const sw_case_gener
         for (size_t k = 0; k < r->n_history; k++) {
             sw_study_case *c = plan_push(b, gi, SW_GEN_OPTIMIZE, (long)k);
             if (!c) {
-                st = SW_ERR_LIMIT;
+                st = b->err;
                 break;
             }
             memcpy(c->x, r->history[k].x, sizeof c->x);
@@ -171,7 +172,7 @@ static int expand_optimize(plan_buf *b, const sw_problem *s, const sw_case_gener
  * generators' syntax do not matter; a different case does. */
 static int yaml_text(char **buf, size_t *len, const sw_design *d, const sw_terrain *t)
 {
-    FILE *f = open_memstream(buf, len);
+    FILE *f = sw__open_memstream(buf, len);
     if (!f) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     int st = d ? sw_design_write_yaml(f, d) : sw_terrain_write_yaml(f, t);
     if (fclose(f) != 0 && !st) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -266,7 +267,7 @@ int sw_study_plan_make(sw_study_plan **out, const sw_problem *s, const sw_study_
         }
     }
     sw_study_plan *p = NULL;
-    if (!st && !(p = calloc(1, sizeof *p))) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
+    if (!st && !(p = sw__calloc(1, sizeof *p))) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
     if (!st) st = plan_hash(&p->hash, s, &b);
     if (st) {
         free(b.cases);

@@ -37,10 +37,13 @@ static sw_case_status status_of(int st)
 }
 
 /* One case, and the design it was solved for (*d: its own mass, for the
- * stick margin's weight in the stored values). */
-static void case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
-                      const double *x, sw_design *dout)
+ * stick margin's weight in the stored values).  1 if memory ran out on
+ * the way: then the statuses say nothing of the design, and the case is
+ * not to be stored. */
+static int case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
+                     const double *x, sw_design *dout)
 {
+    unsigned long nomem = sw__nomem_count();
     if (message && cap) message[0] = '\0';
     sw_design local, *d = dout ? dout : &local;
     int st = sw_problem_design(d, s, x); /* mass_g: auto weighed for this case's parts */
@@ -56,12 +59,14 @@ static void case_eval(sw_case_status *status, sw_steady_result *r, char *message
             else snprintf(message, cap, "%s: %s", s->terrains[k].name, sw_errmsg());
         }
     }
+    return sw__nomem_count() != nomem;
 }
 
 void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
                         const double *x)
 {
-    case_eval(status, r, message, cap, s, x, NULL);
+    if (case_eval(status, r, message, cap, s, x, NULL))
+        for (int k = 0; k < s->n_terrains; k++) status[k] = SW_CASE_ERROR; /* the message says: out of memory */
 }
 
 static int check_options(const sw_problem *s, const sw_study_plan *p, const char *db, const sw_study_run_options *o)
@@ -128,7 +133,15 @@ static void run_pending(writer *w, const sw_problem *s, const sw_study_plan *p, 
             const sw_study_case *c = &p->cases[todo[j]];
             double t0 = now();
             sw_design d; /* for the weight in the stick margin: the case's own mass */
-            case_eval(status, r, msg, sizeof msg, s, c->x, &d);
+            if (case_eval(status, r, msg, sizeof msg, s, c->x, &d)) {
+#pragma omp critical(sw_study_writer)
+                if (!w->error) { /* not stored: --resume computes it again */
+                    w->error = SW_ERR_NOMEM;
+                    snprintf(w->errmsg, sizeof w->errmsg, "out of memory evaluating case %ld", c->id);
+                    w->stop = 1;
+                }
+                continue;
+            }
             double dt = (now() - t0) / nt;
             for (int k = 0; k < nt; k++) sw__study_result_values(values + k * SW_STUDY_NCOL, status[k], &r[k], &d, dt);
 #pragma omp critical(sw_study_writer)
@@ -170,8 +183,8 @@ static int run_locked(sw_study_run_info *out, const sw_problem *s, const sw_stud
     if (!exists && (st = sw__study_db_create(db_path, s, p, o.shard, o.n_shards))) return st;
     writer w = {.path = db_path, .o = &o, .t0 = t0};
     if ((st = sw__study_db_open_rw(&w.db, db_path, p->hash, o.shard, o.n_shards))) return st;
-    unsigned char *done = calloc((size_t)(p->n_cases ? p->n_cases : 1), 1);
-    long *todo = malloc((size_t)(p->n_cases ? p->n_cases : 1) * sizeof *todo);
+    unsigned char *done = sw__calloc((size_t)(p->n_cases ? p->n_cases : 1), 1);
+    long *todo = sw__malloc((size_t)(p->n_cases ? p->n_cases : 1) * sizeof *todo);
     long ntodo = 0, total = 0, before = 0;
     if (!done || !todo) st = sw__seterr(SW_ERR_NOMEM, "out of memory for %ld cases", p->n_cases);
     if (!st) st = sw__study_db_done(w.db, db_path, done, p->n_cases);
@@ -185,6 +198,10 @@ static int run_locked(sw_study_run_info *out, const sw_problem *s, const sw_stud
     if (!st) {
         w.prog.total = total;
         w.prog.done = before;
+        /* a first report before any case: a stop asked for already (an
+         * interrupt during the plan) is heard before the work starts, not
+         * after a batch of cases as long as the threads */
+        if (ntodo > 0 && o.progress && o.progress(&w.prog, o.payload)) w.stop = 1;
         run_pending(&w, s, p, todo, ntodo);
         if (w.error) st = sw__seterr(w.error, "%s", w.errmsg);
     }
@@ -210,8 +227,8 @@ int sw_study_run_file(long *done_out, const char *study_path, const char *db_pat
 {
     if (done_out) *done_out = 0;
     if (!study_path || !db_path) return sw__seterr(SW_ERR_INVALID, "sw_study_run_file: NULL argument");
-    sw_problem *s = malloc(sizeof *s);
-    sw_study_cases *c = malloc(sizeof *c);
+    sw_problem *s = sw__malloc(sizeof *s);
+    sw_study_cases *c = sw__malloc(sizeof *c);
     sw_study_plan *p = NULL;
     int st = s && c ? SW_OK : sw__seterr(SW_ERR_NOMEM, "out of memory");
     if (!st) st = sw_study_load_cases(s, c, study_path);

@@ -109,8 +109,8 @@ int sw_gsa_first_order(double *s1, double *floor_out, double *se_out, int *bins_
     if (se_out) *se_out = NAN;
     if (bins_out) *bins_out = 0;
     if (n_out) *n_out = 0;
-    xy *p = malloc((size_t)(n > 0 ? n : 1) * sizeof *p);
-    int *bin_of = malloc((size_t)(n > 0 ? n : 1) * sizeof *bin_of);
+    xy *p = sw__malloc((size_t)(n > 0 ? n : 1) * sizeof *p);
+    int *bin_of = sw__malloc((size_t)(n > 0 ? n : 1) * sizeof *bin_of);
     if (!p || !bin_of) {
         free(p);
         free(bin_of);
@@ -260,7 +260,7 @@ static int read_cases(gsa_data *d, sqlite3 *db, const char *path, sw_study_gsa *
     int rc, st = SW_OK, grid = 0, lhs = 0;
     if (sqlite3_prepare_v2(db, "SELECT id, generator, kind FROM cases", -1, &q, NULL) != SQLITE_OK)
         return sw__db_fail(db, SW_ERR_IO, path, "reading the cases");
-    int *gen_all = malloc((size_t)(d->n_cases + 1) * sizeof *gen_all);
+    int *gen_all = sw__malloc((size_t)(d->n_cases + 1) * sizeof *gen_all);
     if (!gen_all) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
     while (!st && (rc = sqlite3_step(q)) == SQLITE_ROW) {
         long id = (long)sqlite3_column_int64(q, 0);
@@ -337,11 +337,11 @@ static int data_read(gsa_data *d, sw_study_gsa *g, const char *path, sw_study_db
     d->nq = g->n_quantities;
     d->version = sw_study_db_schema_version(sdb);
     size_t n = (size_t)(d->n_cases ? d->n_cases : 1);
-    d->gen = malloc(n * sizeof *d->gen);
-    d->is_grid = calloc(n, 1);
-    d->x = malloc(n * (size_t)d->nv * sizeof *d->x);
-    d->status = malloc(n);
-    d->y = malloc(n * (size_t)d->nq * sizeof *d->y);
+    d->gen = sw__malloc(n * sizeof *d->gen);
+    d->is_grid = sw__calloc(n, 1);
+    d->x = sw__malloc(n * (size_t)d->nv * sizeof *d->x);
+    d->status = sw__malloc(n);
+    d->y = sw__malloc(n * (size_t)d->nq * sizeof *d->y);
     if (!d->gen || !d->is_grid || !d->x || !d->status || !d->y) return sw__seterr(SW_ERR_NOMEM, "out of memory");
     for (size_t c = 0; c < n; c++) d->gen[c] = -1;
     for (size_t j = 0; j < n * (size_t)d->nv; j++) d->x[j] = NAN;
@@ -382,9 +382,9 @@ static int find_grid(gsa_grid *G, const gsa_data *d)
         return SW_OK;
     }
     G->count = best;
-    G->levels = malloc((size_t)best * (size_t)d->nv * sizeof *G->levels);
-    G->map = malloc((size_t)best * sizeof *G->map);
-    double *tmp = malloc((size_t)best * sizeof *tmp);
+    G->levels = sw__malloc((size_t)best * (size_t)d->nv * sizeof *G->levels);
+    G->map = sw__malloc((size_t)best * sizeof *G->map);
+    double *tmp = sw__malloc((size_t)best * sizeof *tmp);
     if (!G->levels || !G->map || !tmp) {
         free(tmp);
         return sw__seterr(SW_ERR_NOMEM, "out of memory");
@@ -469,8 +469,8 @@ static int compute(sw_study_gsa *g, gsa_data *d, sw_study_db *sdb)
     gsa_grid G;
     int st = find_grid(&G, d);
     size_t n = (size_t)(d->n_cases ? d->n_cases : 1);
-    double *xs = malloc(n * sizeof *xs), *ys = malloc(n * sizeof *ys);
-    double *yg = malloc((size_t)(G.count ? G.count : 1) * sizeof *yg);
+    double *xs = sw__malloc(n * sizeof *xs), *ys = sw__malloc(n * sizeof *ys);
+    double *yg = sw__malloc((size_t)(G.count ? G.count : 1) * sizeof *yg);
     if (!st && (!xs || !ys || !yg)) st = sw__seterr(SW_ERR_NOMEM, "out of memory");
     g->grid = !st && G.gen >= 0;
     for (int i = 0; i < d->nv && g->grid; i++) g->grid_points[i] = G.points[i];
@@ -521,7 +521,7 @@ int sw_study_gsa_compute(sw_study_gsa **out, const char *db_path)
     sw_study_db *sdb = NULL;
     int st = sw_study_db_open(&sdb, db_path);
     if (st) return st;
-    sw_study_gsa *g = calloc(1, sizeof *g);
+    sw_study_gsa *g = sw__calloc(1, sizeof *g);
     gsa_data d;
     memset(&d, 0, sizeof d);
     if (!g) {
@@ -538,7 +538,7 @@ int sw_study_gsa_compute(sw_study_gsa **out, const char *db_path)
             d.col[g->n_quantities] = c;
             g->quantity[g->n_quantities++] = sw_study_result_column(c);
         }
-    g->index = calloc((size_t)g->n_terrains * (size_t)g->n_quantities * (size_t)g->n_vars, sizeof *g->index);
+    g->index = sw__calloc((size_t)g->n_terrains * (size_t)g->n_quantities * (size_t)g->n_vars, sizeof *g->index);
     st = g->index ? data_read(&d, g, db_path, sdb) : sw__seterr(SW_ERR_NOMEM, "out of memory");
     snprintf(g->objective_name, sizeof g->objective_name, "%s", sw_study_db_objective(sdb));
     if (!st) st = compute(g, &d, sdb);

@@ -47,8 +47,8 @@ int sw_sweep_create(sw_sweep **out, const sw_design *base, const sw_terrain *t, 
     size_t n1 = axes[0].n, n2 = n_axes == 2 ? axes[1].n : 1, total = n1 * n2;
     if (total > SW_SWEEP_MAX_CASES)
         return sw__seterr(SW_ERR_LIMIT, "sweep: %zu cases is more than %zu", total, SW_SWEEP_MAX_CASES);
-    sw_sweep *s = calloc(1, sizeof *s);
-    if (s) s->cases = calloc(total, sizeof *s->cases);
+    sw_sweep *s = sw__calloc(1, sizeof *s);
+    if (s) s->cases = sw__calloc(total, sizeof *s->cases);
     if (!s || !s->cases) {
         sw_sweep_free(s);
         return sw__seterr(SW_ERR_NOMEM, "sweep: out of memory");
