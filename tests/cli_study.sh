@@ -17,7 +17,7 @@ cd "$TMP" || exit 1
 # valgrind, scripts/test.sh, where every run is some 50 times slower)
 runl() {
     rc=0
-    timeout 900 "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
 }
 
 # dump DB OUT: the canonical content of a database
@@ -136,7 +136,7 @@ res='model: {n_phi: 384, n_psi: 32}' fewer=()
 sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e "s/^seed: 1\$/seed: 1\n$res/" "${fewer[@]}" "$STUDY" >slow.yaml
 [ ${#fewer[@]} -eq 0 ] || grep -q "grid: 11 " slow.yaml || bad "the valgrind run's smaller grid did not apply"
 count() { python3 -c "import sqlite3,sys; print(sqlite3.connect('file:'+sys.argv[1]+'?mode=ro', uri=True).execute('select count(*) from results').fetchone()[0])" "$1" 2>/dev/null || echo 0; }
-timeout 900 "$SW" study slow.yaml --db slow-straight.db --jobs 2 --quiet
+"$SW" study slow.yaml --db slow-straight.db --jobs 2 --quiet
 dump slow-straight.db slow-straight.csv
 "$SW" study slow.yaml --db killed.db --jobs 2 --quiet &
 pid=$!
@@ -182,7 +182,7 @@ runl study slow.yaml --db lock.db --quiet
 expect_rc "a second study on a running one's database" 2
 expect_err "a second study on a running one's database" "lock.db exists"
 runl study slow.yaml --db lock.db --resume --quiet
-expect_rc "--resume on a running study's database" 2
+expect_rc "--resume on a running study's database (busy: a runtime failure)" 1
 expect_err_re "--resume on a running study's database" "lock.db is in use by process [0-9]+"
 holder=$(sed -n 's/.*in use by process \([0-9]*\).*/\1/p' "$TMP/err" | head -1)
 if [ -n "$holder" ] && kill -0 "$holder" 2>/dev/null; then ok "the process named runs"; else bad "the process named ($holder) is not running"; fi
@@ -256,7 +256,7 @@ if command -v mpirun >/dev/null; then
     # Open MPI keeps (and, dlopen'ing its components, hides from LeakSanitizer
     # and valgrind by module name) allocations until exit: leak checks stay
     # off for the MPI run only; the shard code it runs is leak-checked above
-    ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" timeout 900 mpirun $root --oversubscribe -n 2 \
+    ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" mpirun $root --oversubscribe -n 2 \
         "${SW_REAL:-$SW}" study "$STUDY" --db mpi.db >mpi.out 2>"$TMP/err" || rc=$?
     expect_rc "mpirun -n 2" 0
     if grep -q "$N of $N cases done" mpi.out; then ok "MPI: rank 0 prints the merged summary"; else bad "MPI summary"; fi

@@ -155,7 +155,8 @@ int cmd_holes(int argc, char **argv)
     if (tty && ps.shown) fputc('\n', stderr);
     if (st) {
         free(s);
-        return cli_interrupted ? CLI_INTERRUPTED : cli_fail_status(st);
+        if (cli_interrupted) return cli_fail(CLI_INTERRUPTED, "interrupted; nothing written to %s", dir);
+        return cli_fail_status(st);
     }
     int rc = CLI_OK;
     if ((st = sw_holes_write(r, s, dir))) {

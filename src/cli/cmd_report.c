@@ -202,7 +202,7 @@ int cmd_report(int argc, char **argv)
     for (int p = 0; p < np && !rc; p++)
         if ((st = sw_report_add_parts(r, parts[p]))) rc = cli_fail_status(st);
     if (!rc && experiments && (st = sw_report_add_experiments(r, experiments))) rc = cli_fail_status(st);
-    if (!rc && (st = sw_report_check_output(out))) rc = cli_fail(CLI_INPUT, "%s", sw_errmsg());
+    if (!rc && (st = sw_report_check_output(out))) rc = cli_fail_status(st); /* a write failure: 1 */
     char cmd[4096];
     command_line(cmd, sizeof cmd, argc, argv);
     o.command = cmd;

@@ -56,8 +56,8 @@ static const char study_usage[] =
     "databases of one study into OUT.  info prints the summary of a database.\n"
     "\n"
     "Exit status: 0 done (failed cases are data), 1 runtime failure (cannot write\n"
-    "the database), 2 bad study file, option or database (foreign, corrupt, of\n"
-    "another study), 130 interrupted (SIGINT/SIGTERM; the database is consistent\n"
+    "the database, or another study is writing it), 2 bad study file, option or\n"
+    "database (foreign, corrupt, of another study), 130 interrupted (SIGINT/SIGTERM; the database is consistent\n"
     "and --resume finishes it).\n";
 
 static const char export_usage[] =

@@ -30,6 +30,15 @@ void cli_catch_signals(int flags)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGHUP, &sa, NULL); /* a closed terminal: the study's WAL was left (exit 129) */
+    /* blocked by whoever started us, they would never arrive (and one
+     * already pending is delivered now: tests/cli_exit.sh starts commands
+     * that way, an interrupt at a known point without a clock) */
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGHUP);
+    sigprocmask(SIG_UNBLOCK, &set, NULL);
 }
 
 int cli_is_help(const char *arg) { return !strcmp(arg, "-h") || !strcmp(arg, "--help"); }
