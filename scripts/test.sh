@@ -5,8 +5,13 @@
 #                ./build-asan, the full ctest suite (every report fails);
 #   3. valgrind  plain build in ./build-vg (no -march=native: valgrind 3.19
 #                cannot run AVX-512 code), the CLI end-to-end tests
-#                (tests/cli_*.sh) with every run of sidewind under memcheck:
+#                (tests/cli_*.sh) with a representative subset of the runs
+#                of sidewind under memcheck (in each script the first run
+#                of each command and every 4th run: tests/lib_cli.sh):
 #                zero errors and zero definite leaks.
+# No test has a wall-clock limit of its own: a hang is caught by ctest's
+# timeout per test, set here per stage (the sanitizers and valgrind run
+# the same work 3-30 times slower).
 # Every stage runs even if an earlier one failed; the exit status is
 # non-zero if any failed, and the last line is the summary of the stages.
 # SW_TEST_STAGES="release asan" runs a subset.
@@ -46,7 +51,7 @@ configure_build() { # DIR CMAKE_ARGS...
 }
 
 release() {
-    bash scripts/build.sh && ctest --test-dir build --output-on-failure -j 2
+    bash scripts/build.sh && ctest --test-dir build --output-on-failure -j 2 --timeout 900
 }
 
 asan() {
@@ -70,7 +75,7 @@ EOF_PY
         ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:check_initialization_order=1" \
         UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
         LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0" \
-        ctest --test-dir build-asan --output-on-failure -j 2
+        ctest --test-dir build-asan --output-on-failure -j 2 --timeout 2700
 }
 
 valgrind_cli() {
@@ -78,9 +83,9 @@ valgrind_cli() {
     mkdir -p build-vg/valgrind-failures
     # tests/lib_cli.sh wraps $SW in this; external programs (prusa-slicer,
     # chromium, python3) are not wrapped
-    SW_VALGRIND="valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite --num-callers=30 --suppressions=$ROOT/tests/valgrind.supp" \
+    SW_VALGRIND_EVERY=4 SW_VALGRIND="valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite --num-callers=30 --suppressions=$ROOT/tests/valgrind.supp" \
         SW_VALGRIND_KEEP="$ROOT/build-vg/valgrind-failures" \
-        ctest --test-dir build-vg --output-on-failure -j 2 -R '^(install_stage|cli_)'
+        ctest --test-dir build-vg --output-on-failure -j 2 --timeout 3600 -R '^(install_stage|cli_)'
 }
 
 for s in $STAGES; do

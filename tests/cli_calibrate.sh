@@ -54,10 +54,17 @@ n=$(ls "$TMP/snaps" 2>/dev/null | grep -c '\.csv$')
 if [ "$n" -ge 2 ]; then ok "snapshots written ($n)"; else bad "snapshots: $n files"; fi
 head -1 "$TMP/snaps/settle_0000.csv" 2>/dev/null | grep -q '^x_m,y_m' && ok "snapshot CSV header" || bad "snapshot CSV header"
 
-# Ctrl-C during a (default-resolution, minutes long) run: exit 130, no file
+# Ctrl-C during a (default-resolution, minutes long) run: exit 130, no file.
+# The signal goes once the first snapshot is written (the simulation is
+# running, its handler installed), not after a number of seconds (under
+# load the handler was not yet there)
 rc=0
-timeout --preserve-status -s INT 2 "$SW" terrain calibrate glass-beads-1mm -o "$TMP/int.yaml" \
-    >"$TMP/out" 2>"$TMP/err" || rc=$?
+"$SW" terrain calibrate glass-beads-1mm -o "$TMP/int.yaml" --snapshots "$TMP/intsnap" --snapshot-every 0.01 \
+    >"$TMP/out" 2>"$TMP/err" &
+pid=$!
+while [ -z "$(ls "$TMP/intsnap" 2>/dev/null)" ] && kill -0 "$pid" 2>/dev/null; do sleep 0.05; done
+kill -INT "$pid" 2>/dev/null || true
+wait "$pid" || rc=$?
 expect_rc "SIGINT" 130
 expect_err "SIGINT message" "interrupted"
 if [ -e "$TMP/int.yaml" ] || ls -a "$TMP" | grep -q '^\.int'; then bad "SIGINT left a file"; else ok "SIGINT: nothing written"; fi

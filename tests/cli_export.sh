@@ -74,7 +74,7 @@ expect_out "export --json" '"shell_count": 23'
 
 # default folder: export/<design name>/
 mkdir -p "$TMP/cwd"
-(cd "$TMP/cwd" && timeout $((60 * SW_TIME_SCALE)) "$SW" export >/dev/null 2>&1) && [ -s "$TMP/cwd/export/huang2023/parts.json" ] &&
+(cd "$TMP/cwd" && "$SW" export >/dev/null 2>&1) && [ -s "$TMP/cwd/export/huang2023/parts.json" ] &&
     ok "default folder export/huang2023/" || bad "default folder export/huang2023/ not written"
 
 # ---- every format ---------------------------------------------------------------
@@ -357,7 +357,7 @@ if command -v prusa-slicer >/dev/null; then
     mkdir -p "$HOME"
     for f in rod_1 rod_2 shell head_anchor tail_anchor b250/rod_1 b250/rod_2; do
         case $f in b250/*) stl="$TMP/$f.stl" ;; *) stl="$TMP/e/$f.stl" ;; esac
-        info=$(timeout 120 prusa-slicer --info "$stl" 2>/dev/null || true)
+        info=$(prusa-slicer --info "$stl" 2>/dev/null || true)
         # manifold, and none of the fields PrusaSlicer prints when it had to
         # repair the mesh (open edges, fixed/removed/added/reversed facets)
         if echo "$info" | grep -q "^manifold = yes" &&
@@ -366,19 +366,19 @@ if command -v prusa-slicer >/dev/null; then
         else bad "prusa-slicer --info $f.stl: $(echo "$info" | grep -v '\[trace\]' | tr '\n' ' ')"; fi
         # on the printer's bed, 250 x 210 mm: the rod's segments fit it
         out="$TMP/$(echo "$f" | tr / _).gcode"
-        if timeout 300 prusa-slicer --export-gcode --bed-shape 0x0,250x0,250x210,0x210 --max-print-height 210 "$stl" \
+        if prusa-slicer --export-gcode --bed-shape 0x0,250x0,250x210,0x210 --max-print-height 210 "$stl" \
             --output "$out" >"$TMP/slice.log" 2>&1 && grep -q "^G1" "$out"; then ok "prusa-slicer slices $f.stl on a 250 x 210 bed"
         else bad "prusa-slicer could not slice $f.stl: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     done
     # the control: the whole rod (331 mm) is refused on that bed ("Objects could not fit on the bed")
-    if timeout 300 prusa-slicer --export-gcode --bed-shape 0x0,250x0,250x210,0x210 "$TMP/b400/rod.stl" \
+    if prusa-slicer --export-gcode --bed-shape 0x0,250x0,250x210,0x210 "$TMP/b400/rod.stl" \
         --output "$TMP/whole.gcode" >"$TMP/slice.log" 2>&1; then bad "prusa-slicer sliced the whole rod on a 250 x 210 bed"
     elif grep -q "could not fit on the bed" "$TMP/slice.log"; then ok "prusa-slicer: the whole rod does not fit a 250 x 210 bed"
     else bad "prusa-slicer failed on the whole rod otherwise: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     # the print pose (issue 15): each part's first layer as PrusaSlicer extrudes it, against
     # parts.json's; supports where PrusaSlicer generates them at the same 45 deg threshold
     for f in rod_1 rod_2 shell head_anchor tail_anchor; do
-        if timeout 300 prusa-slicer --export-gcode --first-layer-height 0.2 --layer-height 0.2 --skirts 0 \
+        if prusa-slicer --export-gcode --first-layer-height 0.2 --layer-height 0.2 --skirts 0 \
             --support-material --support-material-threshold 45 "$TMP/e/$f.stl" --output "$TMP/p_$f.gcode" \
             >"$TMP/slice.log" 2>&1; then
             pycheck "$f.stl: first layer and supports as PrusaSlicer slices it" "$TMP/e" "$f" "$TMP/p_$f.gcode" <<'EOF'
@@ -432,7 +432,7 @@ EOF
         f_3mf/*) args=(--first-layer-height 0.2 --export-gcode "$TMP/$df.3mf") ;;
         *) args=(--load "$TMP/$df.ini" --export-gcode "$TMP/$df.stl") ;;
         esac
-        if timeout 300 prusa-slicer --skirts 0 "${args[@]}" --output "$TMP/l_${df/\//_}.gcode" >"$TMP/slice.log" 2>&1; then
+        if prusa-slicer --skirts 0 "${args[@]}" --output "$TMP/l_${df/\//_}.gcode" >"$TMP/slice.log" 2>&1; then
             pycheck "$df with its settings: first layer >= 100 mm^2, the settings as written" "$TMP/${df%/*}" "$f" \
                 "$TMP/l_${df/\//_}.gcode" <<'EOF'
 import json, math, os, re, sys
@@ -474,7 +474,7 @@ print("%s: layer 1 part %.1f + brim %.1f mm^2 (%g mm brim, estimated %.1f), supp
 EOF
         else bad "prusa-slicer could not slice $df with its settings: $(grep -v trace "$TMP/slice.log" | tail -1)"; fi
     done
-    if timeout 300 prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
+    if prusa-slicer --export-gcode "$TMP/f_3mf/shell.3mf" --output "$TMP/s3.gcode" >"$TMP/slice.log" 2>&1; then
         ok "prusa-slicer slices shell.3mf"
     else bad "prusa-slicer could not slice shell.3mf"; fi
 else

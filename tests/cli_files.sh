@@ -35,7 +35,7 @@ planted_run() {
     local dir=$1 names=$2
     shift 2
     rc=0
-    timeout $((60 * SW_TIME_SCALE)) "$PY" -c '
+    "$PY" -c '
 import os, sys
 d, names, victim = sys.argv[1], sys.argv[2].split(), sys.argv[3]
 pid = os.getpid()
@@ -242,7 +242,7 @@ else bad "optimize, history.csv on a full device: a mixed folder"; fi
 if ls -A optunit | grep -q tmp; then bad "optimize: temporary files left"; ls -A optunit | sed 's/^/    /'; else ok "optimize: no temporary file left"; fi
 
 mkfifo pipe.csv
-timeout $((60 * SW_TIME_SCALE)) cat pipe.csv >from_pipe.csv & # bounded: a replaced FIFO has no writer
+cat pipe.csv >from_pipe.csv & # released below if no writer came
 reader=$!
 run sweep "${VARY[@]}" --csv pipe.csv
 # release the reader if no writer came (opening a FIFO read-write never
@@ -265,7 +265,7 @@ stdout_full() { # what ARGS...
     local what=$1
     shift
     rc=0
-    timeout $((60 * SW_TIME_SCALE)) "$SW" "$@" >/dev/full 2>"$TMP/err" || rc=$?
+    "$SW" "$@" >/dev/full 2>"$TMP/err" || rc=$?
     expect_rc "$what > /dev/full" 1
     expect_err "$what > /dev/full" "sidewind: writing standard output: No space left on device"
 }

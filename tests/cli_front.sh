@@ -99,7 +99,7 @@ cases:
   - grid: 6
 YEOF
 rc=0
-timeout $((300 * SW_TIME_SCALE)) "$SW" study cases.yaml --db cases.db >"$TMP/out" 2>"$TMP/err" || rc=$?
+"$SW" study cases.yaml --db cases.db >"$TMP/out" 2>"$TMP/err" || rc=$?
 expect_rc "case study minimizing the torque" 0
 "$SW" study export cases.db --csv cases.csv --no-timing >/dev/null
 "$SW" study info cases.db >info.txt
@@ -114,7 +114,7 @@ assert want in info, (want, info)
 PYEOF
 sed -e 's|^objective: .*|objective: minimize amplitude_mm|' cases.yaml >nocol.yaml
 rc=0
-timeout $((60 * SW_TIME_SCALE)) "$SW" study nocol.yaml --db nocol.db >"$TMP/out" 2>"$TMP/err" || rc=$?
+"$SW" study nocol.yaml --db nocol.db >"$TMP/out" 2>"$TMP/err" || rc=$?
 expect_rc "case study objective without a stored column" 2
 expect_err "case study objective without a stored column" "stores no column amplitude_mm"
 

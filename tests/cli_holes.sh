@@ -117,7 +117,7 @@ if [ -z "${SW_VALGRIND:-}" ]; then
     # ~12000 solves: 21 s here on a loaded machine, three times that under
     # AddressSanitizer, so a limit of its own rather than run's 60 s
     rc=0
-    timeout $((600 * SW_TIME_SCALE)) "$SW" holes "$SRC/designs/holes-three-terrains.yaml" -o "$TMP/three" --quiet \
+    "$SW" holes "$SRC/designs/holes-three-terrains.yaml" -o "$TMP/three" --quiet \
         >"$TMP/out" 2>"$TMP/err" || rc=$?
     expect_rc "shipped three-terrain problem" 0
     expect_out "shipped three-terrain problem" "on poppy-seeds-lp"

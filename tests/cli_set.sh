@@ -192,7 +192,7 @@ run_in() {
     local d=$1
     shift
     rc=0
-    (cd "$d" && timeout $((60 * SW_TIME_SCALE)) "$SW" "$@") >"$TMP/out" 2>"$TMP/err" || rc=$?
+    (cd "$d" && "$SW" "$@") >"$TMP/out" 2>"$TMP/err" || rc=$?
 }
 run_in "$TMP/base" report huang2023.yaml huang2023.yaml --set rod.coils=3 -o "$TMP/r_set.html" "${REP[@]}"
 expect_rc "report --set rod.coils=3" 0

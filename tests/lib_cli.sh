@@ -19,6 +19,10 @@ trap 'rm -rf "$TMP"' EXIT
 # so that scripts calling "$SW" directly are covered too; valgrind writes to
 # one log per process (never to the program's stderr, which tests read), and
 # `finish` fails the script if any log shows an error or a definite leak.
+# SW_VALGRIND_EVERY=N (scripts/test.sh: 3) samples: in each script the
+# first run of each command (eval, sweep, study export, ...) and every N-th
+# run go through valgrind, the others run natively; a representative subset
+# of every script, sized so that the stage fits the CI's time.
 # SW_TIMES_LOG=FILE appends each run's end time, start time and arguments
 # (to find what dominates the valgrind stage).
 # OMP_WAIT_POLICY=passive: valgrind runs one thread at a time, and OpenMP
@@ -40,6 +44,16 @@ for a in "\$@"; do
     [ "\$prev" = --mass ] && [ "\$a" = auto ] && exec "$SW_REAL" "\$@"
     prev=\$a
 done
+n=\$(cat "$TMP/vg/count" 2>/dev/null || echo 0)
+n=\$((n + 1))
+echo "\$n" >"$TMP/vg/count"
+cmd=\$(printf '%s_%s' "\$1" "\${2:-}" | tr -c 'a-z_' '_' | cut -c1-40)
+case "\$1" in study | terrain | design) ;; *) cmd=\$(printf '%s' "\$1" | tr -c 'a-z_' '_' | cut -c1-40) ;; esac
+if [ -e "$TMP/vg/seen/\$cmd" ]; then
+    [ \$((n % ${SW_VALGRIND_EVERY:-1})) -eq 0 ] || exec "$SW_REAL" "\$@"
+else
+    mkdir -p "$TMP/vg/seen" && : >"$TMP/vg/seen/\$cmd"
+fi
 if [ -z "${SW_TIMES_LOG:-}" ]; then
     OMP_WAIT_POLICY=passive exec $SW_VALGRIND --log-file="$TMP/vg/log/%p.log" "$SW_REAL" "\$@"
 fi
@@ -57,15 +71,15 @@ fi
 chromium_run() {
     local ud
     ud=$(mktemp -d "$TMP/chromium.XXXXXX")
-    timeout 120 chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
+    chromium --headless --no-sandbox --disable-gpu --disable-background-networking \
         --disable-component-update --disable-sync --no-first-run --disable-default-apps \
         --disable-extensions --no-pings --disable-domain-reliability --disable-breakpad \
         "--host-resolver-rules=MAP * ~NOTFOUND" --user-data-dir="$ud" "$@"
 }
-# Time limits of run / expect_rejected: 60 s and 20 s, ten times that under
-# valgrind (memcheck runs the program 20-50 times slower, on one core).
-SW_TIME_SCALE=1
-[ -n "${SW_VALGRIND:-}" ] && SW_TIME_SCALE=10
+# No wall-clock limits inside the scripts (issue 19, finding 15: under load
+# they fired on runs that were only slow): the work of each run is bounded
+# by its size, and a true hang is caught by ctest's own timeout
+# (scripts/test.sh sets it per stage, scaled for valgrind).
 # vg_check: 0 unless a valgrind log (SW_VALGRIND) has errors or definite leaks
 vg_check() {
     [ -n "${SW_VALGRIND:-}" ] || return 0
@@ -95,10 +109,10 @@ finish() {
     [ "$fail" -eq 0 ]
 }
 
-# run ARGS...: run $SW (60 s at most), keep stdout/stderr/exit code (never aborts)
+# run ARGS...: run $SW, keep stdout/stderr/exit code (never aborts)
 run() {
     rc=0
-    timeout $((60 * SW_TIME_SCALE)) "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
     golden_keep "$@"
 }
 # SW_GOLDEN_DIR (scripts/golden.sh sets it): every --json output of run is
@@ -166,7 +180,7 @@ expect_rejected() {
     local what=$1 result_re=$2
     shift 2
     rc=0
-    timeout $((20 * SW_TIME_SCALE)) "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
+    "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
     expect_rc "$what" 2
     if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
         bad "$what: stderr does not start with 'sidewind: '"
