@@ -129,6 +129,31 @@ expect_err "a web of 1e-300 mm" "[margin shell.web_print = -0.8 mm"
 # self-intersecting (exit 1 after the meshing): refused before, exit 2
 expect_input_error "a foot of 1e-300 mm" export -o "$TMP/x" --set anchor.foot_thickness_mm=1e-300
 expect_err "a foot of 1e-300 mm" "[margin anchor.plate_print = -0.8 mm"
+# a rod of 1e-300 (or 1e-20) mm crashed CGAL (SIGSEGV in gmp under its
+# coplanar-faces intersection), one of 1e-9 mm spun in it (issue 19,
+# findings 3, 4): refused before any mesh; the weight of such a design
+# (mass_g: auto, the parts' volume model) is computed without meshing, in
+# eval and in a study
+for dia in 1e-300 1e-20 1e-9; do
+    expect_input_error "a rod of $dia mm" export -o "$TMP/x" --set rod.diameter_mm=$dia
+    expect_err "a rod of $dia mm" "[margin rod.joint_pin_wall = "
+done
+run eval --set rod.diameter_mm=1e-300 --mass auto --n-phi 24 --n-psi 4
+expect_rc "eval --mass auto of a rod of 1e-300 mm" 0
+cat >"$TMP/tinyrod.yaml" <<EOF
+name: tinyrod
+design: $SRC/designs/huang2023.yaml
+set: {mass_g: auto, rod.diameter_mm: 1e-300}
+terrains: [glass-beads-1mm]
+objective: maximize speed
+variables:
+  motor.speed_rps: {min: 0.5, max: 3}
+model: {n_phi: 24, n_psi: 4}
+cases:
+  - list: [{motor.speed_rps: 1}, {motor.speed_rps: 2}]
+EOF
+run study "$TMP/tinyrod.yaml" --db "$TMP/tinyrod.db" --quiet
+expect_rc "a study of a rod of 1e-300 mm with mass_g: auto" 0
 for bad_bed in 250 250x 0x210 250x210x0 1x2x3x4 250x-1; do
     expect_input_error "--bed $bad_bed" export -o "$TMP/x" --bed "$bad_bed"
     expect_err "--bed $bad_bed" "XxY or XxYxZ"
