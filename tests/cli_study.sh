@@ -192,6 +192,46 @@ if [ -e lock.db.lock ]; then bad "the lock file is left after the run"; else ok 
 runl study slow.yaml --db lock.db --resume --jobs 2 --quiet
 expect_rc "--resume once the first has stopped" 0
 
+# ---- kill -9 while the plan is written (issue 19, finding 11) ---------------------------
+# a million-case plan takes seconds to write into the new database's
+# temporary file: killed as soon as that file appears, it and its journal
+# are left; the next study on that database (holding its lock, so that no
+# live writer's file is touched) removes them, and nothing else
+cat >bigplan.yaml <<EOF
+design: $SRC/designs/huang2023.yaml
+terrains: [glass-beads-1mm]
+objective: maximize speed
+variables:
+  anchor.slope_deg: {min: 0, max: 30}
+  motor.speed_rps: {min: 0.5, max: 3}
+cases:
+  - grid: 1000
+EOF
+mkdir plandir
+"$SW" study bigplan.yaml --db plandir/plan.db --quiet >/dev/null 2>&1 &
+pid=$!
+while ! ls -a plandir | grep -q '^\.plan\.tmp-' && kill -0 "$pid" 2>/dev/null; do sleep 0.01; done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+left=$(ls -a plandir | grep -c '^\.plan\.tmp-' || true)
+if [ "$left" -ge 1 ]; then ok "kill -9 during the plan left its temporary file ($left files)"; else bad "kill -9 during the plan: no temporary file to clean (the kill came too late)"; fi
+: >plandir/.plan.tmp-Keep1234.csv # another output's temporary file: not the database's
+: >plandir/.other.tmp-Keep1234.db # another database's
+cat >smallplan.yaml <<EOF
+design: $SRC/designs/huang2023.yaml
+terrains: [glass-beads-1mm]
+objective: maximize speed
+variables:
+  motor.speed_rps: {min: 0.5, max: 3}
+model: {n_phi: 24, n_psi: 4}
+cases:
+  - list: [{motor.speed_rps: 1}]
+EOF
+runl study smallplan.yaml --db plandir/plan.db --quiet
+expect_rc "a study after the kill" 0
+if ls -a plandir | grep -q '^\.plan\.tmp-[A-Za-z0-9]*\.db'; then bad "the killed plan's files are still there: $(ls -a plandir | tr '\n' ' ')"; else ok "the killed plan's temporary file and journal are gone"; fi
+if [ -e plandir/.plan.tmp-Keep1234.csv ] && [ -e plandir/.other.tmp-Keep1234.db ]; then ok "other outputs' temporary files stay"; else bad "another output's temporary file was removed"; fi
+
 # ---- SIGINT: a clean stop, exit 130, a message on how to resume ----------------------
 "$SW" study slow.yaml --db int.db --jobs 2 --quiet >int.out 2>int.err &
 pid=$!

@@ -47,8 +47,11 @@ done
 n=\$(cat "$TMP/vg/count" 2>/dev/null || echo 0)
 n=\$((n + 1))
 echo "\$n" >"$TMP/vg/count"
-cmd=\$(printf '%s_%s' "\$1" "\${2:-}" | tr -c 'a-z_' '_' | cut -c1-40)
-case "\$1" in study | terrain | design) ;; *) cmd=\$(printf '%s' "\$1" | tr -c 'a-z_' '_' | cut -c1-40) ;; esac
+case "\$1 \${2:-}" in
+"study export"* | "study merge"* | "study info"* | "terrain "* | "design "*) cmd="\$1_\$2" ;;
+*) cmd=\$1 ;;
+esac
+cmd=\$(printf '%s' "\$cmd" | tr -c 'a-z_' '_' | cut -c1-40)
 if [ -e "$TMP/vg/seen/\$cmd" ]; then
     [ \$((n % ${SW_VALGRIND_EVERY:-1})) -eq 0 ] || exec "$SW_REAL" "\$@"
 else

@@ -2,6 +2,7 @@
  * reading a whole file, and the one output layer (sidewind/file.h): what a
  * target is, temporary files, the atomic writer. */
 #define _GNU_SOURCE /* fopencookie */
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -215,6 +216,48 @@ int sw__temp_create(int *fd, char *out, size_t cap, const char *target)
     int e = errno;
     out[0] = '\0';
     return sw__seterr(SW_ERR_WRITE, "%s: cannot write there: %s", target, strerror(e));
+}
+
+/* The temporary files of `target` that a killed writer left (the names of
+ * sw__temp_create, with SQLite's "-journal", "-wal", "-shm" after them):
+ * removed.  Only for a caller that holds the target's lock (sw__lock_take),
+ * so that no live writer's file is among them.  Returns how many. */
+int sw__temp_sweep(const char *target)
+{
+    char dir[4096];
+    const char *slash = strrchr(target, '/'), *base = slash ? slash + 1 : target;
+    const char *dot = strrchr(base, '.');
+    if (dot == base) dot = NULL;
+    size_t dl = (size_t)(base - target), bl = dot ? (size_t)(dot - base) : strlen(base);
+    if (dl >= sizeof dir) return 0;
+    if (dl) memcpy(dir, target, dl);
+    else dir[dl++] = '.', dir[dl++] = '/';
+    dir[dl] = '\0';
+    DIR *d = opendir(dir);
+    if (!d) return 0;
+    char prefix[600];
+    int pl = snprintf(prefix, sizeof prefix, ".%.*s.tmp-", (int)bl, base);
+    const char *ext = dot ? dot : "";
+    size_t el = strlen(ext);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        const char *nm = e->d_name;
+        if (pl <= 0 || (size_t)pl >= sizeof prefix || strncmp(nm, prefix, (size_t)pl)) continue;
+        const char *r = nm + pl;
+        int ok = 1;
+        for (int i = 0; i < 8; i++)
+            if (!((r[i] >= 'a' && r[i] <= 'z') || (r[i] >= 'A' && r[i] <= 'Z') || (r[i] >= '0' && r[i] <= '9'))) ok = 0;
+        if (!ok || strncmp(r + 8, ext, el)) continue;
+        const char *tail = r + 8 + el;
+        if (*tail && strcmp(tail, "-journal") && strcmp(tail, "-wal") && strcmp(tail, "-shm")) continue;
+        char p[4400];
+        snprintf(p, sizeof p, "%s%s", dir, nm);
+        struct stat sb;
+        if (lstat(p, &sb) == 0 && S_ISREG(sb.st_mode) && unlink(p) == 0) n++;
+    }
+    closedir(d);
+    return n;
 }
 
 /* ---- the atomic writer ---- */

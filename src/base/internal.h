@@ -105,6 +105,10 @@ int sw__output_target(sw__out_target *t, const char *path);
  * its name into out, its descriptor (open for writing, close-on-exec) into
  * *fd.  SW_ERR_IO with the reason. */
 int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
+/* Remove the temporary files of `target` a killed writer left (its
+ * sw__temp_create names, and SQLite's journals of them); only while
+ * holding the target's lock (sw__lock_take).  The number removed. */
+int sw__temp_sweep(const char *target);
 
 /* sw_atomic_commit in two steps, for outputs that are replaced together
  * (optimize's three files): finish (flush, fsync, close; the temporary

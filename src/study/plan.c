@@ -253,7 +253,7 @@ int sw_study_plan_make(sw_study_plan **out, const sw_problem *s, const sw_study_
     if (s->n_objectives > 0)
         return sw__seterr(SW_ERR_INVALID, "objectives: a case study ranks its cases by one objective (a Pareto "
                                           "front is an optimization's, docs/optimize.md)");
-    plan_buf b = {NULL, 0, 0};
+    plan_buf b = {NULL, 0, 0, 0};
     int st = SW_OK;
     for (int i = 0; i < c->n && !st; i++) {
         const sw_case_generator *g = &c->gen[i];

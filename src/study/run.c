@@ -166,6 +166,9 @@ int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_pla
      * end: two fresh studies on one new database both passed that check */
     sw__lock lk;
     if ((st = sw__lock_take(&lk, db_path))) return st;
+    /* no other writer now: a new database's temporary file that a kill -9
+     * during the plan left (with its journal) is no one's */
+    sw__temp_sweep(db_path);
     st = run_locked(out, s, p, db_path, &o, t0);
     sw__lock_release(&lk);
     return st;
