@@ -29,9 +29,14 @@ interrupt() {
         env --default-signal=INT,TERM,HUP "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
         pid=$!
         sleep "$d"
+        local t_sig t_end
+        t_sig=$(date +%s.%N)
         kill -s "$sig" "$pid" 2>/dev/null || true
         rc=0
         wait "$pid" || rc=$?
+        t_end=$(date +%s.%N)
+        # how long the stop took (printed, not checked: the machine's load decides)
+        echo "# $1 SIG$sig: exit $rc $(awk -v a="$t_sig" -v b="$t_end" 'BEGIN { printf "%.3f", b - a }') s after the signal"
         grep -q "interrupted" "$TMP/err" && return 0
         [ "$rc" -eq $((128 + $(kill -l "$sig"))) ] || return 0 # it ended otherwise: the checks say how
         echo "# SIG$sig came before the handler was installed (try $try, ${d} s): again, with twice the delay"
@@ -71,26 +76,25 @@ if cmp -s "$TMP/keep.csv" "$TMP/keep.ref"; then ok "the old table is untouched";
 # the same in every stage.
 tol=0.002
 delay=1.5
+# An export's files are replaced together when all are written (issue 19):
+# interrupted, it leaves nothing of its own, and an old export in the
+# folder stays as it was, file for file.
+run export -o "$TMP/export_old" --tolerance 0.05 --angle 20
+expect_rc "export to keep" 0
+cp -r "$TMP/export_old" "$TMP/export_ref"
 for sig in INT TERM; do
     d="$TMP/export_$sig"
     interrupt "$sig" export -o "$d" --tolerance "$tol"
     expect_rc "export SIG$sig" 130
-    expect_err_re "export SIG$sig" "^sidewind: interrupted: (complete: [a-z_.]+(, [a-z_.]+)* in $d/; not written: .*parts.json \(the manifest\)|nothing written in $d/)\$"
-    pycheck "export SIG$sig: no partial or temporary file; what the message calls complete is" "$d" "$TMP/err" <<'PY'
-import os, re, sys
-d, err = sys.argv[1], open(sys.argv[2]).read()
-names = sorted(os.listdir(d)) if os.path.isdir(d) else []
-assert not [n for n in names if "tmp" in n], names          # no temporary file
-assert "parts.json" not in names, names                      # no manifest
-m = re.search(r"complete: ([^ ;]+(?:, [^ ;]+)*) in", err)
-complete = m.group(1).split(", ") if m else []
-assert sorted(complete) == names, (complete, names)          # the message is the truth
-for n in names:                                              # and each file is whole
-    b = open(os.path.join(d, n), "rb").read()
-    count = int.from_bytes(b[80:84], "little")
-    assert len(b) == 84 + 50 * count and count > 0, (n, len(b), count)
-PY
+    expect_err_re "export SIG$sig" "^sidewind: interrupted: nothing written in $d/\$"
+    if [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; then ok "export SIG$sig: no file, no temporary file"; else
+        bad "export SIG$sig: left $(ls -A "$d" | tr '\n' ' ')"
+    fi
 done
+interrupt TERM export -o "$TMP/export_old" --tolerance "$tol"
+expect_rc "export over an old one, SIGTERM" 130
+if diff -r "$TMP/export_old" "$TMP/export_ref" >/dev/null; then ok "export over an old one, SIGTERM: the old export is untouched, file for file"
+else bad "export over an old one, SIGTERM: the folder changed"; diff -r "$TMP/export_old" "$TMP/export_ref" | head -5; fi
 
 # ---- a long terrain fit: nothing written ------------------------------------------
 # a global search of 100000 evaluations: hours, interrupted after $delay s

@@ -256,6 +256,8 @@ typedef struct io_case {
     int (*new_op)(void); /* writes other outputs in their place */
     const char *dir;     /* where they are */
     long step;           /* every step-th step of the new write fails (1: all) */
+    int enospc_only;     /* 1: ENOSPC alone (an export takes a second: the other
+                          * writers cover EACCES and EIO on the same code) */
 } io_case;
 
 static void io_loop(const io_case *c)
@@ -275,8 +277,10 @@ static void io_loop(const io_case *c)
     if (c->old_op() != SW_OK) fail_msg("%s: rewriting the first outputs fails: %s", c->what, sw_errmsg());
     before = snapshot(c->dir); /* as rewritten (a report holds its timings) */
     long injected = 0;
-    for (size_t k = 0; k < sizeof errs / sizeof *errs; k++) {
-        for (long n = 1; n <= total; n += (n == total - 1 || c->step <= 1) ? 1 : c->step) {
+    for (size_t k = 0; k < (c->enospc_only ? 1 : sizeof errs / sizeof *errs); k++) {
+        /* sampled: every step-th, and the last 20 (the publishing: a link
+         * and a rename per file) each */
+        for (long n = 1; n <= total; n = (c->step <= 1 || n + 1 >= total - 20) ? n + 1 : n + c->step < total - 20 ? n + c->step : total - 20) {
             sw_errclear();
             sw__fault_io(n, errs[k]);
             rc = c->new_op();
@@ -299,7 +303,8 @@ static void io_loop(const io_case *c)
     }
     free(before.buf);
     io_failed += injected;
-    printf("  %-34s %5ld steps, %ld failures injected (ENOSPC, EACCES, EIO)\n", c->what, total, injected);
+    printf("  %-44s %5ld steps, %ld failures injected (%s)\n", c->what, total, injected,
+           c->enospc_only ? "ENOSPC" : "ENOSPC, EACCES, EIO");
 }
 
 /* a tetrahedron, and a tetrahedron twice its size */
@@ -353,6 +358,20 @@ static int report_write(const char *title)
 }
 static int report_old(void) { return report_write("first"); }
 static int report_new(void) { return report_write("second"); }
+
+/* an export's folder: replaced as a unit (two designs: other parts) */
+static int export_design(double coils)
+{
+    sw_design d = g_design;
+    int st = sw_design_set(&d, "rod.coils", coils);
+    sw_parts_options o = SW_PARTS_OPTIONS_INIT;
+    o.tolerance_mm = 0.05;
+    o.angle_deg = 20;
+    static sw_export_result r;
+    return st ? st : sw_parts_export(&r, &d, g_dir, &o);
+}
+static int export_old(void) { return export_design(2); }
+static int export_new(void) { return export_design(3); }
 
 static sw_study_db *g_db;
 static int csv_old(void) { return sw_study_db_export_csv(g_db, g_file, 0); }
@@ -422,20 +441,29 @@ static void test_writes(void **state)
         assert_int_equal(sw__mkdir_p(g_dir), 0);
         snprintf(g_file, sizeof g_file, "%s/%s", g_dir, formats[i].name);
         g_format = formats[i].f;
-        io_case c = {formats[i].what, mesh_old, mesh_new, g_dir, 1};
+        io_case c = {formats[i].what, mesh_old, mesh_new, g_dir, 1, 0};
         io_loop(&c);
     }
 
     /* optimize's three files, replaced together */
     snprintf(g_dir, sizeof g_dir, "%s/opt", TMP);
-    io_case oc = {"optimize's best, history, summary", opt_old, opt_new, g_dir, 1};
+    io_case oc = {"optimize's best, history, summary", opt_old, opt_new, g_dir, 1, 0};
     io_loop(&oc);
 
     snprintf(g_dir, sizeof g_dir, "%s/report", TMP);
     assert_int_equal(sw__mkdir_p(g_dir), 0);
     snprintf(g_file, sizeof g_file, "%s/report.html", g_dir);
-    io_case rc = {"report (HTML)", report_old, report_new, g_dir, 1};
+    io_case rc = {"report (HTML)", report_old, report_new, g_dir, 1, 0};
     io_loop(&rc);
+
+    /* sampled (each part's file is many writes): see io_loop */
+    snprintf(g_dir, sizeof g_dir, "%s/export", TMP);
+    sw__fault_io(LONG_MAX, 0);
+    assert_int_equal(export_new(), SW_OK);
+    long steps = sw__fault_io_count();
+    sw__fault_io(0, 0);
+    io_case ec = {"export's folder (parts, settings, manifest)", export_old, export_new, g_dir, steps / 4 + 1, 1};
+    io_loop(&ec);
 
     snprintf(g_dir, sizeof g_dir, "%s/db", TMP);
     assert_int_equal(sw__mkdir_p(g_dir), 0);
@@ -443,7 +471,7 @@ static void test_writes(void **state)
     assert_int_equal(db_old(), 0);
     assert_int_equal(sw_study_db_open(&g_db, g_file), 0);
     snprintf(g_file, sizeof g_file, "%s/cases.csv", g_dir);
-    io_case cc = {"study export --csv", csv_old, csv_new, g_dir, 1};
+    io_case cc = {"study export --csv", csv_old, csv_new, g_dir, 1, 0};
     io_loop(&cc);
     sw_study_db_free(g_db);
     printf("%ld write failures injected\n", io_failed);

@@ -453,17 +453,18 @@ static void test_export_interrupted(void **state)
     assert_int_equal(sw_part_build(&m, &d, SW_PART_SHELL, &o), SW_OK);
     assert_int_equal(sw_part_mesh_write(&m, tpath("missing/shell.stl"), SW_FORMAT_STLB), SW_ERR_WRITE);
     sw_part_mesh_free(&m);
-    /* an old manifest goes first: a folder with parts.json is complete */
+    /* an export is replaced as a whole or not at all (issue 19): an
+     * interrupted one over an old one leaves it, its manifest included */
     const char *dir2 = tpath("again");
     assert_int_equal(sw_parts_export(&r, &d, dir2, &o), SW_OK);
     stop = 1;
     o.cancel = &stop;
     assert_int_equal(sw_parts_export(&r, &d, dir2, &o), SW_ERR_IO);
     struct stat sb;
-    assert_int_not_equal(stat(tpath("again/parts.json"), &sb), 0);
-    /* the five complete part files of the first run (the rod in two on the design's 250 x 210 bed) and their
-     * slicer settings */
-    assert_int_equal(count_files(dir2, &temps), 10);
+    assert_int_equal(stat(tpath("again/parts.json"), &sb), 0);
+    /* the manifest, the five part files of the first run (the rod in two on the design's 250 x 210 bed) and
+     * their slicer settings */
+    assert_int_equal(count_files(dir2, &temps), 11);
     assert_int_equal(temps, 0);
 }
 

@@ -168,9 +168,13 @@ static void test_settings_file(void **state)
     assert_non_null(mkdtemp(dir));
     slicer_settings s = {.layer_mm = 0.15, .nozzle_mm = 0.6, .bed_mm = {250, 210, 200}, .supports = 1,
                          .brim_mm = 4, .first_layer_mm2 = 40, .brim_estimate_mm2 = 120};
-    assert_int_equal(slicer_write_ini(&s, dir, "shell", "shell.3mf", "a label"), SW_OK);
+    sw__out_set *set;
+    assert_int_equal(sw__out_set_new(&set), SW_OK);
+    assert_int_equal(slicer_write_ini(&s, dir, "shell", "shell.3mf", "a label", set), SW_OK);
     s.supports = 0, s.brim_mm = 0;
-    assert_int_equal(slicer_write_ini(&s, dir, "anchor", "anchor.stl", "a label"), SW_OK);
+    assert_int_equal(slicer_write_ini(&s, dir, "anchor", "anchor.stl", "a label", set), SW_OK);
+    assert_int_equal(sw__out_set_publish(set), SW_OK);
+    sw__out_set_free(set);
     char path[512], text[4096];
     const char *want[2][8] = {
         {"layer_height = 0.15\n", "first_layer_height = 0.15\n", "nozzle_diameter = 0.6\n",

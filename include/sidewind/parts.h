@@ -267,9 +267,10 @@ typedef struct sw_export_result {
 } sw_export_result;
 
 /* Mesh, check and write every part of a design into `dir` (created if
- * missing), then the manifest dir/parts.json, last: a folder with a
- * parts.json holds a complete export.  Any old parts.json there is removed
- * first.  Input errors (design, options) are SW_ERR_RANGE / SW_ERR_INVALID;
+ * missing), with the manifest dir/parts.json: each file under a temporary
+ * name until every one is written, then all renamed into place together
+ * (an old export there is replaced as a whole, or, on any failure or an
+ * interruption, left as it was).  Input errors (design, options) are SW_ERR_RANGE / SW_ERR_INVALID;
  * meshing failures SW_ERR_INTERNAL, writing failures SW_ERR_WRITE. */
 int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o);
 

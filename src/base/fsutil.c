@@ -388,13 +388,15 @@ int sw__atomic_publish(sw_atomic_file *a)
  * removed), so that the folder holds all the new files or all the old
  * ones.  Only a second failure while undoing (or a kill between the
  * renames) can leave a mix; the message then says which. */
+typedef char keep_name[4200];
 int sw__atomic_publish_all(sw_atomic_file *a, int n)
 {
-    enum { MAXN = 8 };
-    char keep[MAXN][4200];
     int st = SW_OK, done = 0;
-    if (n > MAXN) return sw__seterr(SW_ERR_INVALID, "sw__atomic_publish_all: %d files, at most %d", n, MAXN);
-    for (int i = 0; i < n; i++) keep[i][0] = '\0';
+    keep_name *keep = sw__calloc((size_t)(n > 0 ? n : 1), sizeof *keep);
+    if (!keep) {
+        for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
+        return sw__seterr(SW_ERR_NOMEM, "out of memory publishing %d files", n);
+    }
     for (int i = 0; i < n && !st; i++) {
         struct stat sb;
         if (!a[i].tmp[0] || lstat(a[i].path, &sb) != 0 || !S_ISREG(sb.st_mode)) continue;
@@ -432,7 +434,60 @@ int sw__atomic_publish_all(sw_atomic_file *a, int n)
     }
     for (int i = 0; i < n; i++)
         if (keep[i][0]) unlink(keep[i]);
+    free(keep);
     return st;
+}
+
+/* ---- a set of outputs published together ---- */
+
+struct sw__out_set {
+    pthread_mutex_t mu;
+    sw_atomic_file *a;
+    int n, cap;
+};
+
+int sw__out_set_new(sw__out_set **out)
+{
+    *out = sw__calloc(1, sizeof **out);
+    if (!*out) return sw__seterr(SW_ERR_NOMEM, "out of memory");
+    pthread_mutex_init(&(*out)->mu, NULL);
+    return SW_OK;
+}
+
+int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok)
+{
+    int st = sw__atomic_finish(a, ok);
+    if (st || !a->tmp[0]) return st; /* failed (its temporary removed), or written in place */
+    pthread_mutex_lock(&s->mu);
+    if (s->n == s->cap) {
+        int nc = s->cap ? 2 * s->cap : 16;
+        sw_atomic_file *g = sw__realloc(s->a, (size_t)nc * sizeof *g);
+        if (g) s->a = g, s->cap = nc;
+    }
+    if (s->n < s->cap) s->a[s->n++] = *a;
+    else st = -1;
+    pthread_mutex_unlock(&s->mu);
+    if (st) {
+        sw__atomic_discard(a);
+        return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", a->path);
+    }
+    return SW_OK;
+}
+
+int sw__out_set_publish(sw__out_set *s)
+{
+    int st = sw__atomic_publish_all(s->a, s->n);
+    s->n = 0; /* renamed, or discarded */
+    return st;
+}
+
+void sw__out_set_free(sw__out_set *s)
+{
+    if (!s) return;
+    for (int i = 0; i < s->n; i++) sw__atomic_discard(&s->a[i]);
+    free(s->a);
+    pthread_mutex_destroy(&s->mu);
+    free(s);
 }
 
 void sw__atomic_discard(sw_atomic_file *a)

@@ -117,9 +117,20 @@ int sw__temp_sweep(const char *target);
  * written in place has no temporary: finish is its write. */
 int sw__atomic_finish(sw_atomic_file *a, int ok);
 int sw__atomic_publish(sw_atomic_file *a);
-/* n finished files (at most 8) published as one: all renamed, or, if one
- * rename fails, those made undone (base/fsutil.c). */
+/* n finished files published as one: all renamed, or, if one rename
+ * fails, those made undone (base/fsutil.c). */
 int sw__atomic_publish_all(sw_atomic_file *a, int n);
+/* A set of outputs replaced together (an export's folder): each file is
+ * opened with sw_atomic_open and written as usual, then handed to the set
+ * by sw__out_set_finish (flushed, synced and closed; its temporary file
+ * kept; safe from several threads); sw__out_set_publish renames them all
+ * or none (sw__atomic_publish_all); sw__out_set_free removes the
+ * temporary files of what was not published. */
+typedef struct sw__out_set sw__out_set;
+int sw__out_set_new(sw__out_set **out);
+int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok);
+int sw__out_set_publish(sw__out_set *s);
+void sw__out_set_free(sw__out_set *s);
 void sw__atomic_discard(sw_atomic_file *a);
 
 /* An exclusive lock for the writer of `path` (a study database): the

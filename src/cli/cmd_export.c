@@ -17,8 +17,8 @@ static const char export_usage[] =
     "the body shell (printed N times), the head anchor (motor mount) and the tail anchor\n"
     "(journal bearing).  Every mesh is checked (closed 2-manifold, outward, no\n"
     "self-intersections, positive volume), checked against the printer's bed (the design's\n"
-    "printer: section) and written atomically into DIR (default export/<design name>/) with\n"
-    "the manifest parts.json, written last.  A rod longer than the bed is written in\n"
+    "printer: section) and written into DIR (default export/<design name>/) with the\n"
+    "manifest parts.json, all files replaced together when all are written.  A rod longer than the bed is written in\n"
     "segments (rod_1, rod_2, ...) joined by pinned half-laps; a part that fits no bed is an error.\n"
     "  --set KEY=VALUE   set a design key as a design file would (rod.coils=3; repeatable,\n"
     "                    after the file, the last setting of a key wins); design_sha256 in\n"
@@ -31,7 +31,7 @@ static const char export_usage[] =
     "                    also lays all shells out on print plates of it (e.g. 250x210x210)\n"
     "  --json            print the manifest instead of the summary\n"
     "Exit 2 for a design the parts cannot be built from (with the reason), 1 when meshing or\n"
-    "writing fails, 130 when interrupted (no partial file is left).\n";
+    "writing fails, 130 when interrupted (nothing is written: an old export there stays).\n";
 
 /* XxY or XxYxZ, mm, each > 0 (Z 0 when not given: the design's) */
 static int parse_bed(const char *s, double bed[3])
@@ -181,7 +181,7 @@ int cmd_export(int argc, char **argv)
     st = sw_parts_export(r, &d, dir, &o);
     if (st) {
         int code = cli_interrupted ? CLI_INTERRUPTED : (st == SW_ERR_IO || !sw_status_is_input_error(st)) ? CLI_RUNTIME : CLI_INPUT;
-        if (cli_interrupted && !strcmp(sw_errmsg(), "interrupted")) /* the library says what is complete, if anything */
+        if (cli_interrupted && !strcmp(sw_errmsg(), "interrupted")) /* all files or none: an old export stays */
             cli_fail(code, "interrupted: nothing written in %s/", dir);
         else
             cli_fail(code, "%s", sw_errmsg());

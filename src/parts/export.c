@@ -1,7 +1,8 @@
 /* The parts' public entry points (sidewind/parts.h): the names of parts
  * and formats, the options, sw_parts_export (all four parts built in
  * parallel, written, the shells laid out on print plates, the manifest
- * parts.json written last) and sw_parts_mass.  A file of its own: the
+ * parts.json; every file renamed into place together at the end) and
+ * sw_parts_mass.  A file of its own: the
  * whole-design jobs and the manifest, above the single parts of build.c
  * and the files of meshfile.c. */
 #define _POSIX_C_SOURCE 200809L
@@ -42,28 +43,9 @@ typedef struct {
     sw_part_mesh mesh;
     sw_mesh_checks chk;
     int st;
-    int written; /* its file is complete under its final name */
     char err[1024];
     double sec;
 } job;
-
-/* The message of an interrupted export: what is complete on disk and what
- * is not, so that the user knows what to keep (the manifest, written last,
- * never is).  Just "interrupted" when nothing was written. */
-static int interrupted_msg(const job *jobs, int n, const char *dir, const char *ext)
-{
-    int any = 0;
-    for (int i = 0; i < n; i++) any |= jobs[i].written;
-    if (!any) return sw__seterr(SW_ERR_IO, "interrupted");
-    char done[512] = "", todo[512] = "";
-    for (int i = 0; i < n; i++) {
-        char *l = jobs[i].written ? done : todo;
-        size_t k = strlen(l);
-        snprintf(l + k, sizeof done - k, "%s%s%s", k ? ", " : "", jobs[i].name, ext);
-    }
-    return sw__seterr(SW_ERR_IO, "interrupted: complete: %s in %s/; not written: %s%sparts.json (the manifest)", done,
-                      dir, todo, todo[0] ? ", " : "");
-}
 
 static void fill_info(sw_part_info *pi, const char *name, const char *file, const sw_parts_options *o, int count,
                       const sw_part_mesh *m, const sw_mesh_checks *c, const pgeo *p, double sec)
@@ -200,7 +182,7 @@ static void json_part(FILE *f, const sw_part_info *pi, int last)
 }
 
 static int write_manifest(const char *dir, const sw_design *d, const sw_parts_options *o, const pgeo *p,
-                          const sw_export_result *r)
+                          const sw_export_result *r, sw__out_set *set)
 {
     sw_atomic_file a;
     int st = sw_atomic_open_in(&a, dir, "parts.json");
@@ -271,13 +253,14 @@ static int write_manifest(const char *dir, const sw_design *d, const sw_parts_op
                "\"motor_screws\": {\"count\": %d, \"diameter_mm\": %.6g}}\n}\n",
             2 * (N - 1), d->pin_diameter * MMPM, p->h.R - p->h.Ri, d->pin_diameter * MMPM, p->h.R_a - p->h.Ri,
             p->screws, d->screw_diameter * MMPM);
-    return sw_atomic_commit(&a, 1);
+    return sw__out_set_finish(set, &a, 1);
 }
 
 /* The slicer settings beside each part (slicer.c, computed from the printer
  * and its print stats as it was written), NAME.ini; a plate of shells prints
  * with the shell's. */
-static int write_settings(sw_export_result *out, const job *jobs, int nseg, const char *dir, const sw_design *d)
+static int write_settings(sw_export_result *out, const job *jobs, int nseg, const char *dir, const sw_design *d,
+                          sw__out_set *set)
 {
     for (int k = 0; k < out->n_parts; k++) {
         sw_part_info *pi = &out->parts[k];
@@ -289,7 +272,7 @@ static int write_settings(sw_export_result *out, const job *jobs, int nseg, cons
         const job *jb = &jobs[k < nseg ? k : k == nseg ? nseg + 2 : k - 1]; /* the manifest's order */
         char label[96];
         parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
-        int st = slicer_write_ini(&jb->ss, dir, jb->name, pi->file, label);
+        int st = slicer_write_ini(&jb->ss, dir, jb->name, pi->file, label, set);
         if (st) return st;
         snprintf(pi->print_settings, sizeof pi->print_settings, "%s.ini", jb->name);
         pi->brim_mm = jb->ss.brim_mm;
@@ -321,10 +304,11 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     for (int k = 0; k < 3; k++) out->bed_mm[k] = p.bed[k];
     out->rod_split = p.split;
     if ((st = sw__mkdir_p(dir))) return st;
-    char path[4200];
-    snprintf(path, sizeof path, "%s/parts.json", dir);
-    if (remove(path) != 0 && errno != ENOENT)
-        return sw__seterr(SW_ERR_IO, "cannot remove the old %s: %s", path, strerror(errno));
+    /* every file under its temporary name until all are written: then all
+     * renamed together (an old export there stays whole until then, and
+     * whole if anything fails) */
+    sw__out_set *set = NULL;
+    if ((st = sw__out_set_new(&set))) return st;
     /* the rod (or its segments) first: it is the largest */
     job jobs[SW_ROD_MAX_SEGMENTS + 3];
     memset(jobs, 0, sizeof jobs);
@@ -363,15 +347,14 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
                 snprintf(fp, sizeof fp, "%s/%s%s", dir, jb->name, ext);
                 char label[96];
                 parts_file_label(label, sizeof label, d->name, jb->name, out->design_sha256);
-                jb->st = mesh_write_configured(&jb->mesh, fp, o->format, label, jb->cfg);
-                jb->written = !jb->st;
+                jb->st = mesh_write_configured(&jb->mesh, fp, o->format, label, jb->cfg, set);
             }
         }
         if (jb->st) snprintf(jb->err, sizeof jb->err, "%s", sw_errmsg());
         jb->sec = now_s() - ts;
     }
     if (cancelled(o)) {
-        st = interrupted_msg(jobs, njobs, dir, ext);
+        st = sw__seterr(SW_ERR_IO, "interrupted");
         goto done;
     }
     for (int i = 0; i < njobs; i++)
@@ -413,7 +396,7 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
             snprintf(fp, sizeof fp, "%s/%s", dir, file);
             char label[96];
             parts_file_label(label, sizeof label, d->name, name, out->design_sha256);
-            if (!st) st = mesh_write_configured(&plates[k], fp, o->format, label, jobs[nseg + 2].cfg); /* the shell's */
+            if (!st) st = mesh_write_configured(&plates[k], fp, o->format, label, jobs[nseg + 2].cfg, set); /* the shell's */
             if (!st) {
                 sw_part_info *pi = &out->parts[out->n_parts++];
                 fill_info(pi, name, file, o, 1, &plates[k], &c, &p, now_s() - ts);
@@ -428,14 +411,15 @@ int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, 
     out->label_short_mm = p.labels ? 0.0 : p.label_short;
     out->total_mass_g = out->printed_mass_g + out->motor_mass_g;
     if (cancelled(o)) {
-        st = interrupted_msg(jobs, njobs, dir, ext);
+        st = sw__seterr(SW_ERR_IO, "interrupted");
         goto done;
     }
-    /* after the last check for an interruption: an interrupted export leaves part files only */
-    if ((st = write_settings(out, jobs, nseg, dir, d))) goto done;
+    if ((st = write_settings(out, jobs, nseg, dir, d, set))) goto done;
     out->seconds = now_s() - t0;
-    st = write_manifest(dir, d, o, &p, out);
+    if ((st = write_manifest(dir, d, o, &p, out, set))) goto done;
+    st = sw__out_set_publish(set); /* after the last check for an interruption */
 done:
+    sw__out_set_free(set); /* on a failure: every temporary file removed, the folder as it was */
     for (int i = 0; i < njobs; i++) sw_part_mesh_free(&jobs[i].mesh);
     out->seconds = now_s() - t0;
     return st;

@@ -240,9 +240,10 @@ int sw__parts_mass_meshed(const sw_design *d, double tol_mm, double *out_kg);
  * sw_part_mesh_write labels its files "sidewind VERSION". */
 int mesh_write_labelled(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label);
 /* The same, and for a 3MF slicer_cfg (may be NULL): PrusaSlicer's per-object settings, metadata
- * lines (slicer_3mf_metadata, slicer.h) written as Metadata/Slic3r_PE_model.config. */
+ * lines (slicer_3mf_metadata, slicer.h) written as Metadata/Slic3r_PE_model.config.  With
+ * `set` (may be NULL) the file is handed to it, to be published with the others (export). */
 int mesh_write_configured(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label,
-                          const char *slicer_cfg);
+                          const char *slicer_cfg, sw__out_set *set);
 
 /* ---- provenance (provenance.c) ---- */
 

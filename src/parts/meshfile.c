@@ -614,11 +614,11 @@ int sw_part_mesh_write(const sw_part_mesh *m, const char *path, sw_part_format f
 
 int mesh_write_labelled(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label)
 {
-    return mesh_write_configured(m, path, format, label, NULL);
+    return mesh_write_configured(m, path, format, label, NULL, NULL);
 }
 
 int mesh_write_configured(const sw_part_mesh *m, const char *path, sw_part_format format, const char *label,
-                          const char *slicer_cfg)
+                          const char *slicer_cfg, sw__out_set *set)
 {
     if (!m || !path || !*path) return sw__seterr(SW_ERR_INVALID, "sw_part_mesh_write: NULL argument");
     if ((unsigned)format >= SW_FORMATS) return sw__seterr(SW_ERR_INVALID, "unknown part format %d", (int)format);
@@ -631,7 +631,7 @@ int mesh_write_configured(const sw_part_mesh *m, const char *path, sw_part_forma
     st = write_file(m, a.f, format, base, label ? label : "", slicer_cfg);
     /* read back before the rename; a device written in place cannot be */
     if (!st && a.tmp[0] && fflush(a.f) == 0) st = verify_file(m, a.tmp, base);
-    int cst = sw_atomic_commit(&a, !st);
+    int cst = set ? sw__out_set_finish(set, &a, !st) : sw_atomic_commit(&a, !st);
     return st ? st : cst;
 }
 

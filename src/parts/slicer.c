@@ -163,7 +163,8 @@ int slicer_settings_for(slicer_settings *out, const sw_part_mesh *m, const print
     return SW_OK;
 }
 
-int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *file, const char *label)
+int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *file, const char *label,
+                     sw__out_set *set)
 {
     char path[4200];
     if (snprintf(path, sizeof path, "%s/%s.ini", dir, name) >= (int)sizeof path)
@@ -191,7 +192,7 @@ int slicer_write_ini(const slicer_settings *st, const char *dir, const char *nam
         fprintf(f, "support_material = 0\n");
     if (st->brim_mm > 0) fprintf(f, "brim_type = outer_only\nbrim_width = %g\n", st->brim_mm);
     else fprintf(f, "brim_width = 0\n");
-    return sw_atomic_commit(&a, 1); /* a write that failed: removed, with the reason */
+    return sw__out_set_finish(set, &a, 1); /* a write that failed: removed, with the reason */
 }
 
 int slicer_3mf_metadata(const slicer_settings *st, char *buf, size_t cap)

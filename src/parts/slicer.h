@@ -51,11 +51,12 @@ typedef struct {
  * printer of p: *out filled. */
 int slicer_settings_for(slicer_settings *out, const sw_part_mesh *m, const print_stats *s, const pgeo *p,
                         double layer_mm);
-/* Write them as a PrusaSlicer config, atomically (a temporary name, then
- * renamed), to dir/NAME.ini, for the part's mesh file `file` (its name in
- * dir); `label` (parts_file_label) heads it. */
+/* Write them as a PrusaSlicer config, under a temporary name handed to
+ * `set` (published with the export's other files), to dir/NAME.ini, for
+ * the part's mesh file `file` (its name in dir); `label`
+ * (parts_file_label) heads it. */
 int slicer_write_ini(const slicer_settings *st, const char *dir, const char *name, const char *file,
-                     const char *label);
+                     const char *label, sw__out_set *set);
 
 /* The part's object settings for a 3MF (PrusaSlicer's Metadata/Slic3r_PE_model.config): the
  * <metadata type="object"> lines for layer height, brim and supports; printer settings (nozzle,
