@@ -162,37 +162,11 @@ static void random_suffix(char out[9])
     out[8] = '\0';
 }
 
-/* ---- write failures for the tests (base/internal.h: sw__fault_io) ----
- * Every step of the output layer that the system can refuse (creating or
- * opening the file, each write, the fsync, the rename) first asks
- * io_fault(): once armed with n, the n-th such step from then on fails
- * with the armed errno instead of reaching the system. */
-static atomic_long io_left, io_count;
-static atomic_int io_err, io_fired;
-
-void sw__fault_io(long n, int err)
-{
-    atomic_store(&io_count, 0);
-    atomic_store(&io_fired, 0);
-    atomic_store(&io_err, err);
-    atomic_store(&io_left, n > 0 ? n : 0);
-}
-long sw__fault_io_count(void) { return atomic_load(&io_count); }
-int sw__fault_io_fired(void) { return atomic_load(&io_fired); }
-
-/* 0, or the errno this step is to fail with (errno is set to it) */
-static int io_fault(void)
-{
-    if (atomic_load_explicit(&io_left, memory_order_relaxed) == 0) return 0;
-    atomic_fetch_add(&io_count, 1);
-    long left = atomic_load(&io_left);
-    while (left > 0 && !atomic_compare_exchange_weak(&io_left, &left, left - 1)) {
-    }
-    if (left != 1) return 0;
-    atomic_fetch_add(&io_fired, 1);
-    errno = atomic_load(&io_err);
-    return errno;
-}
+/* Every step of the output layer that the system can refuse (creating or
+ * opening the file, each write, the fsync, each link and rename) first
+ * asks io_fault(): 0, or the errno the tests armed it to fail with
+ * (sw__fault_io, base/alloc.c's countdown). */
+#define io_fault() sw__fault_io_hit()
 
 /* The one place that names temporary files: "dir/.stem.tmp-XXXXXXXX.ext"
  * for "dir/stem.ext" (the extension kept, for writers that pick the format

@@ -28,7 +28,8 @@ void sw__fault_arm(long n, int persist);
 long sw__fault_count(void);
 int sw__fault_fired(void);
 
-/* Write failures for the tests, in the output layer (base/fsutil.c): after
+/* Write failures for the tests, in the output layer (base/fsutil.c; the
+ * countdown is base/alloc.c's): after
  * sw__fault_io(n, err), the n-th step of sw_atomic_open/commit and
  * sw__temp_create that the system could refuse (creating or opening the
  * file, each write, the fsync, the rename) fails with errno `err` (ENOSPC,
@@ -37,6 +38,9 @@ int sw__fault_fired(void);
 void sw__fault_io(long n, int err);
 long sw__fault_io_count(void);
 int sw__fault_io_fired(void);
+/* The output layer's question before each such step: 0, or the errno it
+ * is to fail with (errno set to it). */
+int sw__fault_io_hit(void);
 
 /* Record the message of a failure on this thread and return `status`. */
 int sw__seterr(int status, const char *fmt, ...) SW_PRINTF(2, 3);
