@@ -81,7 +81,20 @@ cat >stuck.yaml <<'EOF'
 name: heavy
 mass_g: 50000
 EOF
-STL=${SW_REFERENCE_DIR:-$SRC/../shared/reference}/head_anchor1.stl # the paper's anchor as printed
+STL=$TMP/cube.stl # a 20 mm cube, binary STL (12 triangles, outward)
+"$PY" - "$STL" <<'EOF_PY'
+import struct, sys
+v = [(x, y, z) for x in (0, 20) for y in (0, 20) for z in (0, 20)]
+quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
+with open(sys.argv[1], "wb") as f:
+    f.write(b"cube".ljust(80, b" ") + struct.pack("<I", len(tris)))
+    for t in tris:
+        f.write(struct.pack("<3f", 0, 0, 0))
+        for i in t:
+            f.write(struct.pack("<3f", *v[i]))
+        f.write(b"\0\0")
+EOF_PY
 CSV=$DESIGNS/experiments-synthetic.csv
 COARSE=(--n-phi 24 --n-psi 4)
 MPM=(--resolution coarse --speeds 100,260 --distance 1 --quiet)

@@ -431,7 +431,7 @@ expect_rc "report of a changed design beside the old parts" 0
 expect_file_has() { if grep -qF -- "$3" "$2"; then ok "$1"; else bad "$1: '$3' not in $2"; fi; }
 expect_file_has "the old parts are not this design's" "$TMP/changed.html" "exported from another version of the design"
 
-# ---- bad inputs: exit 2, no file, an existing page untouched --------------------------------------
+# ---- bad inputs: exit 2 (an unwritable output: 1), no file, an existing page untouched ------------
 mkdir -p "$TMP/bad"
 printf 'old page\n' >"$TMP/bad/keep.html"
 expect_rejected "missing design" "wrote" report "$TMP/nope.yaml" -o "$TMP/bad/a.html"
@@ -439,9 +439,9 @@ expect_err "missing design" "nope.yaml"
 expect_rejected "unknown terrain" "wrote" report "$DESIGNS/huang2023.yaml" --terrain moon-dust -o "$TMP/bad/keep.html"
 expect_rejected "invalid design file" "wrote" report "$SRC/tests/data/cli/bad_yaml.yaml" -o "$TMP/bad/a.html"
 touch "$TMP/bad/file"
-expect_rejected "output inside a file (unwritable path)" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad/file/r.html"
-expect_rejected "output in a missing folder" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad/no/such/r.html"
-expect_rejected "output is a folder" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad"
+expect_unwritable "output inside a file (unwritable path)" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad/file/r.html"
+expect_unwritable "output in a missing folder" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad/no/such/r.html"
+expect_unwritable "output is a folder" "wrote" report "$DESIGNS/huang2023.yaml" -o "$TMP/bad"
 expect_rejected "missing study folder" "wrote" report "$DESIGNS/huang2023.yaml" --study "$TMP/nostudy" -o "$TMP/bad/a.html"
 mkdir -p "$TMP/badstudy" && printf '{"study": "x"}\n' >"$TMP/badstudy/summary.json"
 expect_rejected "study folder without a valid summary" "wrote" report "$DESIGNS/huang2023.yaml" --study "$TMP/badstudy" -o "$TMP/bad/a.html"

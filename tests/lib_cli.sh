@@ -176,15 +176,18 @@ pycheck() {
         echo "$msg" | tail -3 | sed 's/^/    /'
     fi
 }
-# expect_rejected WHAT RESULT_RE ARGS...: $SW ARGS (20 s at most) exits 2, its
+# expect_rejected WHAT RESULT_RE ARGS...: $SW ARGS exits 2 (an input
+# error; expect_unwritable: 1, an output that cannot be written), its
 # stderr starts with "sidewind: ", and nothing on stdout matches the extended
 # regex RESULT_RE (case-insensitive: what a result would look like)
-expect_rejected() {
-    local what=$1 result_re=$2
-    shift 2
+expect_rejected() { expect_refused 2 "$@"; }
+expect_unwritable() { expect_refused 1 "$@"; }
+expect_refused() {
+    local code=$1 what=$2 result_re=$3
+    shift 3
     rc=0
     "$SW" "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?
-    expect_rc "$what" 2
+    expect_rc "$what" "$code"
     if head -n 1 "$TMP/err" | grep -q '^sidewind: '; then ok "$what: message starts with 'sidewind: '"; else
         bad "$what: stderr does not start with 'sidewind: '"
         show_err

@@ -128,10 +128,10 @@ static int op_experiments_load(void)
     return rc;
 }
 
+static char g_stl[1200]; /* a binary STL of the test's own (setup) */
 static int op_mesh_load(void)
 {
-    char p[2200];
-    snprintf(p, sizeof p, "%s/../shared/reference/head_anchor1.stl", SRC);
+    const char *p = g_stl;
     sw_mesh m;
     int rc = sw_mesh_load_stl(&m, p, 1e-3);
     if (!rc) sw_mesh_free(&m);
@@ -487,6 +487,9 @@ static int setup(void **state)
     path_of(p, sizeof p, "designs/huang2023.yaml");
     if (sw_design_load(&g_design, p)) return -1;
     if (sw_terrain_preset(&g_terrain, "glass-beads-1mm")) return -1;
+    snprintf(g_stl, sizeof g_stl, "%s/tet.stl", TMP);
+    sw_part_mesh t = tet(1.0);
+    if (sw_part_mesh_write(&t, g_stl, SW_FORMAT_STLB)) return -1;
     /* two short optimizations: two different outputs to write */
     path_of(p, sizeof p, "designs/study-paper-robot.yaml");
     if (sw_problem_load(&g_study, p)) return -1;
