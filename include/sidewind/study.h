@@ -140,9 +140,11 @@ typedef struct sw_study_progress {
     double elapsed;   /* s since the call began */
 } sw_study_progress;
 
-/* Called by the writer after each committed case (never concurrently).
- * Return nonzero to stop: cases already running finish and are stored, no
- * new case starts, and sw_study_run() returns SW_OK with stopped = 1. */
+/* Called by the writer after each committed case (never concurrently),
+ * and once before the first case (ran = 0), so that a stop asked for
+ * already is heard before any work.  Return nonzero to stop: cases already
+ * running finish and are stored, no new case starts, and sw_study_run()
+ * returns SW_OK with stopped = 1. */
 typedef int (*sw_study_progress_fn)(const sw_study_progress *p, void *payload);
 
 typedef struct sw_study_run_options {

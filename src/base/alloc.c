@@ -67,7 +67,12 @@ int sw__fault_fired(void) { return atomic_load(&alloc_cd.fired); }
 void sw__fault_io(long n, int err) { cd_arm(&io_cd, n, 0, err); }
 long sw__fault_io_count(void) { return atomic_load(&io_cd.count); }
 int sw__fault_io_fired(void) { return atomic_load(&io_cd.fired); }
-int sw__fault_io_hit(void) { return cd_hit(&io_cd) ? errno : 0; }
+int sw__fault_io_hit(void)
+{
+    if (!cd_hit(&io_cd)) return 0;
+    if (!atomic_load(&io_cd.err)) errno = EIO; /* armed without an errno: some errno all the same */
+    return errno;
+}
 
 void *sw__malloc(size_t n) { return cd_hit(&alloc_cd) ? NULL : malloc(n); }
 void *sw__calloc(size_t n, size_t size) { return cd_hit(&alloc_cd) ? NULL : calloc(n, size); }

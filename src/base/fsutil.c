@@ -220,7 +220,7 @@ int sw__temp_sweep(const char *target)
         if (pl <= 0 || (size_t)pl >= sizeof prefix || strncmp(nm, prefix, (size_t)pl)) continue;
         const char *r = nm + pl;
         int ok = 1;
-        for (int i = 0; i < 8; i++)
+        for (int i = 0; i < 8 && ok; i++) /* stops at the first other character (the NUL of a short name) */
             if (!((r[i] >= 'a' && r[i] <= 'z') || (r[i] >= 'A' && r[i] <= 'Z') || (r[i] >= '0' && r[i] <= '9'))) ok = 0;
         if (!ok || strncmp(r + 8, ext, el)) continue;
         const char *tail = r + 8 + el;
@@ -356,51 +356,90 @@ int sw__atomic_publish(sw_atomic_file *a)
 }
 
 /* The temporary names of n finished files renamed over their targets as
- * one: each existing target is first kept under a second name (a hard
- * link, ".NAME.old-XXXXXXXX"), and if a rename fails, those already made
- * are undone from the kept names (targets that did not exist are
+ * one: each existing target is first kept under a second name
+ * (".NAME.old-XXXXXXXX": a hard link, or, on a file system without them,
+ * the old file moved there), and if a rename fails, those already made are
+ * undone from the kept names (new files where there were none are
  * removed), so that the folder holds all the new files or all the old
- * ones.  Only a second failure while undoing (or a kill between the
- * renames) can leave a mix; the message then says which. */
+ * ones.  With `last_first`, the last file's old target (a manifest that
+ * says the folder is complete) goes before the first rename, so that a
+ * kill between the renames leaves no old manifest over new files.  Only a
+ * second failure while undoing (or a kill between the renames) can leave a
+ * mix; the message then says which. */
 typedef char keep_name[4200];
-int sw__atomic_publish_all(sw_atomic_file *a, int n)
+enum { KEEP_NONE, KEEP_LINK, KEEP_MOVED };
+static int keep_old(const char *path, char *keep, size_t cap, int *how)
 {
-    int st = SW_OK, done = 0;
+    *how = KEEP_NONE;
+    const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+    for (int attempt = 0; attempt < 100; attempt++) {
+        char sfx[9];
+        random_suffix(sfx);
+        snprintf(keep, cap, "%.*s.%s.old-%s", (int)(base - path), path, base, sfx);
+        int e = io_fault();
+        if (!e && link(path, keep) == 0) {
+            *how = KEEP_LINK;
+            return SW_OK;
+        }
+        if (!e) e = errno;
+        if (e == EEXIST) continue;
+        /* no hard links here (vfat, some network and FUSE file systems,
+         * protected_hardlinks): the old file moved aside instead */
+        if ((e == EPERM || e == ENOTSUP || e == EOPNOTSUPP || e == ENOSYS || e == EMLINK || e == EXDEV) &&
+            rename(path, keep) == 0) {
+            *how = KEEP_MOVED;
+            return SW_OK;
+        }
+        keep[0] = '\0';
+        return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", path, strerror(e));
+    }
+    keep[0] = '\0';
+    return sw__seterr(SW_ERR_WRITE, "%s: cannot write: no free name beside it", path);
+}
+
+int sw__atomic_publish_all(sw_atomic_file *a, int n, int last_first)
+{
+    int st = SW_OK;
     keep_name *keep = sw__calloc((size_t)(n > 0 ? n : 1), sizeof *keep);
-    if (!keep) {
+    unsigned char *how = sw__calloc((size_t)(n > 0 ? n : 1), 2);
+    unsigned char *renamed = how ? how + (n > 0 ? n : 1) : NULL;
+    if (!keep || !how) {
+        free(keep);
+        free(how);
         for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
         return sw__seterr(SW_ERR_NOMEM, "out of memory publishing %d files", n);
     }
     for (int i = 0; i < n && !st; i++) {
         struct stat sb;
         if (!a[i].tmp[0] || lstat(a[i].path, &sb) != 0 || !S_ISREG(sb.st_mode)) continue;
-        const char *slash = strrchr(a[i].path, '/'), *base = slash ? slash + 1 : a[i].path;
-        for (int attempt = 0; attempt < 100; attempt++) {
-            char sfx[9];
-            random_suffix(sfx);
-            snprintf(keep[i], sizeof keep[i], "%.*s.%s.old-%s", (int)(base - a[i].path), a[i].path, base, sfx);
-            if (!io_fault() && link(a[i].path, keep[i]) == 0) break;
-            int e = errno;
-            keep[i][0] = '\0';
-            if (e != EEXIST) {
-                st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[i].path, strerror(e));
-                break;
-            }
-        }
+        int h;
+        st = keep_old(a[i].path, keep[i], sizeof keep[i], &h);
+        how[i] = (unsigned char)h;
     }
-    for (; done < n && !st; done++) {
-        if (a[done].tmp[0] && (io_fault() || rename(a[done].tmp, a[done].path) != 0)) {
-            st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[done].path, strerror(errno));
+    int gone_last = 0; /* the last file's old target removed (kept under its second name) */
+    if (!st && last_first && n > 0 && how[n - 1] == KEEP_LINK) {
+        if (unlink(a[n - 1].path) == 0) gone_last = 1;
+        else st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[n - 1].path, strerror(errno));
+    }
+    for (int i = 0; i < n && !st; i++) {
+        if (!a[i].tmp[0]) continue; /* written in place: nothing to rename */
+        if (io_fault() || rename(a[i].tmp, a[i].path) != 0) {
+            st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[i].path, strerror(errno));
             break;
         }
-        a[done].tmp[0] = '\0';
+        a[i].tmp[0] = '\0';
+        renamed[i] = 1;
     }
-    if (st) { /* undo the renames made */
+    if (st) { /* undo: the old files back, the new ones where there were none removed */
         char msg[1200];
         snprintf(msg, sizeof msg, "%s", sw_errmsg());
         int mixed = 0;
-        for (int i = 0; i < done; i++) {
-            if (keep[i][0] ? rename(keep[i], a[i].path) == 0 : unlink(a[i].path) == 0) keep[i][0] = '\0';
+        for (int i = 0; i < n; i++) {
+            int away = renamed[i] || how[i] == KEEP_MOVED || (gone_last && i == n - 1); /* the old one not in place */
+            if (!away) continue; /* untouched (its link, if any, is removed below) */
+            int ok = how[i] != KEEP_NONE ? rename(keep[i], a[i].path) == 0 /* the old one back */
+                                         : unlink(a[i].path) == 0;      /* a new file where there was none */
+            if (ok) keep[i][0] = '\0';
             else mixed = 1;
         }
         if (mixed) sw__seterr(SW_ERR_WRITE, "%s (and putting the old files back failed: the folder mixes old and new)", msg);
@@ -409,6 +448,7 @@ int sw__atomic_publish_all(sw_atomic_file *a, int n)
     for (int i = 0; i < n; i++)
         if (keep[i][0]) unlink(keep[i]);
     free(keep);
+    free(how);
     return st;
 }
 
@@ -450,7 +490,7 @@ int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok)
 
 int sw__out_set_publish(sw__out_set *s)
 {
-    int st = sw__atomic_publish_all(s->a, s->n);
+    int st = sw__atomic_publish_all(s->a, s->n, 1); /* the last file handed in (a manifest) first */
     s->n = 0; /* renamed, or discarded */
     return st;
 }

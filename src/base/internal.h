@@ -67,7 +67,7 @@ int sw__check_version(unsigned got, unsigned want, const char *type);
 enum { SW__READ_OPEN = 1, SW__READ_LIMIT, SW__READ_NOMEM, SW__READ_ERROR };
 int sw__read_whole(const char *path, size_t limit, char **out, size_t *len, int *err);
 
-/* mkdir -p: create dir and its parents; SW_ERR_IO with the reason. */
+/* mkdir -p: create dir and its parents; SW_ERR_WRITE with the reason. */
 int sw__mkdir_p(const char *dir);
 
 /* SHA-256 (FIPS 180-4) of n bytes: the 32-byte digest, or 64 lower-case
@@ -95,7 +95,7 @@ static inline void sw__normalize_weights(const double *w, int n, double *out)
  * it, keeping `mode`'s permission bits when it exists (`exists`); DEVICE, a
  * character device or a FIFO opened in place (without following a link);
  * PROC, a file named through /proc opened in place (following it); DUP,
- * this process's descriptor `fd`.  SW_ERR_IO with the reason for a kind of
+ * this process's descriptor `fd`.  SW_ERR_WRITE with the reason for a kind of
  * file that is refused. */
 enum { SW__OUT_FILE, SW__OUT_DEVICE, SW__OUT_PROC, SW__OUT_DUP };
 typedef struct sw__out_target {
@@ -107,7 +107,7 @@ int sw__output_target(sw__out_target *t, const char *path);
 /* A new temporary file for `target` in its folder (the one naming of
  * sidewind/file.h, created O_EXCL|O_NOFOLLOW, retried on a name taken):
  * its name into out, its descriptor (open for writing, close-on-exec) into
- * *fd.  SW_ERR_IO with the reason. */
+ * *fd.  SW_ERR_WRITE with the reason. */
 int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
 /* Remove the temporary files of `target` a killed writer left (its
  * sw__temp_create names, and SQLite's journals of them); only while
@@ -122,13 +122,15 @@ int sw__temp_sweep(const char *target);
 int sw__atomic_finish(sw_atomic_file *a, int ok);
 int sw__atomic_publish(sw_atomic_file *a);
 /* n finished files published as one: all renamed, or, if one rename
- * fails, those made undone (base/fsutil.c). */
-int sw__atomic_publish_all(sw_atomic_file *a, int n);
+ * fails, those made undone (base/fsutil.c); last_first: the last file's
+ * old target (a manifest) removed before the first rename. */
+int sw__atomic_publish_all(sw_atomic_file *a, int n, int last_first);
 /* A set of outputs replaced together (an export's folder): each file is
  * opened with sw_atomic_open and written as usual, then handed to the set
  * by sw__out_set_finish (flushed, synced and closed; its temporary file
  * kept; safe from several threads); sw__out_set_publish renames them all
- * or none (sw__atomic_publish_all); sw__out_set_free removes the
+ * or none (sw__atomic_publish_all, the last file handed in first removed:
+ * hand the manifest in last); sw__out_set_free removes the
  * temporary files of what was not published. */
 typedef struct sw__out_set sw__out_set;
 int sw__out_set_new(sw__out_set **out);
@@ -140,8 +142,10 @@ void sw__atomic_discard(sw_atomic_file *a);
 /* An exclusive lock for the writer of `path` (a study database): the
  * record lock of `path`.lock, held until sw__lock_release, which removes
  * the lock file.  A second writer, in this process or another, is refused
- * at once: SW_ERR_IO "PATH is in use by process PID ..."; SW_ERR_IO too
- * when the lock file cannot be made (a read-only folder). */
+ * at once: SW_ERR_WRITE "PATH is in use by process PID ..."; SW_ERR_WRITE
+ * too when the lock file cannot be made (a read-only folder).  `path` is
+ * the database as the output layer resolves it (sw__output_target: a
+ * followed link's target), so that two names of one file take one lock. */
 typedef struct sw__lock {
     int fd;
     char path[4200];

@@ -105,7 +105,7 @@ static int snapshot(const cal_run *r, cal_job *j, sw_mpm *s, const char *tag)
     j->next_snap += o->snapshot_every;
     char path[4200];
     int n = snprintf(path, sizeof path, "%s/%s_%04d.%s", o->snapshot_dir, tag, j->snap_index++, o->snapshot_png ? "png" : "csv");
-    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_IO, "snapshot folder name too long");
+    if (n < 0 || (size_t)n >= sizeof path) return sw__seterr(SW_ERR_WRITE, "snapshot folder name too long");
     return o->snapshot_png ? sw_mpm_write_png(s, path, 800) : sw_mpm_write_csv(s, path);
 }
 

@@ -68,6 +68,7 @@ static void eval_solve(const problem *p, const sw_design *d, point *pt, sw_stead
         if (sts[k]) snprintf(msgs[k], sizeof msgs[k], "%.190s", rs[k].message[0] ? rs[k].message : sw_errmsg());
     }
     for (int k = 0; k < nt; k++) {
+        if (sts[k] == SW_ERR_NOMEM) pt->oom = 1; /* on a worker thread: its count is not the caller's */
         if (sts[k]) {
             if (!pt->failed)
                 snprintf(rec->message, sizeof rec->message, "no steady state on %.40s: %.130s", s->terrains[k].name,
@@ -248,7 +249,7 @@ static void eval_point(const problem *p, const double *x, point *pt, sw_design *
     unsigned long nomem = sw__nomem_count();
     eval_clear(p, x, pt);
     eval_body(p, x, pt, dout, rs_out, lin);
-    if (sw__nomem_count() != nomem) {
+    if (sw__nomem_count() != nomem || pt->oom) {
         pt->oom = pt->failed = 1;
         rec->status = SW_EVAL_INVALID;
         snprintf(rec->message, sizeof rec->message, "out of memory");

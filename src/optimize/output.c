@@ -245,7 +245,7 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
         for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
         return st;
     }
-    st = sw__atomic_publish_all(a, n);
+    st = sw__atomic_publish_all(a, n, 0);
     if (!st && !wrote_design) {
         /* no best design this time: another run's best.yaml would pass for
          * this one's */

@@ -130,9 +130,10 @@ typedef struct task {
  * problem predictable, the centre moving on every terrain), else solved.
  * Predictions still show a kink of the force in p within the step: the
  * smoothness check compares the steps h and 2h of predictions. */
-static void run_tasks(task *t, int n, int nthreads)
+/* 1 if memory ran out in an evaluation (no value of the table can be trusted then) */
+static int run_tasks(task *t, int n, int nthreads)
 {
-    if (n < 1 || !t[0].p) return;
+    if (n < 1 || !t[0].p) return 0;
     const problem *p0 = t[0].p;
     const sw_problem *s = p0->s;
     sw_design d0;
@@ -153,6 +154,9 @@ static void run_tasks(task *t, int n, int nthreads)
     }
     free(rs);
     free(lin);
+    int oom = 0;
+    for (int k = 0; k < n; k++) oom |= t[k].p && t[k].pt.oom;
+    return oom;
 }
 
 /* Evaluated and moving on every terrain (a stencil point past an active
@@ -576,7 +580,7 @@ static int sens_run(sw_opt_sensitivity *t, ctx *c)
     if ((st = build_params(c)) || (st = build_tasks(c))) return st;
     t->params = sw__calloc((size_t)(c->np + c->s->n_vars), sizeof *t->params);
     if (!t->params) return SW_ERR_NOMEM;
-    run_tasks(c->tasks, c->nt, c->p0->nthreads);
+    if (run_tasks(c->tasks, c->nt, c->p0->nthreads)) return sw__seterr(SW_ERR_NOMEM, "out of memory in the sensitivities");
     for (int k = 0; k < c->nt; k++) t->evaluations += c->tasks[k].p != NULL;
     if (!task_ok(&c->tasks[0])) {
         snprintf(t->message, sizeof t->message, "the best design re-evaluated is not moving: %.150s",

@@ -112,12 +112,31 @@ int sw__db_fail(sqlite3 *db, int status, const char *path, const char *what)
     return sw__seterr(status, "%s: %s: %s", path, what, db ? sqlite3_errmsg(db) : "cannot open");
 }
 
+/* A failed statement's status: SW_ERR_WRITE where the database could not
+ * be written (a full disk, an I/O error, a read-only or busy file: exit 1),
+ * else SW_ERR_IO. */
+static int sqlite_status(int rc)
+{
+    switch (rc & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+        return SW_ERR_WRITE;
+    default:
+        return SW_ERR_IO;
+    }
+}
+
 static int exec(sqlite3 *db, const char *path, const char *sql)
 {
     char *err = NULL;
     int rc = sqlite3_exec(db, sql, NULL, NULL, &err);
     if (rc == SQLITE_OK) return SW_OK;
-    int st = sw__seterr(SW_ERR_IO, "%s: %s", path, err ? err : sqlite3_errstr(rc));
+    int st = sw__seterr(sqlite_status(rc), "%s: %s", path, err ? err : sqlite3_errstr(rc));
     sqlite3_free(err);
     return st;
 }
@@ -596,7 +615,7 @@ static int merge_one(sqlite3 *db, const char *tmp, const char *shard, int first)
             st = sw__seterr(SW_ERR_PARSE, "%s: holds a result that an earlier shard holds too (shards of one run "
                                           "never overlap): %s", shard, err ? err : "");
         else if (rc != SQLITE_OK)
-            st = sw__seterr(SW_ERR_IO, "%s: %s", shard, err ? err : sqlite3_errstr(rc));
+            st = sw__seterr(sqlite_status(rc), "%s: %s", shard, err ? err : sqlite3_errstr(rc));
         sqlite3_free(err);
     }
     if (!st) st = exec(db, tmp, "COMMIT");

@@ -164,11 +164,16 @@ int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_pla
     double t0 = now();
     /* one writer a database, from before the check that it exists to the
      * end: two fresh studies on one new database both passed that check */
+    /* the lock and the sweep on the file the name resolves to: a link to
+     * the database and the database's own name take one lock */
+    sw__out_target t;
+    const char *real = sw__output_target(&t, db_path) == SW_OK && t.kind == SW__OUT_FILE ? t.path : db_path;
+    sw_errclear();
     sw__lock lk;
-    if ((st = sw__lock_take(&lk, db_path))) return st;
+    if ((st = sw__lock_take(&lk, real))) return st;
     /* no other writer now: a new database's temporary file that a kill -9
      * during the plan left (with its journal) is no one's */
-    sw__temp_sweep(db_path);
+    sw__temp_sweep(real);
     st = run_locked(out, s, p, db_path, &o, t0);
     sw__lock_release(&lk);
     return st;
