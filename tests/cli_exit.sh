@@ -34,15 +34,6 @@ row() {
         show_err
     fi
 }
-# row_full WHAT ARGS...: the command's standard output is a full disk
-row_full() {
-    local what=$1
-    shift
-    rc=0
-    "$SW" "$@" >/dev/full 2>"$TMP/err" || rc=$?
-    expect_rc "$what" 1
-    expect_err "$what: the reason" "No space left on device"
-}
 # row_int WHAT ARGS...: interrupted (SIGINT pending from the start)
 row_int() {
     local what=$1
@@ -152,10 +143,12 @@ row 1 "eval: no steady state" eval stuck.yaml
 for c in "eval --json" "sweep --vary motor.speed_rps=1:2:1" "force $STL" "design show" "design keys" \
     "terrain list" "terrain show glass-beads-1mm" "study info s.db" "validate"; do
     # shellcheck disable=SC2086
-    row_full "$c > full disk" $c
+    stdout_full "$c" $c
 done
-row_full "sweep --csv /dev/full" sweep --vary motor.speed_rps=1:2:1 --csv /dev/full
-row_full "study export --csv /dev/full" study export s.db --csv /dev/full
+row 1 "sweep --csv /dev/full" sweep --vary motor.speed_rps=1:2:1 --csv /dev/full
+expect_err "sweep --csv /dev/full: the reason" "No space left on device"
+row 1 "study export --csv /dev/full" study export s.db --csv /dev/full
+expect_err "study export --csv /dev/full: the reason" "No space left on device"
 row 1 "terrain calibrate -o under a file" terrain calibrate glass-beads-1mm "${MPM[@]}" -o afile/c.yaml
 row 1 "terrain fit -o under a file" terrain fit "$CSV" --fit dh_k "${COARSE[@]}" -o afile/f.yaml --quiet
 row 1 "optimize -o under a file" optimize study.yaml -o afile/opt --no-sensitivities --quiet

@@ -261,14 +261,6 @@ expect_err "--csv a folder" "is a folder"
 [ -d folder.csv ] && [ -z "$(ls -A folder.csv)" ] && ok "--csv a folder: left empty" || bad "--csv a folder: changed"
 
 # ---- standard output on a full disk: exit 1 with the reason --------------------
-stdout_full() { # what ARGS...
-    local what=$1
-    shift
-    rc=0
-    "$SW" "$@" >/dev/full 2>"$TMP/err" || rc=$?
-    expect_rc "$what > /dev/full" 1
-    expect_err "$what > /dev/full" "sidewind: writing standard output: No space left on device"
-}
 stdout_full "eval --json" eval --json
 stdout_full "sweep (a table past stdio's buffer)" sweep --vary anchor.slope_deg=0:40:0.5
 stdout_full "study info" study info "$DATA/study/schema2.db"

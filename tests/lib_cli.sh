@@ -176,6 +176,16 @@ pycheck() {
         echo "$msg" | tail -3 | sed 's/^/    /'
     fi
 }
+# stdout_full WHAT ARGS...: $SW ARGS with standard output on a full disk
+# (/dev/full) exits 1 and says why (a write failure is a runtime failure)
+stdout_full() {
+    local what=$1
+    shift
+    rc=0
+    "$SW" "$@" >/dev/full 2>"$TMP/err" || rc=$?
+    expect_rc "$what > /dev/full" 1
+    expect_err "$what > /dev/full" "sidewind: writing standard output: No space left on device"
+}
 # expect_rejected WHAT RESULT_RE ARGS...: $SW ARGS exits 2 (an input
 # error; expect_unwritable: 1, an output that cannot be written), its
 # stderr starts with "sidewind: ", and nothing on stdout matches the extended
