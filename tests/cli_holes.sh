@@ -132,7 +132,7 @@ fi
 # SIGINT stops the run at its next progress report: exit 130, nothing written
 if [ -n "${SW_VALGRIND:-}" ]; then delay=15; else delay=1.5; fi
 rc=0
-"$SW" holes "$SRC/designs/holes-three-terrains.yaml" -o "$TMP/int" --quiet >/dev/null 2>&1 &
+SW_VALGRIND_ALL=1 "$SW" holes "$SRC/designs/holes-three-terrains.yaml" -o "$TMP/int" --quiet >/dev/null 2>&1 & # the delay is memcheck's
 pid=$!
 sleep "$delay"
 kill -INT "$pid" 2>/dev/null || true

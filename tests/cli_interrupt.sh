@@ -26,7 +26,7 @@ interrupt() {
     local sig=$1 d=$delay try pid
     shift
     for try in 1 2 3; do
-        env --default-signal=INT,TERM,HUP "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
+        SW_VALGRIND_ALL=1 env --default-signal=INT,TERM,HUP "$SW" "$@" >"$TMP/out" 2>"$TMP/err" &
         pid=$!
         sleep "$d"
         local t_sig t_end

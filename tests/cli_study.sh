@@ -126,15 +126,16 @@ expect_err "resume runs nothing" "ran 0 cases"
 dump straight.db straight2.csv
 same "resume of a finished study changes nothing" straight.csv straight2.csv
 
-# ---- kill -9 mid-way, then resume (a finer resolution makes the run ~4 s; under
-# valgrind the default resolution is slow enough) ---------------------------------
-# valgrind, where these three runs were 70 % of the test's 19 minutes,
-# also samples fewer cases (an 11 x 11 grid, 100 LHS points: 264 cases, not
-# 684): killing, interrupting and resuming do not depend on the count
-res='model: {n_phi: 384, n_psi: 32}' fewer=()
-[ -n "${SW_VALGRIND:-}" ] && res='model: {n_phi: 96, n_psi: 16}' fewer=(-e 's/grid: 21 /grid: 11 /' -e 's/lhs: {n: 200,/lhs: {n: 100,/')
-sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e "s/^seed: 1\$/seed: 1\n$res/" "${fewer[@]}" "$STUDY" >slow.yaml
-[ ${#fewer[@]} -eq 0 ] || grep -q "grid: 11 " slow.yaml || bad "the valgrind run's smaller grid did not apply"
+# ---- kill -9 mid-way, then resume (a finer resolution makes the run ~4 s) ---------
+# Every run from here to the end of the SIGINT test is the native binary,
+# in every stage: they are killed, locked and interrupted mid-way, which
+# needs their timing known (the valgrind stage's sampling put some of them
+# under memcheck and some not, and a shrunken study then finished before
+# its kill); the study command is under memcheck in the runs above.
+SW_SAVED=$SW
+SW=$SW_NATIVE
+res='model: {n_phi: 384, n_psi: 32}'
+sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e "s/^seed: 1\$/seed: 1\n$res/" "$STUDY" >slow.yaml
 count() { python3 -c "import sqlite3,sys; print(sqlite3.connect('file:'+sys.argv[1]+'?mode=ro', uri=True).execute('select count(*) from results').fetchone()[0])" "$1" 2>/dev/null || echo 0; }
 "$SW" study slow.yaml --db slow-straight.db --jobs 2 --quiet
 dump slow-straight.db slow-straight.csv
@@ -251,6 +252,7 @@ runl study slow.yaml --db int.db --resume --jobs 2 --quiet
 expect_rc "resume after SIGINT" 0
 dump int.db int.csv
 same "interrupted + resumed == straight" slow-straight.csv int.csv
+SW=$SW_SAVED
 
 # ---- shards by hand and merge --------------------------------------------------------
 runl study "$STUDY" --db s0.db --shard 0/2 --quiet

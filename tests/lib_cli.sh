@@ -19,10 +19,12 @@ trap 'rm -rf "$TMP"' EXIT
 # so that scripts calling "$SW" directly are covered too; valgrind writes to
 # one log per process (never to the program's stderr, which tests read), and
 # `finish` fails the script if any log shows an error or a definite leak.
-# SW_VALGRIND_EVERY=N (scripts/test.sh: 3) samples: in each script the
+# SW_VALGRIND_EVERY=N (scripts/test.sh: 4) samples: in each script the
 # first run of each command (eval, sweep, study export, ...) and every N-th
 # run go through valgrind, the others run natively; a representative subset
-# of every script, sized so that the stage fits the CI's time.
+# of every script, sized so that the stage fits the CI's time.  A run with
+# SW_VALGRIND_ALL=1 in its environment always goes through valgrind (one
+# whose timing a test scales for memcheck: an interrupt after a delay).
 # SW_TIMES_LOG=FILE appends each run's end time, start time and arguments
 # (to find what dominates the valgrind stage).
 # OMP_WAIT_POLICY=passive: valgrind runs one thread at a time, and OpenMP
@@ -52,7 +54,7 @@ case "\$1 \${2:-}" in
 *) cmd=\$1 ;;
 esac
 cmd=\$(printf '%s' "\$cmd" | tr -c 'a-z_' '_' | cut -c1-40)
-if [ -e "$TMP/vg/seen/\$cmd" ]; then
+if [ -e "$TMP/vg/seen/\$cmd" ] && [ -z "\${SW_VALGRIND_ALL:-}" ]; then
     [ \$((n % ${SW_VALGRIND_EVERY:-1})) -eq 0 ] || exec "$SW_REAL" "\$@"
 else
     mkdir -p "$TMP/vg/seen" && : >"$TMP/vg/seen/\$cmd"
@@ -68,6 +70,10 @@ EOF_VG
     chmod +x "$TMP/vg/bin/sidewind"
     SW=$TMP/vg/bin/sidewind
 fi
+# the binary itself, never under valgrind: for runs whose timing a test
+# relies on (a run killed mid-way must not finish first, whether or not the
+# sampling puts it under memcheck)
+SW_NATIVE=${SW_REAL:-$SW}
 # chromium_run ARGS...: headless Chromium with a fresh profile; host names
 # never resolve, so that nothing leaves the machine (Chromium's own updater
 # would try; the report tests use it)
