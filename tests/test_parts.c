@@ -473,9 +473,10 @@ static void test_export_interrupted(void **state)
 /* The watchdog inside CGAL (issue 19, finding 4): a cancel flag set while
  * a part is being meshed stops the Boolean operation it is in, at its next
  * step (the corefinement's progress callbacks), not when the part is
- * done.  The flag is set by another thread 0.2 s into a build that takes
- * seconds (a fine tolerance); the time from the flag to the return is
- * printed (docs/hardening.md gives it), the outcome is checked. */
+ * done.  Set before the build, the first Boolean operation stops at its
+ * first callback; set by another thread 0.2 s into a build that takes
+ * seconds (a fine tolerance), the time from the flag to the return is
+ * printed (docs/hardening.md gives it). */
 static volatile sig_atomic_t cgal_stop;
 static struct timespec cgal_t_set;
 static void *stop_later(void *arg)
@@ -494,8 +495,18 @@ static void test_build_interrupted_in_cgal(void **state)
     sw_design d;
     sw_design_default(&d);
     sw_parts_options o = SW_PARTS_OPTIONS_INIT;
-    o.tolerance_mm = 0.002;
     o.cancel = &cgal_stop;
+    /* set before the build: only the corefinement's callbacks read it (the
+     * build itself does not), so a build that is not stopped inside its
+     * first Boolean operation comes back whole */
+    cgal_stop = 1;
+    sw_part_mesh m0;
+    int st0 = sw_part_build(&m0, &d, SW_PART_SHELL, &o);
+    if (st0 == SW_OK) sw_part_mesh_free(&m0);
+    assert_int_equal(st0, SW_ERR_IO);
+    assert_string_equal(sw_errmsg(), "interrupted");
+    /* set from another thread during a build of seconds: how soon it stops */
+    o.tolerance_mm = 0.002;
     cgal_stop = 0;
     pthread_t th;
     assert_int_equal(pthread_create(&th, NULL, stop_later, NULL), 0);

@@ -270,7 +270,8 @@ typedef struct sw_export_result {
  * missing), with the manifest dir/parts.json: each file under a temporary
  * name until every one is written, then all renamed into place together
  * (an old export there is replaced as a whole, or, on any failure or an
- * interruption, left as it was).  Input errors (design, options) are SW_ERR_RANGE / SW_ERR_INVALID;
+ * interruption, left as it was).  Input errors (design, options) are
+ * SW_ERR_RANGE / SW_ERR_INVALID;
  * meshing failures SW_ERR_INTERNAL, writing failures SW_ERR_WRITE. */
 int sw_parts_export(sw_export_result *out, const sw_design *d, const char *dir, const sw_parts_options *o);
 

@@ -327,7 +327,13 @@ int sw_atomic_open(sw_atomic_file *a, const char *path, const char *mode)
     return SW_OK;
 }
 
-int sw__atomic_finish(sw_atomic_file *a, int ok)
+/* sw_atomic_commit in two steps, for outputs that are replaced together
+ * (sw__out_set): finish (flush, fsync, close; the temporary file kept,
+ * SW_OK or the reason, the temporary removed), then publish (rename over
+ * the target) or discard (remove the temporary).  A file written in place
+ * has no temporary: finish is its write. */
+static void atomic_discard(sw_atomic_file *a);
+static int atomic_finish(sw_atomic_file *a, int ok)
 {
     if (!a->f) return SW_ERR_WRITE;
     out_state *o = a->state;
@@ -339,16 +345,16 @@ int sw__atomic_finish(sw_atomic_file *a, int ok)
     a->state = NULL;
     free(o);
     if (ok && !e) return SW_OK;
-    sw__atomic_discard(a);
+    atomic_discard(a);
     if (!e) return SW_ERR_WRITE; /* given up by the caller, the stream fine: the caller's reason stands */
     return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a->path, strerror(e));
 }
 
-int sw__atomic_publish(sw_atomic_file *a)
+static int atomic_publish(sw_atomic_file *a)
 {
     if (a->tmp[0] && (io_fault() || rename(a->tmp, a->path) != 0)) {
         int e = errno;
-        sw__atomic_discard(a);
+        atomic_discard(a);
         return sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a->path, strerror(e));
     }
     a->tmp[0] = '\0';
@@ -361,13 +367,17 @@ int sw__atomic_publish(sw_atomic_file *a)
  * the old file moved there), and if a rename fails, those already made are
  * undone from the kept names (new files where there were none are
  * removed), so that the folder holds all the new files or all the old
- * ones.  With `last_first`, the last file's old target (a manifest that
- * says the folder is complete) goes before the first rename, so that a
- * kill between the renames leaves no old manifest over new files.  Only a
+ * ones.  The last file's old target (a manifest that says the folder is
+ * complete: parts.json, optimize's summary.json) goes before the first
+ * rename, so that a kill between the renames leaves no old manifest over
+ * new files.  Only a
  * second failure while undoing (or a kill between the renames) can leave a
  * mix; the message then says which. */
-typedef char keep_name[4200];
 enum { KEEP_NONE, KEEP_LINK, KEEP_MOVED };
+typedef struct kept {
+    char name[4200];   /* the old file's second name; "" when none */
+    int how, renamed;  /* KEEP_*; 1 once the new file is in place */
+} kept;
 static int keep_old(const char *path, char *keep, size_t cap, int *how)
 {
     *how = KEEP_NONE;
@@ -397,27 +407,21 @@ static int keep_old(const char *path, char *keep, size_t cap, int *how)
     return sw__seterr(SW_ERR_WRITE, "%s: cannot write: no free name beside it", path);
 }
 
-int sw__atomic_publish_all(sw_atomic_file *a, int n, int last_first)
+static int publish_all(sw_atomic_file *a, int n)
 {
     int st = SW_OK;
-    keep_name *keep = sw__calloc((size_t)(n > 0 ? n : 1), sizeof *keep);
-    unsigned char *how = sw__calloc((size_t)(n > 0 ? n : 1), 2);
-    unsigned char *renamed = how ? how + (n > 0 ? n : 1) : NULL;
-    if (!keep || !how) {
-        free(keep);
-        free(how);
-        for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
+    kept *k = sw__calloc((size_t)(n > 0 ? n : 1), sizeof *k);
+    if (!k) {
+        for (int i = 0; i < n; i++) atomic_discard(&a[i]);
         return sw__seterr(SW_ERR_NOMEM, "out of memory publishing %d files", n);
     }
     for (int i = 0; i < n && !st; i++) {
         struct stat sb;
         if (!a[i].tmp[0] || lstat(a[i].path, &sb) != 0 || !S_ISREG(sb.st_mode)) continue;
-        int h;
-        st = keep_old(a[i].path, keep[i], sizeof keep[i], &h);
-        how[i] = (unsigned char)h;
+        st = keep_old(a[i].path, k[i].name, sizeof k[i].name, &k[i].how);
     }
     int gone_last = 0; /* the last file's old target removed (kept under its second name) */
-    if (!st && last_first && n > 0 && how[n - 1] == KEEP_LINK) {
+    if (!st && n > 0 && k[n - 1].how == KEEP_LINK) {
         if (unlink(a[n - 1].path) == 0) gone_last = 1;
         else st = sw__seterr(SW_ERR_WRITE, "%s: cannot write: %s", a[n - 1].path, strerror(errno));
     }
@@ -428,27 +432,26 @@ int sw__atomic_publish_all(sw_atomic_file *a, int n, int last_first)
             break;
         }
         a[i].tmp[0] = '\0';
-        renamed[i] = 1;
+        k[i].renamed = 1;
     }
     if (st) { /* undo: the old files back, the new ones where there were none removed */
         char msg[1200];
         snprintf(msg, sizeof msg, "%s", sw_errmsg());
         int mixed = 0;
         for (int i = 0; i < n; i++) {
-            int away = renamed[i] || how[i] == KEEP_MOVED || (gone_last && i == n - 1); /* the old one not in place */
+            int away = k[i].renamed || k[i].how == KEEP_MOVED || (gone_last && i == n - 1); /* the old one not in place */
             if (!away) continue; /* untouched (its link, if any, is removed below) */
-            int ok = how[i] != KEEP_NONE ? rename(keep[i], a[i].path) == 0 /* the old one back */
-                                         : unlink(a[i].path) == 0;      /* a new file where there was none */
-            if (ok) keep[i][0] = '\0';
+            int ok = k[i].how != KEEP_NONE ? rename(k[i].name, a[i].path) == 0 /* the old one back */
+                                           : unlink(a[i].path) == 0;        /* a new file where there was none */
+            if (ok) k[i].name[0] = '\0';
             else mixed = 1;
         }
         if (mixed) sw__seterr(SW_ERR_WRITE, "%s (and putting the old files back failed: the folder mixes old and new)", msg);
-        for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
+        for (int i = 0; i < n; i++) atomic_discard(&a[i]);
     }
     for (int i = 0; i < n; i++)
-        if (keep[i][0]) unlink(keep[i]);
-    free(keep);
-    free(how);
+        if (k[i].name[0]) unlink(k[i].name);
+    free(k);
     return st;
 }
 
@@ -470,7 +473,7 @@ int sw__out_set_new(sw__out_set **out)
 
 int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok)
 {
-    int st = sw__atomic_finish(a, ok);
+    int st = atomic_finish(a, ok);
     if (st || !a->tmp[0]) return st; /* failed (its temporary removed), or written in place */
     pthread_mutex_lock(&s->mu);
     if (s->n == s->cap) {
@@ -482,7 +485,7 @@ int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok)
     else st = -1;
     pthread_mutex_unlock(&s->mu);
     if (st) {
-        sw__atomic_discard(a);
+        atomic_discard(a);
         return sw__seterr(SW_ERR_NOMEM, "%s: out of memory", a->path);
     }
     return SW_OK;
@@ -490,7 +493,7 @@ int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok)
 
 int sw__out_set_publish(sw__out_set *s)
 {
-    int st = sw__atomic_publish_all(s->a, s->n, 1); /* the last file handed in (a manifest) first */
+    int st = publish_all(s->a, s->n); /* the last file handed in (a manifest) removed first */
     s->n = 0; /* renamed, or discarded */
     return st;
 }
@@ -498,13 +501,13 @@ int sw__out_set_publish(sw__out_set *s)
 void sw__out_set_free(sw__out_set *s)
 {
     if (!s) return;
-    for (int i = 0; i < s->n; i++) sw__atomic_discard(&s->a[i]);
+    for (int i = 0; i < s->n; i++) atomic_discard(&s->a[i]);
     free(s->a);
     pthread_mutex_destroy(&s->mu);
     free(s);
 }
 
-void sw__atomic_discard(sw_atomic_file *a)
+static void atomic_discard(sw_atomic_file *a)
 {
     if (a->tmp[0]) unlink(a->tmp);
     a->tmp[0] = '\0';
@@ -512,8 +515,8 @@ void sw__atomic_discard(sw_atomic_file *a)
 
 int sw_atomic_commit(sw_atomic_file *a, int ok)
 {
-    int st = sw__atomic_finish(a, ok);
-    return st ? st : sw__atomic_publish(a);
+    int st = atomic_finish(a, ok);
+    return st ? st : atomic_publish(a);
 }
 
 int sw_atomic_check(const char *path)

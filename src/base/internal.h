@@ -114,30 +114,20 @@ int sw__temp_create(int *fd, char *out, size_t cap, const char *target);
  * holding the target's lock (sw__lock_take).  The number removed. */
 int sw__temp_sweep(const char *target);
 
-/* sw_atomic_commit in two steps, for outputs that are replaced together
- * (optimize's three files): finish (flush, fsync, close; the temporary
- * file kept, SW_OK or the reason, the temporary removed), then publish
- * (rename over the target) or discard (remove the temporary).  A file
- * written in place has no temporary: finish is its write. */
-int sw__atomic_finish(sw_atomic_file *a, int ok);
-int sw__atomic_publish(sw_atomic_file *a);
-/* n finished files published as one: all renamed, or, if one rename
- * fails, those made undone (base/fsutil.c); last_first: the last file's
- * old target (a manifest) removed before the first rename. */
-int sw__atomic_publish_all(sw_atomic_file *a, int n, int last_first);
-/* A set of outputs replaced together (an export's folder): each file is
+/* A set of outputs replaced together (an export's folder, optimize's
+ * three files): each file is
  * opened with sw_atomic_open and written as usual, then handed to the set
  * by sw__out_set_finish (flushed, synced and closed; its temporary file
  * kept; safe from several threads); sw__out_set_publish renames them all
- * or none (sw__atomic_publish_all, the last file handed in first removed:
- * hand the manifest in last); sw__out_set_free removes the
- * temporary files of what was not published. */
+ * or none (kept under second names, the renames undone if one fails; the
+ * last file's old target removed first: hand the manifest in last);
+ * sw__out_set_free removes the temporary files of what was not
+ * published. */
 typedef struct sw__out_set sw__out_set;
 int sw__out_set_new(sw__out_set **out);
 int sw__out_set_finish(sw__out_set *s, sw_atomic_file *a, int ok);
 int sw__out_set_publish(sw__out_set *s);
 void sw__out_set_free(sw__out_set *s);
-void sw__atomic_discard(sw_atomic_file *a);
 
 /* An exclusive lock for the writer of `path` (a study database): the
  * record lock of `path`.lock, held until sw__lock_release, which removes

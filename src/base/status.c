@@ -49,7 +49,7 @@ int sw__seterr(int status, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    memcpy(errbuf, msg, sizeof msg);
+    memcpy(errbuf, msg, strlen(msg) + 1);
     if (status == SW_ERR_NOMEM) nomem_seen++;
     return status;
 }

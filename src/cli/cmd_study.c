@@ -57,8 +57,8 @@ static const char study_usage[] =
     "\n"
     "Exit status: 0 done (failed cases are data), 1 runtime failure (cannot write\n"
     "the database, or another study is writing it), 2 bad study file, option or\n"
-    "database (foreign, corrupt, of another study), 130 interrupted (SIGINT/SIGTERM; the database is consistent\n"
-    "and --resume finishes it).\n";
+    "database (foreign, corrupt, of another study), 130 interrupted (SIGINT/SIGTERM;\n"
+    "the database is consistent and --resume finishes it).\n";
 
 static const char export_usage[] =
     "usage: sidewind study export DB --csv FILE [--no-timing]\n"

@@ -214,38 +214,34 @@ int sw_opt_write(const sw_opt_result *r, const sw_problem *s, const char *dir)
     if (!r || !s || !dir) return sw__seterr(SW_ERR_INVALID, "sw_opt_write: NULL argument");
     int st = sw__mkdir_p(dir);
     if (st) return st;
-    /* the three files are replaced together or not at all: each written
-     * and synced under its temporary name first, then the renames (a full
-     * disk left a new best.yaml beside another run's history.csv and
-     * summary.json) */
-    sw_atomic_file a[3];
-    int n = 0, wrote_design = 0;
-    if (r->found) {
-        if ((st = sw_atomic_open_in(&a[n], dir, "best.yaml"))) return st;
-        FILE *f = a[n].f;
+    /* the three files are replaced together or not at all (a full disk
+     * left a new best.yaml beside another run's history.csv and
+     * summary.json): one set of outputs, summary.json handed in last */
+    sw__out_set *set;
+    if ((st = sw__out_set_new(&set))) return st;
+    sw_atomic_file a;
+    int wrote_design = 0;
+    if (r->found && !(st = sw_atomic_open_in(&a, dir, "best.yaml"))) {
+        FILE *f = a.f;
         fprintf(f, "# best design of study %s: %s, %s = %.10g (%s)\n", s->name, sw_objective_str(&s->objective),
                 sw_objective_quantity(&s->objective), r->best.objective, sw_eval_status_str(r->best.status));
         fprintf(f, "# re-evaluate: sidewind eval best.yaml --terrain %s --json\n", s->terrains[0].name);
         if (r->best_design.mass_auto)
             fprintf(f, "# mass_g: auto weighed %.6g g for this design's parts and motor\n", r->best_design.mass * 1e3);
         int ok = sw_design_write_yaml(f, &r->best_design) == SW_OK;
-        if ((st = sw__atomic_finish(&a[n], ok))) return st; /* the reason: the writer's, or the stream's */
-        n++;
-        wrote_design = 1;
+        st = sw__out_set_finish(set, &a, ok); /* the reason: the writer's, or the stream's */
+        wrote_design = !st;
     }
-    if (!(st = sw_atomic_open_in(&a[n], dir, "history.csv"))) {
-        write_history(r, s, a[n].f);
-        if (!(st = sw__atomic_finish(&a[n], 1))) n++;
+    if (!st && !(st = sw_atomic_open_in(&a, dir, "history.csv"))) {
+        write_history(r, s, a.f);
+        st = sw__out_set_finish(set, &a, 1);
     }
-    if (!st && !(st = sw_atomic_open_in(&a[n], dir, "summary.json"))) {
-        write_summary(r, s, a[n].f, wrote_design);
-        if (!(st = sw__atomic_finish(&a[n], 1))) n++;
+    if (!st && !(st = sw_atomic_open_in(&a, dir, "summary.json"))) {
+        write_summary(r, s, a.f, wrote_design);
+        st = sw__out_set_finish(set, &a, 1);
     }
-    if (st) {
-        for (int i = 0; i < n; i++) sw__atomic_discard(&a[i]);
-        return st;
-    }
-    st = sw__atomic_publish_all(a, n, 0);
+    if (!st) st = sw__out_set_publish(set);
+    sw__out_set_free(set); /* on a failure: the temporary files removed, the folder as it was */
     if (!st && !wrote_design) {
         /* no best design this time: another run's best.yaml would pass for
          * this one's */

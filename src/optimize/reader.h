@@ -47,8 +47,8 @@ static int prefix_at(const ctx *c, struct fy_node *n, int status, const char *wh
 {
     char msg[1000];
     snprintf(msg, sizeof msg, "%s", sw_errmsg());
-    return err_at(c, n, sw_status_is_input_error(status) || status == SW_ERR_NOMEM ? status : SW_ERR_PARSE, "%s%s%s", what ? what : "",
-                  what ? ": " : "", msg);
+    int st = sw_status_is_input_error(status) || status == SW_ERR_NOMEM ? status : SW_ERR_PARSE;
+    return err_at(c, n, st, "%s%s%s", what ? what : "", what ? ": " : "", msg);
 }
 
 /* ---- scalars ------------------------------------------------------------------ */

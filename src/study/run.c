@@ -44,6 +44,7 @@ static int case_eval(sw_case_status *status, sw_steady_result *r, char *message,
                      const double *x, sw_design *dout)
 {
     unsigned long nomem = sw__nomem_count();
+    int oom = 0;
     if (message && cap) message[0] = '\0';
     sw_design local, *d = dout ? dout : &local;
     int st = sw_problem_design(d, s, x); /* mass_g: auto weighed for this case's parts */
@@ -52,6 +53,7 @@ static int case_eval(sw_case_status *status, sw_steady_result *r, char *message,
     for (int k = 0; k < s->n_terrains; k++) {
         int sk = st;
         if (!st) sk = sw_steady_solve(&r[k], d, &s->terrains[k], &s->model);
+        oom |= sk == SW_ERR_NOMEM; /* also when it was raised on another thread */
         status[k] = status_of(sk);
         if (!sk && r[k].stuck) status[k] = SW_CASE_STUCK;
         if (sk && message && cap && !message[0]) {
@@ -59,7 +61,7 @@ static int case_eval(sw_case_status *status, sw_steady_result *r, char *message,
             else snprintf(message, cap, "%s: %s", s->terrains[k].name, sw_errmsg());
         }
     }
-    return sw__nomem_count() != nomem;
+    return oom || sw__nomem_count() != nomem;
 }
 
 void sw_study_case_eval(sw_case_status *status, sw_steady_result *r, char *message, size_t cap, const sw_problem *s,
@@ -163,9 +165,9 @@ int sw_study_run(sw_study_run_info *out, const sw_problem *s, const sw_study_pla
     if (st) return st;
     double t0 = now();
     /* one writer a database, from before the check that it exists to the
-     * end: two fresh studies on one new database both passed that check */
-    /* the lock and the sweep on the file the name resolves to: a link to
-     * the database and the database's own name take one lock */
+     * end (two fresh studies on one new database both passed that check),
+     * locked by the file the name resolves to (a link to the database and
+     * its own name take one lock) */
     sw__out_target t;
     const char *real = sw__output_target(&t, db_path) == SW_OK && t.kind == SW__OUT_FILE ? t.path : db_path;
     sw_errclear();

@@ -158,7 +158,6 @@ extern "C" int sw__cgm_boolean(sw__cgm *a, const sw__cgm *b, int op, const char 
     static const char *const names[] = {"union", "difference", "intersection"};
     if (op < 0 || op > 2) return sw__seterr(SW_ERR_INVALID, "sw__cgm_boolean: unknown operation %d", op);
     try {
-        if (cancel && *cancel) return sw__seterr(SW_ERR_IO, "interrupted");
         Mesh &aa = a->m; // refined in place, as on any failure: the caller frees it
         Mesh bb = b->m;  // corefinement refines both operands
         Mesh out;
