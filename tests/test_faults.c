@@ -139,9 +139,9 @@ static int op_mesh_load(void)
 }
 
 /* the steady state: without a workspace for the analytic Jacobian the
- * solver takes finite differences, and must land on the same state (its
- * tolerance, 1e-9 of the weight on the residual, keeps the speed to far
- * better than 1e-6) */
+ * solver takes finite differences, and must land on the same state: to
+ * its own tolerance, 1e-9 (measured: 1e-15, Newton converges to the same
+ * iterate) */
 static double g_speed, g_speed_ref = NAN;
 static int op_steady(void)
 {
@@ -154,7 +154,8 @@ static int op_steady(void)
     if (isnan(g_speed_ref) && !rc) g_speed_ref = r.speed;
     return rc;
 }
-static int same_speed(void) { return fabs(g_speed - g_speed_ref) <= 1e-6 * fabs(g_speed_ref); }
+static int same_value(double got, double ref) { return fabs(got - ref) <= 1e-9 * fabs(ref); }
+static int same_speed(void) { return same_value(g_speed, g_speed_ref); }
 
 static int op_cycle_force(void)
 {
@@ -181,7 +182,7 @@ static int op_problem_evaluate(void)
     if (isnan(g_obj_ref) && !rc) g_obj_ref = rec.objective;
     return rc;
 }
-static int same_objective(void) { return fabs(g_obj - g_obj_ref) <= 1e-6 * fabs(g_obj_ref); }
+static int same_objective(void) { return same_value(g_obj, g_obj_ref); }
 
 static int op_margins(void)
 {
@@ -224,7 +225,7 @@ typedef struct snap {
     char *buf;
     size_t len;
 } snap;
-static int same(snap a, snap b) { return a.len == b.len && !memcmp(a.buf, b.buf, a.len); }
+static int same_files(snap a, snap b) { return a.len == b.len && !memcmp(a.buf, b.buf, a.len); }
 
 static snap snapshot(const char *dir)
 {
@@ -271,7 +272,7 @@ static void io_loop(const io_case *c)
     sw__fault_io(0, 0);
     if (rc != SW_OK) fail_msg("%s: the second write fails without a fault: %s", c->what, sw_errmsg());
     snap after = snapshot(c->dir);
-    if (same(before, after)) fail_msg("%s: the two writes give the same files: the test proves nothing", c->what);
+    if (same_files(before, after)) fail_msg("%s: the two writes give the same files: the test proves nothing", c->what);
     free(after.buf);
     free(before.buf);
     if (c->old_op() != SW_OK) fail_msg("%s: rewriting the first outputs fails: %s", c->what, sw_errmsg());
@@ -295,7 +296,7 @@ static void io_loop(const io_case *c)
                 fail_msg("%s: step %ld of %ld failed with %s, the message does not say so: \"%s\"", c->what, n,
                          total, strerror(errs[k]), sw_errmsg());
             after = snapshot(c->dir);
-            if (!same(before, after))
+            if (!same_files(before, after))
                 fail_msg("%s: step %ld of %ld failed with %s, and the folder changed (a partial output, or a "
                          "temporary file left)", c->what, n, total, strerror(errs[k]));
             free(after.buf);
@@ -424,7 +425,7 @@ static int op_study(void)
     if (isnan(g_case_ref) && !rc) g_case_ref = g_case;
     return rc;
 }
-static int same_case(void) { return fabs(g_case - g_case_ref) <= 1e-6 * fabs(g_case_ref); }
+static int same_case(void) { return same_value(g_case, g_case_ref); }
 
 static void test_writes(void **state)
 {
