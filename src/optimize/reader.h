@@ -40,15 +40,14 @@ static int SW_PRINTF(4, 5) err_at(const ctx *c, struct fy_node *n, int status, c
     return sw__yaml_err(c->file, n, status, "%s", msg);
 }
 
-/* The current library message, placed at node n: an input error for what
- * the file names (a design that cannot be read is the study file's
- * problem), except running out of memory, which stays what it is. */
+/* The current library message, placed at node n, with its status (a
+ * design that cannot be read is an input error already; running out of
+ * memory stays what it is). */
 static int prefix_at(const ctx *c, struct fy_node *n, int status, const char *what)
 {
     char msg[1000];
     snprintf(msg, sizeof msg, "%s", sw_errmsg());
-    int st = sw_status_is_input_error(status) || status == SW_ERR_NOMEM ? status : SW_ERR_PARSE;
-    return err_at(c, n, st, "%s%s%s", what ? what : "", what ? ": " : "", msg);
+    return err_at(c, n, status, "%s%s%s", what ? what : "", what ? ": " : "", msg);
 }
 
 /* ---- scalars ------------------------------------------------------------------ */
