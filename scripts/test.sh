@@ -8,7 +8,10 @@
 #                (tests/cli_*.sh) with a representative subset of the runs
 #                of sidewind under memcheck (in each script the first run
 #                of each command and every 4th run: tests/lib_cli.sh):
-#                zero errors and zero definite leaks.
+#                zero errors and zero definite leaks.  Not cli_export:
+#                export runs CGAL, which never runs under valgrind (lib_cli.sh
+#                says why), so the script was 2 minutes of native exports
+#                here; the asan stage checks it.
 # No test has a wall-clock limit of its own: a hang is caught by ctest's
 # timeout per test, set here per stage (the sanitizers and valgrind run
 # the same work 3-30 times slower).
@@ -85,7 +88,7 @@ valgrind_cli() {
     # chromium, python3) are not wrapped
     SW_VALGRIND_EVERY=4 SW_VALGRIND="valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite --num-callers=30 --suppressions=$ROOT/tests/valgrind.supp" \
         SW_VALGRIND_KEEP="$ROOT/build-vg/valgrind-failures" \
-        ctest --test-dir build-vg --output-on-failure -j 2 --timeout 3600 -R '^(install_stage|cli_)'
+        ctest --test-dir build-vg --output-on-failure -j 2 --timeout 3600 -R '^(install_stage|cli_)' -E '^cli_export$'
 }
 
 for s in $STAGES; do

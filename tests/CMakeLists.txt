@@ -24,11 +24,14 @@ foreach(src ${SW_UNIT_TESTS})
     ENVIRONMENT "SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference")
 endforeach()
 # test_volume meshes the 4 parts of 200 random designs with CGAL (like
-# test_margins, a parts test): the sanitizer build checks 16 of them (it
+# test_margins, a parts test): the sanitizer build checks 8 of them (it
 # looks for memory errors on the same code paths; 40 took 440 s of the CI's
-# 90 minutes, 11 s per design under ASan against 0.8 s in the release build).
+# 90 minutes, 11 s per design under ASan against 0.8 s in the release build;
+# 16 took 107 s of the 35 minutes the whole test job is to fit in).
+# test_parts builds 8 random designs, the sanitizer build 4 (86 s for 8).
 if(SIDEWIND_SANITIZE)
-  set_property(TEST test_volume APPEND PROPERTY ENVIRONMENT "SW_VOLUME_RANDOM=16")
+  set_property(TEST test_volume APPEND PROPERTY ENVIRONMENT "SW_VOLUME_RANDOM=8")
+  set_property(TEST test_parts APPEND PROPERTY ENVIRONMENT "SW_PARTS_RANDOM=4")
 endif()
 
 # Benchmarks: built here, run by hand (see README, Performance).

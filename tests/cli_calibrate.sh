@@ -5,12 +5,17 @@
 set -u
 source "$(dirname "$0")/lib_cli.sh"
 
-# coarse (8 cells per diameter), two speeds, short drags: a few seconds
+# the smallest drags calibrate accepts (4 cells per diameter), two speeds,
+# short: 0.3 s natively, plus 1.6 s for the --zeta plate.  This first run is
+# the one the valgrind stage puts under memcheck (tests/lib_cli.sh), where
+# it costs 80 s; at the coarse 8 cells it cost 4 minutes
+SMALL=(--resolution 4 --speeds 100,260 --distance 1 --quiet)
 FAST=(--resolution coarse --speeds 100,260 --distance 1 --quiet)
 
-run terrain calibrate glass-beads-1mm "${FAST[@]}" -o "$TMP/gb.yaml" --json --lambda \
+run terrain calibrate glass-beads-1mm "${SMALL[@]}" -o "$TMP/gb.yaml" --json --lambda --zeta \
     --snapshots "$TMP/png" --snapshot-format png --snapshot-every 0.2
-expect_rc "calibrate preset" 0
+expect_rc "calibrate preset, --lambda, --zeta, PNG snapshots" 0
+expect_err "--zeta summary" "zeta from a"
 p=$(ls "$TMP/png" 2>/dev/null | grep -c '\.png$')
 if [ "$p" -ge 2 ] && head -c 4 "$TMP/png/settle_0000.png" | od -An -c | grep -q 'P   N   G'; then
     ok "PNG snapshots ($p)"; else bad "PNG snapshots: $p files"; fi
@@ -36,18 +41,22 @@ lj=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["lambda"])'
 lf=$(sed -n 's/^lambda: *\([0-9.e+-]*\).*/\1/p' "$TMP/out")
 if [ -n "$lj" ] && python3 -c 'import sys; a,b=float(sys.argv[1]),float(sys.argv[2]); sys.exit(0 if abs(a-b)<=1e-5*abs(a) and a != 1 else 1)' "$lj" "$lf"
 then ok "--lambda wrote the fitted lambda ($lf)"; else bad "--lambda: JSON '$lj', file '$lf'"; fi
-# --zeta (in the second run below) rewrote zeta from the plate penetration
-
-expect_out "material in the file" "friction_angle_deg"
-# the file calibrates again (the output is a valid input)
-run terrain calibrate "$TMP/gb.yaml" "${FAST[@]}" --speeds 260 --fit origin --zeta \
-    --snapshots "$TMP/snaps" --snapshot-every 0.05
-expect_rc "calibrate a calibrated file, --zeta, snapshots" 0
-expect_out "YAML on stdout without -o" "dh_k:"
+# --zeta rewrote zeta from the plate penetration
 z=$(sed -n 's/^zeta_N_per_cm3: *\([0-9.e+-]*\).*/\1/p' "$TMP/out")
 if python3 -c 'import sys; z=float(sys.argv[1]); sys.exit(0 if 0 < z < 10 and z != 0.33 else 1)' "$z" 2>/dev/null
 then ok "--zeta wrote a fitted zeta ($z N/cm^3)"; else bad "--zeta: zeta_N_per_cm3 '$z'"; fi
-expect_err "--zeta summary" "zeta from a"
+
+expect_out "material in the file" "friction_angle_deg"
+# the file calibrates again (the output is a valid input), at the coarse
+# preset: natively in every stage (the same code as the run above, which
+# the valgrind stage checks)
+SW_SAVED=$SW
+SW=$SW_NATIVE
+run terrain calibrate "$TMP/gb.yaml" "${FAST[@]}" --speeds 260 --fit origin \
+    --snapshots "$TMP/snaps" --snapshot-every 0.05
+SW=$SW_SAVED
+expect_rc "calibrate a calibrated file, coarse, snapshots" 0
+expect_out "YAML on stdout without -o" "dh_k:"
 run terrain calibrate poppy-seeds-cp --zeta "${FAST[@]}"
 expect_rc "--zeta on an own coefficient set" 2
 n=$(ls "$TMP/snaps" 2>/dev/null | grep -c '\.csv$')

@@ -88,7 +88,10 @@ with open(sys.argv[1], "wb") as f:
 EOF_PY
 CSV=$DESIGNS/experiments-synthetic.csv
 COARSE=(--n-phi 24 --n-psi 4)
-MPM=(--resolution coarse --speeds 100,260 --distance 1 --quiet)
+# the smallest drag calibrate accepts (4 cells a diameter: 0.3 s natively;
+# the coarse 8 took 210 s of the valgrind stage under memcheck): the exit
+# status is the check here, cli_calibrate checks what it computes
+MPM=(--resolution 4 --speeds 100,260 --distance 1 --quiet)
 
 # ---- 0: each command, working ------------------------------------------------------
 row 0 "eval" eval --json "${COARSE[@]}"

@@ -10,8 +10,10 @@ source "$(dirname "$0")/lib_cli.sh"
 
 # How long to let a command work before the signal.  The command must be
 # past its start-up (signal handlers installed) and still far from done:
-# under valgrind (SW_VALGRIND) start-up alone takes seconds.
-if [ -n "${SW_VALGRIND:-}" ]; then delay=15; else delay=1.5; fi
+# under valgrind (SW_VALGRIND) start-up takes about 1.5 s idle: 5 s, and a
+# signal that still comes too early is sent again after twice the delay
+# (15 s made the interrupts 150 s of the valgrind stage).
+if [ -n "${SW_VALGRIND:-}" ]; then delay=5; else delay=1.5; fi
 stage_delay=$delay
 
 # interrupt SIG ARGS...: start $SW ARGS, send SIG after $delay s, wait;

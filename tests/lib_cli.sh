@@ -26,7 +26,11 @@ trap 'rm -rf "$TMP"' EXIT
 # SW_VALGRIND_ALL=1 in its environment always goes through valgrind (one
 # whose timing a test scales for memcheck: an interrupt after a delay).
 # SW_TIMES_LOG=FILE appends each run's end time, start time and arguments
-# (to find what dominates the valgrind stage).
+# of the runs under valgrind (to find what dominates the valgrind stage).
+# Those runs are then children of the wrapper, not exec'd: a signal or a
+# kill -9 the test sends reaches the wrapper, not the program, so that
+# cli_interrupt, cli_calibrate's SIGINT and cli_exit's row_int cannot be
+# timed this way (the runs of SW_NATIVE are not logged).
 # OMP_WAIT_POLICY=passive: valgrind runs one thread at a time, and OpenMP
 # threads spinning at a barrier would only burn time.
 if [ -n "${SW_VALGRIND:-}" ]; then

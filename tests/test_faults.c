@@ -259,6 +259,7 @@ typedef struct io_case {
     long step;           /* every step-th step of the new write fails (1: all) */
     int enospc_only;     /* 1: ENOSPC alone (an export takes a second: the other
                           * writers cover EACCES and EIO on the same code) */
+    long tail;           /* with step > 1: and each of the last tail steps */
 } io_case;
 
 static void io_loop(const io_case *c)
@@ -279,9 +280,10 @@ static void io_loop(const io_case *c)
     before = snapshot(c->dir); /* as rewritten (a report holds its timings) */
     long injected = 0;
     for (size_t k = 0; k < (c->enospc_only ? 1 : sizeof errs / sizeof *errs); k++) {
-        /* sampled: every step-th, and the last 20 (the publishing: a link
-         * and a rename per file) each */
-        for (long n = 1; n <= total; n = (c->step <= 1 || n + 1 >= total - 20) ? n + 1 : n + c->step < total - 20 ? n + c->step : total - 20) {
+        /* sampled: every step-th, and each of the last `tail` (the
+         * publishing: a link and a rename per file) */
+        const long t = total - c->tail;
+        for (long n = 1; n <= total; n = (c->step <= 1 || n + 1 >= t) ? n + 1 : n + c->step < t ? n + c->step : t) {
             sw_errclear();
             sw__fault_io(n, errs[k]);
             rc = c->new_op();
@@ -366,7 +368,7 @@ static int export_design(double coils)
     sw_design d = g_design;
     int st = sw_design_set(&d, "rod.coils", coils);
     sw_parts_options o = SW_PARTS_OPTIONS_INIT;
-    o.tolerance_mm = 0.05;
+    o.tolerance_mm = 0.2; /* the files' number and path, not their detail, matter here */
     o.angle_deg = 20;
     static sw_export_result r;
     return st ? st : sw_parts_export(&r, &d, g_dir, &o);
@@ -442,28 +444,33 @@ static void test_writes(void **state)
         assert_int_equal(sw__mkdir_p(g_dir), 0);
         snprintf(g_file, sizeof g_file, "%s/%s", g_dir, formats[i].name);
         g_format = formats[i].f;
-        io_case c = {formats[i].what, mesh_old, mesh_new, g_dir, 1, 0};
+        io_case c = {formats[i].what, mesh_old, mesh_new, g_dir, 1, 0, 0};
         io_loop(&c);
     }
 
     /* optimize's three files, replaced together */
     snprintf(g_dir, sizeof g_dir, "%s/opt", TMP);
-    io_case oc = {"optimize's best, history, summary", opt_old, opt_new, g_dir, 1, 0};
+    io_case oc = {"optimize's best, history, summary", opt_old, opt_new, g_dir, 1, 0, 0};
     io_loop(&oc);
 
     snprintf(g_dir, sizeof g_dir, "%s/report", TMP);
     assert_int_equal(sw__mkdir_p(g_dir), 0);
     snprintf(g_file, sizeof g_file, "%s/report.html", g_dir);
-    io_case rc = {"report (HTML)", report_old, report_new, g_dir, 1, 0};
+    io_case rc = {"report (HTML)", report_old, report_new, g_dir, 1, 0, 0};
     io_loop(&rc);
 
-    /* sampled (each part's file is many writes): see io_loop */
+    /* sampled, as each failure is a whole export (2 s under ASan; 28 took
+     * 217 s of the sanitizer stage): 6 steps of the parts' writes and the
+     * manifest's last 6, its write and the publishing's end.  The
+     * publishing itself (a link and a rename per file, undone on a
+     * failure) is the same set of outputs as optimize's files, failed at
+     * every step above */
     snprintf(g_dir, sizeof g_dir, "%s/export", TMP);
     sw__fault_io(LONG_MAX, 0);
     assert_int_equal(export_new(), SW_OK);
     long steps = sw__fault_io_count();
     sw__fault_io(0, 0);
-    io_case ec = {"export's folder (parts, settings, manifest)", export_old, export_new, g_dir, steps / 4 + 1, 1};
+    io_case ec = {"export's folder (parts, settings, manifest)", export_old, export_new, g_dir, steps / 6 + 1, 1, 6};
     io_loop(&ec);
 
     snprintf(g_dir, sizeof g_dir, "%s/db", TMP);
@@ -472,7 +479,7 @@ static void test_writes(void **state)
     assert_int_equal(db_old(), 0);
     assert_int_equal(sw_study_db_open(&g_db, g_file), 0);
     snprintf(g_file, sizeof g_file, "%s/cases.csv", g_dir);
-    io_case cc = {"study export --csv", csv_old, csv_new, g_dir, 1, 0};
+    io_case cc = {"study export --csv", csv_old, csv_new, g_dir, 1, 0, 0};
     io_loop(&cc);
     sw_study_db_free(g_db);
     printf("%ld write failures injected\n", io_failed);

@@ -754,8 +754,13 @@ static double U(double a, double b)
 static void test_random_designs(void **state)
 {
     (void)state;
-    int built = 0, rejected = 0;
-    for (int i = 0; i < 400 && built < 8; i++) {
+    /* 8; SW_PARTS_RANDOM=n sets the count (the sanitizer build: 4, the
+     * same code paths at 11 s a design under ASan) */
+    int want = 8, built = 0, rejected = 0;
+    const char *env = getenv("SW_PARTS_RANDOM");
+    if (env) want = atoi(env);
+    if (want < 1) skip();
+    for (int i = 0; i < 400 && built < want; i++) {
         sw_design d;
         sw_design_default(&d);
         sw_design_set(&d, "rod.helix_angle_deg", U(52, 72));
@@ -790,7 +795,7 @@ static void test_random_designs(void **state)
         built++;
     }
     print_message("%d random designs built, %d rejected with a reason\n", built, rejected);
-    assert_int_equal(built, 8);
+    assert_int_equal(built, want);
 }
 
 int main(void)
