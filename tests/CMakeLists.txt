@@ -81,6 +81,11 @@ foreach(script ${SW_CLI_TESTS})
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED staged
     ENVIRONMENT "SW=${SW_STAGE}/bin/sidewind;SW_SOURCE_DIR=${CMAKE_SOURCE_DIR};SW_REFERENCE_DIR=${CMAKE_SOURCE_DIR}/../shared/reference;SW_STEADY_CHECK=$<TARGET_FILE:steady_check>")
 endforeach()
+# The longest tests start first (a clean clone has no timings of ctest's
+# own, and a long test started last decides when a stage ends): their
+# costs, about, in seconds in the sanitizer build (issue 19).
+set_tests_properties(cli_export test_volume cli_report test_parts PROPERTIES COST 250)
+set_tests_properties(cli_study cli_holes cli_calibrate cli_exit cli_interrupt test_fit PROPERTIES COST 100)
 # assimp, Ipopt and PLplot: not linked, loaded by the commands that need them (issue 18)
 add_test(NAME lazy_load COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lazy_load.sh $<TARGET_FILE:sidewind>)
 set_tests_properties(lazy_load PROPERTIES FIXTURES_REQUIRED staged
