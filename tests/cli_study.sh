@@ -29,8 +29,32 @@ same() { # what a b
     fi
 }
 
+# ---- the memcheck sample: a small study of every generator ---------------------
+# The first run of `study`, the one the valgrind stage puts under memcheck
+# (tests/lib_cli.sh): a 3 x 3 grid, 4 LHS cases, the 2 listed and a short
+# optimization.  The 692-case runs below are the binary itself in every
+# stage (under memcheck the straight run alone took 2-3 minutes).
+sed -e "s#^design: .*#design: $SRC/designs/huang2023.yaml#" -e 's/^  - grid: 21 /  - grid: 3 /' \
+    -e 's/lhs: {n: 200, seed: 7}/lhs: {n: 4, seed: 7}/' -e 's/max_evaluations: 60/max_evaluations: 8/' \
+    "$STUDY" >small.yaml
+runl study small.yaml --db small.db --jobs 2
+expect_rc "a small study of every generator" 0
+expect_out "a small study: the invalid case" "invalid 1"
+dump small.db small.csv
+n=$(($(wc -l <small.csv) - 1))
+expect_out "a small study: every case done" "$n of $n cases done, $n results"
+pycheck "a small study: grid, lhs, list and optimize cases" "$TMP/small.csv" <<'EOF'
+import csv, sys
+kinds = {}
+for r in csv.DictReader(open(sys.argv[1])): kinds[r["kind"]] = kinds.get(r["kind"], 0) + 1
+assert kinds["grid"] == 9 and kinds["lhs"] == 4 and kinds["list"] == 2 and 1 <= kinds["optimize"] <= 8, kinds
+EOF
+
 # ---- a straight run, its content and its values --------------------------------
+SW_SAVED=$SW
+SW=$SW_NATIVE
 runl study "$STUDY" --db straight.db --jobs 2
+SW=$SW_SAVED
 expect_rc "straight run" 0
 dump straight.db straight.csv
 # 21 x 21 grid, 200 LHS, 2 listed, then the optimizer's evaluations (49 in
@@ -111,7 +135,9 @@ if ls "$TMP"/.straight.tmp-* >/dev/null 2>&1; then bad "export left a temporary 
 if [ -e straight.db-wal ]; then bad "a finished study left its write-ahead log"; else ok "finished database is one file"; fi
 
 # ---- parallelism: the same content with 1 thread --------------------------------
+SW=$SW_NATIVE
 runl study "$STUDY" --db one.db --jobs 1 --quiet
+SW=$SW_SAVED
 expect_rc "one thread" 0
 dump one.db one.csv
 same "1 thread == 2 threads (bit-identical values)" straight.csv one.csv
